@@ -1,0 +1,74 @@
+/* api/api.h: the JSON side of drilldyn: job requests to engine calls and results back.
+ * The server sees only this header of api/: it hands raw request bodies in, gets canonical
+ * requests, cache keys and result JSON text out. No HTTP or SQLite here (DESIGN 2).
+ *
+ * Thread safety: every function is reentrant; no global mutable state except the kind
+ * table (const) and a lazily built /kinds document guarded by pthread_once. */
+#ifndef API_H
+#define API_H
+
+#include <stddef.h>
+
+#include "eng.h"
+
+/* An error for the client: the HTTP status the server should send, a machine code, a
+ * sentence a drilling engineer understands, and the path of the offending field. */
+typedef struct {
+	int http_status; /* 400 malformed JSON, 413 too large, 415, 422 invalid values, 500 */
+	char code[48];   /* "invalid_json", "unknown_field", "invalid_value", "missing_field",
+	                    "unknown_kind", "unknown_unit", "wrong_dimension", "limit_exceeded",
+	                    "too_costly", "engine_error", "cancelled", "timeout" */
+	char message[512];
+	char path[256]; /* "model.sections[2].outer_diameter"; "" when the whole request */
+} api_error;
+
+/* A validated job request. */
+typedef struct {
+	char kind[48];
+	char *canonical;    /* canonical JSON of {"kind","model","params"}: SI numbers rounded to
+	                       12 significant digits, defaults filled, keys sorted, compact */
+	char cache_key[65]; /* lowercase hex SHA-256 of canonical + "\n" + engine version */
+	char *label;        /* the request's label, or NULL; not part of the cache key */
+	double cost;        /* estimated work in seconds on one core (for admission) */
+} api_job_spec;
+
+/* Parses and validates a job request body (JSON bytes, need not be NUL-terminated).
+ * On success returns 0 and fills *out (caller frees with api_job_spec_free).
+ * On failure returns -1 and fills *err; *out is left empty. */
+int api_job_prepare(const char *body, size_t len, api_job_spec *out, api_error *err);
+void api_job_spec_free(api_job_spec *s);
+
+/* Runs a job from its canonical request (as produced by api_job_prepare).
+ * uploads_dir: where uploaded logs live (files named by their id), for identify.* kinds.
+ * ctl: cancel flag, deadline and progress for the engine (may be NULL).
+ * On success returns 0 and *result_json is a new NUL-terminated string (caller frees with
+ * free()). On failure returns -1 and fills *err (code "engine_error", "cancelled",
+ * "timeout", or "invalid_value" for what only shows at run time). */
+int api_job_run(const char *canonical, const char *uploads_dir, const eng_control *ctl,
+		char **result_json, api_error *err);
+
+/* The tabular parts of a result as CSV (header line, then rows). *csv: new string, caller
+ * frees. Returns 0, or -1 with *err (422 "no_table" when the kind has no table). */
+int api_result_csv(const char *kind, const char *result_json, char **csv, api_error *err);
+
+/* GET /api/v1/kinds: {"kinds":[{"kind","summary","params_schema","example"}...]}.
+ * Returns a borrowed, static string built once. */
+const char *api_kinds_json(void);
+
+/* Inspects an uploaded log (CSV or LAS 2.0, DESIGN 5.6) by streaming it, never whole in
+ * memory. On success returns 0 and *info_json is a new string
+ * {"format":"csv"|"las","columns":[{"name","unit"}...],"rows":N}; on failure -1 with *err
+ * (422 "invalid_log", the message naming the line and the column). */
+int api_log_inspect(const char *path, char **info_json, api_error *err);
+
+/* Engine and API version that enters every cache key. Static string. */
+const char *api_version(void);
+
+/* Fills err (helper for every layer): printf-style message. */
+void api_error_set(api_error *err, int http_status, const char *code, const char *path,
+		   const char *fmt, ...) __attribute__((format(printf, 5, 6)));
+
+/* JSON error body {"error":{"code","message","path"?}}: new string, caller frees. */
+char *api_error_json(const api_error *err);
+
+#endif

@@ -1,0 +1,38 @@
+#!/bin/sh
+# Runs every test program and script; each prints TAP-like lines ("ok - name" or
+# "not ok - name: why"). Ends with the line "N passed, N failed"; exits 1 on any failure.
+BUILD=${1:-build}
+export DRILLDYN_BIN="$BUILD/drilldyn"
+export DRILLDYN_CASES="${DRILLDYN_CASES:-$(cd "$(dirname "$0")/../.." && pwd)/shared/cases}"
+log=$(mktemp)
+status=0
+run() {
+  name=$1; shift
+  start=$(date +%s)
+  if ! timeout "${TEST_TIMEOUT:-600}" "$@" >"$log.one" 2>"$log.err"; then
+    if ! grep -q '^not ok' "$log.one"; then
+      echo "not ok - $name: exited with status $? $(tail -n 3 "$log.err" | tr '\n' ' ')" >>"$log.one"
+    fi
+  fi
+  cat "$log.one"
+  cat "$log.one" >>"$log"
+  grep -q '^not ok' "$log.one" && sed -n '1,40p' "$log.err" >&2
+  echo "# $name: $(( $(date +%s) - start )) s"
+}
+for t in "$BUILD"/tests/engine/test_* "$BUILD"/tests/api/test_*; do
+  [ -x "$t" ] || continue
+  run "$(basename "$t")" "$t"
+done
+for t in tests/http/test_*.py; do
+  [ -f "$t" ] || continue
+  run "$(basename "$t")" python3 "$t"
+done
+for t in tests/browser/test_*.mjs; do
+  [ -f "$t" ] || continue
+  run "$(basename "$t")" node "$t"
+done
+passed=$(grep -c '^ok' "$log")
+failed=$(grep -c '^not ok' "$log")
+rm -f "$log" "$log.one" "$log.err"
+echo "$passed passed, $failed failed"
+[ "$failed" -eq 0 ] && [ "$passed" -gt 0 ]
