@@ -1,0 +1,995 @@
+/* engine/idsm.c: the improved dynamic stiffness method on a chain of exact elements
+ * (chapter 2, DESIGN 3.1): exact condensation of the slave nodes node by node (Schur
+ * complements of element dynamic stiffness matrices, eq. 2.15-2.19 done without transfer
+ * matrix products), Wittrick-Williams counting, root refinement, mode recovery.
+ *
+ * Condensation sweep: walking from the top node to the bit, an "active" two-port Q couples
+ * the last master L to the current node j. At a slave j the next element E(j, j+1) is
+ * attached and node j is eliminated:
+ *   A = Q22 + E11 (free dofs of j),  Q11 -= Q12 A^-1 Q21,  Q12 = -Q12 A^-1 E12,
+ *   Q21 = -E21 A^-1 Q21,  Q22 = E22 - E21 A^-1 E12.
+ * At a master, Q is scattered into the restrained matrix and a new two-port starts. By
+ * Sylvester's law of inertia the negative eigenvalues of the eliminated pivots A plus those
+ * of the restrained matrix are the negative eigenvalues of the whole nodal matrix, which
+ * with the element clamped-clamped counts J0 gives the Wittrick-Williams count. */
+#include "idsm.h"
+
+#include <float.h>
+#include <lapacke.h>
+#include <math.h>
+#include <stdlib.h>
+#include <string.h>
+
+#define ND ENG_MAX_ND
+#define MAX_ROOT_ITER 200  /* bisection/secant steps per root: 2^-200 would be far past need */
+#define MAX_BRACKET_DOUBLINGS 80 /* upper bound search: 1 rad/s * 2^80 is past any physics */
+#define OMEGA_CEILING 1e9
+#define RIGID_FRACTION 1e-7 /* roots below this fraction of the band are rigid-body (0) */  /* rad/s: no drillstring analysis asks above this */
+
+typedef struct {
+	eng_element_dsm_fn dsm;
+	eng_element_shape_fn shape;
+	void *data;
+} chain_elem;
+
+typedef struct {
+	int node;
+	eng_nodal_fn fn;
+	void *data;
+} chain_nodal;
+
+struct eng_chain {
+	int nd, nn;
+	double *x;
+	chain_elem *el;
+	chain_nodal *nod;
+	int nnod, capnod;
+	unsigned *fixed;
+	unsigned char *master;
+	int pole_elem;
+	/* workspace */
+	eng_cplx *dg;  /* restrained matrix scratch for counting */
+	int dg_cap;
+};
+
+eng_chain *eng_chain_alloc(int nd, int nnodes)
+{
+	if (nd < 1 || nd > ND || nnodes < 1)
+		return NULL;
+	eng_chain *c = calloc(1, sizeof *c);
+	if (!c)
+		return NULL;
+	c->nd = nd;
+	c->nn = nnodes;
+	c->pole_elem = -1;
+	c->x = calloc((size_t)nnodes, sizeof *c->x);
+	c->el = calloc((size_t)nnodes, sizeof *c->el);
+	c->fixed = calloc((size_t)nnodes, sizeof *c->fixed);
+	c->master = calloc((size_t)nnodes, sizeof *c->master);
+	if (!c->x || !c->el || !c->fixed || !c->master) {
+		eng_chain_free(c);
+		return NULL;
+	}
+	return c;
+}
+
+void eng_chain_free(eng_chain *c)
+{
+	if (!c)
+		return;
+	if (c->el)
+		for (int i = 0; i < c->nn; i++)
+			free(c->el[i].data);
+	for (int i = 0; i < c->nnod; i++)
+		free(c->nod[i].data);
+	free(c->nod);
+	free(c->el);
+	free(c->x);
+	free(c->fixed);
+	free(c->master);
+	free(c->dg);
+	free(c);
+}
+
+int eng_chain_nd(const eng_chain *c) { return c->nd; }
+int eng_chain_nnodes(const eng_chain *c) { return c->nn; }
+
+int eng_chain_set_position(eng_chain *c, int node, double x)
+{
+	if (node < 0 || node >= c->nn || !isfinite(x))
+		return ENG_EINVAL;
+	c->x[node] = x;
+	return ENG_OK;
+}
+
+double eng_chain_position(const eng_chain *c, int node)
+{
+	return (node >= 0 && node < c->nn) ? c->x[node] : NAN;
+}
+
+static void *dup_data(const void *data, size_t size)
+{
+	void *p = malloc(size ? size : 1);
+	if (p && size)
+		memcpy(p, data, size);
+	return p;
+}
+
+int eng_chain_set_element(eng_chain *c, int i, eng_element_dsm_fn dsm, eng_element_shape_fn shape,
+			  const void *data, size_t size)
+{
+	if (i < 0 || i >= c->nn - 1 || !dsm)
+		return ENG_EINVAL;
+	void *p = dup_data(data, size);
+	if (!p)
+		return ENG_ENOMEM;
+	free(c->el[i].data);
+	c->el[i].dsm = dsm;
+	c->el[i].shape = shape;
+	c->el[i].data = p;
+	return ENG_OK;
+}
+
+int eng_chain_add_nodal(eng_chain *c, int node, eng_nodal_fn fn, const void *data, size_t size)
+{
+	if (node < 0 || node >= c->nn || !fn)
+		return ENG_EINVAL;
+	if (c->nnod == c->capnod) {
+		int cap = c->capnod ? 2 * c->capnod : 8;
+		chain_nodal *n = realloc(c->nod, (size_t)cap * sizeof *n);
+		if (!n)
+			return ENG_ENOMEM;
+		c->nod = n;
+		c->capnod = cap;
+	}
+	void *p = dup_data(data, size);
+	if (!p)
+		return ENG_ENOMEM;
+	c->nod[c->nnod++] = (chain_nodal){node, fn, p};
+	return ENG_OK;
+}
+
+int eng_chain_fix(eng_chain *c, int node, unsigned mask)
+{
+	if (node < 0 || node >= c->nn)
+		return ENG_EINVAL;
+	c->fixed[node] |= mask & ((1u << c->nd) - 1u);
+	return ENG_OK;
+}
+
+int eng_chain_set_master(eng_chain *c, int node)
+{
+	if (node < 0 || node >= c->nn)
+		return ENG_EINVAL;
+	c->master[node] = 1;
+	return ENG_OK;
+}
+
+static int free_dofs(const eng_chain *c, int node, int *idx)
+{
+	int m = 0;
+	for (int d = 0; d < c->nd; d++)
+		if (!(c->fixed[node] & (1u << d)))
+			idx[m++] = d;
+	return m;
+}
+
+int eng_chain_order(const eng_chain *c)
+{
+	int n = 0, idx[ND];
+	for (int j = 0; j < c->nn; j++)
+		if (c->master[j])
+			n += free_dofs(c, j, idx);
+	return n;
+}
+
+int eng_chain_master_dof(const eng_chain *c, int k, int *node, int *dof)
+{
+	int n = 0, idx[ND];
+	for (int j = 0; j < c->nn; j++) {
+		if (!c->master[j])
+			continue;
+		int m = free_dofs(c, j, idx);
+		if (k < n + m) {
+			*node = j;
+			*dof = idx[k - n];
+			return ENG_OK;
+		}
+		n += m;
+	}
+	return ENG_EINVAL;
+}
+
+int eng_chain_pole_element(const eng_chain *c) { return c->pole_elem; }
+
+/* ---- small dense helpers (column-major, leading dimension given) --------------------- */
+
+/* Adds the nodal terms of node j into the nd x nd block K (ld nd). */
+static int add_nodal(const eng_chain *c, int j, double omega, unsigned flags, eng_cplx *K, eng_cplx *dK)
+{
+	eng_cplx t[ND * ND], dt[ND * ND];
+	int nd = c->nd;
+	for (int i = 0; i < c->nnod; i++) {
+		if (c->nod[i].node != j)
+			continue;
+		memset(t, 0, sizeof t);
+		memset(dt, 0, sizeof dt);
+		int st = c->nod[i].fn(c->nod[i].data, omega, flags, t, dK ? dt : NULL);
+		if (st)
+			return st;
+		for (int k = 0; k < nd * nd; k++) {
+			K[k] += t[k];
+			if (dK)
+				dK[k] += dt[k];
+		}
+	}
+	return ENG_OK;
+}
+
+/* Inertia of a Hermitian m x m matrix from its Bunch-Kaufman factorisation: the number of
+ * negative eigenvalues. a is overwritten. Returns -1 when exactly singular, -2 on error. */
+static int hermitian_negatives(int m, eng_cplx *a, int lda)
+{
+	if (m == 0)
+		return 0;
+	if (m == 1) {
+		double v = creal(a[0]);
+		return v < 0 ? 1 : (v > 0 ? 0 : -1);
+	}
+	lapack_int ipiv[64];
+	eng_cplx work[256];
+	if (m > 64)
+		return -2;
+	lapack_int info = LAPACKE_zhetrf_work(LAPACK_COL_MAJOR, 'L', m, a, lda, ipiv, work, 256);
+	if (info < 0)
+		return -2;
+	if (info > 0)
+		return -1;
+	int neg = 0;
+	for (int k = 0; k < m;) {
+		if (ipiv[k] > 0) {
+			double d = creal(a[k + (size_t)k * lda]);
+			if (d < 0)
+				neg++;
+			k++;
+		} else {
+			/* 2x2 block: one eigenvalue of each sign when its determinant is negative. */
+			double a11 = creal(a[k + (size_t)k * lda]);
+			double a22 = creal(a[k + 1 + (size_t)(k + 1) * lda]);
+			eng_cplx a21 = a[k + 1 + (size_t)k * lda];
+			double det = a11 * a22 - creal(a21 * conj(a21));
+			if (det < 0)
+				neg += 1;
+			else if (a11 + a22 < 0)
+				neg += 2;
+			k += 2;
+		}
+	}
+	return neg;
+}
+
+/* Solves A X = B (A: m x m general, ld ND; B: m x nrhs, ld ND) in place. A is overwritten.
+ * Returns ENG_ESING when A is singular. */
+static int solve_small(int m, eng_cplx *A, int nrhs, eng_cplx *B)
+{
+	if (m == 0 || nrhs == 0)
+		return ENG_OK;
+	if (m == 1) {
+		if (A[0] == 0)
+			return ENG_ESING;
+		eng_cplx inv = 1.0 / A[0];
+		for (int r = 0; r < nrhs; r++)
+			B[(size_t)r * ND] *= inv;
+		return ENG_OK;
+	}
+	lapack_int ipiv[ND];
+	lapack_int info = LAPACKE_zgesv_work(LAPACK_COL_MAJOR, m, nrhs, A, ND, ipiv, B, ND);
+	if (info > 0)
+		return ENG_ESING;
+	return info < 0 ? ENG_ELAPACK : ENG_OK;
+}
+
+/* Index of the first restrained-matrix dof of master node j. */
+static int master_offset(const eng_chain *c, int j)
+{
+	int n = 0, idx[ND];
+	for (int i = 0; i < j; i++)
+		if (c->master[i])
+			n += free_dofs(c, i, idx);
+	return n;
+}
+
+/* Scatters the nd x nd block B (ld ND) at (node r, node s) of the restrained matrix. */
+static void scatter(const eng_chain *c, eng_cplx *Dg, int order, int r, int s, const eng_cplx *B)
+{
+	int ir[ND], is[ND];
+	int mr = free_dofs(c, r, ir), ms = free_dofs(c, s, is);
+	int orr = master_offset(c, r), os = master_offset(c, s);
+	for (int a = 0; a < mr; a++)
+		for (int b = 0; b < ms; b++)
+			Dg[(orr + a) + (size_t)(os + b) * order] += B[ir[a] + (size_t)is[b] * ND];
+}
+
+/* One condensation sweep. Dg: order x order (written). neg_pole: negatives of eliminated
+ * pivots plus element J0 (the count of the chain with its masters clamped). */
+static int sweep(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int order, int count,
+		 int *neg_pole)
+{
+	const int nd = c->nd, n2 = 2 * nd;
+	eng_cplx Q11[ND * ND], Q12[ND * ND], Q21[ND * ND], Q22[ND * ND];
+	eng_cplx E[4 * ND * ND];
+	int have_left = 0, L = -1, poles = 0;
+	unsigned fl = flags | (count ? ENG_WANT_J0 : 0);
+
+	memset(Dg, 0, sizeof(eng_cplx) * (size_t)order * (size_t)order);
+	memset(Q22, 0, sizeof Q22);
+	for (int j = 0; j < c->nn; j++) {
+		int st = add_nodal(c, j, omega, flags, Q22, NULL);
+		if (st)
+			return st;
+		int last = (j == c->nn - 1);
+		if (!last) {
+			int j0 = 0;
+			memset(E, 0, sizeof(eng_cplx) * (size_t)n2 * n2);
+			st = c->el[j].dsm(c->el[j].data, omega, fl, E, NULL, count ? &j0 : NULL);
+			if (st) {
+				c->pole_elem = j;
+				return st;
+			}
+			poles += j0;
+		}
+#define EB(r, s) (E[(r) + (size_t)(s) * n2])
+		if (c->master[j]) {
+			if (have_left) {
+				scatter(c, Dg, order, L, L, Q11);
+				scatter(c, Dg, order, L, j, Q12);
+				scatter(c, Dg, order, j, L, Q21);
+			}
+			scatter(c, Dg, order, j, j, Q22);
+			if (!last) {
+				have_left = 1;
+				L = j;
+				for (int a = 0; a < nd; a++)
+					for (int b = 0; b < nd; b++) {
+						Q11[a + b * ND] = EB(a, b);
+						Q12[a + b * ND] = EB(a, nd + b);
+						Q21[a + b * ND] = EB(nd + a, b);
+						Q22[a + b * ND] = EB(nd + a, nd + b);
+					}
+			}
+			continue;
+		}
+		/* slave node j: eliminate its free dofs */
+		int f[ND];
+		int m = free_dofs(c, j, f);
+		eng_cplx A[ND * ND], Ah[ND * ND], R[ND * 2 * ND];
+		for (int a = 0; a < m; a++)
+			for (int b = 0; b < m; b++)
+				A[a + b * ND] = Q22[f[a] + f[b] * ND] + (last ? 0 : EB(f[a], f[b]));
+		if (count) {
+			for (int a = 0; a < m; a++)
+				for (int b = 0; b < m; b++)
+					Ah[a + b * ND] = A[a + b * ND];
+			int neg = hermitian_negatives(m, Ah, ND);
+			if (neg == -1)
+				return ENG_ESING;
+			if (neg < 0)
+				return ENG_ELAPACK;
+			poles += neg;
+		}
+		/* right-hand sides: [Q21_f (m x nd) | E12_f (m x nd)] */
+		int nr = 0;
+		if (have_left) {
+			for (int b = 0; b < nd; b++)
+				for (int a = 0; a < m; a++)
+					R[a + (size_t)b * ND] = Q21[f[a] + b * ND];
+			nr += nd;
+		}
+		if (!last) {
+			for (int b = 0; b < nd; b++)
+				for (int a = 0; a < m; a++)
+					R[a + (size_t)(nr + b) * ND] = EB(f[a], nd + b);
+			nr += nd;
+		}
+		st = solve_small(m, A, nr, R);
+		if (st)
+			return st;
+		const eng_cplx *XQ = R;                        /* A^-1 Q21_f */
+		const eng_cplx *XE = R + (have_left ? nd * ND : 0); /* A^-1 E12_f */
+		eng_cplx nQ11[ND * ND] = {0}, nQ12[ND * ND], nQ21[ND * ND], nQ22[ND * ND];
+		if (have_left) {
+			for (int a = 0; a < nd; a++)
+				for (int b = 0; b < nd; b++) {
+					eng_cplx s11 = 0, s12 = 0;
+					for (int k = 0; k < m; k++) {
+						s11 += Q12[a + f[k] * ND] * XQ[k + b * ND];
+						if (!last)
+							s12 += Q12[a + f[k] * ND] * XE[k + b * ND];
+					}
+					nQ11[a + b * ND] = Q11[a + b * ND] - s11;
+					nQ12[a + b * ND] = -s12;
+				}
+		}
+		if (!last) {
+			for (int a = 0; a < nd; a++)
+				for (int b = 0; b < nd; b++) {
+					eng_cplx s21 = 0, s22 = 0;
+					for (int k = 0; k < m; k++) {
+						if (have_left)
+							s21 += EB(nd + a, f[k]) * XQ[k + b * ND];
+						s22 += EB(nd + a, f[k]) * XE[k + b * ND];
+					}
+					nQ21[a + b * ND] = -s21;
+					nQ22[a + b * ND] = EB(nd + a, nd + b) - s22;
+				}
+		}
+		if (have_left) {
+			memcpy(Q11, nQ11, sizeof Q11);
+			if (!last) {
+				memcpy(Q12, nQ12, sizeof Q12);
+				memcpy(Q21, nQ21, sizeof Q21);
+			}
+		}
+		if (!last)
+			memcpy(Q22, nQ22, sizeof Q22);
+		else if (have_left)
+			scatter(c, Dg, order, L, L, Q11);
+#undef EB
+	}
+	if (neg_pole)
+		*neg_pole = poles;
+	return ENG_OK;
+}
+
+/* Restrained matrix with both parts of the count: the pole count P (masters clamped) and
+ * the negatives of Dg. */
+static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int *pole, int *dgneg)
+{
+	int order = eng_chain_order(c);
+	int count = pole || dgneg;
+	int p = 0;
+	c->pole_elem = -1;
+	int st = sweep(c, omega, flags, Dg, order, count, &p);
+	if (st)
+		return st;
+	if (pole)
+		*pole = p;
+	if (dgneg) {
+		eng_cplx *tmp = malloc(sizeof(eng_cplx) * (size_t)(order ? order * order : 1));
+		if (!tmp)
+			return ENG_ENOMEM;
+		memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
+		int neg = order > 64 ? -2 : hermitian_negatives(order, tmp, order);
+		if (neg == -2) {
+			/* large restrained matrices: inertia from the eigenvalues */
+			memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
+			double *w = malloc(sizeof(double) * (size_t)order);
+			if (!w) {
+				free(tmp);
+				return ENG_ENOMEM;
+			}
+			lapack_int info = LAPACKE_zheev(LAPACK_COL_MAJOR, 'N', 'L', order, tmp, order, w);
+			neg = 0;
+			for (int i = 0; i < order; i++)
+				if (w[i] < 0)
+					neg++;
+			free(w);
+			if (info) {
+				free(tmp);
+				return ENG_ELAPACK;
+			}
+		}
+		free(tmp);
+		if (neg == -1)
+			return ENG_ESING;
+		*dgneg = neg;
+	}
+	return ENG_OK;
+}
+
+int eng_chain_restrained(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int *count)
+{
+	if (!isfinite(omega) || !Dg)
+		return ENG_EINVAL;
+	if (count && !(flags & ENG_UNDAMPED))
+		return ENG_EINVAL;
+	int p = 0, s = 0;
+	int st = restrained2(c, omega, flags, Dg, count ? &p : NULL, count ? &s : NULL);
+	if (!st && count)
+		*count = p + s;
+	return st;
+}
+
+static int ensure_dg(eng_chain *c, int order)
+{
+	if (c->dg && order * order <= c->dg_cap)
+		return ENG_OK;
+	eng_cplx *p = realloc(c->dg, sizeof(eng_cplx) * (size_t)(order * order + 1));
+	if (!p)
+		return ENG_ENOMEM;
+	c->dg = p;
+	c->dg_cap = order * order;
+	return ENG_OK;
+}
+
+/* Count at omega, moving omega off an exact pole by a few ulps-worth of relative steps. */
+static int count_split(eng_chain *c, double *omega, int *pole, int *dgneg)
+{
+	int st = ensure_dg(c, eng_chain_order(c));
+	if (st)
+		return st;
+	double w = *omega;
+	for (int k = 0; k < 8; k++) {
+		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg);
+		if (st != ENG_ESING)
+			break;
+		w = *omega * (1 + 1e-14 * (double)(1 << k)) + (*omega == 0 ? 1e-300 : 0);
+	}
+	*omega = w;
+	return st;
+}
+
+int eng_chain_count(eng_chain *c, double omega, int *count)
+{
+	int p, s;
+	double w = omega;
+	int st = count_split(c, &w, &p, &s);
+	if (!st)
+		*count = p + s;
+	return st;
+}
+
+/* The i-th smallest eigenvalue (0-based) of the restrained matrix at omega. */
+static int dg_eigenvalue(eng_chain *c, double omega, int i, double *lambda)
+{
+	int order = eng_chain_order(c);
+	int st = ensure_dg(c, order);
+	if (st)
+		return st;
+	st = restrained2(c, omega, ENG_UNDAMPED, c->dg, NULL, NULL);
+	if (st)
+		return st;
+	if (order == 1) {
+		*lambda = creal(c->dg[0]);
+		return ENG_OK;
+	}
+	double w[64];
+	double *wp = order <= 64 ? w : malloc(sizeof(double) * (size_t)order);
+	if (!wp)
+		return ENG_ENOMEM;
+	lapack_int info = LAPACKE_zheev(LAPACK_COL_MAJOR, 'N', 'L', order, c->dg, order, wp);
+	if (!info)
+		*lambda = wp[i];
+	if (wp != w)
+		free(wp);
+	return info ? ENG_ELAPACK : ENG_OK;
+}
+
+/* Refines the root in [lo, hi] where J(lo) = jlo < k <= J(hi).
+ * Strategy: bisect on the count until the bracket holds no pole of the condensation
+ * (the clamped-masters count is equal at both ends) and the restrained matrix accounts for
+ * the jump; then a safeguarded secant (Illinois) on its eigenvalue crossing zero, which is
+ * continuous and decreasing there. Falls back to bisection of the count. */
+static int refine_root(eng_chain *c, int k, double lo, double hi, double rtol, const eng_control *ctl,
+		       double *root)
+{
+	int plo, slo, phi, shi, st;
+	double a = lo, b = hi;
+	if ((st = count_split(c, &a, &plo, &slo)) || (st = count_split(c, &b, &phi, &shi)))
+		return st;
+	for (int it = 0; it < MAX_ROOT_ITER; it++) {
+		if ((st = eng_control_check(ctl)))
+			return st;
+		if (b - a <= rtol * b) {
+			*root = 0.5 * (a + b);
+			return ENG_OK;
+		}
+		if (plo == phi && shi > slo) {
+			/* index of the eigenvalue whose crossing is the k-th root */
+			int idx = slo + (k - (plo + slo)) - 1;
+			double fa, fb;
+			if ((st = dg_eigenvalue(c, a, idx, &fa)) || (st = dg_eigenvalue(c, b, idx, &fb)))
+				goto bisect;
+			if (!(fa > 0 && fb <= 0))
+				goto bisect;
+			int side = 0;
+			for (int s = 0; s < MAX_ROOT_ITER; s++) {
+				if ((st = eng_control_check(ctl)))
+					return st;
+				if (b - a <= rtol * b || fb == 0) {
+					*root = fb == 0 ? b : 0.5 * (a + b);
+					return ENG_OK;
+				}
+				double m = (a * fb - b * fa) / (fb - fa);
+				if (!(m > a && m < b))
+					m = 0.5 * (a + b);
+				/* keep the new point off the bracket ends so the bracket shrinks */
+				double guard = 0.25 * rtol * b;
+				if (m - a < guard)
+					m = a + guard;
+				if (b - m < guard)
+					m = b - guard;
+				double fm;
+				st = dg_eigenvalue(c, m, idx, &fm);
+				if (st == ENG_ESING) {
+					m = 0.5 * (a + b);
+					st = dg_eigenvalue(c, m, idx, &fm);
+				}
+				if (st)
+					return st;
+				if (fm > 0) {
+					a = m;
+					fa = fm;
+					if (side == -1)
+						fb *= 0.5;
+					side = -1;
+				} else {
+					b = m;
+					fb = fm;
+					if (side == 1)
+						fa *= 0.5;
+					side = 1;
+				}
+			}
+			return ENG_EMAXITER;
+		}
+	bisect:;
+		double m = 0.5 * (a + b);
+		int pm, sm;
+		if ((st = count_split(c, &m, &pm, &sm)))
+			return st;
+		if (pm + sm < k) {
+			a = m;
+			plo = pm;
+			slo = sm;
+		} else {
+			b = m;
+			phi = pm;
+			shi = sm;
+		}
+	}
+	return ENG_EMAXITER;
+}
+
+int eng_chain_roots(eng_chain *c, double omega_max, int nmax, double rtol, const eng_control *ctl,
+		    double *roots, int *nroots, int *count_below)
+{
+	int st = ENG_OK, J;
+	double *lo = NULL, *hi = NULL;
+	if (nmax < 1 || !roots || !nroots || !isfinite(omega_max))
+		return ENG_EINVAL;
+	if (rtol <= 0)
+		rtol = 1e-10;
+	*nroots = 0;
+	double top = omega_max;
+	if (top > 0) {
+		if ((st = eng_chain_count(c, top, &J)))
+			return st;
+	} else {
+		top = 1.0;
+		for (int i = 0;; i++) {
+			if ((st = eng_chain_count(c, top, &J)))
+				return st;
+			if (J >= nmax)
+				break;
+			if (i == MAX_BRACKET_DOUBLINGS || top > OMEGA_CEILING)
+				return ENG_ERANGE;
+			top *= 2;
+		}
+	}
+	if (count_below)
+		*count_below = J;
+	int n = J < nmax ? J : nmax;
+	if (n == 0)
+		return ENG_OK;
+	/* zero-frequency (rigid-body) modes: those counted below a tiny fraction of the band */
+	double floor_w = top * 1e-13;
+	int z;
+	if ((st = eng_chain_count(c, floor_w, &z)))
+		return st;
+	lo = malloc(sizeof(double) * (size_t)n);
+	hi = malloc(sizeof(double) * (size_t)n);
+	if (!lo || !hi) {
+		st = ENG_ENOMEM;
+		goto out;
+	}
+	for (int k = 0; k < n; k++) {
+		lo[k] = floor_w;
+		hi[k] = top;
+	}
+	for (int k = 0; k < n && k < z; k++)
+		roots[k] = 0;
+	for (int k = z; k < n; k++) {
+		/* narrow every remaining bracket with the counts already known (multi-root WW) */
+		while (hi[k] - lo[k] > 0.05 * hi[k]) {
+			if ((st = eng_control_check(ctl)))
+				goto out;
+			double m = 0.5 * (lo[k] + hi[k]);
+			int jm;
+			if ((st = eng_chain_count(c, m, &jm)))
+				goto out;
+			for (int q = k; q < n; q++) {
+				if (jm >= q + 1 && m < hi[q])
+					hi[q] = m;
+				if (jm < q + 1 && m > lo[q])
+					lo[q] = m;
+			}
+		}
+		if ((st = refine_root(c, k + 1, lo[k], hi[k], rtol, ctl, &roots[k])))
+			goto out;
+		for (int q = k + 1; q < n; q++)
+			if (lo[q] < roots[k] * (1 - rtol))
+				lo[q] = roots[k] * (1 - rtol);
+		eng_control_progress(ctl, (double)(k + 1) / (double)n);
+	}
+	/* A rigid-body mode sits at zero, where the count is decided by round-off (the pivots
+	 * are -w^2 M against eps K): a root below RIGID_FRACTION of the band is that mode. */
+	for (int k = 0; k < n; k++)
+		if (roots[k] < RIGID_FRACTION * top)
+			roots[k] = 0;
+	/* a multiple root is found once per multiplicity: keep them ordered */
+	for (int k = 1; k < n; k++)
+		if (roots[k] < roots[k - 1])
+			roots[k] = roots[k - 1];
+out:
+	if (!st)
+		*nroots = n;
+	free(lo);
+	free(hi);
+	return st;
+}
+
+/* ---- full nodal system: banded assembly, solve, mode recovery ------------------------ */
+
+typedef struct {
+	int n, kl, ku, ldab;
+	int *map; /* nn*nd: free dof index or -1 */
+	eng_cplx *ab;
+	lapack_int *ipiv;
+} band;
+
+static void band_free(band *b)
+{
+	free(b->map);
+	free(b->ab);
+	free(b->ipiv);
+}
+
+static int band_alloc(const eng_chain *c, band *b)
+{
+	memset(b, 0, sizeof *b);
+	int nd = c->nd, tot = c->nn * nd;
+	b->map = malloc(sizeof(int) * (size_t)tot);
+	if (!b->map)
+		return ENG_ENOMEM;
+	int n = 0;
+	for (int j = 0; j < c->nn; j++)
+		for (int d = 0; d < nd; d++)
+			b->map[j * nd + d] = (c->fixed[j] & (1u << d)) ? -1 : n++;
+	b->n = n;
+	b->kl = b->ku = 2 * nd - 1;
+	b->ldab = 2 * b->kl + b->ku + 1;
+	b->ab = calloc((size_t)b->ldab * (size_t)(n ? n : 1), sizeof(eng_cplx));
+	b->ipiv = malloc(sizeof(lapack_int) * (size_t)(n ? n : 1));
+	if (!b->ab || !b->ipiv) {
+		band_free(b);
+		return ENG_ENOMEM;
+	}
+	return ENG_OK;
+}
+
+static void band_add(band *b, int gi, int gj, eng_cplx v)
+{
+	int i = b->map[gi], j = b->map[gj];
+	if (i < 0 || j < 0)
+		return;
+	b->ab[(size_t)(b->kl + b->ku + i - j) + (size_t)j * b->ldab] += v;
+}
+
+/* Assembles the full nodal dynamic stiffness (and, when mass != NULL, -dD/d(omega) summed
+ * as a quadratic form later: not stored here). */
+static int band_assemble(eng_chain *c, band *b, double omega, unsigned flags)
+{
+	int nd = c->nd, n2 = 2 * nd;
+	eng_cplx E[4 * ND * ND], K[ND * ND];
+	c->pole_elem = -1;
+	for (int j = 0; j + 1 < c->nn; j++) {
+		memset(E, 0, sizeof(eng_cplx) * (size_t)n2 * n2);
+		int st = c->el[j].dsm(c->el[j].data, omega, flags, E, NULL, NULL);
+		if (st) {
+			c->pole_elem = j;
+			return st;
+		}
+		for (int r = 0; r < n2; r++)
+			for (int s = 0; s < n2; s++)
+				band_add(b, j * nd + r, j * nd + s, E[r + s * n2]);
+	}
+	for (int j = 0; j < c->nn; j++) {
+		memset(K, 0, sizeof K);
+		int st = add_nodal(c, j, omega, flags, K, NULL);
+		if (st)
+			return st;
+		for (int r = 0; r < nd; r++)
+			for (int s = 0; s < nd; s++)
+				band_add(b, j * nd + r, j * nd + s, K[r + s * ND]);
+	}
+	return ENG_OK;
+}
+
+int eng_chain_solve(eng_chain *c, double omega, unsigned flags, const eng_cplx *f, eng_cplx *u)
+{
+	band b;
+	int st = band_alloc(c, &b);
+	if (st)
+		return st;
+	int tot = c->nn * c->nd;
+	eng_cplx *rhs = malloc(sizeof(eng_cplx) * (size_t)(b.n ? b.n : 1));
+	if (!rhs) {
+		st = ENG_ENOMEM;
+		goto out;
+	}
+	if ((st = band_assemble(c, &b, omega, flags)))
+		goto out;
+	for (int g = 0; g < tot; g++)
+		if (b.map[g] >= 0)
+			rhs[b.map[g]] = f[g];
+	lapack_int info = LAPACKE_zgbsv(LAPACK_COL_MAJOR, b.n, b.kl, b.ku, 1, b.ab, b.ldab, b.ipiv, rhs, b.n);
+	if (info > 0) {
+		st = ENG_ESING;
+		goto out;
+	}
+	if (info < 0) {
+		st = ENG_ELAPACK;
+		goto out;
+	}
+	for (int g = 0; g < tot; g++)
+		u[g] = b.map[g] >= 0 ? rhs[b.map[g]] : 0;
+out:
+	free(rhs);
+	band_free(&b);
+	return st;
+}
+
+/* u^H (-dD/d(omega^2)) u over all elements and nodal terms (eq. 2.14a, 2.14b). */
+static int modal_mass(eng_chain *c, double omega, const eng_cplx *u, double *mass)
+{
+	int nd = c->nd, n2 = 2 * nd;
+	eng_cplx E[4 * ND * ND], dE[4 * ND * ND], K[ND * ND], dK[ND * ND];
+	/* -dD/d(w^2) = -(dD/dw) / (2w); at w = 0 the limit is taken at a tiny w */
+	double w = omega > 0 ? omega : 1e-6;
+	eng_cplx q = 0;
+	for (int j = 0; j + 1 < c->nn; j++) {
+		memset(dE, 0, sizeof(eng_cplx) * (size_t)n2 * n2);
+		int st = c->el[j].dsm(c->el[j].data, w, ENG_UNDAMPED, E, dE, NULL);
+		if (st)
+			return st;
+		const eng_cplx *ue = u + (size_t)j * nd;
+		for (int r = 0; r < n2; r++)
+			for (int s = 0; s < n2; s++)
+				q += conj(ue[r]) * dE[r + s * n2] * ue[s];
+	}
+	for (int j = 0; j < c->nn; j++) {
+		memset(K, 0, sizeof K);
+		memset(dK, 0, sizeof dK);
+		int st = add_nodal(c, j, w, ENG_UNDAMPED, K, dK);
+		if (st)
+			return st;
+		const eng_cplx *un = u + (size_t)j * nd;
+		for (int r = 0; r < nd; r++)
+			for (int s = 0; s < nd; s++)
+				q += conj(un[r]) * dK[r + s * ND] * un[s];
+	}
+	*mass = -creal(q) / (2 * w);
+	return ENG_OK;
+}
+
+int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double *mass)
+{
+	band b;
+	int st = band_alloc(c, &b);
+	if (st)
+		return st;
+	int tot = c->nn * c->nd;
+	eng_cplx *x = malloc(sizeof(eng_cplx) * (size_t)(b.n ? b.n : 1));
+	if (!x) {
+		st = ENG_ENOMEM;
+		goto out;
+	}
+	if (b.n == 0) {
+		st = ENG_EINVAL;
+		goto out;
+	}
+	/* Inverse iteration at the root: the LU of a nearly singular banded matrix; an exactly
+	 * zero pivot is moved off by a relative shift of the frequency. */
+	double w = omega;
+	lapack_int info = 0;
+	for (int k = 0; k < 6; k++) {
+		memset(b.ab, 0, sizeof(eng_cplx) * (size_t)b.ldab * b.n);
+		if ((st = band_assemble(c, &b, w, ENG_UNDAMPED)))
+			goto out;
+		info = LAPACKE_zgbtrf(LAPACK_COL_MAJOR, b.n, b.n, b.kl, b.ku, b.ab, b.ldab, b.ipiv);
+		if (info <= 0)
+			break;
+		/* a zero (rigid-body) root has no relative scale: grow an absolute shift; the
+		 * shape error is of order w^2 M / K, far below what is reported */
+		w = omega > 0 ? omega * (1 + 1e-13 * (double)(1 << (2 * k))) : 1e-9 * pow(100.0, k);
+	}
+	if (info != 0) {
+		st = info > 0 ? ENG_ESING : ENG_ELAPACK;
+		goto out;
+	}
+	for (int i = 0; i < b.n; i++)
+		x[i] = 1.0 + 0.5 * cos(1.2345 * i + 0.3);
+	for (int it = 0; it < 3; it++) {
+		info = LAPACKE_zgbtrs(LAPACK_COL_MAJOR, 'N', b.n, b.kl, b.ku, 1, b.ab, b.ldab, b.ipiv, x, b.n);
+		if (info) {
+			st = ENG_ELAPACK;
+			goto out;
+		}
+		double nrm = 0;
+		for (int i = 0; i < b.n; i++)
+			nrm = fmax(nrm, cabs(x[i]));
+		if (!(nrm > 0) || !isfinite(nrm)) {
+			st = ENG_ESING;
+			goto out;
+		}
+		for (int i = 0; i < b.n; i++)
+			x[i] /= nrm;
+	}
+	for (int g = 0; g < tot; g++)
+		u[g] = b.map[g] >= 0 ? x[b.map[g]] : 0;
+	/* normalise: largest |u| of dof_norm is 1, real positive */
+	int gmax = -1;
+	double amax = 0;
+	for (int j = 0; j < c->nn; j++) {
+		int g = j * c->nd + (dof_norm >= 0 && dof_norm < c->nd ? dof_norm : 0);
+		if (cabs(u[g]) > amax) {
+			amax = cabs(u[g]);
+			gmax = g;
+		}
+	}
+	if (gmax < 0) {
+		for (int g = 0; g < tot; g++)
+			if (cabs(u[g]) > amax) {
+				amax = cabs(u[g]);
+				gmax = g;
+			}
+	}
+	eng_cplx scale = conj(u[gmax]) / (amax * amax);
+	for (int g = 0; g < tot; g++)
+		u[g] *= scale;
+	if (mass)
+		st = modal_mass(c, omega, u, mass);
+out:
+	free(x);
+	band_free(&b);
+	return st;
+}
+
+int eng_chain_shape_at(const eng_chain *c, double omega, unsigned flags, const eng_cplx *u, double x,
+		       int dof, eng_cplx *value)
+{
+	int nd = c->nd;
+	if (dof < 0 || dof >= nd || !isfinite(x))
+		return ENG_EINVAL;
+	double len = c->x[c->nn - 1] - c->x[0];
+	double tol = 1e-12 * fmax(1.0, fabs(len));
+	for (int j = 0; j < c->nn; j++)
+		if (fabs(c->x[j] - x) <= tol) {
+			*value = u[(size_t)j * nd + dof];
+			return ENG_OK;
+		}
+	for (int j = 0; j + 1 < c->nn; j++) {
+		if (x > c->x[j] && x < c->x[j + 1]) {
+			if (!c->el[j].shape)
+				return ENG_EINVAL;
+			eng_cplx out[ND];
+			int st = c->el[j].shape(c->el[j].data, omega, flags, x - c->x[j], u + (size_t)j * nd, out);
+			if (st)
+				return st;
+			*value = out[dof];
+			return ENG_OK;
+		}
+	}
+	return ENG_EINVAL;
+}
