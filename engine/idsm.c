@@ -455,7 +455,8 @@ static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg,
 	if (pole)
 		*pole = p;
 	if (dgneg) {
-		eng_cplx *tmp = malloc(sizeof(eng_cplx) * (size_t)(order ? order * order : 1));
+		eng_cplx small[16 * 16];
+		eng_cplx *tmp = order <= 16 ? small : malloc(sizeof(eng_cplx) * (size_t)order * order);
 		if (!tmp)
 			return ENG_ENOMEM;
 		memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
@@ -475,11 +476,13 @@ static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg,
 					neg++;
 			free(w);
 			if (info) {
-				free(tmp);
+				if (tmp != small)
+					free(tmp);
 				return ENG_ELAPACK;
 			}
 		}
-		free(tmp);
+		if (tmp != small)
+			free(tmp);
 		if (neg == -1)
 			return ENG_ESING;
 		*dgneg = neg;

@@ -1,0 +1,8 @@
+#!/bin/sh
+# make bench: every bench program, then the HTTP throughput bench against a live server.
+BUILD=${1:-build}
+for b in "$BUILD"/bench/*; do
+  [ -x "$b" ] && "$b"
+done
+[ -f bench/http_bench.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/http_bench.py
+exit 0
