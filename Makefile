@@ -57,9 +57,9 @@ $(BUILD)/tests/engine/%: tests/engine/%.c $(BUILD)/libengine.a tests/check.h
 $(BUILD)/tests/api/%: tests/api/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a tests/check.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Iengine -Iapi -Itests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
-$(BUILD)/bench/%: bench/%.c $(BUILD)/libengine.a
+$(BUILD)/bench/%: bench/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Iengine -Itests -o $@ $< $(BUILD)/libengine.a $(LDFLAGS) $(ENGINE_LIBS)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Iengine -Iapi -Itests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
 
 # engine/ sees no HTTP, JSON or SQLite; api/ sees no HTTP or SQLite (DESIGN 2).
 check-layering:

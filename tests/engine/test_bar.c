@@ -338,7 +338,6 @@ static void test_shock_sub_and_damping(void)
 {
 	/* A spring between two rigid masses: the 2-DOF closed form through a zero-length element */
 	eng_section s[2];
-	table31(s);
 	s[0] = sec(0.01, 0.2, 0.05);
 	s[1] = sec(0.01, 0.2, 0.05);
 	/* (almost) massless, very stiff bar; masses 1000 kg top (free) and 500 kg at the bit */
