@@ -1,0 +1,64 @@
+/* api/error.c: the api_error a client sees ({"error":{"code","message","path"}}) and the
+ * mapping of engine statuses to it. */
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api_int.h"
+
+void api_error_set(api_error *err, int http_status, const char *code, const char *path, const char *fmt, ...)
+{
+	va_list ap;
+	if (!err)
+		return;
+	err->http_status = http_status;
+	snprintf(err->code, sizeof err->code, "%s", code ? code : "");
+	snprintf(err->path, sizeof err->path, "%s", path ? path : "");
+	api_utf8_trim(err->path);
+	va_start(ap, fmt);
+	vsnprintf(err->message, sizeof err->message, fmt, ap);
+	va_end(ap);
+	api_utf8_trim(err->message);
+}
+
+/* Builds the body with plain malloc (the contract says caller frees with free()), so it
+ * works even when jansson's allocator is failing: this is the answer to an out-of-memory. */
+char *api_error_json(const api_error *err)
+{
+	api_buf b;
+	const char *fields[3] = {err->code, err->message, err->path};
+	const char *names[3] = {"code", "message", "path"};
+	api_buf_init(&b, 4096);
+	api_buf_printf(&b, "{\"error\":{");
+	for (int f = 0; f < 3; f++) {
+		if (f == 2 && err->path[0] == '\0')
+			break;
+		api_buf_printf(&b, "%s\"%s\":\"", f ? "," : "", names[f]);
+		for (const unsigned char *c = (const unsigned char *)fields[f]; *c; c++) {
+			if (*c == '"' || *c == '\\')
+				api_buf_printf(&b, "\\%c", *c);
+			else if (*c < 0x20)
+				api_buf_printf(&b, "\\u%04x", *c);
+			else
+				api_buf_append(&b, (const char *)c, 1);
+		}
+		api_buf_append(&b, "\"", 1);
+	}
+	api_buf_printf(&b, "}}");
+	return api_buf_steal(&b);
+}
+
+void api_error_engine(api_error *err, int status, const char *what)
+{
+	if (status == ENG_ECANCEL)
+		api_error_set(err, 500, "cancelled", "", "%s: the job was cancelled", what);
+	else if (status == ENG_ETIME)
+		api_error_set(err, 500, "timeout", "", "%s: the job ran past its deadline", what);
+	else if (status == ENG_ENOMEM)
+		api_error_set(err, 500, "engine_error", "", "%s: %s", what, eng_strerror(status));
+	else if (status == ENG_ERANGE || status == ENG_EUNSUPPORTED || status == ENG_EINVAL)
+		api_error_set(err, 422, "engine_error", "", "%s: %s", what, eng_strerror(status));
+	else
+		api_error_set(err, 500, "engine_error", "", "%s: %s", what, eng_strerror(status));
+}

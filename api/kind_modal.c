@@ -1,0 +1,309 @@
+/* api/kind_modal.c: kinds modal.axial and modal.torsional: natural frequencies, shapes,
+ * modal masses and stiffnesses of the bar model (thesis ch. 3) through eng_modal_bar.
+ *
+ * What the kinds use of the model: sections (E, G, density), shock subs (their axial or
+ * torsional spring-damper), masses (mass or inertia), top and bit ends of the field, bit
+ * mass (axial) or inertia (torsional). What they ignore, listed in the result's "ignored":
+ * the other field's ends and component values, lateral boundaries, stabilizers (lateral
+ * springs: they only place a node), mud (its added mass, eq. 4.12, is lateral), curvature,
+ * and damping (natural frequencies are those of the undamped string).
+ * A string free at both ends (no spring, nothing fixed) is refused: its 0 Hz rigid-body
+ * mode makes the restrained matrix singular (the engine answers ENG_ESING). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "bar.h"
+#include "kinds.h"
+#include "units.h"
+
+const char api_modal_bar_schema[] =
+    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+    "\"additionalProperties\":false,\"properties\":{"
+    "\"modes\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":200,\"default\":10,"
+    "\"description\":\"how many natural frequencies, lowest first\"},"
+    "\"max_frequency\":{\"type\":[\"number\",\"string\",\"null\"],\"default\":null,"
+    "\"description\":\"upper end of the band (a frequency: Hz, kHz, rad/s, rpm; a number is "
+    "Hz; at most 1000 Hz); modes above it are not reported\"},"
+    "\"shape_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":5001,\"default\":201,"
+    "\"description\":\"points of each mode shape along the string; modes x shape_points "
+    "<= 200000\"}}}";
+
+const char api_modal_axial_example[] =
+    "{\"kind\":\"modal.axial\",\"model\":{"
+    "\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\","
+    "\"density\":\"7800 kg/m3\",\"poisson_ratio\":0.3},"
+    "\"sections\":["
+    "{\"name\":\"s1\",\"length\":\"5 m\",\"outer_diameter\":\"12 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s2\",\"length\":\"5 m\",\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s3\",\"length\":\"200 m\",\"outer_diameter\":\"5 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s4\",\"length\":\"200 m\",\"outer_diameter\":\"6 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s5\",\"length\":\"50 m\",\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s6\",\"length\":\"40 m\",\"outer_diameter\":\"9 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s7\",\"length\":\"30 m\",\"outer_diameter\":\"11 in\",\"inner_diameter\":\"2.8 in\"}],"
+    "\"top\":{\"axial\":{\"mass\":\"23765 kg\",\"stiffness\":\"1e7 N/m\",\"damping\":\"40000 N*s/m\"}},"
+    "\"bit\":{\"axial\":\"free\"}},"
+    "\"params\":{\"modes\":7,\"max_frequency\":\"30 Hz\"}}";
+
+const char api_modal_torsional_example[] =
+    "{\"kind\":\"modal.torsional\",\"model\":{"
+    "\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\","
+    "\"density\":\"7800 kg/m3\",\"poisson_ratio\":0.3},"
+    "\"sections\":["
+    "{\"name\":\"s1\",\"length\":\"5 m\",\"outer_diameter\":\"12 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s2\",\"length\":\"5 m\",\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s3\",\"length\":\"200 m\",\"outer_diameter\":\"5 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s4\",\"length\":\"200 m\",\"outer_diameter\":\"6 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s5\",\"length\":\"50 m\",\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s6\",\"length\":\"40 m\",\"outer_diameter\":\"9 in\",\"inner_diameter\":\"2.8 in\"},"
+    "{\"name\":\"s7\",\"length\":\"30 m\",\"outer_diameter\":\"11 in\",\"inner_diameter\":\"2.8 in\"}],"
+    "\"top\":{\"torsional\":{\"inertia\":\"2000 kg*m2\",\"stiffness\":\"400 N*m/rad\","
+    "\"damping\":\"8000 N*m*s/rad\"}},"
+    "\"bit\":{\"torsional\":\"free\"}},"
+    "\"params\":{\"modes\":7,\"max_frequency\":\"17 Hz\"}}";
+
+static eng_field kind_field(const api_kind *k)
+{
+	return *(const eng_field *)k->data;
+}
+
+int api_modal_bar_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			    api_error *err)
+{
+	static const char *const keys[] = {"modes", "max_frequency", "shape_points", NULL};
+	api_path p;
+	int modes, points;
+	double fmax = 0;
+	const json_t *fv;
+	*canon = NULL;
+	api_path_init(&p, "params");
+	if (params && api_check_object(params, keys, &p, err) != 0)
+		return -1;
+	if (api_get_int(params, "modes", API_DEFAULT_MODES, 1, API_MAX_MODES, &p, &modes, err) != 0 ||
+	    api_get_int(params, "shape_points", API_DEFAULT_SHAPE_POINTS, API_MIN_SHAPE_POINTS,
+			API_MAX_SHAPE_POINTS, &p, &points, err) != 0)
+		return -1;
+	fv = json_object_get(params, "max_frequency");
+	if (fv && !json_is_null(fv)) {
+		size_t old = api_path_key(&p, "max_frequency");
+		char echo[96];
+		int rc = api_quantity(fv, API_DIM_FREQUENCY, 0, p.s, &fmax, err);
+		api_quantity_echo(fv, API_DIM_FREQUENCY, echo, sizeof echo);
+		if (rc == 0 && !(fmax > 0)) {
+			api_error_set(err, 422, "invalid_value", p.s, "%s must be greater than 0 Hz (got %s)",
+				      p.s, echo);
+			rc = -1;
+		} else if (rc == 0 && fmax > API_MAX_FREQUENCY_BAR_HZ) {
+			api_error_set(err, 422, "limit_exceeded", p.s,
+				      "%s must be at most %g Hz for %s (got %s)", p.s,
+				      API_MAX_FREQUENCY_BAR_HZ, k->name, echo);
+			rc = -1;
+		}
+		api_path_pop(&p, old);
+		if (rc != 0)
+			return -1;
+	}
+	if ((long)modes * points > API_MAX_SHAPE_VALUES) {
+		size_t old = api_path_key(&p, "shape_points");
+		api_error_set(err, 422, "limit_exceeded", p.s,
+			      "modes x shape_points is %ld; at most %d shape values are returned "
+			      "(lower shape_points)",
+			      (long)modes * points, API_MAX_SHAPE_VALUES);
+		api_path_pop(&p, old);
+		return -1;
+	}
+	/* A string free at both ends has a rigid-body mode at 0 Hz, which the bar solver does
+	 * not report (its restrained matrix is singular there): refuse it with the remedy. */
+	const eng_end1 *top =
+	    kind_field(k) == ENG_FIELD_AXIAL ? &model->m.top.axial : &model->m.top.torsional;
+	const eng_end1 *bit =
+	    kind_field(k) == ENG_FIELD_AXIAL ? &model->m.bit.axial : &model->m.bit.torsional;
+	if (!top->fixed && top->stiffness == 0 && !bit->fixed && bit->stiffness == 0) {
+		int ax = kind_field(k) == ENG_FIELD_AXIAL;
+		api_error_set(err, 422, "invalid_value", ax ? "model.top.axial" : "model.top.torsional",
+			      "the string is free at both ends %s (a rigid-body mode at 0 Hz): give "
+			      "model.top.%s a stiffness (%s) or fix one end",
+			      ax ? "axially" : "in torsion", ax ? "axial" : "torsional",
+			      ax ? "the hook and derrick, e.g. \"1e7 N/m\""
+				 : "the rotary table drive, e.g. \"400 N*m/rad\"");
+		return -1;
+	}
+	*canon = json_pack("{s:i,s:i,s:o}", "modes", modes, "shape_points", points, "max_frequency",
+			   fmax > 0 ? json_real(fmax) : json_null());
+	if (!*canon) {
+		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
+		return -1;
+	}
+	(void)model;
+	return 0;
+}
+
+/* Model of the work (seconds, one core): each mode costs a Wittrick-Williams count and a
+ * bisection over the chain, linear in its nodes, plus the shape points. Measured on the
+ * 2-core build machine (Dec 2026): 4.2e-6 s per mode and node (200 modes of a 2000-section
+ * string: 1.7 s); the coefficients carry a factor 2.4 of margin for a loaded machine. With
+ * the api limits the largest modal job is then about 4 s, so only a server cap below that
+ * can make these kinds "too_costly". */
+double api_modal_bar_cost(const api_kind *k, const api_model *model, const json_t *canon)
+{
+	double nodes = model->m.nsections + model->m.ncomponents + 2.0;
+	double modes = (double)json_integer_value(json_object_get(canon, "modes"));
+	double points = (double)json_integer_value(json_object_get(canon, "shape_points"));
+	(void)k;
+	return 1e-3 + modes * nodes * 1e-5 + modes * points * 1e-6;
+}
+
+/* Appends the path `what` (i < 0) or "model.components[i]" + what to the ignored list
+ * when cond. */
+static void ignore(json_t *list, int cond, const char *what, int i, int *oom)
+{
+	char path[96];
+	if (!cond)
+		return;
+	if (i < 0)
+		snprintf(path, sizeof path, "%s", what);
+	else
+		snprintf(path, sizeof path, "model.components[%d]%s", i, what);
+	if (json_array_append_new(list, json_string(path)) != 0)
+		*oom = 1;
+}
+
+static int end1_set(const eng_end1 *e)
+{
+	return e->fixed || e->mass != 0 || e->stiffness != 0 || e->damping != 0;
+}
+
+/* The model parts this field does not use, as request paths (see the file comment). */
+static json_t *ignored_parts(const eng_model *m, eng_field f, int *oom)
+{
+	json_t *l = json_array();
+	int ax = f == ENG_FIELD_AXIAL;
+	if (!l) {
+		*oom = 1;
+		return NULL;
+	}
+	ignore(l, ax ? end1_set(&m->top.torsional) : end1_set(&m->top.axial),
+	       ax ? "model.top.torsional" : "model.top.axial", -1, oom);
+	ignore(l, m->top.lateral.kind != ENG_LAT_FREE, "model.top.lateral", -1, oom);
+	ignore(l, ax ? end1_set(&m->bit.torsional) : end1_set(&m->bit.axial),
+	       ax ? "model.bit.torsional" : "model.bit.axial", -1, oom);
+	ignore(l, ax ? m->bit.inertia != 0 : m->bit.mass != 0, ax ? "model.bit.inertia" : "model.bit.mass",
+	       -1, oom);
+	ignore(l, m->bit.lateral.kind != ENG_LAT_FREE, "model.bit.lateral", -1, oom);
+	ignore(l, m->mud.present, "model.mud", -1, oom);
+	ignore(l, m->curvature.present, "model.curvature", -1, oom);
+	ignore(l, m->damping.model != ENG_DAMP_NONE, "model.damping", -1, oom);
+	for (int i = 0; i < m->ncomponents; i++) {
+		const eng_component *c = &m->components[i];
+		ignore(l, c->type == ENG_COMP_STABILIZER, "", i, oom);
+		if (c->type == ENG_COMP_SHOCK_SUB && ax) {
+			ignore(l, !isinf(c->torsional_stiffness), ".torsional_stiffness", i, oom);
+			ignore(l, c->torsional_damping != 0, ".torsional_damping", i, oom);
+		}
+		if (c->type == ENG_COMP_SHOCK_SUB && !ax) {
+			ignore(l, 1, ".stiffness", i, oom);
+			ignore(l, c->damping != 0, ".damping", i, oom);
+		}
+		if (c->type == ENG_COMP_MASS)
+			ignore(l, ax ? c->inertia != 0 : c->mass != 0, ax ? ".inertia" : ".mass", i, oom);
+	}
+	return l;
+}
+
+static json_t *doubles(const double *x, int n)
+{
+	json_t *a = json_array();
+	for (int i = 0; a && i < n; i++)
+		if (json_array_append_new(a, json_real(x[i])) != 0) {
+			json_decref(a);
+			return NULL;
+		}
+	return a;
+}
+
+int api_modal_bar_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
+		      json_t **result, api_error *err)
+{
+	eng_field f = kind_field(k);
+	int ax = f == ENG_FIELD_AXIAL;
+	eng_modal_result *r = NULL;
+	eng_modal_params mp;
+	json_t *res = NULL, *modes = NULL;
+	int rc = -1, oom = 0, st;
+	const json_t *fv = json_object_get(canon, "max_frequency");
+
+	*result = NULL;
+	memset(&mp, 0, sizeof mp);
+	mp.modes = (int)json_integer_value(json_object_get(canon, "modes"));
+	mp.shape_points = (int)json_integer_value(json_object_get(canon, "shape_points"));
+	mp.max_frequency = json_is_number(fv) ? json_number_value(fv) : 0.0;
+	mp.rtol = 0; /* the engine's 1e-10 */
+	st = eng_modal_bar(&model->m, f, &mp, ctl, &r);
+	if (st != ENG_OK) {
+		api_error_engine(err, st, k->name);
+		goto out;
+	}
+	if (!(modes = json_array()))
+		goto oom;
+	for (int i = 0; i < r->nmodes; i++) {
+		const eng_mode *m = &r->modes[i];
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", doubles(m->at_m, m->npoints), "value",
+					  doubles(m->value, m->npoints));
+		json_t *row = json_pack("{s:i,s:f,s:f,s:f,s:o}", "index", m->index, "frequency_hz",
+					m->frequency_hz, "modal_mass", m->modal_mass, "modal_stiffness",
+					m->modal_stiffness, "shape", shape);
+		if (!row || json_array_append_new(modes, row) != 0)
+			goto oom;
+	}
+	res = json_pack("{s:s,s:o,s:i,s:f,s:b}", "field", ax ? "axial" : "torsional", "modes", modes,
+			"count_below_max", r->count_below_max, "max_frequency_hz", r->max_frequency_hz,
+			"truncated", r->truncated);
+	modes = NULL;
+	if (!res)
+		goto oom;
+	json_t *units =
+	    json_pack("{s:s,s:s,s:s,s:s,s:s}", "frequency_hz", "Hz", "modal_mass", ax ? "kg" : "kg*m2",
+		      "modal_stiffness", ax ? "N/m" : "N*m/rad", "shape.at_m", "m", "shape.value",
+		      ax ? "m, normalised to max |value| = 1" : "rad, normalised to max |value| = 1");
+	if (!units || json_object_set_new(res, "units", units) != 0)
+		goto oom;
+	json_t *ign = ignored_parts(&model->m, f, &oom);
+	if (!ign || oom || json_object_set_new(res, "ignored", ign) != 0)
+		goto oom;
+	*result = res;
+	res = NULL;
+	rc = 0;
+	goto out;
+oom:
+	api_error_set(err, 500, "engine_error", "", "%s: out of memory building the result", k->name);
+out:
+	json_decref(modes);
+	json_decref(res);
+	eng_modal_result_free(r);
+	return rc;
+}
+
+int api_modal_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err)
+{
+	const json_t *modes = json_object_get(result, "modes");
+	size_t i;
+	json_t *m;
+	if (!json_is_array(modes)) {
+		api_error_set(err, 422, "invalid_value", "modes", "the result has no modes array");
+		return -1;
+	}
+	api_buf_printf(b, "index,frequency_hz,modal_mass,modal_stiffness\n");
+	json_array_foreach(modes, i, m)
+	{
+		api_buf_printf(b, "%lld,%.12g,%.12g,%.12g\n",
+			       (long long)json_integer_value(json_object_get(m, "index")),
+			       json_number_value(json_object_get(m, "frequency_hz")),
+			       json_number_value(json_object_get(m, "modal_mass")),
+			       json_number_value(json_object_get(m, "modal_stiffness")));
+	}
+	if (b->failed) {
+		api_error_set(err, 500, "engine_error", "", "%s: the table is too large", k->name);
+		return -1;
+	}
+	return 0;
+}

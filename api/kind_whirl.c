@@ -1,0 +1,1077 @@
+/* api/kind_whirl.c: kinds whirl.kinematics (thesis sec. 5.2: cutter paths, hole lobes,
+ * overlap, rolling factor, velocities and accelerations) and whirl.lumped (sec. 5.3: the
+ * bit-holewall contact model by RKF45 with its closed form, steady state, sweeps).
+ *
+ * Neither kind needs a drillstring model: the lumped model takes its mass and stiffness
+ * from params. Hook for a drillstring (when the kind table lets whirl.lumped take an
+ * optional model): with a model and without mass and stiffness, the first lateral mode of
+ * the model (eng_modal_lateral, not rotating) gives them, referred to the bit displacement
+ * (eng_whirl_lumped_from_mode).
+ *
+ * Canonical params (SI; frequencies in Hz as everywhere in the api, converted to rad/s for
+ * the engine): every default filled, so that the stored request says what was computed. */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "kinds.h"
+#include "lateral.h"
+#include "units.h"
+#include "whirl.h"
+
+/* Caps of these kinds (each guards result size or work); they belong with the others in
+ * api/limits.h, and defer to it when it defines them. */
+#ifndef API_MAX_WHIRL_PATH_VALUES
+/* cutters x points of whirl.kinematics: each sample carries 8 numbers, so 50000 samples
+ * are about 8 MB of JSON (API_MAX_RESULT_BYTES is the backstop) */
+#define API_MAX_WHIRL_PATH_VALUES 50000
+#endif
+#ifndef API_DEFAULT_WHIRL_PATH_POINTS
+#define API_DEFAULT_WHIRL_PATH_POINTS 721 /* half a degree of bit rotation per sample */
+#endif
+#ifndef API_MAX_WHIRL_SWEEP
+/* values of a whirl.lumped sweep: Fig. 5.11-5.14 use fewer than 20; each is a simulation */
+#define API_MAX_WHIRL_SWEEP 200
+#endif
+#ifndef API_MAX_WHIRL_DURATION_S
+/* simulated time of whirl.lumped: the thesis' runs are 20 s; an hour of bit motion is
+ * far past any steady state (the cost estimate limits it further) */
+#define API_MAX_WHIRL_DURATION_S 3600.0
+#endif
+#ifndef API_DEFAULT_WHIRL_SAMPLES
+/* stored samples of whirl.lumped: 4001 over the thesis' 20 s is 200 per second, 30 per
+ * period of its 6.6 Hz backward whirl */
+#define API_DEFAULT_WHIRL_SAMPLES 4001
+#endif
+#ifndef API_MAX_WHIRL_ROTATION_HZ
+/* bit rotation speed: drilling runs at 60-400 rpm, downhole motors to ~1000 rpm; 50 Hz
+ * (3000 rpm) is past any bit */
+#define API_MAX_WHIRL_ROTATION_HZ 50.0
+#endif
+
+static const double TWO_PI = 2.0 * M_PI;
+
+/* ==== schemas and examples ========================================================= */
+
+#define Q "[\"number\",\"string\"]"
+const char api_whirl_kin_schema[] =
+	"{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+	"\"additionalProperties\":false,\"required\":[\"rotation_speed\",\"whirl_speed\","
+	"\"cutters\"],"
+	"\"properties\":{"
+	"\"rotation_speed\":{\"type\":" Q ",\"description\":\"bit rotation speed omega, > 0 "
+	"(Hz, rpm, rad/s; a number is Hz)\"},"
+	"\"whirl_speed\":{\"type\":" Q ",\"description\":\"whirl speed Omega of the bit centre "
+	"about the hole centre, signed: negative is backward whirl\"},"
+	"\"whirl_radius\":{\"type\":" Q ",\"description\":\"whirl radius Delta R (eq. 5.1), >= 0; "
+	"or give hole_radius and bit_radius (Delta R = R_h - R_b)\"},"
+	"\"hole_radius\":{\"type\":" Q ",\"description\":\"hole radius R_h, with bit_radius, "
+	"instead of whirl_radius\"},"
+	"\"bit_radius\":{\"type\":" Q ",\"description\":\"bit radius R_b: enables the rolling "
+	"factor and sliding velocity (eq. 5.14-5.17)\"},"
+	"\"blades\":{\"type\":\"integer\",\"minimum\":0,\"maximum\":64,\"default\":0,"
+	"\"description\":\"cutter edges Z for the overlap condition eq. 5.7 (0: none)\"},"
+	"\"cutters\":{\"type\":\"array\",\"minItems\":1,\"maxItems\":256,\"items\":{"
+	"\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"radius\"],"
+	"\"properties\":{\"radius\":{\"type\":" Q ",\"description\":\"r_c, >= 0\"},"
+	"\"phase\":{\"type\":" Q ",\"default\":0,\"description\":\"theta_c (rad, deg)\"}}}},"
+	"\"duration\":{\"type\":" Q ",\"description\":\"time span of the paths (default: one bit "
+	"revolution)\"},"
+	"\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":50000,\"default\":721,"
+	"\"description\":\"samples per path; cutters x points <= 50000\"}}}";
+
+const char api_whirl_kin_example[] =
+	"{\"kind\":\"whirl.kinematics\",\"params\":{\"rotation_speed\":\"1 Hz\","
+	"\"whirl_speed\":\"-4 Hz\",\"whirl_radius\":\"5 mm\",\"bit_radius\":\"120 mm\","
+	"\"blades\":4,\"cutters\":[{\"radius\":\"115 mm\"},{\"radius\":\"80 mm\",\"phase\":\"90 "
+	"deg\"},"
+	"{\"radius\":\"40 mm\",\"phase\":\"180 deg\"}],\"points\":361}}";
+
+const char api_whirl_lumped_schema[] =
+	"{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+	"\"additionalProperties\":false,\"required\":[\"mass\",\"stiffness\",\"contact_stiffness\","
+	"\"clearance\",\"bit_radius\",\"friction\",\"rotation_speed\",\"unbalance_force\"],"
+	"\"properties\":{"
+	"\"mass\":{\"type\":" Q
+	",\"description\":\"modal mass M of the first lateral mode, referred "
+	"to the bit displacement (eq. 5.23)\"},"
+	"\"stiffness\":{\"type\":" Q ",\"description\":\"modal stiffness K\"},"
+	"\"damping_ratio\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"default\":0.05,"
+	"\"description\":\"modal damping ratio: C = 2 zeta sqrt(K M)\"},"
+	"\"contact_stiffness\":{\"type\":" Q
+	",\"description\":\"hole wall stiffness K_c (eq. 5.24)\"},"
+	"\"clearance\":{\"type\":" Q
+	",\"description\":\"deadband Delta r between bit gauge and wall\"},"
+	"\"bit_radius\":{\"type\":" Q ",\"description\":\"R_b (eq. 5.28)\"},"
+	"\"friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,"
+	"\"description\":\"Coulomb friction coefficient mu_c (eq. 5.27)\"},"
+	"\"rotation_speed\":{\"type\":" Q ",\"description\":\"omega, > 0, at most 50 Hz\"},"
+	"\"unbalance_force\":{\"type\":" Q ",\"description\":\"m_b e omega^2 (eq. 5.30), along the "
+	"bit's x axis\"},"
+	"\"duration\":{\"type\":" Q
+	",\"default\":20,\"description\":\"simulated time from rest (s)\"},"
+	"\"output_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200001,\"default\":4001,"
+	"\"description\":\"stored samples of time_s, x_m, y_m\"},"
+	"\"rtol\":{\"type\":\"number\",\"minimum\":1e-10,\"maximum\":0.001,\"default\":1e-6,"
+	"\"description\":\"RKF45 relative tolerance\"},"
+	"\"settle_fraction\":{\"type\":\"number\",\"minimum\":0.05,\"maximum\":0.9,\"default\":0."
+	"25,"
+	"\"description\":\"last part of the run analysed for the steady state\"},"
+	"\"slip_velocity\":{\"type\":" Q ",\"description\":\"regularisation of the friction sign "
+	"(eq. 5.28), S = tanh(v/slip_velocity); default 1e-3 R_b omega\"},"
+	"\"sweep\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"parameter\","
+	"\"values\"],\"properties\":{\"parameter\":{\"enum\":[\"friction\",\"rotation_speed\"]},"
+	"\"values\":{\"type\":\"array\",\"minItems\":1,\"maxItems\":200}},"
+	"\"description\":\"steady state for each value over these params (Fig. 5.11-5.14); the CSV "
+	"of the result is then the sweep table\"},"
+	"\"critical_friction\":{\"type\":\"object\",\"additionalProperties\":false,"
+	"\"required\":[\"min\",\"max\"],\"properties\":{\"min\":{\"type\":\"number\"},"
+	"\"max\":{\"type\":\"number\"},\"tolerance\":{\"type\":\"number\",\"default\":0.005}},"
+	"\"description\":\"bisect for the friction above which backward whirl sets in: min must "
+	"not give backward whirl, max must\"}}}";
+
+const char api_whirl_lumped_example[] =
+	"{\"kind\":\"whirl.lumped\",\"params\":{\"mass\":\"1095 kg\",\"stiffness\":\"213124.5 "
+	"N/m\","
+	"\"damping_ratio\":0.05,\"contact_stiffness\":\"1e7 N/m\",\"clearance\":\"5 mm\","
+	"\"bit_radius\":\"100 mm\",\"friction\":0.3,\"rotation_speed\":\"0.4 Hz\","
+	"\"unbalance_force\":\"1000 N\",\"duration\":\"20 s\"}}";
+#undef Q
+
+/* ==== shared readers ================================================================ */
+
+/* A quantity value v at path: its SI value, which must lie in [lo, hi] (lo excluded when
+ * lo_open). 0, or -1 with a 422 naming the path and echoing what the user wrote. */
+static int check_q(const json_t *v, api_dim dim, double lo, int lo_open, double hi,
+		   const char *path, double *out, api_error *err)
+{
+	char echo[96];
+	const char *u = api_dim_si(dim);
+	if (api_quantity(v, dim, 0, path, out, err) != 0)
+		return -1;
+	api_quantity_echo(v, dim, echo, sizeof echo);
+	if (lo_open ? !(*out > lo) : !(*out >= lo)) {
+		api_error_set(err, 422, "invalid_value", path, "%s must be %s %g%s%s (got %s)",
+			      path, lo_open ? "greater than" : "at least", lo, *u ? " " : "", u,
+			      echo);
+		return -1;
+	}
+	if (!(*out <= hi)) {
+		api_error_set(err, 422, "limit_exceeded", path,
+			      "%s must be at most %g%s%s (got %s)", path, hi, *u ? " " : "", u,
+			      echo);
+		return -1;
+	}
+	return 0;
+}
+
+/* A quantity field of obj: absent (or null) gives def and *present = 0 (an error when
+ * required); else check_q. present may be NULL. */
+static int get_q(const json_t *obj, const char *key, api_dim dim, int required, double def,
+		 double lo, int lo_open, double hi, api_path *p, double *out, int *present,
+		 api_error *err)
+{
+	const json_t *v = json_object_get(obj, key);
+	size_t old = api_path_key(p, key);
+	int rc = -1;
+	if (present)
+		*present = 0;
+	if (!v || json_is_null(v)) {
+		if (required)
+			api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
+		else
+			*out = def;
+		rc = required ? -1 : 0;
+	} else if ((rc = check_q(v, dim, lo, lo_open, hi, p->s, out, err)) == 0 && present) {
+		*present = 1;
+	}
+	api_path_pop(p, old);
+	return rc;
+}
+
+static const char *str_or(const char *s)
+{
+	return s ? s : "";
+}
+
+/* -0 prints as "-0" in a table: show it as 0 */
+static double nz(double x)
+{
+	return x == 0.0 ? 0.0 : x;
+}
+
+static double num(const json_t *o, const char *key)
+{
+	return json_number_value(json_object_get(o, key));
+}
+
+/* A JSON number, or null for what is not finite (jansson refuses NaN and infinities). */
+static json_t *real_or_null(double x)
+{
+	return isfinite(x) ? json_real(x) : json_null();
+}
+
+static json_t *doubles(const double *x, int n, double scale)
+{
+	json_t *a = json_array();
+	for (int i = 0; a && i < n; i++)
+		if (json_array_append_new(a, json_real(x[i] * scale)) != 0) {
+			json_decref(a);
+			return NULL;
+		}
+	return a;
+}
+
+/* Sets o[key] = v (stolen); records a failure (v NULL or memory) in *bad. */
+static void put(json_t *o, const char *key, json_t *v, int *bad)
+{
+	if (!v || json_object_set_new(o, key, v) != 0)
+		*bad = 1;
+}
+
+static void oom_error(api_error *err, const api_kind *k)
+{
+	api_error_set(err, 500, "engine_error", "", "%s: out of memory building the result",
+		      k->name);
+}
+
+static const char *kin_regime(double W, double w)
+{
+	/* the definitions of sec. 5.2.1 */
+	if (W == 0.0)
+		return "none";
+	if (W < 0.0)
+		return "backward";
+	return fabs(W - w) <= 1e-9 * w ? "forward_synchronous" : "forward";
+}
+
+/* ==== whirl.kinematics ============================================================== */
+
+int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const json_t *params,
+			    json_t **canon, api_error *err)
+{
+	static const char *const keys[] = {
+		"rotation_speed", "whirl_speed", "whirl_radius", "hole_radius", "bit_radius",
+		"blades",         "cutters",     "duration",     "points",      NULL};
+	static const char *const ckeys[] = {"radius", "phase", NULL};
+	api_path p;
+	double f, W, dR, Rh, Rb, dur;
+	int has_dR, has_Rh, has_Rb, has_dur, blades, points;
+	json_t *c = NULL, *cut = NULL;
+	int rc = -1;
+	(void)k;
+	(void)model;
+	*canon = NULL;
+	api_path_init(&p, "params");
+	if (!params) {
+		api_error_set(err, 422, "missing_field", "params",
+			      "params are required: rotation_speed, whirl_speed, cutters and the "
+			      "whirl radius");
+		return -1;
+	}
+	if (api_check_object(params, keys, &p, err) != 0)
+		return -1;
+	if (get_q(params, "rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1,
+		  API_MAX_WHIRL_ROTATION_HZ, &p, &f, NULL, err) != 0 ||
+	    get_q(params, "whirl_speed", API_DIM_FREQUENCY, 1, 0, -1e4, 0, 1e4, &p, &W, NULL,
+		  err) != 0 ||
+	    get_q(params, "whirl_radius", API_DIM_LENGTH, 0, 0, 0, 0, API_MAX_DIAMETER_M, &p, &dR,
+		  &has_dR, err) != 0 ||
+	    get_q(params, "hole_radius", API_DIM_LENGTH, 0, 0, 0, 1, API_MAX_DIAMETER_M, &p, &Rh,
+		  &has_Rh, err) != 0 ||
+	    get_q(params, "bit_radius", API_DIM_LENGTH, 0, 0, 0, 1, API_MAX_DIAMETER_M, &p, &Rb,
+		  &has_Rb, err) != 0 ||
+	    api_get_int(params, "blades", 0, 0, 64, &p, &blades, err) != 0 ||
+	    api_get_int(params, "points", API_DEFAULT_WHIRL_PATH_POINTS, 2,
+			API_MAX_WHIRL_PATH_VALUES, &p, &points, err) != 0 ||
+	    get_q(params, "duration", API_DIM_TIME, 0, 0, 0, 1, 1e6, &p, &dur, &has_dur, err) != 0)
+		return -1;
+	if (has_dR && has_Rh) {
+		api_error_set(err, 422, "invalid_value", "params.hole_radius",
+			      "give either params.whirl_radius or params.hole_radius (with "
+			      "bit_radius), not both");
+		return -1;
+	}
+	if (has_Rh) {
+		if (!has_Rb) {
+			api_error_set(
+				err, 422, "missing_field", "params.bit_radius",
+				"params.hole_radius needs params.bit_radius (the whirl radius "
+				"is their difference)");
+			return -1;
+		}
+		if (!(Rh >= Rb)) {
+			api_error_set(
+				err, 422, "invalid_value", "params.hole_radius",
+				"params.hole_radius (%g m) must be at least params.bit_radius "
+				"(%g m)",
+				Rh, Rb);
+			return -1;
+		}
+		dR = api_round_sig(Rh - Rb);
+	} else if (!has_dR) {
+		api_error_set(err, 422, "missing_field", "params.whirl_radius",
+			      "params.whirl_radius is required (or params.hole_radius and "
+			      "params.bit_radius)");
+		return -1;
+	}
+	if (!has_dur)
+		dur = api_round_sig(1.0 / f); /* one bit revolution */
+
+	const json_t *cv = json_object_get(params, "cutters");
+	size_t old = api_path_key(&p, "cutters");
+	if (!json_is_array(cv) || json_array_size(cv) < 1) {
+		api_error_set(err, 422, cv ? "invalid_value" : "missing_field", p.s,
+			      "%s must be a non-empty array of {\"radius\", \"phase\"}", p.s);
+		goto out;
+	}
+	if (json_array_size(cv) > ENG_WHIRL_MAX_CUTTERS) {
+		api_error_set(err, 422, "limit_exceeded", p.s,
+			      "%s holds at most %d cutters (got %zu)", p.s, ENG_WHIRL_MAX_CUTTERS,
+			      json_array_size(cv));
+		goto out;
+	}
+	if ((long)json_array_size(cv) * points > API_MAX_WHIRL_PATH_VALUES) {
+		api_error_set(
+			err, 422, "limit_exceeded", "params.points",
+			"cutters x points is %ld; at most %d path samples are returned (lower "
+			"params.points)",
+			(long)json_array_size(cv) * points, API_MAX_WHIRL_PATH_VALUES);
+		goto out;
+	}
+	if (!(cut = json_array()))
+		goto oom;
+	for (size_t i = 0; i < json_array_size(cv); i++) {
+		const json_t *ci = json_array_get(cv, i);
+		size_t o2 = api_path_index(&p, i);
+		double r, ph;
+		int bad = api_check_object(ci, ckeys, &p, err) != 0 ||
+			  get_q(ci, "radius", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M, &p,
+				&r, NULL, err) != 0 ||
+			  get_q(ci, "phase", API_DIM_ANGLE, 0, 0, -1e3, 0, 1e3, &p, &ph, NULL,
+				err) != 0;
+		api_path_pop(&p, o2);
+		if (bad)
+			goto out;
+		json_t *row = json_pack("{s:f,s:f}", "radius", r, "phase", ph);
+		if (!row || json_array_append_new(cut, row) != 0)
+			goto oom;
+	}
+	api_path_pop(&p, old);
+	c = json_pack("{s:f,s:f,s:f,s:o,s:i,s:O,s:f,s:i}", "rotation_speed", f, "whirl_speed", W,
+		      "whirl_radius", dR, "bit_radius", has_Rb ? json_real(Rb) : json_null(),
+		      "blades", blades, "cutters", cut, "duration", dur, "points", points);
+	if (!c)
+		goto oom;
+	*canon = c;
+	rc = 0;
+	goto out;
+oom:
+	api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
+out:
+	json_decref(cut);
+	return rc;
+}
+
+double api_whirl_kin_cost(const api_kind *k, const api_model *model, const json_t *canon)
+{
+	/* closed forms: ~1e-7 s per sample and cutter, plus serialising 8 numbers each */
+	double n = (double)json_array_size(json_object_get(canon, "cutters")) *
+		   (double)json_integer_value(json_object_get(canon, "points"));
+	(void)k;
+	(void)model;
+	return 1e-3 + n * 2e-6;
+}
+
+static json_t *kin_path_json(const eng_whirl_path *q, int n)
+{
+	json_t *o = json_object();
+	int bad = !o;
+	if (bad)
+		return NULL;
+	put(o, "cutter_radius_m", json_real(q->cutter_radius), &bad);
+	put(o, "phase_rad", json_real(q->phase), &bad);
+	put(o, "x_m", doubles(q->x, n, 1.0), &bad);
+	put(o, "y_m", doubles(q->y, n, 1.0), &bad);
+	put(o, "vx_m_s", doubles(q->vx, n, 1.0), &bad);
+	put(o, "vy_m_s", doubles(q->vy, n, 1.0), &bad);
+	put(o, "speed_m_s", doubles(q->speed, n, 1.0), &bad);
+	put(o, "ax_m_s2", doubles(q->ax, n, 1.0), &bad);
+	put(o, "ay_m_s2", doubles(q->ay, n, 1.0), &bad);
+	put(o, "acceleration_m_s2", doubles(q->accel, n, 1.0), &bad);
+	put(o, "radius_min_m", json_real(q->radius_min), &bad);
+	put(o, "radius_max_m", json_real(q->radius_max), &bad);
+	put(o, "follows", q->follows >= 0 ? json_integer(q->follows) : json_null(), &bad);
+	if (bad) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
+int api_whirl_kin_run(const api_kind *k, const api_model *model, const json_t *canon,
+		      const eng_control *ctl, json_t **result, api_error *err)
+{
+	const json_t *cv = json_object_get(canon, "cutters");
+	size_t nc = json_array_size(cv);
+	eng_whirl_cutter cut[ENG_WHIRL_MAX_CUTTERS];
+	eng_whirl_kin_result r;
+	json_t *res = NULL, *paths = NULL;
+	int rc = -1, bad = 0, st;
+	(void)model;
+	*result = NULL;
+	memset(&r, 0, sizeof r);
+	if (nc < 1 || nc > ENG_WHIRL_MAX_CUTTERS) {
+		api_error_set(err, 422, "invalid_value", "params.cutters",
+			      "params.cutters is empty");
+		goto out;
+	}
+	for (size_t i = 0; i < nc; i++) {
+		cut[i].radius = num(json_array_get(cv, i), "radius");
+		cut[i].phase = num(json_array_get(cv, i), "phase");
+	}
+	const json_t *rb = json_object_get(canon, "bit_radius");
+	double w = TWO_PI * num(canon, "rotation_speed"), W = TWO_PI * num(canon, "whirl_speed");
+	eng_whirl_kin_params kp = {
+		.motion = {w, W, num(canon, "whirl_radius")},
+		.bit_radius = json_is_number(rb) ? json_number_value(rb) : 0.0,
+		.blades = (int)json_integer_value(json_object_get(canon, "blades")),
+		.ncutters = (int)nc,
+		.cutters = cut,
+		.duration = num(canon, "duration"),
+		.npoints = (int)json_integer_value(json_object_get(canon, "points")),
+	};
+	if ((st = eng_whirl_kinematics(&kp, ctl, &r)) != ENG_OK) {
+		api_error_engine(err, st, k->name);
+		goto out;
+	}
+	if (!(res = json_object()) || !(paths = json_array()))
+		goto oom;
+	for (int i = 0; i < r.npaths; i++)
+		if (json_array_append_new(paths, kin_path_json(&r.paths[i], r.npoints)) != 0)
+			goto oom;
+	put(res, "paths", paths, &bad);
+	paths = NULL;
+	put(res, "time_s", doubles(r.time, r.npoints, 1.0), &bad);
+	put(res, "hole_lobes", json_real(r.hole_lobes), &bad);
+	put(res, "hole_lobes_integer", json_boolean(r.hole_lobes_integer), &bad);
+	put(res, "speed_ratio", json_real(r.speed_ratio), &bad);
+	put(res, "regime", json_string(kin_regime(W, w)), &bad);
+	put(res, "overlap",
+	    json_pack("{s:i,s:b,s:o}", "blades", kp.blades, "satisfied", r.overlap, "n",
+		      r.overlap ? json_integer(r.overlap_n) : json_null()),
+	    &bad);
+	put(res, "rolling_factor", real_or_null(r.rolling_factor), &bad);
+	put(res, "sliding_velocity_m_s", real_or_null(r.sliding_velocity), &bad);
+	put(res, "no_slip_whirl_speed_hz", real_or_null(r.no_slip_whirl_speed / TWO_PI), &bad);
+	put(res, "bending_frequency_hz", json_real(r.bending_frequency / TWO_PI), &bad);
+	put(res, "units",
+	    json_pack("{s:s,s:s,s:s,s:s,s:s}", "x_m", "m, hole frame (eq. 5.1)", "speed_m_s",
+		      "m/s (eq. 5.21)", "acceleration_m_s2", "m/s2 (eq. 5.22)", "hole_lobes",
+		      "eq. 5.9, |Omega/omega - 1|", "follows",
+		      "index of the cutter whose path this one retraces (eq. 5.6b), or null"),
+	    &bad);
+	if (bad)
+		goto oom;
+	*result = res;
+	res = NULL;
+	rc = 0;
+	goto out;
+oom:
+	oom_error(err, k);
+out:
+	json_decref(paths);
+	json_decref(res);
+	eng_whirl_kin_result_free(&r);
+	return rc;
+}
+
+int api_whirl_kin_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err)
+{
+	static const char *const cols[] = {"x_m",       "y_m",     "vx_m_s",  "vy_m_s",
+					   "speed_m_s", "ax_m_s2", "ay_m_s2", "acceleration_m_s2"};
+	const json_t *paths = json_object_get(result, "paths"),
+		     *t = json_object_get(result, "time_s");
+	size_t i;
+	json_t *q;
+	if (!json_is_array(paths) || !json_is_array(t)) {
+		api_error_set(err, 422, "invalid_value", "paths", "the result has no paths");
+		return -1;
+	}
+	api_buf_printf(b, "cutter,cutter_radius_m,time_s");
+	for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
+		api_buf_printf(b, ",%s", cols[c]);
+	api_buf_printf(b, "\n");
+	json_array_foreach(paths, i, q)
+	{
+		double rc = json_number_value(json_object_get(q, "cutter_radius_m"));
+		for (size_t s = 0; s < json_array_size(t) && !b->failed; s++) {
+			api_buf_printf(b, "%zu,%.12g,%.12g", i, rc,
+				       json_number_value(json_array_get(t, s)));
+			for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
+				api_buf_printf(b, ",%.12g",
+					       nz(json_number_value(json_array_get(
+						       json_object_get(q, cols[c]), s))));
+			api_buf_printf(b, "\n");
+		}
+	}
+	if (b->failed) {
+		api_error_set(err, 500, "engine_error", "", "%s: the table is too large", k->name);
+		return -1;
+	}
+	return 0;
+}
+
+/* ==== whirl.lumped ================================================================== */
+
+/* The physical parameters with their ranges (SI; rotation speed in Hz). */
+typedef struct {
+	const char *key;
+	api_dim dim;
+	int required;
+	double def, lo;
+	int lo_open;
+	double hi;
+} lp_field;
+
+enum { LP_MASS, LP_STIFFNESS }; /* the two fields a drillstring model may give instead */
+
+static const lp_field lp_fields[] = {
+	{"mass", API_DIM_MASS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
+	{"stiffness", API_DIM_STIFFNESS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
+	{"damping_ratio", API_DIM_NONE, 0, 0.05, 0, 0, 2.0},
+	{"contact_stiffness", API_DIM_STIFFNESS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
+	{"clearance", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M},
+	{"bit_radius", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M / 2},
+	{"friction", API_DIM_NONE, 1, 0, 0, 0, 2.0},
+	{"rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1, API_MAX_WHIRL_ROTATION_HZ},
+	{"unbalance_force", API_DIM_FORCE, 1, 0, 0, 0, API_MAX_MAGNITUDE},
+	{"duration", API_DIM_TIME, 0, 20.0, 0, 1, API_MAX_WHIRL_DURATION_S},
+	{"rtol", API_DIM_NONE, 0, 1e-6, 1e-10, 0, 1e-3},
+	{"settle_fraction", API_DIM_NONE, 0, 0.25, 0.05, 0, 0.9},
+};
+#define LP_NFIELDS (sizeof lp_fields / sizeof lp_fields[0])
+
+/* Engine parameters from canonical params (mass and stiffness may be absent: model hook). */
+static void lp_params(const json_t *c, eng_whirl_lumped_params *p)
+{
+	memset(p, 0, sizeof *p);
+	p->mass = num(c, "mass");
+	p->stiffness = num(c, "stiffness");
+	p->damping_ratio = num(c, "damping_ratio");
+	p->contact_stiffness = num(c, "contact_stiffness");
+	p->clearance = num(c, "clearance");
+	p->bit_radius = num(c, "bit_radius");
+	p->friction = num(c, "friction");
+	p->rotation_speed = TWO_PI * num(c, "rotation_speed");
+	p->unbalance_force = num(c, "unbalance_force");
+	p->duration = num(c, "duration");
+	p->rtol = num(c, "rtol");
+	p->settle_fraction = num(c, "settle_fraction");
+	p->slip_velocity = num(c, "slip_velocity");
+	p->output_points = (int)json_integer_value(json_object_get(c, "output_points"));
+}
+
+/* Reads params.sweep into a canonical {"parameter", "values"}. */
+static int lp_sweep_read(const json_t *sv, api_path *p, json_t **out, api_error *err)
+{
+	static const char *const keys[] = {"parameter", "values", NULL};
+	const char *par;
+	json_t *vals = NULL;
+	int rc = -1;
+	*out = NULL;
+	size_t old = api_path_key(p, "sweep");
+	if (api_check_object(sv, keys, p, err) != 0 ||
+	    api_get_string(sv, "parameter", NULL, API_MAX_STRING_CHARS, p, &par, err) != 0)
+		goto out;
+	int fr = strcmp(par, "friction") == 0;
+	if (!fr && strcmp(par, "rotation_speed") != 0) {
+		api_path_key(p, "parameter");
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s must be \"friction\" or \"rotation_speed\" (got \"%s\")", p->s,
+			      par);
+		goto out;
+	}
+	const json_t *va = json_object_get(sv, "values");
+	api_path_key(p, "values");
+	if (!json_is_array(va) || json_array_size(va) < 1) {
+		api_error_set(err, 422, va ? "invalid_value" : "missing_field", p->s,
+			      "%s must be a non-empty array", p->s);
+		goto out;
+	}
+	if (json_array_size(va) > API_MAX_WHIRL_SWEEP) {
+		api_error_set(err, 422, "limit_exceeded", p->s,
+			      "%s holds at most %d values (got %zu)", p->s, API_MAX_WHIRL_SWEEP,
+			      json_array_size(va));
+		goto out;
+	}
+	if (!(vals = json_array()))
+		goto oom;
+	for (size_t i = 0; i < json_array_size(va); i++) {
+		double x;
+		size_t o2 = api_path_index(p, i);
+		int bad =
+			fr ? check_q(json_array_get(va, i), API_DIM_NONE, 0, 0, 2.0, p->s, &x, err)
+			   : check_q(json_array_get(va, i), API_DIM_FREQUENCY, 0, 1,
+				     API_MAX_WHIRL_ROTATION_HZ, p->s, &x, err);
+		api_path_pop(p, o2);
+		if (bad)
+			goto out;
+		if (json_array_append_new(vals, json_real(x)) != 0)
+			goto oom;
+	}
+	if (!(*out = json_pack("{s:s,s:O}", "parameter", fr ? "friction" : "rotation_speed",
+			       "values", vals)))
+		goto oom;
+	rc = 0;
+	goto out;
+oom:
+	api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
+out:
+	json_decref(vals);
+	api_path_pop(p, old);
+	return rc;
+}
+
+static int lp_critical_read(const json_t *cv, api_path *p, json_t **out, api_error *err)
+{
+	static const char *const keys[] = {"min", "max", "tolerance", NULL};
+	double lo, hi, tol;
+	int rc = -1;
+	*out = NULL;
+	size_t old = api_path_key(p, "critical_friction");
+	if (api_check_object(cv, keys, p, err) != 0 ||
+	    get_q(cv, "min", API_DIM_NONE, 1, 0, 0, 0, 2.0, p, &lo, NULL, err) != 0 ||
+	    get_q(cv, "max", API_DIM_NONE, 1, 0, 0, 1, 2.0, p, &hi, NULL, err) != 0 ||
+	    get_q(cv, "tolerance", API_DIM_NONE, 0, 0.005, 1e-6, 0, 1.0, p, &tol, NULL, err) != 0)
+		goto out;
+	if (!(hi > lo)) {
+		api_path_key(p, "max");
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s (%g) must be greater than min (%g)", p->s, hi, lo);
+		goto out;
+	}
+	if (!(*out = json_pack("{s:f,s:f,s:f}", "min", lo, "max", hi, "tolerance", tol))) {
+		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
+		goto out;
+	}
+	rc = 0;
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const json_t *params,
+			       json_t **canon, api_error *err)
+{
+	static const char *const keys[] = {"mass",
+					   "stiffness",
+					   "damping_ratio",
+					   "contact_stiffness",
+					   "clearance",
+					   "bit_radius",
+					   "friction",
+					   "rotation_speed",
+					   "unbalance_force",
+					   "duration",
+					   "rtol",
+					   "settle_fraction",
+					   "slip_velocity",
+					   "output_points",
+					   "sweep",
+					   "critical_friction",
+					   NULL};
+	api_path p;
+	json_t *c = NULL, *sweep = NULL, *crit = NULL;
+	double v[LP_NFIELDS];
+	int present[LP_NFIELDS], points, rc = -1;
+	(void)k;
+	*canon = NULL;
+	api_path_init(&p, "params");
+	if (!params) {
+		api_error_set(err, 422, "missing_field", "params",
+			      "params are required (mass, stiffness, contact_stiffness, clearance, "
+			      "bit_radius, friction, rotation_speed, unbalance_force)");
+		return -1;
+	}
+	if (api_check_object(params, keys, &p, err) != 0)
+		return -1;
+	for (size_t i = 0; i < LP_NFIELDS; i++) {
+		const lp_field *f = &lp_fields[i];
+		/* with a drillstring model the first lateral mode gives mass and stiffness */
+		int req = f->required && !(model && (i == LP_MASS || i == LP_STIFFNESS));
+		if (get_q(params, f->key, f->dim, req, f->def, f->lo, f->lo_open, f->hi, &p, &v[i],
+			  &present[i], err) != 0)
+			return -1;
+	}
+	if (model && (present[LP_MASS] || present[LP_STIFFNESS])) {
+		api_error_set(err, 422, "invalid_value",
+			      present[LP_MASS] ? "params.mass" : "params.stiffness",
+			      "with a drillstring model, mass and stiffness come from its first "
+			      "lateral mode: leave params.mass and params.stiffness out");
+		return -1;
+	}
+	if (api_get_int(params, "output_points", API_DEFAULT_WHIRL_SAMPLES, 2,
+			ENG_WHIRL_MAX_SAMPLES, &p, &points, err) != 0)
+		return -1;
+	/* absent: null in the canonical form, the engine's 1e-3 R_b omega (which follows omega
+	 * through a rotation sweep) */
+	double slip;
+	int has_slip;
+	if (get_q(params, "slip_velocity", API_DIM_VELOCITY, 0, 0.0, 0, 1, 10.0, &p, &slip,
+		  &has_slip, err) != 0)
+		return -1;
+	const json_t *sv = json_object_get(params, "sweep");
+	if (sv && !json_is_null(sv) && lp_sweep_read(sv, &p, &sweep, err) != 0)
+		goto out;
+	const json_t *cv = json_object_get(params, "critical_friction");
+	if (cv && !json_is_null(cv) && lp_critical_read(cv, &p, &crit, err) != 0)
+		goto out;
+	if (!(c = json_object()))
+		goto oom;
+	int bad = 0;
+	for (size_t i = 0; i < LP_NFIELDS; i++)
+		if (!(model && (i == LP_MASS || i == LP_STIFFNESS)))
+			put(c, lp_fields[i].key, json_real(v[i]), &bad);
+	put(c, "slip_velocity", has_slip ? json_real(slip) : json_null(), &bad);
+	put(c, "output_points", json_integer(points), &bad);
+	put(c, "sweep", sweep ? json_incref(sweep) : json_null(), &bad);
+	put(c, "critical_friction", crit ? json_incref(crit) : json_null(), &bad);
+	if (bad)
+		goto oom;
+	/* the engine's own domain checks and its step cap, before the job is queued (with a
+	 * model, mass and stiffness are only known at run time, which checks again) */
+	eng_whirl_lumped_params ep;
+	lp_params(c, &ep);
+	int st = model ? ENG_OK : eng_whirl_lumped_check(&ep);
+	if (st == ENG_ERANGE) {
+		api_error_set(
+			err, 422, "too_costly", "params.duration",
+			"params.duration: %g s of simulation at the contact frequency %.3g Hz "
+			"needs more than %ld integration steps",
+			ep.duration, sqrt((ep.stiffness + ep.contact_stiffness) / ep.mass) / TWO_PI,
+			(long)ENG_WHIRL_MAX_STEPS);
+		goto out;
+	} else if (st != ENG_OK) {
+		api_error_set(err, 422, "invalid_value", "params", "params: %s", eng_strerror(st));
+		goto out;
+	}
+	*canon = c;
+	c = NULL;
+	rc = 0;
+	goto out;
+oom:
+	api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
+out:
+	json_decref(c);
+	json_decref(sweep);
+	json_decref(crit);
+	return rc;
+}
+
+/* Steps of one simulation (explicit RKF45 is held by its stability limit, about 2.5/h):
+ * the contact frequency omega2, or the friction's stiffness near rolling, mu N /(M v_slip)
+ * with N the closed form's contact force (or the unbalance force), whichever is larger.
+ * Measured (Dec 2026, 2-core build machine): 0.5 us per step; the estimate takes 1 us. */
+static double lp_sim_cost(const eng_whirl_lumped_params *p)
+{
+	eng_whirl_closed_form cf;
+	double w2 = sqrt((p->stiffness + p->contact_stiffness) / p->mass), N = p->unbalance_force;
+	if (eng_whirl_closed_form_solve(p, &cf) == ENG_OK && cf.contact_force > N)
+		N = cf.contact_force;
+	double v =
+		p->slip_velocity > 0 ? p->slip_velocity : 1e-3 * p->bit_radius * p->rotation_speed;
+	double lf = p->friction * N / (p->mass * v);
+	return p->duration * fmax(w2, lf) / 2.5 * 1e-6;
+}
+
+double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const json_t *canon)
+{
+	eng_whirl_lumped_params p;
+	const json_t *sw = json_object_get(canon, "sweep"),
+		     *cr = json_object_get(canon, "critical_friction");
+	(void)k;
+	lp_params(canon, &p);
+	double cost = 1e-3;
+	if (model) {
+		/* first lateral mode of the model: about a modal.lateral job of one mode; a
+		 * typical BHA needs the mass and stiffness of a 2000 kg, 2e5 N/m mode */
+		cost += 0.05 + 1e-4 * (model->m.nsections + model->m.ncomponents);
+		p.mass = 1000.0;
+		p.stiffness = 2e5;
+	}
+	cost += lp_sim_cost(&p);
+	const json_t *vals = json_object_get(sw, "values");
+	int fr = json_is_object(sw) &&
+		 strcmp(str_or(json_string_value(json_object_get(sw, "parameter"))), "friction") ==
+			 0;
+	for (size_t i = 0; i < json_array_size(vals); i++) {
+		eng_whirl_lumped_params q = p;
+		double x = json_number_value(json_array_get(vals, i));
+		if (fr)
+			q.friction = x;
+		else
+			q.rotation_speed = TWO_PI * x;
+		cost += lp_sim_cost(&q);
+	}
+	if (json_is_object(cr)) {
+		eng_whirl_lumped_params q = p;
+		double lo = num(cr, "min"), hi = num(cr, "max"), tol = num(cr, "tolerance");
+		q.friction = hi; /* the costliest of the bisection's simulations */
+		cost += (2.0 + ceil(log2(fmax((hi - lo) / tol, 1.0)))) * lp_sim_cost(&q);
+	}
+	return cost;
+}
+
+/* The lumped mass and stiffness from the model's first lateral mode (the hook). */
+static int lp_from_model(const api_kind *k, const api_model *model, const eng_control *ctl,
+			 eng_whirl_lumped_params *p, double *f1_hz, api_error *err)
+{
+	eng_lateral_params lp;
+	eng_modal_result *mr = NULL;
+	int st, rc = -1;
+	memset(&lp, 0, sizeof lp);
+	lp.modes = 1;
+	lp.shape_points = 2; /* the two ends: the bit is the last point */
+	lp.rpm = 0.0;        /* the planar mode, as the thesis' FE modal analysis (sec. 5.3.3) */
+	lp.wob = 0.0;
+	lp.axial_load = ENG_LOAD_UNIFORM;
+	st = eng_modal_lateral(&model->m, &lp, ctl, &mr, NULL);
+	if (st != ENG_OK) {
+		api_error_engine(err, st, k->name);
+		goto out;
+	}
+	if (mr->nmodes < 1 || eng_whirl_lumped_from_mode(&mr->modes[0], p) != ENG_OK) {
+		api_error_set(err, 422, "invalid_value", "model",
+			      "%s: the model's first lateral mode does not move the bit, so it "
+			      "gives no lumped mass and stiffness at the bit",
+			      k->name);
+		goto out;
+	}
+	*f1_hz = mr->modes[0].frequency_hz;
+	rc = 0;
+out:
+	eng_modal_result_free(mr);
+	return rc;
+}
+
+static json_t *lp_closed_form_json(const eng_whirl_closed_form *cf)
+{
+	return json_pack("{s:f,s:f,s:f,s:f,s:f,s:b}", "whirl_speed_hz", cf->whirl_speed / TWO_PI,
+			 "whirl_radius_m", cf->whirl_radius, "omega1_hz", cf->omega1 / TWO_PI,
+			 "max_backward_whirl_speed_hz", cf->omega2 / TWO_PI, "contact_force_n",
+			 cf->contact_force, "in_contact", cf->in_contact);
+}
+
+static json_t *lp_simulation_json(const eng_whirl_simulation *s)
+{
+	json_t *o = json_object();
+	int bad = !o;
+	if (bad)
+		return NULL;
+	put(o, "regime", json_string(eng_whirl_regime_name(s->regime)), &bad);
+	put(o, "whirl_speed_hz", json_real(s->whirl_speed / TWO_PI), &bad);
+	put(o, "whirl_radius_m", json_real(s->whirl_radius), &bad);
+	put(o, "steady", json_boolean(s->steady), &bad);
+	put(o, "contact", json_boolean(s->contact), &bad);
+	put(o, "contact_fraction", json_real(s->contact_fraction), &bad);
+	put(o, "radius_min_m", json_real(s->radius_min), &bad);
+	put(o, "radius_max_m", json_real(s->radius_max), &bad);
+	put(o, "window_start_s", json_real(s->window_start), &bad);
+	put(o, "steps", json_integer(s->ode.naccept), &bad);
+	put(o, "rejected_steps", json_integer(s->ode.nreject), &bad);
+	put(o, "time_s", doubles(s->time, s->nsamples, 1.0), &bad);
+	put(o, "x_m", doubles(s->x, s->nsamples, 1.0), &bad);
+	put(o, "y_m", doubles(s->y, s->nsamples, 1.0), &bad);
+	if (bad) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
+static json_t *lp_sweep_json(const eng_whirl_sweep_result *r)
+{
+	json_t *o = json_object(), *reg = json_array(), *ste = json_array(), *con = json_array();
+	int bad = !o || !reg || !ste || !con;
+	int rot = r->parameter == ENG_WHIRL_SWEEP_ROTATION_SPEED;
+	for (int i = 0; !bad && i < r->n; i++) {
+		bad |= json_array_append_new(reg, json_string(eng_whirl_regime_name(r->regime[i])));
+		bad |= json_array_append_new(ste, json_boolean(r->steady[i]));
+		bad |= json_array_append_new(con, json_boolean(r->contact[i]));
+	}
+	if (!o) {
+		json_decref(reg);
+		json_decref(ste);
+		json_decref(con);
+		return NULL;
+	}
+	put(o, "parameter", json_string(rot ? "rotation_speed" : "friction"), &bad);
+	put(o, rot ? "rotation_speed_hz" : "friction",
+	    doubles(r->values, r->n, rot ? 1.0 / TWO_PI : 1.0), &bad);
+	put(o, "regime", reg, &bad);
+	put(o, "steady", ste, &bad);
+	put(o, "contact", con, &bad);
+	put(o, "whirl_speed_hz", doubles(r->whirl_speed, r->n, 1.0 / TWO_PI), &bad);
+	put(o, "whirl_radius_m", doubles(r->whirl_radius, r->n, 1.0), &bad);
+	put(o, "closed_form_whirl_speed_hz", doubles(r->closed_form_speed, r->n, 1.0 / TWO_PI),
+	    &bad);
+	put(o, "closed_form_whirl_radius_m", doubles(r->closed_form_radius, r->n, 1.0), &bad);
+	if (r->critical_index > 0)
+		put(o, "critical_friction_between",
+		    json_pack("[f,f]", r->values[r->critical_index - 1],
+			      r->values[r->critical_index]),
+		    &bad);
+	else
+		put(o, "critical_friction_between", json_null(), &bad);
+	if (bad) {
+		json_decref(o);
+		return NULL;
+	}
+	return o;
+}
+
+int api_whirl_lumped_run(const api_kind *k, const api_model *model, const json_t *canon,
+			 const eng_control *ctl, json_t **result, api_error *err)
+{
+	eng_whirl_lumped_params p;
+	eng_whirl_lumped_result r;
+	eng_whirl_sweep_result sr;
+	json_t *res = NULL;
+	double f1 = NAN;
+	int rc = -1, bad = 0, st;
+	*result = NULL;
+	memset(&r, 0, sizeof r);
+	memset(&sr, 0, sizeof sr);
+	lp_params(canon, &p);
+	if (model && lp_from_model(k, model, ctl, &p, &f1, err) != 0)
+		goto out;
+	if ((st = eng_whirl_lumped_run(&p, ctl, &r)) != ENG_OK) {
+		api_error_engine(err, st, k->name);
+		goto out;
+	}
+	if (!(res = json_object()))
+		goto oom;
+	put(res, "closed_form", lp_closed_form_json(&r.closed_form), &bad);
+	put(res, "simulation", lp_simulation_json(&r.simulation), &bad);
+	put(res, "lumped_model",
+	    json_pack("{s:f,s:f,s:f,s:s,s:o}", "mass_kg", p.mass, "stiffness_n_m", p.stiffness,
+		      "damping_n_s_m", 2.0 * p.damping_ratio * sqrt(p.mass * p.stiffness), "source",
+		      model ? "first lateral mode of the model" : "params", "mode_frequency_hz",
+		      real_or_null(f1)),
+	    &bad);
+
+	const json_t *sw = json_object_get(canon, "sweep");
+	if (json_is_object(sw)) {
+		const json_t *vals = json_object_get(sw, "values");
+		int rot = strcmp(str_or(json_string_value(json_object_get(sw, "parameter"))),
+				 "rotation_speed") == 0;
+		int n = (int)json_array_size(vals);
+		double x[API_MAX_WHIRL_SWEEP];
+		for (int i = 0; i < n && i < API_MAX_WHIRL_SWEEP; i++)
+			x[i] = json_number_value(json_array_get(vals, i)) * (rot ? TWO_PI : 1.0);
+		st = eng_whirl_lumped_sweep(
+			&p, rot ? ENG_WHIRL_SWEEP_ROTATION_SPEED : ENG_WHIRL_SWEEP_FRICTION, x, n,
+			ctl, &sr);
+		if (st != ENG_OK) {
+			api_error_engine(err, st, k->name);
+			goto out;
+		}
+		put(res, "sweep", lp_sweep_json(&sr), &bad);
+	}
+	const json_t *cr = json_object_get(canon, "critical_friction");
+	if (json_is_object(cr)) {
+		double mc = NAN, lo = num(cr, "min"), hi = num(cr, "max"),
+		       tol = num(cr, "tolerance");
+		st = eng_whirl_critical_friction(&p, lo, hi, tol, ctl, &mc);
+		if (st == ENG_EINVAL) {
+			api_error_set(
+				err, 422, "invalid_value", "params.critical_friction",
+				"params.critical_friction: the simulation with friction %g (min) "
+				"must not end in backward whirl and with %g (max) must; widen the "
+				"bracket or lengthen params.duration",
+				lo, hi);
+			goto out;
+		}
+		if (st != ENG_OK) {
+			api_error_engine(err, st, k->name);
+			goto out;
+		}
+		put(res, "critical_friction",
+		    json_pack("{s:f,s:f,s:f,s:f}", "value", mc, "min", lo, "max", hi, "tolerance",
+			      tol),
+		    &bad);
+	}
+	put(res, "units",
+	    json_pack("{s:s,s:s,s:s}", "whirl_speed_hz",
+		      "Hz, signed: negative is backward whirl (eq. 5.38, 5.42)", "whirl_radius_m",
+		      "m, distance of the bit centre from the hole centre", "x_m",
+		      "m, bit centre in the hole frame"),
+	    &bad);
+	if (bad)
+		goto oom;
+	*result = res;
+	res = NULL;
+	rc = 0;
+	goto out;
+oom:
+	oom_error(err, k);
+out:
+	json_decref(res);
+	eng_whirl_lumped_result_free(&r);
+	eng_whirl_sweep_result_free(&sr);
+	return rc;
+}
+
+int api_whirl_lumped_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err)
+{
+	const json_t *sw = json_object_get(result, "sweep");
+	if (json_is_object(sw)) {
+		static const char *const cols[] = {"whirl_speed_hz", "whirl_radius_m",
+						   "closed_form_whirl_speed_hz",
+						   "closed_form_whirl_radius_m"};
+		int rot = strcmp(str_or(json_string_value(json_object_get(sw, "parameter"))),
+				 "rotation_speed") == 0;
+		const char *vk = rot ? "rotation_speed_hz" : "friction";
+		const json_t *vals = json_object_get(sw, vk);
+		api_buf_printf(b, "%s,regime,steady,contact", vk);
+		for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
+			api_buf_printf(b, ",%s", cols[c]);
+		api_buf_printf(b, "\n");
+		for (size_t i = 0; i < json_array_size(vals) && !b->failed; i++) {
+			api_buf_printf(
+				b, "%.12g,%s,%d,%d", json_number_value(json_array_get(vals, i)),
+				str_or(json_string_value(
+					json_array_get(json_object_get(sw, "regime"), i))),
+				json_is_true(json_array_get(json_object_get(sw, "steady"), i)),
+				json_is_true(json_array_get(json_object_get(sw, "contact"), i)));
+			for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
+				api_buf_printf(b, ",%.12g",
+					       json_number_value(json_array_get(
+						       json_object_get(sw, cols[c]), i)));
+			api_buf_printf(b, "\n");
+		}
+	} else {
+		const json_t *s = json_object_get(result, "simulation");
+		const json_t *t = json_object_get(s, "time_s"), *x = json_object_get(s, "x_m"),
+			     *y = json_object_get(s, "y_m");
+		if (!json_is_array(t) || !json_is_array(x) || !json_is_array(y)) {
+			api_error_set(err, 422, "invalid_value", "simulation",
+				      "the result has no simulation time series");
+			return -1;
+		}
+		api_buf_printf(b, "time_s,x_m,y_m,r_m\n");
+		for (size_t i = 0; i < json_array_size(t) && !b->failed; i++) {
+			double xi = json_number_value(json_array_get(x, i));
+			double yi = json_number_value(json_array_get(y, i));
+			api_buf_printf(b, "%.12g,%.12g,%.12g,%.12g\n",
+				       json_number_value(json_array_get(t, i)), nz(xi), nz(yi),
+				       hypot(xi, yi));
+		}
+	}
+	if (b->failed) {
+		api_error_set(err, 500, "engine_error", "", "%s: the table is too large", k->name);
+		return -1;
+	}
+	return 0;
+}

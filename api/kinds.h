@@ -1,0 +1,80 @@
+/* api/kinds.h: what each kind's own file gives the kind table (kinds.c): its schema and
+ * example texts and its validate/run/csv/cost functions. Private to api/. */
+#ifndef API_KINDS_H
+#define API_KINDS_H
+
+#include "api_int.h"
+
+/* kind_modal.c: modal.axial and modal.torsional (row data: a const eng_field *). */
+extern const char api_modal_bar_schema[];
+extern const char api_modal_axial_example[];
+extern const char api_modal_torsional_example[];
+int api_modal_bar_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			    api_error *err);
+int api_modal_bar_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
+		      json_t **result, api_error *err);
+int api_modal_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_modal_bar_cost(const api_kind *k, const api_model *model, const json_t *canon);
+
+/* kind_whirl.c: whirl.kinematics and whirl.lumped (no model; whirl.lumped may take one). */
+extern const char api_whirl_kin_schema[], api_whirl_kin_example[];
+extern const char api_whirl_lumped_schema[], api_whirl_lumped_example[];
+int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			    api_error *err);
+int api_whirl_kin_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
+		      json_t **result, api_error *err);
+int api_whirl_kin_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_whirl_kin_cost(const api_kind *k, const api_model *model, const json_t *canon);
+int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const json_t *params,
+			       json_t **canon, api_error *err);
+int api_whirl_lumped_run(const api_kind *k, const api_model *model, const json_t *canon,
+			 const eng_control *ctl, json_t **result, api_error *err);
+int api_whirl_lumped_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const json_t *canon);
+
+/* kind_response.c: response.frequency, response.time, shock_absorber, identify.surface. */
+extern const char api_response_frequency_schema[], api_response_frequency_example[];
+extern const char api_response_time_schema[], api_response_time_example[];
+extern const char api_shock_schema[], api_shock_example[];
+extern const char api_identify_surface_schema[], api_identify_surface_example[];
+int api_response_frequency_normalise(const api_kind *k, const api_model *model, const json_t *params,
+				     json_t **canon, api_error *err);
+int api_response_frequency_run(const api_kind *k, const api_model *model, const json_t *canon,
+			       const eng_control *ctl, json_t **result, api_error *err);
+int api_response_frequency_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_response_frequency_cost(const api_kind *k, const api_model *model, const json_t *canon);
+int api_response_time_normalise(const api_kind *k, const api_model *model, const json_t *params,
+				json_t **canon, api_error *err);
+int api_response_time_run(const api_kind *k, const api_model *model, const json_t *canon,
+			  const eng_control *ctl, json_t **result, api_error *err);
+int api_response_time_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_response_time_cost(const api_kind *k, const api_model *model, const json_t *canon);
+int api_shock_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			api_error *err);
+int api_shock_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
+		  json_t **result, api_error *err);
+int api_shock_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_shock_cost(const api_kind *k, const api_model *model, const json_t *canon);
+int api_identify_surface_normalise(const api_kind *k, const api_model *model, const json_t *params,
+				   json_t **canon, api_error *err);
+int api_identify_surface_run(const api_kind *k, const api_model *model, const json_t *canon,
+			     const eng_control *ctl, json_t **result, api_error *err);
+int api_identify_surface_run_upload(const api_kind *k, const api_model *model, const json_t *canon,
+				    const char *uploads_dir, const eng_control *ctl, json_t **result,
+				    api_error *err);
+int api_identify_surface_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_identify_surface_cost(const api_kind *k, const api_model *model, const json_t *canon);
+
+/* kind_identify_whirl.c: identify.whirl (no model; reads an uploaded log). Its run_upload
+ * takes no model, unlike the table's member: kinds.c adapts it. */
+extern const char api_identify_whirl_schema[], api_identify_whirl_example[];
+int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
+				 json_t **canon, api_error *err);
+int api_identify_whirl_run(const api_kind *k, const api_model *model, const json_t *canon,
+			   const eng_control *ctl, json_t **result, api_error *err);
+int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
+				  const eng_control *ctl, json_t **result, api_error *err);
+int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_identify_whirl_cost(const api_kind *k, const api_model *model, const json_t *canon);
+
+#endif

@@ -1,0 +1,80 @@
+/* api/limits.h: every cap the api/ layer puts on a job request, one line each saying why
+ * (SQLite's sqliteLimit.h habit). Every cap turns into a 4xx JSON error, never a crash. */
+#ifndef API_LIMITS_H
+#define API_LIMITS_H
+
+/* Request body as the api sees it; the server caps the HTTP body first (server/limits.h).
+ * 4 MB holds 2000 sections and 2000 components written verbosely with room to spare. */
+#define API_MAX_BODY_BYTES (4u * 1024u * 1024u)
+
+/* Nesting of objects and arrays: a model is 5 levels deep; 32 leaves room for future
+ * kinds while keeping the parser's recursion (and a hostile "[[[[..." body) shallow. */
+#define API_MAX_JSON_DEPTH 32
+
+/* Sections in a string: a 20 km string of 9.5 m joints is about 2100 joints, and no
+ * analysis needs every joint; 2000 uniform sections is far past any real model. */
+#define API_MAX_SECTIONS 2000
+
+/* Components (stabilizers, subs, masses, sensors): same order as sections. */
+#define API_MAX_COMPONENTS 2000
+
+/* Natural frequencies asked of a modal job: 200 is far beyond the band of interest of a
+ * drillstring (the thesis uses the first 4 to 7) and bounds the result size. */
+#define API_MAX_MODES 200
+
+/* Points of each mode shape: 5001 gives 4 m spacing on a 20 km string. */
+#define API_MAX_SHAPE_POINTS	 5001
+#define API_MIN_SHAPE_POINTS	 2 /* the two ends */
+#define API_DEFAULT_SHAPE_POINTS 201
+#define API_DEFAULT_MODES	 10
+
+/* modes x shape_points: the shapes dominate the result; 2e5 numbers pairs keep a result
+ * under about 8 MB of JSON. */
+#define API_MAX_SHAPE_VALUES 200000
+
+/* Upper end of the band searched by axial and torsional modal jobs (Hz): downhole sensors
+ * sample at 1 to 2 kHz, so nothing above 1 kHz is ever compared with a measurement. */
+#define API_MAX_FREQUENCY_BAR_HZ 1000.0
+
+/* Total length of the modelled string: the deepest wells are about 12 km measured depth;
+ * 20 km leaves a margin and keeps wave numbers times lengths in a sane range. */
+#define API_MAX_STRING_LENGTH_M 20000.0
+
+/* Diameters: no drilled hole is wider than 1.5 m (a 36 in conductor is 0.91 m). */
+#define API_MAX_DIAMETER_M 1.5
+
+/* Moduli and densities: beyond these no solid exists; the bound keeps products of them
+ * with lengths and frequencies finite in double precision. */
+#define API_MAX_MODULUS_PA    1e13
+#define API_MAX_DENSITY_KG_M3 1e5
+
+/* Any other quantity (stiffness, mass, damping, inertia...) in SI: a magnitude past 1e15
+ * is a typing error, and keeping it there keeps every product finite. */
+#define API_MAX_MAGNITUDE 1e15
+
+/* A quantity string ("80000 lbf/in"): 64 bytes hold any number and unit with room. */
+#define API_MAX_QUANTITY_CHARS 64
+
+/* A name (section, component): eng_section.name is char[64]. */
+#define API_MAX_NAME_CHARS 63
+
+/* The job's label: shown in lists, not part of the cache key; 200 is a long sentence. */
+#define API_MAX_LABEL_CHARS 200
+
+/* Any other string value (an enum such as "clamped"): 64 is past the longest keyword. */
+#define API_MAX_STRING_CHARS 64
+
+/* Estimated work of one job (seconds on one core, see the kinds' cost functions): past
+ * this the request is refused with 422 "too_costly" before it is queued. The server may
+ * apply a smaller cap of its own. */
+#define API_MAX_JOB_COST_S 600.0
+
+/* Result JSON of one job: the shapes cap above keeps real results under 10 MB; this is the
+ * backstop of the serialiser (and of the CSV tables). */
+#define API_MAX_RESULT_BYTES (64u * 1024u * 1024u)
+
+/* Canonical numbers keep 12 significant digits (DESIGN 4): enough to separate any two
+ * physically different inputs, few enough that "12 in" and "304.8 mm" coincide. */
+#define API_CANONICAL_DIGITS 12
+
+#endif

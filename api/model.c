@@ -1,0 +1,799 @@
+/* api/model.c: the drillstring model shared by every kind (DESIGN 5.2): parsed from JSON,
+ * validated (unknown keys, units, finiteness, ranges, geometry) into engine/eng.h's
+ * eng_model in SI, and written back in canonical form (defaults filled, SI numbers).
+ *
+ * Choices (documented here, binding for the canonical form):
+ * - Default material: steel, E = 210 GPa, G = 81 GPa, density 7850 kg/m3, Poisson 0.3,
+ *   shear coefficient 0.5. The thesis never prints the shear factor K of eq. 4.1; 0.5 is
+ *   what the lateral case (cases/lateral-bha-table-4-1.json) states, and Cowper's formula
+ *   for the thick tubes of a BHA (bore/outer 0.7 to 0.85, nu = 0.3) gives 0.52 to 0.54, so
+ *   0.5 is the conservative round value. The thesis cases state 7800 kg/m3 explicitly.
+ * - A section's "material" may give only some fields; the rest come from the model's.
+ *   The canonical form carries the resolved material in every section, not the model's.
+ * - inner_diameter defaults to 0 (a solid bar).
+ * - top.axial / top.torsional / bit.axial / bit.torsional: "free", "fixed" or an object of
+ *   springs (top: mass or inertia too). Canonical: "fixed" or the object with zeros filled.
+ * - Default ends: free everywhere (top lateral "free"), bit mass and inertia 0, no mud, no
+ *   curvature, damping "none". Canonical "mud" and "curvature" are null when absent.
+ * - Mud: density required; viscosity 0 and added_mass_coefficient 1 (eq. 4.12: "usually
+ *   equal to 1") by default. squire_whitehouse damping needs mud (eq. 3.4, 3.5 use rho_f).
+ * - Components keep the order given (error paths stay those of the request). */
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+#include "api_int.h"
+#include "units.h"
+
+static const eng_material steel = {210e9, 81e9, 7850.0, 0.3, 0.5};
+
+/* ---- shared small readers ---------------------------------------------------------- */
+
+int api_check_object(const json_t *v, const char *const *keys, api_path *p, api_error *err)
+{
+	const char *key;
+	json_t *val;
+	if (!json_is_object(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object",
+			      p->n ? p->s : "the request");
+		return -1;
+	}
+	json_object_foreach((json_t *)v, key, val)
+	{
+		int known = 0;
+		for (const char *const *k = keys; *k; k++)
+			if (strcmp(*k, key) == 0)
+				known = 1;
+		if (!known) {
+			size_t old = api_path_key(p, key);
+			api_error_set(err, 422, "unknown_field", p->s, "%s is not a known field", p->s);
+			api_path_pop(p, old);
+			return -1;
+		}
+	}
+	return 0;
+}
+
+int api_get_int(const json_t *obj, const char *key, int def, int lo, int hi, api_path *p, int *out,
+		api_error *err)
+{
+	const json_t *v = json_object_get(obj, key);
+	size_t old = api_path_key(p, key);
+	int rc = -1;
+	if (!v) {
+		*out = def;
+		rc = 0;
+		goto out;
+	}
+	double x = json_number_value(v);
+	if (!json_is_number(v) || x != floor(x)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be an integer", p->s);
+		goto out;
+	}
+	if (x < lo || x > hi) {
+		api_error_set(err, 422, x > hi ? "limit_exceeded" : "invalid_value", p->s,
+			      "%s must be between %d and %d (got %.0f)", p->s, lo, hi, x);
+		goto out;
+	}
+	*out = (int)x;
+	rc = 0;
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+int api_get_string(const json_t *obj, const char *key, const char *def, size_t maxlen, api_path *p,
+		   const char **out, api_error *err)
+{
+	const json_t *v = json_object_get(obj, key);
+	size_t old = api_path_key(p, key);
+	int rc = -1;
+	if (!v) {
+		if (!def) {
+			api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
+			goto out;
+		}
+		*out = def;
+		rc = 0;
+		goto out;
+	}
+	if (!json_is_string(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be a string", p->s);
+		goto out;
+	}
+	if (json_string_length(v) > maxlen || strlen(json_string_value(v)) != json_string_length(v)) {
+		api_error_set(err, 422, "limit_exceeded", p->s,
+			      "%s must be at most %zu characters, without NUL bytes", p->s, maxlen);
+		goto out;
+	}
+	*out = json_string_value(v);
+	rc = 0;
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+/* obj[key] as a quantity of dimension dim. Absent: def, unless required (def NAN). Then
+ * the range: lo < x (GT) or lo <= x (GE), and x <= hi. Past hi is "limit_exceeded" (a cap
+ * of limits.h), or "invalid_value" with PHYS (hi is a bound of physics: Poisson 0.5). */
+enum { GE = 0, GT = 1, PHYS = 2 };
+static int get_q(const json_t *obj, const char *key, api_dim dim, unsigned flags, double def, int strict,
+		 double lo, double hi, api_path *p, double *out, api_error *err)
+{
+	const json_t *v = json_object_get(obj, key);
+	size_t old = api_path_key(p, key);
+	char echo[96];
+	const char *sp = dim == API_DIM_NONE ? "" : " ";
+	int rc = -1, phys = (strict & PHYS) != 0;
+	double x;
+	strict &= GT;
+	if (!v) {
+		if (isnan(def)) {
+			api_error_set(err, 422, "missing_field", p->s, "%s is required (a %s)", p->s,
+				      api_dim_name(dim));
+			goto out;
+		}
+		*out = def;
+		rc = 0;
+		goto out;
+	}
+	if (api_quantity(v, dim, flags, p->s, &x, err) != 0)
+		goto out;
+	api_quantity_echo(v, dim, echo, sizeof echo);
+	if ((strict && !(x > lo)) || (!strict && !(x >= lo))) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be %s %g%s%s (got %s)", p->s,
+			      strict ? "greater than" : "at least", lo, sp, api_dim_si(dim), echo);
+		goto out;
+	}
+	if (x > hi && !(isinf(x) && (flags & API_Q_RIGID))) {
+		api_error_set(err, 422, phys ? "invalid_value" : "limit_exceeded", p->s,
+			      "%s must be at most %g%s%s (got %s)", p->s, hi, sp, api_dim_si(dim), echo);
+		goto out;
+	}
+	*out = x;
+	rc = 0;
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+/* One of the words in `words` (NULL-terminated); its index in *out. */
+static int get_word(const json_t *v, const char *const *words, api_path *p, int *out, api_error *err)
+{
+	char list[256] = "";
+	if (json_is_string(v))
+		for (int i = 0; words[i]; i++)
+			if (strcmp(json_string_value(v), words[i]) == 0) {
+				*out = i;
+				return 0;
+			}
+	for (int i = 0; words[i]; i++) {
+		size_t n = strlen(list);
+		snprintf(list + n, sizeof list - n, "%s\"%s\"", i ? ", " : "", words[i]);
+	}
+	api_error_set(err, 422, "invalid_value", p->s, "%s must be one of %s", p->s, list);
+	return -1;
+}
+
+/* Adds key: value to obj, stealing value; records a memory failure in *oom. */
+static void put(json_t *obj, const char *key, json_t *value, int *oom)
+{
+	if (!obj) {
+		json_decref(value);
+		*oom = 1;
+	} else if (json_object_set_new(obj, key, value) != 0) {
+		*oom = 1; /* json_object_set_new released value */
+	}
+}
+
+/* ---- parts of the model ------------------------------------------------------------ */
+
+static int parse_material(const json_t *v, const eng_material *base, api_path *p, eng_material *m,
+			  api_error *err)
+{
+	static const char *const keys[] = {"youngs_modulus", "shear_modulus",	  "density",
+					   "poisson_ratio",  "shear_coefficient", NULL};
+	if (api_check_object(v, keys, p, err) != 0)
+		return -1;
+	if (get_q(v, "youngs_modulus", API_DIM_PRESSURE, 0, base->youngs_modulus, GT, 0, API_MAX_MODULUS_PA,
+		  p, &m->youngs_modulus, err) != 0 ||
+	    get_q(v, "shear_modulus", API_DIM_PRESSURE, 0, base->shear_modulus, GT, 0, API_MAX_MODULUS_PA, p,
+		  &m->shear_modulus, err) != 0 ||
+	    get_q(v, "density", API_DIM_DENSITY, 0, base->density, GT, 0, API_MAX_DENSITY_KG_M3, p,
+		  &m->density, err) != 0 ||
+	    get_q(v, "poisson_ratio", API_DIM_NONE, 0, base->poisson_ratio, GE, 0, API_MAX_MAGNITUDE, p,
+		  &m->poisson_ratio, err) != 0 ||
+	    get_q(v, "shear_coefficient", API_DIM_NONE, 0, base->shear_coefficient, GT | PHYS, 0, 1.0, p,
+		  &m->shear_coefficient, err) != 0)
+		return -1;
+	if (m->poisson_ratio >= 0.5) {
+		size_t old = api_path_key(p, "poisson_ratio");
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s must be smaller than 0.5 (an incompressible solid)", p->s);
+		api_path_pop(p, old);
+		return -1;
+	}
+	return 0;
+}
+
+static json_t *material_json(const eng_material *m)
+{
+	return json_pack("{s:f,s:f,s:f,s:f,s:f}", "youngs_modulus", m->youngs_modulus, "shear_modulus",
+			 m->shear_modulus, "density", m->density, "poisson_ratio", m->poisson_ratio,
+			 "shear_coefficient", m->shear_coefficient);
+}
+
+static int parse_section(const json_t *v, const eng_material *base, api_path *p, eng_section *s,
+			 json_t **canon, api_error *err)
+{
+	static const char *const keys[] = {"name",	     "length",	 "outer_diameter",
+					   "inner_diameter", "material", NULL};
+	const char *name;
+	const json_t *mat;
+	char echo[96];
+	if (api_check_object(v, keys, p, err) != 0 ||
+	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
+	    get_q(v, "length", API_DIM_LENGTH, 0, NAN, GT, 0, API_MAX_STRING_LENGTH_M, p, &s->length, err) !=
+		0 ||
+	    get_q(v, "outer_diameter", API_DIM_LENGTH, 0, NAN, GT, 0, API_MAX_DIAMETER_M, p,
+		  &s->outer_diameter, err) != 0 ||
+	    get_q(v, "inner_diameter", API_DIM_LENGTH, 0, 0.0, GE, 0, API_MAX_DIAMETER_M, p,
+		  &s->inner_diameter, err) != 0)
+		return -1;
+	snprintf(s->name, sizeof s->name, "%s", name);
+	if (s->inner_diameter >= s->outer_diameter) {
+		size_t old = api_path_key(p, "inner_diameter");
+		api_quantity_echo(json_object_get(v, "outer_diameter"), API_DIM_LENGTH, echo, sizeof echo);
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be smaller than outer_diameter (%s)",
+			      p->s, echo);
+		api_path_pop(p, old);
+		return -1;
+	}
+	s->material = *base;
+	if ((mat = json_object_get(v, "material"))) {
+		size_t old = api_path_key(p, "material");
+		int rc = parse_material(mat, base, p, &s->material, err);
+		api_path_pop(p, old);
+		if (rc != 0)
+			return -1;
+	}
+	*canon = json_pack("{s:s,s:f,s:f,s:f,s:o}", "name", s->name, "length", s->length, "outer_diameter",
+			   s->outer_diameter, "inner_diameter", s->inner_diameter, "material",
+			   material_json(&s->material));
+	return 0;
+}
+
+static int parse_component(const json_t *v, double length, api_path *p, eng_component *c, json_t **canon,
+			   api_error *err)
+{
+	static const char *const types[] = {"stabilizer", "shock_sub", "mass", "sensor", NULL};
+	static const char *const k_stab[] = {"type", "name", "at", "stiffness", "damping", NULL};
+	static const char *const k_sub[] = {
+	    "type", "name", "at", "stiffness", "damping", "torsional_stiffness", "torsional_damping", NULL};
+	static const char *const k_mass[] = {"type", "name", "at", "mass", "inertia", NULL};
+	static const char *const k_sensor[] = {"type", "name", "at", NULL};
+	static const char *const *const keys[] = {k_stab, k_sub, k_mass, k_sensor};
+	const char *name;
+	int type;
+	int oom = 0;
+	size_t old;
+	char echo[96];
+	if (!json_is_object(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->s);
+		return -1;
+	}
+	old = api_path_key(p, "type");
+	if (!json_object_get(v, "type")) {
+		api_error_set(err, 422, "missing_field", p->s,
+			      "%s is required (one of stabilizer, "
+			      "shock_sub, mass, sensor)",
+			      p->s);
+		api_path_pop(p, old);
+		return -1;
+	}
+	int rc = get_word(json_object_get(v, "type"), types, p, &type, err);
+	api_path_pop(p, old);
+	if (rc != 0 || api_check_object(v, keys[type], p, err) != 0 ||
+	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
+	    get_q(v, "at", API_DIM_LENGTH, 0, NAN, GE, 0, API_MAX_STRING_LENGTH_M, p, &c->at, err) != 0)
+		return -1;
+	snprintf(c->name, sizeof c->name, "%s", name);
+	if (c->at > length) {
+		old = api_path_key(p, "at");
+		api_quantity_echo(json_object_get(v, "at"), API_DIM_LENGTH, echo, sizeof echo);
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s (%s) lies below the bit: the string is %.12g m long", p->s, echo, length);
+		api_path_pop(p, old);
+		return -1;
+	}
+	c->torsional_stiffness = INFINITY;
+	c->stiffness = INFINITY;
+	*canon = json_pack("{s:s,s:s,s:f}", "type", types[type], "name", c->name, "at", c->at);
+	switch (type) {
+	case 0: /* stabilizer: lateral spring to the hole wall */
+		c->type = ENG_COMP_STABILIZER;
+		if (get_q(v, "stiffness", API_DIM_STIFFNESS, API_Q_RIGID, NAN, GT, 0, API_MAX_MAGNITUDE, p,
+			  &c->stiffness, err) != 0 ||
+		    get_q(v, "damping", API_DIM_DAMPING, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &c->damping,
+			  err) != 0)
+			goto fail;
+		put(*canon, "stiffness", api_json_quantity(c->stiffness), &oom);
+		put(*canon, "damping", json_real(c->damping), &oom);
+		break;
+	case 1: /* shock sub: series axial (and torsional) spring-damper */
+		c->type = ENG_COMP_SHOCK_SUB;
+		if (get_q(v, "stiffness", API_DIM_STIFFNESS, 0, NAN, GT, 0, API_MAX_MAGNITUDE, p,
+			  &c->stiffness, err) != 0 ||
+		    get_q(v, "damping", API_DIM_DAMPING, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &c->damping,
+			  err) != 0 ||
+		    get_q(v, "torsional_stiffness", API_DIM_ROT_STIFFNESS, API_Q_RIGID, INFINITY, GT, 0,
+			  API_MAX_MAGNITUDE, p, &c->torsional_stiffness, err) != 0 ||
+		    get_q(v, "torsional_damping", API_DIM_ROT_DAMPING, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p,
+			  &c->torsional_damping, err) != 0)
+			goto fail;
+		put(*canon, "stiffness", json_real(c->stiffness), &oom);
+		put(*canon, "damping", json_real(c->damping), &oom);
+		put(*canon, "torsional_stiffness", api_json_quantity(c->torsional_stiffness), &oom);
+		put(*canon, "torsional_damping", json_real(c->torsional_damping), &oom);
+		break;
+	case 2: /* lumped mass and polar inertia */
+		c->type = ENG_COMP_MASS;
+		c->stiffness = 0;
+		c->torsional_stiffness = 0;
+		if (get_q(v, "mass", API_DIM_MASS, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &c->mass, err) != 0 ||
+		    get_q(v, "inertia", API_DIM_INERTIA, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &c->inertia,
+			  err) != 0)
+			goto fail;
+		put(*canon, "mass", json_real(c->mass), &oom);
+		put(*canon, "inertia", json_real(c->inertia), &oom);
+		break;
+	default: /* sensor: a measuring point only */
+		c->type = ENG_COMP_SENSOR;
+		c->stiffness = 0;
+		c->torsional_stiffness = 0;
+		break;
+	}
+	if (oom || !*canon) {
+		api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s", p->s);
+		goto fail;
+	}
+	return 0;
+fail:
+	json_decref(*canon);
+	*canon = NULL;
+	return -1;
+}
+
+/* An axial or torsional end. top: "mass"/"inertia" allowed; which: "axial"/"torsional". */
+static int parse_end1(const json_t *v, int top, int torsional, api_path *p, eng_end1 *e, json_t **canon,
+		      api_error *err)
+{
+	static const char *const words[] = {"free", "fixed", NULL};
+	static const char *const k_top_ax[] = {"mass", "stiffness", "damping", NULL};
+	static const char *const k_top_to[] = {"inertia", "stiffness", "damping", NULL};
+	static const char *const k_bit[] = {"stiffness", "damping", NULL};
+	const char *mk = torsional ? "inertia" : "mass";
+	api_dim kd = torsional ? API_DIM_ROT_STIFFNESS : API_DIM_STIFFNESS;
+	api_dim cd = torsional ? API_DIM_ROT_DAMPING : API_DIM_DAMPING;
+	memset(e, 0, sizeof *e);
+	*canon = NULL;
+	if (v && json_is_string(v)) {
+		int w;
+		if (get_word(v, words, p, &w, err) != 0)
+			return -1;
+		e->fixed = w == 1;
+	} else if (v) {
+		if (!json_is_object(v)) {
+			api_error_set(err, 422, "invalid_value", p->s,
+				      "%s must be \"free\", \"fixed\" or an object of springs", p->s);
+			return -1;
+		}
+		if (api_check_object(v, top ? (torsional ? k_top_to : k_top_ax) : k_bit, p, err) != 0)
+			return -1;
+		if (top && get_q(v, mk, torsional ? API_DIM_INERTIA : API_DIM_MASS, 0, 0.0, GE, 0,
+				 API_MAX_MAGNITUDE, p, &e->mass, err) != 0)
+			return -1;
+		if (get_q(v, "stiffness", kd, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &e->stiffness, err) != 0 ||
+		    get_q(v, "damping", cd, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &e->damping, err) != 0)
+			return -1;
+	}
+	if (e->fixed)
+		*canon = json_string("fixed");
+	else if (top)
+		*canon =
+		    json_pack("{s:f,s:f,s:f}", mk, e->mass, "stiffness", e->stiffness, "damping", e->damping);
+	else
+		*canon = json_pack("{s:f,s:f}", "stiffness", e->stiffness, "damping", e->damping);
+	return 0;
+}
+
+/* Lateral boundary: top {"boundary": word | {lateral_stiffness, rotational_stiffness}},
+ * bit word | {lateral_stiffness}. v is the boundary value itself. */
+static int parse_lateral(const json_t *v, int top, api_path *p, eng_end_lateral *e, json_t **canon,
+			 api_error *err)
+{
+	static const char *const w_top[] = {"free", "clamped", "pinned", "guided", NULL};
+	static const char *const w_bit[] = {"free", "clamped", "pinned", NULL};
+	static const eng_lateral_bc bc[] = {ENG_LAT_FREE, ENG_LAT_CLAMPED, ENG_LAT_PINNED, ENG_LAT_GUIDED};
+	static const char *const k_top[] = {"lateral_stiffness", "rotational_stiffness", NULL};
+	static const char *const k_bit[] = {"lateral_stiffness", NULL};
+	memset(e, 0, sizeof *e);
+	*canon = NULL;
+	if (!v || json_is_string(v)) {
+		int w = 0;
+		if (v && get_word(v, top ? w_top : w_bit, p, &w, err) != 0)
+			return -1;
+		e->kind = bc[w];
+		*canon = json_string((top ? w_top : w_bit)[w]);
+		return 0;
+	}
+	if (!json_is_object(v)) {
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s must be a boundary name or an object of springs", p->s);
+		return -1;
+	}
+	if (api_check_object(v, top ? k_top : k_bit, p, err) != 0 ||
+	    get_q(v, "lateral_stiffness", API_DIM_STIFFNESS, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p,
+		  &e->lateral_stiffness, err) != 0 ||
+	    (top && get_q(v, "rotational_stiffness", API_DIM_ROT_STIFFNESS, 0, 0.0, GE, 0, API_MAX_MAGNITUDE,
+			  p, &e->rotational_stiffness, err) != 0))
+		return -1;
+	e->kind = ENG_LAT_SPRING;
+	if (top)
+		*canon = json_pack("{s:f,s:f}", "lateral_stiffness", e->lateral_stiffness,
+				   "rotational_stiffness", e->rotational_stiffness);
+	else
+		*canon = json_pack("{s:f}", "lateral_stiffness", e->lateral_stiffness);
+	return 0;
+}
+
+/* Parses field `key` of obj with fn-like code; helper macro keeps paths right. */
+#define WITH_KEY(p, key, stmt)                                                                               \
+	do {                                                                                                 \
+		size_t old_ = api_path_key((p), (key));                                                      \
+		int rc_ = (stmt);                                                                            \
+		api_path_pop((p), old_);                                                                     \
+		if (rc_ != 0)                                                                                \
+			goto fail;                                                                           \
+	} while (0)
+
+static int parse_top(const json_t *v, api_path *p, eng_top *t, json_t **canon, api_error *err)
+{
+	static const char *const keys[] = {"axial", "torsional", "lateral", NULL};
+	static const char *const k_lat[] = {"boundary", NULL};
+	json_t *ax = NULL, *to = NULL, *la = NULL;
+	const json_t *lat;
+	int oom = 0;
+	*canon = NULL;
+	if (v && api_check_object(v, keys, p, err) != 0)
+		return -1;
+	WITH_KEY(p, "axial", parse_end1(json_object_get(v, "axial"), 1, 0, p, &t->axial, &ax, err));
+	WITH_KEY(p, "torsional",
+		 parse_end1(json_object_get(v, "torsional"), 1, 1, p, &t->torsional, &to, err));
+	lat = json_object_get(v, "lateral");
+	WITH_KEY(p, "lateral", lat ? api_check_object(lat, k_lat, p, err) : 0);
+	{
+		size_t o1 = api_path_key(p, "lateral"), o2 = api_path_key(p, "boundary");
+		int rc = parse_lateral(json_object_get(lat, "boundary"), 1, p, &t->lateral, &la, err);
+		api_path_pop(p, o2);
+		api_path_pop(p, o1);
+		if (rc != 0)
+			goto fail;
+	}
+	*canon = json_object();
+	put(*canon, "axial", ax, &oom);
+	put(*canon, "torsional", to, &oom);
+	ax = to = NULL;
+	json_t *lo = json_object();
+	put(lo, "boundary", la, &oom);
+	la = NULL;
+	put(*canon, "lateral", lo, &oom);
+	if (oom) {
+		json_decref(*canon);
+		*canon = NULL;
+		api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->s);
+		return -1;
+	}
+	return 0;
+fail:
+	json_decref(ax);
+	json_decref(to);
+	json_decref(la);
+	return -1;
+}
+
+static int parse_bit(const json_t *v, api_path *p, eng_bit *b, json_t **canon, api_error *err)
+{
+	static const char *const keys[] = {"mass", "inertia", "axial", "torsional", "lateral", NULL};
+	json_t *ax = NULL, *to = NULL, *la = NULL;
+	int oom = 0;
+	*canon = NULL;
+	if (v && api_check_object(v, keys, p, err) != 0)
+		return -1;
+	if (get_q(v, "mass", API_DIM_MASS, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &b->mass, err) != 0 ||
+	    get_q(v, "inertia", API_DIM_INERTIA, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &b->inertia, err) != 0)
+		return -1;
+	WITH_KEY(p, "axial", parse_end1(json_object_get(v, "axial"), 0, 0, p, &b->axial, &ax, err));
+	WITH_KEY(p, "torsional",
+		 parse_end1(json_object_get(v, "torsional"), 0, 1, p, &b->torsional, &to, err));
+	WITH_KEY(p, "lateral", parse_lateral(json_object_get(v, "lateral"), 0, p, &b->lateral, &la, err));
+	*canon = json_pack("{s:f,s:f}", "mass", b->mass, "inertia", b->inertia);
+	put(*canon, "axial", ax, &oom);
+	put(*canon, "torsional", to, &oom);
+	put(*canon, "lateral", la, &oom);
+	if (oom || !*canon) {
+		json_decref(*canon);
+		*canon = NULL;
+		api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->s);
+		return -1;
+	}
+	return 0;
+fail:
+	json_decref(ax);
+	json_decref(to);
+	json_decref(la);
+	return -1;
+}
+
+static int parse_mud(const json_t *v, api_path *p, eng_mud *m, json_t **canon, api_error *err)
+{
+	static const char *const keys[] = {"density", "viscosity", "added_mass_coefficient", NULL};
+	memset(m, 0, sizeof *m);
+	if (!v || json_is_null(v)) {
+		*canon = json_null();
+		return 0;
+	}
+	if (api_check_object(v, keys, p, err) != 0 ||
+	    get_q(v, "density", API_DIM_DENSITY, 0, NAN, GT, 0, API_MAX_DENSITY_KG_M3, p, &m->density, err) !=
+		0 ||
+	    get_q(v, "viscosity", API_DIM_VISCOSITY, 0, 0.0, GE, 0, 1e6, p, &m->viscosity, err) != 0 ||
+	    get_q(v, "added_mass_coefficient", API_DIM_NONE, 0, 1.0, GE, 0, 100.0, p,
+		  &m->added_mass_coefficient, err) != 0)
+		return -1;
+	m->present = 1;
+	*canon = json_pack("{s:f,s:f,s:f}", "density", m->density, "viscosity", m->viscosity,
+			   "added_mass_coefficient", m->added_mass_coefficient);
+	return 0;
+}
+
+static int parse_damping(const json_t *v, const eng_mud *mud, api_path *p, eng_damping *d, json_t **canon,
+			 api_error *err)
+{
+	static const char *const models[] = {"none", "viscous", "squire_whitehouse", NULL};
+	static const char *const k_none[] = {"model", NULL};
+	static const char *const k_visc[] = {"model", "coefficient", NULL};
+	static const char *const k_sw[] = {"model", "k_gamma", NULL};
+	static const char *const *const keys[] = {k_none, k_visc, k_sw};
+	int w = 0;
+	memset(d, 0, sizeof *d);
+	if (v) {
+		if (!json_is_object(v)) {
+			api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->s);
+			return -1;
+		}
+		size_t old = api_path_key(p, "model");
+		int rc = json_object_get(v, "model")
+			     ? get_word(json_object_get(v, "model"), models, p, &w, err)
+			     : (api_error_set(err, 422, "missing_field", p->s,
+					      "%s is required (none, viscous, squire_whitehouse)", p->s),
+				-1);
+		api_path_pop(p, old);
+		if (rc != 0 || api_check_object(v, keys[w], p, err) != 0)
+			return -1;
+	}
+	switch (w) {
+	case 1:
+		d->model = ENG_DAMP_VISCOUS;
+		if (get_q(v, "coefficient", API_DIM_DIST_DAMPING, 0, NAN, GE, 0, API_MAX_MAGNITUDE, p,
+			  &d->coefficient, err) != 0)
+			return -1;
+		*canon = json_pack("{s:s,s:f}", "model", "viscous", "coefficient", d->coefficient);
+		break;
+	case 2:
+		d->model = ENG_DAMP_SQUIRE_WHITEHOUSE;
+		if (get_q(v, "k_gamma", API_DIM_NONE, 0, NAN, GE, 0, 3.0, p, &d->k_gamma, err) != 0)
+			return -1;
+		if (!mud->present) {
+			size_t old = api_path_key(p, "model");
+			api_error_set(err, 422, "missing_field", p->s,
+				      "%s \"squire_whitehouse\" needs model.mud: the mud's density "
+				      "and viscosity enter eq. 3.4 and 3.5",
+				      p->s);
+			api_path_pop(p, old);
+			return -1;
+		}
+		*canon = json_pack("{s:s,s:f}", "model", "squire_whitehouse", "k_gamma", d->k_gamma);
+		break;
+	default:
+		d->model = ENG_DAMP_NONE;
+		*canon = json_pack("{s:s}", "model", "none");
+		break;
+	}
+	return 0;
+}
+
+static int parse_curvature(const json_t *v, api_path *p, eng_curvature *c, json_t **canon, api_error *err)
+{
+	static const char *const keys[] = {"ratio", "radius", NULL};
+	memset(c, 0, sizeof *c);
+	if (!v || json_is_null(v)) {
+		*canon = json_null();
+		return 0;
+	}
+	if (api_check_object(v, keys, p, err) != 0)
+		return -1;
+	int has_ratio = json_object_get(v, "ratio") != NULL;
+	if (has_ratio == (json_object_get(v, "radius") != NULL)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s takes exactly one of ratio and radius",
+			      p->s);
+		return -1;
+	}
+	if (has_ratio) {
+		if (get_q(v, "ratio", API_DIM_NONE, 0, NAN, GT, 0, API_MAX_MAGNITUDE, p, &c->ratio, err) != 0)
+			return -1;
+		*canon = json_pack("{s:f}", "ratio", c->ratio);
+	} else {
+		if (get_q(v, "radius", API_DIM_LENGTH, 0, NAN, GT, 0, API_MAX_MAGNITUDE, p, &c->radius,
+			  err) != 0)
+			return -1;
+		*canon = json_pack("{s:f}", "radius", c->radius);
+	}
+	c->present = 1;
+	return 0;
+}
+
+/* ---- the model -------------------------------------------------------------------- */
+
+void api_model_free(api_model *m)
+{
+	if (!m)
+		return;
+	api_free(m->sections);
+	api_free(m->components);
+	json_decref(m->canonical);
+	memset(m, 0, sizeof *m);
+}
+
+int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err)
+{
+	static const char *const keys[] = {"material", "sections", "components", "top", "bit",
+					   "mud",      "damping",  "curvature",	 NULL};
+	api_model r;
+	eng_material base = steel;
+	const json_t *secs, *comps, *mat;
+	json_t *part = NULL, *arr = NULL;
+	int result = -1, oom = 0;
+	size_t i, n;
+	double length = 0;
+
+	memset(&r, 0, sizeof r);
+	memset(out, 0, sizeof *out);
+	if (api_check_object(v, keys, p, err) != 0)
+		goto out;
+	if (!(r.canonical = json_object()))
+		goto oom;
+	if ((mat = json_object_get(v, "material")))
+		WITH_KEY(p, "material", parse_material(mat, &steel, p, &base, err));
+
+	/* sections */
+	secs = json_object_get(v, "sections");
+	{
+		size_t old = api_path_key(p, "sections");
+		int bad = 0;
+		if (!secs) {
+			api_error_set(err, 422, "missing_field", p->s,
+				      "%s is required: the string's sections from the top to the bit", p->s);
+			bad = 1;
+		} else if (!json_is_array(secs) || json_array_size(secs) == 0) {
+			api_error_set(err, 422, "invalid_value", p->s,
+				      "%s must be a non-empty array of sections", p->s);
+			bad = 1;
+		} else if (json_array_size(secs) > API_MAX_SECTIONS) {
+			api_error_set(err, 422, "limit_exceeded", p->s,
+				      "%s has %zu sections; at most %d are accepted", p->s,
+				      json_array_size(secs), API_MAX_SECTIONS);
+			bad = 1;
+		}
+		api_path_pop(p, old);
+		if (bad)
+			goto out;
+	}
+	n = json_array_size(secs);
+	if (!(r.sections = api_calloc(n, sizeof *r.sections)) || !(arr = json_array()))
+		goto oom;
+	for (i = 0; i < n; i++) {
+		size_t o1 = api_path_key(p, "sections"), o2 = api_path_index(p, i);
+		int rc = parse_section(json_array_get(secs, i), &base, p, &r.sections[i], &part, err);
+		if (rc == 0) {
+			length += r.sections[i].length;
+			if (length > API_MAX_STRING_LENGTH_M) {
+				api_error_set(err, 422, "limit_exceeded", p->s,
+					      "the string is longer than %g m at %s", API_MAX_STRING_LENGTH_M,
+					      p->s);
+				rc = -1;
+			}
+		}
+		api_path_pop(p, o2);
+		api_path_pop(p, o1);
+		if (rc != 0)
+			goto out;
+		if (!part || json_array_append_new(arr, part) != 0)
+			goto oom_part;
+		part = NULL;
+	}
+	r.m.nsections = (int)n;
+	r.m.sections = r.sections;
+	put(r.canonical, "sections", arr, &oom);
+	arr = NULL;
+
+	/* components */
+	comps = json_object_get(v, "components");
+	if (comps && (!json_is_array(comps) || json_array_size(comps) > API_MAX_COMPONENTS)) {
+		size_t old = api_path_key(p, "components");
+		if (!json_is_array(comps))
+			api_error_set(err, 422, "invalid_value", p->s, "%s must be an array", p->s);
+		else
+			api_error_set(err, 422, "limit_exceeded", p->s,
+				      "%s has %zu components; at most %d are accepted", p->s,
+				      json_array_size(comps), API_MAX_COMPONENTS);
+		api_path_pop(p, old);
+		goto out;
+	}
+	n = json_array_size(comps);
+	if ((n && !(r.components = api_calloc(n, sizeof *r.components))) || !(arr = json_array()))
+		goto oom;
+	for (i = 0; i < n; i++) {
+		size_t o1 = api_path_key(p, "components"), o2 = api_path_index(p, i);
+		int rc = parse_component(json_array_get(comps, i), length, p, &r.components[i], &part, err);
+		api_path_pop(p, o2);
+		api_path_pop(p, o1);
+		if (rc != 0)
+			goto out;
+		if (json_array_append_new(arr, part) != 0)
+			goto oom_part;
+		part = NULL;
+	}
+	r.m.ncomponents = (int)n;
+	r.m.components = r.components;
+	put(r.canonical, "components", arr, &oom);
+	arr = NULL;
+
+	/* ends, mud, damping, curvature */
+	WITH_KEY(p, "top", parse_top(json_object_get(v, "top"), p, &r.m.top, &part, err));
+	put(r.canonical, "top", part, &oom);
+	part = NULL;
+	WITH_KEY(p, "bit", parse_bit(json_object_get(v, "bit"), p, &r.m.bit, &part, err));
+	put(r.canonical, "bit", part, &oom);
+	part = NULL;
+	WITH_KEY(p, "mud", parse_mud(json_object_get(v, "mud"), p, &r.m.mud, &part, err));
+	put(r.canonical, "mud", part, &oom);
+	part = NULL;
+	WITH_KEY(p, "damping",
+		 parse_damping(json_object_get(v, "damping"), &r.m.mud, p, &r.m.damping, &part, err));
+	put(r.canonical, "damping", part, &oom);
+	part = NULL;
+	WITH_KEY(p, "curvature",
+		 parse_curvature(json_object_get(v, "curvature"), p, &r.m.curvature, &part, err));
+	put(r.canonical, "curvature", part, &oom);
+	part = NULL;
+	if (oom)
+		goto oom;
+
+	*out = r;
+	memset(&r, 0, sizeof r);
+	result = 0;
+	goto out;
+fail:
+	goto out;
+oom_part:
+	json_decref(part);
+	part = NULL;
+oom:
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s",
+		      p->n ? p->s : "the model");
+out:
+	json_decref(part);
+	json_decref(arr);
+	api_model_free(&r);
+	return result;
+}

@@ -1,0 +1,269 @@
+/* server/config.c: the command line (DESIGN 4.1) and the "key = value" config file.
+ * Every option is documented in deploy/drilldyn.conf.example. */
+#include "srv.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <unistd.h>
+
+void srv_config_defaults(srv_config *c)
+{
+	memset(c, 0, sizeof *c);
+	snprintf(c->listen_host, sizeof c->listen_host, "%s", "127.0.0.1");
+	c->listen_port = 8080;
+	snprintf(c->data_dir, sizeof c->data_dir, "%s", "./var");
+	long n = sysconf(_SC_NPROCESSORS_ONLN);
+	c->workers = n < 1 ? 1 : n > SRV_MAX_WORKERS ? SRV_MAX_WORKERS : (int)n;
+	c->connection_limit = SRV_DEF_CONNECTION_LIMIT;
+	c->per_ip_limit = SRV_DEF_PER_IP_LIMIT;
+	c->connection_timeout_s = SRV_DEF_CONNECTION_TIMEOUT;
+	c->queue_max = SRV_DEF_QUEUE_MAX;
+	c->job_time_limit_s = SRV_DEF_JOB_TIME_LIMIT;
+	c->upload_max = SRV_DEF_UPLOAD_MAX;
+	c->job_memory_max = SRV_DEF_JOB_MEMORY_MAX;
+	c->drain_s = SRV_DEF_DRAIN_S;
+}
+
+/* A whole decimal integer in [lo, hi]. */
+static int cfg_int(const char *s, long long lo, long long hi, long long *out)
+{
+	char *end = NULL;
+	errno = 0;
+	long long v = strtoll(s, &end, 10);
+	if (errno || end == s || *end != '\0' || v < lo || v > hi)
+		return -1;
+	*out = v;
+	return 0;
+}
+
+/* A byte size: an integer with an optional K, M or G suffix (powers of 1024). */
+static int cfg_size(const char *s, unsigned long long hi, unsigned long long *out)
+{
+	char *end = NULL;
+	errno = 0;
+	unsigned long long v = strtoull(s, &end, 10);
+	if (errno || end == s || s[0] == '-')
+		return -1;
+	unsigned long long mul = 1;
+	if (*end == 'K' || *end == 'k')
+		mul = 1ull << 10;
+	else if (*end == 'M' || *end == 'm')
+		mul = 1ull << 20;
+	else if (*end == 'G' || *end == 'g')
+		mul = 1ull << 30;
+	if (mul != 1)
+		end++;
+	if (*end != '\0' || v == 0 || v > hi / mul)
+		return -1;
+	*out = v * mul;
+	return 0;
+}
+
+/* HOST:PORT, HOST may be [v6]. */
+static int cfg_listen(srv_config *c, const char *s, char *err, size_t errlen)
+{
+	const char *colon = strrchr(s, ':');
+	long long port;
+	if (!colon || colon == s || cfg_int(colon + 1, 0, 65535, &port) != 0) {
+		snprintf(err, errlen, "listen: expected HOST:PORT, got \"%s\"", s);
+		return -1;
+	}
+	const char *h = s;
+	size_t hl = (size_t)(colon - s);
+	if (h[0] == '[' && hl >= 2 && h[hl - 1] == ']') {
+		h++;
+		hl -= 2;
+	}
+	if (hl == 0 || hl >= sizeof c->listen_host) {
+		snprintf(err, errlen, "listen: bad host in \"%s\"", s);
+		return -1;
+	}
+	memcpy(c->listen_host, h, hl);
+	c->listen_host[hl] = '\0';
+	c->listen_port = (int)port;
+	return 0;
+}
+
+static int cfg_path(char *dst, size_t cap, const char *key, const char *v, char *err,
+		    size_t errlen)
+{
+	if (v[0] == '\0' || strlen(v) >= cap) {
+		snprintf(err, errlen, "%s: path empty or too long", key);
+		return -1;
+	}
+	snprintf(dst, cap, "%s", v);
+	return 0;
+}
+
+/* One option by name (the same names on the command line, without "--", and in the file;
+ * '-' and '_' are the same). */
+static int cfg_set(srv_config *c, const char *key_in, const char *v, char *err, size_t errlen)
+{
+	char key[64];
+	long long n;
+	unsigned long long z;
+	size_t i;
+	for (i = 0; key_in[i] && i + 1 < sizeof key; i++)
+		key[i] = key_in[i] == '-' ? '_' : key_in[i];
+	key[i] = '\0';
+
+#define INT_OPT(name, field, lo, hi)                                                         \
+	if (strcmp(key, name) == 0) {                                                        \
+		if (cfg_int(v, lo, hi, &n) != 0) {                                           \
+			snprintf(err, errlen, "%s: expected an integer in [%lld, %lld], got \"%s\"", \
+				 name, (long long)(lo), (long long)(hi), v);                 \
+			return -1;                                                           \
+		}                                                                            \
+		c->field = (int)n;                                                           \
+		return 0;                                                                    \
+	}
+#define SIZE_OPT(name, field, hi)                                                            \
+	if (strcmp(key, name) == 0) {                                                        \
+		if (cfg_size(v, hi, &z) != 0) {                                              \
+			snprintf(err, errlen, "%s: expected a size such as 256M (at most %llu bytes), got \"%s\"", \
+				 name, (unsigned long long)(hi), v);                         \
+			return -1;                                                           \
+		}                                                                            \
+		c->field = z;                                                                \
+		return 0;                                                                    \
+	}
+	if (strcmp(key, "listen") == 0)
+		return cfg_listen(c, v, err, errlen);
+	if (strcmp(key, "data") == 0)
+		return cfg_path(c->data_dir, sizeof c->data_dir, key, v, err, errlen);
+	if (strcmp(key, "static") == 0)
+		return cfg_path(c->static_dir, sizeof c->static_dir, key, v, err, errlen);
+	INT_OPT("workers", workers, 1, SRV_MAX_WORKERS)
+	INT_OPT("connection_limit", connection_limit, 1, 100000)
+	INT_OPT("per_ip_limit", per_ip_limit, 1, 100000)
+	INT_OPT("connection_timeout", connection_timeout_s, 1, 3600)
+	INT_OPT("queue_max", queue_max, 1, 10000000)
+	INT_OPT("job_time_limit", job_time_limit_s, 1, 7 * 86400)
+	INT_OPT("drain", drain_s, 0, 3600)
+	SIZE_OPT("upload_max", upload_max, SRV_MAX_UPLOAD_MAX)
+	SIZE_OPT("job_memory_max", job_memory_max, 1ull << 40)
+#undef INT_OPT
+#undef SIZE_OPT
+	snprintf(err, errlen, "unknown option \"%s\"", key_in);
+	return -1;
+}
+
+static char *cfg_trim(char *s)
+{
+	while (isspace((unsigned char)*s))
+		s++;
+	size_t n = strlen(s);
+	while (n > 0 && isspace((unsigned char)s[n - 1]))
+		s[--n] = '\0';
+	return s;
+}
+
+int srv_config_load(srv_config *c, const char *path, char *err, size_t errlen)
+{
+	int result = -1;
+	char line[SRV_MAX_CONFIG_LINE + 2];
+	char sub[256];
+	int lineno = 0;
+	FILE *f = fopen(path, "r");
+	if (!f) {
+		snprintf(err, errlen, "cannot open config %s: %s", path, strerror(errno));
+		return -1;
+	}
+	while (fgets(line, sizeof line, f)) {
+		if (++lineno > SRV_MAX_CONFIG_LINES) {
+			snprintf(err, errlen, "%s: more than %d lines", path, SRV_MAX_CONFIG_LINES);
+			goto out;
+		}
+		if (!strchr(line, '\n') && !feof(f)) {
+			snprintf(err, errlen, "%s:%d: line longer than %d bytes", path, lineno,
+				 SRV_MAX_CONFIG_LINE);
+			goto out;
+		}
+		char *hash = strchr(line, '#');
+		if (hash)
+			*hash = '\0';
+		char *s = cfg_trim(line);
+		if (*s == '\0')
+			continue;
+		char *eq = strchr(s, '=');
+		if (!eq) {
+			snprintf(err, errlen, "%s:%d: expected key = value", path, lineno);
+			goto out;
+		}
+		*eq = '\0';
+		char *key = cfg_trim(s), *val = cfg_trim(eq + 1);
+		if (strcmp(key, "config") == 0 || cfg_set(c, key, val, sub, sizeof sub) != 0) {
+			snprintf(err, errlen, "%s:%d: %s", path, lineno,
+				 strcmp(key, "config") == 0 ? "config cannot include another file" : sub);
+			goto out;
+		}
+	}
+	if (ferror(f)) {
+		snprintf(err, errlen, "cannot read %s", path);
+		goto out;
+	}
+	result = 0;
+out:
+	fclose(f);
+	return result;
+}
+
+static void cfg_usage(FILE *to, const char *argv0)
+{
+	fprintf(to,
+		"usage: %s [--listen HOST:PORT] [--data DIR] [--workers N] [--config FILE]\n"
+		"  --listen HOST:PORT  address to serve (default 127.0.0.1:8080; port 0: any free)\n"
+		"  --data DIR          database, uploads and lock file (default ./var)\n"
+		"  --workers N         jobs run at once (default: one per core)\n"
+		"  --config FILE       key = value options, see deploy/drilldyn.conf.example\n",
+		argv0);
+}
+
+int srv_config_from_args(srv_config *c, int argc, char **argv, char *err, size_t errlen)
+{
+	static const char *const opts[] = {"--listen", "--data", "--workers", "--config"};
+	const char *config = NULL;
+	/* pass 1: find --config and check the syntax; pass 2: file, then the other options */
+	for (int pass = 0; pass < 2; pass++) {
+		if (pass == 1 && config && srv_config_load(c, config, err, errlen) != 0)
+			return -1;
+		for (int i = 1; i < argc; i++) {
+			const char *a = argv[i];
+			if (strcmp(a, "--help") == 0 || strcmp(a, "-h") == 0) {
+				cfg_usage(stdout, argv[0]);
+				return 1;
+			}
+			const char *val = NULL;
+			size_t k;
+			for (k = 0; k < sizeof opts / sizeof opts[0]; k++) {
+				size_t ol = strlen(opts[k]);
+				if (strcmp(a, opts[k]) == 0) {
+					if (i + 1 >= argc) {
+						snprintf(err, errlen, "%s needs a value", a);
+						return -1;
+					}
+					val = argv[++i];
+					break;
+				}
+				if (strncmp(a, opts[k], ol) == 0 && a[ol] == '=') {
+					val = a + ol + 1;
+					break;
+				}
+			}
+			if (k == sizeof opts / sizeof opts[0]) {
+				snprintf(err, errlen, "unknown argument \"%s\" (try --help)", a);
+				return -1;
+			}
+			if (k == 3) {
+				config = val;
+				continue;
+			}
+			if (pass == 1 && cfg_set(c, opts[k] + 2, val, err, errlen) != 0)
+				return -1;
+		}
+	}
+	return 0;
+}

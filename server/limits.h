@@ -1,0 +1,79 @@
+/* server/limits.h: every limit of the service layer in one place, each with why it is what
+ * it is (api/ and engine/ keep their own). The config file may change the SRV_DEF_* ones. */
+/* The Makefile puts -Iserver on every compile, so <limits.h> anywhere finds this file
+ * first: pass the system header through so it stays a superset of it. */
+#include_next <limits.h>
+
+#ifndef SRV_LIMITS_H
+#define SRV_LIMITS_H
+
+/* ---- HTTP ---------------------------------------------------------------------------- */
+/* A job request is a model of a few dozen sections plus params: 1 MiB is 100x the largest
+ * realistic one, and caps what a client can make the server hold per connection. */
+#define SRV_MAX_JSON_BODY (1u << 20)
+/* Sensor logs: a day of 1 kHz, 8-channel data in CSV is ~600 MB; 256 MiB keeps a disk from
+ * filling with one request while allowing hours of high-rate logs (config: upload_max). */
+#define SRV_DEF_UPLOAD_MAX (256ull << 20)
+/* Hard ceiling for upload_max in the config file: beyond this, logs belong in batches. */
+#define SRV_MAX_UPLOAD_MAX (4ull << 30)
+/* Bytes of a chunked over-cap upload drained (not stored) to send a clean 413 before the
+ * connection is dropped instead. */
+#define SRV_MAX_DRAIN (4u << 20)
+/* MHD threads: connections are cheap (no solving on them, DESIGN 4), 4 threads keep a few
+ * slow clients from stalling everyone on a 2-core box. */
+#define SRV_HTTP_THREADS 4
+/* Concurrent connections in total: bounded by file descriptors and per-connection memory
+ * (MHD keeps a 32 KiB pool each); 256 is plenty behind a reverse proxy. */
+#define SRV_DEF_CONNECTION_LIMIT 256
+/* Connections from one address: a runaway script must not starve the others. */
+#define SRV_DEF_PER_IP_LIMIT 32
+/* Seconds of silence before MHD drops a connection (slowloris). */
+#define SRV_DEF_CONNECTION_TIMEOUT 30
+/* ?wait=S holds a connection at most this long: proxies commonly time out at 60 s. */
+#define SRV_MAX_WAIT_S 60
+/* Length of a request path we route; longer ones are 404 without more work. */
+#define SRV_MAX_PATH 256
+
+/* ---- Jobs ---------------------------------------------------------------------------- */
+/* Queued jobs: beyond this the backlog cannot finish in reasonable time; POST says 503. */
+#define SRV_DEF_QUEUE_MAX 1000
+/* Wall-clock seconds a job may run (its child is killed past it plus a grace). */
+#define SRV_DEF_JOB_TIME_LIMIT 300
+/* Grace the parent gives the child past its own deadline to report "timeout" itself. */
+#define SRV_JOB_KILL_GRACE_S 2
+/* Address space of a worker child: the largest kinds need a few hundred MB; 4 GiB stops a
+ * runaway allocation before the OOM killer picks the server (config: job_memory_max). */
+#define SRV_DEF_JOB_MEMORY_MAX (4ull << 30)
+/* Attempts per job: a crash or timeout is retried once (it may have been the machine),
+ * then the job fails with the reason. */
+#define SRV_MAX_ATTEMPTS 2
+/* Lease of a running job: renewed every SRV_LEASE_S/3 by its worker; an expired lease
+ * means the worker is gone and the job is re-queued. */
+#define SRV_LEASE_S 30
+/* How often the expired-lease sweep runs. */
+#define SRV_SWEEP_S 5
+/* Worker threads: more than this is more processes than cores on any machine we target. */
+#define SRV_MAX_WORKERS 64
+/* Seconds SIGTERM waits for running jobs to finish before returning them to the queue. */
+#define SRV_DEF_DRAIN_S 10
+/* Progress writes to the store per job: at most one per this many seconds (cheap, but a
+ * job reporting every iteration would otherwise hammer the database). */
+#define SRV_PROGRESS_PERIOD_S 0.5
+/* Result JSON a child may send back: a few thousand modes with shapes stay below this. */
+#define SRV_MAX_RESULT (64u << 20)
+
+/* ---- Listing ------------------------------------------------------------------------- */
+/* Default and largest page of GET /api/v1/jobs. */
+#define SRV_LIST_DEFAULT 50
+#define SRV_LIST_MAX 500
+
+/* ---- Files --------------------------------------------------------------------------- */
+/* A static file of the dashboard (they are loaded at start). */
+#define SRV_MAX_STATIC_FILE (2u << 20)
+/* A config file line and the whole file. */
+#define SRV_MAX_CONFIG_LINE 1024
+#define SRV_MAX_CONFIG_LINES 1000
+/* Paths under the data directory. */
+#define SRV_MAX_FSPATH 4096
+
+#endif

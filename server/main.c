@@ -1,0 +1,170 @@
+/* server/main.c: build/drilldyn: parses the command line (DESIGN 4.1), locks the data
+ * directory, opens the store, starts workers and HTTP, and stops cleanly on SIGTERM/SIGINT. */
+#include "srv.h"
+
+#include <dirent.h>
+#include <errno.h>
+#include <fcntl.h>
+#include <libgen.h>
+#include <signal.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/file.h>
+#include <sys/random.h>
+#include <sys/stat.h>
+#include <unistd.h>
+
+static int main_mkdir(const char *path)
+{
+	if (mkdir(path, 0750) == 0 || errno == EEXIST)
+		return 0;
+	return -1;
+}
+
+/* Partial uploads of a server that was killed mid-request. */
+static void main_clean_uploads(const char *dir)
+{
+	DIR *d = opendir(dir);
+	struct dirent *e;
+	char path[SRV_MAX_FSPATH + 300];
+	if (!d)
+		return;
+	while ((e = readdir(d)) != NULL) {
+		size_t n = strlen(e->d_name);
+		if (strncmp(e->d_name, "tmp-", 4) == 0 && n > 5 &&
+		    strcmp(e->d_name + n - 5, ".part") == 0) {
+			if (snprintf(path, sizeof path, "%s/%s", dir, e->d_name) < (int)sizeof path)
+				unlink(path);
+		}
+	}
+	closedir(d);
+}
+
+static int main_file_exists(const char *dir, const char *name)
+{
+	char path[SRV_MAX_FSPATH + 64];
+	struct stat sb;
+	snprintf(path, sizeof path, "%s/%s", dir, name);
+	return stat(path, &sb) == 0;
+}
+
+/* The dashboard: --static/config, else ./static, else <binary>/../static. */
+static void main_static_dir(srv_config *cfg)
+{
+	char exe[SRV_MAX_FSPATH];
+	if (cfg->static_dir[0])
+		return;
+	if (main_file_exists("static", "index.html")) {
+		snprintf(cfg->static_dir, sizeof cfg->static_dir, "%s", "static");
+		return;
+	}
+	ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
+	if (n > 0) {
+		exe[n] = '\0';
+		snprintf(cfg->static_dir, sizeof cfg->static_dir, "%s/../static", dirname(exe));
+	} else {
+		snprintf(cfg->static_dir, sizeof cfg->static_dir, "%s", "static");
+	}
+}
+
+int main(int argc, char **argv)
+{
+	int result = 1;
+	srv_config cfg;
+	char err[512];
+	char path[SRV_MAX_FSPATH + 64];
+	char owner[128], host[64];
+	unsigned char rnd[4] = {0};
+	int lock_fd = -1;
+	store *st = NULL;
+	srv_waiters *waiters = NULL;
+	srv_workers *ws = NULL;
+	srv_http *http = NULL;
+	sigset_t stop_sigs;
+	int sig = 0, port = 0, requeued = 0;
+
+	srv_config_defaults(&cfg);
+	int rc = srv_config_from_args(&cfg, argc, argv, err, sizeof err);
+	if (rc != 0) {
+		if (rc < 0)
+			fprintf(stderr, "drilldyn: %s\n", err);
+		return rc > 0 ? 0 : 2;
+	}
+	/* every thread inherits this mask, so only sigwait below sees SIGTERM/SIGINT */
+	sigemptyset(&stop_sigs);
+	sigaddset(&stop_sigs, SIGTERM);
+	sigaddset(&stop_sigs, SIGINT);
+	pthread_sigmask(SIG_BLOCK, &stop_sigs, NULL);
+	signal(SIGPIPE, SIG_IGN);
+
+	snprintf(path, sizeof path, "%s/uploads", cfg.data_dir);
+	if (main_mkdir(cfg.data_dir) != 0 || main_mkdir(path) != 0) {
+		fprintf(stderr, "drilldyn: cannot create %s: %s\n", path, strerror(errno));
+		goto out;
+	}
+	/* one server per data directory: the lock lives as long as this process */
+	snprintf(path, sizeof path, "%s/lock", cfg.data_dir);
+	lock_fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+	if (lock_fd < 0 || flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
+		fprintf(stderr, "drilldyn: %s: %s\n", path,
+			lock_fd >= 0 && errno == EWOULDBLOCK
+				? "another drilldyn server is using this data directory"
+				: strerror(errno));
+		goto out;
+	}
+	snprintf(path, sizeof path, "%s/uploads", cfg.data_dir);
+	main_clean_uploads(path);
+	snprintf(path, sizeof path, "%s/drilldyn.db", cfg.data_dir);
+	if (store_open(path, &st, err, sizeof err) != STORE_OK) {
+		fprintf(stderr, "drilldyn: %s\n", err);
+		goto out;
+	}
+	if (gethostname(host, sizeof host) != 0)
+		snprintf(host, sizeof host, "%s", "localhost");
+	host[sizeof host - 1] = '\0';
+	if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd)
+		memset(rnd, 0, sizeof rnd);
+	snprintf(owner, sizeof owner, "%s:%d:%02x%02x%02x%02x", host, (int)getpid(), rnd[0],
+		 rnd[1], rnd[2], rnd[3]);
+	/* we hold the lock, so running jobs belong to a server that is gone */
+	if (store_requeue_orphans(st, owner, &requeued) != STORE_OK) {
+		fprintf(stderr, "drilldyn: cannot recover running jobs\n");
+		goto out;
+	}
+	main_static_dir(&cfg);
+	srv_static_load(cfg.static_dir);
+	if (srv_waiters_alloc(&waiters) != 0 ||
+	    srv_workers_start(&ws, st, &cfg, owner, waiters) != 0) {
+		fprintf(stderr, "drilldyn: cannot start workers\n");
+		goto out;
+	}
+	if (srv_http_start(&http, &cfg, st, ws, waiters, &port, err, sizeof err) != 0) {
+		fprintf(stderr, "drilldyn: %s\n", err);
+		goto out;
+	}
+	int v6 = strchr(cfg.listen_host, ':') != NULL;
+	printf("listening on http://%s%s%s:%d\n", v6 ? "[" : "", cfg.listen_host, v6 ? "]" : "",
+	       port);
+	fflush(stdout);
+	srv_log("server", "status=started version=%s port=%d workers=%d data=\"%s\" owner=%s "
+		"requeued=%d", api_version(), port, cfg.workers, cfg.data_dir, owner, requeued);
+
+	while (sigwait(&stop_sigs, &sig) != 0)
+		;
+	srv_log("server", "status=stopping signal=%d running=%d", sig, srv_workers_running(ws));
+	srv_http_drain(http);
+	srv_workers_stop(ws, cfg.drain_s);
+	ws = NULL;
+	result = 0;
+out:
+	srv_http_stop(http);
+	srv_workers_stop(ws, 0);
+	srv_waiters_free(waiters);
+	store_close(st);
+	if (lock_fd >= 0)
+		close(lock_fd);
+	if (result == 0)
+		srv_log("server", "status=stopped");
+	return result;
+}

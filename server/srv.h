@@ -1,0 +1,121 @@
+/* server/srv.h: the service layer's modules as main.c and each other see them: the
+ * configuration, logging, the HTTP-status table, job waiters, workers and the HTTP daemon.
+ * Only server/ includes this header (and only server/ sees microhttpd and sqlite3). */
+#ifndef SRV_H
+#define SRV_H
+
+#include <stddef.h>
+
+#include "limits.h"
+#include "store.h"
+#include "api.h"
+
+/* ---- Configuration (config.c) ------------------------------------------------------ */
+typedef struct {
+	char listen_host[256];
+	int listen_port; /* 0: any free port */
+	char data_dir[SRV_MAX_FSPATH];
+	char static_dir[SRV_MAX_FSPATH]; /* "" : ./static, else <binary dir>/../static */
+	int workers;
+	int connection_limit;
+	int per_ip_limit;
+	int connection_timeout_s;
+	int queue_max;
+	int job_time_limit_s;
+	unsigned long long upload_max;
+	unsigned long long job_memory_max;
+	int drain_s;
+} srv_config;
+
+/* Built-in defaults (DESIGN 4.1): 127.0.0.1:8080, ./var, one worker per core. */
+void srv_config_defaults(srv_config *c);
+/* Applies the command line over c: defaults, then the --config file, then the other
+ * options (command line wins). Returns 0, 1 when --help was printed, or -1 with a
+ * sentence in err. */
+int srv_config_from_args(srv_config *c, int argc, char **argv, char *err, size_t errlen);
+/* Reads "key = value" lines (# comments, blank lines) over c. 0 or -1 with err. */
+int srv_config_load(srv_config *c, const char *path, char *err, size_t errlen);
+
+/* ---- Logging (log.c): one line per event to stderr, key=value ------------------------ */
+/* event: "request", "job", "server"...; fmt: the rest of the line ("method=GET ..."). */
+void srv_log(const char *event, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
+/* Wall clock ms since the epoch; CLOCK_MONOTONIC seconds. */
+long long srv_now_ms(void);
+double srv_mono(void);
+/* ISO-8601 UTC with milliseconds into buf ("2026-12-12T12:00:20.123Z"). */
+void srv_iso8601(long long ms, char *buf, size_t cap);
+
+/* ---- Error codes to HTTP statuses (status.c): the one table ------------------------ */
+/* The HTTP status for an error code from api/, the store or the server; fallback when the
+ * code is not in the table. */
+int srv_http_status(const char *code, int fallback);
+/* Fills err for a store status (code and HTTP status from the same table). */
+void srv_store_error(api_error *err, int status, const char *what);
+/* Fills err for a server-side error code with its HTTP status from the table. */
+void srv_error(api_error *err, const char *code, const char *path, const char *fmt, ...)
+	__attribute__((format(printf, 4, 5)));
+
+/* ---- Waiters (waiters.c): ?wait=S connections suspended until their job ends --------- */
+typedef struct srv_waiters srv_waiters;
+struct MHD_Connection;
+int srv_waiters_alloc(srv_waiters **out);
+/* Resumes every waiter (the daemon is stopping) and frees. */
+void srv_waiters_free(srv_waiters *w);
+/* A job changed to a final state: resume the connections waiting for it. Thread-safe. */
+void srv_waiters_notify(srv_waiters *w, const char *job_id);
+/* Registers a connection waiting for job_id until deadline (srv_mono seconds) and
+ * suspends it, unless is_final(ctx) says -- under the waiters' lock -- that the job has
+ * already ended; returns 1 when suspended, 0 when the caller must answer now.
+ * slot: caller-owned storage for the entry, valid until the connection is resumed. */
+typedef struct srv_waiter {
+	struct srv_waiter *next;
+	struct MHD_Connection *conn;
+	char job_id[40];
+	double deadline;
+} srv_waiter;
+int srv_waiters_suspend(srv_waiters *w, srv_waiter *slot, struct MHD_Connection *conn,
+			const char *job_id, double deadline, int (*is_final)(void *), void *ctx);
+/* Resumes every waiter now and refuses new ones (shutdown). */
+void srv_waiters_resume_all(srv_waiters *w);
+
+/* ---- Workers (worker.c): threads that run jobs in forked children --------------------- */
+typedef struct srv_workers srv_workers;
+/* Starts cfg->workers threads claiming jobs from st under lease owner prefix owner.
+ * Borrows st, cfg and waiters until srv_workers_stop. */
+int srv_workers_start(srv_workers **out, store *st, const srv_config *cfg, const char *owner,
+		      srv_waiters *waiters);
+/* A job was queued: wake an idle worker. */
+void srv_workers_wake(srv_workers *ws);
+/* Kills the child running job_id, if any here (the store has it cancelled already). */
+void srv_workers_cancel(srv_workers *ws, const char *job_id);
+/* Jobs running now. */
+int srv_workers_running(const srv_workers *ws);
+/* Stops claiming, waits up to drain_s for running jobs, kills and re-queues the rest,
+ * joins and frees. */
+void srv_workers_stop(srv_workers *ws, int drain_s);
+
+/* ---- HTTP (http.c) ------------------------------------------------------------------- */
+typedef struct srv_http srv_http;
+/* Starts the daemon on cfg's address; *port receives the bound port. Borrows everything. */
+int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers *ws,
+		   srv_waiters *waiters, int *port, char *err, size_t errlen);
+/* New jobs are refused with 503 from now on (shutdown has begun). */
+void srv_http_drain(srv_http *h);
+/* Stops the daemon (resuming waiters first) and frees. */
+void srv_http_stop(srv_http *h);
+
+/* ---- Static files (static.c) ---------------------------------------------------------- */
+typedef struct {
+	const char *url;          /* "/", "/app.js" */
+	const char *file;         /* "index.html" */
+	const char *content_type; /* "text/html; charset=utf-8" */
+	char *data;               /* loaded at start; NULL when missing */
+	size_t len;
+} srv_static_file;
+/* Loads the fixed list of dashboard files from dir. Missing files are logged and served
+ * as 404. */
+void srv_static_load(const char *dir);
+/* The file for an exact URL path, or NULL: nothing outside the compiled-in list. */
+const srv_static_file *srv_static_find(const char *url);
+
+#endif

@@ -1,0 +1,778 @@
+/* server/store_sqlite.c: the SQLite backend of the job store (store.h).
+ * One connection behind a mutex, prepared statements only, WAL + synchronous=FULL. */
+#include "store.h"
+
+#include <errno.h>
+#include <pthread.h>
+#include <sqlite3.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/random.h>
+#include <time.h>
+
+/* Milliseconds SQLite retries a locked database before reporting busy. */
+#define STORE_BUSY_TIMEOUT_MS 5000
+
+/* Schema migrations: migration i takes user_version i to i + 1. The SQL is portable to
+ * PostgreSQL except for the INTEGER PRIMARY KEY (bigserial there). */
+static const char *const store_migrations[] = {
+	"CREATE TABLE jobs ("
+	" seq INTEGER PRIMARY KEY,"
+	" id TEXT NOT NULL UNIQUE,"
+	" kind TEXT NOT NULL,"
+	" cache_key TEXT NOT NULL,"
+	" canonical TEXT NOT NULL,"
+	" label TEXT,"
+	" status TEXT NOT NULL,"
+	" progress REAL NOT NULL DEFAULT 0,"
+	" attempts INTEGER NOT NULL DEFAULT 0,"
+	" created_at INTEGER NOT NULL,"
+	" started_at INTEGER,"
+	" finished_at INTEGER,"
+	" lease_owner TEXT,"
+	" lease_expires INTEGER,"
+	" error_code TEXT,"
+	" error_message TEXT);"
+	"CREATE INDEX jobs_status ON jobs(status, seq);"
+	"CREATE INDEX jobs_kind ON jobs(kind, seq);"
+	"CREATE INDEX jobs_cache ON jobs(cache_key, seq);"
+	/* at most one live job per request: the safety net under store_job_submit */
+	"CREATE UNIQUE INDEX jobs_cache_live ON jobs(cache_key)"
+	" WHERE status IN ('queued','running','succeeded');"
+	"CREATE TABLE results ("
+	" job_id TEXT PRIMARY KEY REFERENCES jobs(id),"
+	" body TEXT NOT NULL);",
+};
+#define STORE_NMIGRATIONS ((int)(sizeof store_migrations / sizeof store_migrations[0]))
+
+#define JOB_COLS                                                                             \
+	"id, kind, cache_key, canonical, label, status, progress, attempts, created_at,"    \
+	" started_at, finished_at, error_code, error_message"
+#define JOB_COLS_LIST                                                                        \
+	"id, kind, cache_key, NULL, label, status, progress, attempts, created_at,"         \
+	" started_at, finished_at, error_code, error_message"
+#define LIVE "('queued','running','succeeded')"
+
+enum {
+	Q_BEGIN,
+	Q_COMMIT,
+	Q_ROLLBACK,
+	Q_SYNC_FULL,
+	Q_SYNC_NORMAL,
+	Q_FIND_KEY,
+	Q_COUNT_QUEUED,
+	Q_INSERT,
+	Q_GET,
+	Q_LIST,
+	Q_SEQ_OF,
+	Q_CLAIM,
+	Q_RENEW,
+	Q_PROGRESS,
+	Q_FINISH,
+	Q_RESULT_INSERT,
+	Q_REQUEUE,
+	Q_STATUS_OF,
+	Q_CANCEL,
+	Q_EXPIRE_FAIL,
+	Q_EXPIRE_REQUEUE,
+	Q_ORPHANS,
+	Q_RESULT_GET,
+	Q_COUNTS,
+	Q_N
+};
+
+static const char *const store_sql[Q_N] = {
+	[Q_BEGIN] = "BEGIN IMMEDIATE",
+	[Q_COMMIT] = "COMMIT",
+	[Q_ROLLBACK] = "ROLLBACK",
+	[Q_SYNC_FULL] = "PRAGMA synchronous=FULL",
+	[Q_SYNC_NORMAL] = "PRAGMA synchronous=NORMAL",
+	[Q_FIND_KEY] = "SELECT " JOB_COLS " FROM jobs WHERE cache_key = ?1 AND status IN " LIVE
+		       " ORDER BY seq DESC LIMIT 1",
+	[Q_COUNT_QUEUED] = "SELECT count(*) FROM jobs WHERE status = 'queued'",
+	[Q_INSERT] = "INSERT INTO jobs (id, kind, cache_key, canonical, label, status, progress,"
+		     " attempts, created_at) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', 0, 0, ?6)",
+	[Q_GET] = "SELECT " JOB_COLS " FROM jobs WHERE id = ?1",
+	[Q_LIST] = "SELECT " JOB_COLS_LIST " FROM jobs WHERE (?1 IS NULL OR kind = ?1)"
+		   " AND (?2 IS NULL OR status = ?2) AND (?3 IS NULL OR seq < ?3)"
+		   " ORDER BY seq DESC LIMIT ?4",
+	[Q_SEQ_OF] = "SELECT seq FROM jobs WHERE id = ?1",
+	/* PostgreSQL: the inner SELECT gets FOR UPDATE SKIP LOCKED so nodes never collide */
+	[Q_CLAIM] = "UPDATE jobs SET status = 'running', lease_owner = ?1, lease_expires = ?2,"
+		    " attempts = attempts + 1, started_at = ?3, progress = 0"
+		    " WHERE seq = (SELECT seq FROM jobs WHERE status = 'queued' ORDER BY seq LIMIT 1)"
+		    " AND status = 'queued' RETURNING " JOB_COLS,
+	[Q_RENEW] = "UPDATE jobs SET lease_expires = ?3 WHERE id = ?1 AND lease_owner = ?2"
+		    " AND status = 'running'",
+	[Q_PROGRESS] = "UPDATE jobs SET progress = ?3 WHERE id = ?1 AND lease_owner = ?2"
+		       " AND status = 'running'",
+	[Q_FINISH] = "UPDATE jobs SET status = ?3, progress = CASE WHEN ?3 = 'succeeded' THEN 1"
+		     " ELSE progress END, finished_at = ?4, lease_owner = NULL,"
+		     " lease_expires = NULL, error_code = ?5, error_message = ?6"
+		     " WHERE id = ?1 AND lease_owner = ?2 AND status = 'running'",
+	[Q_RESULT_INSERT] = "INSERT INTO results (job_id, body) VALUES (?1, ?2)",
+	[Q_REQUEUE] = "UPDATE jobs SET status = 'queued', lease_owner = NULL, lease_expires = NULL,"
+		      " started_at = NULL, progress = 0, attempts = CASE WHEN ?3 = 0 AND"
+		      " attempts > 0 THEN attempts - 1 ELSE attempts END"
+		      " WHERE id = ?1 AND lease_owner = ?2 AND status = 'running'",
+	[Q_STATUS_OF] = "SELECT status FROM jobs WHERE id = ?1",
+	[Q_CANCEL] = "UPDATE jobs SET status = 'cancelled', finished_at = ?2, lease_owner = NULL,"
+		     " lease_expires = NULL, error_code = 'cancelled',"
+		     " error_message = 'cancelled by request'"
+		     " WHERE id = ?1 AND status IN ('queued','running')",
+	[Q_EXPIRE_FAIL] = "UPDATE jobs SET status = 'failed', finished_at = ?1, lease_owner = NULL,"
+			  " lease_expires = NULL, error_code = 'worker_lost',"
+			  " error_message = 'the worker running this job was lost ' ||"
+			  " attempts || ' times (lease expired)'"
+			  " WHERE status = 'running' AND lease_expires < ?1 AND attempts >= ?2",
+	[Q_EXPIRE_REQUEUE] = "UPDATE jobs SET status = 'queued', lease_owner = NULL,"
+			     " lease_expires = NULL, started_at = NULL, progress = 0"
+			     " WHERE status = 'running' AND lease_expires < ?1",
+	[Q_ORPHANS] = "UPDATE jobs SET status = 'queued', lease_owner = NULL, lease_expires = NULL,"
+		      " started_at = NULL, progress = 0,"
+		      " attempts = CASE WHEN attempts > 0 THEN attempts - 1 ELSE 0 END"
+		      " WHERE status = 'running' AND (lease_owner IS NULL OR lease_owner <> ?1)",
+	[Q_RESULT_GET] = "SELECT body FROM results WHERE job_id = ?1",
+	[Q_COUNTS] = "SELECT status, count(*) FROM jobs GROUP BY status",
+};
+
+struct store {
+	sqlite3 *db;
+	sqlite3_stmt *q[Q_N];
+	pthread_mutex_t lock;
+};
+
+static const char *const store_state_names[JOB_NSTATES] = {
+	"queued", "running", "succeeded", "failed", "cancelled"};
+
+const char *store_state_name(int state)
+{
+	return state >= 0 && state < JOB_NSTATES ? store_state_names[state] : "unknown";
+}
+
+int store_state_parse(const char *s)
+{
+	for (int i = 0; s && i < JOB_NSTATES; i++)
+		if (strcmp(s, store_state_names[i]) == 0)
+			return i;
+	return -1;
+}
+
+int store_state_final(int state)
+{
+	return state == JOB_SUCCEEDED || state == JOB_FAILED || state == JOB_CANCELLED;
+}
+
+const char *store_strerror(int status)
+{
+	static const char *const msg[STORE_NSTATUS] = {
+		[STORE_OK] = "success",
+		[STORE_ENOTFOUND] = "no such job",
+		[STORE_ECONFLICT] = "the job is not in a state that allows this",
+		[STORE_EFULL] = "the job queue is full",
+		[STORE_EDB] = "the database failed",
+		[STORE_ENOMEM] = "out of memory",
+	};
+	return status >= 0 && status < STORE_NSTATUS ? msg[status] : "unknown store status";
+}
+
+static long long store_now_ms(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_REALTIME, &ts);
+	return (long long)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+static char *store_strdup_col(sqlite3_stmt *s, int col)
+{
+	const unsigned char *t = sqlite3_column_text(s, col);
+	return t ? strdup((const char *)t) : NULL;
+}
+
+static void store_copy_col(sqlite3_stmt *s, int col, char *dst, size_t cap)
+{
+	const unsigned char *t = sqlite3_column_text(s, col);
+	snprintf(dst, cap, "%s", t ? (const char *)t : "");
+}
+
+void store_job_clear(store_job *j)
+{
+	if (!j)
+		return;
+	free(j->canonical);
+	free(j->label);
+	free(j->error_message);
+	memset(j, 0, sizeof *j);
+}
+
+/* Reads a row of JOB_COLS into *j (cleared first). */
+static int store_row_job(sqlite3_stmt *s, store_job *j)
+{
+	memset(j, 0, sizeof *j);
+	store_copy_col(s, 0, j->id, sizeof j->id);
+	store_copy_col(s, 1, j->kind, sizeof j->kind);
+	store_copy_col(s, 2, j->cache_key, sizeof j->cache_key);
+	j->canonical = store_strdup_col(s, 3);
+	j->label = store_strdup_col(s, 4);
+	j->state = store_state_parse((const char *)sqlite3_column_text(s, 5));
+	j->progress = sqlite3_column_double(s, 6);
+	j->attempts = sqlite3_column_int(s, 7);
+	j->created_ms = sqlite3_column_int64(s, 8);
+	j->started_ms = sqlite3_column_int64(s, 9);
+	j->finished_ms = sqlite3_column_int64(s, 10);
+	store_copy_col(s, 11, j->error_code, sizeof j->error_code);
+	j->error_message = store_strdup_col(s, 12);
+	if ((sqlite3_column_type(s, 3) != SQLITE_NULL && !j->canonical) ||
+	    (sqlite3_column_type(s, 4) != SQLITE_NULL && !j->label) ||
+	    (sqlite3_column_type(s, 12) != SQLITE_NULL && !j->error_message)) {
+		store_job_clear(j);
+		return STORE_ENOMEM;
+	}
+	return STORE_OK;
+}
+
+/* Runs a statement that returns no rows; resets it. */
+static int store_exec(store *st, int q)
+{
+	int rc = sqlite3_step(st->q[q]);
+	sqlite3_reset(st->q[q]);
+	sqlite3_clear_bindings(st->q[q]);
+	return rc == SQLITE_DONE || rc == SQLITE_ROW ? STORE_OK : STORE_EDB;
+}
+
+static void store_done(store *st, int q)
+{
+	sqlite3_reset(st->q[q]);
+	sqlite3_clear_bindings(st->q[q]);
+}
+
+static void store_bind_text(sqlite3_stmt *s, int i, const char *t)
+{
+	if (t)
+		sqlite3_bind_text(s, i, t, -1, SQLITE_TRANSIENT);
+	else
+		sqlite3_bind_null(s, i);
+}
+
+static int store_migrate(sqlite3 *db, char *err, size_t errlen)
+{
+	int result = STORE_EDB;
+	sqlite3_stmt *s = NULL;
+	int version = -1;
+	char *msg = NULL;
+
+	if (sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &s, NULL) != SQLITE_OK ||
+	    sqlite3_step(s) != SQLITE_ROW)
+		goto out;
+	version = sqlite3_column_int(s, 0);
+	if (version > STORE_NMIGRATIONS) {
+		snprintf(err, errlen, "database schema version %d is newer than this server (%d)",
+			 version, STORE_NMIGRATIONS);
+		goto out;
+	}
+	for (int v = version; v < STORE_NMIGRATIONS; v++) {
+		char pragma[64];
+		snprintf(pragma, sizeof pragma, "PRAGMA user_version = %d", v + 1);
+		/* each migration and its version bump commit together (DDL is transactional) */
+		if (sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, &msg) != SQLITE_OK ||
+		    sqlite3_exec(db, store_migrations[v], NULL, NULL, &msg) != SQLITE_OK ||
+		    sqlite3_exec(db, pragma, NULL, NULL, &msg) != SQLITE_OK ||
+		    sqlite3_exec(db, "COMMIT", NULL, NULL, &msg) != SQLITE_OK) {
+			snprintf(err, errlen, "migration to schema %d failed: %s", v + 1,
+				 msg ? msg : sqlite3_errmsg(db));
+			sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
+			goto out;
+		}
+	}
+	result = STORE_OK;
+out:
+	sqlite3_free(msg);
+	sqlite3_finalize(s);
+	return result;
+}
+
+int store_open(const char *path, store **out, char *err, size_t errlen)
+{
+	int result = STORE_EDB;
+	store *st = calloc(1, sizeof *st);
+	char *msg = NULL;
+
+	*out = NULL;
+	snprintf(err, errlen, "%s", "");
+	if (!st) {
+		result = STORE_ENOMEM;
+		goto out;
+	}
+	pthread_mutex_init(&st->lock, NULL);
+	if (sqlite3_open_v2(path, &st->db,
+			    SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
+			    NULL) != SQLITE_OK) {
+		snprintf(err, errlen, "cannot open %s: %s", path,
+			 st->db ? sqlite3_errmsg(st->db) : "out of memory");
+		goto out;
+	}
+	sqlite3_busy_timeout(st->db, STORE_BUSY_TIMEOUT_MS);
+	sqlite3_extended_result_codes(st->db, 1);
+	/* Connection setup, not data: the only SQL that is not a prepared statement. */
+	if (sqlite3_exec(st->db,
+			 "PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;",
+			 NULL, NULL, &msg) != SQLITE_OK) {
+		snprintf(err, errlen, "cannot configure %s: %s", path, msg ? msg : "?");
+		goto out;
+	}
+	if (store_migrate(st->db, err, errlen) != STORE_OK)
+		goto out;
+	for (int i = 0; i < Q_N; i++) {
+		if (sqlite3_prepare_v3(st->db, store_sql[i], -1, SQLITE_PREPARE_PERSISTENT,
+				       &st->q[i], NULL) != SQLITE_OK) {
+			snprintf(err, errlen, "cannot prepare statement %d: %s", i,
+				 sqlite3_errmsg(st->db));
+			goto out;
+		}
+	}
+	*out = st;
+	st = NULL;
+	result = STORE_OK;
+out:
+	sqlite3_free(msg);
+	store_close(st);
+	return result;
+}
+
+void store_close(store *st)
+{
+	if (!st)
+		return;
+	for (int i = 0; i < Q_N; i++)
+		sqlite3_finalize(st->q[i]);
+	if (st->db)
+		sqlite3_close(st->db);
+	pthread_mutex_destroy(&st->lock);
+	free(st);
+}
+
+/* A random job id: "j" + 24 hex digits (96 bits; unguessable, so listing is the only way
+ * to learn other people's jobs). */
+static int store_new_id(char id[40])
+{
+	unsigned char r[12];
+	size_t got = 0;
+	while (got < sizeof r) {
+		ssize_t n = getrandom(r + got, sizeof r - got, 0);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n <= 0)
+			return STORE_EDB;
+		got += (size_t)n;
+	}
+	id[0] = 'j';
+	for (size_t i = 0; i < sizeof r; i++)
+		snprintf(id + 1 + 2 * i, 3, "%02x", r[i]);
+	return STORE_OK;
+}
+
+static int store_find_key_locked(store *st, const char *cache_key, store_job *out)
+{
+	sqlite3_stmt *s = st->q[Q_FIND_KEY];
+	int result;
+	store_bind_text(s, 1, cache_key);
+	int rc = sqlite3_step(s);
+	if (rc == SQLITE_ROW)
+		result = store_row_job(s, out);
+	else
+		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+	store_done(st, Q_FIND_KEY);
+	return result;
+}
+
+static int store_get_locked(store *st, const char *id, store_job *out)
+{
+	sqlite3_stmt *s = st->q[Q_GET];
+	int result;
+	store_bind_text(s, 1, id);
+	int rc = sqlite3_step(s);
+	if (rc == SQLITE_ROW)
+		result = store_row_job(s, out);
+	else
+		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+	store_done(st, Q_GET);
+	return result;
+}
+
+int store_job_submit(store *st, const char *kind, const char *cache_key, const char *canonical,
+		     const char *label, int queue_max, store_job *out, int *existing)
+{
+	int result;
+	int in_tx = 0;
+	char id[40];
+
+	memset(out, 0, sizeof *out);
+	*existing = 0;
+	pthread_mutex_lock(&st->lock);
+	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
+		goto out;
+	in_tx = 1;
+	result = store_find_key_locked(st, cache_key, out);
+	if (result == STORE_OK) {
+		*existing = 1;
+		goto out;
+	}
+	if (result != STORE_ENOTFOUND)
+		goto out;
+	sqlite3_stmt *c = st->q[Q_COUNT_QUEUED];
+	if (sqlite3_step(c) != SQLITE_ROW) {
+		store_done(st, Q_COUNT_QUEUED);
+		result = STORE_EDB;
+		goto out;
+	}
+	long long queued = sqlite3_column_int64(c, 0);
+	store_done(st, Q_COUNT_QUEUED);
+	if (queued >= queue_max) {
+		result = STORE_EFULL;
+		goto out;
+	}
+	if ((result = store_new_id(id)) != STORE_OK)
+		goto out;
+	sqlite3_stmt *s = st->q[Q_INSERT];
+	store_bind_text(s, 1, id);
+	store_bind_text(s, 2, kind);
+	store_bind_text(s, 3, cache_key);
+	store_bind_text(s, 4, canonical);
+	store_bind_text(s, 5, label);
+	sqlite3_bind_int64(s, 6, store_now_ms());
+	if ((result = store_exec(st, Q_INSERT)) != STORE_OK)
+		goto out;
+	/* the commit is durable (synchronous=FULL) before the client hears of the job */
+	if ((result = store_exec(st, Q_COMMIT)) != STORE_OK)
+		goto out;
+	in_tx = 0;
+	result = store_get_locked(st, id, out);
+out:
+	if (in_tx) {
+		if (result == STORE_OK)
+			result = store_exec(st, Q_COMMIT);
+		else
+			store_exec(st, Q_ROLLBACK);
+	}
+	if (result != STORE_OK) {
+		store_job_clear(out);
+		*existing = 0;
+	}
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_job_find_by_key(store *st, const char *cache_key, store_job *out)
+{
+	pthread_mutex_lock(&st->lock);
+	int result = store_find_key_locked(st, cache_key, out);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_job_get(store *st, const char *id, store_job *out)
+{
+	pthread_mutex_lock(&st->lock);
+	int result = store_get_locked(st, id, out);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+void store_job_list_free(store_job *jobs, int n)
+{
+	for (int i = 0; jobs && i < n; i++)
+		store_job_clear(&jobs[i]);
+	free(jobs);
+}
+
+int store_job_list(store *st, const char *kind, int state, const char *before, int limit,
+		   store_job **jobs, int *n)
+{
+	int result = STORE_OK;
+	store_job *v = NULL;
+	int count = 0;
+
+	*jobs = NULL;
+	*n = 0;
+	if (limit < 1)
+		limit = 1;
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_LIST];
+	if (before) {
+		sqlite3_stmt *q = st->q[Q_SEQ_OF];
+		store_bind_text(q, 1, before);
+		int rc = sqlite3_step(q);
+		if (rc == SQLITE_ROW)
+			sqlite3_bind_int64(s, 3, sqlite3_column_int64(q, 0));
+		store_done(st, Q_SEQ_OF);
+		if (rc != SQLITE_ROW) {
+			result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+			goto out;
+		}
+	} else {
+		sqlite3_bind_null(s, 3);
+	}
+	store_bind_text(s, 1, kind);
+	store_bind_text(s, 2, state >= 0 ? store_state_name(state) : NULL);
+	sqlite3_bind_int(s, 4, limit);
+	v = calloc((size_t)limit, sizeof *v);
+	if (!v) {
+		result = STORE_ENOMEM;
+		goto out;
+	}
+	int rc = SQLITE_DONE;
+	while (count < limit && (rc = sqlite3_step(s)) == SQLITE_ROW) {
+		if ((result = store_row_job(s, &v[count])) != STORE_OK)
+			goto out;
+		count++;
+	}
+	if (count < limit && rc != SQLITE_DONE)
+		result = STORE_EDB;
+out:
+	store_done(st, Q_LIST);
+	pthread_mutex_unlock(&st->lock);
+	if (result == STORE_OK) {
+		*jobs = v;
+		*n = count;
+	} else {
+		store_job_list_free(v, count);
+	}
+	return result;
+}
+
+int store_job_claim(store *st, const char *owner, int lease_s, store_job *out)
+{
+	int result;
+	long long now = store_now_ms();
+	memset(out, 0, sizeof *out);
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_CLAIM];
+	store_bind_text(s, 1, owner);
+	sqlite3_bind_int64(s, 2, now + (long long)lease_s * 1000);
+	sqlite3_bind_int64(s, 3, now);
+	int rc = sqlite3_step(s);
+	if (rc == SQLITE_ROW) {
+		result = store_row_job(s, out);
+		/* RETURNING: the update is done (and committed) only once stepped to the end */
+		if (sqlite3_step(s) != SQLITE_DONE && result == STORE_OK)
+			result = STORE_EDB;
+	} else {
+		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+	}
+	store_done(st, Q_CLAIM);
+	pthread_mutex_unlock(&st->lock);
+	if (result != STORE_OK)
+		store_job_clear(out);
+	return result;
+}
+
+/* An UPDATE on one leased job, run at NORMAL durability (leases and progress are cheap to
+ * lose: an expired lease re-queues the job, a lost progress value is refreshed). */
+static int store_lease_update(store *st, int q, const char *id, const char *owner,
+			      double value, int is_double)
+{
+	int result;
+	pthread_mutex_lock(&st->lock);
+	store_exec(st, Q_SYNC_NORMAL);
+	sqlite3_stmt *s = st->q[q];
+	store_bind_text(s, 1, id);
+	store_bind_text(s, 2, owner);
+	if (is_double)
+		sqlite3_bind_double(s, 3, value);
+	else
+		sqlite3_bind_int64(s, 3, (long long)value);
+	result = store_exec(st, q);
+	if (result == STORE_OK && sqlite3_changes(st->db) == 0)
+		result = STORE_ECONFLICT;
+	store_exec(st, Q_SYNC_FULL);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_job_renew(store *st, const char *id, const char *owner, int lease_s)
+{
+	return store_lease_update(st, Q_RENEW, id, owner,
+				  (double)(store_now_ms() + (long long)lease_s * 1000), 0);
+}
+
+int store_job_progress(store *st, const char *id, const char *owner, double progress)
+{
+	if (!(progress >= 0))
+		progress = 0;
+	if (progress > 1)
+		progress = 1;
+	return store_lease_update(st, Q_PROGRESS, id, owner, progress, 1);
+}
+
+int store_job_finish(store *st, const char *id, const char *owner, int state,
+		     const char *result_json, const char *error_code, const char *error_message)
+{
+	int result;
+	int in_tx = 0;
+	pthread_mutex_lock(&st->lock);
+	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
+		goto out;
+	in_tx = 1;
+	sqlite3_stmt *s = st->q[Q_FINISH];
+	store_bind_text(s, 1, id);
+	store_bind_text(s, 2, owner);
+	store_bind_text(s, 3, store_state_name(state));
+	sqlite3_bind_int64(s, 4, store_now_ms());
+	store_bind_text(s, 5, state == JOB_SUCCEEDED ? NULL : error_code);
+	store_bind_text(s, 6, state == JOB_SUCCEEDED ? NULL : error_message);
+	if ((result = store_exec(st, Q_FINISH)) != STORE_OK)
+		goto out;
+	if (sqlite3_changes(st->db) == 0) {
+		result = STORE_ECONFLICT;
+		goto out;
+	}
+	if (state == JOB_SUCCEEDED) {
+		s = st->q[Q_RESULT_INSERT];
+		store_bind_text(s, 1, id);
+		store_bind_text(s, 2, result_json ? result_json : "{}");
+		if ((result = store_exec(st, Q_RESULT_INSERT)) != STORE_OK)
+			goto out;
+	}
+	result = store_exec(st, Q_COMMIT);
+	in_tx = result != STORE_OK;
+out:
+	if (in_tx)
+		store_exec(st, Q_ROLLBACK);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_job_requeue(store *st, const char *id, const char *owner, int count_attempt)
+{
+	int result;
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_REQUEUE];
+	store_bind_text(s, 1, id);
+	store_bind_text(s, 2, owner);
+	sqlite3_bind_int(s, 3, count_attempt ? 1 : 0);
+	result = store_exec(st, Q_REQUEUE);
+	if (result == STORE_OK && sqlite3_changes(st->db) == 0)
+		result = STORE_ECONFLICT;
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_job_cancel(store *st, const char *id, int *prev_state)
+{
+	int result;
+	int in_tx = 0;
+	*prev_state = -1;
+	pthread_mutex_lock(&st->lock);
+	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
+		goto out;
+	in_tx = 1;
+	sqlite3_stmt *s = st->q[Q_STATUS_OF];
+	store_bind_text(s, 1, id);
+	int rc = sqlite3_step(s);
+	if (rc == SQLITE_ROW)
+		*prev_state = store_state_parse((const char *)sqlite3_column_text(s, 0));
+	store_done(st, Q_STATUS_OF);
+	if (rc != SQLITE_ROW) {
+		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+		goto out;
+	}
+	if (store_state_final(*prev_state)) {
+		result = STORE_ECONFLICT;
+		goto out;
+	}
+	s = st->q[Q_CANCEL];
+	store_bind_text(s, 1, id);
+	sqlite3_bind_int64(s, 2, store_now_ms());
+	if ((result = store_exec(st, Q_CANCEL)) != STORE_OK)
+		goto out;
+	result = store_exec(st, Q_COMMIT);
+	in_tx = result != STORE_OK;
+out:
+	if (in_tx)
+		store_exec(st, Q_ROLLBACK);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_requeue_expired(store *st, int max_attempts, int *requeued, int *failed)
+{
+	int result;
+	int in_tx = 0;
+	long long now = store_now_ms();
+	pthread_mutex_lock(&st->lock);
+	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
+		goto out;
+	in_tx = 1;
+	sqlite3_stmt *s = st->q[Q_EXPIRE_FAIL];
+	sqlite3_bind_int64(s, 1, now);
+	sqlite3_bind_int(s, 2, max_attempts);
+	if ((result = store_exec(st, Q_EXPIRE_FAIL)) != STORE_OK)
+		goto out;
+	if (failed)
+		*failed = sqlite3_changes(st->db);
+	s = st->q[Q_EXPIRE_REQUEUE];
+	sqlite3_bind_int64(s, 1, now);
+	if ((result = store_exec(st, Q_EXPIRE_REQUEUE)) != STORE_OK)
+		goto out;
+	if (requeued)
+		*requeued = sqlite3_changes(st->db);
+	result = store_exec(st, Q_COMMIT);
+	in_tx = result != STORE_OK;
+out:
+	if (in_tx)
+		store_exec(st, Q_ROLLBACK);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_requeue_orphans(store *st, const char *owner, int *requeued)
+{
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_ORPHANS];
+	store_bind_text(s, 1, owner);
+	int result = store_exec(st, Q_ORPHANS);
+	if (requeued)
+		*requeued = result == STORE_OK ? sqlite3_changes(st->db) : 0;
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_result_get(store *st, const char *id, char **json)
+{
+	int result;
+	*json = NULL;
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_RESULT_GET];
+	store_bind_text(s, 1, id);
+	int rc = sqlite3_step(s);
+	if (rc == SQLITE_ROW) {
+		*json = store_strdup_col(s, 0);
+		result = *json ? STORE_OK : STORE_ENOMEM;
+	} else {
+		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+	}
+	store_done(st, Q_RESULT_GET);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_counts(store *st, long long counts[JOB_NSTATES])
+{
+	int result = STORE_OK;
+	int rc;
+	for (int i = 0; i < JOB_NSTATES; i++)
+		counts[i] = 0;
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_COUNTS];
+	while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+		int k = store_state_parse((const char *)sqlite3_column_text(s, 0));
+		if (k >= 0)
+			counts[k] = sqlite3_column_int64(s, 1);
+	}
+	if (rc != SQLITE_DONE)
+		result = STORE_EDB;
+	store_done(st, Q_COUNTS);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
