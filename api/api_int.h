@@ -94,6 +94,8 @@ enum {
 	API_KIND_MODEL_OPTIONAL = 1u << 1 /* "model" may be absent or null (then NULL is passed) */
 };
 
+/* A row of the kind table. The member order is the table's column order: kinds.c writes
+ * its rows positionally, one line each, so add new members at the end. */
 typedef struct api_kind {
 	const char *name;
 	const char *summary;

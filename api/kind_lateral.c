@@ -21,112 +21,119 @@
 #include "units.h"
 
 /* Limits of these kinds (to move to api/limits.h): */
-#define LAT_MAX_RPM 3000.0         /* drilling runs at 60-400 rpm; turbines and tests above */
-#define LAT_MAX_FREQUENCY_HZ 500.0 /* BHA lateral modes of interest lie below 50 Hz */
-#define LAT_MAX_FORCE_N 1e8        /* 10 000 t: beyond any rig */
-#define LAT_MAX_SWEEP_POINTS 200   /* points of a Campbell sweep */
-#define LAT_MAX_CAMPBELL_MODES 40  /* curves per Campbell diagram */
-#define LAT_DEFAULT_CAMPBELL_SHAPE 41 /* shape samples for the MAC tracking */
-#define LAT_MAX_LOADS 50           /* critical loads per buckling job */
+#define LAT_MAX_RPM		   3000.0 /* drilling runs at 60-400 rpm; turbines and tests above */
+#define LAT_MAX_FREQUENCY_HZ	   500.0  /* BHA lateral modes of interest lie below 50 Hz */
+#define LAT_MAX_FORCE_N		   1e8	  /* 10 000 t: beyond any rig */
+#define LAT_MAX_SWEEP_POINTS	   200	  /* points of a Campbell sweep */
+#define LAT_MAX_CAMPBELL_MODES	   40	  /* curves per Campbell diagram */
+#define LAT_DEFAULT_CAMPBELL_SHAPE 41	  /* shape samples for the MAC tracking */
+#define LAT_MAX_LOADS		   50	  /* critical loads per buckling job */
 
 static const char *const AXIAL_LOADS[] = {"uniform", "distributed", NULL};
 
 const char api_modal_lateral_schema[] =
-	"{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-	"\"additionalProperties\":false,\"properties\":{"
-	"\"modes\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":200,\"default\":10,"
-	"\"description\":\"how many natural frequencies, lowest first (forward and backward whirl "
-	"counted separately when rotating)\"},"
-	"\"max_frequency\":{\"type\":[\"number\",\"string\",\"null\"],\"default\":null,"
-	"\"description\":\"upper end of the band (Hz, or a frequency with its unit; at most 500 Hz)\"},"
-	"\"shape_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":5001,\"default\":201},"
-	"\"rpm\":{\"type\":[\"number\",\"string\"],\"default\":0,"
-	"\"description\":\"rotation speed: rev/min, or a frequency (\\\"2 Hz\\\"); > 0 gives "
-	"forward and backward whirl (gyroscopic terms)\"},"
-	"\"wob\":{\"type\":[\"number\",\"string\"],\"default\":0,"
-	"\"description\":\"weight on bit: axial compression at the bit (N, or a force)\"},"
-	"\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"uniform\","
-	"\"description\":\"uniform: the WOB all along; distributed: relieved upward by the "
-	"buoyed weight of the string below\"}}}";
+    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+    "\"additionalProperties\":false,\"properties\":{"
+    "\"modes\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":200,\"default\":10,"
+    "\"description\":\"how many natural frequencies, lowest first (forward and backward whirl "
+    "counted separately when rotating)\"},"
+    "\"max_frequency\":{\"type\":[\"number\",\"string\",\"null\"],\"default\":null,"
+    "\"description\":\"upper end of the band (Hz, or a frequency with its unit; at most 500 Hz)\"},"
+    "\"shape_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":5001,\"default\":201},"
+    "\"rpm\":{\"type\":[\"number\",\"string\"],\"default\":0,"
+    "\"description\":\"rotation speed: rev/min, or a frequency (\\\"2 Hz\\\"); > 0 gives "
+    "forward and backward whirl (gyroscopic terms)\"},"
+    "\"wob\":{\"type\":[\"number\",\"string\"],\"default\":0,"
+    "\"description\":\"weight on bit: axial compression at the bit (N, or a force)\"},"
+    "\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"uniform\","
+    "\"description\":\"uniform: the WOB all along; distributed: relieved upward by the "
+    "buoyed weight of the string below\"}}}";
 
 const char api_modal_lateral_example[] =
-	"{\"kind\":\"modal.lateral\",\"model\":{"
-	"\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\","
-	"\"density\":\"7800 kg/m3\",\"poisson_ratio\":0.3,\"shear_coefficient\":0.5},"
-	"\"sections\":["
-	"{\"name\":\"c1\",\"length\":\"3.81 m\",\"outer_diameter\":\"0.17145 m\",\"inner_diameter\":\"0.142876 m\"},"
-	"{\"name\":\"c2\",\"length\":\"19.812 m\",\"outer_diameter\":\"0.17145 m\",\"inner_diameter\":\"0.142876 m\"},"
-	"{\"name\":\"c3\",\"length\":\"10.67 m\",\"outer_diameter\":\"0.17145 m\",\"inner_diameter\":\"0.142876 m\"},"
-	"{\"name\":\"c4\",\"length\":\"10.67 m\",\"outer_diameter\":\"0.2032 m\",\"inner_diameter\":\"0.142876 m\"},"
-	"{\"name\":\"c5\",\"length\":\"6.238 m\",\"outer_diameter\":\"0.2032 m\",\"inner_diameter\":\"0.142876 m\"}],"
-	"\"components\":["
-	"{\"type\":\"stabilizer\",\"at\":\"3.81 m\",\"stiffness\":\"1e6 N/m\"},"
-	"{\"type\":\"stabilizer\",\"at\":\"23.622 m\",\"stiffness\":\"1e6 N/m\"},"
-	"{\"type\":\"stabilizer\",\"at\":\"34.292 m\",\"stiffness\":\"1e6 N/m\"},"
-	"{\"type\":\"stabilizer\",\"at\":\"44.962 m\",\"stiffness\":\"1e6 N/m\"}],"
-	"\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"mass\":\"0 kg\",\"lateral\":\"free\"}},"
-	"\"params\":{\"modes\":6,\"rpm\":0,\"wob\":\"20000 kgf\"}}";
+    "{\"kind\":\"modal.lateral\",\"model\":{"
+    "\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\","
+    "\"density\":\"7800 kg/m3\",\"poisson_ratio\":0.3,\"shear_coefficient\":0.5},"
+    "\"sections\":["
+    "{\"name\":\"c1\",\"length\":\"3.81 m\",\"outer_diameter\":\"0.17145 m\",\"inner_diameter\":\"0.142876 "
+    "m\"},"
+    "{\"name\":\"c2\",\"length\":\"19.812 m\",\"outer_diameter\":\"0.17145 m\",\"inner_diameter\":\"0.142876 "
+    "m\"},"
+    "{\"name\":\"c3\",\"length\":\"10.67 m\",\"outer_diameter\":\"0.17145 m\",\"inner_diameter\":\"0.142876 "
+    "m\"},"
+    "{\"name\":\"c4\",\"length\":\"10.67 m\",\"outer_diameter\":\"0.2032 m\",\"inner_diameter\":\"0.142876 "
+    "m\"},"
+    "{\"name\":\"c5\",\"length\":\"6.238 m\",\"outer_diameter\":\"0.2032 m\",\"inner_diameter\":\"0.142876 "
+    "m\"}],"
+    "\"components\":["
+    "{\"type\":\"stabilizer\",\"at\":\"3.81 m\",\"stiffness\":\"1e6 N/m\"},"
+    "{\"type\":\"stabilizer\",\"at\":\"23.622 m\",\"stiffness\":\"1e6 N/m\"},"
+    "{\"type\":\"stabilizer\",\"at\":\"34.292 m\",\"stiffness\":\"1e6 N/m\"},"
+    "{\"type\":\"stabilizer\",\"at\":\"44.962 m\",\"stiffness\":\"1e6 N/m\"}],"
+    "\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"mass\":\"0 kg\",\"lateral\":\"free\"}},"
+    "\"params\":{\"modes\":6,\"rpm\":0,\"wob\":\"20000 kgf\"}}";
 
 const char api_campbell_lateral_schema[] =
-	"{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-	"\"additionalProperties\":false,\"required\":[\"sweep\",\"from\",\"to\"],\"properties\":{"
-	"\"sweep\":{\"enum\":[\"rpm\",\"wob\"],\"description\":\"what varies along the diagram\"},"
-	"\"from\":{\"type\":[\"number\",\"string\"],\"description\":\"first value (rpm: rev/min "
-	"or a frequency; wob: N or a force)\"},"
-	"\"to\":{\"type\":[\"number\",\"string\"],\"description\":\"last value\"},"
-	"\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200,\"default\":21},"
-	"\"modes\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":40,\"default\":6,"
-	"\"description\":\"frequencies per point (forward and backward counted separately)\"},"
-	"\"rpm\":{\"type\":[\"number\",\"string\"],\"default\":0,\"description\":\"fixed rpm of a WOB sweep\"},"
-	"\"wob\":{\"type\":[\"number\",\"string\"],\"default\":0,\"description\":\"fixed WOB of an rpm sweep\"},"
-	"\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"uniform\"},"
-	"\"shape_points\":{\"type\":\"integer\",\"minimum\":5,\"maximum\":501,\"default\":41,"
-	"\"description\":\"mode-shape samples used to track the modes (MAC)\"}}}";
+    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+    "\"additionalProperties\":false,\"required\":[\"sweep\",\"from\",\"to\"],\"properties\":{"
+    "\"sweep\":{\"enum\":[\"rpm\",\"wob\"],\"description\":\"what varies along the diagram\"},"
+    "\"from\":{\"type\":[\"number\",\"string\"],\"description\":\"first value (rpm: rev/min "
+    "or a frequency; wob: N or a force)\"},"
+    "\"to\":{\"type\":[\"number\",\"string\"],\"description\":\"last value\"},"
+    "\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200,\"default\":21},"
+    "\"modes\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":40,\"default\":6,"
+    "\"description\":\"frequencies per point (forward and backward counted separately)\"},"
+    "\"rpm\":{\"type\":[\"number\",\"string\"],\"default\":0,\"description\":\"fixed rpm of a WOB sweep\"},"
+    "\"wob\":{\"type\":[\"number\",\"string\"],\"default\":0,\"description\":\"fixed WOB of an rpm sweep\"},"
+    "\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"uniform\"},"
+    "\"shape_points\":{\"type\":\"integer\",\"minimum\":5,\"maximum\":501,\"default\":41,"
+    "\"description\":\"mode-shape samples used to track the modes (MAC)\"}}}";
 
 const char api_campbell_lateral_example[] =
-	"{\"kind\":\"campbell.lateral\",\"model\":{"
-	"\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\","
-	"\"density\":\"7800 kg/m3\"},"
-	"\"sections\":["
-	"{\"name\":\"c1\",\"length\":\"23.622 m\",\"outer_diameter\":\"0.17145 m\",\"inner_diameter\":\"0.142876 m\"},"
-	"{\"name\":\"c2\",\"length\":\"27.578 m\",\"outer_diameter\":\"0.2032 m\",\"inner_diameter\":\"0.142876 m\"}],"
-	"\"components\":[{\"type\":\"stabilizer\",\"at\":\"23.622 m\",\"stiffness\":\"1e6 N/m\"}],"
-	"\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"lateral\":\"free\"}},"
-	"\"params\":{\"sweep\":\"rpm\",\"from\":0,\"to\":\"400 rpm\",\"points\":9,\"modes\":6}}";
+    "{\"kind\":\"campbell.lateral\",\"model\":{"
+    "\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\","
+    "\"density\":\"7800 kg/m3\"},"
+    "\"sections\":["
+    "{\"name\":\"c1\",\"length\":\"23.622 m\",\"outer_diameter\":\"0.17145 m\",\"inner_diameter\":\"0.142876 "
+    "m\"},"
+    "{\"name\":\"c2\",\"length\":\"27.578 m\",\"outer_diameter\":\"0.2032 m\",\"inner_diameter\":\"0.142876 "
+    "m\"}],"
+    "\"components\":[{\"type\":\"stabilizer\",\"at\":\"23.622 m\",\"stiffness\":\"1e6 N/m\"}],"
+    "\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"lateral\":\"free\"}},"
+    "\"params\":{\"sweep\":\"rpm\",\"from\":0,\"to\":\"400 rpm\",\"points\":9,\"modes\":6}}";
 
 const char api_buckling_schema[] =
-	"{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-	"\"additionalProperties\":false,\"properties\":{"
-	"\"loads\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":50,\"default\":4,"
-	"\"description\":\"how many critical loads (WOB at the bit), lowest first\"},"
-	"\"max_load\":{\"type\":[\"number\",\"string\",\"null\"],\"default\":null,"
-	"\"description\":\"upper end of the searched loads (N or a force)\"},"
-	"\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"distributed\","
-	"\"description\":\"distributed: the compression is relieved upward by the buoyed weight "
-	"of the string below (sec. 4.3.1)\"},"
-	"\"top_follows_wob\":{\"type\":\"boolean\",\"default\":false,"
-	"\"description\":\"eq. 4.21: the first (top) section is as long as makes the string's "
-	"buoyed weight equal the WOB; components keep their distance from the bit\"},"
-	"\"shape_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":5001,\"default\":201}}}";
+    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+    "\"additionalProperties\":false,\"properties\":{"
+    "\"loads\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":50,\"default\":4,"
+    "\"description\":\"how many critical loads (WOB at the bit), lowest first\"},"
+    "\"max_load\":{\"type\":[\"number\",\"string\",\"null\"],\"default\":null,"
+    "\"description\":\"upper end of the searched loads (N or a force)\"},"
+    "\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"distributed\","
+    "\"description\":\"distributed: the compression is relieved upward by the buoyed weight "
+    "of the string below (sec. 4.3.1)\"},"
+    "\"top_follows_wob\":{\"type\":\"boolean\",\"default\":false,"
+    "\"description\":\"eq. 4.21: the first (top) section is as long as makes the string's "
+    "buoyed weight equal the WOB; components keep their distance from the bit\"},"
+    "\"shape_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":5001,\"default\":201}}}";
 
 const char api_buckling_example[] =
-	"{\"kind\":\"buckling\",\"model\":{"
-	"\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\","
-	"\"density\":\"7800 kg/m3\"},"
-	"\"sections\":["
-	"{\"name\":\"L3\",\"length\":\"40 m\",\"outer_diameter\":\"0.2032 m\",\"inner_diameter\":\"0.14286 m\"},"
-	"{\"name\":\"L2\",\"length\":\"20 m\",\"outer_diameter\":\"0.2286 m\",\"inner_diameter\":\"0.14286 m\"},"
-	"{\"name\":\"L1\",\"length\":\"10 m\",\"outer_diameter\":\"0.2794 m\",\"inner_diameter\":\"0.14286 m\"}],"
-	"\"components\":[{\"type\":\"stabilizer\",\"at\":\"68.5 m\",\"stiffness\":\"1e6 N/m\"},"
-	"{\"type\":\"stabilizer\",\"at\":\"48.7 m\",\"stiffness\":\"1e6 N/m\"}],"
-	"\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"lateral\":\"pinned\"}},"
-	"\"params\":{\"loads\":4,\"top_follows_wob\":true}}";
+    "{\"kind\":\"buckling\",\"model\":{"
+    "\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\","
+    "\"density\":\"7800 kg/m3\"},"
+    "\"sections\":["
+    "{\"name\":\"L3\",\"length\":\"40 m\",\"outer_diameter\":\"0.2032 m\",\"inner_diameter\":\"0.14286 m\"},"
+    "{\"name\":\"L2\",\"length\":\"20 m\",\"outer_diameter\":\"0.2286 m\",\"inner_diameter\":\"0.14286 m\"},"
+    "{\"name\":\"L1\",\"length\":\"10 m\",\"outer_diameter\":\"0.2794 m\",\"inner_diameter\":\"0.14286 m\"}],"
+    "\"components\":[{\"type\":\"stabilizer\",\"at\":\"68.5 m\",\"stiffness\":\"1e6 N/m\"},"
+    "{\"type\":\"stabilizer\",\"at\":\"48.7 m\",\"stiffness\":\"1e6 N/m\"}],"
+    "\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"lateral\":\"pinned\"}},"
+    "\"params\":{\"loads\":4,\"top_follows_wob\":true}}";
 
 /* ---- readers --------------------------------------------------------------------------- */
 
 /* A quantity field in [lo, hi] (def when absent). */
-static int get_quantity(const json_t *obj, const char *key, api_dim dim, double def, double lo,
-			double hi, api_path *p, double *out, api_error *err)
+static int get_quantity(const json_t *obj, const char *key, api_dim dim, double def, double lo, double hi,
+			api_path *p, double *out, api_error *err)
 {
 	const json_t *v = json_object_get(obj, key);
 	*out = def;
@@ -146,8 +153,7 @@ static int get_quantity(const json_t *obj, const char *key, api_dim dim, double 
 }
 
 /* rpm: a plain number is rev/min, a string a frequency with its unit. */
-static int get_rpm(const json_t *obj, const char *key, double def, api_path *p, double *out,
-		   api_error *err)
+static int get_rpm(const json_t *obj, const char *key, double def, api_path *p, double *out, api_error *err)
 {
 	const json_t *v = json_object_get(obj, key);
 	*out = def;
@@ -175,8 +181,8 @@ static int get_rpm(const json_t *obj, const char *key, double def, api_path *p, 
 	return rc;
 }
 
-static int get_enum(const json_t *obj, const char *key, const char *const *words, int def,
-		    api_path *p, int *out, api_error *err)
+static int get_enum(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
+		    int *out, api_error *err)
 {
 	const char *s = NULL;
 	*out = def;
@@ -281,8 +287,8 @@ static double model_nodes(const api_model *model, int distributed)
 int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"modes", "max_frequency", "shape_points", "rpm", "wob",
-					   "axial_load", NULL};
+	static const char *const keys[] = {
+	    "modes", "max_frequency", "shape_points", "rpm", "wob", "axial_load", NULL};
 	api_path p;
 	int modes, points, al;
 	double fmax = 0, rpm, wob;
@@ -294,14 +300,14 @@ int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const
 	    api_get_int(params, "shape_points", API_DEFAULT_SHAPE_POINTS, API_MIN_SHAPE_POINTS,
 			API_MAX_SHAPE_POINTS, &p, &points, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob,
-			 err) != 0 ||
+	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob, err) !=
+		0 ||
 	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
 		return -1;
 	const json_t *fv = json_object_get(params, "max_frequency");
 	if (fv && !json_is_null(fv) &&
-	    get_quantity(params, "max_frequency", API_DIM_FREQUENCY, 0, 1e-6, LAT_MAX_FREQUENCY_HZ, &p,
-			 &fmax, err) != 0)
+	    get_quantity(params, "max_frequency", API_DIM_FREQUENCY, 0, 1e-6, LAT_MAX_FREQUENCY_HZ, &p, &fmax,
+			 err) != 0)
 		return -1;
 	if ((long)modes * points > API_MAX_SHAPE_VALUES) {
 		size_t old = api_path_key(&p, "shape_points");
@@ -322,8 +328,8 @@ int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const
 		return -1;
 	}
 	*canon = json_pack("{s:i,s:i,s:o,s:f,s:f,s:s}", "modes", modes, "shape_points", points,
-			   "max_frequency", fmax > 0 ? json_real(fmax) : json_null(), "rpm", rpm, "wob",
-			   wob, "axial_load", AXIAL_LOADS[al]);
+			   "max_frequency", fmax > 0 ? json_real(fmax) : json_null(), "rpm", rpm, "wob", wob,
+			   "axial_load", AXIAL_LOADS[al]);
 	if (!*canon) {
 		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
 		return -1;
@@ -341,8 +347,8 @@ static void lateral_params_from(const json_t *canon, const api_model *model, eng
 	lp->rpm = json_number_value(json_object_get(canon, "rpm"));
 	lp->wob = json_number_value(json_object_get(canon, "wob"));
 	lp->axial_load = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0
-				 ? ENG_LOAD_DISTRIBUTED
-				 : ENG_LOAD_UNIFORM;
+			     ? ENG_LOAD_DISTRIBUTED
+			     : ENG_LOAD_UNIFORM;
 	lp->use_curvature = model->m.curvature.present;
 }
 
@@ -377,9 +383,9 @@ int api_modal_lateral_run(const api_kind *k, const api_model *model, const json_
 		if (!row || json_array_append_new(modes, row) != 0)
 			goto oom;
 	}
-	res = json_pack("{s:s,s:o,s:i,s:f,s:b}", "field", "lateral", "modes", modes,
-			"count_below_max", r->count_below_max, "max_frequency_hz", r->max_frequency_hz,
-			"truncated", r->truncated);
+	res =
+	    json_pack("{s:s,s:o,s:i,s:f,s:b}", "field", "lateral", "modes", modes, "count_below_max",
+		      r->count_below_max, "max_frequency_hz", r->max_frequency_hz, "truncated", r->truncated);
 	modes = NULL;
 	if (!res)
 		goto oom;
@@ -436,7 +442,7 @@ int api_modal_lateral_csv(const api_kind *k, const json_t *result, api_buf *b, a
  * at ~5e-6 s per node on the 2-core build machine, Dec 2026: 1.5e-3 s per mode and node;
  * measured 1.25 s for 4 critical loads of a 213-node distributed-load chain), plus the
  * shape recovery (a chain with the sample points as nodes). Factor 2 of margin. */
-#define LAT_COST_MODE_NODE 3e-3
+#define LAT_COST_MODE_NODE  3e-3
 #define LAT_COST_SHAPE_NODE 2e-5
 double api_modal_lateral_cost(const api_kind *k, const api_model *model, const json_t *canon)
 {
@@ -446,16 +452,17 @@ double api_modal_lateral_cost(const api_kind *k, const api_model *model, const j
 	double points = (double)json_integer_value(json_object_get(canon, "shape_points"));
 	double dirs = json_number_value(json_object_get(canon, "rpm")) != 0 ? 2.0 : 1.0;
 	(void)k;
-	return 1e-3 + dirs * modes * nodes * LAT_COST_MODE_NODE + modes * (nodes + points) * LAT_COST_SHAPE_NODE;
+	return 1e-3 + dirs * modes * nodes * LAT_COST_MODE_NODE +
+	       modes * (nodes + points) * LAT_COST_SHAPE_NODE;
 }
 
 /* ---- campbell.lateral -------------------------------------------------------------------- */
 
-int api_campbell_lateral_normalise(const api_kind *k, const api_model *model,
-				   const json_t *params, json_t **canon, api_error *err)
+int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, const json_t *params,
+				   json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"sweep", "from", "to", "points", "modes", "rpm", "wob",
-					   "axial_load", "shape_points", NULL};
+	static const char *const keys[] = {"sweep", "from", "to",	  "points",	  "modes",
+					   "rpm",   "wob",  "axial_load", "shape_points", NULL};
 	static const char *const sweeps[] = {"rpm", "wob", NULL};
 	api_path p;
 	int sweep, points, modes, al, spts;
@@ -471,7 +478,7 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model,
 		return -1;
 	if (!json_object_get(params, "sweep") || !json_object_get(params, "from") ||
 	    !json_object_get(params, "to")) {
-		const char *miss = !json_object_get(params, "sweep") ? "sweep"
+		const char *miss = !json_object_get(params, "sweep")  ? "sweep"
 				   : !json_object_get(params, "from") ? "from"
 								      : "to";
 		size_t old = api_path_key(&p, miss);
@@ -484,18 +491,18 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model,
 	    api_get_int(params, "modes", 6, 1, LAT_MAX_CAMPBELL_MODES, &p, &modes, err) != 0 ||
 	    api_get_int(params, "shape_points", LAT_DEFAULT_CAMPBELL_SHAPE, 5, 501, &p, &spts, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob,
-			 err) != 0 ||
+	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob, err) !=
+		0 ||
 	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
 		return -1;
 	if (sweep == 0) {
 		if (get_rpm(params, "from", 0, &p, &from, err) != 0 ||
 		    get_rpm(params, "to", 0, &p, &to, err) != 0)
 			return -1;
-	} else if (get_quantity(params, "from", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N,
-				&p, &from, err) != 0 ||
-		   get_quantity(params, "to", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p,
-				&to, err) != 0) {
+	} else if (get_quantity(params, "from", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p,
+				&from, err) != 0 ||
+		   get_quantity(params, "to", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &to,
+				err) != 0) {
 		return -1;
 	}
 	if (model->m.curvature.present && (sweep == 0 ? (from != 0 || to != 0) : rpm != 0)) {
@@ -505,9 +512,9 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model,
 			      k->name);
 		return -1;
 	}
-	*canon = json_pack("{s:s,s:f,s:f,s:i,s:i,s:f,s:f,s:s,s:i}", "sweep", sweeps[sweep], "from",
-			   from, "to", to, "points", points, "modes", modes, "rpm", rpm, "wob", wob,
-			   "axial_load", AXIAL_LOADS[al], "shape_points", spts);
+	*canon = json_pack("{s:s,s:f,s:f,s:i,s:i,s:f,s:f,s:s,s:i}", "sweep", sweeps[sweep], "from", from,
+			   "to", to, "points", points, "modes", modes, "rpm", rpm, "wob", wob, "axial_load",
+			   AXIAL_LOADS[al], "shape_points", spts);
 	if (!*canon) {
 		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
 		return -1;
@@ -537,11 +544,11 @@ int api_campbell_lateral_run(const api_kind *k, const api_model *model, const js
 	lp.rpm = json_number_value(json_object_get(canon, "rpm"));
 	lp.wob = json_number_value(json_object_get(canon, "wob"));
 	lp.axial_load = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0
-				? ENG_LOAD_DISTRIBUTED
-				: ENG_LOAD_UNIFORM;
+			    ? ENG_LOAD_DISTRIBUTED
+			    : ENG_LOAD_UNIFORM;
 	lp.use_curvature = model->m.curvature.present;
-	int st = eng_campbell_lateral(&model->m, &lp, rpm_sweep ? ENG_SWEEP_RPM : ENG_SWEEP_WOB, vals,
-				      n, ctl, &c);
+	int st =
+	    eng_campbell_lateral(&model->m, &lp, rpm_sweep ? ENG_SWEEP_RPM : ENG_SWEEP_WOB, vals, n, ctl, &c);
 	if (st != ENG_OK) {
 		lateral_engine_error(k, st, err);
 		goto out;
@@ -550,10 +557,10 @@ int api_campbell_lateral_run(const api_kind *k, const api_model *model, const js
 		goto oom;
 	for (int i = 0; i < c->ncurves; i++) {
 		const eng_campbell_curve *cv = &c->curves[i];
-		json_t *row = json_pack("{s:i,s:s,s:o,s:o}", "mode", cv->mode, "whirl",
-					rpm_sweep ? whirl_name(cv->whirl) : "planar",
-					rpm_sweep ? "rpm" : "wob_n", doubles(c->sweep, n), "frequency_hz",
-					doubles(cv->frequency_hz, n));
+		json_t *row =
+		    json_pack("{s:i,s:s,s:o,s:o}", "mode", cv->mode, "whirl",
+			      rpm_sweep ? whirl_name(cv->whirl) : "planar", rpm_sweep ? "rpm" : "wob_n",
+			      doubles(c->sweep, n), "frequency_hz", doubles(cv->frequency_hz, n));
 		if (!row || json_array_append_new(curves, row) != 0)
 			goto oom;
 	}
@@ -586,7 +593,10 @@ out:
 int api_campbell_lateral_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err)
 {
 	const json_t *curves = json_object_get(result, "curves");
-	int rpm = strcmp(json_string_value(json_object_get(result, "sweep")) ? json_string_value(json_object_get(result, "sweep")) : "", "rpm") == 0;
+	int rpm = strcmp(json_string_value(json_object_get(result, "sweep"))
+			     ? json_string_value(json_object_get(result, "sweep"))
+			     : "",
+			 "rpm") == 0;
 	size_t nc = json_array_size(curves);
 	if (!json_is_array(curves) || nc == 0) {
 		api_error_set(err, 422, "invalid_value", "curves", "the result has no curves");
@@ -596,14 +606,16 @@ int api_campbell_lateral_csv(const api_kind *k, const json_t *result, api_buf *b
 	api_buf_printf(b, "%s", rpm ? "rpm" : "wob_n");
 	for (size_t i = 0; i < nc; i++) {
 		const json_t *cv = json_array_get(curves, i);
-		api_buf_printf(b, ",mode_%lld_%s_hz", (long long)json_integer_value(json_object_get(cv, "mode")),
+		api_buf_printf(b, ",mode_%lld_%s_hz",
+			       (long long)json_integer_value(json_object_get(cv, "mode")),
 			       json_string_value(json_object_get(cv, "whirl")));
 	}
 	api_buf_printf(b, "\n");
 	for (size_t j = 0; j < json_array_size(xs); j++) {
 		api_buf_printf(b, "%.12g", json_number_value(json_array_get(xs, j)));
 		for (size_t i = 0; i < nc; i++) {
-			const json_t *v = json_array_get(json_object_get(json_array_get(curves, i), "frequency_hz"), j);
+			const json_t *v =
+			    json_array_get(json_object_get(json_array_get(curves, i), "frequency_hz"), j);
 			if (json_is_number(v))
 				api_buf_printf(b, ",%.12g", json_number_value(v));
 			else
@@ -634,11 +646,11 @@ double api_campbell_lateral_cost(const api_kind *k, const api_model *model, cons
 
 /* ---- buckling ---------------------------------------------------------------------------- */
 
-int api_buckling_normalise(const api_kind *k, const api_model *model, const json_t *params,
-			   json_t **canon, api_error *err)
+int api_buckling_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			   api_error *err)
 {
-	static const char *const keys[] = {"loads", "max_load", "axial_load", "top_follows_wob",
-					   "shape_points", NULL};
+	static const char *const keys[] = {"loads",	      "max_load",     "axial_load",
+					   "top_follows_wob", "shape_points", NULL};
 	api_path p;
 	int loads, points, al;
 	double maxl = 0;
@@ -676,6 +688,14 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 		api_path_pop(&p, old);
 		return -1;
 	}
+	eng_lateral_bc top = model->m.top.lateral.kind;
+	if (follows && top != ENG_LAT_CLAMPED && top != ENG_LAT_FREE && top != ENG_LAT_GUIDED) {
+		api_error_set(err, 422, "invalid_value", "model.top.lateral",
+			      "%s: top_follows_wob (eq. 4.21) needs a clamped, free or guided top "
+			      "(the thesis clamps it); a pinned or spring top is not supported",
+			      k->name);
+		return -1;
+	}
 	if ((long)loads * points > API_MAX_SHAPE_VALUES) {
 		size_t old = api_path_key(&p, "shape_points");
 		api_error_set(err, 422, "limit_exceeded", p.s,
@@ -684,8 +704,6 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 		api_path_pop(&p, old);
 		return -1;
 	}
-	(void)k;
-	(void)model;
 	*canon = json_pack("{s:i,s:o,s:s,s:b,s:i}", "loads", loads, "max_load",
 			   maxl > 0 ? json_real(maxl) : json_null(), "axial_load", AXIAL_LOADS[al],
 			   "top_follows_wob", follows, "shape_points", points);
@@ -696,18 +714,18 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 	return 0;
 }
 
-int api_buckling_run(const api_kind *k, const api_model *model, const json_t *canon,
-		     const eng_control *ctl, json_t **result, api_error *err)
+int api_buckling_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
+		     json_t **result, api_error *err)
 {
 	const json_t *mv = json_object_get(canon, "max_load");
 	eng_buckling_params bp = {
-		.loads = (int)json_integer_value(json_object_get(canon, "loads")),
-		.max_load = json_is_number(mv) ? json_number_value(mv) : 0.0,
-		.axial_load = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0
-				      ? ENG_LOAD_DISTRIBUTED
-				      : ENG_LOAD_UNIFORM,
-		.top_follows_wob = json_is_true(json_object_get(canon, "top_follows_wob")),
-		.shape_points = (int)json_integer_value(json_object_get(canon, "shape_points")),
+	    .loads = (int)json_integer_value(json_object_get(canon, "loads")),
+	    .max_load = json_is_number(mv) ? json_number_value(mv) : 0.0,
+	    .axial_load = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0
+			      ? ENG_LOAD_DISTRIBUTED
+			      : ENG_LOAD_UNIFORM,
+	    .top_follows_wob = json_is_true(json_object_get(canon, "top_follows_wob")),
+	    .shape_points = (int)json_integer_value(json_object_get(canon, "shape_points")),
 	};
 	eng_buckling_result *r = NULL;
 	json_t *res = NULL, *loads = NULL;
@@ -733,10 +751,10 @@ int api_buckling_run(const api_kind *k, const api_model *model, const json_t *ca
 	loads = NULL;
 	if (!res)
 		goto oom;
-	json_t *units = json_pack("{s:s,s:s,s:s,s:s}", "load_n", "N (WOB: compression at the bit)",
-				  "top_length_m", "m (length of the top section at this load)",
-				  "shape.at_m", "m", "shape.value",
-				  "m (lateral displacement), normalised to max |value| = 1");
+	json_t *units =
+	    json_pack("{s:s,s:s,s:s,s:s}", "load_n", "N (WOB: compression at the bit)", "top_length_m",
+		      "m (length of the top section at this load)", "shape.at_m", "m", "shape.value",
+		      "m (lateral displacement), normalised to max |value| = 1");
 	if (!units || json_object_set_new(res, "units", units) != 0)
 		goto oom;
 	json_t *ign = ignored_parts(&model->m, 1, &oom);

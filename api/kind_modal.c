@@ -7,8 +7,7 @@
  * the other field's ends and component values, lateral boundaries, stabilizers (lateral
  * springs: they only place a node), mud (its added mass, eq. 4.12, is lateral), curvature,
  * and damping (natural frequencies are those of the undamped string).
- * A string free at both ends (no spring, nothing fixed) is refused: its 0 Hz rigid-body
- * mode makes the restrained matrix singular (the engine answers ENG_ESING). */
+ * A string free at both ends has a rigid-body mode, reported at 0 Hz as mode 1. */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -110,22 +109,6 @@ int api_modal_bar_normalise(const api_kind *k, const api_model *model, const jso
 			      "(lower shape_points)",
 			      (long)modes * points, API_MAX_SHAPE_VALUES);
 		api_path_pop(&p, old);
-		return -1;
-	}
-	/* A string free at both ends has a rigid-body mode at 0 Hz, which the bar solver does
-	 * not report (its restrained matrix is singular there): refuse it with the remedy. */
-	const eng_end1 *top =
-	    kind_field(k) == ENG_FIELD_AXIAL ? &model->m.top.axial : &model->m.top.torsional;
-	const eng_end1 *bit =
-	    kind_field(k) == ENG_FIELD_AXIAL ? &model->m.bit.axial : &model->m.bit.torsional;
-	if (!top->fixed && top->stiffness == 0 && !bit->fixed && bit->stiffness == 0) {
-		int ax = kind_field(k) == ENG_FIELD_AXIAL;
-		api_error_set(err, 422, "invalid_value", ax ? "model.top.axial" : "model.top.torsional",
-			      "the string is free at both ends %s (a rigid-body mode at 0 Hz): give "
-			      "model.top.%s a stiffness (%s) or fix one end",
-			      ax ? "axially" : "in torsion", ax ? "axial" : "torsional",
-			      ax ? "the hook and derrick, e.g. \"1e7 N/m\""
-				 : "the rotary table drive, e.g. \"400 N*m/rad\"");
 		return -1;
 	}
 	*canon = json_pack("{s:i,s:i,s:o}", "modes", modes, "shape_points", points, "max_frequency",

@@ -1023,10 +1023,11 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 			goto fail;
 		}
 		api_path_pop(&p, old);
-		/* a frequency quantity is Hz in SI: rpm_min "60 rpm" arrives as 1 Hz; kept in Hz */
+		/* a frequency quantity is Hz in SI: rpm_min "60 rpm" arrives as 1 Hz and the canonical
+		 * form keeps it under its own name, in Hz, so that it validates back to itself */
 		if (json_object_set_new(c, "operating",
-					json_pack("{s:f,s:f,s:f,s:i}", "rotation_min_hz", rmin,
-						  "rotation_max_hz", rmax, "order", order, "band_points",
+					json_pack("{s:f,s:f,s:f,s:i}", "rpm_min", rmin,
+						  "rpm_max", rmax, "order", order, "band_points",
 						  bp)) != 0)
 			goto oom;
 	}
@@ -1144,8 +1145,8 @@ int api_shock_run(const api_kind *k, const api_model *model, const json_t *canon
 	}
 	/* the band in Hz of excitation: order x rotation frequency; the engine takes rpm */
 	double order = op ? json_number_value(json_object_get(op, "order")) : 1;
-	double rmin = op ? 60 * json_number_value(json_object_get(op, "rotation_min_hz")) : 0;
-	double rmax = op ? 60 * json_number_value(json_object_get(op, "rotation_max_hz")) : 0;
+	double rmin = op ? 60 * json_number_value(json_object_get(op, "rpm_min")) : 0;
+	double rmax = op ? 60 * json_number_value(json_object_get(op, "rpm_max")) : 0;
 	int bp = op ? (int)json_integer_value(json_object_get(op, "band_points")) : 0;
 	eng_shock_params sp = {f, ns, cand, n, fr, rmin, rmax, order, bp};
 	if ((st = eng_shock_evaluate(&model->m, &sp, ctl, &r))) {

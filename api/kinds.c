@@ -20,118 +20,66 @@ static int identify_whirl_run_upload(const api_kind *k, const api_model *model, 
 	return api_identify_whirl_run_upload(k, canon, uploads_dir, ctl, result, err);
 }
 
+/* Summaries: what /api/v1/kinds shows first. */
+#define S_MODAL_AXIAL                                                                               \
+	"Axial natural frequencies, mode shapes, modal masses and stiffnesses of the string "       \
+	"(thesis ch. 3, exact bar elements, none missed: Wittrick-Williams)"
+#define S_MODAL_TORSIONAL                                                                           \
+	"Torsional natural frequencies, mode shapes, modal inertias and stiffnesses of the string " \
+	"(thesis ch. 3, rotary table at the top)"
+#define S_MODAL_LATERAL                                                                             \
+	"Lateral natural frequencies and mode shapes of the BHA (thesis ch. 4): rotating "          \
+	"Timoshenko shaft with gyroscopic effects, WOB (uniform or distributed), stabilizers, mud " \
+	"added mass, curvature"
+#define S_CAMPBELL "Campbell diagram: lateral natural frequencies against rpm or WOB, modes tracked"
+#define S_BUCKLING                                                                                  \
+	"Critical loads and buckling shapes of the BHA (sec. 4.3, App. D), with stabilizers and "   \
+	"compression distributed by the BHA's own weight"
+#define S_RESPONSE_FREQUENCY                                                                        \
+	"Frequency response of the axial or torsional string between two points (eq. 2.21, 3.8): " \
+	"displacement, velocity, acceleration or force per unit input, frequency-dependent damping"
+#define S_RESPONSE_TIME "Time response of the string to an input force history by FFT (eq. 2.29-2.30)"
+#define S_SHOCK                                                                                     \
+	"Shock-sub choice (sec. 3.2.7): bit displacement under a constant bit force and bit force " \
+	"under a constant bit displacement, with and without candidate subs"
+#define S_IDENTIFY_SURFACE                                                                          \
+	"Bit force and displacement (axial) or torque and angle (torsional) from a force and "      \
+	"motion measured at a sensor (sec. 3.2.6, eq. 3.9-3.11), from an uploaded log"
+#define S_WHIRL_KIN                                                                                 \
+	"Paths of the bit's cutters on the hole bottom for a whirling bit, hole lobes, overlap and " \
+	"rolling factor (thesis sec. 5.2); no model"
+#define S_WHIRL_LUMPED                                                                              \
+	"Bit whirl of the lumped bit-holewall contact model: closed form (eq. 5.35-5.40) and "      \
+	"adaptive time integration (eq. 5.31) to the steady regime; mass and stiffness from params " \
+	"or the model's first lateral mode"
+#define S_WHIRL_FEM                                                                                 \
+	"Bit whirl of the model's BHA as 3D Timoshenko beams with the disk-holewall contact "      \
+	"element (sec. 6.3), integrated by HHT-alpha (sec. 6.2.2) to the steady regime"
+#define S_IDENTIFY_WHIRL                                                                            \
+	"Bit rotation speed, whirl speed, whirl radius and regime from a downhole log of "          \
+	"accelerometers or contact sensors (ch. 7), from an uploaded log"
+
+#define NO_MODEL API_KIND_NO_MODEL
+#define OPT_MODEL API_KIND_MODEL_OPTIONAL
+
+/* clang-format off */
 static const api_kind kinds[] = {
-    {
-	.name = "modal.axial",
-	.summary = "Axial natural frequencies, mode shapes, modal masses and stiffnesses of the "
-		   "string (thesis ch. 3, exact bar elements, none missed: Wittrick-Williams)",
-	.params_schema = api_modal_bar_schema,
-	.example = api_modal_axial_example,
-	.normalise = api_modal_bar_normalise,
-	.run = api_modal_bar_run,
-	.csv = api_modal_csv,
-	.cost = api_modal_bar_cost,
-	.data = &field_axial,
-    },
-    {
-	.name = "modal.torsional",
-	.summary = "Torsional natural frequencies, mode shapes, modal inertias and stiffnesses "
-		   "of the string (thesis ch. 3, rotary table at the top)",
-	.params_schema = api_modal_bar_schema,
-	.example = api_modal_torsional_example,
-	.normalise = api_modal_bar_normalise,
-	.run = api_modal_bar_run,
-	.csv = api_modal_csv,
-	.cost = api_modal_bar_cost,
-	.data = &field_torsional,
-    },
-    {
-	.name = "whirl.kinematics",
-	.summary = "Paths of the bit's cutters on the hole bottom for a whirling bit, hole "
-		   "lobes, overlap and rolling factor (thesis sec. 5.2); no model",
-	.params_schema = api_whirl_kin_schema,
-	.example = api_whirl_kin_example,
-	.flags = API_KIND_NO_MODEL,
-	.normalise = api_whirl_kin_normalise,
-	.run = api_whirl_kin_run,
-	.csv = api_whirl_kin_csv,
-	.cost = api_whirl_kin_cost,
-    },
-    {
-	.name = "whirl.lumped",
-	.summary = "Bit whirl of the lumped bit-holewall contact model: closed form (eq. "
-		   "5.35-5.40) and adaptive time integration (eq. 5.31) to the steady regime; "
-		   "mass and stiffness from params or the model's first lateral mode",
-	.params_schema = api_whirl_lumped_schema,
-	.example = api_whirl_lumped_example,
-	.flags = API_KIND_MODEL_OPTIONAL,
-	.normalise = api_whirl_lumped_normalise,
-	.run = api_whirl_lumped_run,
-	.csv = api_whirl_lumped_csv,
-	.cost = api_whirl_lumped_cost,
-    },
-    {
-	.name = "response.frequency",
-	.summary = "Frequency response of the axial or torsional string between two points "
-		   "(eq. 2.21, 3.8): displacement, velocity, acceleration or force per unit "
-		   "input, with frequency-dependent damping",
-	.params_schema = api_response_frequency_schema,
-	.example = api_response_frequency_example,
-	.normalise = api_response_frequency_normalise,
-	.run = api_response_frequency_run,
-	.csv = api_response_frequency_csv,
-	.cost = api_response_frequency_cost,
-    },
-    {
-	.name = "response.time",
-	.summary = "Time response of the string to an input force history by FFT (eq. "
-		   "2.29-2.30)",
-	.params_schema = api_response_time_schema,
-	.example = api_response_time_example,
-	.normalise = api_response_time_normalise,
-	.run = api_response_time_run,
-	.csv = api_response_time_csv,
-	.cost = api_response_time_cost,
-    },
-    {
-	.name = "shock_absorber",
-	.summary = "Shock-sub choice (sec. 3.2.7): bit displacement under a constant bit "
-		   "force and bit force under a constant bit displacement, with and without "
-		   "candidate subs",
-	.params_schema = api_shock_schema,
-	.example = api_shock_example,
-	.normalise = api_shock_normalise,
-	.run = api_shock_run,
-	.csv = api_shock_csv,
-	.cost = api_shock_cost,
-    },
-    {
-	.name = "identify.surface",
-	.summary = "Bit force and displacement (axial) or torque and angle (torsional) from "
-		   "a force and motion measured at a sensor (sec. 3.2.6, eq. 3.9-3.11), from "
-		   "an uploaded log",
-	.params_schema = api_identify_surface_schema,
-	.example = api_identify_surface_example,
-	.normalise = api_identify_surface_normalise,
-	.run = api_identify_surface_run,
-	.run_upload = api_identify_surface_run_upload,
-	.csv = api_identify_surface_csv,
-	.cost = api_identify_surface_cost,
-    },
-    {
-	.name = "identify.whirl",
-	.summary = "Bit rotation speed, whirl speed, whirl radius and regime from a downhole "
-		   "log of accelerometers or contact sensors (ch. 7), from an uploaded log",
-	.params_schema = api_identify_whirl_schema,
-	.example = api_identify_whirl_example,
-	.flags = API_KIND_NO_MODEL,
-	.normalise = api_identify_whirl_normalise,
-	.run = api_identify_whirl_run,
-	.run_upload = identify_whirl_run_upload,
-	.csv = api_identify_whirl_csv,
-	.cost = api_identify_whirl_cost,
-    },
+/*	 name                 summary               params_schema                  example                         flags      normalise                          run                           run_upload                     csv                           cost                          data */
+	{"modal.axial",        S_MODAL_AXIAL,        api_modal_bar_schema,          api_modal_axial_example,        0,         api_modal_bar_normalise,           api_modal_bar_run,            NULL,                          api_modal_csv,                api_modal_bar_cost,           &field_axial},
+	{"modal.torsional",    S_MODAL_TORSIONAL,    api_modal_bar_schema,          api_modal_torsional_example,    0,         api_modal_bar_normalise,           api_modal_bar_run,            NULL,                          api_modal_csv,                api_modal_bar_cost,           &field_torsional},
+	{"modal.lateral",      S_MODAL_LATERAL,      api_modal_lateral_schema,      api_modal_lateral_example,      0,         api_modal_lateral_normalise,       api_modal_lateral_run,        NULL,                          api_modal_lateral_csv,        api_modal_lateral_cost,       NULL},
+	{"campbell.lateral",   S_CAMPBELL,           api_campbell_lateral_schema,   api_campbell_lateral_example,   0,         api_campbell_lateral_normalise,    api_campbell_lateral_run,     NULL,                          api_campbell_lateral_csv,     api_campbell_lateral_cost,    NULL},
+	{"buckling",           S_BUCKLING,           api_buckling_schema,           api_buckling_example,           0,         api_buckling_normalise,            api_buckling_run,             NULL,                          api_buckling_csv,             api_buckling_cost,            NULL},
+	{"response.frequency", S_RESPONSE_FREQUENCY, api_response_frequency_schema, api_response_frequency_example, 0,         api_response_frequency_normalise,  api_response_frequency_run,   NULL,                          api_response_frequency_csv,   api_response_frequency_cost,  NULL},
+	{"response.time",      S_RESPONSE_TIME,      api_response_time_schema,      api_response_time_example,      0,         api_response_time_normalise,       api_response_time_run,        NULL,                          api_response_time_csv,        api_response_time_cost,       NULL},
+	{"shock_absorber",     S_SHOCK,              api_shock_schema,              api_shock_example,              0,         api_shock_normalise,               api_shock_run,                NULL,                          api_shock_csv,                api_shock_cost,               NULL},
+	{"identify.surface",   S_IDENTIFY_SURFACE,   api_identify_surface_schema,   api_identify_surface_example,   0,         api_identify_surface_normalise,    api_identify_surface_run,     api_identify_surface_run_upload, api_identify_surface_csv,   api_identify_surface_cost,    NULL},
+	{"whirl.kinematics",   S_WHIRL_KIN,          api_whirl_kin_schema,          api_whirl_kin_example,          NO_MODEL,  api_whirl_kin_normalise,           api_whirl_kin_run,            NULL,                          api_whirl_kin_csv,            api_whirl_kin_cost,           NULL},
+	{"whirl.lumped",       S_WHIRL_LUMPED,       api_whirl_lumped_schema,       api_whirl_lumped_example,       OPT_MODEL, api_whirl_lumped_normalise,        api_whirl_lumped_run,         NULL,                          api_whirl_lumped_csv,         api_whirl_lumped_cost,        NULL},
+	{"whirl.fem",          S_WHIRL_FEM,          api_whirl_fem_schema,          api_whirl_fem_example,          0,         api_whirl_fem_normalise,           api_whirl_fem_run,            NULL,                          api_whirl_fem_csv,            api_whirl_fem_cost,           NULL},
+	{"identify.whirl",     S_IDENTIFY_WHIRL,     api_identify_whirl_schema,     api_identify_whirl_example,     NO_MODEL,  api_identify_whirl_normalise,      api_identify_whirl_run,       identify_whirl_run_upload,     api_identify_whirl_csv,       api_identify_whirl_cost,      NULL},
 };
+/* clang-format on */
 
 #define NKINDS (sizeof kinds / sizeof kinds[0])
 
@@ -144,7 +92,7 @@ const api_kind *api_kind_find(const char *name)
 }
 
 static pthread_once_t names_once = PTHREAD_ONCE_INIT;
-static char names[512];
+static char names[1024];
 
 static void build_names(void)
 {

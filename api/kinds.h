@@ -77,4 +77,13 @@ int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const 
 int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_identify_whirl_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
+/* kind_whirl_fem.c: whirl.fem (the model's BHA as 3D beams with the contact element). */
+extern const char api_whirl_fem_schema[], api_whirl_fem_example[];
+int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const json_t *params,
+			    json_t **canon, api_error *err);
+int api_whirl_fem_run(const api_kind *k, const api_model *model, const json_t *canon,
+		      const eng_control *ctl, json_t **result, api_error *err);
+int api_whirl_fem_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_whirl_fem_cost(const api_kind *k, const api_model *model, const json_t *canon);
+
 #endif

@@ -69,6 +69,38 @@
  * apply a smaller cap of its own. */
 #define API_MAX_JOB_COST_S 600.0
 
+/* ---- whirl.kinematics and whirl.lumped (kind_whirl.c defers to these) ---------------- */
+/* cutters x points of whirl.kinematics: each sample carries 8 numbers, so 50000 samples
+ * are about 8 MB of JSON (API_MAX_RESULT_BYTES is the backstop). */
+#define API_MAX_WHIRL_PATH_VALUES 50000
+#define API_DEFAULT_WHIRL_PATH_POINTS 721 /* half a degree of bit rotation per sample */
+/* Values of a whirl.lumped sweep: Fig. 5.11-5.14 use fewer than 20; each is a simulation. */
+#define API_MAX_WHIRL_SWEEP 200
+/* Simulated time of whirl.lumped: the thesis' runs are 20 s; an hour of bit motion is far
+ * past any steady state (the cost estimate limits it further). */
+#define API_MAX_WHIRL_DURATION_S 3600.0
+/* Stored samples of whirl.lumped: 4001 over the thesis' 20 s is 200 per second, 30 per
+ * period of its 6.6 Hz backward whirl. */
+#define API_DEFAULT_WHIRL_SAMPLES 4001
+/* Bit rotation speed: drilling runs at 60-400 rpm, downhole motors to ~1000 rpm; 50 Hz
+ * (3000 rpm) is past any bit. */
+#define API_MAX_WHIRL_ROTATION_HZ 50.0
+
+/* ---- whirl.fem (kind_whirl_fem.c defers to these) ----------------------------------- */
+/* Simulated time: the thesis' FEM runs settle within a few seconds; 600 s of bit motion is
+ * far past any steady state (the cost estimate limits it further). */
+#define API_MAX_WHIRL_FEM_DURATION_S 600.0
+#define API_MAX_WHIRL_FEM_ROTATION_HZ 50.0 /* 3000 rpm: past any bit */
+/* Shortest element: 1 cm is far below a collar's diameter, where beam theory ends. */
+#define API_MIN_WHIRL_FEM_ELEMENT_M 0.01
+#define API_DEFAULT_WHIRL_FEM_SAMPLES 2001 /* 500 per second over a 4 s run */
+
+/* ---- identify.* (kind_identify_whirl.c defers to these) ------------------------------ */
+#define API_MAX_UPLOAD_ID_CHARS 128 /* a hex SHA-256 is 64; room for a prefix */
+/* Low-pass cutoff: downhole accelerometers sample at 1 to 10 kHz, past 5 kHz filters nothing. */
+#define API_MAX_LOWPASS_HZ 5000.0
+#define API_MAX_WHIRLID_TRACE_POINTS 20000 /* each trace point is 6 numbers of JSON */
+
 /* Result JSON of one job: the shapes cap above keeps real results under 10 MB; this is the
  * backstop of the serialiser (and of the CSV tables). */
 #define API_MAX_RESULT_BYTES (64u * 1024u * 1024u)

@@ -130,6 +130,14 @@ int eng_chain_set_element(eng_chain *c, int i, eng_element_dsm_fn dsm, eng_eleme
 	return ENG_OK;
 }
 
+int eng_chain_element_dsm(const eng_chain *c, int i, double omega, unsigned flags, eng_cplx *D,
+			  eng_cplx *dD)
+{
+	if (i < 0 || i >= c->nn - 1 || !D || !c->el[i].dsm)
+		return ENG_EINVAL;
+	return c->el[i].dsm(c->el[i].data, omega, flags, D, dD, NULL);
+}
+
 int eng_chain_add_nodal(eng_chain *c, int node, eng_nodal_fn fn, const void *data, size_t size)
 {
 	if (node < 0 || node >= c->nn || !fn)
@@ -522,11 +530,14 @@ static int count_split(eng_chain *c, double *omega, int *pole, int *dgneg)
 	if (st)
 		return st;
 	double w = *omega;
-	for (int k = 0; k < 8; k++) {
+	/* An exact zero pivot (w on a pole, or a rigid-body mode whose -w^2 M is below the
+	 * round-off of K): step w up by 1e-14 growing fourfold to at most 2e-7 relative. A
+	 * count is wanted at a bracket end, and the caller takes the moved end. */
+	for (int k = 0; k < 14; k++) {
 		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg);
 		if (st != ENG_ESING)
 			break;
-		w = *omega * (1 + 1e-14 * (double)(1 << k)) + (*omega == 0 ? 1e-300 : 0);
+		w = *omega * (1 + 1e-14 * pow(4.0, k)) + (*omega == 0 ? 1e-300 : 0);
 	}
 	*omega = w;
 	return st;
@@ -686,7 +697,7 @@ int eng_chain_roots(eng_chain *c, double omega_max, int nmax, double rtol, const
 	if (n == 0)
 		return ENG_OK;
 	/* zero-frequency (rigid-body) modes: those counted below a tiny fraction of the band */
-	double floor_w = top * 1e-13;
+	double floor_w = top * RIGID_FRACTION;
 	int z;
 	if ((st = eng_chain_count(c, floor_w, &z)))
 		return st;

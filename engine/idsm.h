@@ -63,6 +63,12 @@ double eng_chain_position(const eng_chain *c, int node);
 int eng_chain_set_element(eng_chain *c, int i, eng_element_dsm_fn dsm, eng_element_shape_fn shape,
 			  const void *data, size_t size);
 
+/* The dynamic stiffness of element i (between node i and i+1) at omega, as its dsm function
+ * gives it (D: (2nd) x (2nd) column-major; dD may be NULL). For recovering internal forces
+ * from end displacements. Thread-safe (reads only). */
+int eng_chain_element_dsm(const eng_chain *c, int i, double omega, unsigned flags, eng_cplx *D,
+			  eng_cplx *dD);
+
 /* Adds a nodal term at node (copies data). Any number per node. */
 int eng_chain_add_nodal(eng_chain *c, int node, eng_nodal_fn fn, const void *data, size_t size);
 

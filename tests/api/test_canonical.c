@@ -37,7 +37,7 @@ static int same_key(const char *a, const char *b, int want_same, const char *nam
 #define REQ(model_extra, section, params)                                                                    \
 	"{\"kind\":\"modal.axial\",\"model\":{" model_extra "\"sections\":[" section "]},"                   \
 	"\"params\":{" params "}}"
-/* the bit fixed axially: a string free at both ends is refused by the modal kinds */
+/* the bit fixed axially (any valid end condition would do) */
 #define FIX	     "\"bit\":{\"axial\":\"fixed\"},"
 #define SEC(len, od) "{\"length\":" len ",\"outer_diameter\":" od ",\"inner_diameter\":\"2.8 in\"}"
 

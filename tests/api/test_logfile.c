@@ -383,6 +383,29 @@ static void check_kind(void)
 	      Wd, stage, err.message);
 	json_decref(res);
 
+	/* Through the framework: the request prepared (cache key), run from its canonical text
+	 * with the uploads folder, and its windows as CSV. */
+	{
+		char req[9000];
+		snprintf(req, sizeof req, "{\"kind\":\"identify.whirl\",\"params\":%s}", text);
+		api_job_spec spec;
+		char *rj = NULL, *csv = NULL;
+		memset(&spec, 0, sizeof spec);
+		int ok = api_job_prepare(req, strlen(req), &spec, &err) == 0 &&
+			 api_job_run(spec.canonical, dir, NULL, &rj, &err) == 0 &&
+			 api_result_csv("identify.whirl", rj, &csv, &err) == 0;
+		json_t *jr = ok ? json_loads(rj, 0, NULL) : NULL;
+		CHECK(jr && strcmp(json_string_value(json_object_get(jr, "regime")), "backward") == 0 &&
+			  fabs(jnum(jr, "whirl_speed_hz") - Wd) < 1e-3 * fabs(Wd) && csv &&
+			  strstr(csv, "hole_radius_m"),
+		      "identify.whirl through api_job_prepare / api_job_run / api_result_csv (%s)",
+		      err.message);
+		json_decref(jr);
+		free(rj);
+		free(csv);
+		api_job_spec_free(&spec);
+	}
+
 	char bad[8192];
 	snprintf(bad, sizeof bad, "%s", text);
 	char *third = strstr(bad, ",{\"column\":\"c3\"");

@@ -242,8 +242,20 @@ int main(void)
 				  strcmp(spec.kind, name) == 0,
 			      "kind %s: summary, schema, and its example is accepted (%s)", name ? name : "?",
 			      rc == 0 ? "ok" : err.message);
-			if (rc == 0)
+			if (rc == 0) {
+				/* api_job_run re-reads the canonical request with the same parser:
+				 * it must be accepted and give itself back */
+				api_job_spec again;
+				int rc2 =
+				    api_job_prepare(spec.canonical, strlen(spec.canonical), &again, &err);
+				CHECK(rc2 == 0 && strcmp(again.canonical, spec.canonical) == 0 &&
+					  strcmp(again.cache_key, spec.cache_key) == 0,
+				      "kind %s: the canonical form of its example is a fixed point (%s)",
+				      name ? name : "?", rc2 ? err.message : "ok");
+				if (rc2 == 0)
+					api_job_spec_free(&again);
 				api_job_spec_free(&spec);
+			}
 			free(body);
 		}
 		json_decref(doc);

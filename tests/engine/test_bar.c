@@ -399,8 +399,33 @@ static void test_damped_long(void)
 	eng_chain_free(ch);
 }
 
+/* Table 3.1 free at both ends: mode 1 is the rigid-body mode at 0 Hz with the whole mass
+ * as modal mass (the shape is 1 everywhere); the count must not be confused by it. */
+static void test_free_free_string(void)
+{
+	eng_section s[7];
+	table31(s);
+	eng_model m = {.nsections = 7, .sections = s};
+	double total = 0;
+	for (int i = 0; i < 7; i++)
+		total += steel.density * area(s[i].outer_diameter, s[i].inner_diameter) * s[i].length;
+	for (int f = 0; f < 2; f++) {
+		eng_modal_result *r = modal(&m, f ? ENG_FIELD_TORSIONAL : ENG_FIELD_AXIAL, 5, 0);
+		CHECK(r && r->nmodes == 5, "free-free Table 3.1 %s: 5 modes", f ? "torsional" : "axial");
+		if (!r)
+			continue;
+		CHECK_ABS(r->modes[0].frequency_hz, 0, 0, "free-free string: rigid-body mode at exactly 0 Hz");
+		if (!f)
+			CHECK_REL(r->modes[0].modal_mass, total, 1e-6, "free-free string: rigid modal mass = total mass");
+		CHECK(r->modes[1].frequency_hz > 0.5, "free-free string: mode 2 is elastic (%.4f Hz)",
+		      r->modes[1].frequency_hz);
+		eng_modal_result_free(r);
+	}
+}
+
 int main(void)
 {
+	test_free_free_string();
 	test_closed_forms();
 	test_thesis_tables();
 	test_fifty_sections();
