@@ -14,15 +14,6 @@
 #include "kinds.h"
 #include "units.h"
 
-/* Until api/kinds.h declares them (the kind table's row needs these names). */
-extern const char api_whirl_fem_schema[], api_whirl_fem_example[];
-int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const json_t *params,
-			    json_t **canon, api_error *err);
-int api_whirl_fem_run(const api_kind *k, const api_model *model, const json_t *canon,
-		      const eng_control *ctl, json_t **result, api_error *err);
-int api_whirl_fem_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
-double api_whirl_fem_cost(const api_kind *k, const api_model *model, const json_t *canon);
-
 /* Caps of this kind (each guards work or result size); they belong with the others in
  * api/limits.h, and defer to it when it defines them. */
 #ifndef API_MAX_WHIRL_FEM_DURATION_S
@@ -47,72 +38,71 @@ static const double TWO_PI = 2.0 * M_PI;
 
 #define Q "[\"number\",\"string\"]"
 const char api_whirl_fem_schema[] =
-	"{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-	"\"additionalProperties\":false,\"required\":[\"rotation_speed\",\"contact\",\"duration\"],"
-	"\"properties\":{"
-	"\"rotation_speed\":{\"type\":" Q ",\"description\":\"constant rotation speed omega of "
-	"the BHA, > 0, at most 50 Hz\"},"
-	"\"contact\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"clearance\","
-	"\"wall_stiffness\",\"friction\",\"disk_radius\"],\"properties\":{"
-	"\"at\":{\"type\":" Q ",\"default\":\"bit\",\"description\":\"position of the contact disk "
-	"from the top of the string, or \\\"bit\\\"\"},"
-	"\"clearance\":{\"type\":" Q ",\"description\":\"Delta R = R_h - R_d (eq. 6.10)\"},"
-	"\"wall_stiffness\":{\"type\":" Q ",\"description\":\"k_e of eq. 6.12 (N/m for the linear "
-	"law)\"},"
-	"\"wall_damping\":{\"type\":" Q ",\"default\":0,\"description\":\"c of eq. 6.15 (N*s/m)\"},"
-	"\"exponent\":{\"type\":\"number\",\"exclusiveMinimum\":0,\"maximum\":4,\"default\":1,"
-	"\"description\":\"m of eq. 6.13: 1 linear, 1.5 hard, 2/3 soft; k_e is then in N/m^m\"},"
-	"\"friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"description\":\"mu_t, "
-	"transverse (eq. 6.18)\"},"
-	"\"axial_friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"default\":0,"
-	"\"description\":\"mu_l, longitudinal (eq. 6.25)\"},"
-	"\"disk_radius\":{\"type\":" Q ",\"description\":\"R_d (the bit radius at the bit)\"},"
-	"\"slip_velocity\":{\"type\":" Q ",\"default\":0.001,\"description\":\"epsilon of eq. "
-	"6.23 and 6.29 (m/s)\"}}},"
-	"\"side_force\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
-	"\"amplitude\":{\"type\":" Q ",\"default\":0,\"description\":\"F_0 of eq. 6.53, at the "
-	"contact point\"},"
-	"\"frequency\":{\"type\":" Q ",\"description\":\"omega_ext of eq. 6.53, signed (> 0 turns "
-	"with the rotation); default the rotation speed\"}}},"
-	"\"structural_damping\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
-	"\"mass\":{\"type\":\"number\",\"minimum\":0,\"default\":0,\"description\":\"Rayleigh a of "
-	"C = a M + b K, 1/s\"},"
-	"\"stiffness\":{\"type\":\"number\",\"minimum\":0,\"default\":0.0003,\"description\":"
-	"\"Rayleigh b, s\"}}},"
-	"\"mesh\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
-	"\"max_element_length\":{\"type\":" Q ",\"default\":0.5,\"description\":\"largest beam "
-	"element (mesh density)\"}}},"
-	"\"duration\":{\"type\":" Q ",\"description\":\"simulated time from rest (s); zero initial "
-	"conditions, no gravity\"},"
-	"\"hht_alpha\":{\"type\":\"number\",\"minimum\":0,\"maximum\":0.3333333333333333,"
-	"\"default\":0.1,\"description\":\"numerical damping of eq. 6.5: spectral radius at "
-	"infinity (1 - alpha)/(1 + alpha)\"},"
-	"\"tolerance\":{\"type\":\"number\",\"minimum\":1e-8,\"maximum\":0.05,\"default\":0.001,"
-	"\"description\":\"relative local error per time step\"},"
-	"\"settle_fraction\":{\"type\":\"number\",\"minimum\":0.05,\"maximum\":0.9,\"default\":0.25,"
-	"\"description\":\"last part of the run analysed for the steady state\"},"
-	"\"output_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200001,\"default\":2001,"
-	"\"description\":\"stored samples of the time series\"}}}";
+    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+    "\"additionalProperties\":false,\"required\":[\"rotation_speed\",\"contact\",\"duration\"],"
+    "\"properties\":{"
+    "\"rotation_speed\":{\"type\":" Q ",\"description\":\"constant rotation speed omega of "
+    "the BHA, > 0, at most 50 Hz\"},"
+    "\"contact\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"clearance\","
+    "\"wall_stiffness\",\"friction\",\"disk_radius\"],\"properties\":{"
+    "\"at\":{\"type\":" Q ",\"default\":\"bit\",\"description\":\"position of the contact disk "
+    "from the top of the string, or \\\"bit\\\"\"},"
+    "\"clearance\":{\"type\":" Q ",\"description\":\"Delta R = R_h - R_d (eq. 6.10)\"},"
+    "\"wall_stiffness\":{\"type\":" Q ",\"description\":\"k_e of eq. 6.12 (N/m for the linear "
+    "law)\"},"
+    "\"wall_damping\":{\"type\":" Q ",\"default\":0,\"description\":\"c of eq. 6.15 (N*s/m)\"},"
+    "\"exponent\":{\"type\":\"number\",\"exclusiveMinimum\":0,\"maximum\":4,\"default\":1,"
+    "\"description\":\"m of eq. 6.13: 1 linear, 1.5 hard, 2/3 soft; k_e is then in N/m^m\"},"
+    "\"friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"description\":\"mu_t, "
+    "transverse (eq. 6.18)\"},"
+    "\"axial_friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"default\":0,"
+    "\"description\":\"mu_l, longitudinal (eq. 6.25)\"},"
+    "\"disk_radius\":{\"type\":" Q ",\"description\":\"R_d (the bit radius at the bit)\"},"
+    "\"slip_velocity\":{\"type\":" Q ",\"default\":0.001,\"description\":\"epsilon of eq. "
+    "6.23 and 6.29 (m/s)\"}}},"
+    "\"side_force\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
+    "\"amplitude\":{\"type\":" Q ",\"default\":0,\"description\":\"F_0 of eq. 6.53, at the "
+    "contact point\"},"
+    "\"frequency\":{\"type\":" Q ",\"description\":\"omega_ext of eq. 6.53, signed (> 0 turns "
+    "with the rotation); default the rotation speed\"}}},"
+    "\"structural_damping\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
+    "\"mass\":{\"type\":\"number\",\"minimum\":0,\"default\":0,\"description\":\"Rayleigh a of "
+    "C = a M + b K, 1/s\"},"
+    "\"stiffness\":{\"type\":\"number\",\"minimum\":0,\"default\":0.0003,\"description\":"
+    "\"Rayleigh b, s\"}}},"
+    "\"mesh\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
+    "\"max_element_length\":{\"type\":" Q ",\"default\":0.5,\"description\":\"largest beam "
+    "element (mesh density)\"}}},"
+    "\"duration\":{\"type\":" Q ",\"description\":\"simulated time from rest (s); zero initial "
+    "conditions, no gravity\"},"
+    "\"hht_alpha\":{\"type\":\"number\",\"minimum\":0,\"maximum\":0.3333333333333333,"
+    "\"default\":0.1,\"description\":\"numerical damping of eq. 6.5: spectral radius at "
+    "infinity (1 - alpha)/(1 + alpha)\"},"
+    "\"tolerance\":{\"type\":\"number\",\"minimum\":1e-8,\"maximum\":0.05,\"default\":0.001,"
+    "\"description\":\"relative local error per time step\"},"
+    "\"settle_fraction\":{\"type\":\"number\",\"minimum\":0.05,\"maximum\":0.9,\"default\":0.25,"
+    "\"description\":\"last part of the run analysed for the steady state\"},"
+    "\"output_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200001,\"default\":2001,"
+    "\"description\":\"stored samples of the time series\"}}}";
 
 const char api_whirl_fem_example[] =
-	"{\"kind\":\"whirl.fem\",\"model\":{\"material\":{\"youngs_modulus\":\"210 GPa\","
-	"\"shear_modulus\":\"81 GPa\",\"density\":\"7800 kg/m3\",\"poisson_ratio\":0.3,"
-	"\"shear_coefficient\":0.5},\"sections\":[{\"name\":\"collars\",\"length\":\"9 m\","
-	"\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8125 in\"}],\"components\":[{\"type\":"
-	"\"stabilizer\",\"at\":\"6 m\",\"stiffness\":\"rigid\"}],\"top\":{\"lateral\":{\"boundary\":"
-	"\"clamped\"}},\"bit\":{\"lateral\":\"free\"}},\"params\":{\"rotation_speed\":\"3 Hz\","
-	"\"contact\":{\"clearance\":\"1 mm\",\"wall_stiffness\":\"5e7 N/m\",\"friction\":0.6,"
-	"\"disk_radius\":\"100 mm\"},\"side_force\":{\"amplitude\":\"3000 N\",\"frequency\":\"3 Hz\"},"
-	"\"duration\":\"4 s\"}}";
+    "{\"kind\":\"whirl.fem\",\"model\":{\"material\":{\"youngs_modulus\":\"210 GPa\","
+    "\"shear_modulus\":\"81 GPa\",\"density\":\"7800 kg/m3\",\"poisson_ratio\":0.3,"
+    "\"shear_coefficient\":0.5},\"sections\":[{\"name\":\"collars\",\"length\":\"9 m\","
+    "\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8125 in\"}],\"components\":[{\"type\":"
+    "\"stabilizer\",\"at\":\"6 m\",\"stiffness\":\"rigid\"}],\"top\":{\"lateral\":{\"boundary\":"
+    "\"clamped\"}},\"bit\":{\"lateral\":\"free\"}},\"params\":{\"rotation_speed\":\"3 Hz\","
+    "\"contact\":{\"clearance\":\"1 mm\",\"wall_stiffness\":\"5e7 N/m\",\"friction\":0.6,"
+    "\"disk_radius\":\"100 mm\"},\"side_force\":{\"amplitude\":\"3000 N\",\"frequency\":\"3 Hz\"},"
+    "\"duration\":\"4 s\"}}";
 #undef Q
 
 /* ==== readers ======================================================================= */
 
 /* A quantity field of obj in [lo, hi] (lo excluded when lo_open); absent or null: def (an
  * error when required). *present (may be NULL) says whether it was given. */
-static int get_q(const json_t *obj, const char *key, api_dim dim, int required, double def,
-		 double lo, int lo_open, double hi, api_path *p, double *out, int *present,
-		 api_error *err)
+static int get_q(const json_t *obj, const char *key, api_dim dim, int required, double def, double lo,
+		 int lo_open, double hi, api_path *p, double *out, int *present, api_error *err)
 {
 	const json_t *v = json_object_get(obj, key);
 	size_t old = api_path_key(p, key);
@@ -139,8 +129,8 @@ static int get_q(const json_t *obj, const char *key, api_dim dim, int required, 
 		goto out;
 	}
 	if (!(*out <= hi)) {
-		api_error_set(err, 422, "limit_exceeded", p->s, "%s must be at most %g%s%s (got %s)",
-			      p->s, hi, *u ? " " : "", u, echo);
+		api_error_set(err, 422, "limit_exceeded", p->s, "%s must be at most %g%s%s (got %s)", p->s,
+			      hi, *u ? " " : "", u, echo);
 		goto out;
 	}
 	if (present)
@@ -152,8 +142,8 @@ out:
 }
 
 /* An optional sub-object of params: NULL when absent or null, else checked for its keys. */
-static int get_obj(const json_t *params, const char *key, const char *const *keys, int required,
-		   api_path *p, const json_t **out, api_error *err)
+static int get_obj(const json_t *params, const char *key, const char *const *keys, int required, api_path *p,
+		   const json_t **out, api_error *err)
 {
 	const json_t *v = json_object_get(params, key);
 	*out = NULL;
@@ -215,15 +205,15 @@ static double wf_nodes(const api_model *model, double hmax)
 	return ceil(L / hmax) + model->m.nsections + model->m.ncomponents + 3;
 }
 
-int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const json_t *params,
-			    json_t **canon, api_error *err)
+int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			    api_error *err)
 {
-	static const char *const keys[] = {"rotation_speed", "contact", "side_force",
-					   "structural_damping", "mesh", "duration", "hht_alpha",
-					   "tolerance", "settle_fraction", "output_points", NULL};
-	static const char *const ckeys[] = {"at", "clearance", "wall_stiffness", "wall_damping",
-					    "exponent", "friction", "axial_friction", "disk_radius",
-					    "slip_velocity", NULL};
+	static const char *const keys[] = {
+	    "rotation_speed", "contact",   "side_force",      "structural_damping", "mesh", "duration",
+	    "hht_alpha",      "tolerance", "settle_fraction", "output_points",	    NULL};
+	static const char *const ckeys[] = {
+	    "at",	"clearance",	  "wall_stiffness", "wall_damping",  "exponent",
+	    "friction", "axial_friction", "disk_radius",    "slip_velocity", NULL};
 	static const char *const skeys[] = {"amplitude", "frequency", NULL};
 	static const char *const dkeys[] = {"mass", "stiffness", NULL};
 	static const char *const mkeys[] = {"max_element_length", NULL};
@@ -234,8 +224,8 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	*canon = NULL;
 	api_path_init(&p, "params");
 	if (!model) {
-		api_error_set(err, 422, "missing_field", "model",
-			      "%s needs a drillstring model (the BHA)", k->name);
+		api_error_set(err, 422, "missing_field", "model", "%s needs a drillstring model (the BHA)",
+			      k->name);
 		return -1;
 	}
 	if (!params) {
@@ -247,17 +237,16 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 		return -1;
 	double L = eng_model_length(&model->m);
 	double w, dur, alpha, tol, settle;
-	if (get_q(params, "rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1,
-		  API_MAX_WHIRL_FEM_ROTATION_HZ, &p, &w, NULL, err) != 0 ||
-	    get_q(params, "duration", API_DIM_TIME, 1, 0, 0, 1, API_MAX_WHIRL_FEM_DURATION_S, &p,
-		  &dur, NULL, err) != 0 ||
-	    get_q(params, "hht_alpha", API_DIM_NONE, 0, 0.1, 0, 0, 1.0 / 3.0, &p, &alpha, NULL,
+	if (get_q(params, "rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1, API_MAX_WHIRL_FEM_ROTATION_HZ, &p,
+		  &w, NULL, err) != 0 ||
+	    get_q(params, "duration", API_DIM_TIME, 1, 0, 0, 1, API_MAX_WHIRL_FEM_DURATION_S, &p, &dur, NULL,
 		  err) != 0 ||
+	    get_q(params, "hht_alpha", API_DIM_NONE, 0, 0.1, 0, 0, 1.0 / 3.0, &p, &alpha, NULL, err) != 0 ||
 	    get_q(params, "tolerance", API_DIM_NONE, 0, 1e-3, 1e-8, 0, 0.05, &p, &tol, NULL, err) != 0 ||
-	    get_q(params, "settle_fraction", API_DIM_NONE, 0, 0.25, 0.05, 0, 0.9, &p, &settle, NULL,
-		  err) != 0 ||
-	    api_get_int(params, "output_points", API_DEFAULT_WHIRL_FEM_SAMPLES, 2,
-			ENG_WHIRL_MAX_SAMPLES, &p, &points, err) != 0)
+	    get_q(params, "settle_fraction", API_DIM_NONE, 0, 0.25, 0.05, 0, 0.9, &p, &settle, NULL, err) !=
+		0 ||
+	    api_get_int(params, "output_points", API_DEFAULT_WHIRL_FEM_SAMPLES, 2, ENG_WHIRL_MAX_SAMPLES, &p,
+			&points, err) != 0)
 		return -1;
 	/* contact */
 	double at = NAN, cl, ke, cw, ex, mu, mul, rd, eps;
@@ -266,18 +255,21 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	size_t old = api_path_key(&p, "contact");
 	const json_t *atv = json_object_get(ct, "at");
 	int bad = 0;
-	if (atv && !json_is_null(atv) && !(json_is_string(atv) && strcmp(json_string_value(atv), "bit") == 0)) {
+	if (atv && !json_is_null(atv) &&
+	    !(json_is_string(atv) && strcmp(json_string_value(atv), "bit") == 0)) {
 		bad = get_q(ct, "at", API_DIM_LENGTH, 1, 0, 0, 0, L, &p, &at, NULL, err);
 	}
 	/* k_e is in N/m^m: a stiffness (any unit of N/m) for the linear law, else a number in SI */
-	bad = bad || get_q(ct, "clearance", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M, &p, &cl, NULL, err) ||
+	bad = bad ||
+	      get_q(ct, "clearance", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M, &p, &cl, NULL, err) ||
 	      get_q(ct, "exponent", API_DIM_NONE, 0, 1, 0, 1, 4.0, &p, &ex, NULL, err) ||
 	      get_q(ct, "wall_stiffness", ex == 1.0 ? API_DIM_STIFFNESS : API_DIM_NONE, 1, 0, 0, 1,
 		    API_MAX_MAGNITUDE, &p, &ke, NULL, err) ||
 	      get_q(ct, "wall_damping", API_DIM_DAMPING, 0, 0, 0, 0, API_MAX_MAGNITUDE, &p, &cw, NULL, err) ||
 	      get_q(ct, "friction", API_DIM_NONE, 1, 0, 0, 0, 2.0, &p, &mu, NULL, err) ||
 	      get_q(ct, "axial_friction", API_DIM_NONE, 0, 0, 0, 0, 2.0, &p, &mul, NULL, err) ||
-	      get_q(ct, "disk_radius", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M / 2, &p, &rd, NULL, err) ||
+	      get_q(ct, "disk_radius", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M / 2, &p, &rd, NULL,
+		    err) ||
 	      get_q(ct, "slip_velocity", API_DIM_VELOCITY, 0, 1e-3, 0, 1, 10.0, &p, &eps, NULL, err);
 	api_path_pop(&p, old);
 	if (bad)
@@ -290,7 +282,8 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 		return -1;
 	if (sf) {
 		old = api_path_key(&p, "side_force");
-		bad = get_q(sf, "amplitude", API_DIM_FORCE, 0, 0, 0, 0, API_MAX_MAGNITUDE, &p, &F0, NULL, err) ||
+		bad = get_q(sf, "amplitude", API_DIM_FORCE, 0, 0, 0, 0, API_MAX_MAGNITUDE, &p, &F0, NULL,
+			    err) ||
 		      get_q(sf, "frequency", API_DIM_FREQUENCY, 0, w, -API_MAX_WHIRL_FEM_ROTATION_HZ, 0,
 			    API_MAX_WHIRL_FEM_ROTATION_HZ, &p, &wext, NULL, err);
 		api_path_pop(&p, old);
@@ -307,8 +300,8 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	}
 	if (me) {
 		old = api_path_key(&p, "mesh");
-		bad = get_q(me, "max_element_length", API_DIM_LENGTH, 0, 0.5, API_MIN_WHIRL_FEM_ELEMENT_M,
-			    0, API_MAX_STRING_LENGTH_M, &p, &hmax, NULL, err);
+		bad = get_q(me, "max_element_length", API_DIM_LENGTH, 0, 0.5, API_MIN_WHIRL_FEM_ELEMENT_M, 0,
+			    API_MAX_STRING_LENGTH_M, &p, &hmax, NULL, err);
 		api_path_pop(&p, old);
 		if (bad)
 			return -1;
@@ -322,14 +315,12 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	}
 	c = json_pack("{s:f,s:{s:o,s:f,s:f,s:f,s:f,s:f,s:f,s:f,s:f},s:{s:f,s:f},s:{s:f,s:f},"
 		      "s:{s:f},s:f,s:f,s:f,s:f,s:i}",
-		      "rotation_speed", w, "contact", "at",
-		      isnan(at) ? json_string("bit") : json_real(at), "clearance", cl,
-		      "wall_stiffness", ke, "wall_damping", cw, "exponent", ex, "friction", mu,
-		      "axial_friction", mul, "disk_radius", rd, "slip_velocity", eps, "side_force",
-		      "amplitude", F0, "frequency", wext, "structural_damping", "mass", ra,
-		      "stiffness", rb, "mesh", "max_element_length", hmax, "duration", dur,
-		      "hht_alpha", alpha, "tolerance", tol, "settle_fraction", settle,
-		      "output_points", points);
+		      "rotation_speed", w, "contact", "at", isnan(at) ? json_string("bit") : json_real(at),
+		      "clearance", cl, "wall_stiffness", ke, "wall_damping", cw, "exponent", ex, "friction",
+		      mu, "axial_friction", mul, "disk_radius", rd, "slip_velocity", eps, "side_force",
+		      "amplitude", F0, "frequency", wext, "structural_damping", "mass", ra, "stiffness", rb,
+		      "mesh", "max_element_length", hmax, "duration", dur, "hht_alpha", alpha, "tolerance",
+		      tol, "settle_fraction", settle, "output_points", points);
 	if (!c) {
 		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
 		goto out;
@@ -340,7 +331,7 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	int st = eng_whirl_fem_check(&ep);
 	if (st == ENG_OK) {
 		eng_fem3d *f = NULL;
-		eng_fem3d_opts fo = {hmax, 0, NULL, ra, rb};
+		eng_fem3d_opts fo = {hmax, 0, NULL, ra, rb, 0};
 		st = eng_fem3d_alloc(&model->m, &fo, &f);
 		eng_fem3d_free(f);
 	}
@@ -399,8 +390,8 @@ static void put(json_t *o, const char *key, json_t *v, int *bad)
 		*bad = 1;
 }
 
-int api_whirl_fem_run(const api_kind *k, const api_model *model, const json_t *canon,
-		      const eng_control *ctl, json_t **result, api_error *err)
+int api_whirl_fem_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
+		      json_t **result, api_error *err)
 {
 	eng_whirl_fem_params p;
 	eng_whirl_fem_result r;
@@ -442,14 +433,14 @@ int api_whirl_fem_run(const api_kind *k, const api_model *model, const json_t *c
 	put(res, "simulation", sim, &bad);
 	sim = NULL;
 	put(res, "fem",
-	    json_pack("{s:i,s:i,s:f,s:f,s:f}", "nodes", r.nnodes, "dofs", 6 * r.nnodes,
-		      "contact_at_m", r.contact_z, "first_bending_frequency_hz", r.bending_hz_free,
+	    json_pack("{s:i,s:i,s:f,s:f,s:f}", "nodes", r.nnodes, "dofs", 6 * r.nnodes, "contact_at_m",
+		      r.contact_z, "first_bending_frequency_hz", r.bending_hz_free,
 		      "first_bending_frequency_in_contact_hz", r.bending_hz_contact),
 	    &bad);
 	put(res, "units",
 	    json_pack("{s:s,s:s,s:s,s:s}", "whirl_speed_hz",
-		      "Hz, signed: negative is backward whirl (eq. 5.42 over the window)",
-		      "whirl_radius_m", "m, distance of the contact node from the hole axis", "x_m",
+		      "Hz, signed: negative is backward whirl (eq. 5.42 over the window)", "whirl_radius_m",
+		      "m, distance of the contact node from the hole axis", "x_m",
 		      "m, contact node in the hole frame", "contact_force_n",
 		      "N, the wall's normal force (eq. 6.12-6.17)"),
 	    &bad);
@@ -471,9 +462,9 @@ out:
 int api_whirl_fem_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err)
 {
 	const json_t *s = json_object_get(result, "simulation");
-	static const char *const cols[] = {"time_s", "x_m", "y_m", "contact_force_n",
-					   "friction_force_n", "contact_force_x_n",
-					   "contact_force_y_n"};
+	static const char *const cols[] = {
+	    "time_s",		"x_m", "y_m", "contact_force_n", "friction_force_n", "contact_force_x_n",
+	    "contact_force_y_n"};
 	enum { NC = sizeof cols / sizeof cols[0] };
 	const json_t *a[NC];
 	for (int c = 0; c < NC; c++) {
@@ -493,8 +484,8 @@ int api_whirl_fem_csv(const api_kind *k, const json_t *result, api_buf *b, api_e
 			if (v[c] == 0.0)
 				v[c] = 0.0; /* no "-0" in a table */
 		}
-		api_buf_printf(b, "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", v[0], v[1],
-			       v[2], hypot(v[1], v[2]), v[3], v[4], v[5], v[6]);
+		api_buf_printf(b, "%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g,%.12g\n", v[0], v[1], v[2],
+			       hypot(v[1], v[2]), v[3], v[4], v[5], v[6]);
 	}
 	if (b->failed) {
 		api_error_set(err, 500, "engine_error", "", "%s: the table is too large", k->name);

@@ -225,11 +225,13 @@ static int add_nodal(const eng_chain *c, int j, double omega, unsigned flags, en
 		int st = c->nod[i].fn(c->nod[i].data, omega, flags, t, dK ? dt : NULL);
 		if (st)
 			return st;
-		for (int k = 0; k < nd * nd; k++) {
-			K[k] += t[k];
-			if (dK)
-				dK[k] += dt[k];
-		}
+		/* the nodal function writes nd x nd with leading dimension nd */
+		for (int r = 0; r < nd; r++)
+			for (int q = 0; q < nd; q++) {
+				K[r + q * ND] += t[r + q * nd];
+				if (dK)
+					dK[r + q * ND] += dt[r + q * nd];
+			}
 	}
 	return ENG_OK;
 }
@@ -243,6 +245,17 @@ static int hermitian_negatives(int m, eng_cplx *a, int lda)
 	if (m == 1) {
 		double v = creal(a[0]);
 		return v < 0 ? 1 : (v > 0 ? 0 : -1);
+	}
+	if (m == 2) {
+		/* eigenvalue signs of a 2x2 Hermitian matrix from its determinant and trace: no
+		 * LAPACK call (and no BLAS thread wake-up) on the hot path of lateral chains */
+		double a11 = creal(a[0]), a22 = creal(a[1 + lda]);
+		double det = a11 * a22 - creal(a[1] * conj(a[1]));
+		if (det < 0)
+			return 1;
+		if (det == 0)
+			return -1;
+		return a11 + a22 < 0 ? 2 : 0;
 	}
 	lapack_int ipiv[64];
 	eng_cplx work[256];
@@ -288,6 +301,20 @@ static int solve_small(int m, eng_cplx *A, int nrhs, eng_cplx *B)
 		eng_cplx inv = 1.0 / A[0];
 		for (int r = 0; r < nrhs; r++)
 			B[(size_t)r * ND] *= inv;
+		return ENG_OK;
+	}
+	if (m == 2) {
+		/* Cramer's rule for the 2x2 pivot blocks of planar lateral chains */
+		eng_cplx det = A[0] * A[1 + ND] - A[ND] * A[1];
+		if (det == 0)
+			return ENG_ESING;
+		for (int r = 0; r < nrhs; r++) {
+			eng_cplx *b = B + (size_t)r * ND;
+			eng_cplx x0 = (A[1 + ND] * b[0] - A[ND] * b[1]) / det;
+			eng_cplx x1 = (A[0] * b[1] - A[1] * b[0]) / det;
+			b[0] = x0;
+			b[1] = x1;
+		}
 		return ENG_OK;
 	}
 	lapack_int ipiv[ND];

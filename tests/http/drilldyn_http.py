@@ -142,6 +142,10 @@ class Server:
         self.proc.stdout.close()
         self.log.close()
         self.proc = None
+        # a sanitizer build (make SANITIZE=address,undefined) reports into the log
+        reports = [ln for ln in self.log_text().splitlines()
+                   if "Sanitizer" in ln or "runtime error:" in ln]
+        check("the server log has no sanitizer report", not reports, reports[:3])
         return rc
 
     def kill9(self):
@@ -158,6 +162,17 @@ class Server:
             except OSError:
                 pass
         return out
+
+    def wait_children(self, timeout=10):
+        """The children once there is one (a job is marked running just before its
+        worker is forked), or [] after timeout."""
+        end = time.time() + timeout
+        while time.time() < end:
+            kids = self.children()
+            if kids:
+                return kids
+            time.sleep(0.02)
+        return []
 
     def log_text(self):
         with open(self.log_path, "rb") as f:

@@ -8,6 +8,7 @@ import sys
 import time
 import os
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from drilldyn_http import Server, axial, heavy, check, done, is_error, AXIAL_HZ  # noqa: E402
 
@@ -90,6 +91,49 @@ for bad in ("61", "-1", "abc", "nan"):
     st, body, _ = srv.json("POST", "/api/v1/jobs?wait=" + bad, axial())
     check("?wait=%s is 400 naming wait" % bad, st == 400 and is_error(body, "bad_request", "wait"), (st, body))
 
+# ---- concurrency: identical submissions race to one job; waits hold no HTTP thread -------
+import threading  # noqa: E402
+
+race = axial("5.0625 m")
+answers = []
+
+
+def racer():
+    answers.append(srv.submit(race)[:2])
+
+
+threads = [threading.Thread(target=racer) for _ in range(8)]
+for t in threads:
+    t.start()
+for t in threads:
+    t.join()
+codes = sorted(a[0] for a in answers)
+check("eight identical submissions at once make one job: one 201, seven 200",
+      codes == [200] * 7 + [201] and len({a[1]["id"] for a in answers}) == 1, codes)
+st, slow2, _ = srv.submit(heavy(4))
+waits = []
+
+
+def waiter():
+    t = time.time()
+    st_, j_, _ = srv.json("GET", "/api/v1/jobs/" + slow2["id"] + "?wait=2")
+    waits.append((st_, time.time() - t))
+
+
+threads = [threading.Thread(target=waiter) for _ in range(10)]
+for t in threads:
+    t.start()
+time.sleep(0.3)
+t = time.time()
+st, h, _ = srv.json("GET", "/api/v1/health")
+dt = time.time() - t
+for t in threads:
+    t.join()
+check("ten waiting connections (more than the 4 HTTP threads) do not block other requests",
+      st == 200 and dt < 1.2, (st, dt))  # a blocked pool would hold it ~1.7 s (the 2 s waits)
+check("every waiting connection is answered", len(waits) == 10 and all(w[0] == 200 for w in waits), waits)
+srv.json("DELETE", "/api/v1/jobs/" + slow2["id"])
+
 # ---- paging -------------------------------------------------------------------------------
 ids = []
 for i in range(5):
@@ -128,7 +172,7 @@ srv.wait_job(run["id"], states=("running",), timeout=30)
 st, c, _ = srv.json("DELETE", "/api/v1/jobs/" + queued["id"])
 check("DELETE a queued job is 200 and it is cancelled", st == 200 and c["status"] == "cancelled", (st, c))
 check("a cancelled job says why", c.get("error", {}).get("code") == "cancelled", c)
-kids_before = srv.children()
+kids_before = srv.wait_children()
 st, c, _ = srv.json("DELETE", "/api/v1/jobs/" + run["id"])
 check("DELETE a running job is 200 and it is cancelled", st == 200 and c["status"] == "cancelled", (st, c))
 time.sleep(0.5)
@@ -233,6 +277,8 @@ for path, ctype in (("/", "text/html"), ("/index.html", "text/html"), ("/app.js"
     check("GET %s has CSP, nosniff and frame headers" % path,
           "default-src 'self'" in hd.get("content-security-policy", "") and
           hd.get("x-content-type-options") == "nosniff" and hd.get("x-frame-options") == "DENY", hd)
+st, hd, body = srv.request("HEAD", "/")
+check("HEAD / is 200 without a body", st == 200 and body == b"", (st, body[:50]))
 st, hd, body = srv.request("GET", "/api/v1/health")
 check("API answers carry the security headers too", hd.get("x-content-type-options") == "nosniff" and
       "content-security-policy" in hd, hd)
@@ -248,11 +294,16 @@ for junk in (b"GARBAGE\r\n\r\n", b"GET / HTTP/1.1\r\nContent-Length: -5\r\n\r\n"
     except OSError:
         pass
     s.close()
+st, hd, body = srv.request("GET", "/api/v1/x%0aevent=forged%22")
+check("a percent-encoded newline in a path is 404", st == 404, st)
 st, h, _ = srv.json("GET", "/api/v1/health")
 check("the server still answers after every bad request", st == 200 and h["status"] == "ok", st)
 log = srv.log_text()
 check("the log has one line per request with method, path, status and ms",
       re.search(r'event=request method=GET path="/api/v1/health" status=200 ms=\d', log), log[-500:])
+check("the log cannot be forged through a path (no line starts with event=forged)",
+      not any(ln.startswith("event=forged") or "event=forged\"" in ln for ln in log.splitlines()) and
+      'path="/api/v1/x?event=forged?"' in log, [ln for ln in log.splitlines() if "forged" in ln])
 check("the log has job state changes", re.search(r"event=job id=j\w+ kind=modal.axial status=succeeded", log), log[-500:])
 rc = srv.stop()
 check("SIGTERM stops it with status 0", rc == 0, rc)

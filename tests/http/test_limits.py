@@ -10,6 +10,7 @@ import sys
 import tempfile
 import time
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from drilldyn_http import BIN, Server, axial, heavy, check, done, is_error  # noqa: E402
 
@@ -65,7 +66,16 @@ for i in range(6):
     held.append(s)
     time.sleep(0.02)
 readable, _, _ = select.select(held, [], [], 0.5)
-refused = [s for s in held if s in readable and s.recv(4096) == b""]
+
+
+def closed_by_peer(sock):
+    try:
+        return sock.recv(4096) == b""
+    except ConnectionResetError:
+        return True
+
+
+refused = [s for s in held if s in readable and closed_by_peer(s)]
 check("with per_ip_limit = 4, of six connections from one address two are refused at once",
       len(refused) == 2 and refused == held[4:], (len(refused), [held.index(s) for s in refused]))
 for s in refused:
@@ -87,4 +97,8 @@ st, h, _ = srv.json("GET", "/api/v1/health")
 check("after they are gone the address is served again", st == 200, st)
 rc = srv.stop(signal.SIGINT)
 check("SIGINT stops the server with status 0", rc == 0, rc)
+lines = srv.log_text().splitlines()
+bad = [ln for ln in lines if not (ln.startswith("ts=") and " event=" in ln)]
+check("every log line is structured (ts=... event=...), MHD's own messages too",
+      lines and not bad and any("event=http mhd=" in ln for ln in lines), bad[:3])
 done()

@@ -8,8 +8,10 @@ import sqlite3
 import subprocess
 import sys
 import tempfile
+import threading
 import time
 
+sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from drilldyn_http import BIN, Server, axial, heavy, check, done  # noqa: E402
 
@@ -51,7 +53,7 @@ for tag in range(10, 14):
 check("four heavy jobs are accepted", len(set(heavy_ids)) == 4, heavy_ids)
 running = a.wait_job(heavy_ids[0], states=("running",), timeout=30)
 check("the first heavy job is running", running and running["status"] == "running", running)
-kids = a.children()
+kids = wait_until(a.children, 10) or []
 check("its worker is a child process of the server", len(kids) == 1, kids)
 a.kill9()
 gone = wait_until(lambda: not any(alive(k) for k in kids), 5)
@@ -107,8 +109,16 @@ check("and it succeeds after the restart", x2["status"] == "succeeded", x2)
 # ---- drain = 0: SIGTERM returns the running job to the queue ----------------------------------
 st, j3, _ = c.submit(heavy(22))
 c.wait_job(j3["id"], states=("running",), timeout=30)
+waited = []
+th = threading.Thread(target=lambda: waited.append(c.json("GET", "/api/v1/jobs/" + j3["id"] + "?wait=60")))
+th.start()
+time.sleep(0.3)
+t = time.time()
 rc = c.stop(signal.SIGTERM, timeout=30)
-check("SIGTERM with drain = 0 exits 0 at once", rc == 0, rc)
+th.join(10)
+check("SIGTERM with drain = 0 exits 0 at once", rc == 0 and time.time() - t < 5, (rc, time.time() - t))
+check("a connection waiting on a job is answered before the server exits",
+      waited and waited[0][0] == 200 and waited[0][1]["id"] == j3["id"], waited)
 db = sqlite3.connect("file:%s/drilldyn.db?mode=ro" % data, uri=True)
 row = db.execute("SELECT status, attempts, lease_owner FROM jobs WHERE id = ?", (j3["id"],)).fetchone()
 db.close()
@@ -121,7 +131,9 @@ x3 = d.wait_job(j3["id"], timeout=30)
 check("the returned job succeeds on the next start", x3["status"] == "succeeded", x3)
 st, victim, _ = d.submit(heavy(30))
 for attempt in (1, 2):
-    j = wait_until(lambda: (lambda s: s if s["status"] == "running" and s["attempts"] == attempt else None)(
+    # running in the store comes just before the fork: wait for the child as well
+    j = wait_until(lambda: (lambda s: s if s["status"] == "running" and s["attempts"] == attempt
+                            and d.children() else None)(
         d.json("GET", "/api/v1/jobs/" + victim["id"])[1]), 30)
     kids = d.children()
     check("attempt %d is running in a child" % attempt, j and len(kids) == 1, (j, kids))
@@ -151,6 +163,23 @@ check("a job past its 1 s time limit is retried once, then fails",
 check("with the reason 'job exceeded its time limit of 1 s'",
       f.get("error", {}).get("message") == "job exceeded its time limit of 1 s", f.get("error"))
 check("the time-limited job left no worker behind", wait_until(lambda: not e.children(), 5), e.children())
+# ---- expired leases of another node: the periodic sweep re-queues or fails them -----------
+db = sqlite3.connect("%s/drilldyn.db" % data, timeout=10)
+now_ms = int(time.time() * 1000)
+with db:
+    for ghost, attempts in (("jghost0000000000000000001", 1), ("jghost0000000000000000002", 2)):
+        db.execute("INSERT INTO jobs (id, kind, cache_key, canonical, label, status, progress, attempts,"
+                   " created_at, started_at, lease_owner, lease_expires)"
+                   " SELECT ?, kind, ?, canonical, NULL, 'running', 0.5, ?, ?, ?, 'ghost-node:1:0', ?"
+                   " FROM jobs WHERE id = ?",
+                   (ghost, "ghost-key-%d" % attempts, attempts, now_ms, now_ms, now_ms - 1000, done_job["id"]))
+db.close()
+g1 = e.wait_job("jghost0000000000000000001", timeout=20)
+check("a running job whose lease expired on another node is re-queued and run here",
+      g1 and g1["status"] == "succeeded" and g1["attempts"] == 2, g1)
+g2 = e.wait_job("jghost0000000000000000002", timeout=20)
+check("one that already had its last attempt fails with the reason",
+      g2 and g2["status"] == "failed" and "lost" in g2.get("error", {}).get("message", ""), g2)
 rc = e.stop()
 check("the last server stops with 0", rc == 0, rc)
 done()

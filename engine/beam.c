@@ -1,0 +1,472 @@
+/* engine/beam.c: the exact lateral beam element (rotating Timoshenko shaft under axial load,
+ * planar, curved, beam-column; eq. 4.1-4.9, App. B-D) as a dynamic stiffness with its
+ * clamped-clamped count, by scaled transfer matrices of short pieces and exact doubling. */
+#include "lateral.h"
+
+#include <float.h>
+#include <math.h>
+#include <string.h>
+
+#define BEAM_MAX_DOUBLINGS 40	/* 2^40 pieces: beyond any physical element (lateral.h) */
+#define BEAM_TAYLOR_TERMS  18	/* Taylor terms of exp(X) for ||X||_1 <= 1/2: 2^-19/19! ~ 2e-23 */
+#define BEAM_PD_MARGIN	   0.98 /* pieces keep 2 % clear of the positive-definiteness bound */
+
+/* The parameters of the element ODE at (possibly complex-stepped) omega. */
+typedef struct {
+	eng_cplx k2; /* Omega^2 m~ */
+	eng_cplx r2; /* rho I (Omega^2 - 2 spin Omega) */
+	eng_cplx P;  /* axial compression */
+} beam_par;
+
+static beam_par beam_params(const eng_beam *b, eng_cplx z)
+{
+	beam_par p;
+	double kap2 = b->curvature * b->curvature;
+	if (b->param == ENG_BEAM_LOAD) {
+		p.k2 = 0;
+		p.r2 = 0;
+		p.P = b->load + b->load_rate * z;
+	} else {
+		eng_cplx om = (b->whirl < 0 ? -1.0 : 1.0) * z;
+		p.k2 = om * om * (b->mass - 2.0 * b->rot * kap2);
+		p.r2 = b->rot * (om * om - 2.0 * b->spin * om);
+		p.P = b->load;
+	}
+	return p;
+}
+
+/* The 4x4 state matrix A (column-major) of y' = A y, y = [w, psi, S, M] (lateral.h):
+ *   w' = (kGA psi + S)/(kGA - P), psi' = M/EI - w/R^2,
+ *   S' = M/R^2 + (P/R^2 - Omega^2 m~) w, M' = -(S + P w') - r2 psi.
+ * It is Hamiltonian (A12, A21 symmetric, A22 = -A11^T), so D comes out symmetric. */
+static void beam_state_matrix(const eng_beam *b, const beam_par *p, eng_cplx *A)
+{
+	double kap2 = b->curvature * b->curvature;
+	eng_cplx e = 1.0, f = 0.0;
+	if (isfinite(b->ks)) {
+		e = b->ks / (b->ks - p->P);
+		f = 1.0 / (b->ks - p->P);
+	}
+	memset(A, 0, 16 * sizeof *A);
+#define A_(i, j) A[(i) + 4 * (j)]
+	A_(0, 1) = e;
+	A_(0, 2) = f;
+	A_(1, 0) = -kap2;
+	A_(1, 3) = 1.0 / b->ei;
+	A_(2, 0) = p->P * kap2 - p->k2;
+	A_(2, 3) = kap2;
+	A_(3, 1) = -(p->P * e + p->r2);
+	A_(3, 2) = -e;
+#undef A_
+}
+
+/* Z = X Y (4x4). Written in real arithmetic: C's complex multiply calls a library routine
+ * that checks for infinities on every product, which dominated the element's cost. */
+static void mat4_mul(const eng_cplx *X, const eng_cplx *Y, eng_cplx *Z)
+{
+	double xr[16], xi[16], yr[16], yi[16];
+	for (int k = 0; k < 16; k++) {
+		xr[k] = creal(X[k]);
+		xi[k] = cimag(X[k]);
+		yr[k] = creal(Y[k]);
+		yi[k] = cimag(Y[k]);
+	}
+	for (int j = 0; j < 4; j++)
+		for (int i = 0; i < 4; i++) {
+			double sr = 0, si = 0;
+			for (int k = 0; k < 4; k++) {
+				double ar = xr[i + 4 * k], ai = xi[i + 4 * k];
+				double br = yr[k + 4 * j], bi = yi[k + 4 * j];
+				sr += ar * br - ai * bi;
+				si += ar * bi + ai * br;
+			}
+			Z[i + 4 * j] = CMPLX(sr, si);
+		}
+}
+
+/* exp(X) by Taylor series after scaling X by 2^-s to ||X||_1 <= 1/2, then s squarings. */
+static void mat4_exp(const eng_cplx *X, eng_cplx *E)
+{
+	double nrm = 0;
+	for (int j = 0; j < 4; j++) {
+		double c = 0;
+		for (int i = 0; i < 4; i++)
+			c += cabs(X[i + 4 * j]);
+		nrm = fmax(nrm, c);
+	}
+	int s = 0;
+	while (nrm > 0.5 && s < 60) {
+		nrm *= 0.5;
+		s++;
+	}
+	double sc = ldexp(1.0, -s);
+	eng_cplx Y[16], term[16], tmp[16];
+	for (int i = 0; i < 16; i++) {
+		Y[i] = X[i] * sc;
+		term[i] = (i % 5 == 0) ? 1.0 : 0.0;
+		E[i] = term[i];
+	}
+	for (int k = 1; k <= BEAM_TAYLOR_TERMS; k++) {
+		mat4_mul(term, Y, tmp);
+		for (int i = 0; i < 16; i++) {
+			term[i] = tmp[i] / k;
+			E[i] += term[i];
+		}
+	}
+	for (int k = 0; k < s; k++) {
+		mat4_mul(E, E, tmp);
+		memcpy(E, tmp, sizeof tmp);
+	}
+}
+
+/* State transfer matrix over one piece h: T = S^-1 exp(h S A S^-1) S with the dimensionless
+ * state scaling S = diag(1/h, 1, h^2/EI, h/EI), so the series sees O(1) entries. */
+static void piece_transfer(const eng_beam *b, const beam_par *p, double h, eng_cplx *T)
+{
+	eng_cplx A[16], X[16], E[16];
+	double sc[4] = {1.0 / h, 1.0, h * h / b->ei, h / b->ei};
+	beam_state_matrix(b, p, A);
+	for (int j = 0; j < 4; j++)
+		for (int i = 0; i < 4; i++)
+			X[i + 4 * j] = h * sc[i] * A[i + 4 * j] / sc[j];
+	mat4_exp(X, E);
+	for (int j = 0; j < 4; j++)
+		for (int i = 0; i < 4; i++)
+			T[i + 4 * j] = E[i + 4 * j] * sc[j] / sc[i];
+}
+
+/* 2x2 inverse (column-major); returns 0 when numerically singular. */
+static int inv2(const eng_cplx *M, eng_cplx *Mi)
+{
+	eng_cplx det = M[0] * M[3] - M[1] * M[2];
+	double scale = cabs(M[0] * M[3]) + cabs(M[1] * M[2]);
+	if (!(cabs(det) > 1e-13 * scale) || scale == 0)
+		return 0;
+	Mi[0] = M[3] / det;
+	Mi[3] = M[0] / det;
+	Mi[1] = -M[1] / det;
+	Mi[2] = -M[2] / det;
+	return 1;
+}
+
+static void mul2(const eng_cplx *X, const eng_cplx *Y, eng_cplx *Z)
+{
+	eng_cplx z0 = X[0] * Y[0] + X[2] * Y[1], z1 = X[1] * Y[0] + X[3] * Y[1];
+	eng_cplx z2 = X[0] * Y[2] + X[2] * Y[3], z3 = X[1] * Y[2] + X[3] * Y[3];
+	Z[0] = z0;
+	Z[1] = z1;
+	Z[2] = z2;
+	Z[3] = z3;
+}
+
+/* 2x2 block (bi, bj) of a 4x4 column-major matrix, in and out. */
+static void get_blk(const eng_cplx *M, int bi, int bj, eng_cplx *B)
+{
+	for (int j = 0; j < 2; j++)
+		for (int i = 0; i < 2; i++)
+			B[i + 2 * j] = M[(2 * bi + i) + 4 * (2 * bj + j)];
+}
+static void set_blk(eng_cplx *M, int bi, int bj, const eng_cplx *B)
+{
+	for (int j = 0; j < 2; j++)
+		for (int i = 0; i < 2; i++)
+			M[(2 * bi + i) + 4 * (2 * bj + j)] = B[i + 2 * j];
+}
+
+/* eq. 2.19 in the state [u; F] with f_left = -F(0), f_right = F(L):
+ * D = [[TuF^-1 Tuu, -TuF^-1], [TFu - TFF TuF^-1 Tuu, TFF TuF^-1]]. */
+static int dsm_from_transfer(const eng_cplx *T, eng_cplx *D)
+{
+	eng_cplx Tuu[4], TuF[4], TFu[4], TFF[4], Gi[4], a[4], b[4], c[4];
+	get_blk(T, 0, 0, Tuu);
+	get_blk(T, 0, 1, TuF);
+	get_blk(T, 1, 0, TFu);
+	get_blk(T, 1, 1, TFF);
+	if (!inv2(TuF, Gi))
+		return ENG_ESING;
+	mul2(Gi, Tuu, a); /* D11 */
+	set_blk(D, 0, 0, a);
+	for (int i = 0; i < 4; i++)
+		b[i] = -Gi[i];
+	set_blk(D, 0, 1, b);
+	mul2(TFF, a, c);
+	for (int i = 0; i < 4; i++)
+		c[i] = TFu[i] - c[i];
+	set_blk(D, 1, 0, c);
+	mul2(TFF, Gi, b);
+	set_blk(D, 1, 1, b);
+	return ENG_OK;
+}
+
+/* Negative eigenvalues of the real part of a 2x2 Hermitian pivot; -1 when it is singular. */
+static int neg2(const eng_cplx *C)
+{
+	double a = creal(C[0]), d = creal(C[3]), o = 0.5 * (creal(C[1]) + creal(C[2]));
+	double det = a * d - o * o, scale = fabs(a * d) + o * o;
+	if (!(fabs(det) > 1e-13 * scale) || scale == 0)
+		return -1;
+	if (det < 0)
+		return 1;
+	return a < 0 ? 2 : 0;
+}
+
+/* D of two equal pieces in series: condense the middle node (an exact Schur complement).
+ * C = D22 + D11; D' = [[D11 - D12 C^-1 D21, -D12 C^-1 D12], [-D21 C^-1 D21, D22 - D21 C^-1 D12]]. */
+static int double_piece(eng_cplx *D, int *negs)
+{
+	eng_cplx D11[4], D12[4], D21[4], D22[4], C[4], Ci[4], X[4], Y[4], Z[4];
+	get_blk(D, 0, 0, D11);
+	get_blk(D, 0, 1, D12);
+	get_blk(D, 1, 0, D21);
+	get_blk(D, 1, 1, D22);
+	for (int i = 0; i < 4; i++)
+		C[i] = D22[i] + D11[i];
+	int n = neg2(C);
+	if (n < 0 || !inv2(C, Ci))
+		return ENG_ESING;
+	*negs = n;
+	mul2(Ci, D21, X); /* C^-1 D21 */
+	mul2(Ci, D12, Y); /* C^-1 D12 */
+	mul2(D12, X, Z);
+	for (int i = 0; i < 4; i++)
+		Z[i] = D11[i] - Z[i];
+	set_blk(D, 0, 0, Z);
+	mul2(D12, Y, Z);
+	for (int i = 0; i < 4; i++)
+		Z[i] = -Z[i];
+	set_blk(D, 0, 1, Z);
+	mul2(D21, X, Z);
+	for (int i = 0; i < 4; i++)
+		Z[i] = -Z[i];
+	set_blk(D, 1, 0, Z);
+	mul2(D21, Y, Z);
+	for (int i = 0; i < 4; i++)
+		Z[i] = D22[i] - Z[i];
+	set_blk(D, 1, 1, Z);
+	return ENG_OK;
+}
+
+/* A bound on the characteristic exponents: |lambda|^2 <= 2 max(|e2|, sqrt|e4|) for
+ * lambda^4 + e2 lambda^2 + e4 (Fujiwara), e2 = -tr(A^2)/2, e4 = det A (tr A = 0, A even). */
+static double exponent_bound(const eng_beam *b, const beam_par *p)
+{
+	eng_cplx A[16], A2[16];
+	beam_state_matrix(b, p, A);
+	mat4_mul(A, A, A2);
+	eng_cplx tr = A2[0] + A2[5] + A2[10] + A2[15];
+	/* det A by cofactors of the 4x4 (A is sparse; general formula kept for clarity). */
+	eng_cplx det = 0;
+	for (int c = 0; c < 4; c++) {
+		eng_cplx m3[9];
+		int k = 0;
+		for (int j = 0; j < 4; j++) {
+			if (j == c)
+				continue;
+			for (int i = 1; i < 4; i++)
+				m3[(i - 1) + 3 * k] = A[i + 4 * j];
+			k++;
+		}
+		eng_cplx d3 = m3[0] * (m3[4] * m3[8] - m3[7] * m3[5]) -
+			      m3[3] * (m3[1] * m3[8] - m3[7] * m3[2]) +
+			      m3[6] * (m3[1] * m3[5] - m3[4] * m3[2]);
+		det += ((c % 2) ? -1.0 : 1.0) * A[0 + 4 * c] * d3;
+	}
+	double e2 = cabs(-0.5 * tr), e4 = sqrt(cabs(det));
+	return sqrt(2.0 * fmax(e2, e4));
+}
+
+/* Is the clamped-clamped operator of a piece of length h positive definite? With w = psi = 0
+ * at both ends, Poincare (int v^2 <= (h/pi)^2 int v'^2), (a+b)^2 >= th a^2 - th/(1-th) b^2
+ * (th = 1 straight, 1/2 curved) and w' = psi + gamma, (x+y)^2 <= (1+e) x^2 + (1+1/e) y^2:
+ *   a >= (th EI - r mu) int psi'^2 + kGA int gamma^2 - c int w'^2,  mu = (h/pi)^2,
+ *   c = P+ + mu (max(Omega^2 m~, 0) + EI/R^4 th/(1-th) + P-/R^2),  r = max(r2, 0),
+ * which is positive for every admissible (w, psi) != 0 when B = th EI/mu - r > 0 and
+ * c < kGA B/(kGA + B) (the best e). No clamped-clamped frequency (or buckling load) of the
+ * piece then lies below omega: its J0 is 0. */
+static int piece_is_definite(const eng_beam *b, const beam_par *p, double h)
+{
+	double mu = (h / M_PI) * (h / M_PI);
+	double P = creal(p->P), kap2 = b->curvature * b->curvature;
+	double th = kap2 > 0 ? 0.5 : 1.0;
+	double qw = fmax(creal(p->k2), 0.0) + (kap2 > 0 ? b->ei * kap2 * kap2 : 0.0) + fmax(-P, 0.0) * kap2;
+	double c = fmax(P, 0.0) + mu * qw;
+	double B = th * b->ei / mu - fmax(creal(p->r2), 0.0);
+	if (!(B > 0))
+		return 0;
+	double lim = isfinite(b->ks) ? b->ks * B / (b->ks + B) : B;
+	return c <= BEAM_PD_MARGIN * lim;
+}
+
+static int beam_check(const eng_beam *b)
+{
+	if (!(b->length > 0) || !isfinite(b->length) || !(b->ei > 0) || !isfinite(b->ei) || !(b->ks > 0) ||
+	    !(b->mass >= 0) || !isfinite(b->mass) || !(b->rot >= 0) || !isfinite(b->rot) ||
+	    !isfinite(b->spin) || !isfinite(b->load) || !isfinite(b->load_rate) || !isfinite(b->curvature))
+		return ENG_EINVAL;
+	return ENG_OK;
+}
+
+/* D (and its J0) of the element of length len at complex parameter z; kdoub: doublings. */
+static int dsm_at(const eng_beam *b, double len, eng_cplx z, int kdoub, eng_cplx *D, int *j0)
+{
+	beam_par p = beam_params(b, z);
+	if (isfinite(b->ks) && !(creal(p.P) < b->ks))
+		return ENG_EINVAL;
+	double h = ldexp(len, -kdoub);
+	eng_cplx T[16];
+	piece_transfer(b, &p, h, T);
+	int st = dsm_from_transfer(T, D);
+	if (st)
+		return st;
+	int count = 0;
+	for (int k = 0; k < kdoub; k++) {
+		int n = 0;
+		st = double_piece(D, &n);
+		if (st)
+			return st;
+		count = 2 * count + n;
+	}
+	if (j0)
+		*j0 = count;
+	return ENG_OK;
+}
+
+/* Doublings needed for length len at real parameter omega: pieces with bounded exponents
+ * (|lambda| h <= 1) and a provably positive definite clamped-clamped operator. */
+static int doublings(const eng_beam *b, double len, double omega, int *kdoub)
+{
+	beam_par p = beam_params(b, omega);
+	if (isfinite(b->ks) && !(creal(p.P) < b->ks))
+		return ENG_EINVAL;
+	double rho = exponent_bound(b, &p);
+	for (int k = 0; k <= BEAM_MAX_DOUBLINGS; k++) {
+		double h = ldexp(len, -k);
+		if (rho * h <= 1.0 && piece_is_definite(b, &p, h)) {
+			*kdoub = k;
+			return ENG_OK;
+		}
+	}
+	return ENG_ERANGE;
+}
+
+static int beam_dsm_len(const eng_beam *b, double len, double omega, eng_cplx *D, eng_cplx *dD, int *j0)
+{
+	int k = 0;
+	int st = beam_check(b);
+	if (st || !isfinite(omega) || !(len > 0))
+		return st ? st : ENG_EINVAL;
+	st = doublings(b, len, omega, &k);
+	if (st)
+		return st;
+	if (!dD) {
+		st = dsm_at(b, len, omega, k, D, j0);
+	} else {
+		/* complex step: D(omega + i d) = D + i d dD/domega + O(d^2), exact to rounding */
+		double d = 1e-20 * fmax(fabs(omega), 1.0);
+		st = dsm_at(b, len, omega + I * d, k, D, j0);
+		if (!st)
+			for (int i = 0; i < 16; i++) {
+				dD[i] = cimag(D[i]) / d;
+				D[i] = creal(D[i]);
+			}
+	}
+	if (!st && !dD)
+		for (int i = 0; i < 16; i++)
+			D[i] = creal(D[i]);
+	return st;
+}
+
+int eng_beam_dsm(const void *data, double omega, unsigned flags, eng_cplx *D, eng_cplx *dD, int *j0)
+{
+	const eng_beam *b = data;
+	return beam_dsm_len(b, b->length, omega, D, dD, j0);
+}
+
+int eng_beam_shape(const void *data, double omega, unsigned flags, double x, const eng_cplx *u, eng_cplx *out)
+{
+	const eng_beam *b = data;
+	double L = b->length, tiny = 1e-12 * L;
+	if (!(x >= -tiny && x <= L + tiny))
+		return ENG_EINVAL;
+	if (x <= tiny || x >= L - tiny) {
+		int o = x <= tiny ? 0 : 2;
+		out[0] = u[o];
+		out[1] = u[o + 1];
+		return ENG_OK;
+	}
+	eng_cplx Da[16], Db[16], C[4], Ci[4], A21[4], B12[4], r[2];
+	int st = beam_dsm_len(b, x, omega, Da, NULL, NULL);
+	if (!st)
+		st = beam_dsm_len(b, L - x, omega, Db, NULL, NULL);
+	if (st)
+		return st;
+	for (int j = 0; j < 2; j++)
+		for (int i = 0; i < 2; i++)
+			C[i + 2 * j] = Da[(2 + i) + 4 * (2 + j)] + Db[i + 4 * j];
+	if (!inv2(C, Ci))
+		return ENG_ESING;
+	get_blk(Da, 1, 0, A21);
+	get_blk(Db, 0, 1, B12);
+	for (int i = 0; i < 2; i++)
+		r[i] = -(A21[i] * u[0] + A21[i + 2] * u[1] + B12[i] * u[2] + B12[i + 2] * u[3]);
+	out[0] = Ci[0] * r[0] + Ci[2] * r[1];
+	out[1] = Ci[1] * r[0] + Ci[3] * r[1];
+	return ENG_OK;
+}
+
+int eng_beam_transfer(const eng_beam *b, double omega, double len, eng_cplx *T)
+{
+	int st = beam_check(b);
+	if (st || !(len > 0) || !isfinite(omega))
+		return st ? st : ENG_EINVAL;
+	beam_par p = beam_params(b, omega);
+	if (isfinite(b->ks) && !(creal(p.P) < b->ks))
+		return ENG_EINVAL;
+	double rho = exponent_bound(b, &p);
+	int k = 0;
+	while (k < BEAM_MAX_DOUBLINGS && rho * ldexp(len, -k) > 1.0)
+		k++;
+	eng_cplx tmp[16];
+	piece_transfer(b, &p, ldexp(len, -k), T);
+	for (int i = 0; i < k; i++) {
+		mat4_mul(T, T, tmp);
+		memcpy(T, tmp, sizeof tmp);
+	}
+	return ENG_OK;
+}
+
+void eng_beam_section_props(const eng_model *m, const eng_section *s, double g, eng_beam_section *out)
+{
+	double ro = 0.5 * s->outer_diameter, ri = 0.5 * s->inner_diameter;
+	double Ao = M_PI * ro * ro, Ai = M_PI * ri * ri, A = Ao - Ai;
+	double I2 = 0.25 * M_PI * (ro * ro * ro * ro - ri * ri * ri * ri);
+	const eng_material *mat = &s->material;
+	out->ei = mat->youngs_modulus * I2;
+	out->ks = mat->shear_coefficient > 0 && mat->shear_modulus > 0
+		      ? mat->shear_coefficient * mat->shear_modulus * A
+		      : INFINITY;
+	out->mass = mat->density * A;
+	out->rot = mat->density * I2;
+	double rho_mud = (m->mud.present ? m->mud.density : 0.0);
+	if (m->mud.present) /* eq. 4.12: rho_eff (Ao - Ai) */
+		out->mass += rho_mud * (m->mud.added_mass_coefficient * Ao + Ai);
+	/* buoyed weight per length of an open pipe full of mud: (rho - rho_mud) A g */
+	out->weight = (mat->density - rho_mud) * A * g;
+}
+
+int eng_lateral_node_fn(const void *data, double omega, unsigned flags, eng_cplx *K, eng_cplx *dK)
+{
+	const eng_lateral_node *n = data;
+	double om = omega, sg = n->whirl < 0 ? -1.0 : 1.0;
+	int stat = n->param == ENG_BEAM_LOAD;
+	double c = (flags & ENG_UNDAMPED) ? 0.0 : n->c;
+	K[0] = n->k + (stat ? 0.0 : I * sg * om * c - n->mass * om * om);
+	K[1] = K[2] = 0;
+	K[3] = n->kr - (stat ? 0.0 : n->jt * om * om);
+	if (dK) {
+		dK[0] = stat ? 0.0 : I * sg * c - 2.0 * n->mass * om;
+		dK[1] = dK[2] = 0;
+		dK[3] = stat ? 0.0 : -2.0 * n->jt * om;
+	}
+	return ENG_OK;
+}

@@ -1,0 +1,1206 @@
+/* engine/whirlid.c: bit whirl identification from downhole logs (thesis ch. 7): accelerometer
+ * method (sec. 7.3), contact-sensor method (sec. 7.4), windows along the log (see whirlid.h). */
+#include "whirlid.h"
+
+#include <complex.h>
+#include <math.h>
+#include <stdarg.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "fft.h"
+#include "filter.h"
+
+#define TWO_PI	      (2.0 * M_PI)
+#define TIME_STEP_TOL 0.05 /* a log's time step may wander by 5 % (rounded CSV times) */
+
+static void why(char *reason, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
+static void why(char *reason, size_t len, const char *fmt, ...)
+{
+	if (!reason || !len)
+		return;
+	va_list ap;
+	va_start(ap, fmt);
+	vsnprintf(reason, len, fmt, ap);
+	va_end(ap);
+}
+
+static eng_whirlid_options opt_fill(const eng_whirlid_options *o)
+{
+	eng_whirlid_options r = {0};
+	if (o)
+		r = *o;
+	if (!(r.min_whirl_radius_m > 0))
+		r.min_whirl_radius_m = 1e-4;
+	if (!(r.min_coherence > 0))
+		r.min_coherence = 0.5;
+	if (!(r.sync_tolerance > 0))
+		r.sync_tolerance = 0.05;
+	if (!(r.spectrum_resolution_hz > 0))
+		r.spectrum_resolution_hz = 0.1;
+	if (r.filter_order <= 0)
+		r.filter_order = 4;
+	if (r.trace_points <= 0)
+		r.trace_points = 2000;
+	if (r.trace_points > ENG_WHIRLID_MAX_TRACE)
+		r.trace_points = ENG_WHIRLID_MAX_TRACE;
+	if (r.average_bins <= 0)
+		r.average_bins = 128;
+	if (r.average_bins > 4096)
+		r.average_bins = 4096;
+	return r;
+}
+
+static int check_options(const eng_whirlid_options *o, char *reason, size_t rlen)
+{
+	if (!isfinite(o->window_s) || o->window_s < 0 || !isfinite(o->min_whirl_radius_m) ||
+	    !isfinite(o->sync_tolerance) || o->sync_tolerance >= 1 || !(o->min_coherence <= 1) ||
+	    !isfinite(o->spectrum_resolution_hz) || o->filter_order > ENG_BUTTER_MAX_ORDER) {
+		why(reason, rlen,
+		    "identification options out of range (window, radius threshold, "
+		    "synchronous tolerance in (0, 1), coherence in (0, 1], resolution, filter "
+		    "order <= %d)",
+		    ENG_BUTTER_MAX_ORDER);
+		return ENG_EINVAL;
+	}
+	return ENG_OK;
+}
+
+/* Checks a channel: present and finite. */
+static int check_channel(const double *v, size_t n, const char *name, char *reason, size_t rlen)
+{
+	if (!v) {
+		why(reason, rlen, "channel %s is missing", name);
+		return ENG_EINVAL;
+	}
+	for (size_t i = 0; i < n; i++)
+		if (!isfinite(v[i])) {
+			why(reason, rlen, "channel %s has a non-finite value at sample %zu", name, i);
+			return ENG_EINVAL;
+		}
+	return ENG_OK;
+}
+
+/* The sampling rate of a uniform time base; ENG_EINVAL with a reason otherwise. */
+static int time_base(const double *t, size_t n, double *fs, char *reason, size_t rlen)
+{
+	int rc = check_channel(t, n, "time", reason, rlen);
+	if (rc)
+		return rc;
+	double dt = (t[n - 1] - t[0]) / (double)(n - 1);
+	if (!(dt > 0)) {
+		why(reason, rlen, "time does not increase along the log");
+		return ENG_EINVAL;
+	}
+	for (size_t i = 1; i < n; i++) {
+		double s = t[i] - t[i - 1];
+		if (fabs(s - dt) > TIME_STEP_TOL * dt) {
+			why(reason, rlen,
+			    "time is not uniformly sampled: step %.6g s at sample %zu against a mean "
+			    "of %.6g s",
+			    s, i, dt);
+			return ENG_EINVAL;
+		}
+	}
+	*fs = 1.0 / dt;
+	return ENG_OK;
+}
+
+/* ---- Small statistics --------------------------------------------------------------- */
+
+/* k-th smallest of v[0..n-1] (v is reordered): Hoare's selection, expected O(n). */
+static double select_kth(double *v, size_t n, size_t k)
+{
+	size_t lo = 0, hi = n - 1;
+	while (lo < hi) {
+		double p = v[lo + (hi - lo) / 2];
+		size_t i = lo, j = hi;
+		while (i <= j) {
+			while (v[i] < p)
+				i++;
+			while (v[j] > p)
+				j--;
+			if (i <= j) {
+				double t = v[i];
+				v[i] = v[j];
+				v[j] = t;
+				i++;
+				if (j == 0)
+					break;
+				j--;
+			}
+		}
+		if (k <= j)
+			hi = j;
+		else if (k >= i)
+			lo = i;
+		else
+			break;
+	}
+	return v[k];
+}
+
+/* Median of v[0..n-1] (v is reordered). */
+static double median(double *v, size_t n)
+{
+	if (n == 0)
+		return NAN;
+	double m = select_kth(v, n, n / 2);
+	if (n % 2 == 0) {
+		double lo = v[0];
+		for (size_t i = 1; i < n / 2; i++)
+			if (v[i] > lo)
+				lo = v[i];
+		m = 0.5 * (m + lo);
+	}
+	return m;
+}
+
+/* Unwrapped phase of (x[i] - mx, y[i] - my), i = 0..n-1 (sec. 7.3.2 method 2, eq. 7.27). */
+static void unwrap_phase_offset(const double *x, const double *y, size_t n, double mx, double my, double *ph)
+{
+	double prev = atan2(y[0] - my, x[0] - mx), acc = prev;
+	ph[0] = acc;
+	for (size_t i = 1; i < n; i++) {
+		double a = atan2(y[i] - my, x[i] - mx);
+		double d = a - prev;
+		if (d > M_PI)
+			d -= TWO_PI;
+		else if (d < -M_PI)
+			d += TWO_PI;
+		acc += d;
+		ph[i] = acc;
+		prev = a;
+	}
+}
+
+/* Least-squares line of ph against t over [i0, i1) (eq. 7.11b: the linear fit of phi(t)):
+ * returns the slope; *tm and *pm get the means the line passes through. */
+static double ls_slope(const double *t, const double *ph, size_t i0, size_t i1, double *tm, double *pm)
+{
+	double mt = 0, mp = 0, m = (double)(i1 - i0);
+	for (size_t i = i0; i < i1; i++) {
+		mt += t[i];
+		mp += ph[i];
+	}
+	mt /= m;
+	mp /= m;
+	double sxy = 0, sxx = 0;
+	for (size_t i = i0; i < i1; i++) {
+		sxy += (t[i] - mt) * (ph[i] - mp);
+		sxx += (t[i] - mt) * (t[i] - mt);
+	}
+	*tm = mt;
+	*pm = mp;
+	return sxx > 0 ? sxy / sxx : 0.0;
+}
+
+/* ---- Spectra (Welch: Hann windows, 50 % overlap) ------------------------------------- */
+
+static size_t welch_length(size_t n, double fs, double res)
+{
+	double want = ceil(fs / res);
+	size_t L = want > (double)ENG_WHIRLID_MAX_TRACE * 10 ? ENG_WHIRLID_MAX_TRACE * 10 : (size_t)want;
+	L = eng_fft_good_size(L < 16 ? 16 : L);
+	if (L > n)
+		L = n & ~(size_t)1;
+	return L;
+}
+
+/* One-sided PSD of x (accumulated into psd[0..L/2], which the caller zeroes) and, when y is
+ * non-NULL, the two-sided PSD of x + i y into psd2[0..L-1]. seg: workspace of L complex. */
+static int welch(const double *x, const double *y, size_t n, size_t L, double fs, double *psd, double *psd2,
+		 eng_cplx *seg, eng_cplx *spec, double *rseg)
+{
+	size_t hop = L / 2, nseg = 1 + (n - L) / hop;
+	double wss = 0, *win = malloc(L * sizeof(double));
+	if (!win)
+		return ENG_ENOMEM;
+	for (size_t j = 0; j < L; j++) {
+		win[j] = 0.5 - 0.5 * cos(TWO_PI * (double)j / (double)L);
+		wss += win[j] * win[j];
+	}
+	int rc = ENG_OK;
+	double scale = 1.0 / (fs * wss * (double)nseg);
+	for (size_t s = 0; s < nseg; s++) {
+		const double *xs = x + s * hop;
+		double mx = 0, my = 0;
+		for (size_t j = 0; j < L; j++) {
+			mx += xs[j];
+			if (y)
+				my += y[s * hop + j];
+		}
+		mx /= (double)L;
+		my /= (double)L;
+		if (y) {
+			for (size_t j = 0; j < L; j++)
+				seg[j] = win[j] * ((xs[j] - mx) + I * (y[s * hop + j] - my));
+			if ((rc = eng_fft_c2c(L, -1, seg, spec)))
+				break;
+			for (size_t k = 0; k < L; k++) {
+				eng_cplx zk = spec[k], zm = spec[(L - k) % L];
+				eng_cplx xk = 0.5 * (zk + conj(zm)); /* FFT of the real part */
+				psd2[k] += scale * creal(zk * conj(zk));
+				if (k <= L / 2)
+					psd[k] +=
+					    (k == 0 || 2 * k == L ? 1.0 : 2.0) * scale * creal(xk * conj(xk));
+			}
+		} else {
+			for (size_t j = 0; j < L; j++)
+				rseg[j] = win[j] * (xs[j] - mx);
+			if ((rc = eng_fft_r2c(L, rseg, spec)))
+				break;
+			for (size_t k = 0; k <= L / 2; k++)
+				psd[k] += (k == 0 || 2 * k == L ? 1.0 : 2.0) * scale *
+					  creal(spec[k] * conj(spec[k]));
+		}
+	}
+	free(win);
+	return rc;
+}
+
+/* Frequency (in bins, fractional) of the largest value of p over bins [k0, k1] by a parabola
+ * through the logarithms of the peak and its neighbours; p has np entries, periodic when wrap. */
+static double peak_bin(const double *p, size_t np, long k0, long k1, int wrap)
+{
+	long best = k0;
+	double bv = -1;
+	for (long k = k0; k <= k1; k++) {
+		size_t kk = (size_t)((k % (long)np + (long)np) % (long)np);
+		if (p[kk] > bv) {
+			bv = p[kk];
+			best = k;
+		}
+	}
+	long km = best - 1, kp = best + 1;
+	if (!wrap && (km < 0 || kp >= (long)np))
+		return (double)best;
+	double a = log(p[(size_t)((km % (long)np + (long)np) % (long)np)] + 1e-300);
+	double b = log(bv + 1e-300);
+	double c = log(p[(size_t)((kp % (long)np + (long)np) % (long)np)] + 1e-300);
+	double den = a - 2 * b + c;
+	double d = den < 0 ? 0.5 * (a - c) / den : 0.0;
+	if (d > 0.5 || d < -0.5)
+		d = 0;
+	return (double)best + d;
+}
+
+/* ---- Results ------------------------------------------------------------------------- */
+
+void eng_whirlid_result_free(eng_whirlid_result *r)
+{
+	if (!r)
+		return;
+	free(r->spectrum_hz);
+	free(r->spectrum_psd);
+	free(r->trace_t);
+	free(r->trace_phase);
+	free(r->trace_x);
+	free(r->trace_y);
+	free(r->trace_rotation_hz);
+	free(r->trace_hole_radius);
+	free(r->avg_x);
+	free(r->avg_y);
+	free(r->pseudo_x);
+	free(r->pseudo_y);
+	free(r->windows);
+	free(r);
+}
+
+/* The regime from omega, omega - Omega (rad/s) and the radius (sec. 5.2.1). */
+static eng_whirl_regime classify(double omega, double diff, double radius, double coherence,
+				 const eng_whirlid_options *o)
+{
+	double big_omega = omega - diff;
+	if (!(radius >= o->min_whirl_radius_m) || !(coherence >= o->min_coherence))
+		return ENG_WHIRL_NONE;
+	if (fabs(diff) <= o->sync_tolerance * omega)
+		return ENG_WHIRL_FORWARD_SYNCHRONOUS;
+	if (fabs(big_omega) <= o->sync_tolerance * omega)
+		return ENG_WHIRL_NONE; /* an off-centre bit that does not whirl */
+	return big_omega > 0 ? ENG_WHIRL_FORWARD : ENG_WHIRL_BACKWARD;
+}
+
+/* What both methods share once the log is reduced to a bit-frame vector (vx, vy) with its
+ * unwrapped phase: per-sample squared rotation speed w2 (rad^2/s^2; NULL when omega_given > 0),
+ * per-sample hole radius rh (contact; NULL for accelerometers). */
+typedef struct {
+	eng_whirlid_method method;
+	size_t n;
+	const double *t, *vx, *vy, *ph, *w2, *rh;
+	double omega_given;	  /* rad/s, or 0 */
+	const eng_butter *filter; /* accelerometers: the low-pass the channels went through */
+	eng_whirlid_options o;
+	double *scratch;  /* n doubles */
+	double *scratch2; /* n doubles (accelerometers: the phase after the offsets are out) */
+} wid_core;
+
+/* Coherence of the vector (vx - mx, vy - my) over [i0, i1) against the phase line
+ * pm + slope (t - tm): |mean(v e^{-i phi_fit})| / rms|v|, 1 for a clean whirl, near 0 for
+ * noise alone. */
+static double coherence(const wid_core *c, size_t i0, size_t i1, double mx, double my, double tm, double pm,
+			double slope)
+{
+	/* A ratio of means: 16384 samples spread over the stretch estimate it to about 1 %. */
+	size_t step = (i1 - i0) / 16384 + 1, cnt = 0;
+	double cr = 0, ci = 0, pw = 0;
+	for (size_t i = i0; i < i1; i += step, cnt++) {
+		double x = c->vx[i] - mx, y = c->vy[i] - my;
+		double a = pm + slope * (c->t[i] - tm), ca = cos(a), sa = sin(a);
+		cr += x * ca + y * sa;
+		ci += y * ca - x * sa;
+		pw += x * x + y * y;
+	}
+	return pw > 0 ? sqrt(cr * cr + ci * ci) / sqrt(pw * (double)cnt) : 0.0;
+}
+
+/* Median of |(vx - mx, vy - my)| over [i0, i1). */
+static double median_magnitude(const wid_core *c, size_t i0, size_t i1, double mx, double my)
+{
+	for (size_t i = i0; i < i1; i++) {
+		double dx = c->vx[i] - mx, dy = c->vy[i] - my;
+		c->scratch[i - i0] = sqrt(dx * dx + dy * dy);
+	}
+	return median(c->scratch, i1 - i0);
+}
+
+/* The whirl parameters over samples [i0, i1). */
+static void analyse_range(const wid_core *c, size_t i0, size_t i1, eng_whirlid_window *w)
+{
+	size_t m = i1 - i0;
+	double *s = c->scratch;
+	w->t_start = c->t[i0];
+	w->t_end = c->t[i1 - 1];
+	/* eq. 7.9 (accelerometers): omega^2 = (a_x2 - a_x1) / 2 R1 after the low-pass; the median
+	 * over the stretch keeps the rare shocks that survive the filter from biasing it. */
+	double omega = c->omega_given;
+	if (!(omega > 0)) {
+		memcpy(s, c->w2 + i0, m * sizeof *s);
+		double w2m = median(s, m);
+		omega = w2m > 0 ? sqrt(w2m) : 0.0;
+	}
+	/* eq. 7.11b / 7.27: d(phi)/dt = Omega - omega in our sign (see whirlid.h). */
+	double tm, pm, slope = ls_slope(c->t, c->ph, i0, i1, &tm, &pm);
+	double radius;
+	if (c->method == ENG_WHIRLID_ACCELEROMETERS) {
+		/* Two readings of the stretch. Rotating whirl: offsets out (eq. 7.18, the means over
+		 * the stretch), the phase of what is left (eq. 7.11) and the radius from eq. 7.13
+		 * with the median of eq. 7.14. Synchronous whirl: a constant vector in the bit frame,
+		 * which the offsets of eq. 7.18 cannot be told from, so the means stay in and the
+		 * phase is that of the filtered signal as it is (constant, Fig. 7.3c). The rotating
+		 * reading wins when its vector turns coherently at a speed other than omega; taking
+		 * the phase after the offsets are out keeps offsets larger than the whirl's own
+		 * acceleration from stopping the phase. */
+		double mx = 0, my = 0;
+		for (size_t i = i0; i < i1; i++) {
+			mx += c->vx[i];
+			my += c->vy[i];
+		}
+		mx /= (double)m;
+		my /= (double)m;
+		double *phd = c->scratch2 + i0;
+		double dtm, dpm;
+		unwrap_phase_offset(c->vx + i0, c->vy + i0, m, mx, my, phd);
+		double dslope = ls_slope(c->t + i0, phd, 0, m, &dtm, &dpm);
+		double dcoh = coherence(c, i0, i1, mx, my, dtm, dpm, dslope);
+		if (dcoh >= c->o.min_coherence && fabs(dslope) > c->o.sync_tolerance * omega) {
+			slope = dslope;
+			w->coherence = dcoh;
+			radius = median_magnitude(c, i0, i1, mx, my);
+		} else if (fabs(slope) <= c->o.sync_tolerance * omega) {
+			w->coherence = coherence(c, i0, i1, 0, 0, tm, pm, slope);
+			radius = median_magnitude(c, i0, i1, 0, 0);
+		} else {
+			slope = dslope; /* neither reading holds: the coherence says none */
+			w->coherence = dcoh;
+			radius = median_magnitude(c, i0, i1, mx, my);
+		}
+		/* The zero-phase low-pass passed the whirl's frequency omega - Omega with the gain
+		 * |H|^2 (exactly known): divide it out, so that a cutoff near the frequency
+		 * difference (sec. 7.3.5 (2) asks for one above it) does not shrink the radius. */
+		double g = c->filter ? eng_butter_gain(c->filter, fabs(slope) / TWO_PI) : 1.0;
+		g *= g;
+		double big = omega + slope; /* Omega */
+		radius = big != 0 && g > 0 ? radius / (g * big * big) : INFINITY;
+		w->hole_radius_m = NAN;
+	} else {
+		/* eq. 7.26 and 7.25 at every sample; medians over the stretch. */
+		radius = median_magnitude(c, i0, i1, 0, 0);
+		memcpy(s, c->rh + i0, m * sizeof *s);
+		w->hole_radius_m = median(s, m);
+		w->coherence = coherence(c, i0, i1, 0, 0, tm, pm, slope);
+	}
+	double diff = -slope;
+	w->rotation_speed_hz = omega / TWO_PI;
+	w->frequency_difference_hz = diff / TWO_PI;
+	w->whirl_speed_hz = (omega - diff) / TWO_PI;
+	w->whirl_radius_m = radius;
+	w->regime = classify(omega, diff, radius, w->coherence, &c->o);
+}
+
+/* Windows along the log, the whole-log values, the traces and the time-domain average. */
+static int finish(const wid_core *c, const eng_control *ctl, eng_whirlid_result *r)
+{
+	int rc = ENG_OK;
+	size_t n = c->n;
+	analyse_range(c, 0, n, &r->whole);
+	/* The log spans n steps of dt (the last sample stands for its own step). */
+	double dur = (c->t[n - 1] - c->t[0]) * (double)n / (double)(n - 1);
+	double ws = c->o.window_s > 0 ? c->o.window_s : dur / 8.0;
+	size_t nw = (size_t)floor(dur / ws + 1e-9);
+	if (nw < 1)
+		nw = 1;
+	if (nw > ENG_WHIRLID_MAX_WINDOWS)
+		nw = ENG_WHIRLID_MAX_WINDOWS;
+	size_t per = n / nw;
+	if (per < ENG_WHIRLID_MIN_SAMPLES) {
+		nw = n / ENG_WHIRLID_MIN_SAMPLES;
+		per = n / nw;
+	}
+	r->windows = calloc(nw, sizeof *r->windows);
+	if (!r->windows)
+		return ENG_ENOMEM;
+	r->nwindows = (int)nw;
+	for (size_t k = 0; k < nw; k++) {
+		if ((rc = eng_control_check(ctl)))
+			return rc;
+		size_t i1 = k + 1 == nw ? n : (k + 1) * per;
+		analyse_range(c, k * per, i1, &r->windows[k]);
+	}
+	eng_control_progress(ctl, 0.9);
+
+	/* Decimated traces. */
+	size_t stride = (n + (size_t)c->o.trace_points - 1) / (size_t)c->o.trace_points;
+	size_t nt = (n + stride - 1) / stride;
+	r->trace_t = malloc(nt * sizeof(double));
+	r->trace_phase = malloc(nt * sizeof(double));
+	r->trace_x = malloc(nt * sizeof(double));
+	r->trace_y = malloc(nt * sizeof(double));
+	r->trace_rotation_hz = malloc(nt * sizeof(double));
+	r->trace_hole_radius = malloc(nt * sizeof(double));
+	if (!r->trace_t || !r->trace_phase || !r->trace_x || !r->trace_y || !r->trace_rotation_hz ||
+	    !r->trace_hole_radius)
+		return ENG_ENOMEM;
+	r->ntrace = nt;
+	int sync = r->whole.regime == ENG_WHIRL_FORWARD_SYNCHRONOUS;
+	double mx = 0, my = 0;
+	if (c->method == ENG_WHIRLID_ACCELEROMETERS && !sync) {
+		for (size_t i = 0; i < n; i++) {
+			mx += c->vx[i];
+			my += c->vy[i];
+		}
+		mx /= (double)n;
+		my /= (double)n;
+	}
+	const double *tph = c->ph;
+	if (c->method == ENG_WHIRLID_ACCELEROMETERS && !sync && c->scratch2) {
+		/* the phase the rotating reading used: after the offsets are out (eq. 7.18) */
+		unwrap_phase_offset(c->vx, c->vy, n, mx, my, c->scratch2);
+		tph = c->scratch2;
+	}
+	for (size_t j = 0; j < nt; j++) {
+		size_t i = j * stride;
+		r->trace_t[j] = c->t[i];
+		r->trace_phase[j] = tph[i];
+		r->trace_x[j] = c->vx[i] - mx;
+		r->trace_y[j] = c->vy[i] - my;
+		r->trace_rotation_hz[j] = c->w2 ? sqrt(fmax(c->w2[i], 0.0)) / TWO_PI : NAN;
+		r->trace_hole_radius[j] = c->rh ? c->rh[i] : NAN;
+	}
+
+	/* eq. 7.19-7.20: time-domain average over the period of the bit-frame signal,
+	 * 2 pi / |omega - Omega|, which the identification has just given. Samples are binned by
+	 * their phase within the period, so the sampling need not be a multiple of it. */
+	double diff = TWO_PI * r->whole.frequency_difference_hz;
+	if (sync || r->whole.regime == ENG_WHIRL_NONE || !(fabs(diff) > 0))
+		return ENG_OK;
+	double T = TWO_PI / fabs(diff);
+	int periods = (int)floor(dur / T);
+	if (periods < 1)
+		return ENG_OK;
+	int M = c->o.average_bins;
+	r->avg_x = calloc((size_t)M, sizeof(double));
+	r->avg_y = calloc((size_t)M, sizeof(double));
+	double *cnt = calloc((size_t)M, sizeof(double));
+	if (!r->avg_x || !r->avg_y || !cnt) {
+		free(cnt);
+		return ENG_ENOMEM;
+	}
+	for (size_t i = 0; i < n; i++) {
+		double u = (c->t[i] - c->t[0]) / T;
+		if (u >= periods)
+			break;
+		int b = (int)((u - floor(u)) * M);
+		if (b >= M)
+			b = M - 1;
+		r->avg_x[b] += c->vx[i] - mx;
+		r->avg_y[b] += c->vy[i] - my;
+		cnt[b] += 1;
+	}
+	int empty = 0;
+	for (int b = 0; b < M; b++) {
+		if (cnt[b] > 0) {
+			r->avg_x[b] /= cnt[b];
+			r->avg_y[b] /= cnt[b];
+		} else {
+			empty = 1;
+		}
+	}
+	free(cnt);
+	if (empty) { /* fewer samples per period than bins: no average */
+		free(r->avg_x);
+		free(r->avg_y);
+		r->avg_x = r->avg_y = NULL;
+		return ENG_OK;
+	}
+	r->nperiod_bins = M;
+	r->periods_averaged = periods;
+	r->period_s = T;
+	if (c->method != ENG_WHIRLID_ACCELEROMETERS)
+		return ENG_OK;
+	/* The averaged period with the low-pass gain divided out harmonic by harmonic (|H|^2 of
+	 * the zero-phase filter at k / T, exactly known), so that it and the trajectory keep the
+	 * whirl's amplitude; harmonics the filter cut below 50 % are dropped, not amplified (past
+	 * the cutoff there is more noise than whirl). Then eq. 7.15: the pseudo-trajectory, the
+	 * period integrated twice. For a periodic signal with no mean the double integral with
+	 * zero mean is X_k = -A_k / (k 2 pi / T)^2. */
+	r->pseudo_x = malloc((size_t)M * sizeof(double));
+	r->pseudo_y = malloc((size_t)M * sizeof(double));
+	eng_cplx *spec = malloc(((size_t)M / 2 + 1) * sizeof(eng_cplx));
+	eng_cplx *ispec = malloc(((size_t)M / 2 + 1) * sizeof(eng_cplx));
+	if (!r->pseudo_x || !r->pseudo_y || !spec || !ispec) {
+		free(spec);
+		free(ispec);
+		return ENG_ENOMEM;
+	}
+	for (int comp = 0; comp < 2 && rc == ENG_OK; comp++) {
+		double *a = comp ? r->avg_y : r->avg_x;
+		double *xo = comp ? r->pseudo_y : r->pseudo_x;
+		if ((rc = eng_fft_r2c((size_t)M, a, spec)))
+			break;
+		spec[0] = 0;
+		ispec[0] = 0;
+		for (int k = 1; k <= M / 2; k++) {
+			double wk = TWO_PI * k / T, g = 1.0;
+			if (c->filter) {
+				g = eng_butter_gain(c->filter, k / T);
+				g *= g;
+			}
+			if (2 * k == M || g < 0.5) {
+				spec[k] = ispec[k] = 0;
+				continue;
+			}
+			spec[k] /= g;
+			ispec[k] = -spec[k] / (wk * wk);
+		}
+		if ((rc = eng_fft_c2r((size_t)M, spec, a)))
+			break;
+		rc = eng_fft_c2r((size_t)M, ispec, xo);
+	}
+	free(spec);
+	free(ispec);
+	return rc;
+}
+
+static eng_whirlid_result *result_alloc(eng_whirlid_method m)
+{
+	eng_whirlid_result *r = calloc(1, sizeof *r);
+	if (r) {
+		r->method = m;
+		r->spectrum_peak_hz = r->spectrum_frequency_difference_hz = NAN;
+		r->spectrum_whirl_speed_hz = NAN;
+	}
+	return r;
+}
+
+/* ---- Accelerometers (sec. 7.3) ------------------------------------------------------- */
+
+typedef struct {
+	double fs;
+	eng_butter filter;
+	double *w2;  /* omega^2 of eq. 7.9 at every sample (first the filtered a_x1) */
+	double *axb; /* eq. 7.10a (first the filtered a_x2) */
+	double *fy;  /* filtered a_y: a_yb of eq. 7.10b */
+} accel_filtered;
+
+static void accel_filtered_free(accel_filtered *a)
+{
+	free(a->w2);
+	free(a->axb);
+	free(a->fy);
+	memset(a, 0, sizeof *a);
+}
+
+/* Validates the channels, low-passes them (sec. 7.3.5 (1), (2)) and forms eq. 7.9 and 7.10a. */
+static int accel_prepare(const eng_whirlid_accel *in, const eng_whirlid_options *o, const eng_control *ctl,
+			 accel_filtered *a, char *reason, size_t rlen)
+{
+	int rc = ENG_OK;
+	double *work = NULL;
+	memset(a, 0, sizeof *a);
+	if (!in) {
+		why(reason, rlen, "accelerometer channels are missing");
+		return ENG_EINVAL;
+	}
+	size_t n = in->n;
+	if (n < ENG_WHIRLID_MIN_SAMPLES) {
+		why(reason, rlen, "the log has %zu samples; at least %d are needed", n,
+		    ENG_WHIRLID_MIN_SAMPLES);
+		return ENG_EINVAL;
+	}
+	if ((rc = time_base(in->time, n, &a->fs, reason, rlen)) ||
+	    (rc = check_channel(in->ax1, n, "ax1", reason, rlen)) ||
+	    (rc = check_channel(in->ax2, n, "ax2", reason, rlen)) ||
+	    (rc = check_channel(in->ay, n, "ay", reason, rlen)))
+		return rc;
+	if (!(in->accelerometer_radius > 0) || !isfinite(in->accelerometer_radius)) {
+		why(reason, rlen, "accelerometer_radius must be positive");
+		return ENG_EINVAL;
+	}
+	eng_butter f;
+	if (!isfinite(in->lowpass_hz) || !(in->lowpass_hz > 0) || in->lowpass_hz >= 0.5 * a->fs ||
+	    eng_butter_design(o->filter_order, in->lowpass_hz, a->fs, &f)) {
+		why(reason, rlen, "lowpass %.6g Hz must lie between 0 and the Nyquist frequency %.6g Hz",
+		    in->lowpass_hz, 0.5 * a->fs);
+		return ENG_EINVAL;
+	}
+	a->filter = f;
+	size_t pad = eng_butter_padding(&f);
+	if (n <= 2 * pad) {
+		why(reason, rlen,
+		    "the log (%.6g s) is too short for a %.6g Hz low-pass: it needs more than "
+		    "%.6g s (6 periods of the cutoff)",
+		    (double)(n - 1) / a->fs, in->lowpass_hz, (double)(2 * pad) / a->fs);
+		return ENG_EINVAL;
+	}
+	a->w2 = malloc(n * sizeof(double));
+	a->axb = malloc(n * sizeof(double));
+	a->fy = malloc(n * sizeof(double));
+	work = malloc((n + 2 * pad) * sizeof(double));
+	if (!a->w2 || !a->axb || !a->fy || !work) {
+		rc = ENG_ENOMEM;
+		goto out;
+	}
+	if ((rc = eng_butter_filtfilt(&f, n, in->ax1, a->w2, work)) || (rc = eng_control_check(ctl)) ||
+	    (rc = eng_butter_filtfilt(&f, n, in->ax2, a->axb, work)) || (rc = eng_control_check(ctl)) ||
+	    (rc = eng_butter_filtfilt(&f, n, in->ay, a->fy, work)))
+		goto out;
+	double R1 = in->accelerometer_radius, sum = 0;
+	for (size_t i = 0; i < n; i++) {
+		double f1 = a->w2[i], f2 = a->axb[i];
+		a->w2[i] = (f2 - f1) / (2.0 * R1); /* eq. 7.9 squared */
+		a->axb[i] = 0.5 * (f1 + f2);	   /* eq. 7.10a */
+		sum += a->w2[i];
+	}
+	if (!(sum > 0)) {
+		why(reason, rlen,
+		    "ax2 - ax1 is not positive on average: the bit is not rotating or "
+		    "ax1 and ax2 are swapped (eq. 7.8)");
+		rc = ENG_EINVAL;
+		goto out;
+	}
+out:
+	free(work);
+	if (rc)
+		accel_filtered_free(a);
+	return rc;
+}
+
+int eng_whirlid_accelerometers(const eng_whirlid_accel *in, const eng_whirlid_options *opt,
+			       const eng_control *ctl, eng_whirlid_result **out, char *reason,
+			       size_t reason_len)
+{
+	int rc = ENG_OK;
+	accel_filtered a = {0};
+	eng_whirlid_result *r = NULL;
+	double *ph = NULL, *scratch = NULL, *scratch2 = NULL, *psd2 = NULL, *rseg = NULL;
+	eng_cplx *seg = NULL, *spec = NULL;
+	eng_whirlid_options o = opt_fill(opt);
+	why(reason, reason_len, "%s", "");
+	if (!out) {
+		why(reason, reason_len, "no result pointer");
+		return ENG_EINVAL;
+	}
+	*out = NULL;
+	if ((rc = check_options(&o, reason, reason_len)) ||
+	    (rc = accel_prepare(in, &o, ctl, &a, reason, reason_len)))
+		goto out;
+	size_t n = in->n;
+	r = result_alloc(ENG_WHIRLID_ACCELEROMETERS);
+	ph = malloc(n * sizeof(double));
+	scratch = malloc(n * sizeof(double));
+	scratch2 = malloc(n * sizeof(double));
+	if (!r || !ph || !scratch || !scratch2) {
+		rc = ENG_ENOMEM;
+		goto out;
+	}
+	r->sample_hz = a.fs;
+	/* eq. 7.11a: the phase of the filtered bit-centre acceleration (a_xb, a_yb). */
+	unwrap_phase_offset(a.axb, a.fy, n, 0, 0, ph);
+	eng_control_progress(ctl, 0.4);
+	wid_core c = {.method = ENG_WHIRLID_ACCELEROMETERS,
+		      .n = n,
+		      .t = in->time,
+		      .vx = a.axb,
+		      .vy = a.fy,
+		      .ph = ph,
+		      .w2 = a.w2,
+		      .rh = NULL,
+		      .omega_given = 0,
+		      .o = o,
+		      .filter = &a.filter,
+		      .scratch = scratch,
+		      .scratch2 = scratch2};
+	if ((rc = finish(&c, ctl, r)))
+		goto out;
+
+	/* Method 1 of sec. 7.3.2: the autospectrum. The complex a_xb + i a_yb keeps the sign of
+	 * its frequency Omega - omega; the one-sided autospectrum of a_xb is what Fig. 7.6 shows. */
+	size_t L = welch_length(n, a.fs, o.spectrum_resolution_hz);
+	r->nspectrum = L / 2 + 1;
+	r->spectrum_hz = malloc(r->nspectrum * sizeof(double));
+	r->spectrum_psd = calloc(r->nspectrum, sizeof(double));
+	psd2 = calloc(L, sizeof(double));
+	seg = malloc(L * sizeof(eng_cplx));
+	spec = malloc(L * sizeof(eng_cplx));
+	if (!r->spectrum_hz || !r->spectrum_psd || !psd2 || !seg || !spec) {
+		rc = ENG_ENOMEM;
+		goto out;
+	}
+	for (size_t k = 0; k < r->nspectrum; k++)
+		r->spectrum_hz[k] = (double)k * a.fs / (double)L;
+	if ((rc = welch(a.axb, a.fy, n, L, a.fs, r->spectrum_psd, psd2, seg, spec, rseg)))
+		goto out;
+	/* Search |f| in [3 bins, lowpass]: the Hann main lobe of the mean spans 2 bins. */
+	long kmax = (long)floor(in->lowpass_hz * (double)L / a.fs);
+	if (kmax > (long)L / 2 - 1)
+		kmax = (long)L / 2 - 1;
+	if ((r->whole.regime == ENG_WHIRL_FORWARD || r->whole.regime == ENG_WHIRL_BACKWARD) && kmax >= 3) {
+		double bp = peak_bin(psd2, L, 3, kmax, 1), bn = peak_bin(psd2, L, -kmax, -3, 1);
+		size_t ip = (size_t)lround(bp) % L, in_ = (size_t)(lround(bn) + (long)L) % L;
+		double kb = psd2[ip] >= psd2[in_] ? bp : bn;
+		r->spectrum_peak_hz = kb * a.fs / (double)L;
+		r->spectrum_frequency_difference_hz = -r->spectrum_peak_hz;
+		r->spectrum_whirl_speed_hz = r->whole.rotation_speed_hz + r->spectrum_peak_hz;
+	}
+	eng_control_progress(ctl, 1.0);
+	*out = r;
+	r = NULL;
+out:
+	accel_filtered_free(&a);
+	free(ph);
+	free(scratch);
+	free(scratch2);
+	free(psd2);
+	free(seg);
+	free(spec);
+	free(rseg);
+	eng_whirlid_result_free(r);
+	return rc;
+}
+
+/* ---- Monotone piecewise-cubic interpolation (Fritsch-Carlson) ------------------------ */
+
+void eng_pchip_slopes(int n, const double *x, const double *y, double *d)
+{
+	if (n == 2) {
+		d[0] = d[1] = (y[1] - y[0]) / (x[1] - x[0]);
+		return;
+	}
+	for (int i = 1; i < n - 1; i++) {
+		double h0 = x[i] - x[i - 1], h1 = x[i + 1] - x[i];
+		double s0 = (y[i] - y[i - 1]) / h0, s1 = (y[i + 1] - y[i]) / h1;
+		if (s0 * s1 <= 0) {
+			d[i] = 0;
+		} else { /* weighted harmonic mean (Fritsch-Butland): never overshoots */
+			double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
+			d[i] = (w1 + w2) / (w1 / s0 + w2 / s1);
+		}
+	}
+	/* Ends: the three-point formula, limited to keep monotonicity. */
+	for (int e = 0; e < 2; e++) {
+		int i0 = e ? n - 1 : 0, i1 = e ? n - 2 : 1, i2 = e ? n - 3 : 2;
+		double h0 = fabs(x[i1] - x[i0]), h1 = fabs(x[i2] - x[i1]);
+		double s0 = (y[i1] - y[i0]) / (x[i1] - x[i0]), s1 = (y[i2] - y[i1]) / (x[i2] - x[i1]);
+		double de = ((2 * h0 + h1) * s0 - h0 * s1) / (h0 + h1);
+		if (de * s0 <= 0)
+			de = 0;
+		else if (s0 * s1 <= 0 && fabs(de) > 3 * fabs(s0))
+			de = 3 * s0;
+		d[i0] = de;
+	}
+}
+
+double eng_pchip_eval(int n, const double *x, const double *y, const double *d, double xq, size_t *clamped)
+{
+	if (!(xq > x[0] && xq < x[n - 1])) {
+		if (clamped && (xq < x[0] || xq > x[n - 1]))
+			(*clamped)++;
+		return xq <= x[0] ? y[0] : y[n - 1];
+	}
+	int lo = 0, hi = n - 1;
+	while (hi - lo > 1) {
+		int mid = (lo + hi) / 2;
+		if (x[mid] <= xq)
+			lo = mid;
+		else
+			hi = mid;
+	}
+	double h = x[hi] - x[lo], u = (xq - x[lo]) / h;
+	double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
+	double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
+	return h00 * y[lo] + h10 * h * d[lo] + h01 * y[hi] + h11 * h * d[hi];
+}
+
+/* The same interpolant in power form per interval, for the millions of evaluations of a
+ * log: p(u) = c0 + c1 u + c2 u^2 + c3 u^3 with u = (x - x_i) / h_i, and a search that walks
+ * from the previous interval (a sensor's output moves by about one interval per sample). */
+typedef struct {
+	int n;
+	const double *x;
+	double y0, yn; /* the end values (clamping) */
+	double *c;     /* 5 per interval: 1/h, c0, c1, c2, c3 */
+} pchip_table;
+
+static int pchip_table_init(pchip_table *t, int n, const double *x, const double *y, const double *d)
+{
+	t->n = n;
+	t->x = x;
+	t->y0 = y[0];
+	t->yn = y[n - 1];
+	t->c = malloc((size_t)(n - 1) * 5 * sizeof(double));
+	if (!t->c)
+		return ENG_ENOMEM;
+	for (int i = 0; i < n - 1; i++) {
+		double h = x[i + 1] - x[i], *c = t->c + 5 * i;
+		c[0] = 1.0 / h;
+		c[1] = y[i];
+		c[2] = h * d[i];
+		c[3] = 3 * (y[i + 1] - y[i]) - h * (2 * d[i] + d[i + 1]);
+		c[4] = 2 * (y[i] - y[i + 1]) + h * (d[i] + d[i + 1]);
+	}
+	return ENG_OK;
+}
+
+static double pchip_table_eval(const pchip_table *t, double xq, size_t *clamped, int *at)
+{
+	const double *x = t->x;
+	int n = t->n;
+	if (!(xq > x[0] && xq < x[n - 1])) {
+		if (clamped && (xq < x[0] || xq > x[n - 1]))
+			(*clamped)++;
+		return xq <= x[0] ? t->y0 : t->yn;
+	}
+	int i = *at;
+	if (i < 0 || i > n - 2)
+		i = (n - 1) / 2;
+	while (xq < x[i])
+		i--;
+	while (xq >= x[i + 1])
+		i++;
+	*at = i;
+	const double *c = t->c + 5 * i;
+	double u = (xq - x[i]) * c[0];
+	return c[1] + u * (c[2] + u * (c[3] + u * c[4]));
+}
+
+/* ---- Contact sensors (sec. 7.4) ------------------------------------------------------ */
+
+static int contact_check(const eng_whirlid_contact *in, char *reason, size_t rlen)
+{
+	char name[32];
+	if (in->nsensors < 3) {
+		why(reason, rlen,
+		    "%d contact sensors: at least 3 are needed to fix the hole circle "
+		    "(eq. 7.24)",
+		    in->nsensors);
+		return ENG_EINVAL;
+	}
+	if (in->nsensors > ENG_WHIRLID_MAX_SENSORS) {
+		why(reason, rlen, "%d contact sensors: at most %d are supported", in->nsensors,
+		    ENG_WHIRLID_MAX_SENSORS);
+		return ENG_EINVAL;
+	}
+	if (!in->sensor || !in->angle) {
+		why(reason, rlen, "contact sensor channels are missing");
+		return ENG_EINVAL;
+	}
+	if (in->n < ENG_WHIRLID_MIN_SAMPLES) {
+		why(reason, rlen, "the log has %zu samples; at least %d are needed", in->n,
+		    ENG_WHIRLID_MIN_SAMPLES);
+		return ENG_EINVAL;
+	}
+	for (int i = 0; i < in->nsensors; i++) {
+		snprintf(name, sizeof name, "sensors[%d]", i);
+		int rc = check_channel(in->sensor[i], in->n, name, reason, rlen);
+		if (rc)
+			return rc;
+		if (!isfinite(in->angle[i])) {
+			why(reason, rlen, "the angle of sensors[%d] is not finite", i);
+			return ENG_EINVAL;
+		}
+	}
+	/* Distinct angles modulo 2 pi: two sensors at one angle add no geometry. */
+	for (int i = 0; i < in->nsensors; i++)
+		for (int j = i + 1; j < in->nsensors; j++) {
+			double d = remainder(in->angle[i] - in->angle[j], TWO_PI);
+			if (fabs(d) < 1e-6) {
+				why(reason, rlen,
+				    "sensors[%d] and sensors[%d] are at the same angle "
+				    "(%.6g deg)",
+				    i, j, in->angle[i] * 180 / M_PI);
+				return ENG_EINVAL;
+			}
+		}
+	if (!(in->bit_radius > 0) || !isfinite(in->bit_radius)) {
+		why(reason, rlen, "bit_radius must be positive");
+		return ENG_EINVAL;
+	}
+	if (in->ncalibration) {
+		int m = in->ncalibration;
+		if (m < 2 || m > ENG_WHIRLID_MAX_CALIBRATION || !in->cal_output || !in->cal_distance) {
+			why(reason, rlen, "the calibration needs between 2 and %d points",
+			    ENG_WHIRLID_MAX_CALIBRATION);
+			return ENG_EINVAL;
+		}
+		for (int i = 0; i < m; i++)
+			if (!isfinite(in->cal_output[i]) || !isfinite(in->cal_distance[i])) {
+				why(reason, rlen, "calibration point %d is not finite", i);
+				return ENG_EINVAL;
+			}
+		double so = in->cal_output[1] - in->cal_output[0];
+		double sd = in->cal_distance[1] - in->cal_distance[0];
+		for (int i = 1; i < m; i++) {
+			double a = in->cal_output[i] - in->cal_output[i - 1];
+			double b = in->cal_distance[i] - in->cal_distance[i - 1];
+			if (!(a * so > 0) || !(b * sd > 0)) {
+				why(reason, rlen,
+				    "the calibration is not strictly monotonic at point %d (output %.6g, "
+				    "distance %.6g): a sensor output must map to one distance",
+				    i, in->cal_output[i], in->cal_distance[i]);
+				return ENG_EINVAL;
+			}
+		}
+	}
+	if (!(in->rotation_speed_hz >= 0) || !isfinite(in->rotation_speed_hz)) {
+		why(reason, rlen, "rotation_speed must be positive");
+		return ENG_EINVAL;
+	}
+	if (in->rotation_speed_hz == 0 && !in->accel) {
+		why(reason, rlen,
+		    "the rotation speed is neither given nor measured: give "
+		    "rotation_speed or accelerometer channels");
+		return ENG_EINVAL;
+	}
+	if (in->rotation_speed_hz == 0 && in->accel->n != in->n) {
+		why(reason, rlen, "the accelerometer channels do not have the sensors' length");
+		return ENG_EINVAL;
+	}
+	return ENG_OK;
+}
+
+/* eq. 7.28-7.29: the least-squares solution of A X = b for X = (X_o, Y_o, q). The column of
+ * -1 in A is orthogonal to the centred point coordinates, so with the points taken about
+ * their centroid the normal equations split into q = mean |p|^2 and a 2x2 system for the
+ * centre; this is the same least-squares solution, computed without cancellation.
+ * Returns 0, or -1 when the points do not fix a circle. */
+static int circle_fit(int m, const double *px, const double *py, double *xo, double *yo, double *rh)
+{
+	double cx = 0, cy = 0;
+	for (int i = 0; i < m; i++) {
+		cx += px[i];
+		cy += py[i];
+	}
+	cx /= m;
+	cy /= m;
+	double sxx = 0, syy = 0, sxy = 0, sxz = 0, syz = 0, zz = 0;
+	for (int i = 0; i < m; i++) {
+		double x = px[i] - cx, y = py[i] - cy, z = x * x + y * y;
+		sxx += x * x;
+		syy += y * y;
+		sxy += x * y;
+		sxz += x * z;
+		syz += y * z;
+		zz += z;
+	}
+	double det = sxx * syy - sxy * sxy;
+	if (!(det > 1e-12 * (sxx + syy) * (sxx + syy)))
+		return -1;
+	double a = 0.5 * (sxz * syy - syz * sxy) / det;
+	double b = 0.5 * (syz * sxx - sxz * sxy) / det;
+	*xo = cx + a;
+	*yo = cy + b;
+	*rh = sqrt(a * a + b * b + zz / m); /* eq. 7.25: R_h^2 = X_o^2 + Y_o^2 - q */
+	return 0;
+}
+
+int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid_options *opt,
+				const eng_control *ctl, eng_whirlid_result **out, char *reason,
+				size_t reason_len)
+{
+	int rc = ENG_OK;
+	accel_filtered a = {0};
+	eng_whirlid_result *r = NULL;
+	double *xo = NULL, *yo = NULL, *rh = NULL, *ph = NULL, *scratch = NULL;
+	double *calx = NULL, *caly = NULL, *cald = NULL, *rseg = NULL;
+	pchip_table tab = {0};
+	eng_cplx *spec = NULL;
+	eng_whirlid_options o = opt_fill(opt);
+	why(reason, reason_len, "%s", "");
+	if (!out || !in) {
+		why(reason, reason_len, "no input or result pointer");
+		return ENG_EINVAL;
+	}
+	*out = NULL;
+	if ((rc = check_options(&o, reason, reason_len)) || (rc = contact_check(in, reason, reason_len)))
+		goto out;
+	size_t n = in->n;
+	int ns = in->nsensors;
+	double fs;
+	if ((rc = time_base(in->time, n, &fs, reason, reason_len)))
+		goto out;
+	if (in->rotation_speed_hz == 0) {
+		if ((rc = accel_prepare(in->accel, &o, ctl, &a, reason, reason_len)))
+			goto out;
+	}
+	r = result_alloc(ENG_WHIRLID_CONTACT_SENSORS);
+	xo = malloc(n * sizeof(double));
+	yo = malloc(n * sizeof(double));
+	rh = malloc(n * sizeof(double));
+	ph = malloc(n * sizeof(double));
+	scratch = malloc(n * sizeof(double));
+	if (!r || !xo || !yo || !rh || !ph || !scratch) {
+		rc = ENG_ENOMEM;
+		goto out;
+	}
+	r->sample_hz = fs;
+	/* Distances from the raw outputs: the table sorted by increasing output. They are
+	 * computed where needed rather than stored (8 sensors x 10^6 samples would be 64 MB
+	 * touched once, slower than evaluating the interpolant twice). */
+	int m = in->ncalibration;
+	if (m) {
+		calx = malloc((size_t)m * sizeof(double));
+		caly = malloc((size_t)m * sizeof(double));
+		cald = malloc((size_t)m * sizeof(double));
+		if (!calx || !caly || !cald) {
+			rc = ENG_ENOMEM;
+			goto out;
+		}
+		int rev = in->cal_output[1] < in->cal_output[0];
+		for (int i = 0; i < m; i++) {
+			calx[i] = in->cal_output[rev ? m - 1 - i : i];
+			caly[i] = in->cal_distance[rev ? m - 1 - i : i];
+		}
+		eng_pchip_slopes(m, calx, caly, cald);
+		if ((rc = pchip_table_init(&tab, m, calx, caly, cald)))
+			goto out;
+	}
+	if ((rc = eng_control_check(ctl)))
+		goto out;
+	/* eq. 7.23 and 7.28-7.29 at every sample. */
+	double ca[ENG_WHIRLID_MAX_SENSORS], sa[ENG_WHIRLID_MAX_SENSORS];
+	double px[ENG_WHIRLID_MAX_SENSORS], py[ENG_WHIRLID_MAX_SENSORS];
+	for (int s = 0; s < ns; s++) {
+		ca[s] = cos(in->angle[s]);
+		sa[s] = sin(in->angle[s]);
+	}
+	size_t failed = 0;
+	int at[ENG_WHIRLID_MAX_SENSORS];
+	for (int s = 0; s < ns; s++)
+		at[s] = -1;
+	for (size_t i = 0; i < n; i++) {
+		for (int s = 0; s < ns; s++) {
+			double d = in->sensor[s][i];
+			if (m)
+				d = pchip_table_eval(&tab, d, &r->calibration_clamped, &at[s]);
+			double rr = in->bit_radius + d;
+			px[s] = rr * ca[s];
+			py[s] = rr * sa[s];
+		}
+		if (circle_fit(ns, px, py, &xo[i], &yo[i], &rh[i])) {
+			failed++;
+			xo[i] = i ? xo[i - 1] : 0.0;
+			yo[i] = i ? yo[i - 1] : 0.0;
+			rh[i] = i ? rh[i - 1] : in->bit_radius;
+		}
+	}
+	if (failed > n / 10) {
+		why(reason, reason_len, "the sensor distances fix no circle at %zu of %zu samples", failed,
+		    n);
+		rc = ENG_EINVAL;
+		goto out;
+	}
+	eng_control_progress(ctl, 0.4);
+	/* eq. 7.27: the phase of the hole centre seen from the bit. */
+	unwrap_phase_offset(xo, yo, n, 0, 0, ph);
+	wid_core c = {.method = ENG_WHIRLID_CONTACT_SENSORS,
+		      .n = n,
+		      .t = in->time,
+		      .vx = xo,
+		      .vy = yo,
+		      .ph = ph,
+		      .w2 = a.w2,
+		      .rh = rh,
+		      .omega_given = TWO_PI * in->rotation_speed_hz,
+		      .o = o,
+		      .scratch = scratch};
+	if ((rc = finish(&c, ctl, r)))
+		goto out;
+
+	/* eq. 7.21-7.22: the hitting frequency N0 = |omega - Omega| / 2 pi is the peak of the
+	 * sensors' distance spectra (their mean). */
+	size_t L = welch_length(n, fs, o.spectrum_resolution_hz);
+	r->nspectrum = L / 2 + 1;
+	r->spectrum_hz = malloc(r->nspectrum * sizeof(double));
+	r->spectrum_psd = calloc(r->nspectrum, sizeof(double));
+	spec = malloc((L / 2 + 1) * sizeof(eng_cplx));
+	rseg = malloc(L * sizeof(double));
+	if (!r->spectrum_hz || !r->spectrum_psd || !spec || !rseg) {
+		rc = ENG_ENOMEM;
+		goto out;
+	}
+	for (size_t k = 0; k < r->nspectrum; k++)
+		r->spectrum_hz[k] = (double)k * fs / (double)L;
+	for (int s = 0; s < ns; s++) {
+		const double *ds = in->sensor[s];
+		if (m) {
+			int hint = -1;
+			for (size_t i = 0; i < n; i++)
+				scratch[i] = pchip_table_eval(&tab, in->sensor[s][i], NULL, &hint);
+			ds = scratch;
+		}
+		if ((rc = eng_control_check(ctl)) ||
+		    (rc = welch(ds, NULL, n, L, fs, r->spectrum_psd, NULL, NULL, spec, rseg)))
+			goto out;
+	}
+	for (size_t k = 0; k < r->nspectrum; k++)
+		r->spectrum_psd[k] /= ns;
+	if ((r->whole.regime == ENG_WHIRL_FORWARD || r->whole.regime == ENG_WHIRL_BACKWARD) &&
+	    r->nspectrum > 5) {
+		double kb = peak_bin(r->spectrum_psd, r->nspectrum, 3, (long)r->nspectrum - 2, 0);
+		double n0 = kb * fs / (double)L;
+		double sign = r->whole.frequency_difference_hz < 0 ? -1.0 : 1.0;
+		r->spectrum_peak_hz = n0;
+		r->spectrum_frequency_difference_hz = sign * n0;
+		r->spectrum_whirl_speed_hz = r->whole.rotation_speed_hz - sign * n0;
+	}
+	eng_control_progress(ctl, 1.0);
+	*out = r;
+	r = NULL;
+out:
+	accel_filtered_free(&a);
+	free(xo);
+	free(yo);
+	free(rh);
+	free(ph);
+	free(scratch);
+	free(calx);
+	free(caly);
+	free(cald);
+	free(tab.c);
+	free(rseg);
+	free(spec);
+	eng_whirlid_result_free(r);
+	return rc;
+}

@@ -1,0 +1,158 @@
+/* tests/api/test_kinds_run.c: every kind's published example (GET /api/v1/kinds) goes through
+ * api_job_prepare and api_job_run and its result carries the binding fields of DESIGN 5.4.
+ * The identify.* examples name an upload: they are run against a log made here. */
+#include <jansson.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+#include "api.h"
+#include "check.h"
+
+/* the binding result fields of DESIGN 5.4, as JSON-pointer-like paths ("a[].b": in every
+ * element of array a) */
+static const struct {
+	const char *kind;
+	const char *fields[8];
+} binding[] = {
+    {"modal.axial", {"modes[].index", "modes[].frequency_hz", "modes[].modal_mass", "modes[].modal_stiffness", "modes[].shape.at_m", "modes[].shape.value"}},
+    {"modal.torsional", {"modes[].index", "modes[].frequency_hz", "modes[].modal_mass", "modes[].modal_stiffness", "modes[].shape.at_m", "modes[].shape.value"}},
+    {"modal.lateral", {"modes[].index", "modes[].frequency_hz", "modes[].modal_mass", "modes[].modal_stiffness", "modes[].shape.at_m", "modes[].shape.value"}},
+    {"campbell.lateral", {"curves[].mode", "curves[].frequency_hz"}},
+    {"response.frequency", {"frequency_hz", "magnitude", "phase_rad"}},
+    {"response.time", {"time_s", "value"}},
+    {"buckling", {"critical_loads[].index", "critical_loads[].load_n", "critical_loads[].shape"}},
+    {"shock_absorber", {"cases[].name", "cases[].frequency_hz", "cases[].bit_displacement", "cases[].bit_force"}},
+    {"identify.surface", {"time_s", "bit_force", "bit_displacement"}},
+    {"whirl.kinematics", {"paths[].cutter_radius_m", "paths[].x_m", "paths[].y_m", "hole_lobes"}},
+    {"whirl.lumped", {"closed_form.whirl_speed_hz", "closed_form.whirl_radius_m", "simulation.regime", "simulation.whirl_speed_hz", "simulation.whirl_radius_m", "simulation.time_s", "simulation.x_m", "simulation.y_m"}},
+    {"whirl.fem", {"simulation.regime", "simulation.whirl_speed_hz", "simulation.whirl_radius_m", "simulation.time_s", "simulation.x_m", "simulation.y_m"}},
+    {"identify.whirl", {"rotation_speed_hz", "whirl_speed_hz", "whirl_radius_m", "regime"}},
+};
+
+/* Does path exist under v ("a[].b.c": every element of array a has b.c)? */
+static int has_path(const json_t *v, const char *path)
+{
+	if (!*path)
+		return v != NULL;
+	const char *dot = strchr(path, '.');
+	size_t n = dot ? (size_t)(dot - path) : strlen(path);
+	char key[64];
+	if (n >= sizeof key)
+		return 0;
+	memcpy(key, path, n);
+	key[n] = 0;
+	const char *rest = dot ? dot + 1 : "";
+	size_t kl = strlen(key);
+	if (kl > 2 && strcmp(key + kl - 2, "[]") == 0) {
+		key[kl - 2] = 0;
+		const json_t *a = json_object_get(v, key);
+		if (!json_is_array(a) || json_array_size(a) == 0)
+			return 0;
+		for (size_t i = 0; i < json_array_size(a); i++)
+			if (!has_path(json_array_get(a, i), rest))
+				return 0;
+		return 1;
+	}
+	const json_t *c = json_object_get(v, key);
+	return c && has_path(c, rest);
+}
+
+/* Ids of uploads an example names: write a plausible log for it under dir. */
+static void make_log_for(const char *dir, const json_t *req)
+{
+	const json_t *params = json_object_get(req, "params");
+	const char *id = json_string_value(json_object_get(params, "upload"));
+	if (!id || strchr(id, '/'))
+		return;
+	const json_t *ch = json_object_get(params, "channels");
+	char path[512];
+	snprintf(path, sizeof path, "%s/%s", dir, id);
+	FILE *f = fopen(path, "w");
+	if (!f)
+		return;
+	/* Columns named by the example's channels; values: a 2 Hz signal sampled at 200 Hz */
+	const char *keys[16];
+	int is_time[16] = {0};
+	size_t nk = 0;
+	const char *k;
+	json_t *v;
+	json_object_foreach((json_t *)ch, k, v)
+	{
+		if (json_is_string(v) && nk < 16) {
+			is_time[nk] = strcmp(k, "time") == 0;
+			keys[nk++] = json_string_value(v);
+		}
+		if (json_is_array(v))
+			for (size_t i = 0; i < json_array_size(v) && nk < 16; i++) {
+				const char *c = json_string_value(json_object_get(json_array_get(v, i), "column"));
+				if (c)
+					keys[nk++] = c;
+			}
+	}
+	for (size_t i = 0; i < nk; i++)
+		fprintf(f, "%s%s", i ? "," : "", keys[i]);
+	fputc('\n', f);
+	for (int r = 0; r < 4000; r++) {
+		double t = r / 200.0;
+		for (size_t i = 0; i < nk; i++) {
+			double x = is_time[i] ? t
+				   : 0.01 * (1 + 0.1 * i) * (1.5 + cos(2 * 3.14159265 * (2.0 + 0.37 * i) * t + i));
+			fprintf(f, "%s%.9g", i ? "," : "", x);
+		}
+		fputc('\n', f);
+	}
+	fclose(f);
+}
+
+int main(void)
+{
+	json_t *doc = json_loads(api_kinds_json(), 0, NULL);
+	const json_t *kinds = json_object_get(doc, "kinds");
+	CHECK(json_array_size(kinds) == sizeof binding / sizeof binding[0],
+	      "the kind table lists %zu kinds, this test knows %zu", json_array_size(kinds),
+	      sizeof binding / sizeof binding[0]);
+	char dir[] = "/tmp/drilldyn-kinds-XXXXXX";
+	if (!mkdtemp(dir))
+		return 1;
+	for (size_t i = 0; i < json_array_size(kinds); i++) {
+		const json_t *row = json_array_get(kinds, i);
+		const char *name = json_string_value(json_object_get(row, "kind"));
+		const json_t *ex = json_object_get(row, "example");
+		size_t b = 0;
+		while (b < sizeof binding / sizeof binding[0] && strcmp(binding[b].kind, name))
+			b++;
+		CHECK(b < sizeof binding / sizeof binding[0], "%s: a kind of DESIGN 5.4", name);
+		if (b == sizeof binding / sizeof binding[0])
+			continue;
+		make_log_for(dir, ex);
+		char *body = json_dumps(ex, JSON_COMPACT);
+		api_job_spec spec = {0};
+		api_error err = {0};
+		int rc = api_job_prepare(body, strlen(body), &spec, &err);
+		CHECK(rc == 0, "%s: its example validates (%s %s)", name, err.code, err.message);
+		free(body);
+		if (rc)
+			continue;
+		char *res = NULL;
+		double t0 = eng_now();
+		rc = api_job_run(spec.canonical, dir, NULL, &res, &err);
+		double dt = eng_now() - t0;
+		CHECK(rc == 0, "%s: its example runs (%.2f s) %s %s", name, dt, rc ? err.code : "", rc ? err.message : "");
+		if (!rc) {
+			json_t *r = json_loads(res, 0, NULL);
+			CHECK(r != NULL, "%s: the result is JSON", name);
+			for (int f = 0; f < 8 && binding[b].fields[f]; f++)
+				CHECK(has_path(r, binding[b].fields[f]), "%s: result has %s", name, binding[b].fields[f]);
+			json_decref(r);
+		}
+		free(res);
+		api_job_spec_free(&spec);
+	}
+	json_decref(doc);
+	char cmd[600];
+	snprintf(cmd, sizeof cmd, "rm -rf '%s'", dir);
+	if (system(cmd) != 0)
+		fprintf(stderr, "could not remove %s\n", dir);
+	return check_done();
+}
