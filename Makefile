@@ -39,7 +39,7 @@ deps:
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Iengine -Iapi -Iserver -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote server -MMD -MP -c $< -o $@
 
 $(BUILD)/libengine.a: $(ENGINE_OBJ)
 	@rm -f $@; ar rcs $@ $^
@@ -53,13 +53,13 @@ $(BUILD)/drilldyn: $(BUILD)/server/main.o $(BUILD)/libserver.a $(BUILD)/libapi.a
 
 $(BUILD)/tests/engine/%: tests/engine/%.c $(BUILD)/libengine.a tests/check.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Iengine -Itests -o $@ $< $(BUILD)/libengine.a $(LDFLAGS) $(ENGINE_LIBS)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote tests -o $@ $< $(BUILD)/libengine.a $(LDFLAGS) $(ENGINE_LIBS)
 $(BUILD)/tests/api/%: tests/api/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a tests/check.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Iengine -Iapi -Itests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
 $(BUILD)/bench/%: bench/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -Iengine -Iapi -Itests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
 
 # engine/ sees no HTTP, JSON or SQLite; api/ sees no HTTP or SQLite (DESIGN 2).
 check-layering:

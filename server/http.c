@@ -1,12 +1,26 @@
 /* server/http.c: the libmicrohttpd daemon: routing of the public contract (DESIGN 5.3),
  * bodies with caps, streamed uploads, the job envelope, errors and security headers.
- * No solving here: a request is validated by api/, committed by the store and answered. */
+ * No solving here: a request is validated by api/, committed by the store and answered.
+ *
+ * Decisions where DESIGN is silent:
+ * - "cached" describes the answer: true when POST found an identical queued, running or
+ *   succeeded job (same api cache key); GET always says false. A failed or cancelled job
+ *   is not a cache hit: the same request again makes a new job.
+ * - ?wait=S (0 <= S <= 60, fractions allowed) also works on GET /api/v1/jobs/{id}. The
+ *   connection is suspended (MHD suspend/resume), never parked on an HTTP thread.
+ * - GET /api/v1/jobs answers {"jobs":[...], "next": id | null}; pass next as before= for
+ *   the following (older) page.
+ * - Upload ids are the lowercase hex SHA-256 of the bytes; a repeat is 200 (201 when new).
+ * - Query parameters that make no sense are 400 bad_request with error.path naming them;
+ *   422 stays for invalid values inside the request body (api/). */
 #include "srv.h"
 
 #include <errno.h>
 #include <fcntl.h>
 #include <jansson.h>
 #include <math.h>
+#include <stdarg.h>
+#include <stdatomic.h>
 #include <microhttpd.h>
 #include <netdb.h>
 #include <nettle/sha2.h>
@@ -17,7 +31,11 @@
 #include <sys/random.h>
 #include <sys/socket.h>
 #include <sys/stat.h>
+#include <time.h>
 #include <unistd.h>
+
+/* Seconds a stopping server gives requests in flight to finish their answers. */
+#define HTTP_STOP_GRACE_S 3.0
 
 struct srv_http {
 	struct MHD_Daemon *d;
@@ -27,6 +45,7 @@ struct srv_http {
 	srv_waiters *waiters;
 	char uploads_dir[SRV_MAX_FSPATH + 16];
 	volatile int draining;
+	atomic_int active; /* requests between their first call and their completion */
 };
 
 enum {
@@ -107,9 +126,10 @@ static enum MHD_Result http_send(struct MHD_Connection *c, req *q, int status,
 
 static enum MHD_Result http_json(struct MHD_Connection *c, req *q, int status, char *json)
 {
+	static const char oom[] = "{\"error\":{\"code\":\"out_of_memory\",\"message\":"
+				  "\"out of memory\"}}";
 	if (!json)
-		return http_send(c, q, 500, "application/json", (char *)"{\"error\":{\"code\":"
-				 "\"out_of_memory\",\"message\":\"out of memory\"}}", 62,
+		return http_send(c, q, 500, "application/json", (char *)oom, sizeof oom - 1,
 				 MHD_RESPMEM_PERSISTENT, NULL);
 	return http_send(c, q, status, "application/json", json, strlen(json),
 			 MHD_RESPMEM_MUST_FREE, NULL);
@@ -774,6 +794,7 @@ static enum MHD_Result http_access(void *cls, struct MHD_Connection *c, const ch
 		snprintf(q->path, sizeof q->path, "%s", url);
 		q->route = strlen(url) > SRV_MAX_PATH ? R_NOTFOUND : http_route(q, url);
 		*con_cls = q;
+		atomic_fetch_add(&h->active, 1);
 		return http_begin(c, q);
 	}
 	if (q->phase == P_WAITING) {
@@ -805,12 +826,36 @@ static void http_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 	if (!q)
 		return;
 	http_upload_discard(q); /* a partial upload never survives its request */
+	/* MHD has percent-decoded the path: no control bytes or quotes into the log */
+	for (unsigned char *p = (unsigned char *)q->path; *p; p++)
+		if (*p < 0x20 || *p == 0x7f || *p == '"' || *p == '\\')
+			*p = '?';
+	for (unsigned char *p = (unsigned char *)q->method; *p; p++)
+		if (*p <= 0x20 || *p >= 0x7f || *p == '"')
+			*p = '?';
 	srv_log("request", "method=%s path=\"%s\" status=%d ms=%.1f%s", q->method, q->path,
 		q->status, 1e3 * (srv_mono() - q->t0),
 		toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "" : " aborted=1");
+	atomic_fetch_sub(&q->h->active, 1);
 	free(q->body);
 	free(q);
 	*con_cls = NULL;
+}
+
+/* MHD's own messages, as structured log lines like everything else. */
+static void http_mhd_log(void *cls, const char *fmt, va_list ap) __attribute__((format(printf, 2, 0)));
+static void http_mhd_log(void *cls, const char *fmt, va_list ap)
+{
+	char msg[512];
+	(void)cls;
+	vsnprintf(msg, sizeof msg, fmt, ap);
+	for (char *p = msg; *p; p++)
+		if (*p == '"' || *p == '\n' || *p == '\r')
+			*p = *p == '"' ? '\'' : ' ';
+	size_t n = strlen(msg);
+	while (n > 0 && msg[n - 1] == ' ')
+		msg[--n] = '\0';
+	srv_log("http", "mhd=\"%s\"", msg);
 }
 
 int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers *ws,
@@ -853,7 +898,8 @@ int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers
 		MHD_OPTION_CONNECTION_LIMIT, (unsigned)cfg->connection_limit,
 		MHD_OPTION_PER_IP_CONNECTION_LIMIT, (unsigned)cfg->per_ip_limit,
 		MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)cfg->connection_timeout_s,
-		MHD_OPTION_NOTIFY_COMPLETED, http_completed, h, MHD_OPTION_END);
+		MHD_OPTION_NOTIFY_COMPLETED, http_completed, h,
+		MHD_OPTION_EXTERNAL_LOGGER, http_mhd_log, h, MHD_OPTION_END);
 	if (!h->d) {
 		snprintf(err, errlen, "cannot listen on %s:%d: %s", cfg->listen_host,
 			 cfg->listen_port, strerror(errno));
@@ -885,8 +931,17 @@ void srv_http_stop(srv_http *h)
 {
 	if (!h)
 		return;
-	/* a suspended connection must be resumed before MHD can stop */
+	/* no new connections; resume the waiting ones (MHD cannot stop with suspended
+	 * connections) and let the requests in flight finish their answers */
+	MHD_socket listen_fd = MHD_quiesce_daemon(h->d);
 	srv_waiters_resume_all(h->waiters);
+	double end = srv_mono() + HTTP_STOP_GRACE_S;
+	while (atomic_load(&h->active) > 0 && srv_mono() < end) {
+		struct timespec ts = {0, 10 * 1000 * 1000};
+		nanosleep(&ts, NULL);
+	}
 	MHD_stop_daemon(h->d);
+	if (listen_fd != MHD_INVALID_SOCKET)
+		close(listen_fd);
 	free(h);
 }

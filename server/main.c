@@ -68,6 +68,9 @@ static void main_static_dir(srv_config *cfg)
 	}
 }
 
+/* OpenBLAS, when it is the BLAS linked in (weak: absent otherwise). */
+extern void openblas_set_num_threads(int n) __attribute__((weak));
+
 int main(int argc, char **argv)
 {
 	int result = 1;
@@ -91,6 +94,11 @@ int main(int argc, char **argv)
 			fprintf(stderr, "drilldyn: %s\n", err);
 		return rc > 0 ? 0 : 2;
 	}
+	/* Parallelism is across jobs (one worker process each); a BLAS thread pool per job
+	 * would oversubscribe the cores, and idle BLAS threads in the parent are one more
+	 * thing a fork has to get right. */
+	if (openblas_set_num_threads)
+		openblas_set_num_threads(1);
 	/* every thread inherits this mask, so only sigwait below sees SIGTERM/SIGINT */
 	sigemptyset(&stop_sigs);
 	sigaddset(&stop_sigs, SIGTERM);

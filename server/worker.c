@@ -135,10 +135,15 @@ static void child_main(const srv_config *cfg, const char *uploads_dir, const cha
 	sigaction(SIGUSR1, &sa, NULL);
 	sigemptyset(&none);
 	sigprocmask(SIG_SETMASK, &none, NULL);
-	/* no listening socket, database or lock file in the child */
-	if (wfd > 3)
-		close_range(3, (unsigned)wfd - 1, 0);
-	close_range((unsigned)wfd + 1, ~0u, 0);
+	/* no listening socket, database, lock file or sibling's pipe in the child (a sibling's
+	 * write end held here would hide that sibling's exit from its parent thread) */
+	if ((wfd > 3 && close_range(3, (unsigned)wfd - 1, 0) != 0) ||
+	    close_range((unsigned)wfd + 1, ~0u, 0) != 0) {
+		long maxfd = sysconf(_SC_OPEN_MAX); /* kernels before 5.9: one by one */
+		for (long fd = 3; fd < (maxfd > 0 ? maxfd : 65536); fd++)
+			if (fd != wfd)
+				close((int)fd);
+	}
 
 #ifndef __SANITIZE_ADDRESS__ /* ASan reserves terabytes of shadow address space */
 	struct rlimit as = {(rlim_t)cfg->job_memory_max, (rlim_t)cfg->job_memory_max};
@@ -480,6 +485,25 @@ static void *worker_sweeper(void *arg)
 	return NULL;
 }
 
+/* A worker forks while other threads may be logging: hold stderr's stdio lock across the
+ * fork so that the child never inherits it locked by a thread it does not have. */
+static void fork_prepare(void)
+{
+	flockfile(stderr);
+}
+
+static void fork_release(void)
+{
+	funlockfile(stderr);
+}
+
+static pthread_once_t fork_once = PTHREAD_ONCE_INIT;
+
+static void fork_handlers(void)
+{
+	pthread_atfork(fork_prepare, fork_release, fork_release);
+}
+
 int srv_workers_start(srv_workers **out, store *st, const srv_config *cfg, const char *owner,
 		      srv_waiters *waiters)
 {
@@ -487,6 +511,7 @@ int srv_workers_start(srv_workers **out, store *st, const srv_config *cfg, const
 	*out = NULL;
 	if (!ws)
 		return -1;
+	pthread_once(&fork_once, fork_handlers);
 	ws->st = st;
 	ws->cfg = cfg;
 	ws->waiters = waiters;

@@ -1,6 +1,7 @@
 """tests/http/drilldyn_http.py: shared helpers of the HTTP tests (Python 3 standard library
 only): start the real server on an ephemeral port with a temporary data directory, send
 requests, print one TAP-like line per check."""
+import atexit
 import copy
 import http.client
 import json
@@ -54,7 +55,26 @@ def check(name, cond, detail=""):
     return bool(cond)
 
 
+servers = []
+
+
+@atexit.register
+def _kill_leftovers():
+    """A test that dies of an exception must not leave its servers running."""
+    for srv in servers:
+        if srv.proc and srv.proc.poll() is None:
+            srv.proc.kill()
+            srv.proc.wait()
+
+
 def done():
+    """Exits 1 when a check failed, after copying the servers' logs to stderr."""
+    if failures:
+        for srv in servers:
+            try:
+                sys.stderr.write("# --- server log %s ---\n%s\n" % (srv.log_path, srv.log_text()[-20000:]))
+            except (OSError, TypeError):
+                pass
     sys.exit(1 if failures else 0)
 
 
@@ -96,6 +116,7 @@ class Server:
         self.proc = None
         self.port = None
         self.log_path = None
+        servers.append(self)
 
     def start(self, timeout=15):
         args = [BIN, "--listen", "127.0.0.1:0", "--data", self.data_dir]
