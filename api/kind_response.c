@@ -17,35 +17,13 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/stat.h>
 
 #include "bar.h"
 #include "kinds.h"
 #include "logfile.h"
 #include "response.h"
 #include "units.h"
-
-/* The declarations kinds.c needs (to be moved into kinds.h by its owner). */
-extern const char api_response_frequency_schema[], api_response_frequency_example[];
-extern const char api_response_time_schema[], api_response_time_example[];
-extern const char api_shock_schema[], api_shock_example[];
-int api_response_frequency_normalise(const api_kind *k, const api_model *model, const json_t *params,
-				     json_t **canon, api_error *err);
-int api_response_frequency_run(const api_kind *k, const api_model *model, const json_t *canon,
-			       const eng_control *ctl, json_t **result, api_error *err);
-int api_response_frequency_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
-double api_response_frequency_cost(const api_kind *k, const api_model *model, const json_t *canon);
-int api_response_time_normalise(const api_kind *k, const api_model *model, const json_t *params,
-				json_t **canon, api_error *err);
-int api_response_time_run(const api_kind *k, const api_model *model, const json_t *canon,
-			  const eng_control *ctl, json_t **result, api_error *err);
-int api_response_time_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
-double api_response_time_cost(const api_kind *k, const api_model *model, const json_t *canon);
-int api_shock_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
-			api_error *err);
-int api_shock_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		  json_t **result, api_error *err);
-int api_shock_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
-double api_shock_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
 /* ---- Caps of these kinds (to be moved into api/limits.h by its owner) ------------------- */
 #define RSP_MAX_POINTS	       20000 /* frequency points: 20000 x 3 numbers ~ 1 MB of JSON */
@@ -1026,9 +1004,8 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 		/* a frequency quantity is Hz in SI: rpm_min "60 rpm" arrives as 1 Hz and the canonical
 		 * form keeps it under its own name, in Hz, so that it validates back to itself */
 		if (json_object_set_new(c, "operating",
-					json_pack("{s:f,s:f,s:f,s:i}", "rpm_min", rmin,
-						  "rpm_max", rmax, "order", order, "band_points",
-						  bp)) != 0)
+					json_pack("{s:f,s:f,s:f,s:i}", "rpm_min", rmin, "rpm_max", rmax,
+						  "order", order, "band_points", bp)) != 0)
 			goto oom;
 	}
 	const json_t *dv = json_object_get(params, "design");
@@ -1258,20 +1235,9 @@ int api_shock_csv(const api_kind *k, const json_t *result, api_buf *b, api_error
 /* ---- identify.surface ------------------------------------------------------------------ *
  * Like identify.whirl, the run needs the uploads directory, which the kind table's run
  * signature does not carry: the job runner calls api_identify_surface_run_upload with it
- * (api_identify_surface_run, the table's plain run, can only refuse). */
+ * (api_identify_surface_run, the table's plain run, can only refuse). The declarations are in
+ * kinds.h. */
 
-extern const char api_identify_surface_schema[], api_identify_surface_example[];
-int api_identify_surface_normalise(const api_kind *k, const api_model *model, const json_t *params,
-				   json_t **canon, api_error *err);
-int api_identify_surface_run(const api_kind *k, const api_model *model, const json_t *canon,
-			     const eng_control *ctl, json_t **result, api_error *err);
-int api_identify_surface_run_upload(const api_kind *k, const api_model *model, const json_t *canon,
-				    const char *uploads_dir, const eng_control *ctl, json_t **result,
-				    api_error *err);
-int api_identify_surface_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
-double api_identify_surface_cost(const api_kind *k, const api_model *model, const json_t *canon);
-
-#define SURF_MAX_UPLOAD_ID_CHARS 128  /* a hex SHA-256 is 64; room for a prefix */
 #define SURF_MAX_JITTER		 0.01 /* sample-interval spread accepted in the time column */
 
 const char api_identify_surface_schema[] =
@@ -1358,7 +1324,7 @@ int api_identify_surface_normalise(const api_kind *k, const api_model *model, co
 		return -1;
 	}
 	if (api_check_object(params, keys, &p, err) != 0 || get_field(params, &p, k->name, &f, err) != 0 ||
-	    api_get_string(params, "upload", NULL, SURF_MAX_UPLOAD_ID_CHARS, &p, &upload, err) != 0 ||
+	    api_get_string(params, "upload", NULL, API_MAX_UPLOAD_ID_CHARS, &p, &upload, err) != 0 ||
 	    api_get_string(params, "sensor", NULL, API_MAX_NAME_CHARS, &p, &sensor, err) != 0)
 		return -1;
 	int id_ok = upload[0] != '\0' && upload[0] != '.';
@@ -1508,6 +1474,15 @@ int api_identify_surface_run_upload(const api_kind *k, const api_model *model, c
 	}
 	snprintf(file, sizeof file, "%s/%s", uploads_dir,
 		 json_string_value(json_object_get(canon, "upload")));
+	/* an id that names no upload is the request's fault (422 at params.upload), not an I/O
+	 * failure of the server */
+	struct stat sb;
+	if (stat(file, &sb) != 0 || !S_ISREG(sb.st_mode)) {
+		api_error_set(err, 422, "invalid_value", "params.upload",
+			      "params.upload \"%s\" names no uploaded log (POST it to /api/v1/uploads first)",
+			      json_string_value(json_object_get(canon, "upload")));
+		goto out;
+	}
 	for (int i = 0; i < 3; i++) {
 		names[i] = json_string_value(json_object_get(ch, SURF_ROLES[roles[i]]));
 		paths[i] = role_path[roles[i]];

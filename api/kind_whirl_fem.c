@@ -47,7 +47,7 @@ const char api_whirl_fem_schema[] =
     "\"wall_stiffness\",\"friction\",\"disk_radius\"],\"properties\":{"
     "\"at\":{\"type\":" Q ",\"default\":\"bit\",\"description\":\"position of the contact disk "
     "from the top of the string, or \\\"bit\\\"\"},"
-    "\"clearance\":{\"type\":" Q ",\"description\":\"Delta R = R_h - R_d (eq. 6.10)\"},"
+    "\"clearance\":{\"type\":" Q ",\"description\":\"Delta R = R_h - R_d (eq. 6.10), > 0\"},"
     "\"wall_stiffness\":{\"type\":" Q ",\"description\":\"k_e of eq. 6.12 (N/m for the linear "
     "law)\"},"
     "\"wall_damping\":{\"type\":" Q ",\"default\":0,\"description\":\"c of eq. 6.15 (N*s/m)\"},"
@@ -257,11 +257,20 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	int bad = 0;
 	if (atv && !json_is_null(atv) &&
 	    !(json_is_string(atv) && strcmp(json_string_value(atv), "bit") == 0)) {
-		bad = get_q(ct, "at", API_DIM_LENGTH, 1, 0, 0, 0, L, &p, &at, NULL, err);
+		bad = get_q(ct, "at", API_DIM_LENGTH, 1, 0, 0, 0, INFINITY, &p, &at, NULL, err);
+		if (!bad && at > L) {
+			/* not a cap: a point below the bit is not on the string */
+			api_path_key(&p, "at");
+			api_error_set(err, 422, "invalid_value", p.s,
+				      "%s (%g m) lies below the bit: the string is %g m long (use \"bit\" "
+				      "or a distance from the top up to %g m)",
+				      p.s, at, L, L);
+			bad = 1;
+		}
 	}
 	/* k_e is in N/m^m: a stiffness (any unit of N/m) for the linear law, else a number in SI */
 	bad = bad ||
-	      get_q(ct, "clearance", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M, &p, &cl, NULL, err) ||
+	      get_q(ct, "clearance", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M, &p, &cl, NULL, err) ||
 	      get_q(ct, "exponent", API_DIM_NONE, 0, 1, 0, 1, 4.0, &p, &ex, NULL, err) ||
 	      get_q(ct, "wall_stiffness", ex == 1.0 ? API_DIM_STIFFNESS : API_DIM_NONE, 1, 0, 0, 1,
 		    API_MAX_MAGNITUDE, &p, &ke, NULL, err) ||
@@ -328,12 +337,19 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	/* the engine's own checks, and what the beam model cannot honour, before queueing */
 	eng_whirl_fem_params ep;
 	wf_params(c, model, &ep);
-	int st = eng_whirl_fem_check(&ep);
-	if (st == ENG_OK) {
-		eng_fem3d *f = NULL;
-		eng_fem3d_opts fo = {hmax, 0, NULL, ra, rb, 0};
-		st = eng_fem3d_alloc(&model->m, &fo, &f);
-		eng_fem3d_free(f);
+	double hstep, nsteps;
+	int st = eng_whirl_fem_min_steps(&ep, &hstep, &nsteps);
+	if (st == ENG_OK && nsteps > (double)ENG_WHIRL_FEM_MAX_STEPS) {
+		/* the step follows the fastest motion: the first bending mode in contact with a
+		 * stiff wall can be far faster than the rotation */
+		api_error_set(err, 422, "too_costly", "params.duration",
+			      "params.duration: %g s at a largest time step of %.3g s (1/%d of the "
+			      "period of the fastest motion, %.4g Hz, among the rotation, the side force "
+			      "and the first bending mode in contact) needs at least %.3g steps, more than "
+			      "the limit of %ld; shorten the duration or soften params.contact.wall_stiffness",
+			      dur, hstep, ENG_WHIRL_FEM_STEPS_PER_PERIOD,
+			      1.0 / (ENG_WHIRL_FEM_STEPS_PER_PERIOD * hstep), nsteps, (long)ENG_WHIRL_FEM_MAX_STEPS);
+		goto out;
 	}
 	if (st == ENG_EUNSUPPORTED) {
 		api_error_set(err, 422, "invalid_value", "model",

@@ -5,4 +5,5 @@ for b in "$BUILD"/bench/*; do
   [ -x "$b" ] && "$b"
 done
 [ -f bench/http_bench.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/http_bench.py
+[ -f bench/bench_upload.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/bench_upload.py
 exit 0

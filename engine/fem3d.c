@@ -588,7 +588,7 @@ out:
 #define WF_STEADY_TOL	    0.01 /* halves of the window agree to 1% (speed and radius) */
 #define WF_SYNC_TOL	    0.01 /* |Omega - omega| <= 1% omega: synchronous */
 #define WF_STILL_TOL	    1e-3 /* |Omega| <= 0.1% omega: not whirling */
-#define WF_STEPS_PER_PERIOD 20	 /* largest step: 1/20 of the shortest period of interest */
+#define WF_STEPS_PER_PERIOD ENG_WHIRL_FEM_STEPS_PER_PERIOD
 #define WF_EPSILON	    1e-3 /* eq. 6.23 regularisation velocity, m/s (the thesis' value) */
 
 typedef struct {
@@ -730,7 +730,7 @@ int eng_whirl_fem_check(const eng_whirl_fem_params *p)
 	double L = eng_model_length(p->model);
 	if (!(isnan(p->contact_at) || (isfinite(p->contact_at) && p->contact_at >= 0 && p->contact_at <= L)))
 		return ENG_EINVAL;
-	if (!nonneg_ok(p->max_element_length) || !pos_ok(p->rotation_speed) || !nonneg_ok(p->clearance) ||
+	if (!nonneg_ok(p->max_element_length) || !pos_ok(p->rotation_speed) || !pos_ok(p->clearance) ||
 	    !pos_ok(p->wall_stiffness) || !nonneg_ok(p->wall_damping) || !nonneg_ok(p->exponent) ||
 	    !nonneg_ok(p->friction) || !nonneg_ok(p->axial_friction) || !pos_ok(p->disk_radius) ||
 	    !nonneg_ok(p->side_force_amplitude) || !isfinite(p->side_force_frequency) ||
@@ -751,6 +751,37 @@ void eng_whirl_fem_result_free(eng_whirl_fem_result *r)
 		return;
 	free(r->simulation.time); /* one block holds every series */
 	memset(r, 0, sizeof(*r));
+}
+
+/* The largest step: 1/ENG_WHIRL_FEM_STEPS_PER_PERIOD of the shortest period among the
+ * rotation, the side force and the first bending mode in contact (Hz). */
+static double wf_hmax(const eng_whirl_fem_params *p, double bending_hz_contact)
+{
+	double fmaxhz = fmax(fmax(p->rotation_speed, fabs(p->side_force_frequency)) / (2 * M_PI), bending_hz_contact);
+	return 1.0 / (WF_STEPS_PER_PERIOD * fmaxhz);
+}
+
+int eng_whirl_fem_min_steps(const eng_whirl_fem_params *p, double *hmax, double *steps)
+{
+	int result;
+	eng_fem3d *fem = NULL;
+	*hmax = NAN;
+	*steps = NAN;
+	if ((result = eng_whirl_fem_check(p)) != ENG_OK)
+		goto out;
+	double L = eng_model_length(p->model), zc = isnan(p->contact_at) ? L : p->contact_at, hz;
+	eng_fem3d_opts fo = {p->max_element_length, 1, &zc, p->rayleigh_mass, p->rayleigh_stiffness,
+			     p->rotation_speed};
+	int nf;
+	if ((result = eng_fem3d_alloc(p->model, &fo, &fem)) != ENG_OK ||
+	    (result = eng_fem3d_bending_frequencies(fem, eng_fem3d_node_at(fem, zc), p->wall_stiffness, 1, &hz,
+						    &nf)) != ENG_OK)
+		goto out;
+	*hmax = wf_hmax(p, hz);
+	*steps = p->duration / *hmax;
+out:
+	eng_fem3d_free(fem);
+	return result;
 }
 
 int eng_whirl_fem_run(const eng_whirl_fem_params *p, const eng_control *ctl, eng_whirl_fem_result *out)
@@ -826,11 +857,9 @@ int eng_whirl_fem_run(const eng_whirl_fem_params *p, const eng_control *ctl, eng
 		lmin = fmin(lmin, fem->z[e + 1] - fem->z[e]);
 	for (int i = 0; i < n; i++)
 		atol[i] = tol * scale * (i % ENG_FEM3D_DOF >= RX ? 1.0 / lmin : 1.0);
-	double fmaxhz =
-	    fmax(fmax(p->rotation_speed, fabs(p->side_force_frequency)) / (2 * M_PI), r.bending_hz_contact);
 	eng_hht_opts o = eng_hht_opts_default();
 	o.alpha = p->hht_alpha;
-	o.hmax = 1.0 / (WF_STEPS_PER_PERIOD * fmaxhz);
+	o.hmax = wf_hmax(p, r.bending_hz_contact);
 	o.h0 = 0.1 * o.hmax;
 	o.rtol = tol;
 	o.atol_v = atol;

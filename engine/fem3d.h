@@ -25,6 +25,9 @@
 #define ENG_FEM3D_DEFAULT_ELEMENT    1.0      /* m: default largest element length */
 #define ENG_WHIRL_FEM_MAX_STEPS	     4000000L /* HHT steps of one whirl run (a few minutes of CPU) */
 #define ENG_WHIRL_FEM_DEFAULT_POINTS 4001     /* stored samples when the caller asks for none */
+/* the largest HHT step of a whirl run is 1/20 of the shortest period of interest (rotation,
+ * side force, first bending mode in contact): not a limit, the sampling rule */
+#define ENG_WHIRL_FEM_STEPS_PER_PERIOD 20
 
 /* ==== Band matrices ================================================================= */
 
@@ -240,7 +243,7 @@ typedef struct {
 	double max_element_length;   /* mesh density, m (0: ENG_FEM3D_DEFAULT_ELEMENT) */
 	double rotation_speed;	     /* omega, rad/s, > 0 */
 	double contact_at;	     /* m from the top; NAN: the bit (the last node) */
-	double clearance;	     /* Delta R, m, >= 0 */
+	double clearance;	     /* Delta R, m, > 0 (the hole is larger than the disk) */
 	double wall_stiffness;	     /* k_e, N/m^m, > 0 */
 	double wall_damping;	     /* c, N s/m, >= 0 */
 	double exponent;	     /* m; 0: 1 (linear) */
@@ -289,6 +292,15 @@ int eng_whirl_fem_check(const eng_whirl_fem_params *p);
  * steps or a step collapse), ENG_ECANCEL, ENG_ETIME, ENG_ENOMEM, ENG_ELAPACK. Progress is
  * reported through ctl. */
 int eng_whirl_fem_run(const eng_whirl_fem_params *p, const eng_control *ctl, eng_whirl_fem_result *out);
+
+/* What eng_whirl_fem_run will need, before it runs: *hmax its largest step (s, the rule above,
+ * with the first bending frequency of the BHA against a wall spring k_e at the contact node)
+ * and *steps = duration / hmax, the fewest steps the run can take. The run refuses with
+ * ENG_ERANGE when *steps exceeds ENG_WHIRL_FEM_MAX_STEPS; a caller (the api) refuses the
+ * job then. Builds and frees the beam model (cost: one banded eigen-solve). Errors: those of
+ * eng_whirl_fem_check, eng_fem3d_alloc and eng_fem3d_bending_frequencies; *hmax and *steps
+ * are NAN on error. */
+int eng_whirl_fem_min_steps(const eng_whirl_fem_params *p, double *hmax, double *steps);
 void eng_whirl_fem_result_free(eng_whirl_fem_result *r);
 
 #endif

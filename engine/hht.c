@@ -104,16 +104,18 @@ static void hold_rows(eng_band *S, const unsigned char *held)
 	}
 }
 
-/* Solves S x = r in place (r becomes x) by banded LU. */
+/* Solves S x = r in place (r becomes x) by banded LU. The _work entry points skip LAPACKE's
+ * NaN scan of the band (13% of a whirl run's time): the caller has checked r, and a
+ * non-finite S shows up as a non-finite solution, which the Newton loop rejects. */
 static int band_solve(eng_hht_work *w)
 {
 	lapack_int info =
-	    LAPACKE_dgbtrf(LAPACK_COL_MAJOR, w->n, w->n, w->kl, w->ku, w->S.ab, w->S.ldab, w->ipiv);
+	    LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, w->n, w->n, w->kl, w->ku, w->S.ab, w->S.ldab, w->ipiv);
 	if (info > 0)
 		return ENG_ESING;
 	if (info < 0)
 		return ENG_ELAPACK;
-	info = LAPACKE_dgbtrs(LAPACK_COL_MAJOR, 'N', w->n, w->kl, w->ku, 1, w->S.ab, w->S.ldab, w->ipiv, w->r,
+	info = LAPACKE_dgbtrs_work(LAPACK_COL_MAJOR, 'N', w->n, w->kl, w->ku, 1, w->S.ab, w->S.ldab, w->ipiv, w->r,
 			      w->n);
 	return info ? ENG_ELAPACK : ENG_OK;
 }

@@ -383,6 +383,22 @@ void eng_time_result_free(eng_time_result *r)
 	free(r);
 }
 
+/* Transfer functions already evaluated on earlier grids of one eng_rsp_time call: the decay
+ * search doubles the period, the verification doubles the period and halves the step, so most
+ * frequencies of a new grid were met before (every other one, or the lower half). */
+typedef struct {
+	double period; /* s: the grid is w_j = 2 pi j / period, j < nc */
+	size_t nc;
+	eng_cplx *H;
+	unsigned stamp;
+} grid_slot;
+
+typedef struct {
+	grid_slot slot[ENG_RSP_CACHE_GRIDS];
+	unsigned clock;
+	size_t evaluations; /* transfer functions evaluated (not found in a slot) */
+} grid_cache;
+
 typedef struct {
 	const eng_rsp_system *s;
 	eng_rsp_point in, out;
@@ -390,8 +406,75 @@ typedef struct {
 	const eng_excitation *exc;
 	double t_end;
 	const eng_control *ctl;
-	double *cum; /* series: integral of the samples up to each one (nsamples) */
+	double *cum;	   /* series: integral of the samples up to each one (nsamples) */
+	grid_cache *cache; /* may be NULL */
 } conv_job;
+
+static void grid_cache_free(grid_cache *c)
+{
+	for (int i = 0; i < ENG_RSP_CACHE_GRIDS; i++) {
+		free(c->slot[i].H);
+		c->slot[i].H = NULL;
+	}
+}
+
+/* H at w_j = 2 pi j / period from a cached grid holding exactly that frequency: j period_k /
+ * period is an integer below its nc (periods are exact doublings, so the test is exact up to
+ * the rounding of the ratio). 1 when found. */
+static int grid_cache_get(const grid_cache *c, double period, size_t j, eng_cplx *h)
+{
+	if (!c || j == 0)
+		return 0;
+	for (int i = 0; i < ENG_RSP_CACHE_GRIDS; i++) {
+		const grid_slot *g = &c->slot[i];
+		if (!g->H)
+			continue;
+		double x = (double)j * g->period / period, r = nearbyint(x);
+		if (r >= 1 && r < (double)g->nc && fabs(x - r) <= 1e-12 * x) {
+			*h = g->H[(size_t)r];
+			return 1;
+		}
+	}
+	return 0;
+}
+
+/* Keeps a copy of the grid (when it is small enough): into a free slot, over a grid it
+ * contains (same or shorter period dividing it, narrower band), else over the oldest. A failed
+ * allocation only loses the cache. */
+static void grid_cache_put(grid_cache *c, double period, size_t nc, const eng_cplx *H)
+{
+	if (!c || nc > ENG_RSP_CACHE_POINTS)
+		return;
+	int pick = -1;
+	for (int i = 0; i < ENG_RSP_CACHE_GRIDS && pick < 0; i++)
+		if (!c->slot[i].H)
+			pick = i;
+	for (int i = 0; i < ENG_RSP_CACHE_GRIDS && pick < 0; i++) {
+		const grid_slot *g = &c->slot[i];
+		double ratio = period / g->period;
+		if (ratio >= 1 && fabs(ratio - nearbyint(ratio)) <= 1e-12 * ratio &&
+		    (double)(nc - 1) / period >= (double)(g->nc - 1) / g->period * (1 - 1e-12))
+			pick = i;
+	}
+	if (pick < 0) {
+		pick = 0;
+		for (int i = 1; i < ENG_RSP_CACHE_GRIDS; i++)
+			if (c->slot[i].stamp < c->slot[pick].stamp)
+				pick = i;
+	}
+	grid_slot *g = &c->slot[pick];
+	eng_cplx *nh = realloc(g->H, sizeof(eng_cplx) * nc);
+	if (!nh) {
+		free(g->H);
+		memset(g, 0, sizeof *g);
+		return;
+	}
+	memcpy(nh, H, sizeof(eng_cplx) * nc);
+	g->H = nh;
+	g->period = period;
+	g->nc = nc;
+	g->stamp = ++c->clock;
+}
 
 /* The triangle wave's integral over p periods' fraction, in periods (see eng_exc_value). */
 static double tri_integral(double p)
@@ -450,11 +533,16 @@ static double exc_integral(const conv_job *jb, double t)
 static int transfer_grid(const conv_job *jb, size_t N, double dt, eng_cplx *H)
 {
 	size_t nc = N / 2 + 1;
+	double period = (double)N * dt;
 	for (size_t j = 0; j < nc; j++) {
 		int st;
 		if ((j & 255) == 0 && (st = eng_control_check(jb->ctl)))
 			return st;
-		double w = 2 * M_PI * (double)j / ((double)N * dt);
+		if (grid_cache_get(jb->cache, period, j, &H[j]))
+			continue;
+		double w = 2 * M_PI * (double)j / period;
+		if (jb->cache)
+			jb->cache->evaluations++;
 		st = eng_rsp_frf(jb->s, jb->in, jb->out, jb->q, w, &H[j]);
 		if (st == ENG_ESING && j == 0 &&
 		    (jb->q == ENG_QTY_VELOCITY || jb->q == ENG_QTY_ACCELERATION)) {
@@ -468,6 +556,7 @@ static int transfer_grid(const conv_job *jb, size_t N, double dt, eng_cplx *H)
 		if (st)
 			return st;
 	}
+	grid_cache_put(jb->cache, period, nc, H);
 	return ENG_OK;
 }
 
@@ -575,7 +664,9 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 	if (nout_d > (double)maxn)
 		return ENG_ERANGE;
 	int nout = (int)nout_d;
-	conv_job jb = {s, in, out, q, exc, p->t_end, ctl, NULL};
+	grid_cache cache;
+	memset(&cache, 0, sizeof cache);
+	conv_job jb = {s, in, out, q, exc, p->t_end, ctl, NULL, &cache};
 	if (exc->kind == ENG_EXC_SERIES) {
 		if (!(jb.cum = malloc(sizeof(double) * (size_t)exc->nsamples)))
 			return ENG_ENOMEM;
@@ -605,7 +696,14 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 			break;
 		N = eng_fft_good_size(2 * N);
 	}
-	N = eng_fft_good_size((size_t)ceil(1.25 * (p->t_end + tdec) / dt) + 16);
+	/* the period: at least the window plus the decay time, and preferably the decay grid's
+	 * halved m times, so that the base grid and the doubled period's check are all frequencies
+	 * the decay search evaluated (the cache); the verification below still checks it */
+	size_t need = (size_t)ceil((p->t_end + tdec) / dt) + 16;
+	while (N % 2 == 0 && N / 2 >= need)
+		N /= 2;
+	if (N < need)
+		N = eng_fft_good_size(need);
 	eng_control_progress(ctl, 0.2);
 	y0 = malloc(sizeof(double) * (size_t)nout);
 	yp = malloc(sizeof(double) * (size_t)nout);
@@ -680,10 +778,12 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 	r->decay_time = tdec;
 	r->err_period = ep;
 	r->err_step = es;
+	r->frf_evaluations = cache.evaluations;
 	*res = r;
 	r = NULL;
 	eng_control_progress(ctl, 1);
 out:
+	grid_cache_free(&cache);
 	free(jb.cum);
 	free(y0);
 	free(yp);

@@ -25,6 +25,8 @@
 #define ENG_RSP_MAX_DOUBLINGS  12		 /* convergence doublings of period or step */
 #define ENG_RSP_MAX_HARMONICS  32		 /* terms of a sum-of-harmonics excitation */
 #define ENG_RSP_MAX_CANDIDATES 64		 /* shock-sub candidates evaluated in one call */
+#define ENG_RSP_CACHE_GRIDS    2		 /* transfer-function grids eng_rsp_time reuses */
+#define ENG_RSP_CACHE_POINTS   ((size_t)1 << 20) /* largest grid kept: 16 MB of complex per slot */
 
 typedef enum {
 	ENG_QTY_DISPLACEMENT, /* m (rad) */
@@ -124,14 +126,16 @@ typedef struct {
 	int n; /* output samples, t_k = k dt for k < n */
 	double *time_s;
 	double *value;
-	double dt;	   /* output step (s) */
-	double dt_fft;	   /* sample step of the FFT (s): dt / 2^m */
-	double df_hz;	   /* frequency step of the FFT: 1 / period */
-	double period;	   /* padded period nfft dt_fft (s) >= t_end + decay_time */
-	size_t nfft;	   /* FFT length */
-	double decay_time; /* s after which the impulse response stays below tol of its peak */
-	double err_period; /* relative RMS change of the output when the period is doubled */
-	double err_step;   /* relative RMS change when the FFT step is halved */
+	double dt;		/* output step (s) */
+	double dt_fft;		/* sample step of the FFT (s): dt / 2^m */
+	double df_hz;		/* frequency step of the FFT: 1 / period */
+	double period;		/* padded period nfft dt_fft (s) >= t_end + decay_time */
+	size_t nfft;		/* FFT length */
+	double decay_time;	/* s after which the impulse response stays below tol of its peak */
+	double err_period;	/* relative RMS change of the output when the period is doubled */
+	double err_step;	/* relative RMS change when the FFT step is halved */
+	size_t frf_evaluations; /* transfer functions evaluated: decay search, base and checks, each
+				   frequency once (grids that share frequencies reuse them) */
 } eng_time_result;
 
 void eng_time_result_free(eng_time_result *r);

@@ -20,25 +20,25 @@
 
 /* The Table 3.1 string on the Fig. 3.1 hook (shared/cases/axial-string-table-3-1.json), with
  * the distributed damping of sec. 3.2.6 and a surface sensor at 10 m (Fig. 3.1b). */
-#define T31_SECTIONS                                                                                   \
-	"\"sections\":["                                                                               \
-	"{\"name\":\"s1\",\"length\":\"5 m\",\"outer_diameter\":\"12 in\",\"inner_diameter\":\"2.8 in\"}," \
-	"{\"name\":\"s2\",\"length\":\"5 m\",\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8 in\"},"  \
-	"{\"name\":\"s3\",\"length\":\"200 m\",\"outer_diameter\":\"5 in\",\"inner_diameter\":\"2.8 in\"}," \
-	"{\"name\":\"s4\",\"length\":\"200 m\",\"outer_diameter\":\"6 in\",\"inner_diameter\":\"2.8 in\"}," \
-	"{\"name\":\"s5\",\"length\":\"50 m\",\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8 in\"},"  \
-	"{\"name\":\"s6\",\"length\":\"40 m\",\"outer_diameter\":\"9 in\",\"inner_diameter\":\"2.8 in\"},"  \
+#define T31_SECTIONS                                                                                         \
+	"\"sections\":["                                                                                     \
+	"{\"name\":\"s1\",\"length\":\"5 m\",\"outer_diameter\":\"12 in\",\"inner_diameter\":\"2.8 in\"},"   \
+	"{\"name\":\"s2\",\"length\":\"5 m\",\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8 in\"},"    \
+	"{\"name\":\"s3\",\"length\":\"200 m\",\"outer_diameter\":\"5 in\",\"inner_diameter\":\"2.8 in\"},"  \
+	"{\"name\":\"s4\",\"length\":\"200 m\",\"outer_diameter\":\"6 in\",\"inner_diameter\":\"2.8 in\"},"  \
+	"{\"name\":\"s5\",\"length\":\"50 m\",\"outer_diameter\":\"8 in\",\"inner_diameter\":\"2.8 in\"},"   \
+	"{\"name\":\"s6\",\"length\":\"40 m\",\"outer_diameter\":\"9 in\",\"inner_diameter\":\"2.8 in\"},"   \
 	"{\"name\":\"s7\",\"length\":\"30 m\",\"outer_diameter\":\"11 in\",\"inner_diameter\":\"2.8 in\"}]"
-#define T31_MATERIAL                                                                              \
-	"\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\",\"density\":" \
+#define T31_MATERIAL                                                                                         \
+	"\"material\":{\"youngs_modulus\":\"210 GPa\",\"shear_modulus\":\"81 GPa\",\"density\":"             \
 	"\"7800 kg/m3\",\"poisson_ratio\":0.3}"
-#define T31_TOP                                                                                     \
-	"\"top\":{\"axial\":{\"mass\":\"23765 kg\",\"stiffness\":\"1e7 N/m\",\"damping\":\"40000 N*s/m\"}," \
-	"\"torsional\":{\"inertia\":\"2000 kg*m2\",\"stiffness\":\"400 N*m/rad\",\"damping\":"            \
+#define T31_TOP                                                                                              \
+	"\"top\":{\"axial\":{\"mass\":\"23765 kg\",\"stiffness\":\"1e7 N/m\",\"damping\":\"40000 N*s/m\"},"  \
+	"\"torsional\":{\"inertia\":\"2000 kg*m2\",\"stiffness\":\"400 N*m/rad\",\"damping\":"               \
 	"\"8000 N*m*s/rad\"}}"
-#define T31_MODEL                                                                                    \
-	"{" T31_MATERIAL "," T31_SECTIONS "," T31_TOP ",\"bit\":{\"axial\":\"free\"},"                \
-	"\"components\":[{\"type\":\"sensor\",\"name\":\"surface\",\"at\":\"10 m\"}],"                  \
+#define T31_MODEL                                                                                            \
+	"{" T31_MATERIAL "," T31_SECTIONS "," T31_TOP ",\"bit\":{\"axial\":\"free\"},"                       \
+	"\"components\":[{\"type\":\"sensor\",\"name\":\"surface\",\"at\":\"10 m\"}],"                       \
 	"\"damping\":{\"model\":\"viscous\",\"coefficient\":\"100 N*s/m2\"}}"
 /* The same string undamped, for the shock-sub case (its note: the thesis' Fig. 3.8-3.9) */
 #define T31_PLAIN "{" T31_MATERIAL "," T31_SECTIONS "," T31_TOP ",\"bit\":{\"axial\":\"free\"}}"
@@ -127,8 +127,10 @@ static void frequency_tests(void)
 		nums(json_object_get(res, "frequency_hz"), &nf, f, 100);
 		nums(json_object_get(res, "magnitude"), &nm, m, 100);
 		nums(json_object_get(res, "phase_rad"), &np, ph, 100);
-		CHECK(nf == 81 && nm == 81 && np == 81, "response.frequency: frequency_hz, magnitude and "
-		      "phase_rad have the 81 points (%zu %zu %zu)", nf, nm, np);
+		CHECK(nf == 81 && nm == 81 && np == 81,
+		      "response.frequency: frequency_hz, magnitude and "
+		      "phase_rad have the 81 points (%zu %zu %zu)",
+		      nf, nm, np);
 		CHECK_REL(f[0], 0.25, 1e-12, "response.frequency: the grid starts at min");
 		CHECK_REL(f[80], 20.25, 1e-12, "response.frequency: the grid ends at max");
 		/* 1e-6: the DSM of a uniform bar is exact; only the 12-digit canonical rounding of the
@@ -139,15 +141,19 @@ static void frequency_tests(void)
 			worst = fmax(worst, fabs(m[i] - cabs(h)) / cabs(h));
 			worst_ph = fmax(worst_ph, fabs(remainder(ph[i] - carg(h), 2 * M_PI)));
 		}
-		CHECK(worst < 1e-6, "response.frequency: |x_b/F| of the damped uniform bar = |tan(kL)/(EA k)| "
-		      "within 1e-6 at 81 frequencies (worst %.2e)", worst);
-		CHECK(worst_ph < 1e-6, "response.frequency: its phase within 1e-6 rad (worst %.2e)", worst_ph);
+		CHECK(worst < 1e-6,
+		      "response.frequency: |x_b/F| of the damped uniform bar = |tan(kL)/(EA k)| "
+		      "within 1e-6 at 81 frequencies (worst %.2e)",
+		      worst);
+		CHECK(worst_ph < 1e-6, "response.frequency: its phase within 1e-6 rad (worst %.2e)",
+		      worst_ph);
 		char *txt = json_dumps(res, JSON_COMPACT), *csv = NULL;
 		rc = api_result_csv("response.frequency", txt, &csv, &err);
 		int lines = 0;
 		for (const char *q = csv; q && *q; q++)
 			lines += *q == '\n';
-		CHECK(rc == 0 && csv && strncmp(csv, "frequency_hz,magnitude,phase_rad\n", 33) == 0 && lines == 82,
+		CHECK(rc == 0 && csv && strncmp(csv, "frequency_hz,magnitude,phase_rad\n", 33) == 0 &&
+			  lines == 82,
 		      "response.frequency: CSV of a header and 81 rows (%d lines, %.32s)", lines,
 		      csv ? csv : err.message);
 		free(txt);
@@ -159,8 +165,8 @@ static void frequency_tests(void)
 	const char *grids[][4] = {
 	    {"a grid past 1 kHz", "{\"min\":\"1 Hz\",\"max\":\"2 kHz\",\"points\":10}", "limit_exceeded",
 	     "params.frequency.max"},
-	    {"more than 20000 points", "{\"min\":\"1 Hz\",\"max\":\"20 Hz\",\"points\":20001}", "limit_exceeded",
-	     "params.frequency.points"},
+	    {"more than 20000 points", "{\"min\":\"1 Hz\",\"max\":\"20 Hz\",\"points\":20001}",
+	     "limit_exceeded", "params.frequency.points"},
 	    {"a single point", "{\"min\":\"1 Hz\",\"max\":\"20 Hz\",\"points\":1}", "invalid_value",
 	     "params.frequency.points"},
 	    {"max below min", "{\"min\":\"20 Hz\",\"max\":\"2 Hz\",\"points\":10}", "invalid_value",
@@ -173,20 +179,22 @@ static void frequency_tests(void)
 	     "params.frequency.step"},
 	};
 	for (size_t i = 0; i < sizeof grids / sizeof grids[0]; i++) {
-		snprintf(body, sizeof body,
-			 "{\"kind\":\"response.frequency\",\"model\":%s,\"params\":{\"input\":{\"at\":\"bit\"},"
-			 "\"output\":{\"at\":\"bit\"},\"frequency\":%s}}",
-			 bar_model, grids[i][1]);
+		snprintf(
+		    body, sizeof body,
+		    "{\"kind\":\"response.frequency\",\"model\":%s,\"params\":{\"input\":{\"at\":\"bit\"},"
+		    "\"output\":{\"at\":\"bit\"},\"frequency\":%s}}",
+		    bar_model, grids[i][1]);
 		char name[128];
 		snprintf(name, sizeof name, "response.frequency: %s", grids[i][0]);
 		expect_error(name, 1, 422, grids[i][2], grids[i][3], body);
 	}
 	const char *pts[][4] = {
-	    {"an output below the bit", "\"input\":{\"at\":\"bit\"},\"output\":{\"at\":\"400 m\"}", "limit_exceeded",
-	     "params.output.at"},
+	    {"an output below the bit", "\"input\":{\"at\":\"bit\"},\"output\":{\"at\":\"400 m\"}",
+	     "limit_exceeded", "params.output.at"},
 	    {"no input", "\"output\":{\"at\":\"bit\"}", "missing_field", "params.input"},
-	    {"the lateral field", "\"field\":\"lateral\",\"input\":{\"at\":\"bit\"},\"output\":{\"at\":\"bit\"}",
-	     "invalid_value", "params.field"},
+	    {"the lateral field",
+	     "\"field\":\"lateral\",\"input\":{\"at\":\"bit\"},\"output\":{\"at\":\"bit\"}", "invalid_value",
+	     "params.field"},
 	    {"an unknown quantity",
 	     "\"input\":{\"at\":\"bit\"},\"output\":{\"at\":\"bit\"},\"quantity\":\"jerk\"", "invalid_value",
 	     "params.quantity"},
@@ -239,8 +247,10 @@ static void time_tests(void)
 	if (rc == 0) {
 		const json_t *t = json_object_get(res, "time_s"), *v = json_object_get(res, "value");
 		size_t n = json_array_size(t);
-		CHECK(n == 2001 && json_array_size(v) == n, "response.time: time_s and value hold 2001 "
-		      "samples over 4 s at 2 ms (%zu, %zu)", n, json_array_size(v));
+		CHECK(n == 2001 && json_array_size(v) == n,
+		      "response.time: time_s and value hold 2001 "
+		      "samples over 4 s at 2 ms (%zu, %zu)",
+		      n, json_array_size(v));
 		double A = M_PI / 4 * (pow(8 * IN, 2) - pow(2.8 * IN, 2)), M = 1000 + 7800 * A * 10;
 		double d = 0, r = 0;
 		for (size_t i = 0; i < n; i++) {
@@ -253,13 +263,17 @@ static void time_tests(void)
 		/* 1 %: the collar is not rigid; its compliance L/EA is 1.7e-3 of the hook's and its
 		 * first own mode (~130 Hz) is 70 times the forcing, so the one-degree-of-freedom model
 		 * is right to a few 1e-3; the FFT's own tolerance is 1e-3 */
-		CHECK(sqrt(d / r) < 0.01, "response.time: the bit displacement of a collar on a soft hook "
-		      "matches the forced oscillator from rest within 1 %% RMS (%.2e)", sqrt(d / r));
+		CHECK(sqrt(d / r) < 0.01,
+		      "response.time: the bit displacement of a collar on a soft hook "
+		      "matches the forced oscillator from rest within 1 %% RMS (%.2e)",
+		      sqrt(d / r));
 		CHECK_REL(json_number_value(json_array_get(t, 1)), 0.002, 1e-9, "response.time: step dt");
 		char *txt = json_dumps(res, JSON_COMPACT), *csv = NULL;
 		rc = api_result_csv("response.time", txt, &csv, &err);
-		CHECK(rc == 0 && csv && strncmp(csv, "time_s,value\n", 13) == 0, "response.time: CSV header "
-		      "time_s,value (%.12s)", csv ? csv : err.message);
+		CHECK(rc == 0 && csv && strncmp(csv, "time_s,value\n", 13) == 0,
+		      "response.time: CSV header "
+		      "time_s,value (%.12s)",
+		      csv ? csv : err.message);
 		free(txt);
 		free(csv);
 	}
@@ -287,7 +301,8 @@ static void time_tests(void)
 		 "\"output\":{\"at\":\"bit\"},\"excitation\":{\"type\":\"sine\",\"amplitude\":\"1 kN\","
 		 "\"frequency\":\"1 Hz\"},\"duration\":\"7200 s\"}}",
 		 model);
-	expect_error("response.time: a window past one hour", 1, 422, "limit_exceeded", "params.duration", body);
+	expect_error("response.time: a window past one hour", 1, 422, "limit_exceeded", "params.duration",
+		     body);
 }
 
 /* ---- shock_absorber: shared/cases/shock-subs-section-3-2-7.json through the api ----------- */
@@ -295,13 +310,14 @@ static void shock_tests(void)
 {
 	char body[8192];
 	const char *grid = "{\"min\":\"0.2 Hz\",\"max\":\"30 Hz\",\"points\":299}";
-	snprintf(body, sizeof body,
-		 "{\"kind\":\"shock_absorber\",\"model\":%s,\"params\":{\"subs\":["
-		 "{\"name\":\"sub1\",\"stiffness\":\"80000 lbf/in\",\"damping\":\"800 N*s/m\"},"
-		 "{\"name\":\"sub2\",\"stiffness\":\"50000 lbf/in\",\"damping\":\"500 N*s/m\"},"
-		 "{\"name\":\"sub3\",\"stiffness\":\"30000 lbf/in\",\"damping\":\"300 N*s/m\"}],"
-		 "\"frequency\":%s,\"operating\":{\"rpm_min\":\"60 rpm\",\"rpm_max\":\"200 rpm\",\"order\":3}}}",
-		 T31_PLAIN, grid);
+	snprintf(
+	    body, sizeof body,
+	    "{\"kind\":\"shock_absorber\",\"model\":%s,\"params\":{\"subs\":["
+	    "{\"name\":\"sub1\",\"stiffness\":\"80000 lbf/in\",\"damping\":\"800 N*s/m\"},"
+	    "{\"name\":\"sub2\",\"stiffness\":\"50000 lbf/in\",\"damping\":\"500 N*s/m\"},"
+	    "{\"name\":\"sub3\",\"stiffness\":\"30000 lbf/in\",\"damping\":\"300 N*s/m\"}],"
+	    "\"frequency\":%s,\"operating\":{\"rpm_min\":\"60 rpm\",\"rpm_max\":\"200 rpm\",\"order\":3}}}",
+	    T31_PLAIN, grid);
 	json_t *res = NULL, *frf = NULL;
 	api_error err;
 	int rc = run_req(body, &res, &err);
@@ -316,8 +332,8 @@ static void shock_tests(void)
 	CHECK(rc2 == 0, "shock_absorber: the bit receptance of the plain string runs (%s)", err.message);
 	if (rc == 0 && rc2 == 0) {
 		const json_t *cases = json_object_get(res, "cases");
-		CHECK(json_array_size(cases) == 4, "shock_absorber: cases[] holds none, sub1, sub2, sub3 (%zu)",
-		      json_array_size(cases));
+		CHECK(json_array_size(cases) == 4,
+		      "shock_absorber: cases[] holds none, sub1, sub2, sub3 (%zu)", json_array_size(cases));
 		const char *want[4] = {"none", "sub1", "sub2", "sub3"};
 		static double bd[4][300], bf[4][300], fr[300];
 		size_t n = 0;
@@ -334,7 +350,8 @@ static void shock_tests(void)
 			n = n1;
 		}
 		CHECK(named, "shock_absorber: cases[].name in order");
-		CHECK(sized, "shock_absorber: cases[].frequency_hz, bit_displacement, bit_force of 299 points");
+		CHECK(sized,
+		      "shock_absorber: cases[].frequency_hz, bit_displacement, bit_force of 299 points");
 		/* Independent of the shock code path: a massless sub (k_s, c_s) directly above a
 		 * massless free bit is in series with the string: compliance 1/D + 1/Z with
 		 * Z = k_s + i w c_s, and bit stiffness (1/D + 1/Z)^-1. 1e-6: both are exact
@@ -357,7 +374,8 @@ static void shock_tests(void)
 			}
 		CHECK(sized && nm == n && worst < 1e-6,
 		      "shock_absorber: bit displacement and force = the series sub on the string's bit "
-		      "receptance (response.frequency) within 1e-6 (worst %.2e)", worst);
+		      "receptance (response.frequency) within 1e-6 (worst %.2e)",
+		      worst);
 		/* The case's expected behaviour: bit displacement amplified at most frequencies, more
 		 * so for softer subs; bit force reduced, more so for softer subs (geometric means). */
 		double lgd[4] = {0}, lgf[4] = {0};
@@ -368,15 +386,18 @@ static void shock_tests(void)
 				lgf[s] += log(bf[s][i] / bf[0][i]) / (double)n;
 				amplified[s] += bd[s][i] > bd[0][i];
 			}
-		CHECK(sized && amplified[1] > (int)n / 2 && amplified[2] > (int)n / 2 && amplified[3] > (int)n / 2,
+		CHECK(sized && amplified[1] > (int)n / 2 && amplified[2] > (int)n / 2 &&
+			  amplified[3] > (int)n / 2,
 		      "shock_absorber: every sub amplifies the bit displacement at most frequencies "
-		      "(%d, %d, %d of %zu)", amplified[1], amplified[2], amplified[3], n);
+		      "(%d, %d, %d of %zu)",
+		      amplified[1], amplified[2], amplified[3], n);
 		CHECK(lgd[3] > lgd[2] && lgd[2] > lgd[1] && lgd[1] > 0,
 		      "shock_absorber: softer subs amplify the bit displacement more (mean log ratios %.3f "
-		      "%.3f %.3f)", lgd[1], lgd[2], lgd[3]);
+		      "%.3f %.3f)",
+		      lgd[1], lgd[2], lgd[3]);
 		CHECK(lgf[3] < lgf[2] && lgf[2] < lgf[1] && lgf[1] < 0,
-		      "shock_absorber: the bit force is reduced, more by softer subs (%.3f %.3f %.3f)", lgf[1],
-		      lgf[2], lgf[3]);
+		      "shock_absorber: the bit force is reduced, more by softer subs (%.3f %.3f %.3f)",
+		      lgf[1], lgf[2], lgf[3]);
 		int moved = 0;
 		for (size_t s = 1; s < 4; s++) {
 			const json_t *sm = json_object_get(json_array_get(cases, s), "summary");
@@ -386,7 +407,7 @@ static void shock_tests(void)
 			moved |= !(fabs(f0 - 1.194) < 2e-3 && fabs(f1 - f0) < 0.02 * f0);
 		}
 		CHECK(!moved, "shock_absorber: the first mode (1.194 Hz, Table 3.2) moves by less than 2 %% "
-		      "with any sub");
+			      "with any sub");
 		char *txt = json_dumps(res, JSON_COMPACT), *csv = NULL;
 		rc = api_result_csv("shock_absorber", txt, &csv, &err);
 		CHECK(rc == 0 && csv && strchr(csv, '\n'), "shock_absorber: a CSV table (%.*s)",
@@ -400,17 +421,18 @@ static void shock_tests(void)
 	const char *bad[][4] = {
 	    {"a negative sub stiffness", "\"subs\":[{\"stiffness\":\"-5 kN/m\"}]", "invalid_value",
 	     "params.subs[0].stiffness"},
-	    {"a sub without stiffness", "\"subs\":[{\"name\":\"a\",\"damping\":\"5 N*s/m\"}]", "missing_field",
-	     "params.subs[0].stiffness"},
-	    {"a sub below the bit", "\"subs\":[{\"stiffness\":\"5 MN/m\",\"at\":\"600 m\"}]", "limit_exceeded",
-	     "params.subs[0].at"},
+	    {"a sub without stiffness", "\"subs\":[{\"name\":\"a\",\"damping\":\"5 N*s/m\"}]",
+	     "missing_field", "params.subs[0].stiffness"},
+	    {"a sub below the bit", "\"subs\":[{\"stiffness\":\"5 MN/m\",\"at\":\"600 m\"}]",
+	     "limit_exceeded", "params.subs[0].at"},
 	    {"a design without operating band",
 	     "\"design\":{\"stiffness_min\":\"1 MN/m\",\"stiffness_max\":\"9 MN/m\","
 	     "\"max_displacement_amplification\":1.3}",
 	     "missing_field", "params.operating"},
 	};
 	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
-		snprintf(body, sizeof body, "{\"kind\":\"shock_absorber\",\"model\":%s,\"params\":{%s,\"frequency\":%s}}",
+		snprintf(body, sizeof body,
+			 "{\"kind\":\"shock_absorber\",\"model\":%s,\"params\":{%s,\"frequency\":%s}}",
 			 T31_PLAIN, bad[i][1], grid);
 		char name[128];
 		snprintf(name, sizeof name, "shock_absorber: %s", bad[i][0]);
@@ -420,10 +442,13 @@ static void shock_tests(void)
 		 "{\"kind\":\"shock_absorber\",\"model\":%s,\"params\":{\"frequency\":{\"min\":\"1 Hz\","
 		 "\"max\":\"5000 Hz\",\"points\":9}}}",
 		 T31_PLAIN);
-	expect_error("shock_absorber: a grid past 1 kHz", 1, 422, "limit_exceeded", "params.frequency.max", body);
+	expect_error("shock_absorber: a grid past 1 kHz", 1, 422, "limit_exceeded", "params.frequency.max",
+		     body);
 	/* 65 subs */
-	size_t off = (size_t)snprintf(body, sizeof body, "{\"kind\":\"shock_absorber\",\"model\":%s,\"params\":"
-				      "{\"frequency\":%s,\"subs\":[", T31_PLAIN, grid);
+	size_t off = (size_t)snprintf(body, sizeof body,
+				      "{\"kind\":\"shock_absorber\",\"model\":%s,\"params\":"
+				      "{\"frequency\":%s,\"subs\":[",
+				      T31_PLAIN, grid);
 	for (int i = 0; i < 65; i++)
 		off += (size_t)snprintf(body + off, sizeof body - off, "%s{\"stiffness\":%d}", i ? "," : "",
 					1000000 + i);
@@ -464,7 +489,8 @@ static double load_fn(void *ctx, double t)
 static int surface_records(int n, double dto, rec_ctx *rc)
 {
 	fem_seg seg[7];
-	static const double ro[7] = {6.0, 4.0, 2.5, 3.0, 4.0, 4.5, 5.5}, len[7] = {5, 5, 200, 200, 50, 40, 30};
+	static const double ro[7] = {6.0, 4.0, 2.5, 3.0, 4.0, 4.5, 5.5},
+			    len[7] = {5, 5, 200, 200, 50, 40, 30};
 	for (int i = 0; i < 7; i++) {
 		double A = M_PI * (pow(ro[i] * IN, 2) - pow(1.4 * IN, 2));
 		seg[i] = (fem_seg){FEM_SEG_BAR, len[i], 210e9 * A, 7800 * A, 100, 0, 0};
@@ -526,10 +552,12 @@ static void surface_tests(void)
 	/* the log in SI, and the same log in kN and mm with the units in its header */
 	size_t cap = (size_t)n * 96 + 256, o1 = 0, o2 = 0;
 	char *si = malloc(cap), *kn = malloc(cap);
-	o1 += (size_t)snprintf(si, cap, "# Table 3.1 string, FEM reference, sine bit force\ntime,hookload,disp\n");
+	o1 += (size_t)snprintf(si, cap,
+			       "# Table 3.1 string, FEM reference, sine bit force\ntime,hookload,disp\n");
 	o2 += (size_t)snprintf(kn, cap, "t [s],hookload [kN],disp [mm]\n");
 	for (int i = 0; i < n; i++) {
-		o1 += (size_t)snprintf(si + o1, cap - o1, "%.6f,%.10g,%.10g\n", i * dto, rc.force[i], rc.disp[i]);
+		o1 += (size_t)snprintf(si + o1, cap - o1, "%.6f,%.10g,%.10g\n", i * dto, rc.force[i],
+				       rc.disp[i]);
 		o2 += (size_t)snprintf(kn + o2, cap - o2, "%.6f,%.10g,%.10g\n", i * dto, rc.force[i] / 1e3,
 				       rc.disp[i] * 1e3);
 	}
@@ -560,11 +588,15 @@ static void surface_tests(void)
 		/* 3 % (the issue's bar): the FEM is converged to ~1e-4 (mesh, step); the identified
 		 * force carries the 1 ms sampling of the records (test_surface.c) */
 		double ef = rms_rel(bf, ftrue, nc), ex = rms_rel(bd, rc.bit_disp, nc);
-		CHECK(ef < 0.03, "identify.surface (%s): bit force within 3 %% RMS of the FEM's (%.2e)", ids[k], ef);
-		CHECK(ex < 0.03, "identify.surface (%s): bit displacement within 3 %% RMS (%.2e)", ids[k], ex);
+		CHECK(ef < 0.03, "identify.surface (%s): bit force within 3 %% RMS of the FEM's (%.2e)",
+		      ids[k], ef);
+		CHECK(ex < 0.03, "identify.surface (%s): bit displacement within 3 %% RMS (%.2e)", ids[k],
+		      ex);
 		double ru = json_number_value(json_object_get(res, "reliable_until_s"));
-		CHECK(ru > T - 0.2 && ru < T - 0.05, "identify.surface: reliable_until_s is the record end less "
-		      "the 0.1 s travel time to the bit (%g)", ru);
+		CHECK(ru > T - 0.2 && ru < T - 0.05,
+		      "identify.surface: reliable_until_s is the record end less "
+		      "the 0.1 s travel time to the bit (%g)",
+		      ru);
 		if (k == 0) {
 			char *txt = json_dumps(res, JSON_COMPACT), *csv = NULL;
 			r = api_result_csv("identify.surface", txt, &csv, &err);
@@ -584,14 +616,17 @@ static void surface_tests(void)
 		memcpy(bare + o, strchr(kn, '\n') + 1, strlen(strchr(kn, '\n') + 1) + 1);
 		write_file("sine-kn-bare", bare);
 		free(bare);
-		int r = run_req(surface_request("sine-kn-bare",
-						"{\"time\":\"t\",\"force\":\"hookload\",\"displacement\":\"disp\","
-						"\"units\":{\"force\":\"kN\",\"displacement\":\"mm\"}}",
-						NULL),
-				&res, &err);
+		int r = run_req(
+		    surface_request("sine-kn-bare",
+				    "{\"time\":\"t\",\"force\":\"hookload\",\"displacement\":\"disp\","
+				    "\"units\":{\"force\":\"kN\",\"displacement\":\"mm\"}}",
+				    NULL),
+		    &res, &err);
 		double ef = r == 0 ? rms_rel(json_object_get(res, "bit_force"), ftrue, nc) : 1;
-		CHECK(r == 0 && ef < 0.03, "identify.surface: channel units in the request (kN, mm) "
-		      "(%s, %.2e)", err.message, ef);
+		CHECK(r == 0 && ef < 0.03,
+		      "identify.surface: channel units in the request (kN, mm) "
+		      "(%s, %.2e)",
+		      err.message, ef);
 		json_decref(res);
 	}
 
@@ -621,7 +656,8 @@ static void surface_tests(void)
 		snprintf(path, sizeof path, "%s/%s", updir, k ? "letters" : "ragged");
 		int r = api_log_inspect(path, &info, &err);
 		CHECK(r != 0 && err.http_status == 422 && strcmp(err.code, "invalid_log") == 0 &&
-			  strstr(err.message, k ? "line 4" : "line 3") && strstr(err.message, k ? "column 2" : "column"),
+			  strstr(err.message, k ? "line 4" : "line 3") &&
+			  strstr(err.message, k ? "column 2" : "column"),
 		      "api_log_inspect: a %s is 422 invalid_log naming line and column (%d %s: %s)",
 		      k ? "non-numeric cell" : "ragged row", err.http_status, err.code, err.message);
 		free(info);
@@ -630,7 +666,8 @@ static void surface_tests(void)
 	json_t *res = NULL;
 	api_error err;
 	int r = run_req(surface_request("ragged", chs3, NULL), &res, &err);
-	CHECK(r == 2 && err.http_status == 422 && strcmp(err.code, "invalid_log") == 0 && strstr(err.message, "line 3"),
+	CHECK(r == 2 && err.http_status == 422 && strcmp(err.code, "invalid_log") == 0 &&
+		  strstr(err.message, "line 3"),
 	      "identify.surface: a ragged row is 422 invalid_log naming line 3 (%d %s: %s)", err.http_status,
 	      err.code, err.message);
 	json_decref(res);
@@ -642,40 +679,50 @@ static void surface_tests(void)
 	json_decref(res);
 	expect_error("identify.surface: a force channel not in the log", 2, 422, "invalid_value",
 		     "params.channels.force",
-		     surface_request("sine-si", "{\"time\":\"time\",\"force\":\"wob\",\"displacement\":\"disp\"}", NULL));
+		     surface_request(
+			 "sine-si", "{\"time\":\"time\",\"force\":\"wob\",\"displacement\":\"disp\"}", NULL));
 	expect_error("identify.surface: a time channel not in the log", 2, 422, "invalid_value",
 		     "params.channels.time",
-		     surface_request("sine-si", "{\"time\":\"clock\",\"force\":\"hookload\",\"displacement\":\"disp\"}",
+		     surface_request("sine-si",
+				     "{\"time\":\"clock\",\"force\":\"hookload\",\"displacement\":\"disp\"}",
 				     NULL));
-	expect_error("identify.surface: a time column that decreases", 2, 422, "invalid_log", "params.channels.time",
-		     surface_request("backwards", chs3, NULL));
+	expect_error("identify.surface: a time column that decreases", 2, 422, "invalid_log",
+		     "params.channels.time", surface_request("backwards", chs3, NULL));
 	expect_error("identify.surface: a time column that steps back", 2, 422, "invalid_log",
 		     "params.channels.time", surface_request("stutter", chs3, NULL));
-	expect_error("identify.surface: one step 5 % off the mean", 2, 422, "invalid_log", "params.channels.time",
-		     surface_request("uneven", chs3, NULL));
+	expect_error("identify.surface: one step 5 % off the mean", 2, 422, "invalid_log",
+		     "params.channels.time", surface_request("uneven", chs3, NULL));
 	r = run_req(surface_request("jitter", chs3, NULL), &res, &err);
 	CHECK(r == 0, "identify.surface: a 0.2 %% sampling jitter is accepted (%s)", err.message);
 	json_decref(res);
-	expect_error("identify.surface: an upload that does not exist", 2, 422, "invalid_value", "params.upload",
-		     surface_request("0123456789abcdef", chs3, NULL));
+	expect_error("identify.surface: an upload that does not exist", 2, 422, "invalid_value",
+		     "params.upload", surface_request("0123456789abcdef", chs3, NULL));
 	expect_error("identify.surface: an upload id with a slash", 1, 422, "invalid_value", "params.upload",
 		     surface_request("../etc", chs3, NULL));
 	expect_error("identify.surface: both displacement and acceleration", 1, 422, "invalid_value",
 		     "params.channels",
-		     surface_request("sine-si", "{\"time\":\"time\",\"force\":\"hookload\",\"displacement\":\"disp\","
-						"\"acceleration\":\"acc\"}", NULL));
+		     surface_request("sine-si",
+				     "{\"time\":\"time\",\"force\":\"hookload\",\"displacement\":\"disp\","
+				     "\"acceleration\":\"acc\"}",
+				     NULL));
 	expect_error("identify.surface: no motion channel", 1, 422, "missing_field", "params.channels",
 		     surface_request("sine-si", "{\"time\":\"time\",\"force\":\"hookload\"}", NULL));
-	expect_error("identify.surface: an unknown channel role", 1, 422, "unknown_field", "params.channels.rpm",
-		     surface_request("sine-si", "{\"time\":\"time\",\"force\":\"hookload\",\"disp"
-						"lacement\":\"disp\",\"rpm\":\"x\"}", NULL));
+	expect_error("identify.surface: an unknown channel role", 1, 422, "unknown_field",
+		     "params.channels.rpm",
+		     surface_request("sine-si",
+				     "{\"time\":\"time\",\"force\":\"hookload\",\"disp"
+				     "lacement\":\"disp\",\"rpm\":\"x\"}",
+				     NULL));
 	expect_error("identify.surface: a force unit of the wrong dimension", 1, 422, "wrong_dimension",
 		     "params.channels.units.force",
-		     surface_request("sine-si", "{\"time\":\"time\",\"force\":\"hookload\",\"displacement\":\"disp\","
-						"\"units\":{\"force\":\"mm\"}}", NULL));
+		     surface_request("sine-si",
+				     "{\"time\":\"time\",\"force\":\"hookload\",\"displacement\":\"disp\","
+				     "\"units\":{\"force\":\"mm\"}}",
+				     NULL));
 	expect_error("identify.surface: a header unit of the wrong dimension", 2, 422, "wrong_dimension",
 		     "params.channels.force",
-		     surface_request("sine-kn", "{\"time\":\"t\",\"force\":\"disp\",\"displacement\":\"hookload\"}",
+		     surface_request("sine-kn",
+				     "{\"time\":\"t\",\"force\":\"disp\",\"displacement\":\"hookload\"}",
 				     NULL));
 	char body[8192];
 	snprintf(body, sizeof body,
@@ -694,8 +741,8 @@ static void surface_tests(void)
 
 static void cleanup(void)
 {
-	static const char *const files[] = {"sine-si", "sine-kn", "sine-kn-bare", "ragged", "letters",
-					    "backwards", "stutter", "uneven", "jitter"};
+	static const char *const files[] = {"sine-si",	 "sine-kn", "sine-kn-bare", "ragged", "letters",
+					    "backwards", "stutter", "uneven",	    "jitter"};
 	char path[512];
 	for (size_t i = 0; i < sizeof files / sizeof files[0]; i++) {
 		snprintf(path, sizeof path, "%s/%s", updir, files[i]);

@@ -328,6 +328,18 @@ static void fem_errors(void)
 	if (rc == 0)
 		api_job_spec_free(&spec);
 
+	/* a contact point on the string, in other units: canonical SI metres */
+	b = fem_body("\"at\":\"24.6063 ft\"," CONTACT_OK, ok_rest);
+	rc = api_job_prepare(b, strlen(b), &spec, &err);
+	json_t *cj = rc == 0 ? json_loads(spec.canonical, 0, NULL) : NULL;
+	double at = num_at(json_object_get(json_object_get(cj, "params"), "contact"), "at", NULL);
+	/* 24.6063 ft = 7.50000024 m, kept to 12 digits */
+	CHECK(rc == 0 && fabs(at - 24.6063 * 0.3048) < 1e-9,
+	      "whirl.fem contact at 24.6063 ft: canonical %.9g m (%s)", at, rc ? err.message : "ok");
+	json_decref(cj);
+	if (rc == 0)
+		api_job_spec_free(&spec);
+
 	expect_error("whirl.fem clearance 0",
 		     fem_body("\"clearance\":\"0 mm\",\"wall_stiffness\":\"5e7 N/m\",\"friction\":0.6,"
 			      "\"disk_radius\":\"100 mm\"",
@@ -339,7 +351,9 @@ static void fem_errors(void)
 			      ok_rest),
 		     422, "invalid_value", "params.contact.clearance");
 	expect_error("whirl.fem contact 12 m down a 9 m string",
-		     fem_body("\"at\":\"12 m\"," CONTACT_OK, ok_rest), 422, "limit_exceeded", "params.contact.at");
+		     fem_body("\"at\":\"12 m\"," CONTACT_OK, ok_rest), 422, "invalid_value", "params.contact.at");
+	expect_error("whirl.fem contact 9.001 m down a 9 m string",
+		     fem_body("\"at\":\"9001 mm\"," CONTACT_OK, ok_rest), 422, "invalid_value", "params.contact.at");
 	expect_error("whirl.fem contact above the top", fem_body("\"at\":\"-0.5 m\"," CONTACT_OK, ok_rest), 422,
 		     "invalid_value", "params.contact.at");
 	expect_error("whirl.fem contact at \"top\"", fem_body("\"at\":\"top\"," CONTACT_OK, ok_rest), 422,

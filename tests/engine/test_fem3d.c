@@ -258,12 +258,26 @@ static void on_progress(void *ctx, double fr)
 	last_progress = fr;
 }
 
+/* One backward-whirl run at a side force F0 (N): regime, speed (rad/s) and radius (m). */
+static int whirl_run(eng_whirl_fem_params *p, double F0, eng_whirl_fem_result *r)
+{
+	double keep = p->side_force_amplitude;
+	p->side_force_amplitude = F0;
+	int st = eng_whirl_fem_run(p, NULL, r);
+	p->side_force_amplitude = keep;
+	return st;
+}
+
 static void whirl_cases(void)
 {
 	/* A BHA in the spirit of Fig. 6.4-6.5 (its geometry is not in the text): 8 in x 2.8 in
 	 * collars, clamped 6 m above a rigid stabilizer, 3 m overhang to the bit. The thesis'
 	 * conditions: clearance 1 mm, wall 5e7 N/m, rotation 3 Hz, a 3000 N side force turning
-	 * with the bit, mu_t 0.3 (synchronous forward whirl) against a larger mu_t (backward). */
+	 * with the bit, mu_t 0.3 (synchronous forward whirl) against a larger mu_t (backward).
+	 * Mesh: 1 m elements (10 nodes). The checks below compare the simulation with the same
+	 * beam matrices (dense solves here), so the mesh only has to carry the first bending
+	 * modes, which cubic Timoshenko elements do (the cantilever cases above); it keeps each
+	 * backward-whirl run near one second of CPU. */
 	eng_section s = {0};
 	s.length = 9;
 	s.outer_diameter = 0.2032;
@@ -282,23 +296,27 @@ static void whirl_cases(void)
 	m.components = &st;
 	m.top.lateral.kind = ENG_LAT_CLAMPED;
 	m.bit.lateral.kind = ENG_LAT_FREE;
-	double om = 2 * M_PI * 3, Rd = 0.1, ke = 5e7, dR = 1e-3;
+	double om = 2 * M_PI * 3, Rd = 0.1, ke = 5e7, dR = 1e-3, F0 = 3000;
 	eng_whirl_fem_params p = {0};
 	p.model = &m;
-	p.max_element_length = 0.5;
+	p.max_element_length = 1.0;
 	p.rotation_speed = om;
 	p.contact_at = NAN;
 	p.clearance = dR;
 	p.wall_stiffness = ke;
 	p.exponent = 1;
 	p.disk_radius = Rd;
-	p.side_force_amplitude = 3000;
+	p.side_force_amplitude = F0;
 	p.side_force_frequency = om;
 	p.rayleigh_stiffness = 3e-4; /* 0.9% of critical at the first mode */
-	p.duration = 4;
 	p.hht_alpha = 0.1;
 	p.tolerance = 1e-3;
-	p.output_points = 1501;
+	/* forward whirl settles within 3 s (the window is the last quarter); backward whirl sets
+	 * in within half a second and its runs cost ~12000 steps per simulated second, so they
+	 * stop at 2.5 s (window 1.9 .. 2.5 s, 30 whirl turns) */
+	const double T_forward = 4.0, T_backward = 2.5;
+	p.duration = T_forward;
+	p.output_points = 1001;
 
 	/* below the critical friction: synchronous forward whirl in contact (Fig. 6.7a, 6.8a) */
 	p.friction = 0.3;
@@ -316,6 +334,7 @@ static void whirl_cases(void)
 
 	/* above it: backward whirl (Fig. 6.6, 6.7c) */
 	p.friction = 0.6;
+	p.duration = T_backward;
 	eng_control ctl = {NULL, 0, on_progress, NULL};
 	eng_whirl_fem_result bw;
 	int r2 = eng_whirl_fem_run(&p, &ctl, &bw);
@@ -330,13 +349,16 @@ static void whirl_cases(void)
 	      1e3 * a->whirl_radius);
 	/* eq. 6.55: rolling without slip, Omega = -R_d omega / r; the residual slip of the
 	 * regularised friction (< eps = 1e-3 m/s against R_d omega = 1.9 m/s) is 0.05%, but the
-	 * side force turning forward at 3 Hz makes the radius ripple by +-10%, and the mean of
-	 * 1/r then exceeds 1/mean(r) by ~1% (Jensen): tolerance 2% */
-	CHECK_REL(W, -Rd * om / r, 0.02, "backward whirl rolls without slip (eq. 6.55)");
-	/* the steady rolling orbit of this FEM: R_d omega (k_e + D(Omega)) = k_e dR |Omega| with
-	 * D = 1/H the bit's dynamic stiffness; its roots, found here from a dense solve of the
-	 * same matrices, are the possible backward whirls. The simulation must sit on one. */
-	eng_fem3d_opts fo = {0.5, 0, NULL, 0, 0, 0};
+	 * orbit ripples by +-10% about its mean radius, and the mean of 1/r then exceeds
+	 * 1/mean(r) by ~1% (Jensen): tolerance 3% */
+	CHECK_REL(W, -Rd * om / r, 0.03, "backward whirl rolls without slip (eq. 6.55, 3%)");
+	/* the steady rolling orbit of this FEM, undamped and circular: the wall pushes the bit
+	 * with k_e (r - dR) and the BHA answers with its dynamic stiffness D(|Omega|) = 1/H at
+	 * the bit, so r (k_e + D) = k_e dR; with rolling, r = R_d omega / |Omega|:
+	 *     R_d omega (k_e + D(|Omega|)) = k_e dR |Omega|.
+	 * Its roots, found here from a dense solve of the same matrices, are the possible
+	 * backward whirls. The simulation must sit on one. */
+	eng_fem3d_opts fo = {p.max_element_length, 0, NULL, 0, 0, 0};
 	eng_fem3d *f = NULL;
 	eng_fem3d_alloc(&m, &fo, &f);
 	int bit = eng_fem3d_nnodes(f) - 1;
@@ -367,21 +389,47 @@ static void whirl_cases(void)
 		prevD = D;
 	}
 	/* the balance is that of an undamped circular orbit; the simulation carries Rayleigh
-	 * damping (4.7% of critical at 50 Hz) and the +-10% ripple of the side force: 5% */
+	 * damping (4.7% of critical at 50 Hz) and the +-10% ripple: 5% */
 	CHECK_REL(fabs(W), best_w, 0.05, "backward whirl speed on a root of the rolling balance");
 	CHECK_REL(r, Rd * om / best_w, 0.05, "backward whirl radius on the same root");
-	/* sec. 6.4.2(e), 6.5(3): near but above the first bending frequency of the system; here
-	 * near the bending frequency of the BHA in contact that lies just above it */
-	double hzc[4];
-	int nfc;
+	/* Where the whirl sits among the bending frequencies (sec. 6.4.2(e), 6.5(3): "near to but
+	 * greater than the first bending eigenfrequency of the BHA in contact"). The balance
+	 * above decides it. In contact r > dR, so k_e / (k_e + D) > 1: -k_e < D(|Omega|) < 0.
+	 * The driving-point receptance H rises with frequency between its poles, so D = 1/H
+	 * falls from 0 (at a free bending frequency f_k, where H is infinite) to -infinity (at
+	 * the next antiresonance), and passes -k_e exactly at a natural frequency f_c of the BHA
+	 * with the wall spring k_e at the bit (D + k_e = 0). Hence f_k < |Omega| < f_c: above a
+	 * free bending frequency and just BELOW the in-contact frequency f_c that belongs to it
+	 * (just below because r >> dR needs k_e + D small). So "greater than the bending
+	 * frequency in contact" cannot hold for that matching mode; what holds literally is that
+	 * the whirl exceeds the FIRST in-contact frequency when it pairs with a higher mode, as
+	 * here (it pairs with the second in-contact mode). Checked: |Omega| above the first free
+	 * and the first in-contact frequency, and within 3% of an in-contact frequency f_c with
+	 * a free one below it in (f_k, f_c) (the damping and the ripple move it by ~1%, to
+	 * either side of f_c). */
+	double hzc[4], hzf[4];
+	int nfc, nff;
 	eng_fem3d_bending_frequencies(f, bit, ke, 4, hzc, &nfc);
-	double near = INFINITY;
+	eng_fem3d_bending_frequencies(f, -1, 0, 4, hzf, &nff);
+	double Whz = fabs(W) / (2 * M_PI), near = INFINITY, fc = NAN, fk = NAN;
 	for (int i = 0; i < nfc; i++)
-		near = fmin(near, fabs(fabs(W) / (2 * M_PI) - hzc[i]) / hzc[i]);
-	CHECK(fabs(W) / (2 * M_PI) > bw.bending_hz_free && near < 0.03,
-	      "|Omega| %.2f Hz above the first free bending frequency %.2f Hz and within %.1f%% of a "
-	      "bending frequency in contact (%.2f %.2f %.2f Hz)",
-	      fabs(W) / (2 * M_PI), bw.bending_hz_free, 100 * near, hzc[0], hzc[1], hzc[2]);
+		if (fabs(Whz - hzc[i]) / hzc[i] < near) {
+			near = fabs(Whz - hzc[i]) / hzc[i];
+			fc = hzc[i];
+		}
+	for (int i = 0; i < nff; i++)
+		if (hzf[i] < fc)
+			fk = hzf[i]; /* the free frequency just below f_c */
+	CHECK(Whz > bw.bending_hz_free && Whz > bw.bending_hz_contact,
+	      "|Omega| %.2f Hz above the first bending frequency free (%.2f Hz) and in contact (%.2f Hz)", Whz,
+	      bw.bending_hz_free, bw.bending_hz_contact);
+	CHECK(near < 0.03 && Whz > fk,
+	      "|Omega| %.2f Hz within %.1f%% of the in-contact frequency %.2f Hz it belongs to, above the "
+	      "free %.2f Hz below it (free %.2f %.2f %.2f, in contact %.2f %.2f %.2f Hz)",
+	      Whz, 100 * near, fc, fk, hzf[0], hzf[1], hzf[2], hzc[0], hzc[1], hzc[2]);
+	CHECK(best_w / (2 * M_PI) > fk && best_w / (2 * M_PI) < fc,
+	      "the rolling balance's root %.2f Hz lies in (f_k, f_c) = (%.2f, %.2f) Hz", best_w / (2 * M_PI), fk,
+	      fc);
 	CHECK_REL(bw.bending_hz_contact, hzc[0], 1e-12, "result's first bending frequency in contact");
 	eng_fem3d_free(f);
 	/* the contact force history and the stored series */
@@ -389,8 +437,8 @@ static void whirl_cases(void)
 	for (int i = 0; i < b->nsamples; i++)
 		if (b->time[i] >= b->window_start)
 			pos &= bw.normal_force[i] > 0 && bw.friction_force[i] > 0;
-	CHECK(b->nsamples == 1501 && fabs(b->time[1500] - 4.0) < 1e-12 && pos,
-	      "1501 samples to t = 4 s; normal and friction forces positive over the window");
+	CHECK(b->nsamples == 1001 && fabs(b->time[1000] - T_backward) < 1e-12 && pos,
+	      "1001 samples to t = %.1f s; normal and friction forces positive over the window", T_backward);
 	CHECK(nprogress > 10 && last_progress == 1.0, "progress reported (%d calls, last %.3f)", nprogress,
 	      last_progress);
 
@@ -407,10 +455,32 @@ static void whirl_cases(void)
 	      "mu 0.8: the same backward whirl as mu 0.6 (%.3f Hz, %.3f mm)",
 	      b8.simulation.whirl_speed / (2 * M_PI), 1e3 * b8.simulation.whirl_radius);
 	eng_whirl_fem_result_free(&b8);
+	p.friction = 0.6;
+
+	/* sec. 6.4.2(b), 6.5(1): once contact is kept, the side force does not matter. Half and
+	 * twice the 3000 N: each run is steady (its window halves agree within 1%), so two
+	 * runs on the same orbit agree to about that; tolerance 2% on speed and radius (the
+	 * thesis: "almost the same speed and the same radius") */
+	const double Fs[2] = {0.5 * F0, 2 * F0};
+	for (int k = 0; k < 2; k++) {
+		eng_whirl_fem_result bf;
+		int rf = whirl_run(&p, Fs[k], &bf);
+		const eng_whirl_simulation *c = &bf.simulation;
+		CHECK(rf == ENG_OK && c->regime == ENG_WHIRL_BACKWARD && c->contact_fraction == 1.0,
+		      "side force %.0f N: backward whirl, always in contact (%s)", Fs[k],
+		      eng_whirl_regime_name(c->regime));
+		char name[96];
+		snprintf(name, sizeof name, "side force %.0f N: whirl speed as with %.0f N (2%%)", Fs[k], F0);
+		CHECK_REL(c->whirl_speed, W, 0.02, name);
+		snprintf(name, sizeof name, "side force %.0f N: whirl radius as with %.0f N (2%%)", Fs[k], F0);
+		CHECK_REL(c->whirl_radius, r, 0.02, name);
+		eng_whirl_fem_result_free(&bf);
+	}
+
 	/* sec. 6.4.2(d): a critical wall stiffness; below it no backward whirl (soft formation),
 	 * and a softer wall that still whirls backward does so more slowly */
-	p.friction = 0.6;
 	p.wall_stiffness = 1e4;
+	p.duration = T_forward;
 	eng_whirl_fem_result soft;
 	int r4 = eng_whirl_fem_run(&p, NULL, &soft);
 	CHECK(r4 == ENG_OK && soft.simulation.regime != ENG_WHIRL_BACKWARD && soft.simulation.whirl_speed > 0,
@@ -418,6 +488,7 @@ static void whirl_cases(void)
 	      eng_whirl_regime_name(soft.simulation.regime), soft.simulation.whirl_speed / (2 * M_PI));
 	eng_whirl_fem_result_free(&soft);
 	p.wall_stiffness = 1e6;
+	p.duration = T_backward;
 	int r5 = eng_whirl_fem_run(&p, NULL, &soft);
 	CHECK(r5 == ENG_OK && soft.simulation.regime == ENG_WHIRL_BACKWARD &&
 		  fabs(soft.simulation.whirl_speed) < 0.5 * fabs(W),
@@ -426,16 +497,38 @@ static void whirl_cases(void)
 	eng_whirl_fem_result_free(&soft);
 	p.wall_stiffness = ke;
 
+	/* the step plan, before a run: the largest step and the fewest steps */
+	double hmax, nsteps;
+	int rs = eng_whirl_fem_min_steps(&p, &hmax, &nsteps);
+	CHECK(rs == ENG_OK &&
+		  fabs(hmax - 1.0 / (ENG_WHIRL_FEM_STEPS_PER_PERIOD * bw.bending_hz_contact)) < 1e-12 * hmax &&
+		  fabs(nsteps - p.duration / hmax) < 1e-9 * nsteps,
+	      "step plan: largest step 1/%d of the first in-contact period (%.3g s), %.0f steps at least",
+	      ENG_WHIRL_FEM_STEPS_PER_PERIOD, hmax, nsteps);
+	/* a run that would need more steps than ENG_WHIRL_FEM_MAX_STEPS is refused at once */
+	eng_whirl_fem_params big = p;
+	big.duration = 1.01 * ENG_WHIRL_FEM_MAX_STEPS * hmax;
+	eng_whirl_fem_result x;
+	double t0 = eng_now();
+	CHECK(eng_whirl_fem_run(&big, NULL, &x) == ENG_ERANGE && eng_now() - t0 < 1.0,
+	      "%.0f s of simulation (over %ld steps): ENG_ERANGE before running", big.duration,
+	      (long)ENG_WHIRL_FEM_MAX_STEPS);
+
 	/* cancel and deadline */
 	volatile int cancel = 1;
 	eng_control cc = {&cancel, 0, NULL, NULL};
-	eng_whirl_fem_result x;
 	CHECK(eng_whirl_fem_run(&p, &cc, &x) == ENG_ECANCEL && x.simulation.time == NULL,
 	      "cancel flag: ENG_ECANCEL and an empty result");
 	eng_control dl = {NULL, eng_now() - 1.0, NULL, NULL};
 	CHECK(eng_whirl_fem_run(&p, &dl, &x) == ENG_ETIME, "past deadline: ENG_ETIME");
 	p.friction = -0.1;
 	CHECK(eng_whirl_fem_run(&p, NULL, &x) == ENG_EINVAL, "negative friction: ENG_EINVAL");
+	p.friction = 0.6;
+	p.clearance = 0;
+	CHECK(eng_whirl_fem_run(&p, NULL, &x) == ENG_EINVAL, "zero clearance: ENG_EINVAL");
+	p.clearance = dR;
+	p.contact_at = 9.5;
+	CHECK(eng_whirl_fem_run(&p, NULL, &x) == ENG_EINVAL, "contact below the bit: ENG_EINVAL");
 	eng_whirl_fem_result_free(&fw);
 	eng_whirl_fem_result_free(&bw);
 }

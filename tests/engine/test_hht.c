@@ -1,6 +1,8 @@
 /* tests/engine/test_hht.c: the HHT-alpha integrator (engine/hht.c): second-order accuracy on a
  * damped SDOF and on a small FEM beam against their exact solutions, the spectral radius at
  * infinity (1 - alpha)/(1 + alpha) of the thesis' alpha (eq. 6.5, alpha in [0, 1/3]), the
+ * numerical damping on an undamped oscillator (exact: none) against the roots of the method's
+ * amplification matrix written here, energy conserved with alpha = 0 on an undamped beam, the
  * adaptive step control, banded cost O(nodes) per step, and the cancel flag. */
 #include "check.h"
 #include "fem3d.h"
@@ -297,6 +299,261 @@ static void nonlinear_case(void)
 	      nst[0]);
 }
 
+/* ---- numerical damping on an undamped oscillator, against the exact solution ------------- */
+
+/* The amplification matrix of one HHT step on x'' + w^2 x = 0, written here from eq. 6.4-6.5
+ * (not from hht.c): the unknowns (q1, v1, a1) solve
+ *     q1 - beta h^2 a1 = q0 + h v0 + (1/2 - beta) h^2 a0
+ *     v1 - gamma h a1  = v0 + (1 - gamma) h a0
+ *     a1 + (1 - alpha) w^2 q1 = -alpha w^2 q0
+ * for each unit (q0, v0, a0). Returns the principal root's modulus and argument. */
+static void hht_principal_root(double alpha, double wh, double *mod, double *arg)
+{
+	double h = 1.0, w2 = wh * wh, ga = 0.5 + alpha, be = 0.25 * (1 + alpha) * (1 + alpha);
+	double A[9];
+	for (int j = 0; j < 3; j++) {
+		double s0[3] = {j == 0, j == 1, j == 2};
+		double L[9] = {1, 0, (1 - alpha) * w2, 0, 1, 0, -be * h * h, -ga * h, 1}; /* column-major */
+		double rhs[3] = {s0[0] + h * s0[1] + (0.5 - be) * h * h * s0[2], s0[1] + (1 - ga) * h * s0[2],
+				 -alpha * w2 * s0[0]};
+		lapack_int ip[3];
+		LAPACKE_dgesv(LAPACK_COL_MAJOR, 3, 1, L, 3, ip, rhs, 3);
+		for (int i = 0; i < 3; i++)
+			A[i + 3 * j] = rhs[i];
+	}
+	double wr[3], wi[3];
+	LAPACKE_dgeev(LAPACK_COL_MAJOR, 'N', 'N', 3, A, 3, wr, wi, NULL, 1, NULL, 1);
+	*mod = NAN;
+	*arg = NAN;
+	for (int i = 0; i < 3; i++)
+		if (wi[i] > 0) {
+			*mod = hypot(wr[i], wi[i]);
+			*arg = atan2(wi[i], wr[i]);
+		}
+}
+
+typedef struct {
+	double w2;
+	long n, cap;
+	double *E; /* energy after each step */
+} energy_log;
+
+static int log_sdof_energy(void *ctx, const eng_hht_point *p0, const eng_hht_point *p1)
+{
+	energy_log *l = ctx;
+	if (l->n < l->cap)
+		l->E[l->n++] = 0.5 * (p1->v[0] * p1->v[0] + l->w2 * p1->q[0] * p1->q[0]);
+	return ENG_OK;
+}
+
+/* Mean energy over steps [k0, k0 + len). */
+static double mean_energy(const energy_log *l, long k0, long len)
+{
+	double s = 0;
+	for (long k = k0; k < k0 + len; k++)
+		s += l->E[k];
+	return s / (double)len;
+}
+
+/* Fixed-step HHT on x'' + w^2 x = 0 from x = 1, v = 0 (exact: E = w^2/2 forever). Returns the
+ * measured decay of the cycle-averaged energy per step, ln(E2/E1) / (2 D) (the log of the
+ * amplitude ratio per step), from two windows of ~10 periods D steps apart. */
+static double sdof_decay(double alpha, double wh, double *endrel)
+{
+	double w = 2 * M_PI * 2.37, h = wh / w;
+	long per = lround(2 * M_PI / wh), len = 10 * per, k1 = 4 * per, D = 150 * per, N = k1 + D + len;
+	energy_log l = {w * w, 0, N, malloc(sizeof(double) * (size_t)N)};
+	sdof s = {w * w, 0};
+	eng_band M;
+	eng_band_alloc(&M, 1, 0, 0);
+	eng_band_add(&M, 0, 0, 1.0);
+	eng_hht_work *wk = eng_hht_work_alloc(1, 0, 0);
+	eng_hht_opts o = eng_hht_opts_default();
+	o.alpha = alpha;
+	o.h0 = h;
+	o.adaptive = 0;
+	/* Newton: |dq| <= 1e-6 atol = 1e-14 (x ~ 1): met at the second iteration of this linear
+	 * problem, so every step is taken at h (checked below) */
+	o.atol = 1e-8;
+	o.rtol = 0;
+	o.newton_tol = 1e-6;
+	double q = 1, v = 0;
+	eng_hht_stats st;
+	int r = eng_hht_run(sdof_f, &s, &M, NULL, 0, N * h, &q, &v, NULL, &o, wk, log_sdof_energy, &l, NULL,
+			    &st);
+	double d = NAN;
+	if (r == ENG_OK && l.n >= N && st.nreject == 0 && st.nfail == 0 && labs(st.naccept - N) <= 1) {
+		d = log(mean_energy(&l, k1 + D, len) / mean_energy(&l, k1, len)) / (2.0 * D);
+		*endrel = l.E[N - 1] / (0.5 * w * w) - 1;
+	}
+	free(l.E);
+	eng_hht_work_free(wk);
+	eng_band_free(&M);
+	return d;
+}
+
+static void numerical_damping(void)
+{
+	for (int a = 0; a < 3; a++) {
+		double alpha = a == 0 ? 0.0 : a == 1 ? 0.1 : 1.0 / 3.0;
+		double dec[2], pred[2];
+		for (int k = 0; k < 2; k++) {
+			double wh = k == 0 ? 0.4 : 0.2, mod, arg, endrel = NAN;
+			hht_principal_root(alpha, wh, &mod, &arg);
+			dec[k] = sdof_decay(alpha, wh, &endrel);
+			pred[k] = log(mod);
+			if (a == 0) {
+				/* alpha = 0 is the trapezoidal rule: |lambda| = 1 and the energy of the
+				 * exact solution is kept to round-off over the 160 periods (1e-10) */
+				CHECK(fabs(pred[k]) < 1e-14 && fabs(dec[k]) < 1e-12 && fabs(endrel) < 1e-10,
+				      "alpha 0, omega h %.1f: no numerical damping (|lambda| - 1 = %.1e, measured "
+				      "decay %.1e per step, energy after 160 periods %+.1e of the exact)",
+				      wh, mod - 1, dec[k], endrel);
+			} else {
+				/* the windows average the energy over 10 periods, which leaves ~1e-4 of
+				 * its in-cycle ripple against a decay of 2 D |ln lambda| >= 0.05: 1% */
+				char name[120];
+				snprintf(name, sizeof name,
+					 "alpha %.3f, omega h %.1f: energy decay per step = ln|lambda| of eq. 6.4-6.5 "
+					 "(xi %.2e)",
+					 alpha, wh, -pred[k] / arg);
+				CHECK_REL(dec[k], pred[k], 0.01, name);
+			}
+		}
+		if (a > 0)
+			/* the damping of the low modes vanishes fast with the step: ln|lambda| per step
+			 * is O((omega h)^4) (a damping ratio O((omega h)^3)), so halving omega h divides
+			 * it by about 16 (15.0 from the roots above at these omega h); the method stays
+			 * second order because this is below its O(h^3) local error */
+			CHECK(dec[0] / dec[1] > 13 && dec[0] / dec[1] < 17 &&
+				  fabs(dec[0] / dec[1] - pred[0] / pred[1]) < 0.01 * pred[0] / pred[1],
+			      "alpha %.3f: numerical damping per step falls %.2f times for omega h / 2 (roots: "
+			      "%.2f; fourth order in omega h: 16)",
+			      alpha, dec[0] / dec[1], pred[0] / pred[1]);
+	}
+}
+
+/* ---- energy of an undamped FEM beam in free vibration -------------------------------------- */
+typedef struct {
+	const eng_fem3d *f;
+	double *tmp;
+	double E0, worst, last;
+} beam_energy;
+
+static double energy_of(const eng_fem3d *f, const double *q, const double *v, double *tmp)
+{
+	int n = eng_fem3d_ndof(f);
+	double e = 0;
+	eng_band_mv(eng_fem3d_mass(f), v, tmp);
+	for (int i = 0; i < n; i++)
+		e += 0.5 * v[i] * tmp[i];
+	eng_band_mv(eng_fem3d_stiffness(f), q, tmp);
+	for (int i = 0; i < n; i++)
+		e += 0.5 * q[i] * tmp[i];
+	return e;
+}
+
+static int log_beam_energy(void *ctx, const eng_hht_point *p0, const eng_hht_point *p1)
+{
+	beam_energy *b = ctx;
+	b->last = energy_of(b->f, p1->q, p1->v, b->tmp);
+	b->worst = fmax(b->worst, fabs(b->last / b->E0 - 1));
+	return ENG_OK;
+}
+
+static int beam_free_f(void *ctx, double t, const double *q, const double *v, double *f, double ck, double cc,
+		       eng_band *S)
+{
+	const eng_fem3d *fe = ctx;
+	eng_band_mv(eng_fem3d_stiffness(fe), q, f);
+	if (S)
+		eng_band_axpy(S, ck, eng_fem3d_stiffness(fe));
+	return ENG_OK;
+}
+
+static void beam_energy_case(void)
+{
+	eng_section s;
+	eng_model m;
+	beam_model(&s, &m, 9.3);
+	eng_fem3d_opts fo = {9.3 / 8, 0, NULL, 0, 0, 0};
+	eng_fem3d *f = NULL;
+	eng_fem3d_alloc(&m, &fo, &f);
+	int n = eng_fem3d_ndof(f), nf = 0, tip = 6 * (eng_fem3d_nnodes(f) - 1);
+	double cmax = 0;
+	for (int i = 0; i < n; i++)
+		for (int j = 0; j < n; j++)
+			cmax = fmax(cmax, fabs(eng_band_get(eng_fem3d_damping(f), i, j)));
+	CHECK(cmax == 0.0, "undamped beam: no damping matrix");
+	/* start from the static deflection under a tip load (dense solve on the free dofs): every
+	 * bending mode carries energy, the highest ones with omega h up to ~50 */
+	const unsigned char *fx = eng_fem3d_fixed(f);
+	int *map = malloc(sizeof(int) * n);
+	for (int i = 0; i < n; i++)
+		if (!fx[i])
+			map[nf++] = i;
+	double *K = malloc(sizeof(double) * nf * nf), *rhs = calloc(nf, sizeof(double));
+	lapack_int *ip = malloc(sizeof(lapack_int) * nf);
+	for (int j = 0; j < nf; j++) {
+		for (int i = 0; i < nf; i++)
+			K[i + nf * j] = eng_band_get(eng_fem3d_stiffness(f), map[i], map[j]);
+		if (map[j] == tip)
+			rhs[j] = 1234.5;
+	}
+	LAPACKE_dgesv(LAPACK_COL_MAJOR, nf, 1, K, nf, ip, rhs, nf);
+	double *q0 = calloc(n, sizeof(double)), *q = malloc(sizeof(double) * n), *v = malloc(sizeof(double) * n);
+	for (int i = 0; i < nf; i++)
+		q0[map[i]] = rhs[i];
+	eng_hht_work *w = eng_hht_work_alloc(n, ENG_FEM3D_BAND, ENG_FEM3D_BAND);
+	double *tmp = malloc(sizeof(double) * n);
+	double lost[2] = {0, 0};
+	for (int a = 0; a < 3; a++) {
+		double alpha = a == 0 ? 0.0 : a == 1 ? 0.1 : 1.0 / 3.0;
+		memcpy(q, q0, sizeof(double) * n);
+		memset(v, 0, sizeof(double) * n);
+		beam_energy be = {f, tmp, 0, 0, 0};
+		be.E0 = energy_of(f, q, v, tmp);
+		eng_hht_opts o = eng_hht_opts_default();
+		o.alpha = alpha;
+		o.h0 = 1e-3;
+		o.adaptive = 0;
+		/* Newton: |dq| <= 1e-6 atol = 1e-14 m against a 3e-2 m tip deflection */
+		o.atol = 1e-8;
+		o.rtol = 0;
+		o.newton_tol = 1e-6;
+		eng_hht_stats st;
+		int r = eng_hht_run(beam_free_f, f, eng_fem3d_mass(f), fx, 0, 2.0, q, v, NULL, &o, w, log_beam_energy,
+				    &be, NULL, &st);
+		if (st.nfail || st.nreject || labs(st.naccept - 2000) > 1)
+			r = ENG_EMAXITER; /* the step must stay at h */
+		if (a == 0)
+			/* the trapezoidal rule conserves q'Kq/2 + v'Mv/2 of a linear undamped system
+			 * exactly; Newton converges in one iteration on a linear system, so what is left
+			 * is round-off over 2000 steps: 1e-10 */
+			CHECK(r == ENG_OK && be.worst < 1e-10,
+			      "alpha 0: undamped beam energy conserved over 2000 steps (worst drift %.1e, tol "
+			      "1e-10)",
+			      be.worst);
+		else {
+			lost[a - 1] = 1 - be.last / be.E0;
+			CHECK(r == ENG_OK && lost[a - 1] > 0 && be.worst < 0.1,
+			      "alpha %.3f: the beam loses %.2e of its energy (the high modes are damped)", alpha,
+			      lost[a - 1]);
+		}
+	}
+	CHECK(lost[1] > lost[0], "alpha 1/3 dissipates more than alpha 0.1 (%.2e > %.2e)", lost[1], lost[0]);
+	free(map);
+	free(K);
+	free(rhs);
+	free(ip);
+	free(q0);
+	free(q);
+	free(v);
+	free(tmp);
+	eng_hht_work_free(w);
+	eng_fem3d_free(f);
+}
+
 int main(void)
 {
 	/* ---- SDOF: second order for every alpha ------------------------------------------ */
@@ -394,6 +651,8 @@ int main(void)
 		eng_fem3d_free(f1);
 		eng_fem3d_free(f2);
 	}
+	numerical_damping();
+	beam_energy_case();
 	nonlinear_case();
 	return check_done();
 }

@@ -188,6 +188,10 @@ int main(void)
 	/* torsional: a 1 kN m torque at 1.3 Hz, between the 2nd and 3rd natural frequencies */
 	eng_excitation tq = {.kind = ENG_EXC_SINE, .amplitude = 1e3, .frequency = 1.3};
 	surface_case("torsional sine 1 kN m", ENG_FIELD_TORSIONAL, &tq, 10.0);
+	/* and a triangle torque (the torsional Fig. 3.6): its odd harmonics up to the 9th (12 Hz)
+	 * lie past the 3rd torsional mode */
+	eng_excitation tqt = {.kind = ENG_EXC_TRIANGLE, .amplitude = 1e3, .frequency = 1.3};
+	surface_case("torsional triangle 1 kN m", ENG_FIELD_TORSIONAL, &tqt, 10.0);
 
 	/* guards: a sensor at the bit has nothing below it */
 	eng_model m = table31();

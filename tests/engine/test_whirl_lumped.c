@@ -179,7 +179,7 @@ static void test_case_simulations(void)
 	 * M r Omega^2 = 11.5 kN, it turns at omega - Omega relative to the orbit, so its mean
 	 * effect is of second order, (0.087)^2 < 1%. */
 	const double mus[2] = {0.3, 0.5};
-	double Wsim[2] = {0, 0};
+	double Wsim[2] = {0, 0}, Rsim[2] = {0, 0};
 	for (int c = 0; c < 2; c++) {
 		eng_whirl_lumped_params p = case_params(mus[c], 0.4);
 		eng_whirl_lumped_result r;
@@ -205,12 +205,17 @@ static void test_case_simulations(void)
 		      mus[c], sm->radius_min * 1e3);
 		CHECK(el < 2.0, "mu=%.1f: a 20 s simulation takes %.3f s (< 2 s)", mus[c], el);
 		Wsim[c] = sm->whirl_speed;
+		Rsim[c] = sm->whirl_radius;
 		eng_whirl_lumped_result_free(&r);
 	}
 	/* sec. 5.3.4 (1): once initiated the whirl does not depend on the friction; the two
 	 * runs differ only by the regularised slip (~1e-3 R_b omega) */
 	CHECK_REL(Wsim[1], Wsim[0], 1e-3,
 		  "backward whirl speed independent of friction (mu 0.5 vs 0.3)");
+	/* the radius follows from the rolling condition r = R_b omega / |Omega| (eq. 5.36), so
+	 * the same 1e-3 holds for it */
+	CHECK_REL(Rsim[1], Rsim[0], 1e-3,
+		  "backward whirl radius independent of friction (mu 0.5 vs 0.3)");
 
 	/* mu = 0.1 (Fig. 5.11a): synchronous forward whirl inside the clearance, the linear
 	 * steady response F_u / |K - M omega^2 + i C omega| = 4.85 mm (the start-up transient
@@ -273,6 +278,9 @@ static void test_sweeps(void)
 	eng_whirl_lumped_result_free(&lr);
 	p.friction = mc - 0.002;
 	s = eng_whirl_lumped_run(&p, NULL, &lr);
+	/* just below the switch the start-up transient outlasts the 20 s run (regime none: the
+	 * window's halves differ); well below it (mu 0.2, the sweep above) the motion settles to
+	 * synchronous forward whirl. So the check here is only: not backward. */
 	int below = s == ENG_OK && lr.simulation.regime != ENG_WHIRL_BACKWARD;
 	eng_whirl_lumped_result_free(&lr);
 	CHECK(above && below, "critical friction: backward just above it, not backward just below");
