@@ -20,14 +20,31 @@
 #include "lateral.h"
 #include "units.h"
 
-/* Limits of these kinds (to move to api/limits.h): */
+/* ---- Limits of the lateral kinds ---------------------------------------------------------
+ * All caps of modal.lateral, campbell.lateral and buckling in one block, each with why. They
+ * stay here (not in api/limits.h, a shared header) because no other kind uses them; the
+ * generic caps (modes, shape points, shape values) come from api/limits.h. */
 #define LAT_MAX_RPM		   3000.0 /* drilling runs at 60-400 rpm; turbines and tests above */
 #define LAT_MAX_FREQUENCY_HZ	   500.0  /* BHA lateral modes of interest lie below 50 Hz */
 #define LAT_MAX_FORCE_N		   1e8	  /* 10 000 t: beyond any rig */
 #define LAT_MAX_SWEEP_POINTS	   200	  /* points of a Campbell sweep */
 #define LAT_MAX_CAMPBELL_MODES	   40	  /* curves per Campbell diagram */
 #define LAT_DEFAULT_CAMPBELL_SHAPE 41	  /* shape samples for the MAC tracking */
+#define LAT_MAX_CAMPBELL_SHAPE	   501	  /* MAC samples: 12 per wavelength of the 40th mode */
 #define LAT_MAX_LOADS		   50	  /* critical loads per buckling job */
+/* curvature radius >= 10 outer diameters: a tighter bend strains the section past 5 % (far
+ * beyond yield) and leaves the slender curved-beam theory of App. C (R >> section) */
+#define LAT_MIN_RADIUS_DIAMETERS 10.0
+/* Cost model (api_*_cost, seconds on one core), measured on the 2-core build machine, Dec
+ * 2026, through api_job_run on the Table 4.1 BHA: 10 modes 8 ms (uniform) and 18 ms
+ * (distributed WOB, ~210 nodes); a 41-speed Campbell 84 ms (0.73 s distributed); 20 critical
+ * loads under the own weight 65 ms. The constants overestimate each of these by 2-11x, a
+ * margin for a loaded machine (measured times there were up to 2.5x longer). */
+#define LAT_COST_JOB	    1e-3 /* parse, chain build, result */
+#define LAT_COST_MODE	    1e-3 /* per mode and whirl direction: bracketing, refinement */
+#define LAT_COST_MODE_NODE  4e-5 /* ... and per chain node of each of those counts */
+#define LAT_COST_SHAPE_NODE 1e-5 /* per mode and shape chain node: recovery */
+/* ----------------------------------------------------------------------------------------- */
 
 static const char *const AXIAL_LOADS[] = {"uniform", "distributed", NULL};
 
@@ -263,17 +280,42 @@ static int oom_error(const api_kind *k, api_error *err)
 	return -1;
 }
 
-/* Engine status to a message a drilling engineer can act on. */
-static void lateral_engine_error(const api_kind *k, int st, api_error *err)
+/* Engine status to a message a drilling engineer can act on; wob_path names the parameter
+ * that set the compression (params.wob, or params.to of a WOB sweep). */
+static void lateral_engine_error(const api_kind *k, int st, const char *wob_path, api_error *err)
 {
 	if (st == ENG_EUNSUPPORTED)
-		api_error_set(err, 422, "invalid_value", "params.wob",
+		api_error_set(err, 422, "invalid_value", wob_path,
 			      "%s: the BHA is buckled under this WOB (its static lateral stiffness "
-			      "is not positive): lower params.wob, or find its critical loads with "
-			      "the buckling kind",
-			      k->name);
+			      "is not positive): lower %s below the first critical load, which the "
+			      "buckling kind finds",
+			      k->name, wob_path);
 	else
 		api_error_engine(err, st, k->name);
+}
+
+/* The curvature radius (App. C) against the sections it bends (modal and Campbell kinds). */
+static int check_curvature(const api_kind *k, const api_model *model, api_error *err)
+{
+	const eng_model *m = &model->m;
+	if (!m->curvature.present)
+		return 0;
+	double R = eng_lateral_radius(m), dmax = 0;
+	int imax = 0;
+	for (int i = 0; i < m->nsections; i++)
+		if (m->sections[i].outer_diameter > dmax) {
+			dmax = m->sections[i].outer_diameter;
+			imax = i;
+		}
+	if (R >= LAT_MIN_RADIUS_DIAMETERS * dmax)
+		return 0;
+	api_error_set(err, 422, "invalid_value",
+		      m->curvature.radius > 0 ? "model.curvature.radius" : "model.curvature.ratio",
+		      "%s: the radius of curvature (%.6g m) must be at least %g outer diameters of "
+		      "model.sections[%d] (%.6g m): a bend that tight is not a slender curved beam "
+		      "(App. C) and strains the steel far past yield",
+		      k->name, R, LAT_MIN_RADIUS_DIAMETERS, imax, LAT_MIN_RADIUS_DIAMETERS * dmax);
+	return -1;
 }
 
 static double model_nodes(const api_model *model, int distributed)
@@ -318,6 +360,8 @@ int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const
 		api_path_pop(&p, old);
 		return -1;
 	}
+	if (check_curvature(k, model, err) != 0)
+		return -1;
 	if (model->m.curvature.present && rpm != 0) {
 		size_t old = api_path_key(&p, "rpm");
 		api_error_set(err, 422, "invalid_value", p.s,
@@ -368,7 +412,7 @@ int api_modal_lateral_run(const api_kind *k, const api_model *model, const json_
 	lateral_params_from(canon, model, &lp);
 	st = eng_modal_lateral(&model->m, &lp, ctl, &r, &wh);
 	if (st != ENG_OK) {
-		lateral_engine_error(k, st, err);
+		lateral_engine_error(k, st, "params.wob", err);
 		goto out;
 	}
 	if (!(modes = json_array()))
@@ -437,13 +481,10 @@ int api_modal_lateral_csv(const api_kind *k, const json_t *result, api_buf *b, a
 	return 0;
 }
 
-/* Model of the work (seconds, one core): per mode and whirl direction a Wittrick-Williams
- * bracketing and refinement over the chain (a few hundred counts, each linear in the nodes
- * at ~5e-6 s per node on the 2-core build machine, Dec 2026: 1.5e-3 s per mode and node;
- * measured 1.25 s for 4 critical loads of a 213-node distributed-load chain), plus the
- * shape recovery (a chain with the sample points as nodes). Factor 2 of margin. */
-#define LAT_COST_MODE_NODE  3e-3
-#define LAT_COST_SHAPE_NODE 2e-5
+/* Model of the work (seconds, one core), constants in the block at the top: per mode and
+ * whirl direction a Wittrick-Williams bracketing and refinement over the chain (a fixed part
+ * and a part linear in the nodes), plus the shape recovery (a chain with the sample points as
+ * nodes). */
 double api_modal_lateral_cost(const api_kind *k, const api_model *model, const json_t *canon)
 {
 	int dist = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0;
@@ -452,7 +493,7 @@ double api_modal_lateral_cost(const api_kind *k, const api_model *model, const j
 	double points = (double)json_integer_value(json_object_get(canon, "shape_points"));
 	double dirs = json_number_value(json_object_get(canon, "rpm")) != 0 ? 2.0 : 1.0;
 	(void)k;
-	return 1e-3 + dirs * modes * nodes * LAT_COST_MODE_NODE +
+	return LAT_COST_JOB + dirs * modes * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
 	       modes * (nodes + points) * LAT_COST_SHAPE_NODE;
 }
 
@@ -489,7 +530,8 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 	if (get_enum(params, "sweep", sweeps, 0, &p, &sweep, err) != 0 ||
 	    api_get_int(params, "points", 21, 2, LAT_MAX_SWEEP_POINTS, &p, &points, err) != 0 ||
 	    api_get_int(params, "modes", 6, 1, LAT_MAX_CAMPBELL_MODES, &p, &modes, err) != 0 ||
-	    api_get_int(params, "shape_points", LAT_DEFAULT_CAMPBELL_SHAPE, 5, 501, &p, &spts, err) != 0 ||
+	    api_get_int(params, "shape_points", LAT_DEFAULT_CAMPBELL_SHAPE, 5, LAT_MAX_CAMPBELL_SHAPE, &p,
+			&spts, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
 	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob, err) !=
 		0 ||
@@ -505,6 +547,8 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 				err) != 0) {
 		return -1;
 	}
+	if (check_curvature(k, model, err) != 0)
+		return -1;
 	if (model->m.curvature.present && (sweep == 0 ? (from != 0 || to != 0) : rpm != 0)) {
 		api_error_set(err, 422, "invalid_value", "model.curvature",
 			      "%s: the curved BHA is analysed in its plane without rotation (thesis "
@@ -550,7 +594,7 @@ int api_campbell_lateral_run(const api_kind *k, const api_model *model, const js
 	int st =
 	    eng_campbell_lateral(&model->m, &lp, rpm_sweep ? ENG_SWEEP_RPM : ENG_SWEEP_WOB, vals, n, ctl, &c);
 	if (st != ENG_OK) {
-		lateral_engine_error(k, st, err);
+		lateral_engine_error(k, st, rpm_sweep ? "params.wob" : "params.to", err);
 		goto out;
 	}
 	if (!(curves = json_array()))
@@ -640,8 +684,9 @@ double api_campbell_lateral_cost(const api_kind *k, const api_model *model, cons
 	double pts = (double)json_integer_value(json_object_get(canon, "points"));
 	double spts = (double)json_integer_value(json_object_get(canon, "shape_points"));
 	(void)k;
-	return 1e-3 + pts * ((rpm ? 2.0 : 1.0) * modes * nodes * LAT_COST_MODE_NODE +
-			     modes * (nodes + spts) * LAT_COST_SHAPE_NODE);
+	double dirs = rpm ? 2.0 : 1.0;
+	return LAT_COST_JOB + pts * (dirs * modes * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
+				     modes * (nodes + spts) * LAT_COST_SHAPE_NODE);
 }
 
 /* ---- buckling ---------------------------------------------------------------------------- */
@@ -798,8 +843,9 @@ int api_buckling_csv(const api_kind *k, const json_t *result, api_buf *b, api_er
 }
 
 /* Fixed geometry: a WW root search per load, as a mode. eq. 4.21: a bisection of the count
- * (about 50 counts per load, each rebuilding the chain): measured no dearer (0.6 s for 4
- * loads of a 200-node chain). Shapes: a chain with the sample points. */
+ * (about 50 counts per load, each rebuilding the chain): measured no dearer (47 ms against
+ * 33 ms for 4 loads of the Table 4.1 BHA under its weight). Shapes: a chain with the sample
+ * points. */
 double api_buckling_cost(const api_kind *k, const api_model *model, const json_t *canon)
 {
 	int dist = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0;
@@ -807,5 +853,6 @@ double api_buckling_cost(const api_kind *k, const api_model *model, const json_t
 	double loads = (double)json_integer_value(json_object_get(canon, "loads"));
 	double pts = (double)json_integer_value(json_object_get(canon, "shape_points"));
 	(void)k;
-	return 1e-3 + loads * nodes * LAT_COST_MODE_NODE + loads * (nodes + pts) * LAT_COST_SHAPE_NODE;
+	return LAT_COST_JOB + loads * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
+	       loads * (nodes + pts) * LAT_COST_SHAPE_NODE;
 }

@@ -35,6 +35,19 @@ static beam_par beam_params(const eng_beam *b, eng_cplx z)
 	return p;
 }
 
+/* 1/z by Smith's scaling (no overflow for any finite z != 0): C's complex division calls a
+ * library routine on every quotient, which showed in the profile of the counts. */
+static eng_cplx crecip(eng_cplx z)
+{
+	double a = creal(z), b = cimag(z);
+	if (fabs(a) >= fabs(b)) {
+		double t = b / a, d = a + b * t;
+		return CMPLX(1.0 / d, -t / d);
+	}
+	double t = a / b, d = b + a * t;
+	return CMPLX(t / d, -1.0 / d);
+}
+
 /* The 4x4 state matrix A (column-major) of y' = A y, y = [w, psi, S, M] (lateral.h):
  *   w' = (kGA psi + S)/(kGA - P), psi' = M/EI - w/R^2,
  *   S' = M/R^2 + (P/R^2 - Omega^2 m~) w, M' = -(S + P w') - r2 psi.
@@ -44,8 +57,8 @@ static void beam_state_matrix(const eng_beam *b, const beam_par *p, eng_cplx *A)
 	double kap2 = b->curvature * b->curvature;
 	eng_cplx e = 1.0, f = 0.0;
 	if (isfinite(b->ks)) {
-		e = b->ks / (b->ks - p->P);
-		f = 1.0 / (b->ks - p->P);
+		f = crecip(b->ks - p->P);
+		e = b->ks * f;
 	}
 	memset(A, 0, 16 * sizeof *A);
 #define A_(i, j) A[(i) + 4 * (j)]
@@ -84,15 +97,95 @@ static void mat4_mul(const eng_cplx *X, const eng_cplx *Y, eng_cplx *Z)
 		}
 }
 
-/* exp(X) by Taylor series after scaling X by 2^-s to ||X||_1 <= 1/2, then s squarings. */
+/* Z = X Y (4x4, real). */
+static void mat4_mul_real(const double *X, const double *Y, double *Z)
+{
+	for (int j = 0; j < 4; j++)
+		for (int i = 0; i < 4; i++) {
+			double s = 0;
+			for (int k = 0; k < 4; k++)
+				s += X[i + 4 * k] * Y[k + 4 * j];
+			Z[i + 4 * j] = s;
+		}
+}
+
+/* Taylor polynomial of degree BEAM_TAYLOR_TERMS of exp(Y), ||Y||_1 <= 1/2, by Paterson and
+ * Stockmeyer: with the powers P_i = Y^i (i < 4) and Z = Y^4,
+ *   sum_k Y^k / k! = sum_j B_j Z^j,  B_j = sum_i P_i / (4 j + i)!,
+ * evaluated by Horner in Z: 3 + 4 products of 4x4 matrices instead of 18. */
+#define PS_BLOCKS ((BEAM_TAYLOR_TERMS) / 4 + 1)
+static void taylor_coefs(double *c)
+{
+	c[0] = 1.0;
+	for (int k = 1; k < 4 * PS_BLOCKS; k++)
+		c[k] = k <= BEAM_TAYLOR_TERMS ? c[k - 1] / k : 0.0;
+}
+
+static void exp_series_real(const double *Y, double *E)
+{
+	double Pw[4][16], Z[16], B[16], tmp[16], c[4 * PS_BLOCKS];
+	taylor_coefs(c);
+	for (int i = 0; i < 16; i++) {
+		Pw[0][i] = (i % 5 == 0) ? 1.0 : 0.0;
+		Pw[1][i] = Y[i];
+	}
+	mat4_mul_real(Y, Y, Pw[2]);
+	mat4_mul_real(Pw[2], Y, Pw[3]);
+	mat4_mul_real(Pw[2], Pw[2], Z);
+	for (int j = PS_BLOCKS - 1; j >= 0; j--) {
+		for (int i = 0; i < 16; i++)
+			B[i] = c[4 * j] * Pw[0][i] + c[4 * j + 1] * Pw[1][i] + c[4 * j + 2] * Pw[2][i] +
+			       c[4 * j + 3] * Pw[3][i];
+		if (j == PS_BLOCKS - 1) {
+			memcpy(E, B, sizeof B);
+		} else {
+			mat4_mul_real(E, Z, tmp);
+			for (int i = 0; i < 16; i++)
+				E[i] = tmp[i] + B[i];
+		}
+	}
+}
+
+static void exp_series_cplx(const eng_cplx *Y, eng_cplx *E)
+{
+	eng_cplx Pw[4][16], Z[16], B[16], tmp[16];
+	double c[4 * PS_BLOCKS];
+	taylor_coefs(c);
+	for (int i = 0; i < 16; i++) {
+		Pw[0][i] = (i % 5 == 0) ? 1.0 : 0.0;
+		Pw[1][i] = Y[i];
+	}
+	mat4_mul(Y, Y, Pw[2]);
+	mat4_mul(Pw[2], Y, Pw[3]);
+	mat4_mul(Pw[2], Pw[2], Z);
+	for (int j = PS_BLOCKS - 1; j >= 0; j--) {
+		for (int i = 0; i < 16; i++)
+			B[i] = c[4 * j] * Pw[0][i] + c[4 * j + 1] * Pw[1][i] + c[4 * j + 2] * Pw[2][i] +
+			       c[4 * j + 3] * Pw[3][i];
+		if (j == PS_BLOCKS - 1) {
+			memcpy(E, B, sizeof B);
+		} else {
+			mat4_mul(E, Z, tmp);
+			for (int i = 0; i < 16; i++)
+				E[i] = tmp[i] + B[i];
+		}
+	}
+}
+
+/* exp(X) by its Taylor series after scaling X by 2^-s to ||X||_1 <= 1/2, then s squarings.
+ * Real X (every count, and each value without its complex-step derivative) takes a real path:
+ * the same operations as the complex one with zero imaginary parts, a quarter of the work. */
 static void mat4_exp(const eng_cplx *X, eng_cplx *E)
 {
 	double nrm = 0;
+	int real = 1;
 	for (int j = 0; j < 4; j++) {
 		double c = 0;
-		for (int i = 0; i < 4; i++)
+		for (int i = 0; i < 4; i++) {
 			c += cabs(X[i + 4 * j]);
-		nrm = fmax(nrm, c);
+			real &= cimag(X[i + 4 * j]) == 0.0;
+		}
+		nrm = c > nrm ? c : nrm;
 	}
 	int s = 0;
 	while (nrm > 0.5 && s < 60) {
@@ -100,19 +193,23 @@ static void mat4_exp(const eng_cplx *X, eng_cplx *E)
 		s++;
 	}
 	double sc = ldexp(1.0, -s);
-	eng_cplx Y[16], term[16], tmp[16];
-	for (int i = 0; i < 16; i++) {
-		Y[i] = X[i] * sc;
-		term[i] = (i % 5 == 0) ? 1.0 : 0.0;
-		E[i] = term[i];
-	}
-	for (int k = 1; k <= BEAM_TAYLOR_TERMS; k++) {
-		mat4_mul(term, Y, tmp);
-		for (int i = 0; i < 16; i++) {
-			term[i] = tmp[i] / k;
-			E[i] += term[i];
+	if (real) {
+		double Y[16], Er[16], tmp[16];
+		for (int i = 0; i < 16; i++)
+			Y[i] = creal(X[i]) * sc;
+		exp_series_real(Y, Er);
+		for (int k = 0; k < s; k++) {
+			mat4_mul_real(Er, Er, tmp);
+			memcpy(Er, tmp, sizeof tmp);
 		}
+		for (int i = 0; i < 16; i++)
+			E[i] = Er[i];
+		return;
 	}
+	eng_cplx Y[16], tmp[16];
+	for (int i = 0; i < 16; i++)
+		Y[i] = X[i] * sc;
+	exp_series_cplx(Y, E);
 	for (int k = 0; k < s; k++) {
 		mat4_mul(E, E, tmp);
 		memcpy(E, tmp, sizeof tmp);
@@ -142,10 +239,11 @@ static int inv2(const eng_cplx *M, eng_cplx *Mi)
 	double scale = cabs(M[0] * M[3]) + cabs(M[1] * M[2]);
 	if (!(cabs(det) > 1e-13 * scale) || scale == 0)
 		return 0;
-	Mi[0] = M[3] / det;
-	Mi[3] = M[0] / det;
-	Mi[1] = -M[1] / det;
-	Mi[2] = -M[2] / det;
+	eng_cplx r = crecip(det);
+	Mi[0] = M[3] * r;
+	Mi[3] = M[0] * r;
+	Mi[1] = -M[1] * r;
+	Mi[2] = -M[2] * r;
 	return 1;
 }
 

@@ -451,8 +451,12 @@ int eng_modal_lateral(const eng_model *m, const eng_lateral_params *p, const eng
 		if ((st = eng_chain_roots(ch, wmax, p->modes, p->rtol, ctl, roots, &n, &bl)))
 			goto out;
 		below += bl;
+		/* a root below LAT_BUCKLED_OMEGA is a rigid-body mode (checked above: the count
+		 * there is that of the unloaded string): where rounding leaves the static
+		 * stiffness's null pivots, not the physics, it is 0 */
 		for (int k = 0; k < n; k++)
-			all[nall++] = (lat_root){roots[k], ndir == 2 ? o[d].whirl : 0};
+			all[nall++] = (lat_root){roots[k] < LAT_BUCKLED_OMEGA ? 0.0 : roots[k],
+						 ndir == 2 ? o[d].whirl : 0};
 		eng_chain_free(ch);
 		ch = NULL;
 	}

@@ -169,7 +169,8 @@ static double at(const json_t *arr, size_t i)
 	return json_is_number(v) ? json_number_value(v) : NAN;
 }
 
-/* max | value_i - sign sin(n pi x_i / L) / sin_peak | over a shape normalised at its peak. */
+/* max_i |value_i - s sin(n pi x_i / L)|, s scaling the sine to the shape's peak sample, which
+ * must be +-1 (INFINITY otherwise); the sample count and last position are returned. */
 static double sin_shape_error(const json_t *shape, int n, double L, int *npts, double *x_last)
 {
 	const json_t *x = json_object_get(shape, "at_m"), *v = json_object_get(shape, "value");
@@ -185,6 +186,27 @@ static double sin_shape_error(const json_t *shape, int n, double L, int *npts, d
 	for (size_t i = 0; i < np; i++)
 		err = fmax(err, fabs(at(v, i) - scale * sin(n * M_PI * at(x, i) / L)));
 	return fabs(fabs(at(v, ip)) - 1) > 1e-12 ? INFINITY : err;
+}
+
+/* The result's CSV table: its header line and the number of data rows. */
+static int csv_of(const char *kind, const json_t *r, char *header, size_t hlen)
+{
+	char *txt = json_dumps(r, JSON_COMPACT), *csv = NULL;
+	api_error err;
+	int rows = -1;
+	header[0] = 0;
+	if (txt && api_result_csv(kind, txt, &csv, &err) == 0 && csv) {
+		const char *nl = strchr(csv, '\n');
+		size_t n = nl ? (size_t)(nl - csv) : strlen(csv);
+		snprintf(header, hlen, "%.*s", (int)n, csv);
+		rows = 0;
+		for (const char *q = nl; q && *q; q++)
+			rows += *q == '\n';
+		rows -= 1; /* the header's own newline */
+	}
+	free(txt);
+	free(csv);
+	return rows;
 }
 
 /* ---- the shaft through the three kinds ---------------------------------------------------- */
@@ -229,13 +251,18 @@ static void test_shaft_modal(void)
 			  json_array_size(v) == 201,
 		      "shaft mode %d shape: 201 points from 0 to L, sin(%d pi x/L) (%.1e)", n, n, err);
 	}
+	char hdr[256];
+	int rows = csv_of("modal.lateral", r, hdr, sizeof hdr);
+	CHECK(rows == 4 && strcmp(hdr, "index,frequency_hz,whirl,modal_mass,modal_stiffness") == 0,
+	      "modal.lateral csv: header and 4 rows (got %d, \"%s\")", rows, hdr);
 	json_decref(r);
 }
 
 static void test_shaft_buckling(void)
 {
 	shaft s = the_shaft();
-	char *body = shaft_request("buckling", "{\"loads\":4,\"axial_load\":\"uniform\",\"shape_points\":65}");
+	char *body =
+	    shaft_request("buckling", "{\"loads\":4,\"axial_load\":\"uniform\",\"shape_points\":65}");
 	json_t *r = run_body(body, "buckling pinned-pinned shaft");
 	free(body);
 	if (!r)
@@ -255,6 +282,10 @@ static void test_shaft_buckling(void)
 		CHECK(npts == 65 && fabs(xl - SH_L) < 1e-12 && err < 1e-7,
 		      "buckling load %d shape: 65 points to L, sin(%d pi x/L) (%.1e)", n, n, err);
 	}
+	char hdr[256];
+	int rows = csv_of("buckling", r, hdr, sizeof hdr);
+	CHECK(rows == 4 && strcmp(hdr, "index,load_n,top_length_m") == 0,
+	      "buckling csv: header and 4 rows (got %d, \"%s\")", rows, hdr);
 	json_decref(r);
 }
 
@@ -328,8 +359,8 @@ static void test_shaft_campbell_rpm(void)
 				cf[2 * (n - 1) + d] = shaft_freq(&s, n, d ? -1 : 1, 0, spin) / (2 * M_PI);
 		qsort(cf, 2 * NMODE, sizeof(double), cmp_double);
 		for (size_t c = 0; c < nc; c++) {
-			const json_t *v = json_array_get(json_object_get(json_array_get(curves, c), "frequency_hz"),
-							 (size_t)p);
+			const json_t *v = json_array_get(
+			    json_object_get(json_array_get(curves, c), "frequency_hz"), (size_t)p);
 			if (json_is_number(v) && ng < 64)
 				got[ng++] = json_number_value(v);
 		}
@@ -341,12 +372,18 @@ static void test_shaft_campbell_rpm(void)
 			split = cf[1] / cf[0] - 1;
 	}
 	CHECK(fields, "campbell rpm: %zu curves, mode 1.., whirl, rpm[] 0..3000, frequency_hz[] of 7", nc);
-	CHECK(tracked, "campbell rpm: each curve is one (n, whirl) of the closed form at every speed "
-		       "(worst %.1e, tol 1e-8)",
+	CHECK(tracked,
+	      "campbell rpm: each curve is one (n, whirl) of the closed form at every speed "
+	      "(worst %.1e, tol 1e-8)",
 	      worst);
 	CHECK(lowest, "campbell rpm: at each speed the 6 lowest closed-form frequencies, none missed");
 	/* the direction check means something: the split is 4 orders above its tolerance */
 	CHECK(split > 1e-4, "campbell rpm: forward and backward mode 1 split by %.2e at 3000 rpm", split);
+	char hdr[512];
+	int rows = csv_of("campbell.lateral", r, hdr, sizeof hdr);
+	CHECK(rows == NPT && strncmp(hdr, "rpm,mode_1_", 11) == 0 && strstr(hdr, "_backward_hz") &&
+		  strstr(hdr, "_forward_hz"),
+	      "campbell.lateral csv: rpm column, a column per curve, 7 rows (got %d, \"%s\")", rows, hdr);
 	json_decref(r);
 }
 
@@ -406,8 +443,15 @@ static int table41_fem(double rho_mud, double P, int nev, double *f_hz)
 		for (int i = 0; i < 5; i++) {
 			double ro = od[i] / 2, ri = 0.142876 / 2, Ao = M_PI * ro * ro, Ai = M_PI * ri * ri;
 			double In = M_PI / 4 * (pow(ro, 4) - pow(ri, 4));
-			c.seg[i] = (fem_beam){len[i], 210e9 * In, 0.5 * 81e9 * (Ao - Ai),
-					      7800 * (Ao - Ai) + rho_mud * (1.0 * Ao + Ai), 7800 * In, 0, 0, 0, 1};
+			c.seg[i] = (fem_beam){len[i],
+					      210e9 * In,
+					      0.5 * 81e9 * (Ao - Ai),
+					      7800 * (Ao - Ai) + rho_mud * (1.0 * Ao + Ai),
+					      7800 * In,
+					      0,
+					      0,
+					      0,
+					      1};
 			c.nel[i] = (int)ceil(len[i] * (mesh ? 8 : 4));
 		}
 		c.wob = P;
@@ -478,16 +522,19 @@ static void test_table_4_1(void)
 		const json_t *fem = json_object_get(json_object_get(ex, "mud_water"), "fine_mesh_fem");
 		double ft[6];
 		int fst = table41_fem(1000, 0, 6, ft);
-		CHECK(json_array_size(modes) == 5 && json_integer_value(json_object_get(r, "count_below_max")) == 5 &&
+		CHECK(json_array_size(modes) == 5 &&
+			  json_integer_value(json_object_get(r, "count_below_max")) == 5 &&
 			  json_is_false(json_object_get(r, "truncated")),
-		      "mud: five modes below 4.1 Hz, none missed (got %zu, count %lld)", json_array_size(modes),
+		      "mud: five modes below 4.1 Hz, none missed (got %zu, count %lld)",
+		      json_array_size(modes),
 		      (long long)json_integer_value(json_object_get(r, "count_below_max")));
 		for (size_t i = 0; i < 5 && i < json_array_size(modes); i++) {
 			char name[64];
 			snprintf(name, sizeof name, "mud mode %zu vs the case's EB fine-mesh FEM", i + 1);
 			CHECK_REL(num(json_array_get(modes, i), "frequency_hz"), at(fem, i), 5e-3, name);
 			snprintf(name, sizeof name, "mud mode %zu vs Timoshenko FEM", i + 1);
-			CHECK_REL(num(json_array_get(modes, i), "frequency_hz"), fst ? NAN : ft[i], 2e-5, name);
+			CHECK_REL(num(json_array_get(modes, i), "frequency_hz"), fst ? NAN : ft[i], 2e-5,
+				  name);
 		}
 		json_decref(r);
 	}
@@ -498,7 +545,8 @@ static void test_table_4_1(void)
 	json_object_set_new(json_object_get(wreq, "params"), "wob", json_string("20000 kgf"));
 	if ((r = run_json(wreq, "Table 4.1 BHA under 20000 kgf"))) {
 		const json_t *modes = json_object_get(r, "modes");
-		const json_t *fem = json_object_get(json_object_get(ex, "wob_20000_kgf_uniform"), "fine_mesh_fem");
+		const json_t *fem =
+		    json_object_get(json_object_get(ex, "wob_20000_kgf_uniform"), "fine_mesh_fem");
 		double ft[6];
 		int fst = table41_fem(0, 20000 * 9.80665, 6, ft);
 		CHECK(json_array_size(modes) == 6, "WOB 20000 kgf: 6 modes");
@@ -507,7 +555,8 @@ static void test_table_4_1(void)
 			snprintf(name, sizeof name, "WOB 20000 kgf mode %zu vs the case's EB FEM", i + 1);
 			CHECK_REL(num(json_array_get(modes, i), "frequency_hz"), at(fem, i), 5e-3, name);
 			snprintf(name, sizeof name, "WOB 20000 kgf mode %zu vs Timoshenko FEM", i + 1);
-			CHECK_REL(num(json_array_get(modes, i), "frequency_hz"), fst ? NAN : ft[i], 2e-5, name);
+			CHECK_REL(num(json_array_get(modes, i), "frequency_hz"), fst ? NAN : ft[i], 2e-5,
+				  name);
 		}
 		json_decref(r);
 	}
@@ -517,8 +566,9 @@ static void test_table_4_1(void)
 	/* a WOB past the string's first critical load (uniform), found by the buckling kind */
 	json_t *breq = json_deep_copy(req);
 	json_object_set_new(breq, "kind", json_string("buckling"));
-	json_object_set_new(breq, "params", json_pack("{s:i,s:s,s:i}", "loads", 1, "axial_load", "uniform",
-						       "shape_points", 5));
+	json_object_set_new(
+	    breq, "params",
+	    json_pack("{s:i,s:s,s:i}", "loads", 1, "axial_load", "uniform", "shape_points", 5));
 	double P1 = NAN;
 	if ((r = run_json(breq, "Table 4.1 BHA: first critical load (uniform)"))) {
 		P1 = num(json_array_get(json_object_get(r, "critical_loads"), 0), "load_n");
@@ -535,12 +585,14 @@ static void test_table_4_1(void)
 	json_object_set_new(json_object_get(q, "params"), "wob", json_real(0.97 * P1));
 	if ((r = run_json(q, "modal.lateral with WOB = 0.97 P1"))) {
 		double f1 = num(json_array_get(json_object_get(r, "modes"), 0), "frequency_hz");
-		CHECK(f1 > 0 && f1 < 0.5 * at(want, 0), "WOB = 0.97 P1: runs, mode 1 at %.3f Hz (softened)", f1);
+		CHECK(f1 > 0 && f1 < 0.5 * at(want, 0), "WOB = 0.97 P1: runs, mode 1 at %.3f Hz (softened)",
+		      f1);
 		json_decref(r);
 	}
 	json_object_set_new(q, "kind", json_string("campbell.lateral"));
-	json_object_set_new(q, "params", json_pack("{s:s,s:i,s:f,s:i,s:i}", "sweep", "wob", "from", 0, "to",
-						   1.3 * P1, "points", 3, "modes", 2));
+	json_object_set_new(q, "params",
+			    json_pack("{s:s,s:i,s:f,s:i,s:i}", "sweep", "wob", "from", 0, "to", 1.3 * P1,
+				      "points", 3, "modes", 2));
 	body = json_dumps(q, JSON_COMPACT);
 	expect_422(body, 1, "params.to", "buckled", "campbell.lateral WOB sweep past P1");
 	free(body);
@@ -552,8 +604,9 @@ static void test_table_4_1(void)
 		q = json_deep_copy(req);
 		json_object_set_new(q, "kind", json_string(kinds[k]));
 		if (k == 1)
-			json_object_set_new(q, "params", json_pack("{s:s,s:i,s:s}", "sweep", "rpm", "from", 0,
-								   "to", "120 rpm"));
+			json_object_set_new(
+			    q, "params",
+			    json_pack("{s:s,s:i,s:s}", "sweep", "rpm", "from", 0, "to", "120 rpm"));
 		if (k == 2)
 			json_object_set_new(q, "params", json_object());
 		json_t *st = json_array_get(json_object_get(json_object_get(q, "model"), "components"), 2);
@@ -577,13 +630,15 @@ static void test_table_4_1(void)
 		q = json_deep_copy(req);
 		json_object_set_new(q, "kind", json_string(kinds[k]));
 		if (k == 1)
-			json_object_set_new(q, "params", json_pack("{s:s,s:i,s:s}", "sweep", "wob", "from", 0,
-								   "to", "10 kN"));
+			json_object_set_new(
+			    q, "params",
+			    json_pack("{s:s,s:i,s:s}", "sweep", "wob", "from", 0, "to", "10 kN"));
 		json_object_set_new(json_object_get(q, "model"), "curvature",
 				    json_pack("{s:s}", "radius", "0.15 m"));
 		body = json_dumps(q, JSON_COMPACT);
 		char name[96];
-		snprintf(name, sizeof name, "%s: curvature radius 0.15 m below the 0.2032 m collar", kinds[k]);
+		snprintf(name, sizeof name, "%s: curvature radius 0.15 m below the 0.2032 m collar",
+			 kinds[k]);
 		expect_422(body, 0, "model.curvature.radius", "radius of curvature", name);
 		free(body);
 		/* and a radius a drilling engineer meets (the thesis' ratio 0.4195 is 33 m) runs */

@@ -143,7 +143,6 @@ static inline int fem_cc_count(const fem_beam *b, int n, double om)
 	free(Ai);
 	return neg;
 }
-#endif
 
 /* ---- A multi-segment FEM chain (top node 0 to the bit), for the BHA references ---------- */
 #define FEM_MAX_SEG 16
@@ -325,3 +324,4 @@ static inline int fem_chain_count(const fem_chain *c, double w)
 	free(idx);
 	return neg;
 }
+#endif

@@ -1,6 +1,7 @@
 /* tests/engine/test_buckling.c: critical loads of the BHA (engine/lat_buckling.c) against
  * Euler columns with each boundary pair, Engesser's shear column, Greenhill's self-weight
- * column (q L^3/EI = 7.837), a fine-mesh FEM with the Table 4.5 geometry, and eq. 4.21. */
+ * column (q L^3/EI = 7.837), fine-mesh FEMs with geometric stiffness (the Table 4.5 geometry;
+ * the Table 4.1 BHA with every critical load below a bound matched and counted), and eq. 4.21. */
 #include "check.h"
 #include "lat_fem.h"
 #include "lateral.h"
@@ -9,7 +10,7 @@
 #include <stdlib.h>
 #include <string.h>
 
-static eng_section secs[4];
+static eng_section secs[6];
 static eng_component comps[8];
 
 /* One uniform section of length L: outer/inner radii ro, ri; shear coefficient kap (0: a
@@ -50,7 +51,7 @@ static void test_euler(void)
 		const char *name;
 		eng_lateral_bc top, bit;
 		double kl[4]; /* k L = sqrt(P/EI) L of the first four critical loads */
-	} cs[5] = {
+	} cs[8] = {
 	    {"clamped top, free bit",
 	     ENG_LAT_CLAMPED,
 	     ENG_LAT_FREE,
@@ -71,8 +72,23 @@ static void test_euler(void)
 	     ENG_LAT_GUIDED,
 	     ENG_LAT_CLAMPED,
 	     {M_PI, 2 * M_PI, 3 * M_PI, 4 * M_PI}},
+	    /* the flagpole the other way up: clamped at the bit, the top free */
+	    {"free top, clamped bit",
+	     ENG_LAT_FREE,
+	     ENG_LAT_CLAMPED,
+	     {M_PI / 2, 3 * M_PI / 2, 5 * M_PI / 2, 7 * M_PI / 2}},
+	    /* tan kL = kL, as clamped-pinned */
+	    {"pinned top, clamped bit",
+	     ENG_LAT_PINNED,
+	     ENG_LAT_CLAMPED,
+	     {4.49340946, 7.72525184, 10.90412166, 14.06619391}},
+	    /* w'(0) = w'''(0) = 0, w(L) = w''(L) = 0: w = cos kx with cos kL = 0 */
+	    {"guided top, pinned bit",
+	     ENG_LAT_GUIDED,
+	     ENG_LAT_PINNED,
+	     {M_PI / 2, 3 * M_PI / 2, 5 * M_PI / 2, 7 * M_PI / 2}},
 	};
-	for (int k = 0; k < 5; k++) {
+	for (int k = 0; k < 8; k++) {
 		eng_model m = column(L, ro, ri, 0.0, 7800);
 		m.top.lateral.kind = cs[k].top;
 		m.bit.lateral.kind = cs[k].bit;
@@ -171,38 +187,28 @@ static fem_chain bha45_fem(const eng_model *m, double per_m)
 	return c;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-	return (x > y) - (x < y);
-}
-
-/* FEM critical WOBs: K0 v = WOB (-Kg) v over the free dofs (dggev; -Kg is only semi-definite,
- * so the finite positive real eigenvalues are kept). */
+/* FEM critical WOBs: K0 v = WOB (-Kg) v over the free dofs, with K0 the stiffness at WOB 0
+ * (positive definite: the supports hold the unloaded string, its own weight only stretches
+ * it) as the metric of dsygv: (-Kg) v = (1/WOB) K0 v; -Kg is only semi-definite, so the
+ * largest positive 1/WOB are the lowest loads. */
 static int fem_buckling(const fem_chain *c, int nev, double *P)
 {
 	int N = 2 * fem_chain_nodes(c), st = -1;
 	double *K = malloc(sizeof(double) * N * N), *M = malloc(sizeof(double) * N * N);
 	double *G = malloc(sizeof(double) * N * N), *A = malloc(sizeof(double) * N * N);
-	double *B = malloc(sizeof(double) * N * N), *ar = malloc(sizeof(double) * N);
-	double *ai = malloc(sizeof(double) * N), *be = malloc(sizeof(double) * N);
+	double *B = malloc(sizeof(double) * N * N), *ev = malloc(sizeof(double) * N);
 	int *idx = calloc((size_t)N, sizeof(int));
-	if (K && M && G && A && B && ar && ai && be && idx) {
+	if (K && M && G && A && B && ev && idx) {
 		fem_chain_assemble(c, K, M, G);
 		int n = fem_chain_free_dofs(c, idx);
-		fem_reduce(N, K, n, idx, A);
-		fem_reduce(N, G, n, idx, B);
+		fem_reduce(N, G, n, idx, A);
+		fem_reduce(N, K, n, idx, B);
 		for (int i = 0; i < n * n; i++)
-			B[i] = -B[i];
-		if (!LAPACKE_dggev(LAPACK_COL_MAJOR, 'N', 'N', n, A, n, B, n, ar, ai, be, NULL, 1, NULL, 1)) {
+			A[i] = -A[i];
+		if (!LAPACKE_dsygv(LAPACK_COL_MAJOR, 1, 'N', 'L', n, A, n, B, n, ev)) {
 			int q = 0;
-			for (int i = 0; i < n; i++)
-				if (be[i] > 1e-12 * fabs(ar[i]) && fabs(ai[i]) <= 1e-9 * fabs(ar[i]) &&
-				    ar[i] / be[i] > 0)
-					ar[q++] = ar[i] / be[i];
-			qsort(ar, (size_t)q, sizeof(double), cmp_double);
-			for (int k = 0; k < nev && k < q; k++)
-				P[k] = ar[k];
+			for (int k = 0; k < nev && k < n && ev[n - 1 - k] > 0; k++, q++)
+				P[k] = 1.0 / ev[n - 1 - k];
 			st = q >= nev ? 0 : -1;
 		}
 	}
@@ -211,9 +217,7 @@ static int fem_buckling(const fem_chain *c, int nev, double *P)
 	free(G);
 	free(A);
 	free(B);
-	free(ar);
-	free(ai);
-	free(be);
+	free(ev);
 	free(idx);
 	return st;
 }
@@ -278,6 +282,73 @@ static void test_bha_vs_fem(void)
 	double U[1];
 	st = loads_of(&m, ENG_LOAD_UNIFORM, 0, 1, U, NULL);
 	CHECK(!st && U[0] < P[0], "uniform compression buckles earlier (%.0f N < %.0f N)", U[0], P[0]);
+}
+
+/* The Table 4.1 BHA (sec. 4.2.5) as a column: clamped top, pinned bit, uniform compression,
+ * its four junction stabilizers (the second rigid) and a fifth inside section c2 (45/80 of
+ * it: a node of both FEM meshes). Every critical load below BOUND must be found: the
+ * engine's list, its count below the bound and the FEM's inertia count at the bound agree,
+ * and each load matches the FEM pairwise. */
+static void test_all_below_bound(void)
+{
+	static const double len[5] = {3.81, 19.812, 10.67, 10.67, 6.238};
+	static const double od[5] = {0.17145, 0.17145, 0.17145, 0.2032, 0.2032};
+	const double BOUND = 4.1e6; /* N: nine loads, the tenth 5 % above */
+	eng_material mat = {210e9, 81e9, 7800, 0.3, 0.5};
+	double at = 0;
+	for (int i = 0; i < 5; i++) {
+		secs[i] = (eng_section){
+		    .length = len[i], .outer_diameter = od[i], .inner_diameter = 0.142876, .material = mat};
+		at += len[i];
+		if (i < 4)
+			comps[i] = (eng_component){.type = ENG_COMP_STABILIZER, .at = at, .stiffness = 1e6};
+	}
+	comps[1].stiffness = INFINITY;
+	comps[4] =
+	    (eng_component){.type = ENG_COMP_STABILIZER, .at = 3.81 + 19.812 * 45 / 80, .stiffness = 3.7e6};
+	eng_model m = {.nsections = 5, .sections = secs, .ncomponents = 5, .components = comps};
+	m.top.lateral.kind = ENG_LAT_CLAMPED;
+	m.bit.lateral.kind = ENG_LAT_PINNED;
+	eng_buckling_params bp = {
+	    .loads = 64, .max_load = BOUND, .axial_load = ENG_LOAD_UNIFORM, .shape_points = 5, .rtol = 1e-12};
+	eng_buckling_result *r = NULL;
+	int st = eng_buckling(&m, &bp, NULL, &r);
+	fem_chain c = bha45_fem(&m, 4.0), c2 = c;
+	c.distributed = c2.distributed = 0;
+	for (int i = 0; i < c2.nseg; i++)
+		c2.nel[i] *= 2;
+	int n = st ? -1 : r->nloads, F = fem_buckling_count(&c2, BOUND);
+	CHECK(!st && n >= 8 && n == r->count_below_max && n == F,
+	      "Table 4.1 column: %d critical loads below %.3g N, engine count %d, FEM count %d", n, BOUND,
+	      st ? -1 : r->count_below_max, F);
+	double F1[64], F2[64];
+	int fs = n > 0 ? fem_buckling(&c, n, F1) | fem_buckling(&c2, n, F2) : -1;
+	for (int k = 0; k < n; k++) {
+		char name[80];
+		/* h = 1/4 m and 1/8 m, Richardson: the residual of the h^2 extrapolation grows with
+		 * the load's wave number, (k h)^4 ~ 1e-5 at the highest here: 1e-4 */
+		snprintf(name, sizeof name, "Table 4.1 column P%d vs FEM (Richardson)", k + 1);
+		CHECK_REL(fs ? NAN : r->loads[k].load_n, (4 * F2[k] - F1[k]) / 3, 1e-4, name);
+	}
+	/* counted: the engine's and the FEM's counts agree between consecutive loads */
+	int agree = n > 0;
+	eng_lateral_opts o = {.param = ENG_BEAM_LOAD, .whirl = 1, .axial_load = ENG_LOAD_UNIFORM};
+	eng_chain *ch = NULL;
+	if (agree && eng_lateral_chain_alloc(&m, &o, NULL, 0, NULL, 0, &ch, NULL))
+		agree = 0;
+	for (int k = 0; agree && k < n; k++) {
+		double mid = k + 1 < n ? 0.5 * (r->loads[k].load_n + r->loads[k + 1].load_n)
+				       : 0.5 * (r->loads[k].load_n + BOUND);
+		int J = -1;
+		eng_chain_count(ch, mid, &J);
+		int Fm = fem_buckling_count(&c2, mid);
+		agree = J == k + 1 && Fm == k + 1;
+		if (!agree)
+			printf("# at %.1f N: engine %d fem %d want %d\n", mid, J, Fm, k + 1);
+	}
+	eng_chain_free(ch);
+	CHECK(agree, "Table 4.1 column: WW and FEM counts agree between all loads below the bound");
+	eng_buckling_result_free(r);
 }
 
 static void test_rigid_stabilizer(void)
@@ -379,6 +450,7 @@ int main(void)
 	test_engesser();
 	test_greenhill();
 	test_bha_vs_fem();
+	test_all_below_bound();
 	test_rigid_stabilizer();
 	test_eq_4_21();
 	test_eq_4_21_refused();

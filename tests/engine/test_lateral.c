@@ -534,7 +534,8 @@ static void test_free_free(void)
 	double hz[4];
 	st = lateral_hz(&m, 0, ENG_LOAD_UNIFORM, 0, 0, 4, hz, NULL);
 	CHECK(!st && hz[0] == 0 && hz[1] == 0 && hz[2] > 0,
-	      "free-free BHA: modal analysis reports the two rigid-body modes at 0 Hz (st %d)", st);
+	      "free-free BHA: modal analysis reports the two rigid-body modes at 0 Hz (st %d: %g %g %g)", st,
+	      hz[0], hz[1], hz[2]);
 }
 
 static void test_ends_vs_fem(void)
