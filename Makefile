@@ -87,6 +87,12 @@ bench: deps
 format:
 	clang-format -i engine/*.[ch] api/*.[ch] server/*.[ch] tests/*.h tests/*/*.c
 
+# libFuzzer targets for the request and log parsers (tests/fuzz); make test runs each for
+# 20 s, this runs them for FUZZ_SECONDS each.
+FUZZ_SECONDS ?= 600
+fuzz: deps
+	@sh tests/fuzz/run.sh $(BUILD) $(FUZZ_SECONDS)
+
 clean:
 	rm -rf build build-*
 

@@ -47,6 +47,12 @@ void api_job_spec_free(api_job_spec *s);
 int api_job_run(const char *canonical, const char *uploads_dir, const eng_control *ctl,
 		char **result_json, api_error *err);
 
+/* Before a job is queued: the uploads its request names (params.upload) exist under
+ * uploads_dir, and what the log's head shows fits the request (the channels named are
+ * columns of the log, it is long enough). Reads at most the head of a log.
+ * Returns 0, or -1 with *err (422 "invalid_value" at params.upload or the channel's path). */
+int api_job_check_uploads(const api_job_spec *spec, const char *uploads_dir, api_error *err);
+
 /* The tabular parts of a result as CSV (header line, then rows). *csv: new string, caller
  * frees. Returns 0, or -1 with *err (422 "no_table" when the kind has no table). */
 int api_result_csv(const char *kind, const char *result_json, char **csv, api_error *err);

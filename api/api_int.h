@@ -115,6 +115,11 @@ typedef struct api_kind {
 	 * uploads (files named by their id). When set, api_job_run calls it instead of run. */
 	int (*run_upload)(const struct api_kind *k, const api_model *model, const json_t *canon,
 			  const char *uploads_dir, const eng_control *ctl, json_t **result, api_error *err);
+	/* For kinds that read uploaded logs: checks, before the job is queued, what can be seen
+	 * from the log's head (the columns named exist, the log is long enough). 0, or -1 with a
+	 * 422 err at a params path. NULL: only the upload's existence is checked. */
+	int (*check_upload)(const struct api_kind *k, const json_t *canon, const char *uploads_dir,
+			    api_error *err);
 	/* The tabular part of a result into b; 0, or -1 with err. NULL: the kind has no table. */
 	int (*csv)(const struct api_kind *k, const json_t *result, api_buf *b, api_error *err);
 	/* Estimated work in seconds on one core from the canonical params. */

@@ -3,6 +3,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <unistd.h>
 
 #include "kinds.h"
 
@@ -316,5 +317,36 @@ int api_result_csv(const char *kind, const char *result_json, char **csv, api_er
 out:
 	api_buf_free(&b);
 	json_decref(res);
+	return result;
+}
+
+int api_job_check_uploads(const api_job_spec *spec, const char *uploads_dir, api_error *err)
+{
+	json_t *root = NULL;
+	int result = 0;
+	const api_kind *k = api_kind_find(spec->kind);
+	if (!k || !uploads_dir)
+		return 0;
+	if (load(spec->canonical, strlen(spec->canonical), &root, err) != 0)
+		return -1;
+	const json_t *params = json_object_get(root, "params");
+	const char *id = json_string_value(json_object_get(params, "upload"));
+	if (id) {
+		/* normalise has checked the id's characters: it names a file, never a path */
+		char path[4096];
+		int n = snprintf(path, sizeof path, "%s/%s", uploads_dir, id);
+		if (n < 0 || (size_t)n >= sizeof path || access(path, R_OK) != 0) {
+			api_error_set(err, 422, "invalid_value", "params.upload",
+				      "params.upload: no uploaded log has the id \"%s\" (POST the log to "
+				      "/api/v1/uploads and use the id it answers)",
+				      id);
+			result = -1;
+			goto out;
+		}
+	}
+	if (k->check_upload)
+		result = k->check_upload(k, params, uploads_dir, err);
+out:
+	json_decref(root);
 	return result;
 }

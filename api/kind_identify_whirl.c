@@ -13,6 +13,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/stat.h>
 
 #include "filter.h"
 #include "kinds.h"
@@ -43,6 +44,8 @@ int api_identify_whirl_run(const api_kind *k, const api_model *model, const json
 			   const eng_control *ctl, json_t **result, api_error *err);
 int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
 				  const eng_control *ctl, json_t **result, api_error *err);
+int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
+				    api_error *err);
 int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_identify_whirl_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
@@ -208,6 +211,17 @@ static int check_units(const json_t *units, int contact, int calibrated, api_pat
 	return rc;
 }
 
+/* 0 when point i of the calibration continues the direction of points 0 and 1 in both
+ * columns, else 1 (output turns back or repeats) or 2 (distance does). */
+static int cal_turns(const json_t *oa, const json_t *da, size_t i)
+{
+	double so = json_real_value(json_array_get(oa, 1)) - json_real_value(json_array_get(oa, 0));
+	double sd = json_real_value(json_array_get(da, 1)) - json_real_value(json_array_get(da, 0));
+	double a = json_real_value(json_array_get(oa, i)) - json_real_value(json_array_get(oa, i - 1));
+	double b = json_real_value(json_array_get(da, i)) - json_real_value(json_array_get(da, i - 1));
+	return !(a * so > 0) ? 1 : !(b * sd > 0) ? 2 : 0;
+}
+
 int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				 json_t **canon, api_error *err)
 {
@@ -323,6 +337,19 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 			}
 			if (api_quantity(av, API_DIM_ANGLE, 0, p.s, &ang, err))
 				goto out;
+			/* Distinct angles modulo 2 pi (as the engine requires, checked here so that
+			 * the request is refused before it is queued): two sensors at one angle add
+			 * no geometry to the circle of eq. 7.28. */
+			for (size_t j = 0; j < i; j++) {
+				const json_t *prev = json_object_get(json_array_get(arr, j), "angle");
+				if (fabs(remainder(ang - json_number_value(prev), 2 * M_PI)) < 1e-6) {
+					api_error_set(err, 422, "invalid_value", p.s,
+						      "%s: the sensor is at the angle of sensors[%zu] "
+						      "(%.6g deg); the angles must be distinct",
+						      p.s, j, ang * 180 / M_PI);
+					goto out;
+				}
+			}
 			api_path_pop(&p, o4);
 			json_t *row = json_pack("{s:s,s:f}", "column", name, "angle", ang);
 			if (!row || json_array_append_new(arr, row))
@@ -435,6 +462,19 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 			    json_array_append_new(da, json_real(d))) {
 				json_decref(cal);
 				goto nomem;
+			}
+			/* Strictly monotonic in both columns (Fig. 7.1: an output maps to one distance),
+			 * as the engine requires; refused here, before the job is queued. */
+			if (i >= 1 && cal_turns(oa, da, i)) {
+				o3 = api_path_key(&p, cal_turns(oa, da, i) == 1 ? "output" : "distance");
+				api_path_index(&p, i);
+				api_error_set(err, 422, "invalid_value", p.s,
+					      "%s: the calibration must be strictly monotonic in output and "
+					      "in distance (one output, one distance, Fig. 7.1); it turns "
+					      "back or repeats at point %zu",
+					      p.s, i);
+				json_decref(cal);
+				goto out;
 			}
 		}
 		api_path_pop(&p, o2);
@@ -599,21 +639,155 @@ fail:
 	return NULL;
 }
 
-int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
-				  const eng_control *ctl, json_t **result, api_error *err)
+/* The columns a job reads: time, [ax1 ax2 ay], [sensors...], each with the request field that
+ * named it (for errors) and the factor of its unit to SI. pathbuf holds the sensors' paths.
+ * Returns the count, or -1 with err (an unknown unit: normalise checked them, so only a
+ * canonical request from elsewhere gets here). */
+typedef struct {
+	const char *names[API_LOG_MAX_READ_COLUMNS], *paths[API_LOG_MAX_READ_COLUMNS];
+	double scale[API_LOG_MAX_READ_COLUMNS];
+	double angle[ENG_WHIRLID_MAX_SENSORS];
+	char pathbuf[ENG_WHIRLID_MAX_SENSORS][48];
+	int ncols, nsensors, has_acc, contact;
+	char file[1024];
+} job_columns;
+
+static int job_columns_of(const json_t *canon, const char *uploads_dir, job_columns *jc, api_error *err)
 {
 	const json_t *ch = json_object_get(canon, "channels");
 	const json_t *units = json_object_get(ch, "units");
 	const json_t *sensors = json_object_get(ch, "sensors");
-	int contact = strcmp(json_string_value(json_object_get(canon, "method")), "contact_sensors") == 0;
-	int has_acc = json_object_get(ch, "ax1") != NULL;
-	int ns = (int)json_array_size(sensors);
-	const char *names[API_LOG_MAX_READ_COLUMNS], *paths[API_LOG_MAX_READ_COLUMNS];
-	char pathbuf[ENG_WHIRLID_MAX_SENSORS][48];
-	double *data[API_LOG_MAX_READ_COLUMNS] = {0}, scale[API_LOG_MAX_READ_COLUMNS];
-	double ang[ENG_WHIRLID_MAX_SENSORS], *co = NULL, *cd = NULL;
+	const char *roles[API_LOG_MAX_READ_COLUMNS];
+	int n = 0;
+	jc->contact = strcmp(json_string_value(json_object_get(canon, "method")), "contact_sensors") == 0;
+	jc->has_acc = json_object_get(ch, "ax1") != NULL;
+	jc->nsensors = (int)json_array_size(sensors);
+	snprintf(jc->file, sizeof jc->file, "%s/%s", uploads_dir,
+		 json_string_value(json_object_get(canon, "upload")));
+	roles[n] = "time";
+	jc->paths[n] = "params.channels.time";
+	jc->names[n++] = json_string_value(json_object_get(ch, "time"));
+	if (jc->has_acc)
+		for (int i = 0; i < 3; i++) {
+			static const char *const ap[3] = {"params.channels.ax1", "params.channels.ax2",
+							  "params.channels.ay"};
+			roles[n] = accel_roles[i];
+			jc->paths[n] = ap[i];
+			jc->names[n++] = json_string_value(json_object_get(ch, accel_roles[i]));
+		}
+	for (int i = 0; i < jc->nsensors; i++) {
+		const json_t *sv = json_array_get(sensors, (size_t)i);
+		snprintf(jc->pathbuf[i], sizeof jc->pathbuf[i], "params.channels.sensors[%d].column", i);
+		roles[n] = "sensors";
+		jc->paths[n] = jc->pathbuf[i];
+		jc->names[n++] = json_string_value(json_object_get(sv, "column"));
+		jc->angle[i] = json_number_value(json_object_get(sv, "angle"));
+	}
+	for (int i = 0; i < n; i++) {
+		const json_t *u = json_object_get(units, roles[i]);
+		api_dim dim = i == 0				 ? API_DIM_TIME
+			      : strcmp(roles[i], "sensors") == 0 ? API_DIM_LENGTH
+								 : API_DIM_ACCELERATION;
+		api_dim found;
+		jc->scale[i] = 1.0;
+		if (u && api_unit_lookup(json_string_value(u), dim, &jc->scale[i], &found) != 0) {
+			api_error_set(err, 422, "unknown_unit", "params.channels.units",
+				      "params.channels.units.%s: unknown unit", roles[i]);
+			return -1;
+		}
+	}
+	jc->ncols = n;
+	return n;
+}
+
+static int no_upload(api_error *err)
+{
+	api_error_set(err, 422, "invalid_value", "params.upload",
+		      "params.upload: no such upload (or it cannot be read); POST the log to "
+		      "/api/v1/uploads and give the id it answers");
+	return -1;
+}
+
+/* What the log decides and a request can be told before it is queued: the upload exists, the
+ * named columns are in it, and it is long enough for the method (ENG_WHIRLID_MIN_SAMPLES,
+ * and more than twice the padding of the low-pass, eng_butter_padding, when the
+ * accelerometers are read). Reads the header and at most API_LOG_MAX_HEAD_ROWS rows (a longer
+ * low-pass need is left to the run). 0, or -1 with a 422 naming the field. */
+int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
+				    api_error *err)
+{
+	job_columns jc;
+	double *data[API_LOG_MAX_READ_COLUMNS] = {0};
+	size_t nrows = 0;
+	struct stat st;
+	if (!uploads_dir) {
+		api_error_set(err, 500, "engine_error", "", "%s: no uploads directory", k->name);
+		return -1;
+	}
+	if (job_columns_of(canon, uploads_dir, &jc, err) < 0)
+		return -1;
+	if (stat(jc.file, &st) != 0 || !S_ISREG(st.st_mode))
+		return no_upload(err);
+	/* The header and two rows: every named column, and the sample step. */
+	if (api_log_read_head(jc.file, jc.ncols, jc.names, jc.paths, 2, data, &nrows, err) != 0) {
+		if (err->http_status == 500 && strcmp(err->code, "io_error") == 0)
+			return no_upload(err);
+		return -1;
+	}
+	double dt = nrows == 2 ? (data[0][1] - data[0][0]) * jc.scale[0] : 0;
+	for (int i = 0; i < jc.ncols; i++)
+		free(data[i]);
+	size_t need = ENG_WHIRLID_MIN_SAMPLES;
+	const char *why = "";
+	char whybuf[160];
+	if (jc.has_acc && dt > 0 && isfinite(dt)) {
+		eng_butter f;
+		double lp = json_number_value(json_object_get(canon, "lowpass"));
+		int order = (int)json_integer_value(json_object_get(canon, "filter_order"));
+		if (eng_butter_design(order, lp, 1.0 / dt, &f) != ENG_OK) {
+			api_error_set(err, 422, "invalid_value", "params.lowpass",
+				      "params.lowpass (%g Hz) must be below half the log's sample rate "
+				      "(%g Hz)",
+				      lp, 0.5 / dt);
+			return -1;
+		}
+		size_t pad = eng_butter_padding(&f);
+		if (2 * pad + 1 > need) {
+			need = 2 * pad + 1;
+			snprintf(whybuf, sizeof whybuf, " for a %g Hz low-pass (more than %zu samples, %g s)",
+				 lp, 2 * pad, 2 * (double)pad * dt);
+			why = whybuf;
+		}
+	}
+	if (need > API_LOG_MAX_HEAD_ROWS)
+		return 0; /* the run decides */
+	if (nrows == 2) {
+		if (api_log_read_head(jc.file, 1, jc.names, jc.paths, need, data, &nrows, err) != 0)
+			return -1;
+		free(data[0]);
+	}
+	if (nrows < need) {
+		api_error_set(err, 422, "invalid_value", "params.upload",
+			      "params.upload: the log has %zu samples, too short%s; at least %zu are "
+			      "needed",
+			      nrows, why, need);
+		return -1;
+	}
+	return 0;
+}
+
+int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
+				  const eng_control *ctl, json_t **result, api_error *err)
+{
+	job_columns jc;
+	const char *const *names = jc.names;
+	const char *const *paths = jc.paths;
+	double *const scale = jc.scale;
+	double *const ang = jc.angle;
+	double *data[API_LOG_MAX_READ_COLUMNS] = {0};
+	double *co = NULL, *cd = NULL;
 	eng_whirlid_result *r = NULL;
-	char file[1024], why[ENG_WHIRLID_REASON];
+	char why[ENG_WHIRLID_REASON];
 	size_t nrows = 0;
 	int rc = -1, ncols = 0;
 	*result = NULL;
@@ -621,47 +795,13 @@ int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const 
 		api_error_set(err, 500, "engine_error", "", "%s: no uploads directory", k->name);
 		return -1;
 	}
-	snprintf(file, sizeof file, "%s/%s", uploads_dir,
-		 json_string_value(json_object_get(canon, "upload")));
-
-	/* columns: time, [ax1 ax2 ay], [sensors...], with the unit factor of each role */
-	const char *roles[API_LOG_MAX_READ_COLUMNS];
-	roles[ncols] = "time";
-	paths[ncols] = "params.channels.time";
-	names[ncols++] = json_string_value(json_object_get(ch, "time"));
-	if (has_acc)
-		for (int i = 0; i < 3; i++) {
-			static const char *const ap[3] = {"params.channels.ax1", "params.channels.ax2",
-							  "params.channels.ay"};
-			roles[ncols] = accel_roles[i];
-			paths[ncols] = ap[i];
-			names[ncols++] = json_string_value(json_object_get(ch, accel_roles[i]));
-		}
-	for (int i = 0; i < ns; i++) {
-		const json_t *s = json_array_get(sensors, (size_t)i);
-		snprintf(pathbuf[i], sizeof pathbuf[i], "params.channels.sensors[%d].column", i);
-		roles[ncols] = "sensors";
-		paths[ncols] = pathbuf[i];
-		names[ncols++] = json_string_value(json_object_get(s, "column"));
-		ang[i] = json_number_value(json_object_get(s, "angle"));
-	}
-	for (int i = 0; i < ncols; i++) {
-		const json_t *u = json_object_get(units, roles[i]);
-		api_dim dim = i == 0				 ? API_DIM_TIME
-			      : strcmp(roles[i], "sensors") == 0 ? API_DIM_LENGTH
-								 : API_DIM_ACCELERATION;
-		api_dim found;
-		scale[i] = 1.0;
-		if (u && api_unit_lookup(json_string_value(u), dim, &scale[i], &found) != 0) {
-			api_error_set(err, 422, "unknown_unit", "params.channels.units",
-				      "params.channels.units.%s: unknown unit", roles[i]);
-			return -1;
-		}
-	}
+	if ((ncols = job_columns_of(canon, uploads_dir, &jc, err)) < 0)
+		return -1;
+	const int contact = jc.contact, has_acc = jc.has_acc, ns = jc.nsensors;
+	const char *const file = jc.file;
 	if (api_log_read_columns(file, ncols, names, paths, 0, data, &nrows, NULL, err) != 0) {
 		if (err->http_status == 500 && strcmp(err->code, "io_error") == 0)
-			api_error_set(err, 422, "invalid_value", "params.upload",
-				      "params.upload: no such upload (or it cannot be read)");
+			no_upload(err);
 		return -1;
 	}
 	for (int i = 0; i < ncols; i++)

@@ -74,6 +74,8 @@ int api_identify_whirl_run(const api_kind *k, const api_model *model, const json
 			   const eng_control *ctl, json_t **result, api_error *err);
 int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
 				  const eng_control *ctl, json_t **result, api_error *err);
+int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
+				    api_error *err);
 int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_identify_whirl_cost(const api_kind *k, const api_model *model, const json_t *canon);
 

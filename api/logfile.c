@@ -16,7 +16,11 @@
 #include "api_int.h"
 
 #define LOG_CHUNK 65536u /* bytes read at a time */
-#define LOG_ECHO  40	 /* characters of an offending field quoted in a message */
+/* The reader's buffer starts at two chunks and doubles, as long lines need, up to one line
+ * and one chunk: a log of short lines (all of them in practice) never maps a megabyte. */
+#define LOG_BUF_START (2 * LOG_CHUNK + 1)
+#define LOG_BUF_MAX   (API_LOG_MAX_LINE_BYTES + LOG_CHUNK + 1)
+#define LOG_ECHO      40 /* characters of an offending field quoted in a message */
 
 /* ---- A line reader with a cap: the buffer never grows past one line and one chunk ---- */
 typedef struct {
@@ -35,7 +39,7 @@ static int lr_open(log_reader *r, const char *path, api_error *err)
 		api_error_set(err, 500, "io_error", "", "the log cannot be opened: %s", strerror(errno));
 		return -1;
 	}
-	r->cap = API_LOG_MAX_LINE_BYTES + LOG_CHUNK + 1;
+	r->cap = LOG_BUF_START;
 	r->buf = malloc(r->cap);
 	if (!r->buf) {
 		fclose(r->f);
@@ -90,6 +94,18 @@ static int lr_next(log_reader *r, char **line, size_t *len, api_error *err)
 		r->len -= r->pos;
 		r->scanned = r->len;
 		r->pos = 0;
+		/* Room for a chunk: a line longer than the buffer grows it (the check above keeps
+		 * len <= API_LOG_MAX_LINE_BYTES, so at LOG_BUF_MAX a chunk always fits). */
+		if (r->cap - 1 - r->len < LOG_CHUNK && r->cap < LOG_BUF_MAX) {
+			size_t nc = 2 * r->cap - 1 > LOG_BUF_MAX ? LOG_BUF_MAX : 2 * r->cap - 1;
+			char *nb = realloc(r->buf, nc);
+			if (!nb) {
+				api_error_set(err, 500, "out_of_memory", "", "out of memory reading the log");
+				return -1;
+			}
+			r->buf = nb;
+			r->cap = nc;
+		}
 		size_t got = fread(r->buf + r->len, 1, r->cap - 1 - r->len, r->f);
 		if (got == 0) {
 			if (ferror(r->f)) {
@@ -223,6 +239,7 @@ typedef struct {
 	size_t data_cap, max_rows;
 	size_t file_bytes; /* the log's size, for the first guess of the row count */
 	size_t header_line;
+	size_t head_rows; /* reader: stop, successfully, after this many data rows (0: read all) */
 } log_ctx;
 
 static int bad_log(api_error *err, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -517,6 +534,8 @@ static int log_pass(const char *path, log_ctx *c, columns_known_fn known, void *
 				have_header = 1;
 			} else if ((rc = data_row(c, line, len, r.lineno, 0, err)) != 0) {
 				goto out;
+			} else if (c->head_rows && c->info.rows >= c->head_rows) {
+				break;
 			}
 			continue;
 		}
@@ -563,6 +582,8 @@ static int log_pass(const char *path, log_ctx *c, columns_known_fn known, void *
 		if (in_data) {
 			if ((rc = data_row(c, s, (size_t)(e - s), r.lineno, 1, err)) != 0)
 				goto out;
+			if (c->head_rows && c->info.rows >= c->head_rows)
+				break;
 			continue;
 		}
 		if (section != 'V' && section != 'W' && section != 'C')
@@ -735,8 +756,34 @@ static int map_columns(log_ctx *c, void *arg, api_error *err)
 	return 0;
 }
 
+static int read_columns(const char *path, int ncols, const char *const *names, const char *const *paths,
+			size_t max_rows, size_t head_rows, double **data, size_t *nrows, api_log_info *info,
+			api_error *err);
+
 int api_log_read_columns(const char *path, int ncols, const char *const *names, const char *const *paths,
 			 size_t max_rows, double **data, size_t *nrows, api_log_info *info, api_error *err)
+{
+	return read_columns(path, ncols, names, paths, max_rows, 0, data, nrows, info, err);
+}
+
+int api_log_read_head(const char *path, int ncols, const char *const *names, const char *const *paths,
+		      size_t rows, double **data, size_t *nrows, api_error *err)
+{
+	if (rows < 1 || rows > API_LOG_MAX_HEAD_ROWS) {
+		for (int i = 0; i < ncols && i < API_LOG_MAX_READ_COLUMNS; i++)
+			data[i] = NULL;
+		*nrows = 0;
+		api_error_set(err, 422, "limit_exceeded", "",
+			      "between 1 and %u rows are read from the head of a log (%zu asked)",
+			      API_LOG_MAX_HEAD_ROWS, rows);
+		return -1;
+	}
+	return read_columns(path, ncols, names, paths, rows, rows, data, nrows, NULL, err);
+}
+
+static int read_columns(const char *path, int ncols, const char *const *names, const char *const *paths,
+			size_t max_rows, size_t head_rows, double **data, size_t *nrows, api_log_info *info,
+			api_error *err)
 {
 	int rc = -1;
 	log_ctx *c = NULL;
@@ -758,6 +805,7 @@ int api_log_read_columns(const char *path, int ncols, const char *const *names, 
 	}
 	c->data = data;
 	c->nread = ncols;
+	c->head_rows = head_rows;
 	c->max_rows = max_rows ? max_rows : API_LOG_MAX_ROWS;
 	if (c->max_rows > API_LOG_MAX_VALUES / (size_t)ncols)
 		c->max_rows = API_LOG_MAX_VALUES / (size_t)ncols;

@@ -34,6 +34,9 @@
 /* Columns read for one job: 8 contact sensors, 3 accelerometers and time in sec. 7.5; 80
  * covers the engine's 64 sensors with accelerometers and time. */
 #define API_LOG_MAX_READ_COLUMNS 80
+/* Rows api_log_read_head reads: the check of a job's log before it is queued runs on a
+ * connection thread, and 10^5 rows of a dozen channels parse in about 50 ms. */
+#define API_LOG_MAX_HEAD_ROWS 100000u
 
 typedef enum { API_LOG_CSV, API_LOG_LAS } api_log_format;
 
@@ -72,5 +75,14 @@ void api_log_info_free(api_log_info *info);
  * not in the log. On failure every data[i] is NULL. */
 int api_log_read_columns(const char *path, int ncols, const char *const *names, const char *const *paths,
 			 size_t max_rows, double **data, size_t *nrows, api_log_info *info, api_error *err);
+
+/* The head of a log: as api_log_read_columns, but it reads the header and at most rows data
+ * rows (1 <= rows <= API_LOG_MAX_HEAD_ROWS) and leaves the rest of the file unread, so a log
+ * shorter than rows is the only way *nrows < rows. Checks the named columns exist (422
+ * "invalid_value" at paths[i]) without reading the whole log: what a request about a log
+ * needs before it is queued. Errors as api_log_read_columns, for the lines it reads; a file
+ * that cannot be opened is 500 "io_error". On failure every data[i] is NULL. */
+int api_log_read_head(const char *path, int ncols, const char *const *names, const char *const *paths,
+		      size_t rows, double **data, size_t *nrows, api_error *err);
 
 #endif

@@ -6,4 +6,5 @@ for b in "$BUILD"/bench/*; do
 done
 [ -f bench/http_bench.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/http_bench.py
 [ -f bench/bench_upload.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/bench_upload.py
+[ -f bench/bench_whirlid_http.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/bench_whirlid_http.py
 exit 0

@@ -7,6 +7,11 @@
 #include <math.h>
 #include <string.h>
 
+/* glibc defines CMPLX for GCC >= 4.7 only; clang (which says it is GCC 4.2) has the builtin */
+#ifndef CMPLX
+#define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
+#endif
+
 #define BEAM_MAX_DOUBLINGS 40	/* 2^40 pieces: beyond any physical element (lateral.h) */
 #define BEAM_TAYLOR_TERMS  18	/* Taylor terms of exp(X) for ||X||_1 <= 1/2: 2^-19/19! ~ 2e-23 */
 #define BEAM_PD_MARGIN	   0.98 /* pieces keep 2 % clear of the positive-definiteness bound */

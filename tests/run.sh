@@ -27,6 +27,9 @@ for t in tests/http/test_*.py; do
   [ -f "$t" ] || continue
   run "$(basename "$t")" python3 "$t"
 done
+if [ -f tests/fuzz/run.sh ] && [ -z "${NO_FUZZ:-}" ]; then
+  run fuzz sh tests/fuzz/run.sh "$BUILD" "${FUZZ_SECONDS:-20}"
+fi
 for t in tests/browser/test_*.mjs; do
   [ -f "$t" ] || continue
   run "$(basename "$t")" node "$t"

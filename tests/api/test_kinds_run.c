@@ -134,6 +134,16 @@ int main(void)
 		free(body);
 		if (rc)
 			continue;
+		/* the upload check at submission: passes with the log, names params.upload without */
+		rc = api_job_check_uploads(&spec, dir, &err);
+		CHECK(rc == 0, "%s: its uploads check out (%s)", name, rc ? err.message : "");
+		if (json_object_get(json_object_get(ex, "params"), "upload")) {
+			api_error e2 = {0};
+			int rc2 = api_job_check_uploads(&spec, "/nonexistent-drilldyn-dir", &e2);
+			CHECK(rc2 == -1 && e2.http_status == 422 && strcmp(e2.path, "params.upload") == 0,
+			      "%s: a missing upload is 422 at params.upload before the job is queued (%d %s)",
+			      name, e2.http_status, e2.path);
+		}
 		char *res = NULL;
 		double t0 = eng_now();
 		rc = api_job_run(spec.canonical, dir, NULL, &res, &err);

@@ -19,6 +19,8 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
 				  const eng_control *ctl, json_t **result, api_error *err);
 int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
+				    api_error *err);
 
 static char dir[64];
 
@@ -413,13 +415,15 @@ static void check_kind(void)
 	expect_kind_error("two sensors", bad, 0, "params.channels.sensors", "between 3 and");
 	snprintf(bad, sizeof bad, "%s", text);
 	memcpy(strstr(bad, "\"182 deg\""), "\"447 deg\"", 9); /* 447 = 87 + 360 */
-	expect_kind_error("a sensor angle repeated", bad, 2, "params", "same angle");
+	expect_kind_error("a sensor angle repeated", bad, 0, "params.channels.sensors[2].angle",
+			  "sensors[1] (447 deg); the angles must be distinct");
 	snprintf(bad, sizeof bad, "%s", text);
 	char *o5 = strstr(bad, "\"output\":[") + 10;
 	for (int k = 0; k < 5; k++)
 		o5 = strchr(o5, ',') + 1;
 	memcpy(o5, "9", 1); /* an output far above its neighbours: the curve turns back */
-	expect_kind_error("a calibration not monotonic", bad, 2, "params", "not strictly monotonic");
+	expect_kind_error("a calibration not monotonic", bad, 0, "params.calibration.output[5]",
+			  "strictly monotonic");
 	expect_kind_error("missing ay",
 			  "{\"upload\":\"whirl-acc\",\"method\":\"accelerometers\",\"channels\":"
 			  "{\"time\":\"t\",\"ax1\":\"a1\",\"ax2\":\"a2\"},\"accelerometer_radius\":0.1}",
@@ -457,6 +461,129 @@ static void check_kind(void)
 			  "{\"time\":\"time\",\"sensors\":[{\"column\":\"c1\",\"angle\":0},{\"column\":"
 			  "\"c2\",\"angle\":1.5},{\"column\":\"c3\",\"angle\":3.2}]},\"bit_radius\":0.1}",
 			  0, "params.rotation_speed", "required");
+}
+
+/* api_identify_whirl_check_upload on the normalised text: 0 (want_path NULL) or a 422 at
+ * want_path whose message holds want. */
+static void expect_check(const char *name, const char *text, const char *want_path, const char *want)
+{
+	json_error_t je;
+	json_t *params = json_loads(text, JSON_REJECT_DUPLICATES, &je), *canon = NULL;
+	api_error err;
+	memset(&err, 0, sizeof err);
+	int nrc = params ? api_identify_whirl_normalise(&kind, NULL, params, &canon, &err) : -1;
+	int rc = nrc == 0 ? api_identify_whirl_check_upload(&kind, canon, dir, &err) : -2;
+	if (!want_path)
+		CHECK(rc == 0, "check before queuing, %s: accepted (%d: %s)", name, rc, err.message);
+	else
+		CHECK(rc == -1 && err.http_status == 422 && strcmp(err.path, want_path) == 0 &&
+			  strstr(err.message, want),
+		      "check before queuing, %s: 422 at %s naming \"%s\" (%d, %d at %s: %s)", name, want_path,
+		      want, rc, err.http_status, err.path, err.message);
+	json_decref(params);
+	json_decref(canon);
+}
+
+/* Long lines: the reader's buffer starts at 128 KiB and grows to one line (1 MiB) and a chunk;
+ * a 300 KB comment and a 900 KB one are read across the growth, a 1 MiB + 1 line is refused. */
+static void check_long_lines(void)
+{
+	size_t sizes[3] = {300000, 900000, API_LOG_MAX_LINE_BYTES + 1};
+	for (int k = 0; k < 3; k++) {
+		char path[256];
+		snprintf(path, sizeof path, "%s/long-%d.csv", dir, k);
+		FILE *f = fopen(path, "wb");
+		fputs("t,v\n0,1.25\n#", f);
+		for (size_t i = 1; i < sizes[k]; i++)
+			fputc('x', f);
+		fputs("\n1,2.5\n", f);
+		fclose(f);
+		const char *names[1] = {"v"};
+		double *v[1] = {0};
+		size_t n = 0;
+		api_error err;
+		memset(&err, 0, sizeof err);
+		int rc = api_log_read_columns(path, 1, names, NULL, 0, v, &n, NULL, &err);
+		if (k < 2)
+			CHECK(rc == 0 && n == 2 && v[0][0] == 1.25 && v[0][1] == 2.5,
+			      "a %zu-byte comment line is read past (%s)", sizes[k], err.message);
+		else
+			CHECK(rc == -1 && strcmp(err.code, "limit_exceeded") == 0 &&
+				  strstr(err.message, "line 3"),
+			      "a line of 1 MiB + 1 byte is refused, naming line 3 (%s)", err.message);
+		free(v[0]);
+	}
+}
+
+/* The head of a log (api_log_read_head) and the check a request gets before it is queued. */
+static void check_head(void)
+{
+	/* The whirl logs of check_kind (6 s at 1 kHz): the head is the first rows of the full read,
+	 * value for value, and a head longer than the log is the whole log. */
+	char path[256];
+	snprintf(path, sizeof path, "%s/whirl-acc", dir);
+	const char *names[2] = {"a2", "t"}, *paths[2] = {"x.a2", "x.t"};
+	double *full[2] = {0}, *head[2] = {0};
+	size_t nf = 0, nh = 0;
+	api_error err;
+	memset(&err, 0, sizeof err);
+	int ok = api_log_read_columns(path, 2, names, paths, 0, full, &nf, NULL, &err) == 0 &&
+		 api_log_read_head(path, 2, names, paths, 37, head, &nh, &err) == 0;
+	int same = ok && nh == 37;
+	for (size_t i = 0; same && i < nh; i++)
+		same = head[0][i] == full[0][i] && head[1][i] == full[1][i];
+	CHECK(same && nf == 6000, "api_log_read_head: 37 rows, equal to the full read's first (%zu %zu %s)",
+	      nh, nf, err.message);
+	for (int i = 0; i < 2; i++) {
+		free(full[i]);
+		free(head[i]);
+		head[i] = NULL;
+	}
+	CHECK(api_log_read_head(path, 1, names, paths, API_LOG_MAX_HEAD_ROWS, head, &nh, &err) == 0 &&
+		  nh == 6000,
+	      "api_log_read_head: a head longer than the log is the log (%zu rows)", nh);
+	free(head[0]);
+	const char *absent[1] = {"a9"}, *apath[1] = {"params.channels.ay"};
+	CHECK(api_log_read_head(path, 1, absent, apath, 2, head, &nh, &err) == -1 && !head[0] &&
+		  err.http_status == 422 && strcmp(err.path, "params.channels.ay") == 0,
+	      "api_log_read_head: an absent column is 422 at its path (%s)", err.message);
+	CHECK(api_log_read_head(path, 1, names, paths, 0, head, &nh, &err) == -1 && !head[0] &&
+		  strcmp(err.code, "limit_exceeded") == 0,
+	      "api_log_read_head: 0 rows asked is refused");
+	/* The logs of the checks: 6000 samples at 1 kHz (whirl-acc, time in ms) and 50 (short). */
+	FILE *f;
+	snprintf(path, sizeof path, "%s/short-con", dir);
+	f = fopen(path, "w");
+	fputs("time,c1,c2,c3\n", f);
+	for (int i = 0; i < 50; i++)
+		fprintf(f, "%.3f,1.5,2.5,3.5\n", i / 1000.0);
+	fclose(f);
+#define ACC_REQ(upload, ay, extra)                                                                           \
+	"{\"upload\":\"" upload                                                                              \
+	"\",\"method\":\"accelerometers\",\"channels\":{\"time\":\"t\",\"ax1\":\"a1\","                      \
+	"\"ax2\":\"a2\",\"ay\":\"" ay "\",\"units\":{\"time\":\"ms\"}},\"accelerometer_radius\":0.1" extra   \
+	"}"
+	expect_check("a good accelerometer request", ACC_REQ("whirl-acc", "a3", ""), NULL, "");
+	/* 50 Hz at 1 kHz pads 60 samples a side (eng_butter_padding: ceil(3 fs / fc)); 0.4 Hz pads
+	 * 7500, more than the 6000 samples. */
+	expect_check("a column not in the log", ACC_REQ("whirl-acc", "a9", ""), "params.channels.ay",
+		     "\"a9\" is not in the log");
+	expect_check("no such upload", ACC_REQ("nothere", "a3", ""), "params.upload", "no such upload");
+	expect_check("a log too short for the low-pass",
+		     ACC_REQ("whirl-acc", "a3", ",\"lowpass\":\"0.4 Hz\""), "params.upload",
+		     "6000 samples, too short for a 0.4 Hz low-pass (more than 15000");
+	expect_check("a low-pass past the Nyquist frequency",
+		     ACC_REQ("whirl-acc", "a3", ",\"lowpass\":\"600 Hz\""), "params.lowpass",
+		     "below half the log's sample rate (500 Hz)");
+#define CON_REQ(upload)                                                                                      \
+	"{\"upload\":\"" upload "\",\"method\":\"contact_sensors\",\"channels\":{\"time\":\"time\","         \
+	"\"sensors\":[{\"column\":\"c1\",\"angle\":0},{\"column\":\"c2\",\"angle\":1.5},{\"column\":\"c3\"," \
+	"\"angle\":3.2}]},\"bit_radius\":0.1,\"rotation_speed\":\"470 rpm\"}"
+	expect_check("a good contact-sensor request", CON_REQ("whirl-con"), NULL, "");
+	expect_check("a contact log under 64 samples", CON_REQ("short-con"), "params.upload",
+		     "50 samples, too short");
+#undef CON_REQ
+#undef ACC_REQ
 }
 
 /* The parser's fast path (Clinger) against strtod on numbers written many ways: every value
@@ -584,6 +711,8 @@ int main(void)
 	check_stream();
 	check_numbers();
 	check_kind();
+	check_head();
+	check_long_lines();
 	remove_dir();
 	return check_done();
 }

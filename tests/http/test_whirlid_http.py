@@ -18,8 +18,11 @@ distance d along u = e^{i alpha} to the hole wall |p - c| = R_h:
 
 The generator functions are importable (bench/bench_whirlid_http.py uses them); the checks run
 only when this file is the main program."""
+import json
 import math
+import os
 import random
+import sys
 
 TWO_PI = 2.0 * math.pi
 
@@ -248,10 +251,11 @@ def main():
         check("synchronous, contact sensors: off the wall (contact false)", r.get("contact") is False, r.get("contact"))
 
     # ---- bad requests: 422 with the reason and the path -----------------------------------------
-    def refused(label, params, path, words):
-        """422 at POST naming path, the message holding words; or, for what only the log can
-        show, a job that fails with invalid_value naming path (see the report: the server does
-        not read the upload before it queues the job)."""
+    def refused(label, params, path, words, named=True):
+        """422 at POST at path, the message holding words; or, for what only the log shows
+        while the server queues such jobs unchecked (api_job_check_uploads not yet called by
+        server/http.c), a job that fails with invalid_value whose message holds the words and,
+        when named, the path (a failed job's error carries no path field)."""
         st, j, _ = job(params, wait=60)
         if st == 422:
             msg = j["error"]["message"] if is_error(j) else ""
@@ -263,7 +267,7 @@ def main():
         e = (j or {}).get("error") or {}
         msg = e.get("message", "")
         check("%s: the job's error is invalid_value naming %s (%s)" % (label, path, msg),
-              e.get("code") == "invalid_value" and (path == "params" or path in msg) and
+              e.get("code") == "invalid_value" and (not named or path in msg) and
               all(w in msg for w in words), e)
         return "job"
 
@@ -297,8 +301,8 @@ def main():
     short = csv_text(["time", "ax1", "ax2", "ay"], rows_g[:100])  # 100 samples; the 50 Hz filter pads 60 a side
     st, up = upload(short)
     check("a 100-sample log uploads", st == 201, (st, up))
-    how["short"] = refused("a log too short for the low-pass", edit(acc_params, upload=up["id"]), "params",
-                           ["too short"])
+    how["short"] = refused("a log too short for the low-pass", edit(acc_params, upload=up["id"]), "params.upload",
+                           ["too short", "50 Hz low-pass"], named=False)
     # DESIGN 5.3: 404 is for a resource the URL names; an id inside the request body that names
     # no upload is an invalid value of that field, 422 with path params.upload.
     how["unknown"] = refused("an unknown upload id", edit(acc_params, upload="0" * 64), "params.upload",
@@ -313,7 +317,4 @@ def main():
 
 
 if __name__ == "__main__":
-    import json
-    import os
-    import sys
     main()
