@@ -36,6 +36,7 @@ all: $(BUILD)/drilldyn
 
 deps:
 	@sh mk/deps.sh
+	@sh mk/deps-web.sh
 
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)

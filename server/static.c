@@ -13,6 +13,8 @@ static srv_static_file srv_static_files[] = {
 	{"/index.html", "index.html", "text/html; charset=utf-8", NULL, 0},
 	{"/app.js", "app.js", "text/javascript; charset=utf-8", NULL, 0},
 	{"/style.css", "style.css", "text/css; charset=utf-8", NULL, 0},
+	{"/vendor/uPlot.iife.min.js", "vendor/uPlot.iife.min.js", "text/javascript; charset=utf-8", NULL, 0},
+	{"/vendor/uPlot.min.css", "vendor/uPlot.min.css", "text/css; charset=utf-8", NULL, 0},
 };
 #define SRV_NSTATIC ((int)(sizeof srv_static_files / sizeof srv_static_files[0]))
 
