@@ -32,7 +32,7 @@ API_TESTS    := $(patsubst tests/api/%.c,$(BUILD)/tests/api/%,$(wildcard tests/a
 BENCHES      := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
 .PHONY: all deps run test check-layering bench clean format fuzz
-all: $(BUILD)/drilldyn
+all: $(BUILD)/drilldyn $(BUILD)/drilldyn-submit
 
 deps:
 	@sh mk/deps.sh
@@ -51,6 +51,11 @@ $(BUILD)/libserver.a: $(SERVER_OBJ)
 
 $(BUILD)/drilldyn: $(BUILD)/server/main.o $(BUILD)/libserver.a $(BUILD)/libapi.a $(BUILD)/libengine.a
 	$(CC) $(CFLAGS) -o $@ $^ $(LDFLAGS) $(SERVER_LIBS) $(API_LIBS) $(ENGINE_LIBS)
+
+# the field engineers' command-line client: plain sockets and jansson
+$(BUILD)/drilldyn-submit: client/submit.c
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(shell pkg-config --cflags jansson) -o $@ $< $(LDFLAGS) $(shell pkg-config --libs jansson)
 
 $(BUILD)/tests/engine/%: tests/engine/%.c $(BUILD)/libengine.a tests/check.h
 	@mkdir -p $(dir $@)
@@ -74,7 +79,7 @@ test: deps
 	@$(MAKE) --no-print-directory all-tests
 	@sh tests/run.sh $(BUILD)
 
-all-tests: check-layering $(BUILD)/drilldyn $(ENGINE_TESTS) $(API_TESTS)
+all-tests: check-layering $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(ENGINE_TESTS) $(API_TESTS)
 
 run: deps
 	@$(MAKE) --no-print-directory all
@@ -86,7 +91,7 @@ bench: deps
 	@sh bench/run.sh $(BUILD)
 
 format:
-	clang-format -i engine/*.[ch] api/*.[ch] server/*.[ch] tests/*.h tests/*/*.c
+	clang-format -i engine/*.[ch] api/*.[ch] server/*.[ch] client/*.c tests/*.h tests/*/*.c
 
 # libFuzzer targets for the request and log parsers (tests/fuzz); make test runs each for
 # 20 s, this runs them for FUZZ_SECONDS each.

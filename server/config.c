@@ -25,6 +25,35 @@ void srv_config_defaults(srv_config *c)
 	c->upload_max = SRV_DEF_UPLOAD_MAX;
 	c->job_memory_max = SRV_DEF_JOB_MEMORY_MAX;
 	c->drain_s = SRV_DEF_DRAIN_S;
+	c->batch_queue_max = SRV_DEF_BATCH_QUEUE_MAX;
+	c->job_cost_max = SRV_DEF_JOB_COST_MAX;
+	c->auth = SRV_AUTH_AUTO;
+	c->key_rate_per_min = SRV_DEF_KEY_RATE;
+	c->key_max_active = SRV_DEF_KEY_MAX_ACTIVE;
+}
+
+/* cors_origins: origins separated by commas or spaces ("https://a.example, https://b"). */
+static int cfg_cors(srv_config *c, const char *v, char *err, size_t errlen)
+{
+	c->ncors = 0;
+	while (*v) {
+		size_t skip = strspn(v, ", \t");
+		v += skip;
+		size_t n = strcspn(v, ", \t");
+		if (n == 0)
+			break;
+		if (c->ncors >= SRV_MAX_CORS || n >= SRV_MAX_ORIGIN ||
+		    !(strncmp(v, "http://", 7) == 0 || strncmp(v, "https://", 8) == 0)) {
+			snprintf(err, errlen, "cors_origins: at most %d origins such as "
+				 "https://dashboard.example", SRV_MAX_CORS);
+			return -1;
+		}
+		memcpy(c->cors_origins[c->ncors], v, n);
+		c->cors_origins[c->ncors][n] = '\0';
+		c->ncors++;
+		v += n;
+	}
+	return 0;
 }
 
 /* A whole decimal integer in [lo, hi]. */
@@ -143,6 +172,42 @@ static int cfg_set(srv_config *c, const char *key_in, const char *v, char *err, 
 	INT_OPT("queue_max", queue_max, 1, 10000000)
 	INT_OPT("job_time_limit", job_time_limit_s, 1, 7 * 86400)
 	INT_OPT("drain", drain_s, 0, 3600)
+	if (strcmp(key, "auth") == 0) {
+		if (strcmp(v, "auto") == 0)
+			c->auth = SRV_AUTH_AUTO;
+		else if (strcmp(v, "on") == 0)
+			c->auth = SRV_AUTH_ON;
+		else if (strcmp(v, "off") == 0)
+			c->auth = SRV_AUTH_OFF;
+		else {
+			snprintf(err, errlen, "auth: expected auto, on or off, got \"%s\"", v);
+			return -1;
+		}
+		return 0;
+	}
+	if (strcmp(key, "cors_origins") == 0)
+		return cfg_cors(c, v, err, errlen);
+	INT_OPT("key_rate_per_min", key_rate_per_min, 0, 1000000)
+	INT_OPT("key_max_active", key_max_active, 0, 10000000)
+	if (strcmp(key, "batch_queue_max") == 0) {
+		if (cfg_int(v, 1, 100000000, &n) != 0) {
+			snprintf(err, errlen, "batch_queue_max: expected an integer in [1, 100000000], got \"%s\"", v);
+			return -1;
+		}
+		c->batch_queue_max = n;
+		return 0;
+	}
+	if (strcmp(key, "job_cost_max") == 0) {
+		char *end = NULL;
+		errno = 0;
+		double d = strtod(v, &end);
+		if (errno || end == v || *end != '\0' || !(d > 0) || d > 1e9) {
+			snprintf(err, errlen, "job_cost_max: expected seconds > 0, got \"%s\"", v);
+			return -1;
+		}
+		c->job_cost_max = d;
+		return 0;
+	}
 	SIZE_OPT("upload_max", upload_max, SRV_MAX_UPLOAD_MAX)
 	SIZE_OPT("job_memory_max", job_memory_max, 1ull << 40)
 #undef INT_OPT

@@ -23,6 +23,7 @@
 #include <stdatomic.h>
 #include <microhttpd.h>
 #include <netdb.h>
+#include <pthread.h>
 #include <nettle/sha2.h>
 #include <stdio.h>
 #include <stdlib.h>
@@ -36,6 +37,11 @@
 
 /* Seconds a stopping server gives requests in flight to finish their answers. */
 #define HTTP_STOP_GRACE_S 3.0
+/* Request latency histogram bounds (s) of /metrics. */
+static const double http_lat_bounds[] = {0.005, 0.01, 0.025, 0.05, 0.1, 0.25, 0.5, 1, 2.5, 5, 10};
+#define HTTP_NLAT ((int)(sizeof http_lat_bounds / sizeof http_lat_bounds[0]))
+/* Seconds a client is told to wait (Retry-After) after 503 and a quota 429. */
+#define HTTP_RETRY_AFTER_S 5
 
 struct srv_http {
 	struct MHD_Daemon *d;
@@ -46,6 +52,19 @@ struct srv_http {
 	char uploads_dir[SRV_MAX_FSPATH + 16];
 	volatile int draining;
 	atomic_int active; /* requests between their first call and their completion */
+	int auth_on;
+	/* per-key token buckets (capacity: a minute's worth) */
+	pthread_mutex_t rl_lock;
+	struct {
+		char id[24];
+		double tokens, t;
+	} buckets[SRV_MAX_RATE_BUCKETS];
+	int nbuckets, next_bucket;
+	/* metrics */
+	atomic_ullong by_status[600];
+	atomic_ullong lat_bucket[HTTP_NLAT + 1];
+	atomic_ullong lat_sum_us;
+	atomic_ullong cache_hits, jobs_new, batches, batch_cases, auth_failures, rate_limited;
 };
 
 enum {
@@ -54,8 +73,13 @@ enum {
 	R_JOB,    /* /api/v1/jobs/{id} */
 	R_RESULT, /* /api/v1/jobs/{id}/result */
 	R_UPLOADS,
+	R_BATCHES, /* /api/v1/batches */
+	R_BATCH,   /* /api/v1/batches/{id} */
 	R_KINDS,
 	R_HEALTH,
+	R_METRICS,
+	R_KEYS, /* /api/v1/keys (admin) */
+	R_KEY,  /* /api/v1/keys/{id} (admin) */
 	R_STATIC
 };
 
@@ -86,6 +110,12 @@ typedef struct {
 	srv_waiter waiter;
 	int wait_status;
 	int wait_cached;
+	/* access */
+	char key_id[24]; /* "" when no key (auth off) */
+	int key_rate, key_max_active;
+	int retry_after;  /* Retry-After seconds on the answer, 0: none */
+	char origin[SRV_MAX_ORIGIN]; /* an allowed CORS origin to echo, "" */
+	int http11;
 } req;
 
 /* ---- Responses ------------------------------------------------------------------------ */
@@ -117,6 +147,19 @@ static enum MHD_Result http_send(struct MHD_Connection *c, req *q, int status,
 	http_headers(r, content_type, q->route != R_STATIC);
 	if (allow)
 		MHD_add_response_header(r, "Allow", allow);
+	if (status == 503 && !q->retry_after)
+		q->retry_after = HTTP_RETRY_AFTER_S;
+	if (q->retry_after > 0) {
+		char ra[16];
+		snprintf(ra, sizeof ra, "%d", q->retry_after);
+		MHD_add_response_header(r, "Retry-After", ra);
+	}
+	if (status == 401)
+		MHD_add_response_header(r, "WWW-Authenticate", "Bearer realm=\"drilldyn\"");
+	if (q->origin[0]) {
+		MHD_add_response_header(r, "Access-Control-Allow-Origin", q->origin);
+		MHD_add_response_header(r, "Vary", "Origin");
+	}
 	enum MHD_Result ret = MHD_queue_response(c, (unsigned)status, r);
 	MHD_destroy_response(r);
 	q->status = status;
@@ -225,12 +268,33 @@ static int http_route(req *q, const char *url)
 			return R_JOB;
 		return strcmp(slash, "/result") == 0 ? R_RESULT : R_NOTFOUND;
 	}
+	static const char batches[] = "/api/v1/batches";
+	size_t bl = sizeof batches - 1;
+	if (strcmp(url, batches) == 0)
+		return R_BATCHES;
+	if (strncmp(url, batches, bl) == 0 && url[bl] == '/') {
+		const char *id = url + bl + 1;
+		size_t n = strlen(id);
+		if (!http_valid_id(id, n))
+			return R_NOTFOUND;
+		memcpy(q->id, id, n);
+		q->id[n] = '\0';
+		return R_BATCH;
+	}
 	if (strcmp(url, "/api/v1/uploads") == 0)
 		return R_UPLOADS;
 	if (strcmp(url, "/api/v1/kinds") == 0)
 		return R_KINDS;
 	if (strcmp(url, "/api/v1/health") == 0)
 		return R_HEALTH;
+	if (strcmp(url, "/metrics") == 0)
+		return R_METRICS;
+	if (strcmp(url, "/api/v1/keys") == 0)
+		return R_KEYS;
+	if (strncmp(url, "/api/v1/keys/", 13) == 0 && http_valid_id(url + 13, strlen(url + 13))) {
+		snprintf(q->id, sizeof q->id, "%s", url + 13);
+		return R_KEY;
+	}
 	if (srv_static_find(url))
 		return R_STATIC;
 	return R_NOTFOUND;
@@ -242,10 +306,15 @@ static const char *http_allowed(int route)
 	switch (route) {
 	case R_JOBS: return "GET, HEAD, POST";
 	case R_JOB: return "GET, HEAD, DELETE";
-	case R_UPLOADS: return "POST";
+	case R_UPLOADS:
+	case R_BATCHES: return "POST";
+	case R_KEYS: return "GET, HEAD, POST";
+	case R_KEY: return "DELETE";
+	case R_BATCH: return "GET, HEAD, DELETE";
 	case R_RESULT:
 	case R_KINDS:
 	case R_HEALTH:
+	case R_METRICS:
 	case R_STATIC: return "GET, HEAD";
 	default: return NULL;
 	}
@@ -289,6 +358,15 @@ static int http_upload_type(struct MHD_Connection *c)
 	return 0;
 }
 
+/* The JSON body cap of a route (0: the route takes no JSON body). */
+static size_t http_json_cap(const req *q)
+{
+	if (strcmp(q->method, "POST") != 0)
+		return 0;
+	return q->route == R_JOBS || q->route == R_KEYS ? SRV_MAX_JSON_BODY
+	       : q->route == R_BATCHES ? SRV_MAX_BATCH_BODY : 0;
+}
+
 /* Content-Length over cap (a missing or chunked one is checked while reading). */
 static int http_declared_over(struct MHD_Connection *c, unsigned long long cap)
 {
@@ -315,6 +393,222 @@ static int http_query_num(struct MHD_Connection *c, const char *name, double lo,
 		return -1;
 	*out = v;
 	return 1;
+}
+
+/* ---- Access: API keys, roles, rates, CORS --------------------------------------------------- */
+
+/* The role a request needs: 0 none (dashboard, health, kinds), 1 read, 2 submit. */
+static int http_needed_rank(const req *q)
+{
+	if (q->route == R_STATIC || q->route == R_HEALTH || q->route == R_KINDS)
+		return 0;
+	if (q->route == R_KEYS || q->route == R_KEY)
+		return 3;
+	if (strcmp(q->method, "GET") == 0 || strcmp(q->method, "HEAD") == 0)
+		return 1;
+	return 2;
+}
+
+/* Takes a token from the key's bucket; 0, or the seconds to wait. */
+static int http_rate_take(srv_http *h, const char *id, int per_min)
+{
+	int wait = 0;
+	double now = srv_mono();
+	if (per_min <= 0)
+		return 0;
+	pthread_mutex_lock(&h->rl_lock);
+	int i;
+	for (i = 0; i < h->nbuckets && strcmp(h->buckets[i].id, id) != 0; i++)
+		;
+	if (i == h->nbuckets) {
+		if (h->nbuckets < SRV_MAX_RATE_BUCKETS) {
+			h->nbuckets++;
+		} else {
+			i = h->next_bucket; /* reuse, round-robin: a forgotten bucket starts full */
+			h->next_bucket = (h->next_bucket + 1) % SRV_MAX_RATE_BUCKETS;
+		}
+		snprintf(h->buckets[i].id, sizeof h->buckets[i].id, "%s", id);
+		h->buckets[i].tokens = per_min;
+		h->buckets[i].t = now;
+	}
+	double tokens = h->buckets[i].tokens + (now - h->buckets[i].t) * per_min / 60.0;
+	if (tokens > per_min)
+		tokens = per_min;
+	h->buckets[i].t = now;
+	if (tokens >= 1) {
+		h->buckets[i].tokens = tokens - 1;
+	} else {
+		h->buckets[i].tokens = tokens;
+		wait = (int)ceil((1 - tokens) * 60.0 / per_min);
+		if (wait < 1)
+			wait = 1;
+	}
+	pthread_mutex_unlock(&h->rl_lock);
+	return wait;
+}
+
+/* 0 when the request may go on; otherwise an answer was queued (401, 403, 429). */
+static int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret)
+{
+	srv_http *h = q->h;
+	api_error err;
+	int need = http_needed_rank(q);
+	if (!h->auth_on || need == 0)
+		return 0;
+	const char *a = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Authorization");
+	const char *key = NULL;
+	if (a && strncasecmp(a, "Bearer ", 7) == 0)
+		key = a + 7;
+	if (!key)
+		key = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "X-API-Key");
+	while (key && *key == ' ')
+		key++;
+	if (!key || !*key) {
+		atomic_fetch_add(&h->auth_failures, 1);
+		*ret = http_fail(c, q, "unauthorized", NULL,
+				 "this server needs an API key: send Authorization: Bearer <key> "
+				 "(an operator creates keys with drilldyn keys create)");
+		return -1;
+	}
+	store_key k;
+	char hash[65];
+	int rc = STORE_ENOTFOUND;
+	if (strlen(key) <= SRV_MAX_KEY_CHARS) {
+		srv_key_hash(key, hash);
+		rc = store_key_lookup(h->st, hash, &k);
+	}
+	if (rc != STORE_OK || k.revoked_ms) {
+		atomic_fetch_add(&h->auth_failures, 1);
+		if (rc != STORE_OK && rc != STORE_ENOTFOUND) {
+			srv_store_error(&err, rc, "cannot check the API key");
+			*ret = http_error(c, q, &err, NULL);
+		} else {
+			*ret = http_fail(c, q, "unauthorized", NULL,
+					 rc == STORE_OK ? "this API key has been revoked"
+							: "this API key is not known here");
+		}
+		return -1;
+	}
+	snprintf(q->key_id, sizeof q->key_id, "%s", k.id);
+	if (srv_role_rank(k.role) < need) {
+		srv_error(&err, "forbidden", NULL, "the key %s has the role %s; this needs %s", k.id,
+			  k.role, need >= 3 ? "admin" : need == 2 ? "submit or admin" : "read");
+		*ret = http_error(c, q, &err, NULL);
+		return -1;
+	}
+	q->key_rate = k.rate_per_min ? k.rate_per_min : h->cfg->key_rate_per_min;
+	q->key_max_active = k.max_active ? k.max_active : h->cfg->key_max_active;
+	int wait = http_rate_take(h, k.id, q->key_rate);
+	if (wait) {
+		atomic_fetch_add(&h->rate_limited, 1);
+		q->retry_after = wait;
+		srv_error(&err, "rate_limited", NULL,
+			  "the key %s is over its rate of %d requests a minute; retry in %d s", k.id,
+			  q->key_rate, wait);
+		*ret = http_error(c, q, &err, NULL);
+		return -1;
+	}
+	return 0;
+}
+
+/* The request's Origin when cors_origins allows it (then answers carry the CORS headers). */
+static void http_cors(struct MHD_Connection *c, req *q)
+{
+	const char *o = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin");
+	const srv_config *cfg = q->h->cfg;
+	for (int i = 0; o && i < cfg->ncors; i++)
+		if (strcmp(o, cfg->cors_origins[i]) == 0) {
+			snprintf(q->origin, sizeof q->origin, "%s", o);
+			return;
+		}
+}
+
+static enum MHD_Result http_preflight(struct MHD_Connection *c, req *q, const char *allow)
+{
+	struct MHD_Response *r = MHD_create_response_from_buffer(0, (void *)"", MHD_RESPMEM_PERSISTENT);
+	if (!r)
+		return MHD_NO;
+	http_headers(r, "text/plain", 1);
+	MHD_add_response_header(r, "Allow", allow);
+	if (q->origin[0]) {
+		MHD_add_response_header(r, "Access-Control-Allow-Origin", q->origin);
+		MHD_add_response_header(r, "Vary", "Origin");
+		MHD_add_response_header(r, "Access-Control-Allow-Methods", allow);
+		MHD_add_response_header(r, "Access-Control-Allow-Headers",
+					"Content-Type, Authorization, X-API-Key");
+		MHD_add_response_header(r, "Access-Control-Max-Age", "600");
+	}
+	enum MHD_Result ret = MHD_queue_response(c, 204, r);
+	MHD_destroy_response(r);
+	q->status = 204;
+	q->phase = P_DONE;
+	return ret;
+}
+
+/* ---- Metrics (Prometheus text format 0.0.4) ------------------------------------------------ */
+
+static enum MHD_Result http_metrics(struct MHD_Connection *c, req *q)
+{
+	srv_http *h = q->h;
+	long long n[JOB_NSTATES];
+	char *buf = NULL;
+	size_t len = 0;
+	FILE *f = open_memstream(&buf, &len);
+	if (!f)
+		return http_json(c, q, 500, NULL);
+	fputs("# HELP drilldyn_http_requests_total HTTP requests answered, by status.\n"
+	      "# TYPE drilldyn_http_requests_total counter\n", f);
+	for (int s = 100; s < 600; s++) {
+		unsigned long long v = atomic_load(&h->by_status[s]);
+		if (v)
+			fprintf(f, "drilldyn_http_requests_total{code=\"%d\"} %llu\n", s, v);
+	}
+	fputs("# HELP drilldyn_http_request_duration_seconds Time from a request's first byte to "
+	      "its answer.\n# TYPE drilldyn_http_request_duration_seconds histogram\n", f);
+	unsigned long long cum = 0;
+	for (int b = 0; b <= HTTP_NLAT; b++) {
+		cum += atomic_load(&h->lat_bucket[b]);
+		if (b < HTTP_NLAT)
+			fprintf(f, "drilldyn_http_request_duration_seconds_bucket{le=\"%g\"} %llu\n",
+				http_lat_bounds[b], cum);
+		else
+			fprintf(f, "drilldyn_http_request_duration_seconds_bucket{le=\"+Inf\"} %llu\n", cum);
+	}
+	fprintf(f, "drilldyn_http_request_duration_seconds_sum %.6f\n",
+		1e-6 * (double)atomic_load(&h->lat_sum_us));
+	fprintf(f, "drilldyn_http_request_duration_seconds_count %llu\n", cum);
+	if (store_counts(h->st, n) == STORE_OK) {
+		fputs("# HELP drilldyn_jobs Jobs in the store, by state.\n# TYPE drilldyn_jobs gauge\n", f);
+		for (int s = 0; s < JOB_NSTATES; s++)
+			fprintf(f, "drilldyn_jobs{state=\"%s\"} %lld\n", store_state_name(s), n[s]);
+		fprintf(f, "# HELP drilldyn_queue_depth Jobs waiting for a worker.\n"
+			   "# TYPE drilldyn_queue_depth gauge\ndrilldyn_queue_depth %lld\n", n[JOB_QUEUED]);
+	}
+	fprintf(f, "# HELP drilldyn_workers_busy Worker processes running a job now.\n"
+		   "# TYPE drilldyn_workers_busy gauge\ndrilldyn_workers_busy %d\n"
+		   "# HELP drilldyn_workers Worker slots.\n# TYPE drilldyn_workers gauge\n"
+		   "drilldyn_workers %d\n",
+		srv_workers_running(h->ws), h->cfg->workers);
+	fprintf(f, "# HELP drilldyn_cache_hits_total Submissions answered with an existing job "
+		   "(single jobs and batch cases).\n# TYPE drilldyn_cache_hits_total counter\n"
+		   "drilldyn_cache_hits_total %llu\n"
+		   "# HELP drilldyn_jobs_submitted_total New jobs queued (single jobs and batch "
+		   "cases).\n# TYPE drilldyn_jobs_submitted_total counter\n"
+		   "drilldyn_jobs_submitted_total %llu\n"
+		   "# HELP drilldyn_batches_total Batches accepted.\n"
+		   "# TYPE drilldyn_batches_total counter\ndrilldyn_batches_total %llu\n"
+		   "# HELP drilldyn_auth_failures_total Requests refused 401.\n"
+		   "# TYPE drilldyn_auth_failures_total counter\ndrilldyn_auth_failures_total %llu\n"
+		   "# HELP drilldyn_rate_limited_total Requests refused 429 for their key's rate.\n"
+		   "# TYPE drilldyn_rate_limited_total counter\ndrilldyn_rate_limited_total %llu\n",
+		atomic_load(&h->cache_hits), atomic_load(&h->jobs_new), atomic_load(&h->batches),
+		atomic_load(&h->auth_failures), atomic_load(&h->rate_limited));
+	if (fclose(f) != 0) {
+		free(buf);
+		return http_json(c, q, 500, NULL);
+	}
+	return http_send(c, q, 200, "text/plain; version=0.0.4; charset=utf-8", buf, len,
+			 MHD_RESPMEM_MUST_FREE, NULL);
 }
 
 /* ---- Handlers ------------------------------------------------------------------------- */
@@ -378,8 +672,32 @@ static enum MHD_Result http_submit(struct MHD_Connection *c, req *q)
 	if (h->draining)
 		return http_fail(c, q, "shutting_down", NULL,
 				 "the server is shutting down and accepts no new jobs");
+	if (q->key_id[0] && q->key_max_active > 0) {
+		long long active = 0;
+		if (store_count_active_by(h->st, q->key_id, &active) == STORE_OK &&
+		    active >= q->key_max_active) {
+			q->retry_after = HTTP_RETRY_AFTER_S;
+			srv_error(&err, "quota_exceeded", NULL,
+				  "the key %s has %lld jobs queued or running, its limit; retry when "
+				  "one has ended (or submit a batch)", q->key_id, active);
+			return http_error(c, q, &err, NULL);
+		}
+	}
 	if (api_job_prepare(q->body ? q->body : "", q->len, &spec, &err) != 0)
 		return http_error(c, q, &err, NULL);
+	/* an upload the request names must exist, with the columns it maps, before queueing */
+	if (api_job_check_uploads(&spec, h->uploads_dir, &err) != 0) {
+		ret = http_error(c, q, &err, NULL);
+		goto out;
+	}
+	if (spec.cost > h->cfg->job_cost_max) {
+		srv_error(&err, "too_costly", "params",
+			  "the %s job would take about %.3g s, above this server's limit of %.3g s; "
+			  "ask for fewer modes, points or a shorter duration", spec.kind, spec.cost,
+			  h->cfg->job_cost_max);
+		ret = http_error(c, q, &err, NULL);
+		goto out;
+	}
 	int rc = store_job_submit(h->st, spec.kind, spec.cache_key, spec.canonical, spec.label,
 				  h->cfg->queue_max, &j, &existing);
 	if (rc != STORE_OK) {
@@ -392,8 +710,14 @@ static enum MHD_Result http_submit(struct MHD_Connection *c, req *q)
 		goto out;
 	}
 	if (!existing) {
-		srv_log("job", "id=%s kind=%s status=queued cost=%.3g", j.id, j.kind, spec.cost);
+		if (q->key_id[0])
+			store_job_set_submitter(h->st, j.id, q->key_id);
+		srv_log("job", "id=%s kind=%s status=queued cost=%.3g%s%s", j.id, j.kind, spec.cost,
+			q->key_id[0] ? " key=" : "", q->key_id);
+		atomic_fetch_add(&h->jobs_new, 1);
 		srv_workers_wake(h->ws);
+	} else {
+		atomic_fetch_add(&h->cache_hits, 1);
 	}
 	char id[40];
 	snprintf(id, sizeof id, "%s", j.id);
@@ -523,6 +847,123 @@ static enum MHD_Result http_cancel(struct MHD_Connection *c, req *q)
 	return http_answer_job(c, q, q->id, 200, 0, 0);
 }
 
+static enum MHD_Result http_batch_submit(struct MHD_Connection *c, req *q)
+{
+	srv_http *h = q->h;
+	api_error err;
+	char id[40];
+	int n = 0, n_new = 0, n_cached = 0;
+	if (h->draining)
+		return http_fail(c, q, "shutting_down", NULL,
+				 "the server is shutting down and accepts no new batches");
+	double t0 = srv_mono();
+	if (srv_batch_submit(h->st, h->cfg, q->body ? q->body : "", q->len, id, &n, &n_new,
+			     &n_cached, &err) != 0)
+		return http_error(c, q, &err, NULL);
+	srv_log("batch", "id=%s cases=%d new=%d cached=%d secs=%.3f", id, n, n_new, n_cached,
+		srv_mono() - t0);
+	if (n_new)
+		srv_workers_wake(h->ws);
+	atomic_fetch_add(&h->batches, 1);
+	atomic_fetch_add(&h->jobs_new, (unsigned long long)n_new);
+	atomic_fetch_add(&h->cache_hits, (unsigned long long)n_cached);
+	char *out = NULL;
+	if (srv_batch_render(h->st, id, 0, &out, &err) != 0)
+		return http_error(c, q, &err, NULL);
+	return http_json(c, q, 201, out);
+}
+
+static enum MHD_Result http_batch_get(struct MHD_Connection *c, req *q)
+{
+	api_error err;
+	char *out = NULL;
+	const char *format = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "format");
+	if (format && strcmp(format, "json") != 0 && strcmp(format, "csv") != 0)
+		return http_fail(c, q, "bad_request", "format", "format must be json or csv");
+	int csv = format && strcmp(format, "csv") == 0;
+	if (strcmp(q->method, "DELETE") == 0) {
+		int cancelled = 0;
+		int rc = store_batch_cancel(q->h->st, q->id, &cancelled);
+		if (rc != STORE_OK) {
+			srv_store_error(&err, rc, "batch");
+			if (rc == STORE_ENOTFOUND)
+				snprintf(err.message, sizeof err.message, "no batch %s", q->id);
+			return http_error(c, q, &err, NULL);
+		}
+		srv_log("batch", "id=%s status=cancelled jobs=%d", q->id, cancelled);
+		csv = 0;
+	}
+	if (srv_batch_render(q->h->st, q->id, csv, &out, &err) != 0)
+		return http_error(c, q, &err, NULL);
+	if (csv)
+		return http_send(c, q, 200, "text/csv; charset=utf-8", out, strlen(out),
+				 MHD_RESPMEM_MUST_FREE, NULL);
+	return http_json(c, q, 200, out);
+}
+
+/* ---- Keys (admin): list, create (the key is in this answer only), revoke ------------------ */
+
+static void http_key_json(void *ctx, const store_key *k, const char *label, long long created)
+{
+	json_t *arr = ctx;
+	json_t *o = json_pack("{s:s, s:s, s:o, s:i, s:i, s:o}", "id", k->id, "role", k->role,
+			      "created_at", http_time(created), "rate_per_min", k->rate_per_min,
+			      "max_active", k->max_active, "revoked_at", http_time(k->revoked_ms));
+	if (o && label)
+		json_object_set_new(o, "label", json_string(label));
+	if (o)
+		json_array_append_new(arr, o);
+}
+
+static enum MHD_Result http_keys(struct MHD_Connection *c, req *q)
+{
+	api_error err;
+	if (q->route == R_KEY) {
+		int rc = store_key_revoke(q->h->st, q->id);
+		if (rc != STORE_OK) {
+			srv_store_error(&err, rc, "key");
+			if (rc == STORE_ENOTFOUND)
+				snprintf(err.message, sizeof err.message, "no active key %s", q->id);
+			return http_error(c, q, &err, NULL);
+		}
+		srv_log("key", "id=%s status=revoked by=%s", q->id, q->key_id[0] ? q->key_id : "-");
+		return http_jsonv(c, q, 200, json_pack("{s:s, s:b}", "id", q->id, "revoked", 1));
+	}
+	if (strcmp(q->method, "POST") == 0) {
+		json_error_t je;
+		const char *role = NULL, *label = NULL;
+		int rate = 0, max_active = 0;
+		json_t *b = json_loadb(q->body ? q->body : "", q->len, JSON_REJECT_DUPLICATES, &je);
+		if (!b || json_unpack_ex(b, &je, JSON_STRICT, "{s:s, s?s, s?i, s?i}", "role", &role,
+					 "label", &label, "rate_per_min", &rate, "max_active",
+					 &max_active) != 0 ||
+		    !srv_role_rank(role) || rate < 0 || max_active < 0 ||
+		    (label && strlen(label) > SRV_MAX_LABEL_CHARS)) {
+			json_decref(b);
+			return http_fail(c, q, b ? "invalid_value" : "invalid_json", NULL,
+					 "a key is {\"role\": \"read\"|\"submit\"|\"admin\", \"label\"?, "
+					 "\"rate_per_min\"?, \"max_active\"?}");
+		}
+		char key[128], id[24];
+		int rc = srv_key_new(q->h->st, role, label, rate, max_active, key, id);
+		json_t *o = rc == 0 ? json_pack("{s:s, s:s, s:s}", "id", id, "role", role, "key", key)
+				    : NULL;
+		if (o)
+			srv_log("key", "id=%s role=%s status=created by=%s", id, role,
+				q->key_id[0] ? q->key_id : "-");
+		json_decref(b); /* role and label were borrowed from it */
+		if (!o)
+			return http_fail(c, q, "internal", NULL, "cannot create the key");
+		return http_jsonv(c, q, 201, o);
+	}
+	json_t *arr = json_array();
+	if (!arr || store_key_list(q->h->st, http_key_json, arr) != STORE_OK) {
+		json_decref(arr);
+		return http_fail(c, q, "database_error", NULL, "cannot list keys");
+	}
+	return http_jsonv(c, q, 200, json_pack("{s:o}", "keys", arr));
+}
+
 static enum MHD_Result http_health(struct MHD_Connection *c, req *q)
 {
 	long long n[JOB_NSTATES];
@@ -604,7 +1045,12 @@ static enum MHD_Result http_upload_finish(struct MHD_Connection *c, req *q)
 		return http_error(c, q, &err, NULL);
 	}
 	if (q->up_error || q->up_fd < 0 || fsync(q->up_fd) != 0) {
+		int full = q->up_error == ENOSPC || q->up_error == EFBIG || q->up_error == EDQUOT ||
+			   (q->up_error == 0 && (errno == ENOSPC || errno == EDQUOT));
 		http_upload_discard(q);
+		if (full)
+			return http_fail(c, q, "insufficient_storage", NULL,
+					 "the server's disk is full; the upload was discarded");
 		return http_fail(c, q, "internal", NULL, "the upload could not be stored");
 	}
 	close(q->up_fd);
@@ -672,12 +1118,17 @@ static enum MHD_Result http_dispatch(struct MHD_Connection *c, req *q)
 	}
 	case R_RESULT: return http_result(c, q);
 	case R_UPLOADS: return http_upload_finish(c, q);
+	case R_BATCHES: return http_batch_submit(c, q);
+	case R_BATCH: return http_batch_get(c, q);
 	case R_KINDS: {
 		const char *k = api_kinds_json();
 		return http_send(c, q, 200, "application/json", (char *)k, strlen(k),
 				 MHD_RESPMEM_PERSISTENT, NULL);
 	}
 	case R_HEALTH: return http_health(c, q);
+	case R_METRICS: return http_metrics(c, q);
+	case R_KEYS:
+	case R_KEY: return http_keys(c, q);
 	case R_STATIC: return http_static(c, q);
 	default: return http_fail(c, q, "not_found", NULL, "no such resource");
 	}
@@ -687,24 +1138,34 @@ static enum MHD_Result http_dispatch(struct MHD_Connection *c, req *q)
 static enum MHD_Result http_begin(struct MHD_Connection *c, req *q)
 {
 	api_error err;
+	enum MHD_Result ret;
+	if (q->http11 && !MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Host"))
+		return http_fail(c, q, "bad_request", NULL, "an HTTP/1.1 request needs a Host header");
 	if (q->route == R_NOTFOUND)
 		return http_fail(c, q, "not_found", NULL, "no such resource");
+	http_cors(c, q);
 	const char *allow = http_allowed(q->route);
+	if (strcmp(q->method, "OPTIONS") == 0)
+		return http_preflight(c, q, allow);
 	if (!http_method_ok(allow, q->method)) {
 		srv_error(&err, "method_not_allowed", NULL, "%s is not allowed here; use %s",
 			  q->method, allow);
 		return http_error(c, q, &err, allow);
 	}
+	if (http_authorize(c, q, &ret) != 0)
+		return ret;
 	int post = strcmp(q->method, "POST") == 0;
-	if (post && q->route == R_JOBS) {
+	if (http_json_cap(q)) {
 		if (!http_json_type(c))
 			return http_fail(c, q, "unsupported_media_type", NULL,
-					 "send the job request as application/json");
-		if (http_declared_over(c, SRV_MAX_JSON_BODY)) {
+					 q->route == R_JOBS	 ? "send the job request as application/json"
+					 : q->route == R_BATCHES ? "send the batch as application/json"
+								 : "send the request as application/json");
+		if (http_declared_over(c, http_json_cap(q))) {
 			q->too_large = 1;
 			srv_error(&err, "too_large", NULL,
-				  "the request body is larger than the limit of %u bytes",
-				  SRV_MAX_JSON_BODY);
+				  "the request body is larger than the limit of %zu bytes",
+				  http_json_cap(q));
 			return http_error(c, q, &err, NULL);
 		}
 	}
@@ -739,14 +1200,22 @@ static enum MHD_Result http_body(req *q, const char *data, size_t n)
 					unlink(q->up_tmp);
 				q->up_tmp[0] = '\0';
 			} else if (http_upload_write(q, data, n) != 0) {
-				q->up_error = 1;
+				q->up_error = errno ? errno : EIO;
+				/* keep nothing of it: a full disk must not stay full of a part file */
+				if (q->up_fd >= 0)
+					close(q->up_fd);
+				q->up_fd = -1;
+				if (q->up_tmp[0])
+					unlink(q->up_tmp);
+				q->up_tmp[0] = '\0';
 			} else {
 				q->up_size += n;
 				return MHD_YES;
 			}
 		}
-	} else if (q->route == R_JOBS && strcmp(q->method, "POST") == 0 && !q->too_large) {
-		if (q->len + n > SRV_MAX_JSON_BODY) {
+	} else if (http_json_cap(q) && !q->too_large) {
+		size_t jcap = http_json_cap(q);
+		if (q->len + n > jcap) {
 			q->too_large = 1;
 			free(q->body);
 			q->body = NULL;
@@ -756,8 +1225,8 @@ static enum MHD_Result http_body(req *q, const char *data, size_t n)
 				size_t want = q->cap ? q->cap * 2 : 4096;
 				while (want < q->len + n + 1)
 					want *= 2;
-				if (want > SRV_MAX_JSON_BODY + 1)
-					want = SRV_MAX_JSON_BODY + 1;
+				if (want > jcap + 1)
+					want = jcap + 1;
 				char *nb = realloc(q->body, want);
 				if (!nb)
 					return MHD_NO;
@@ -792,6 +1261,7 @@ static enum MHD_Result http_access(void *cls, struct MHD_Connection *c, const ch
 		q->up_fd = -1;
 		snprintf(q->method, sizeof q->method, "%s", method);
 		snprintf(q->path, sizeof q->path, "%s", url);
+		q->http11 = version && strcmp(version, "HTTP/1.1") == 0;
 		q->route = strlen(url) > SRV_MAX_PATH ? R_NOTFOUND : http_route(q, url);
 		*con_cls = q;
 		atomic_fetch_add(&h->active, 1);
@@ -811,9 +1281,9 @@ static enum MHD_Result http_access(void *cls, struct MHD_Connection *c, const ch
 		*upload_data_size = 0;
 		return r;
 	}
-	if (q->too_large && q->route == R_JOBS) {
+	if (q->too_large && http_json_cap(q)) {
 		srv_error(&err, "too_large", NULL,
-			  "the request body is larger than the limit of %u bytes", SRV_MAX_JSON_BODY);
+			  "the request body is larger than the limit of %zu bytes", http_json_cap(q));
 		return http_error(c, q, &err, NULL);
 	}
 	return http_dispatch(c, q);
@@ -833,9 +1303,18 @@ static void http_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 	for (unsigned char *p = (unsigned char *)q->method; *p; p++)
 		if (*p <= 0x20 || *p >= 0x7f || *p == '"')
 			*p = '?';
-	srv_log("request", "method=%s path=\"%s\" status=%d ms=%.1f%s", q->method, q->path,
+	srv_log("request", "method=%s path=\"%s\" status=%d ms=%.1f%s%s%s", q->method, q->path,
 		q->status, 1e3 * (srv_mono() - q->t0),
-		toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "" : " aborted=1");
+		toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "" : " aborted=1",
+		q->key_id[0] ? " key=" : "", q->key_id);
+	double secs = srv_mono() - q->t0;
+	if (q->status >= 100 && q->status < 600)
+		atomic_fetch_add(&q->h->by_status[q->status], 1);
+	int b = 0;
+	while (b < HTTP_NLAT && secs > http_lat_bounds[b])
+		b++;
+	atomic_fetch_add(&q->h->lat_bucket[b], 1);
+	atomic_fetch_add(&q->h->lat_sum_us, (unsigned long long)(secs * 1e6));
 	atomic_fetch_sub(&q->h->active, 1);
 	free(q->body);
 	free(q);
@@ -858,6 +1337,12 @@ static void http_mhd_log(void *cls, const char *fmt, va_list ap)
 	srv_log("http", "mhd=\"%s\"", msg);
 }
 
+static int http_loopback(const char *host)
+{
+	return strcmp(host, "localhost") == 0 || strcmp(host, "::1") == 0 ||
+	       strncmp(host, "127.", 4) == 0;
+}
+
 int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers *ws,
 		   srv_waiters *waiters, int *port, char *err, size_t errlen)
 {
@@ -875,6 +1360,12 @@ int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers
 	h->st = st;
 	h->ws = ws;
 	h->waiters = waiters;
+	pthread_mutex_init(&h->rl_lock, NULL);
+	h->auth_on = cfg->auth == SRV_AUTH_ON ||
+		     (cfg->auth == SRV_AUTH_AUTO && !http_loopback(cfg->listen_host));
+	if (!h->auth_on)
+		srv_log("server", "warning=\"API keys are off: anyone who can reach %s may submit "
+			"jobs (set auth = on in the config to require keys)\"", cfg->listen_host);
 	snprintf(h->uploads_dir, sizeof h->uploads_dir, "%s/uploads", cfg->data_dir);
 	memset(&hints, 0, sizeof hints);
 	hints.ai_family = AF_UNSPEC;
@@ -943,5 +1434,6 @@ void srv_http_stop(srv_http *h)
 	MHD_stop_daemon(h->d);
 	if (listen_fd != MHD_INVALID_SOCKET)
 		close(listen_fd);
+	pthread_mutex_destroy(&h->rl_lock);
 	free(h);
 }

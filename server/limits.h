@@ -62,6 +62,41 @@
 /* Result JSON a child may send back: a few thousand modes with shapes stay below this. */
 #define SRV_MAX_RESULT (64u << 20)
 
+/* ---- Batches ------------------------------------------------------------------------- */
+/* Cases in one batch: a field sweep of 10 000 cases must go in one request (DESIGN task). */
+#define SRV_MAX_BATCH_CASES 10000
+/* A batch body: 10 000 cases of a ~1 KB request as a jobs array is ~10 MB; 32 MiB leaves
+ * room for larger models while a sweep over a base request stays tiny. Separate from the
+ * single-job limit so that one never grows to fit the other. */
+#define SRV_MAX_BATCH_BODY (32u << 20)
+/* Nesting of a batch body: a job request's own limit (api/, 32) plus the batch's levels. */
+#define SRV_MAX_BATCH_DEPTH 34
+/* Columns of a sweep: each is one varied input; 64 is beyond any sensible study. */
+#define SRV_MAX_SWEEP_COLUMNS 64
+/* A batch's label, as api/ limits a job's. */
+#define SRV_MAX_LABEL_CHARS 200
+/* Queued batch jobs at most (config: batch_queue_max): ten full batches. Counted apart from
+ * queue_max so a big batch never makes single jobs 503. */
+#define SRV_DEF_BATCH_QUEUE_MAX 100000
+/* Estimated cost (s on one core) above which a job is refused 422 too_costly (config:
+ * job_cost_max); api/ refuses past 600 s whatever this says. */
+#define SRV_DEF_JOB_COST_MAX 600.0
+
+/* ---- Access control ---------------------------------------------------------------- */
+/* Origins in cors_origins, and the length of one ("https://host:port"). */
+#define SRV_MAX_CORS 16
+#define SRV_MAX_ORIGIN 256
+/* Default requests per minute per API key (config: key_rate_per_min; a key may carry its
+ * own): 10 a second sustained is far beyond a person and a polite script. */
+#define SRV_DEF_KEY_RATE 600
+/* Default queued + running single jobs per key (config: key_max_active): batches are the
+ * way to queue more. */
+#define SRV_DEF_KEY_MAX_ACTIVE 100
+/* Keys whose rate buckets are kept in memory; past it the oldest bucket is reused. */
+#define SRV_MAX_RATE_BUCKETS 1024
+/* Length of an Authorization header value we look at. */
+#define SRV_MAX_KEY_CHARS 128
+
 /* ---- Listing ------------------------------------------------------------------------- */
 /* Default and largest page of GET /api/v1/jobs. */
 #define SRV_LIST_DEFAULT 50

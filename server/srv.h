@@ -25,7 +25,16 @@ typedef struct {
 	unsigned long long upload_max;
 	unsigned long long job_memory_max;
 	int drain_s;
+	long long batch_queue_max;
+	double job_cost_max;
+	int auth;                /* SRV_AUTH_AUTO, _ON, _OFF */
+	int key_rate_per_min;    /* default per-key rate, 0: unlimited */
+	int key_max_active;      /* default per-key queued+running jobs, 0: unlimited */
+	char cors_origins[SRV_MAX_CORS][SRV_MAX_ORIGIN]; /* allowed Origin values; none: off */
+	int ncors;
 } srv_config;
+
+enum { SRV_AUTH_AUTO, SRV_AUTH_ON, SRV_AUTH_OFF };
 
 /* Built-in defaults (DESIGN 4.1): 127.0.0.1:8080, ./var, one worker per core. */
 void srv_config_defaults(srv_config *c);
@@ -103,6 +112,32 @@ int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers
 void srv_http_drain(srv_http *h);
 /* Stops the daemon (resuming waiters first) and frees. */
 void srv_http_stop(srv_http *h);
+
+/* ---- Batches (batch.c) ----------------------------------------------------------------- */
+/* Parses a POST /api/v1/batches body (len bytes), validates every case and submits the
+ * batch in one transaction. Returns 0 with the new batch id and the counts, or -1 with
+ * *err (the path points into the body: jobs[3].model..., or sweep_csv). */
+int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t len,
+		     char id[40], int *n_cases, int *n_new, int *n_cached, api_error *err);
+/* The batch as JSON (csv = 0) or its summary table as CSV (csv = 1): *out new string,
+ * caller frees. -1 with *err (404 when no such batch). */
+int srv_batch_render(store *st, const char *id, int csv, char **out, api_error *err);
+/* The headline numbers of a result for the batch summary (per-kind table in batch.c):
+ * new JSON object text, or NULL. */
+char *srv_headline(const char *kind, const char *result_json);
+
+/* ---- Operator subcommands and keys (admin.c) --------------------------------------------- */
+/* build/drilldyn keys|backup|check ...: returns the exit status. */
+int srv_admin_main(int argc, char **argv);
+/* hex SHA-256 of an API key (what the store keeps). */
+void srv_key_hash(const char *key, char hex[65]);
+/* Creates a key with role (read, submit, admin), label (may be NULL), its own rate and
+ * max_active (0: the server's defaults). key receives the key (shown once), id its public
+ * id. 0 or -1. */
+int srv_key_new(store *st, const char *role, const char *label, int rate, int max_active,
+		char key[128], char id[24]);
+/* 1 read, 2 submit, 3 admin, 0 unknown. */
+int srv_role_rank(const char *role);
 
 /* ---- Static files (static.c) ---------------------------------------------------------- */
 typedef struct {

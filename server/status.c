@@ -32,6 +32,11 @@ static const struct {
 	{"not_finished", 409, -1},
 	{"conflict", 409, STORE_ECONFLICT},
 	{"too_large", 413, -1},
+	{"unauthorized", 401, -1},
+	{"forbidden", 403, -1},
+	{"rate_limited", 429, -1},
+	{"quota_exceeded", 429, -1},
+	{"insufficient_storage", 507, STORE_ENOSPACE},
 	{"unsupported_media_type", 415, -1},
 	/* capacity */
 	{"queue_full", 503, STORE_EFULL},

@@ -23,6 +23,7 @@ typedef enum {
 	STORE_EFULL,     /* the queue holds its maximum of queued jobs */
 	STORE_EDB,       /* the database failed (I/O, corruption, busy past the timeout) */
 	STORE_ENOMEM,
+	STORE_ENOSPACE,  /* the disk is full: nothing was written */
 	STORE_NSTATUS
 } store_status;
 
@@ -87,19 +88,23 @@ int store_job_list(store *st, const char *kind, int state, const char *before, i
 		   store_job **jobs, int *n);
 void store_job_list_free(store_job *jobs, int n);
 
-/* Claims the oldest queued job atomically: it becomes running with a lease held by owner
- * for lease_s seconds, and its attempt counter goes up. STORE_ENOTFOUND when none. */
+/* Claims a queued job atomically: it becomes running with a lease held by owner for
+ * lease_s seconds, and its attempt counter goes up. STORE_ENOTFOUND when none. Fair order:
+ * interactive jobs (oldest first) and batch jobs take turns, and batches take turns among
+ * themselves (round-robin, each batch's cases oldest first). */
 int store_job_claim(store *st, const char *owner, int lease_s, store_job *out);
 /* Extends the lease of a running job held by owner. STORE_ECONFLICT when the lease was
  * lost (the job was cancelled or re-queued). */
 int store_job_renew(store *st, const char *id, const char *owner, int lease_s);
 /* Progress of a running job held by owner (cheap: not fully durable). */
 int store_job_progress(store *st, const char *id, const char *owner, double progress);
-/* Ends a running job held by owner: JOB_SUCCEEDED with result_json (stored in the result
- * table in the same transaction), or JOB_FAILED with error_code and error_message.
+/* Ends a running job held by owner: JOB_SUCCEEDED with result_json and its headline_json
+ * (the summary numbers of a batch table; may be NULL) stored in the result table in the
+ * same transaction, or JOB_FAILED with error_code and error_message.
  * STORE_ECONFLICT when the lease was lost. */
 int store_job_finish(store *st, const char *id, const char *owner, int state,
-		     const char *result_json, const char *error_code, const char *error_message);
+		     const char *result_json, const char *headline_json, const char *error_code,
+		     const char *error_message);
 /* Returns a running job held by owner to the queue. count_attempt = 0 takes back the
  * claim's attempt (the server stopped, not the job's fault). */
 int store_job_requeue(store *st, const char *id, const char *owner, int count_attempt);
@@ -116,5 +121,89 @@ int store_requeue_orphans(store *st, const char *owner, int *requeued);
 int store_result_get(store *st, const char *id, char **json);
 /* Number of jobs in each state. */
 int store_counts(store *st, long long counts[JOB_NSTATES]);
+
+/* ---- Batches (DESIGN 5.3, 5.6) ---------------------------------------------------------- */
+
+/* One validated case of a batch (borrowed strings). inputs: the case's varying inputs as
+ * JSON text (a sweep row), or NULL. */
+typedef struct {
+	const char *kind, *cache_key, *canonical, *label, *inputs;
+} store_batch_case;
+
+/* Inserts a batch and its n cases in one transaction (fully durable before it returns):
+ * a case whose cache key names a queued, running or succeeded job is linked to that job
+ * (cached, not recomputed; identical cases inside the batch share one job); the others
+ * become queued jobs of this batch. STORE_EFULL when the queued batch jobs would pass
+ * batch_queue_max (nothing is inserted). columns: JSON text of the sweep's column paths,
+ * or NULL. id receives the batch id ("b" + 24 hex digits); *n_new and *n_cached the
+ * counts. */
+int store_batch_submit(store *st, const char *label, const char *columns,
+		       const store_batch_case *cases, int n, long long batch_queue_max,
+		       char id[40], int *n_new, int *n_cached);
+
+typedef struct {
+	char id[40];
+	char *label;   /* NULL when none */
+	char *columns; /* JSON text, NULL for a jobs-array batch */
+	long long created_ms;
+	int n_cases;
+	long long seq;
+} store_batch;
+
+typedef struct {
+	int index;
+	char job_id[40];
+	char kind[48];
+	int cached;
+	int state;
+	double progress;
+	char error_code[48];
+	char *inputs;   /* JSON text or NULL */
+	char *label;    /* the job's label or NULL */
+	char *headline; /* JSON text of a succeeded job's headline, or NULL */
+	char *error_message;
+} store_batch_item;
+
+/* The batch with this id and its cases in order (*items: new array of *n; free with
+ * store_batch_free). STORE_ENOTFOUND. */
+int store_batch_get(store *st, const char *id, store_batch *b, store_batch_item **items,
+		    int *n);
+void store_batch_free(store_batch *b, store_batch_item *items, int n);
+/* Cancels the batch's queued jobs (running ones are left to finish: they may be shared
+ * with other requests); *cancelled receives the count. STORE_ENOTFOUND. */
+int store_batch_cancel(store *st, const char *id, int *cancelled);
+
+/* ---- API keys --------------------------------------------------------------------------- */
+typedef struct {
+	char id[24];   /* public part of the key ("k" + 12 hex digits) */
+	char role[16]; /* "read", "submit", "admin" */
+	int rate_per_min; /* requests per minute, 0: the server's default */
+	int max_active;   /* queued + running jobs at once, 0: the server's default */
+	long long revoked_ms; /* 0 unless revoked */
+} store_key;
+
+/* A new key: only hash (hex SHA-256 of the whole key) is stored, never the key. */
+int store_key_create(store *st, const char *id, const char *hash, const char *role,
+		     const char *label, int rate_per_min, int max_active);
+/* STORE_ENOTFOUND when no such unrevoked key. */
+int store_key_revoke(store *st, const char *id);
+/* The key whose hash this is (revoked ones too: check revoked_ms). STORE_ENOTFOUND. */
+int store_key_lookup(store *st, const char *hash, store_key *out);
+/* Calls each for every key (label may be NULL), oldest first, under the store's lock. */
+int store_key_list(store *st, void (*each)(void *ctx, const store_key *k, const char *label,
+					   long long created_ms), void *ctx);
+/* Queued and running jobs submitted with the key key_id. */
+int store_count_active_by(store *st, const char *key_id, long long *n);
+/* Records which key submitted a job (first submitter only). */
+int store_job_set_submitter(store *st, const char *job_id, const char *key_id);
+
+/* ---- Operations -------------------------------------------------------------------------- */
+/* Online backup (sqlite3_backup_*) of the live database into a new file at path; the
+ * server keeps serving meanwhile. err gets a sentence on failure. */
+int store_backup(store *st, const char *path, char *err, size_t errlen);
+/* PRAGMA integrity_check: STORE_OK when "ok"; msg receives its first line. */
+int store_integrity(store *st, char *msg, size_t cap);
+/* The schema version this build migrates to (PRAGMA user_version). */
+int store_schema_version(void);
 
 #endif

@@ -43,6 +43,39 @@ static const char *const store_migrations[] = {
 	"CREATE TABLE results ("
 	" job_id TEXT PRIMARY KEY REFERENCES jobs(id),"
 	" body TEXT NOT NULL);",
+	/* 2: batches (DESIGN 5.3, 5.6). batch_seq on a job is the batch it was queued for (0:
+	 * interactive), which the claim uses to share the workers fairly; a result's headline
+	 * holds the few numbers of a batch's summary table, computed once when the job ends. */
+	"ALTER TABLE jobs ADD COLUMN batch_seq INTEGER NOT NULL DEFAULT 0;"
+	"CREATE INDEX jobs_claim ON jobs(status, batch_seq, seq);"
+	"ALTER TABLE results ADD COLUMN headline TEXT;"
+	"CREATE TABLE batches ("
+	" seq INTEGER PRIMARY KEY,"
+	" id TEXT NOT NULL UNIQUE,"
+	" label TEXT,"
+	" columns TEXT,"
+	" created_at INTEGER NOT NULL,"
+	" n_cases INTEGER NOT NULL);"
+	"CREATE TABLE batch_jobs ("
+	" batch_seq INTEGER NOT NULL REFERENCES batches(seq),"
+	" idx INTEGER NOT NULL,"
+	" job_id TEXT NOT NULL REFERENCES jobs(id),"
+	" cached INTEGER NOT NULL,"
+	" inputs TEXT,"
+	" PRIMARY KEY (batch_seq, idx));",
+	/* 3: API keys, stored only as the SHA-256 of the key; jobs remember the key that
+	 * submitted them (running-job quotas) */
+	"CREATE TABLE api_keys ("
+	" id TEXT PRIMARY KEY,"
+	" hash TEXT NOT NULL UNIQUE,"
+	" role TEXT NOT NULL,"
+	" label TEXT,"
+	" rate_per_min INTEGER NOT NULL DEFAULT 0,"
+	" max_active INTEGER NOT NULL DEFAULT 0,"
+	" created_at INTEGER NOT NULL,"
+	" revoked_at INTEGER);"
+	"ALTER TABLE jobs ADD COLUMN submitted_by TEXT;"
+	"CREATE INDEX jobs_submitter ON jobs(submitted_by, status);",
 };
 #define STORE_NMIGRATIONS ((int)(sizeof store_migrations / sizeof store_migrations[0]))
 
@@ -62,7 +95,22 @@ enum {
 	Q_SYNC_NORMAL,
 	Q_FIND_KEY,
 	Q_COUNT_QUEUED,
+	Q_COUNT_QUEUED_BATCH,
+	Q_PROMOTE,
 	Q_INSERT,
+	Q_PICK_INTERACTIVE,
+	Q_PICK_BATCH,
+	Q_BATCH_INSERT,
+	Q_BATCH_JOB_INSERT,
+	Q_BATCH_GET,
+	Q_BATCH_ITEMS,
+	Q_BATCH_CANCEL,
+	Q_KEY_INSERT,
+	Q_KEY_REVOKE,
+	Q_KEY_LOOKUP,
+	Q_KEY_LIST,
+	Q_COUNT_ACTIVE_BY,
+	Q_SET_SUBMITTER,
 	Q_GET,
 	Q_LIST,
 	Q_SEQ_OF,
@@ -90,9 +138,46 @@ static const char *const store_sql[Q_N] = {
 	[Q_SYNC_NORMAL] = "PRAGMA synchronous=NORMAL",
 	[Q_FIND_KEY] = "SELECT " JOB_COLS " FROM jobs WHERE cache_key = ?1 AND status IN " LIVE
 		       " ORDER BY seq DESC LIMIT 1",
-	[Q_COUNT_QUEUED] = "SELECT count(*) FROM jobs WHERE status = 'queued'",
+	/* queue_max counts interactive jobs, batch_queue_max batch jobs: a 10 000-case batch
+	 * must not make single jobs 503 */
+	[Q_COUNT_QUEUED] = "SELECT count(*) FROM jobs WHERE status = 'queued' AND batch_seq = 0",
+	[Q_COUNT_QUEUED_BATCH] = "SELECT count(*) FROM jobs WHERE status = 'queued' AND batch_seq > 0",
+	/* someone asks interactively for a job a batch queued: it runs at interactive turns */
+	[Q_PROMOTE] = "UPDATE jobs SET batch_seq = 0 WHERE id = ?1 AND status = 'queued'",
 	[Q_INSERT] = "INSERT INTO jobs (id, kind, cache_key, canonical, label, status, progress,"
-		     " attempts, created_at) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', 0, 0, ?6)",
+		     " attempts, created_at, batch_seq) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', 0, 0,"
+		     " ?6, ?7)",
+	[Q_PICK_INTERACTIVE] = "SELECT seq, batch_seq FROM jobs WHERE status = 'queued' AND"
+			       " batch_seq = 0 ORDER BY seq LIMIT 1",
+	/* round-robin over batches: the oldest queued job of the next batch after ?1 */
+	[Q_PICK_BATCH] = "SELECT seq, batch_seq FROM jobs WHERE status = 'queued' AND"
+			 " batch_seq > ?1 ORDER BY batch_seq, seq LIMIT 1",
+	[Q_KEY_INSERT] = "INSERT INTO api_keys (id, hash, role, label, rate_per_min, max_active,"
+			 " created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
+	[Q_KEY_REVOKE] = "UPDATE api_keys SET revoked_at = ?2 WHERE id = ?1 AND revoked_at IS NULL",
+	[Q_KEY_LOOKUP] = "SELECT id, role, rate_per_min, max_active, revoked_at FROM api_keys"
+			 " WHERE hash = ?1",
+	[Q_KEY_LIST] = "SELECT id, role, label, rate_per_min, max_active, created_at, revoked_at"
+		       " FROM api_keys ORDER BY created_at, id",
+	[Q_COUNT_ACTIVE_BY] = "SELECT count(*) FROM jobs WHERE submitted_by = ?1 AND"
+			      " status IN ('queued','running')",
+	[Q_SET_SUBMITTER] = "UPDATE jobs SET submitted_by = ?2 WHERE id = ?1 AND submitted_by IS NULL",
+	[Q_BATCH_INSERT] = "INSERT INTO batches (id, label, columns, created_at, n_cases)"
+			   " VALUES (?1, ?2, ?3, ?4, ?5)",
+	[Q_BATCH_JOB_INSERT] = "INSERT INTO batch_jobs (batch_seq, idx, job_id, cached, inputs)"
+			       " VALUES (?1, ?2, ?3, ?4, ?5)",
+	[Q_BATCH_GET] = "SELECT seq, id, label, columns, created_at, n_cases FROM batches"
+			" WHERE id = ?1",
+	[Q_BATCH_ITEMS] = "SELECT b.idx, b.job_id, b.cached, b.inputs, j.kind, j.status,"
+			  " j.progress, j.label, j.error_code, j.error_message, r.headline"
+			  " FROM batch_jobs b JOIN jobs j ON j.id = b.job_id"
+			  " LEFT JOIN results r ON r.job_id = b.job_id"
+			  " WHERE b.batch_seq = ?1 ORDER BY b.idx",
+	[Q_BATCH_CANCEL] = "UPDATE jobs SET status = 'cancelled', finished_at = ?2,"
+			   " lease_owner = NULL, lease_expires = NULL, error_code = 'cancelled',"
+			   " error_message = 'cancelled with its batch'"
+			   " WHERE status = 'queued' AND id IN"
+			   " (SELECT job_id FROM batch_jobs WHERE batch_seq = ?1)",
 	[Q_GET] = "SELECT " JOB_COLS " FROM jobs WHERE id = ?1",
 	[Q_LIST] = "SELECT " JOB_COLS_LIST " FROM jobs WHERE (?1 IS NULL OR kind = ?1)"
 		   " AND (?2 IS NULL OR status = ?2) AND (?3 IS NULL OR seq < ?3)"
@@ -101,8 +186,7 @@ static const char *const store_sql[Q_N] = {
 	/* PostgreSQL: the inner SELECT gets FOR UPDATE SKIP LOCKED so nodes never collide */
 	[Q_CLAIM] = "UPDATE jobs SET status = 'running', lease_owner = ?1, lease_expires = ?2,"
 		    " attempts = attempts + 1, started_at = ?3, progress = 0"
-		    " WHERE seq = (SELECT seq FROM jobs WHERE status = 'queued' ORDER BY seq LIMIT 1)"
-		    " AND status = 'queued' RETURNING " JOB_COLS,
+		    " WHERE seq = ?4 AND status = 'queued' RETURNING " JOB_COLS,
 	[Q_RENEW] = "UPDATE jobs SET lease_expires = ?3 WHERE id = ?1 AND lease_owner = ?2"
 		    " AND status = 'running'",
 	[Q_PROGRESS] = "UPDATE jobs SET progress = ?3 WHERE id = ?1 AND lease_owner = ?2"
@@ -111,7 +195,7 @@ static const char *const store_sql[Q_N] = {
 		     " ELSE progress END, finished_at = ?4, lease_owner = NULL,"
 		     " lease_expires = NULL, error_code = ?5, error_message = ?6"
 		     " WHERE id = ?1 AND lease_owner = ?2 AND status = 'running'",
-	[Q_RESULT_INSERT] = "INSERT INTO results (job_id, body) VALUES (?1, ?2)",
+	[Q_RESULT_INSERT] = "INSERT INTO results (job_id, body, headline) VALUES (?1, ?2, ?3)",
 	[Q_REQUEUE] = "UPDATE jobs SET status = 'queued', lease_owner = NULL, lease_expires = NULL,"
 		      " started_at = NULL, progress = 0, attempts = CASE WHEN ?3 = 0 AND"
 		      " attempts > 0 THEN attempts - 1 ELSE attempts END"
@@ -141,6 +225,9 @@ struct store {
 	sqlite3 *db;
 	sqlite3_stmt *q[Q_N];
 	pthread_mutex_t lock;
+	/* fair claiming (under lock): whose turn it is, and the batch served last */
+	int turn_batch;
+	long long last_batch;
 };
 
 static const char *const store_state_names[JOB_NSTATES] = {
@@ -173,6 +260,7 @@ const char *store_strerror(int status)
 		[STORE_EFULL] = "the job queue is full",
 		[STORE_EDB] = "the database failed",
 		[STORE_ENOMEM] = "out of memory",
+		[STORE_ENOSPACE] = "the disk holding the database is full",
 	};
 	return status >= 0 && status < STORE_NSTATUS ? msg[status] : "unknown store status";
 }
@@ -238,7 +326,10 @@ static int store_exec(store *st, int q)
 	int rc = sqlite3_step(st->q[q]);
 	sqlite3_reset(st->q[q]);
 	sqlite3_clear_bindings(st->q[q]);
-	return rc == SQLITE_DONE || rc == SQLITE_ROW ? STORE_OK : STORE_EDB;
+	if (rc == SQLITE_DONE || rc == SQLITE_ROW)
+		return STORE_OK;
+	/* a full disk (or RLIMIT_FSIZE) is the operator's to fix, not corruption: say so */
+	return (rc & 0xff) == SQLITE_FULL || rc == SQLITE_IOERR_WRITE ? STORE_ENOSPACE : STORE_EDB;
 }
 
 static void store_done(store *st, int q)
@@ -354,7 +445,7 @@ void store_close(store *st)
 
 /* A random job id: "j" + 24 hex digits (96 bits; unguessable, so listing is the only way
  * to learn other people's jobs). */
-static int store_new_id(char id[40])
+static int store_new_id_p(char id[40], char prefix)
 {
 	unsigned char r[12];
 	size_t got = 0;
@@ -366,10 +457,15 @@ static int store_new_id(char id[40])
 			return STORE_EDB;
 		got += (size_t)n;
 	}
-	id[0] = 'j';
+	id[0] = prefix;
 	for (size_t i = 0; i < sizeof r; i++)
 		snprintf(id + 1 + 2 * i, 3, "%02x", r[i]);
 	return STORE_OK;
+}
+
+static int store_new_id(char id[40])
+{
+	return store_new_id_p(id, 'j');
 }
 
 static int store_find_key_locked(store *st, const char *cache_key, store_job *out)
@@ -416,6 +512,10 @@ int store_job_submit(store *st, const char *kind, const char *cache_key, const c
 	result = store_find_key_locked(st, cache_key, out);
 	if (result == STORE_OK) {
 		*existing = 1;
+		if (out->state == JOB_QUEUED) {
+			store_bind_text(st->q[Q_PROMOTE], 1, out->id);
+			result = store_exec(st, Q_PROMOTE);
+		}
 		goto out;
 	}
 	if (result != STORE_ENOTFOUND)
@@ -441,6 +541,7 @@ int store_job_submit(store *st, const char *kind, const char *cache_key, const c
 	store_bind_text(s, 4, canonical);
 	store_bind_text(s, 5, label);
 	sqlite3_bind_int64(s, 6, store_now_ms());
+	sqlite3_bind_int64(s, 7, 0);
 	if ((result = store_exec(st, Q_INSERT)) != STORE_OK)
 		goto out;
 	/* the commit is durable (synchronous=FULL) before the client hears of the job */
@@ -541,16 +642,64 @@ out:
 	return result;
 }
 
+/* One pick statement: the seq (and batch) of a queued job, or -1. */
+static long long store_pick_one(store *st, int q, long long after, long long *batch_seq)
+{
+	long long seq = -1;
+	if (q == Q_PICK_BATCH)
+		sqlite3_bind_int64(st->q[q], 1, after);
+	if (sqlite3_step(st->q[q]) == SQLITE_ROW) {
+		seq = sqlite3_column_int64(st->q[q], 0);
+		*batch_seq = sqlite3_column_int64(st->q[q], 1);
+	}
+	store_done(st, q);
+	return seq;
+}
+
+/* The next batch job round-robin: the first batch after the one served last, wrapping. */
+static long long store_pick_batch(store *st, long long *batch_seq)
+{
+	long long seq = store_pick_one(st, Q_PICK_BATCH, st->last_batch, batch_seq);
+	if (seq < 0 && st->last_batch > 0)
+		seq = store_pick_one(st, Q_PICK_BATCH, 0, batch_seq);
+	return seq;
+}
+
+/* The seq of the next job to claim, -1 when none: interactive jobs and batches take
+ * turns, and batches take turns among themselves, so a 10 000-case batch neither starves
+ * single jobs nor a later, smaller batch. Under st->lock. */
+static long long store_pick_locked(store *st, long long *batch_seq)
+{
+	long long seq;
+	if (st->turn_batch) {
+		seq = store_pick_batch(st, batch_seq);
+		if (seq < 0)
+			seq = store_pick_one(st, Q_PICK_INTERACTIVE, 0, batch_seq);
+	} else {
+		seq = store_pick_one(st, Q_PICK_INTERACTIVE, 0, batch_seq);
+		if (seq < 0)
+			seq = store_pick_batch(st, batch_seq);
+	}
+	return seq;
+}
+
 int store_job_claim(store *st, const char *owner, int lease_s, store_job *out)
 {
 	int result;
 	long long now = store_now_ms();
+	long long batch_seq = 0;
 	memset(out, 0, sizeof *out);
 	pthread_mutex_lock(&st->lock);
+	long long seq = store_pick_locked(st, &batch_seq);
+	if (seq < 0) {
+		pthread_mutex_unlock(&st->lock);
+		return STORE_ENOTFOUND;
+	}
 	sqlite3_stmt *s = st->q[Q_CLAIM];
 	store_bind_text(s, 1, owner);
 	sqlite3_bind_int64(s, 2, now + (long long)lease_s * 1000);
 	sqlite3_bind_int64(s, 3, now);
+	sqlite3_bind_int64(s, 4, seq);
 	int rc = sqlite3_step(s);
 	if (rc == SQLITE_ROW) {
 		result = store_row_job(s, out);
@@ -561,6 +710,12 @@ int store_job_claim(store *st, const char *owner, int lease_s, store_job *out)
 		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
 	}
 	store_done(st, Q_CLAIM);
+	if (result == STORE_OK) {
+		/* the other side's turn next */
+		st->turn_batch = batch_seq == 0;
+		if (batch_seq > 0)
+			st->last_batch = batch_seq;
+	}
 	pthread_mutex_unlock(&st->lock);
 	if (result != STORE_OK)
 		store_job_clear(out);
@@ -606,7 +761,8 @@ int store_job_progress(store *st, const char *id, const char *owner, double prog
 }
 
 int store_job_finish(store *st, const char *id, const char *owner, int state,
-		     const char *result_json, const char *error_code, const char *error_message)
+		     const char *result_json, const char *headline_json, const char *error_code,
+		     const char *error_message)
 {
 	int result;
 	int in_tx = 0;
@@ -631,6 +787,7 @@ int store_job_finish(store *st, const char *id, const char *owner, int state,
 		s = st->q[Q_RESULT_INSERT];
 		store_bind_text(s, 1, id);
 		store_bind_text(s, 2, result_json ? result_json : "{}");
+		store_bind_text(s, 3, headline_json);
 		if ((result = store_exec(st, Q_RESULT_INSERT)) != STORE_OK)
 			goto out;
 	}
@@ -775,4 +932,360 @@ int store_counts(store *st, long long counts[JOB_NSTATES])
 	store_done(st, Q_COUNTS);
 	pthread_mutex_unlock(&st->lock);
 	return result;
+}
+
+/* ---- Batches ------------------------------------------------------------------------------ */
+
+static long long store_count_locked(store *st, int q, int *ok)
+{
+	long long n = 0;
+	*ok = sqlite3_step(st->q[q]) == SQLITE_ROW;
+	if (*ok)
+		n = sqlite3_column_int64(st->q[q], 0);
+	store_done(st, q);
+	return n;
+}
+
+int store_batch_submit(store *st, const char *label, const char *columns,
+		       const store_batch_case *cases, int n, long long batch_queue_max,
+		       char id[40], int *n_new, int *n_cached)
+{
+	int result;
+	int in_tx = 0, ok = 0;
+	long long now = store_now_ms();
+	store_job j;
+
+	memset(&j, 0, sizeof j);
+	*n_new = *n_cached = 0;
+	id[0] = '\0';
+	pthread_mutex_lock(&st->lock);
+	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
+		goto out;
+	in_tx = 1;
+	long long queued = store_count_locked(st, Q_COUNT_QUEUED_BATCH, &ok);
+	if (!ok) {
+		result = STORE_EDB;
+		goto out;
+	}
+	if ((result = store_new_id_p(id, 'b')) != STORE_OK)
+		goto out;
+	sqlite3_stmt *s = st->q[Q_BATCH_INSERT];
+	store_bind_text(s, 1, id);
+	store_bind_text(s, 2, label);
+	store_bind_text(s, 3, columns);
+	sqlite3_bind_int64(s, 4, now);
+	sqlite3_bind_int(s, 5, n);
+	if ((result = store_exec(st, Q_BATCH_INSERT)) != STORE_OK)
+		goto out;
+	long long bseq = sqlite3_last_insert_rowid(st->db);
+	for (int i = 0; i < n; i++) {
+		char jid[40];
+		int cached = 0;
+		result = store_find_key_locked(st, cases[i].cache_key, &j);
+		if (result == STORE_OK) {
+			snprintf(jid, sizeof jid, "%s", j.id);
+			cached = 1;
+			store_job_clear(&j);
+			(*n_cached)++;
+		} else if (result == STORE_ENOTFOUND) {
+			if (queued + *n_new >= batch_queue_max) {
+				result = STORE_EFULL;
+				goto out;
+			}
+			if ((result = store_new_id(jid)) != STORE_OK)
+				goto out;
+			s = st->q[Q_INSERT];
+			store_bind_text(s, 1, jid);
+			store_bind_text(s, 2, cases[i].kind);
+			store_bind_text(s, 3, cases[i].cache_key);
+			store_bind_text(s, 4, cases[i].canonical);
+			store_bind_text(s, 5, cases[i].label);
+			sqlite3_bind_int64(s, 6, now);
+			sqlite3_bind_int64(s, 7, bseq);
+			if ((result = store_exec(st, Q_INSERT)) != STORE_OK)
+				goto out;
+			(*n_new)++;
+		} else {
+			goto out;
+		}
+		s = st->q[Q_BATCH_JOB_INSERT];
+		sqlite3_bind_int64(s, 1, bseq);
+		sqlite3_bind_int(s, 2, i);
+		store_bind_text(s, 3, jid);
+		sqlite3_bind_int(s, 4, cached);
+		store_bind_text(s, 5, cases[i].inputs);
+		if ((result = store_exec(st, Q_BATCH_JOB_INSERT)) != STORE_OK)
+			goto out;
+	}
+	/* durable (synchronous=FULL) before the client hears of the batch */
+	result = store_exec(st, Q_COMMIT);
+	in_tx = result != STORE_OK;
+out:
+	if (in_tx)
+		store_exec(st, Q_ROLLBACK);
+	if (result != STORE_OK) {
+		id[0] = '\0';
+		*n_new = *n_cached = 0;
+	}
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+static int store_batch_get_locked(store *st, const char *id, store_batch *b)
+{
+	int result;
+	sqlite3_stmt *s = st->q[Q_BATCH_GET];
+	memset(b, 0, sizeof *b);
+	store_bind_text(s, 1, id);
+	int rc = sqlite3_step(s);
+	if (rc == SQLITE_ROW) {
+		b->seq = sqlite3_column_int64(s, 0);
+		store_copy_col(s, 1, b->id, sizeof b->id);
+		b->label = store_strdup_col(s, 2);
+		b->columns = store_strdup_col(s, 3);
+		b->created_ms = sqlite3_column_int64(s, 4);
+		b->n_cases = sqlite3_column_int(s, 5);
+		result = STORE_OK;
+	} else {
+		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+	}
+	store_done(st, Q_BATCH_GET);
+	return result;
+}
+
+void store_batch_free(store_batch *b, store_batch_item *items, int n)
+{
+	if (b) {
+		free(b->label);
+		free(b->columns);
+		memset(b, 0, sizeof *b);
+	}
+	for (int i = 0; items && i < n; i++) {
+		free(items[i].inputs);
+		free(items[i].label);
+		free(items[i].headline);
+		free(items[i].error_message);
+	}
+	free(items);
+}
+
+int store_batch_get(store *st, const char *id, store_batch *b, store_batch_item **items, int *n)
+{
+	int result;
+	int count = 0;
+	store_batch_item *v = NULL;
+	*items = NULL;
+	*n = 0;
+	pthread_mutex_lock(&st->lock);
+	if ((result = store_batch_get_locked(st, id, b)) != STORE_OK)
+		goto out;
+	v = calloc(b->n_cases > 0 ? (size_t)b->n_cases : 1, sizeof *v);
+	if (!v) {
+		result = STORE_ENOMEM;
+		goto out;
+	}
+	sqlite3_stmt *s = st->q[Q_BATCH_ITEMS];
+	sqlite3_bind_int64(s, 1, b->seq);
+	int rc;
+	while (count < b->n_cases && (rc = sqlite3_step(s)) == SQLITE_ROW) {
+		store_batch_item *it = &v[count++];
+		it->index = sqlite3_column_int(s, 0);
+		store_copy_col(s, 1, it->job_id, sizeof it->job_id);
+		it->cached = sqlite3_column_int(s, 2);
+		it->inputs = store_strdup_col(s, 3);
+		store_copy_col(s, 4, it->kind, sizeof it->kind);
+		it->state = store_state_parse((const char *)sqlite3_column_text(s, 5));
+		it->progress = sqlite3_column_double(s, 6);
+		it->label = store_strdup_col(s, 7);
+		store_copy_col(s, 8, it->error_code, sizeof it->error_code);
+		it->error_message = store_strdup_col(s, 9);
+		it->headline = store_strdup_col(s, 10);
+	}
+	store_done(st, Q_BATCH_ITEMS);
+	if (count != b->n_cases)
+		result = STORE_EDB;
+out:
+	pthread_mutex_unlock(&st->lock);
+	if (result == STORE_OK) {
+		*items = v;
+		*n = count;
+	} else {
+		store_batch_free(b, v, count);
+	}
+	return result;
+}
+
+int store_batch_cancel(store *st, const char *id, int *cancelled)
+{
+	store_batch b;
+	*cancelled = 0;
+	pthread_mutex_lock(&st->lock);
+	int result = store_batch_get_locked(st, id, &b);
+	if (result == STORE_OK) {
+		sqlite3_stmt *s = st->q[Q_BATCH_CANCEL];
+		sqlite3_bind_int64(s, 1, b.seq);
+		sqlite3_bind_int64(s, 2, store_now_ms());
+		result = store_exec(st, Q_BATCH_CANCEL);
+		if (result == STORE_OK)
+			*cancelled = sqlite3_changes(st->db);
+	}
+	pthread_mutex_unlock(&st->lock);
+	store_batch_free(&b, NULL, 0);
+	return result;
+}
+
+/* ---- API keys ------------------------------------------------------------------------------ */
+
+int store_key_create(store *st, const char *id, const char *hash, const char *role,
+		     const char *label, int rate_per_min, int max_active)
+{
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_KEY_INSERT];
+	store_bind_text(s, 1, id);
+	store_bind_text(s, 2, hash);
+	store_bind_text(s, 3, role);
+	store_bind_text(s, 4, label);
+	sqlite3_bind_int(s, 5, rate_per_min);
+	sqlite3_bind_int(s, 6, max_active);
+	sqlite3_bind_int64(s, 7, store_now_ms());
+	int result = store_exec(st, Q_KEY_INSERT);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_key_revoke(store *st, const char *id)
+{
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_KEY_REVOKE];
+	store_bind_text(s, 1, id);
+	sqlite3_bind_int64(s, 2, store_now_ms());
+	int result = store_exec(st, Q_KEY_REVOKE);
+	if (result == STORE_OK && sqlite3_changes(st->db) == 0)
+		result = STORE_ENOTFOUND;
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_key_lookup(store *st, const char *hash, store_key *out)
+{
+	int result;
+	memset(out, 0, sizeof *out);
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_KEY_LOOKUP];
+	store_bind_text(s, 1, hash);
+	int rc = sqlite3_step(s);
+	if (rc == SQLITE_ROW) {
+		store_copy_col(s, 0, out->id, sizeof out->id);
+		store_copy_col(s, 1, out->role, sizeof out->role);
+		out->rate_per_min = sqlite3_column_int(s, 2);
+		out->max_active = sqlite3_column_int(s, 3);
+		out->revoked_ms = sqlite3_column_int64(s, 4);
+		result = STORE_OK;
+	} else {
+		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+	}
+	store_done(st, Q_KEY_LOOKUP);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_key_list(store *st, void (*each)(void *ctx, const store_key *k, const char *label,
+					   long long created_ms), void *ctx)
+{
+	int rc;
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_KEY_LIST];
+	while ((rc = sqlite3_step(s)) == SQLITE_ROW) {
+		store_key k;
+		memset(&k, 0, sizeof k);
+		store_copy_col(s, 0, k.id, sizeof k.id);
+		store_copy_col(s, 1, k.role, sizeof k.role);
+		k.rate_per_min = sqlite3_column_int(s, 3);
+		k.max_active = sqlite3_column_int(s, 4);
+		k.revoked_ms = sqlite3_column_int64(s, 6);
+		each(ctx, &k, (const char *)sqlite3_column_text(s, 2), sqlite3_column_int64(s, 5));
+	}
+	store_done(st, Q_KEY_LIST);
+	pthread_mutex_unlock(&st->lock);
+	return rc == SQLITE_DONE ? STORE_OK : STORE_EDB;
+}
+
+int store_count_active_by(store *st, const char *key_id, long long *n)
+{
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_COUNT_ACTIVE_BY];
+	store_bind_text(s, 1, key_id);
+	int rc = sqlite3_step(s);
+	*n = rc == SQLITE_ROW ? sqlite3_column_int64(s, 0) : 0;
+	store_done(st, Q_COUNT_ACTIVE_BY);
+	pthread_mutex_unlock(&st->lock);
+	return rc == SQLITE_ROW ? STORE_OK : STORE_EDB;
+}
+
+int store_job_set_submitter(store *st, const char *job_id, const char *key_id)
+{
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_SET_SUBMITTER];
+	store_bind_text(s, 1, job_id);
+	store_bind_text(s, 2, key_id);
+	int result = store_exec(st, Q_SET_SUBMITTER);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+/* ---- Backup and checks ------------------------------------------------------------------- */
+
+int store_backup(store *st, const char *path, char *err, size_t errlen)
+{
+	int result = STORE_EDB;
+	sqlite3 *dst = NULL;
+	sqlite3_backup *b = NULL;
+	if (sqlite3_open_v2(path, &dst, SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE, NULL) !=
+	    SQLITE_OK) {
+		snprintf(err, errlen, "cannot create %s: %s", path,
+			 dst ? sqlite3_errmsg(dst) : "out of memory");
+		goto out;
+	}
+	pthread_mutex_lock(&st->lock);
+	b = sqlite3_backup_init(dst, "main", st->db, "main");
+	int rc = b ? SQLITE_OK : sqlite3_errcode(dst);
+	/* online backup in one step: in WAL mode it is one read transaction, a consistent
+	 * snapshot, while the server's connection keeps writing (readers never block writers) */
+	if (b)
+		rc = sqlite3_backup_step(b, -1);
+	if (b)
+		sqlite3_backup_finish(b);
+	pthread_mutex_unlock(&st->lock);
+	if (rc != SQLITE_DONE) {
+		snprintf(err, errlen, "backup to %s failed: %s", path, sqlite3_errstr(rc));
+		goto out;
+	}
+	result = STORE_OK;
+out:
+	if (dst)
+		sqlite3_close(dst);
+	return result;
+}
+
+int store_integrity(store *st, char *msg, size_t cap)
+{
+	sqlite3_stmt *s = NULL;
+	int result = STORE_EDB;
+	pthread_mutex_lock(&st->lock);
+	if (sqlite3_prepare_v2(st->db, "PRAGMA integrity_check", -1, &s, NULL) == SQLITE_OK &&
+	    sqlite3_step(s) == SQLITE_ROW) {
+		const unsigned char *t = sqlite3_column_text(s, 0);
+		snprintf(msg, cap, "%s", t ? (const char *)t : "?");
+		result = t && strcmp((const char *)t, "ok") == 0 ? STORE_OK : STORE_EDB;
+	} else {
+		snprintf(msg, cap, "%s", sqlite3_errmsg(st->db));
+	}
+	sqlite3_finalize(s);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_schema_version(void)
+{
+	return STORE_NMIGRATIONS;
 }

@@ -262,7 +262,10 @@ static void worker_finish(worker_slot *w, const store_job *job, int state, const
 			  const char *code, const char *message, double secs)
 {
 	srv_workers *ws = w->ws;
-	int rc = store_job_finish(ws->st, job->id, ws->owner, state, result, code, message);
+	char *headline = state == JOB_SUCCEEDED ? srv_headline(job->kind, result) : NULL;
+	int rc = store_job_finish(ws->st, job->id, ws->owner, state, result, headline, code,
+				  message);
+	free(headline);
 	if (rc == STORE_OK)
 		srv_log("job", "id=%s kind=%s status=%s attempt=%d secs=%.3f%s%s%s%s%s", job->id,
 			job->kind, store_state_name(state), job->attempts, secs,

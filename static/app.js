@@ -21,7 +21,17 @@ function el(tag, attrs, ...kids) {
   for (const c of kids) if (c !== null && c !== undefined) e.append(c);
   return e;
 }
-const api = (path, opts) => fetch(path, opts).then(async (r) => {
+/* An API key, when the server asks for one (auth on): kept in this browser only and sent
+ * as a bearer token with every API call. */
+const KEY_STORE = "drilldyn.apikey";
+function apiKey() { try { return localStorage.getItem(KEY_STORE) || ""; } catch (e) { return ""; } }
+function withKey(opts) {
+  const o = Object.assign({}, opts || {});
+  const k = apiKey();
+  if (k) o.headers = Object.assign({}, o.headers || {}, { Authorization: "Bearer " + k });
+  return o;
+}
+const api = (path, opts) => fetch(path, withKey(opts)).then(async (r) => {
   const text = await r.text();
   let body = null;
   try { body = text ? JSON.parse(text) : null; } catch (e) { body = text; }
@@ -972,6 +982,7 @@ function uploadLog(file) {
   const head = file.slice(0, 65536).text();
   const xhr = new XMLHttpRequest();
   xhr.open("POST", "/api/v1/uploads");
+  if (apiKey()) xhr.setRequestHeader("Authorization", "Bearer " + apiKey());
   xhr.setRequestHeader("Content-Type", /\.las$/i.test(file.name) ? "text/plain" : "text/csv");
   xhr.upload.onprogress = (e) => { if (e.lengthComputable) prog.value = e.loaded / e.total; };
   xhr.onload = async () => {
@@ -1169,3 +1180,13 @@ document.addEventListener("DOMContentLoaded", () => {
   loadHealth();
   loadKinds();
 });
+
+/* the API key field of the header */
+(function keyField() {
+  const input = document.getElementById("apikey");
+  if (!input) return;
+  input.value = apiKey();
+  input.addEventListener("change", () => {
+    try { localStorage.setItem(KEY_STORE, input.value.trim()); } catch (e) { /* private mode */ }
+  });
+})();

@@ -239,11 +239,9 @@ check("no motion channel is 422 at params.channels", st == 422 and is_error(r, "
 st, r, _ = srv.submit(surface_job("../../etc/passwd"))
 check("an upload id that is a path is 422 at params.upload", st == 422 and is_error(r, "invalid_value", "params.upload"),
       (st, r))
-st, j = run_job(surface_job("f" * 64))
-err = (j or {}).get("error") or {}
-check("an upload that does not exist fails the job naming params.upload",
-      j and j.get("status") == "failed" and err.get("code") == "invalid_value" and
-      "params.upload" in err.get("message", ""), (st, j))
+st, r, _ = srv.submit(surface_job("f" * 64))
+check("an upload that does not exist is 422 at params.upload before a job is queued",
+      st == 422 and is_error(r, "invalid_value", "params.upload"), (st, r))
 uneven = "time,hookload,disp\n" + "".join(
     "%.6f,%d,%d\n" % (i * 0.01 + (0.0005 if i == 20 else 0), i, i) for i in range(40))
 backwards = "time,hookload,disp\n" + "".join("%.6f,%d,%d\n" % (0.39 - i * 0.01, i, i) for i in range(40))

@@ -306,7 +306,7 @@ def main():
     # DESIGN 5.3: 404 is for a resource the URL names; an id inside the request body that names
     # no upload is an invalid value of that field, 422 with path params.upload.
     how["unknown"] = refused("an unknown upload id", edit(acc_params, upload="0" * 64), "params.upload",
-                             ["no such upload"])
+                             ["no uploaded log has the id"])
     print("# refused at POST: %s; by the job: %s" % (
         ", ".join(k for k, v in how.items() if v == "post"), ", ".join(k for k, v in how.items() if v == "job")))
     st, h, _ = srv.json("GET", "/api/v1/health")

@@ -1,0 +1,855 @@
+/* server/batch.c: batches (DESIGN 5.3, 5.6): a body of job requests or a CSV sweep over a
+ * base request becomes validated cases committed in one transaction; a batch renders as
+ * JSON (progress and every job's state) or as a CSV summary (one row per case).
+ *
+ * Decisions where DESIGN is silent:
+ * - The body is JSON, one of {"jobs": [request...], "label"?} or
+ *   {"base": request, "sweep_csv": "path,path\nvalue,value\n...", "label"?}.
+ *   The sweep header names dotted request paths (params.rpm, model.sections[3].length);
+ *   each row is one case: the base with those values set. A cell that reads whole as an
+ *   integer or a finite number becomes a JSON number, true/false a boolean, anything else
+ *   a string ("5 m", "120 rpm"); cells are trimmed, never quoted, so they hold no commas.
+ *   Objects on a path are created when missing (params.new_field); array entries must
+ *   exist. Lines that are empty or start with '#' are skipped.
+ * - Every case is validated before anything is stored: one invalid case rejects the whole
+ *   batch with 422 and a path into the body (jobs[4].model.sections[0].length, or
+ *   sweep_csv with the row and column named in the message).
+ * - Batch status: queued (nothing started), running, succeeded (every case), failed
+ *   (all ended, some failed), cancelled (all ended, none failed, some cancelled).
+ * - The CSV summary's headline columns come from one table per kind (srv_headline). */
+#include "srv.h"
+
+#include <ctype.h>
+#include <errno.h>
+#include <jansson.h>
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+
+/* ---- Request paths: "model.sections[3].length" ------------------------------------------ */
+
+typedef struct {
+	char key[64]; /* "" for an index */
+	long index;
+} path_seg;
+
+/* Splits a dotted path into at most cap segments; -1 when malformed. */
+static int path_parse(const char *p, path_seg *seg, int cap)
+{
+	int n = 0;
+	if (!*p)
+		return -1;
+	while (*p) {
+		if (n >= cap)
+			return -1;
+		path_seg *s = &seg[n];
+		s->key[0] = '\0';
+		s->index = -1;
+		if (*p == '[') {
+			char *end = NULL;
+			if (!isdigit((unsigned char)p[1]))
+				return -1;
+			errno = 0;
+			long v = strtol(p + 1, &end, 10);
+			if (errno || *end != ']' || v < 0 || v > 1000000)
+				return -1;
+			s->index = v;
+			p = end + 1;
+		} else {
+			size_t k = strcspn(p, ".[");
+			if (k == 0 || k >= sizeof s->key)
+				return -1;
+			for (size_t i = 0; i < k; i++)
+				if (!(isalnum((unsigned char)p[i]) || p[i] == '_'))
+					return -1;
+			memcpy(s->key, p, k);
+			s->key[k] = '\0';
+			p += k;
+		}
+		n++;
+		if (*p == '.') {
+			p++;
+			if (!*p || *p == '.' || *p == '[')
+				return -1;
+		} else if (*p && *p != '[') {
+			return -1;
+		}
+	}
+	return n;
+}
+
+/* Borrowed value at a parsed path, or NULL. */
+static json_t *path_get(json_t *v, const path_seg *seg, int n)
+{
+	for (int i = 0; v && i < n; i++)
+		v = seg[i].key[0] ? json_object_get(v, seg[i].key) : json_array_get(v, (size_t)seg[i].index);
+	return v;
+}
+
+/* Sets value (stolen) at the path inside root; objects are created on the way, array
+ * entries must exist. 0, or -1 with a sentence in why. */
+static int path_set(json_t *root, const path_seg *seg, int n, json_t *value, char *why, size_t cap)
+{
+	json_t *v = root;
+	for (int i = 0; i < n; i++) {
+		int last = i == n - 1;
+		if (seg[i].key[0]) {
+			if (!json_is_object(v)) {
+				snprintf(why, cap, "\"%.63s\" is not inside an object", seg[i].key);
+				goto fail;
+			}
+			if (last)
+				return json_object_set_new(v, seg[i].key, value) == 0 ? 0 : -1;
+			json_t *next = json_object_get(v, seg[i].key);
+			if (!next) {
+				if (seg[i + 1].key[0] == '\0') {
+					snprintf(why, cap, "\"%.63s\" does not exist to be indexed",
+						 seg[i].key);
+					goto fail;
+				}
+				next = json_object();
+				if (!next || json_object_set_new(v, seg[i].key, next) != 0)
+					goto fail;
+			}
+			v = next;
+		} else {
+			if (!json_is_array(v) || (size_t)seg[i].index >= json_array_size(v)) {
+				snprintf(why, cap, "index [%ld] is past the end of the base request's array",
+					 seg[i].index);
+				goto fail;
+			}
+			if (last)
+				return json_array_set_new(v, (size_t)seg[i].index, value) == 0 ? 0 : -1;
+			v = json_array_get(v, (size_t)seg[i].index);
+		}
+	}
+fail:
+	json_decref(value);
+	return -1;
+}
+
+/* ---- Headlines: the few numbers per case of the CSV summary -------------------------- */
+
+enum { H_VALUE, H_LEN, H_MAXABS, H_ARGMAX };
+
+static const struct {
+	const char *kind;
+	const char *column; /* CSV column and headline key */
+	const char *path;   /* into the result */
+	int op;		    /* H_ARGMAX: path of x, path2 of y */
+	const char *path2;
+} srv_headlines[] = {
+    {"modal.axial", "first_frequency_hz", "modes[0].frequency_hz", H_VALUE, NULL},
+    {"modal.axial", "modes_found", "modes", H_LEN, NULL},
+    {"modal.torsional", "first_frequency_hz", "modes[0].frequency_hz", H_VALUE, NULL},
+    {"modal.torsional", "modes_found", "modes", H_LEN, NULL},
+    {"modal.lateral", "first_frequency_hz", "modes[0].frequency_hz", H_VALUE, NULL},
+    {"modal.lateral", "modes_found", "modes", H_LEN, NULL},
+    {"campbell.lateral", "first_frequency_hz", "curves[0].frequency_hz[0]", H_VALUE, NULL},
+    {"buckling", "first_critical_load_n", "critical_loads[0].load_n", H_VALUE, NULL},
+    {"response.frequency", "peak_magnitude", "magnitude", H_MAXABS, NULL},
+    {"response.frequency", "peak_frequency_hz", "frequency_hz", H_ARGMAX, "magnitude"},
+    {"response.time", "max_abs_value", "value", H_MAXABS, NULL},
+    {"shock_absorber", "cases", "cases", H_LEN, NULL},
+    {"identify.surface", "max_abs_bit_force_n", "bit_force", H_MAXABS, NULL},
+    {"identify.surface", "max_abs_bit_displacement", "bit_displacement", H_MAXABS, NULL},
+    {"whirl.kinematics", "hole_lobes", "hole_lobes", H_VALUE, NULL},
+    {"whirl.lumped", "regime", "simulation.regime", H_VALUE, NULL},
+    {"whirl.lumped", "whirl_speed_hz", "simulation.whirl_speed_hz", H_VALUE, NULL},
+    {"whirl.lumped", "whirl_radius_m", "simulation.whirl_radius_m", H_VALUE, NULL},
+    {"whirl.lumped", "closed_form_whirl_speed_hz", "closed_form.whirl_speed_hz", H_VALUE, NULL},
+    {"whirl.fem", "regime", "simulation.regime", H_VALUE, NULL},
+    {"whirl.fem", "whirl_speed_hz", "simulation.whirl_speed_hz", H_VALUE, NULL},
+    {"whirl.fem", "whirl_radius_m", "simulation.whirl_radius_m", H_VALUE, NULL},
+    {"identify.whirl", "regime", "regime", H_VALUE, NULL},
+    {"identify.whirl", "whirl_speed_hz", "whirl_speed_hz", H_VALUE, NULL},
+    {"identify.whirl", "whirl_radius_m", "whirl_radius_m", H_VALUE, NULL},
+    {"identify.whirl", "rotation_speed_hz", "rotation_speed_hz", H_VALUE, NULL},
+};
+#define SRV_NHEADLINES ((int)(sizeof srv_headlines / sizeof srv_headlines[0]))
+
+/* Path segments in a headline or sweep path. */
+#define BATCH_MAX_SEGS 16
+
+static json_t *headline_at(json_t *res, const char *path)
+{
+	path_seg seg[BATCH_MAX_SEGS];
+	int n = path_parse(path, seg, BATCH_MAX_SEGS);
+	return n > 0 ? path_get(res, seg, n) : NULL;
+}
+
+char *srv_headline(const char *kind, const char *result_json)
+{
+	json_error_t je;
+	json_t *res = result_json ? json_loads(result_json, 0, &je) : NULL;
+	json_t *h = res ? json_object() : NULL;
+	char *out = NULL;
+	for (int i = 0; h && i < SRV_NHEADLINES; i++) {
+		if (strcmp(srv_headlines[i].kind, kind) != 0)
+			continue;
+		json_t *v = headline_at(res, srv_headlines[i].path), *nv = NULL;
+		if (srv_headlines[i].op == H_VALUE && v) {
+			nv = json_copy(v);
+		} else if (srv_headlines[i].op == H_LEN && json_is_array(v)) {
+			nv = json_integer((json_int_t)json_array_size(v));
+		} else if ((srv_headlines[i].op == H_MAXABS || srv_headlines[i].op == H_ARGMAX) &&
+			   json_is_array(v)) {
+			json_t *y =
+			    srv_headlines[i].op == H_ARGMAX ? headline_at(res, srv_headlines[i].path2) : v;
+			size_t best = 0, ny = json_array_size(y);
+			double bv = -1;
+			for (size_t k = 0; k < ny; k++) {
+				double a = fabs(json_number_value(json_array_get(y, k)));
+				if (a > bv) {
+					bv = a;
+					best = k;
+				}
+			}
+			if (ny > 0)
+				nv = srv_headlines[i].op == H_MAXABS ? json_real(bv)
+								     : json_copy(json_array_get(v, best));
+		}
+		if (nv)
+			json_object_set_new(h, srv_headlines[i].column, nv);
+	}
+	if (h)
+		out = json_dumps(h, JSON_COMPACT | JSON_REAL_PRECISION(12));
+	json_decref(h);
+	json_decref(res);
+	return out;
+}
+
+/* ---- Submitting ------------------------------------------------------------------------- */
+
+/* Depth of a JSON text (brackets outside strings): the whole body is checked before it is
+ * parsed, as api/ does for a single request. */
+static int batch_depth(const char *s, size_t len)
+{
+	int depth = 0, max = 0, in_str = 0;
+	for (size_t i = 0; i < len; i++) {
+		char c = s[i];
+		if (in_str) {
+			if (c == '\\')
+				i++;
+			else if (c == '"')
+				in_str = 0;
+		} else if (c == '"') {
+			in_str = 1;
+		} else if (c == '[' || c == '{') {
+			if (++depth > max)
+				max = depth;
+		} else if (c == ']' || c == '}') {
+			depth--;
+		}
+	}
+	return max;
+}
+
+/* A sweep cell as JSON: integer, number, boolean or string. NULL when empty. */
+static json_t *batch_cell(const char *s)
+{
+	char *end = NULL;
+	if (!*s)
+		return NULL;
+	errno = 0;
+	long long iv = strtoll(s, &end, 10);
+	if (!errno && end != s && *end == '\0')
+		return json_integer((json_int_t)iv);
+	errno = 0;
+	double v = strtod(s, &end);
+	if (end != s && *end == '\0')
+		return isfinite(v) && !errno ? json_real(v) : json_string(s); /* api rejects */
+	if (strcmp(s, "true") == 0)
+		return json_true();
+	if (strcmp(s, "false") == 0)
+		return json_false();
+	return json_stringn(s, strlen(s));
+}
+
+/* Trims s in place (ASCII space, tab, CR). */
+static char *batch_trim(char *s)
+{
+	while (*s == ' ' || *s == '\t' || *s == '\r')
+		s++;
+	size_t n = strlen(s);
+	while (n > 0 && (s[n - 1] == ' ' || s[n - 1] == '\t' || s[n - 1] == '\r'))
+		s[--n] = '\0';
+	return s;
+}
+
+/* Splits line (modified) at commas into at most cap cells; returns the count or cap + 1. */
+static int batch_split(char *line, char **cells, int cap)
+{
+	int n = 0;
+	char *p = line;
+	for (;;) {
+		char *comma = strchr(p, ',');
+		if (comma)
+			*comma = '\0';
+		if (n >= cap)
+			return cap + 1;
+		cells[n++] = batch_trim(p);
+		if (!comma)
+			return n;
+		p = comma + 1;
+	}
+}
+
+typedef struct {
+	json_t **reqs; /* the cases' requests */
+	char **inputs; /* JSON arrays of the sweep cells, or NULL */
+	int n, cap;
+	json_t *columns; /* the sweep header, or NULL */
+} batch_cases;
+
+static void batch_cases_free(batch_cases *bc)
+{
+	for (int i = 0; i < bc->n; i++) {
+		json_decref(bc->reqs[i]);
+		if (bc->inputs)
+			free(bc->inputs[i]);
+	}
+	free(bc->reqs);
+	free(bc->inputs);
+	json_decref(bc->columns);
+	memset(bc, 0, sizeof *bc);
+}
+
+static int batch_add(batch_cases *bc, json_t *req, char *inputs, api_error *err)
+{
+	if (bc->n >= SRV_MAX_BATCH_CASES) {
+		json_decref(req);
+		free(inputs);
+		srv_error(err, "limit_exceeded", bc->columns ? "sweep_csv" : "jobs",
+			  "a batch holds at most %d cases", SRV_MAX_BATCH_CASES);
+		return -1;
+	}
+	if (bc->n == bc->cap) {
+		int nc = bc->cap ? 2 * bc->cap : 64;
+		json_t **r = realloc(bc->reqs, (size_t)nc * sizeof *r);
+		if (r)
+			bc->reqs = r;
+		char **in = realloc(bc->inputs, (size_t)nc * sizeof *in);
+		if (in)
+			bc->inputs = in;
+		if (!r || !in) {
+			json_decref(req);
+			free(inputs);
+			srv_error(err, "out_of_memory", NULL, "out of memory");
+			return -1;
+		}
+		bc->cap = nc;
+	}
+	bc->reqs[bc->n] = req;
+	bc->inputs[bc->n] = inputs;
+	bc->n++;
+	return 0;
+}
+
+/* Expands the sweep CSV over base into cases. */
+static int batch_sweep(json_t *base, const char *csv_in, size_t csv_len, batch_cases *bc, api_error *err)
+{
+	int result = -1;
+	char *csv = malloc(csv_len + 1);
+	char *cells[SRV_MAX_SWEEP_COLUMNS + 1];
+	path_seg segs[SRV_MAX_SWEEP_COLUMNS][BATCH_MAX_SEGS];
+	int nsegs[SRV_MAX_SWEEP_COLUMNS];
+	int ncol = 0, row = 0;
+	char why[200];
+
+	if (!csv) {
+		srv_error(err, "out_of_memory", NULL, "out of memory");
+		return -1;
+	}
+	memcpy(csv, csv_in, csv_len);
+	csv[csv_len] = '\0';
+	if (strlen(csv) != csv_len) {
+		srv_error(err, "invalid_value", "sweep_csv", "sweep_csv contains a NUL character");
+		goto out;
+	}
+	int lineno = 0;
+	for (char *line = csv, *next = NULL; line; line = next) {
+		char *nl = strchr(line, '\n');
+		next = nl ? nl + 1 : NULL;
+		if (nl)
+			*nl = '\0';
+		lineno++;
+		char *t = batch_trim(line);
+		if (*t == '\0' || *t == '#')
+			continue;
+		int n = batch_split(t, cells, SRV_MAX_SWEEP_COLUMNS);
+		if (ncol == 0) {
+			if (n > SRV_MAX_SWEEP_COLUMNS) {
+				srv_error(err, "limit_exceeded", "sweep_csv",
+					  "the sweep has more than %d columns", SRV_MAX_SWEEP_COLUMNS);
+				goto out;
+			}
+			bc->columns = json_array();
+			for (int c = 0; c < n; c++) {
+				nsegs[c] = path_parse(cells[c], segs[c], BATCH_MAX_SEGS);
+				if (nsegs[c] <= 0 || (strcmp(segs[c][0].key, "model") != 0 &&
+						      strcmp(segs[c][0].key, "params") != 0 &&
+						      strcmp(segs[c][0].key, "label") != 0)) {
+					srv_error(err, "invalid_value", "sweep_csv",
+						  "sweep_csv header column %d (\"%.80s\") must be a "
+						  "dotted path into model or params, such as "
+						  "params.rpm or model.sections[3].length",
+						  c + 1, cells[c]);
+					goto out;
+				}
+				json_array_append_new(bc->columns, json_string(cells[c]));
+			}
+			ncol = n;
+			continue;
+		}
+		row++;
+		if (n != ncol) {
+			srv_error(err, "invalid_value", "sweep_csv",
+				  "sweep_csv line %d has %d cells; the header has %d", lineno,
+				  n > SRV_MAX_SWEEP_COLUMNS ? n - 1 : n, ncol);
+			goto out;
+		}
+		json_t *req = json_deep_copy(base);
+		json_t *in = json_array();
+		if (!req || !in) {
+			json_decref(req);
+			json_decref(in);
+			srv_error(err, "out_of_memory", NULL, "out of memory");
+			goto out;
+		}
+		for (int c = 0; c < ncol; c++) {
+			json_t *v = batch_cell(cells[c]);
+			if (!v) {
+				srv_error(err, "invalid_value", "sweep_csv",
+					  "sweep_csv line %d, column %d is empty", lineno, c + 1);
+				json_decref(req);
+				json_decref(in);
+				goto out;
+			}
+			json_array_append_new(in, json_string(cells[c]));
+			if (path_set(req, segs[c], nsegs[c], v, why, sizeof why) != 0) {
+				srv_error(err, "invalid_value", "sweep_csv", "sweep_csv column %d (%s): %s",
+					  c + 1, json_string_value(json_array_get(bc->columns, (size_t)c)),
+					  why);
+				json_decref(req);
+				json_decref(in);
+				goto out;
+			}
+		}
+		char *ins = json_dumps(in, JSON_COMPACT);
+		json_decref(in);
+		if (batch_add(bc, req, ins, err) != 0)
+			goto out;
+	}
+	if (ncol == 0 || row == 0) {
+		srv_error(err, "invalid_value", "sweep_csv",
+			  "sweep_csv needs a header line of request paths and at least one row");
+		goto out;
+	}
+	result = 0;
+out:
+	free(csv);
+	return result;
+}
+
+/* Prefixes err->path with where the case sits in the batch body. */
+static void batch_case_error(api_error *err, const batch_cases *bc, int i)
+{
+	char buf[sizeof err->message + sizeof err->path + 64];
+	if (bc->columns) {
+		if (err->path[0])
+			snprintf(buf, sizeof buf, "sweep_csv row %d: %s (%s)", i + 1, err->message,
+				 err->path);
+		else
+			snprintf(buf, sizeof buf, "sweep_csv row %d: %s", i + 1, err->message);
+		memcpy(err->message, buf, sizeof err->message - 1);
+		err->message[sizeof err->message - 1] = '\0';
+		snprintf(err->path, sizeof err->path, "sweep_csv");
+		return;
+	}
+	snprintf(buf, sizeof buf, "jobs[%d]%s%s", i, err->path[0] ? "." : "", err->path);
+	memcpy(err->path, buf, sizeof err->path - 1);
+	err->path[sizeof err->path - 1] = '\0';
+}
+
+int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t len, char id[40],
+		     int *n_cases, int *n_new, int *n_cached, api_error *err)
+{
+	int result = -1;
+	json_t *root = NULL;
+	json_error_t je;
+	batch_cases bc;
+	api_job_spec *specs = NULL;
+	store_batch_case *cases = NULL;
+	int nspec = 0;
+	const char *label = NULL;
+
+	memset(&bc, 0, sizeof bc);
+	id[0] = '\0';
+	*n_cases = *n_new = *n_cached = 0;
+	if (batch_depth(body, len) > SRV_MAX_BATCH_DEPTH) {
+		srv_error(err, "limit_exceeded", NULL, "the batch nests deeper than %d levels",
+			  SRV_MAX_BATCH_DEPTH);
+		goto out;
+	}
+	root = json_loadb(body, len, JSON_REJECT_DUPLICATES, &je);
+	if (!root) {
+		srv_error(err, "invalid_json", NULL, "the batch is not valid JSON: %s (line %d, column %d)",
+			  je.text, je.line, je.column);
+		goto out;
+	}
+	if (!json_is_object(root)) {
+		srv_error(err, "invalid_value", NULL,
+			  "a batch is a JSON object with \"jobs\", or "
+			  "\"base\" and \"sweep_csv\"");
+		goto out;
+	}
+	const char *key;
+	json_t *v;
+	json_object_foreach(root, key, v)
+	{
+		if (strcmp(key, "jobs") != 0 && strcmp(key, "base") != 0 && strcmp(key, "sweep_csv") != 0 &&
+		    strcmp(key, "label") != 0) {
+			srv_error(err, "unknown_field", key,
+				  "unknown field \"%.64s\" in the batch "
+				  "(expected jobs, or base and sweep_csv, and label)",
+				  key);
+			goto out;
+		}
+	}
+	json_t *jl = json_object_get(root, "label");
+	if (jl) {
+		if (!json_is_string(jl) || json_string_length(jl) > SRV_MAX_LABEL_CHARS) {
+			srv_error(err, "invalid_value", "label",
+				  "label must be a string of at most %d characters", SRV_MAX_LABEL_CHARS);
+			goto out;
+		}
+		label = json_string_value(jl);
+	}
+	json_t *jobs = json_object_get(root, "jobs");
+	json_t *base = json_object_get(root, "base");
+	json_t *sweep = json_object_get(root, "sweep_csv");
+	if (jobs && (base || sweep)) {
+		srv_error(err, "invalid_value", NULL, "give either jobs or base with sweep_csv, not both");
+		goto out;
+	}
+	if (jobs) {
+		if (!json_is_array(jobs) || json_array_size(jobs) == 0) {
+			srv_error(err, "invalid_value", "jobs",
+				  "jobs must be a non-empty array of "
+				  "job requests");
+			goto out;
+		}
+		if (json_array_size(jobs) > SRV_MAX_BATCH_CASES) {
+			srv_error(err, "limit_exceeded", "jobs", "a batch holds at most %d cases",
+				  SRV_MAX_BATCH_CASES);
+			goto out;
+		}
+		size_t i;
+		json_array_foreach(jobs, i, v)
+		{
+			json_incref(v);
+			if (batch_add(&bc, v, NULL, err) != 0)
+				goto out;
+		}
+	} else if (base || sweep) {
+		if (!json_is_object(base)) {
+			srv_error(err, base ? "invalid_value" : "missing_field", "base",
+				  "base must be a job request object");
+			goto out;
+		}
+		if (!json_is_string(sweep)) {
+			srv_error(err, sweep ? "invalid_value" : "missing_field", "sweep_csv",
+				  "sweep_csv must be a string of CSV text");
+			goto out;
+		}
+		if (batch_sweep(base, json_string_value(sweep), json_string_length(sweep), &bc, err) != 0)
+			goto out;
+	} else {
+		srv_error(err, "missing_field", "jobs", "a batch needs jobs, or base and sweep_csv");
+		goto out;
+	}
+
+	specs = calloc((size_t)bc.n, sizeof *specs);
+	cases = calloc((size_t)bc.n, sizeof *cases);
+	if (!specs || !cases) {
+		srv_error(err, "out_of_memory", NULL, "out of memory");
+		goto out;
+	}
+	for (int i = 0; i < bc.n; i++) {
+		char *text = json_dumps(bc.reqs[i], JSON_COMPACT);
+		if (!text) {
+			srv_error(err, "invalid_value", bc.columns ? "sweep_csv" : "jobs",
+				  "case %d cannot be serialised (is it an object?)", i + 1);
+			goto out;
+		}
+		int rc = api_job_prepare(text, strlen(text), &specs[i], err);
+		free(text);
+		if (rc != 0) {
+			batch_case_error(err, &bc, i);
+			goto out;
+		}
+		nspec = i + 1;
+		char uploads[SRV_MAX_FSPATH + 16];
+		snprintf(uploads, sizeof uploads, "%s/uploads", cfg->data_dir);
+		if (api_job_check_uploads(&specs[i], uploads, err) != 0) {
+			batch_case_error(err, &bc, i);
+			goto out;
+		}
+		if (specs[i].cost > cfg->job_cost_max) {
+			srv_error(err, "too_costly", "params",
+				  "the %s job would take about %.3g s, above this server's limit "
+				  "of %.3g s",
+				  specs[i].kind, specs[i].cost, cfg->job_cost_max);
+			batch_case_error(err, &bc, i);
+			goto out;
+		}
+		cases[i].kind = specs[i].kind;
+		cases[i].cache_key = specs[i].cache_key;
+		cases[i].canonical = specs[i].canonical;
+		cases[i].label = specs[i].label;
+		cases[i].inputs = bc.inputs[i];
+	}
+	char *columns = bc.columns ? json_dumps(bc.columns, JSON_COMPACT) : NULL;
+	int rc =
+	    store_batch_submit(st, label, columns, cases, bc.n, cfg->batch_queue_max, id, n_new, n_cached);
+	free(columns);
+	if (rc != STORE_OK) {
+		srv_store_error(err, rc, "cannot queue the batch");
+		if (rc == STORE_EFULL)
+			snprintf(err->message, sizeof err->message,
+				 "the batch queue cannot take %d more jobs (at most %lld queued); "
+				 "retry later",
+				 bc.n, cfg->batch_queue_max);
+		goto out;
+	}
+	*n_cases = bc.n;
+	result = 0;
+out:
+	for (int i = 0; i < nspec; i++)
+		api_job_spec_free(&specs[i]);
+	free(specs);
+	free(cases);
+	batch_cases_free(&bc);
+	json_decref(root);
+	return result;
+}
+
+/* ---- Rendering ------------------------------------------------------------------------ */
+
+static const char *batch_status(const long long n[JOB_NSTATES], int total)
+{
+	if (n[JOB_QUEUED] == total)
+		return "queued";
+	if (n[JOB_QUEUED] || n[JOB_RUNNING])
+		return "running";
+	if (n[JOB_SUCCEEDED] == total)
+		return "succeeded";
+	return n[JOB_FAILED] ? "failed" : "cancelled";
+}
+
+/* A CSV cell: quoted when it holds a comma, quote or line break. */
+static void csv_cell(FILE *f, const char *s, int first)
+{
+	if (!first)
+		fputc(',', f);
+	if (!s)
+		return;
+	if (strpbrk(s, ",\"\r\n")) {
+		fputc('"', f);
+		for (; *s; s++) {
+			if (*s == '"')
+				fputc('"', f);
+			fputc(*s == '\r' || *s == '\n' ? ' ' : *s, f);
+		}
+		fputc('"', f);
+	} else {
+		fputs(s, f);
+	}
+}
+
+static void csv_json(FILE *f, json_t *v)
+{
+	char buf[64];
+	fputc(',', f);
+	if (json_is_integer(v)) {
+		fprintf(f, "%lld", (long long)json_integer_value(v));
+	} else if (json_is_real(v)) {
+		snprintf(buf, sizeof buf, "%.12g", json_real_value(v));
+		fputs(buf, f);
+	} else if (json_is_string(v)) {
+		csv_cell(f, json_string_value(v), 1);
+	} else if (json_is_boolean(v)) {
+		fputs(json_is_true(v) ? "true" : "false", f);
+	}
+}
+
+static json_t *batch_time(long long ms)
+{
+	char buf[40];
+	srv_iso8601(ms, buf, sizeof buf);
+	return json_string(buf);
+}
+
+/* Headline of a succeeded item, stored or computed now from its result. New reference. */
+static json_t *batch_item_headline(store *st, const store_batch_item *it)
+{
+	json_error_t je;
+	char *text = NULL, *res = NULL;
+	if (it->state != JOB_SUCCEEDED)
+		return NULL;
+	if (it->headline)
+		return json_loads(it->headline, 0, &je);
+	if (store_result_get(st, it->job_id, &res) == STORE_OK)
+		text = srv_headline(it->kind, res);
+	free(res);
+	json_t *h = text ? json_loads(text, 0, &je) : NULL;
+	free(text);
+	return h;
+}
+
+int srv_batch_render(store *st, const char *id, int csv, char **out, api_error *err)
+{
+	int result = -1;
+	store_batch b;
+	store_batch_item *items = NULL;
+	int n = 0;
+	long long counts[JOB_NSTATES] = {0};
+	double progress = 0;
+	json_error_t je;
+	json_t *columns = NULL, *o = NULL;
+	char *buf = NULL;
+	size_t blen = 0;
+	FILE *f = NULL;
+
+	*out = NULL;
+	int rc = store_batch_get(st, id, &b, &items, &n);
+	if (rc != STORE_OK) {
+		srv_store_error(err, rc, "batch");
+		if (rc == STORE_ENOTFOUND)
+			snprintf(err->message, sizeof err->message, "no batch %s", id);
+		return -1;
+	}
+	columns = b.columns ? json_loads(b.columns, 0, &je) : NULL;
+	int ncol = json_is_array(columns) ? (int)json_array_size(columns) : 0;
+	int ncached = 0;
+	for (int i = 0; i < n; i++) {
+		if (items[i].state >= 0 && items[i].state < JOB_NSTATES)
+			counts[items[i].state]++;
+		progress += items[i].state == JOB_SUCCEEDED ? 1.0 : items[i].progress;
+		ncached += items[i].cached;
+	}
+	if (!csv) {
+		char self[80], csvl[96];
+		snprintf(self, sizeof self, "/api/v1/batches/%s", b.id);
+		snprintf(csvl, sizeof csvl, "/api/v1/batches/%s?format=csv", b.id);
+		json_t *jobs = json_array();
+		for (int i = 0; jobs && i < n; i++) {
+			const store_batch_item *it = &items[i];
+			char jself[80];
+			snprintf(jself, sizeof jself, "/api/v1/jobs/%s", it->job_id);
+			json_t *j =
+			    json_pack("{s:i, s:s, s:s, s:s, s:f, s:b, s:s}", "index", it->index, "id",
+				      it->job_id, "kind", it->kind, "status", store_state_name(it->state),
+				      "progress", it->state == JOB_SUCCEEDED ? 1.0 : it->progress, "cached",
+				      it->cached, "self", jself);
+			if (!j)
+				continue;
+			if (it->inputs && ncol) {
+				json_t *in = json_loads(it->inputs, 0, &je), *m = json_object();
+				for (int c = 0; json_is_array(in) && m && c < ncol; c++)
+					json_object_set(m,
+							json_string_value(json_array_get(columns, (size_t)c)),
+							json_array_get(in, (size_t)c));
+				json_object_set_new(j, "inputs", m ? m : json_null());
+				json_decref(in);
+			}
+			if (it->error_code[0] && (it->state == JOB_FAILED || it->state == JOB_CANCELLED))
+				json_object_set_new(j, "error",
+						    json_pack("{s:s, s:s}", "code", it->error_code, "message",
+							      it->error_message ? it->error_message : ""));
+			json_array_append_new(jobs, j);
+		}
+		o = json_pack("{s:s, s:s, s:f, s:o, s:i, s:i, s:{s:I, s:I, s:I, s:I, s:I}, s:O?,"
+			      " s:o, s:{s:s, s:s}}",
+			      "id", b.id, "status", batch_status(counts, n), "progress",
+			      n ? progress / n : 1.0, "created_at", batch_time(b.created_ms), "total", n,
+			      "cached", ncached, "counts", "queued", (json_int_t)counts[JOB_QUEUED],
+			      "running", (json_int_t)counts[JOB_RUNNING], "succeeded",
+			      (json_int_t)counts[JOB_SUCCEEDED], "failed", (json_int_t)counts[JOB_FAILED],
+			      "cancelled", (json_int_t)counts[JOB_CANCELLED], "columns", columns, "jobs",
+			      jobs ? jobs : json_array(), "links", "self", self, "csv", csvl);
+		if (o && b.label)
+			json_object_set_new(o, "label", json_string(b.label));
+		*out = o ? json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(12)) : NULL;
+		if (!*out) {
+			srv_error(err, "out_of_memory", NULL, "out of memory");
+			goto out;
+		}
+		result = 0;
+		goto out;
+	}
+
+	/* CSV: index, job_id, kind, status, cached, the sweep columns, the headline columns of
+	 * the kinds present (table order, each once), error */
+	const char *hcols[SRV_NHEADLINES];
+	int nh = 0;
+	for (int k = 0; k < SRV_NHEADLINES; k++) {
+		int present = 0, dup = 0;
+		for (int i = 0; i < n && !present; i++)
+			present = strcmp(items[i].kind, srv_headlines[k].kind) == 0;
+		for (int h = 0; h < nh && !dup; h++)
+			dup = strcmp(hcols[h], srv_headlines[k].column) == 0;
+		if (present && !dup)
+			hcols[nh++] = srv_headlines[k].column;
+	}
+	f = open_memstream(&buf, &blen);
+	if (!f) {
+		srv_error(err, "out_of_memory", NULL, "out of memory");
+		goto out;
+	}
+	fputs("index,job_id,kind,status,cached", f);
+	for (int c = 0; c < ncol; c++)
+		csv_cell(f, json_string_value(json_array_get(columns, (size_t)c)), 0);
+	for (int h = 0; h < nh; h++)
+		csv_cell(f, hcols[h], 0);
+	fputs(",error\n", f);
+	for (int i = 0; i < n; i++) {
+		const store_batch_item *it = &items[i];
+		fprintf(f, "%d,%s,%s,%s,%s", it->index, it->job_id, it->kind, store_state_name(it->state),
+			it->cached ? "true" : "false");
+		json_t *in = it->inputs ? json_loads(it->inputs, 0, &je) : NULL;
+		for (int c = 0; c < ncol; c++)
+			csv_cell(f, json_string_value(json_array_get(in, (size_t)c)), 0);
+		json_decref(in);
+		json_t *h = batch_item_headline(st, it);
+		for (int k = 0; k < nh; k++) {
+			json_t *v = json_object_get(h, hcols[k]);
+			if (v)
+				csv_json(f, v);
+			else
+				fputc(',', f);
+		}
+		json_decref(h);
+		csv_cell(f, it->error_message && it->state != JOB_SUCCEEDED ? it->error_message : NULL, 0);
+		fputc('\n', f);
+	}
+	if (fclose(f) != 0) {
+		f = NULL;
+		srv_error(err, "out_of_memory", NULL, "out of memory");
+		goto out;
+	}
+	f = NULL;
+	*out = buf;
+	buf = NULL;
+	result = 0;
+out:
+	if (f)
+		fclose(f);
+	free(buf);
+	json_decref(o);
+	json_decref(columns);
+	store_batch_free(&b, items, n);
+	return result;
+}
