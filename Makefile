@@ -1,6 +1,7 @@
 # drilldyn: plain GNU Makefile. `make` builds build/drilldyn; `make test` installs what is
 # missing, builds and runs every test; `make bench`; `make SANITIZE=address,undefined test`.
-BUILD    ?= build
+# sanitizer objects never mix with plain ones
+BUILD    ?= build$(if $(SANITIZE),-san)
 CC       ?= cc
 PKGS     := libmicrohttpd jansson sqlite3 fftw3 nettle lapacke openblas
 WARN     := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wformat=2 \
@@ -77,7 +78,7 @@ check-layering:
 
 test: deps
 	@$(MAKE) --no-print-directory all-tests
-	@sh tests/run.sh $(BUILD)
+	@SANITIZE="$(SANITIZE)" sh tests/run.sh $(BUILD)
 
 all-tests: check-layering $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(ENGINE_TESTS) $(API_TESTS)
 

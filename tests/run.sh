@@ -4,6 +4,14 @@
 BUILD=${1:-build}
 export DRILLDYN_BIN="$BUILD/drilldyn"
 export DRILLDYN_CASES="${DRILLDYN_CASES:-$(cd "$(dirname "$0")/../.." && pwd)/shared/cases}"
+if [ -n "${SANITIZE:-}" ]; then
+  # Sanitizer builds: waits on the server stretch (tests/http/drilldyn_http.py), and a
+  # deliberate SIGSEGV in a worker stays a signal (as in production) instead of becoming an
+  # ASan report with exit status 1; real memory errors are still reported by ASan.
+  export DRILLDYN_TEST_SLOW="${DRILLDYN_TEST_SLOW:-4}"
+  export ASAN_OPTIONS="${ASAN_OPTIONS:-handle_segv=0:detect_leaks=1}"
+  export UBSAN_OPTIONS="${UBSAN_OPTIONS:-print_stacktrace=1}"
+fi
 log=$(mktemp)
 status=0
 run() {

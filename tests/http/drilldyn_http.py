@@ -15,6 +15,9 @@ import tempfile
 import time
 
 BIN = os.environ.get("DRILLDYN_BIN", "build/drilldyn")
+# A sanitizer build runs several times slower: tests/run.sh sets this factor for it, and
+# every wait on the server's progress is stretched by it (never the limits under test).
+SLOW = max(1.0, float(os.environ.get("DRILLDYN_TEST_SLOW", "1")))
 
 # The workhorse job: the modal.axial request of shared/cases/axial-string-table-3-1.json
 # (thesis Table 3.1 string on the Fig. 3.1 hook), copied here so the tests carry it.
@@ -134,7 +137,7 @@ class Server:
         self.log = open(self.log_path, "ab")
         self.proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=self.log)
         line = b""
-        end = time.time() + timeout
+        end = time.time() + timeout * SLOW
         while not line.endswith(b"\n") and time.time() < end:
             r, _, _ = select.select([self.proc.stdout], [], [], 0.2)
             if r:
@@ -187,7 +190,7 @@ class Server:
     def wait_children(self, timeout=10):
         """The children once there is one (a job is marked running just before its
         worker is forked), or [] after timeout."""
-        end = time.time() + timeout
+        end = time.time() + timeout * SLOW
         while time.time() < end:
             kids = self.children()
             if kids:
@@ -279,7 +282,7 @@ class Server:
 
     def wait_job(self, job_id, states=("succeeded", "failed", "cancelled"), timeout=60):
         """Polls until the job is in one of states; returns the last job seen."""
-        end = time.time() + timeout
+        end = time.time() + timeout * SLOW
         j = None
         while time.time() < end:
             st, j, _ = self.json("GET", "/api/v1/jobs/" + job_id)
