@@ -70,6 +70,10 @@ int api_log_inspect(const char *path, char **info_json, api_error *err);
 /* Engine and API version that enters every cache key. Static string. */
 const char *api_version(void);
 
+/* Deepest nesting of arrays and objects in JSON text (brackets outside strings), counted
+ * before parsing so that a deep body is refused without recursion. Any bytes; reentrant. */
+int api_json_depth(const char *s, size_t len);
+
 /* Fills err (helper for every layer): printf-style message. */
 void api_error_set(api_error *err, int http_status, const char *code, const char *path,
 		   const char *fmt, ...) __attribute__((format(printf, 5, 6)));

@@ -16,8 +16,7 @@ const char *api_version(void)
 	return "drilldyn-api/" API_REVISION " engine/" ENG_VERSION;
 }
 
-/* Deepest nesting of arrays and objects in valid JSON text (strings skipped). */
-static int json_depth(const char *s, size_t len)
+int api_json_depth(const char *s, size_t len)
 {
 	int depth = 0, max = 0, in_str = 0;
 	for (size_t i = 0; i < len; i++) {
@@ -73,7 +72,7 @@ static int load(const char *body, size_t len, json_t **root, api_error *err)
 				      je.column, je.text);
 		return -1;
 	}
-	if (json_depth(body, len) > API_MAX_JSON_DEPTH) {
+	if (api_json_depth(body, len) > API_MAX_JSON_DEPTH) {
 		api_error_set(err, 422, "limit_exceeded", "",
 			      "the request nests arrays and objects deeper than %d levels",
 			      API_MAX_JSON_DEPTH);

@@ -222,29 +222,6 @@ char *srv_headline(const char *kind, const char *result_json)
 
 /* ---- Submitting ------------------------------------------------------------------------- */
 
-/* Depth of a JSON text (brackets outside strings): the whole body is checked before it is
- * parsed, as api/ does for a single request. */
-static int batch_depth(const char *s, size_t len)
-{
-	int depth = 0, max = 0, in_str = 0;
-	for (size_t i = 0; i < len; i++) {
-		char c = s[i];
-		if (in_str) {
-			if (c == '\\')
-				i++;
-			else if (c == '"')
-				in_str = 0;
-		} else if (c == '"') {
-			in_str = 1;
-		} else if (c == '[' || c == '{') {
-			if (++depth > max)
-				max = depth;
-		} else if (c == ']' || c == '}') {
-			depth--;
-		}
-	}
-	return max;
-}
 
 /* A sweep cell as JSON: integer, number, boolean or string. NULL when empty. */
 static json_t *batch_cell(const char *s)
@@ -488,7 +465,7 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 	memset(&bc, 0, sizeof bc);
 	id[0] = '\0';
 	*n_cases = *n_new = *n_cached = 0;
-	if (batch_depth(body, len) > SRV_MAX_BATCH_DEPTH) {
+	if (api_json_depth(body, len) > SRV_MAX_BATCH_DEPTH) {
 		srv_error(err, "limit_exceeded", NULL, "the batch nests deeper than %d levels",
 			  SRV_MAX_BATCH_DEPTH);
 		goto out;
