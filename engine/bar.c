@@ -198,12 +198,6 @@ static int spring_dsm(const void *data, double omega, unsigned flags, eng_cplx *
 	return ENG_OK;
 }
 
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-	return (x > y) - (x < y);
-}
-
 /* Is component c a series spring in this field? */
 static int is_series_spring(const eng_component *c, eng_field field)
 {
@@ -238,41 +232,9 @@ int eng_bar_chain_alloc(const eng_model *m, eng_field field, const double *maste
 		return ENG_EINVAL;
 	const double L = eng_model_length(m);
 	const double tol = 1e-9 * fmax(1.0, L);
-	int cap = 2 + m->nsections + m->ncomponents + nmasters + nextra;
-	pos = malloc(sizeof(double) * (size_t)cap);
-	if (!pos) {
-		st = ENG_ENOMEM;
-		goto out;
-	}
-	int np = 0;
-	pos[np++] = 0;
-	double s = 0;
-	for (int i = 0; i < m->nsections; i++) {
-		s += m->sections[i].length;
-		pos[np++] = s;
-	}
-	for (int i = 0; i < m->ncomponents; i++)
-		pos[np++] = m->components[i].at;
-	for (int i = 0; i < nmasters; i++) {
-		if (!isfinite(master_at[i]) || master_at[i] < -tol || master_at[i] > L + tol) {
-			st = ENG_EINVAL;
-			goto out;
-		}
-		pos[np++] = fmin(fmax(master_at[i], 0), L);
-	}
-	for (int i = 0; i < nextra; i++) {
-		if (!isfinite(extra_at[i]) || extra_at[i] < -tol || extra_at[i] > L + tol) {
-			st = ENG_EINVAL;
-			goto out;
-		}
-		pos[np++] = fmin(fmax(extra_at[i], 0), L);
-	}
-	qsort(pos, (size_t)np, sizeof(double), cmp_double);
 	int nu = 0;
-	for (int i = 0; i < np; i++)
-		if (nu == 0 || pos[i] - pos[nu - 1] > tol)
-			pos[nu++] = pos[i];
-	pos[nu - 1] = L; /* the bit sits exactly at the end */
+	if ((st = eng_model_positions(m, master_at, nmasters, extra_at, nextra, &pos, &nu)))
+		goto out;
 	/* nodes: one per position plus one per series spring at it */
 	upper = malloc(sizeof(int) * (size_t)nu);
 	lower = malloc(sizeof(int) * (size_t)nu);

@@ -76,6 +76,51 @@ static int material_ok(const eng_material *mt)
 	       isfinite(mt->shear_coefficient) && mt->shear_coefficient > 0;
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+int eng_model_positions(const eng_model *m, const double *a, int na, const double *b, int nb,
+			double **pos, int *n)
+{
+	*pos = NULL;
+	*n = 0;
+	if (na < 0 || nb < 0 || (na && !a) || (nb && !b))
+		return ENG_EINVAL;
+	const double L = eng_model_length(m), tol = 1e-9 * fmax(1.0, L);
+	double *p = malloc(sizeof(double) * (size_t)(2 + m->nsections + m->ncomponents + na + nb));
+	if (!p)
+		return ENG_ENOMEM;
+	int np = 0;
+	p[np++] = 0;
+	double s = 0;
+	for (int i = 0; i < m->nsections; i++) {
+		s += m->sections[i].length;
+		p[np++] = s;
+	}
+	for (int i = 0; i < m->ncomponents; i++)
+		p[np++] = m->components[i].at;
+	for (int i = 0; i < na + nb; i++) {
+		double x = i < na ? a[i] : b[i - na];
+		if (!isfinite(x) || x < -tol || x > L + tol) {
+			free(p);
+			return ENG_EINVAL;
+		}
+		p[np++] = fmin(fmax(x, 0), L);
+	}
+	qsort(p, (size_t)np, sizeof(double), cmp_double);
+	int nu = 0;
+	for (int i = 0; i < np; i++)
+		if (nu == 0 || p[i] - p[nu - 1] > tol)
+			p[nu++] = p[i];
+	p[nu - 1] = L; /* the bit sits exactly at the end */
+	*pos = p;
+	*n = nu;
+	return ENG_OK;
+}
+
 int eng_model_check(const eng_model *m)
 {
 	if (!m || m->nsections < 1 || !m->sections || m->ncomponents < 0 ||

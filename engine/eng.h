@@ -157,6 +157,14 @@ typedef struct {
 double eng_model_length(const eng_model *m);
 /* Index of the section containing position x (the upper one at a junction), or -1. */
 int eng_model_section_at(const eng_model *m, double x);
+/* The node positions every chain builder starts from, ascending and merged within
+ * 1e-9 max(1, L): the top, every section junction, every component, the positions a[0..na)
+ * and b[0..nb) (either may be NULL when its count is 0), and the bit at exactly L.
+ * *pos: new array (caller frees), *n its length. Errors: ENG_EINVAL (a position off the
+ * string or not finite), ENG_ENOMEM. */
+int eng_model_positions(const eng_model *m, const double *a, int na, const double *b, int nb,
+			double **pos, int *n);
+
 /* ENG_OK when lengths, diameters and materials are finite and physical and components lie
  * on the string; otherwise ENG_EINVAL. Validation of user input belongs to api/; this is
  * the engine's own guard. */

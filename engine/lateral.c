@@ -12,12 +12,6 @@
 #define LAT_MAX_POLE_SPLITS 8	 /* retries of a mode recovery at an element pole */
 #define LAT_BUCKLED_OMEGA   1e-6 /* rad/s: a negative count this low means a buckled string */
 
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-	return (x > y) - (x < y);
-}
-
 double eng_lateral_radius(const eng_model *m)
 {
 	if (!m->curvature.present)
@@ -106,35 +100,9 @@ int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const
 	const int distributed = o->axial_load == ENG_LOAD_DISTRIBUTED;
 	double R = o->use_curvature ? eng_lateral_radius(m) : INFINITY;
 	double kap = isfinite(R) ? 1.0 / R : 0.0;
-	int cap = 2 + m->nsections + m->ncomponents + nmasters + nextra;
-	pos = malloc(sizeof(double) * (size_t)cap);
-	if (!pos) {
-		st = ENG_ENOMEM;
-		goto out;
-	}
-	int np = 0;
-	pos[np++] = 0;
-	double s = 0;
-	for (int i = 0; i < m->nsections; i++) {
-		s += m->sections[i].length;
-		pos[np++] = s;
-	}
-	for (int i = 0; i < m->ncomponents; i++)
-		pos[np++] = m->components[i].at;
-	for (int i = 0; i < nmasters + nextra; i++) {
-		double x = i < nmasters ? master_at[i] : extra_at[i - nmasters];
-		if (!isfinite(x) || x < -tol || x > L + tol) {
-			st = ENG_EINVAL;
-			goto out;
-		}
-		pos[np++] = fmin(fmax(x, 0), L);
-	}
-	qsort(pos, (size_t)np, sizeof(double), cmp_double);
 	int nu = 0;
-	for (int i = 0; i < np; i++)
-		if (nu == 0 || pos[i] - pos[nu - 1] > tol)
-			pos[nu++] = pos[i];
-	pos[nu - 1] = L;
+	if ((st = eng_model_positions(m, master_at, nmasters, extra_at, nextra, &pos, &nu)))
+		goto out;
 	/* Distributed load: sub-elements so that P changes by at most ltol * scale over each,
 	 * with scale the largest |P| along the string (frequency chains) or the string's weight
 	 * (buckling chains, where the WOB is the unknown); P at the sub-element midpoint. */
