@@ -79,7 +79,8 @@ static void g_real(double z, double *g1, double *g2)
 		*g2 = 1 + z2 / 6 + 7 * z2 * z2 / 360;
 		return;
 	}
-	double s = sin(z), c = cos(z);
+	double s, c;
+	sincos(z, &s, &c);
 	*g1 = z * c / s;
 	*g2 = z / s;
 }
@@ -110,9 +111,9 @@ static int bar_dsm(const void *data, double omega, unsigned flags, eng_cplx *D, 
 	eng_cplx g1, g2;
 	if (c == 0) {
 		double z = omega * e->L * sqrt(e->mu / e->S), r1, r2;
-		if (fabs(z) >= SERIES_Z && sin(z) == 0)
-			return ENG_ESING;
 		g_real(z, &r1, &r2);
+		if (!isfinite(r1) || !isfinite(r2))
+			return ENG_ESING; /* exactly on a clamped-clamped frequency: sin z = 0 */
 		g1 = r1;
 		g2 = r2;
 		if (j0)

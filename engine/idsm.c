@@ -36,6 +36,7 @@ typedef struct {
 	int node;
 	eng_nodal_fn fn;
 	void *data;
+	int next; /* the next nodal term of the same node, or -1 */
 } chain_nodal;
 
 struct eng_chain {
@@ -44,6 +45,7 @@ struct eng_chain {
 	chain_elem *el;
 	chain_nodal *nod;
 	int nnod, capnod;
+	int *nhead, *ntail; /* per node: first and last nodal term, or -1 */
 	unsigned *fixed;
 	unsigned char *master;
 	int pole_elem;
@@ -66,10 +68,14 @@ eng_chain *eng_chain_alloc(int nd, int nnodes)
 	c->el = calloc((size_t)nnodes, sizeof *c->el);
 	c->fixed = calloc((size_t)nnodes, sizeof *c->fixed);
 	c->master = calloc((size_t)nnodes, sizeof *c->master);
-	if (!c->x || !c->el || !c->fixed || !c->master) {
+	c->nhead = malloc(sizeof(int) * (size_t)nnodes);
+	c->ntail = malloc(sizeof(int) * (size_t)nnodes);
+	if (!c->x || !c->el || !c->fixed || !c->master || !c->nhead || !c->ntail) {
 		eng_chain_free(c);
 		return NULL;
 	}
+	for (int j = 0; j < nnodes; j++)
+		c->nhead[j] = c->ntail[j] = -1;
 	return c;
 }
 
@@ -87,6 +93,8 @@ void eng_chain_free(eng_chain *c)
 	free(c->x);
 	free(c->fixed);
 	free(c->master);
+	free(c->nhead);
+	free(c->ntail);
 	free(c->dg);
 	free(c);
 }
@@ -153,7 +161,12 @@ int eng_chain_add_nodal(eng_chain *c, int node, eng_nodal_fn fn, const void *dat
 	void *p = dup_data(data, size);
 	if (!p)
 		return ENG_ENOMEM;
-	c->nod[c->nnod++] = (chain_nodal){node, fn, p};
+	c->nod[c->nnod] = (chain_nodal){node, fn, p, -1};
+	if (c->ntail[node] >= 0)
+		c->nod[c->ntail[node]].next = c->nnod;
+	else
+		c->nhead[node] = c->nnod;
+	c->ntail[node] = c->nnod++;
 	return ENG_OK;
 }
 
@@ -217,11 +230,9 @@ static int add_nodal(const eng_chain *c, int j, double omega, unsigned flags, en
 {
 	eng_cplx t[ND * ND], dt[ND * ND];
 	int nd = c->nd;
-	for (int i = 0; i < c->nnod; i++) {
-		if (c->nod[i].node != j)
-			continue;
-		memset(t, 0, sizeof t);
-		memset(dt, 0, sizeof dt);
+	for (int i = c->nhead[j]; i >= 0; i = c->nod[i].next) {
+		memset(t, 0, sizeof(eng_cplx) * (size_t)(nd * nd));
+		memset(dt, 0, sizeof(eng_cplx) * (size_t)(nd * nd));
 		int st = c->nod[i].fn(c->nod[i].data, omega, flags, t, dK ? dt : NULL);
 		if (st)
 			return st;
@@ -298,7 +309,13 @@ static int solve_small(int m, eng_cplx *A, int nrhs, eng_cplx *B)
 	if (m == 1) {
 		if (A[0] == 0)
 			return ENG_ESING;
-		eng_cplx inv = 1.0 / A[0];
+		/* 1/a by scaling (Smith-like): no overflow, and none of C99's slow __divdc3 */
+		double re = creal(A[0]), im = cimag(A[0]);
+		double sc = fmax(fabs(re), fabs(im));
+		re /= sc;
+		im /= sc;
+		double d = (re * re + im * im) * sc;
+		eng_cplx inv = (re / d) - I * (im / d);
 		for (int r = 0; r < nrhs; r++)
 			B[(size_t)r * ND] *= inv;
 		return ENG_OK;
@@ -322,6 +339,20 @@ static int solve_small(int m, eng_cplx *A, int nrhs, eng_cplx *B)
 	if (info > 0)
 		return ENG_ESING;
 	return info < 0 ? ENG_ELAPACK : ENG_OK;
+}
+
+/* Zeros the nd x nd block of an ND-strided matrix. */
+static void zero_block(eng_cplx *A, int nd)
+{
+	for (int b = 0; b < nd; b++)
+		memset(A + (size_t)b * ND, 0, sizeof(eng_cplx) * (size_t)nd);
+}
+
+/* Copies the nd x nd block of an ND-strided matrix. */
+static void copy_block(eng_cplx *dst, const eng_cplx *src, int nd)
+{
+	for (int b = 0; b < nd; b++)
+		memcpy(dst + (size_t)b * ND, src + (size_t)b * ND, sizeof(eng_cplx) * (size_t)nd);
 }
 
 /* Index of the first restrained-matrix dof of master node j. */
@@ -357,7 +388,7 @@ static int sweep(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int o
 	unsigned fl = flags | (count ? ENG_WANT_J0 : 0);
 
 	memset(Dg, 0, sizeof(eng_cplx) * (size_t)order * (size_t)order);
-	memset(Q22, 0, sizeof Q22);
+	zero_block(Q22, nd);
 	for (int j = 0; j < c->nn; j++) {
 		int st = add_nodal(c, j, omega, flags, Q22, NULL);
 		if (st)
@@ -431,7 +462,8 @@ static int sweep(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int o
 			return st;
 		const eng_cplx *XQ = R;                        /* A^-1 Q21_f */
 		const eng_cplx *XE = R + (have_left ? nd * ND : 0); /* A^-1 E12_f */
-		eng_cplx nQ11[ND * ND] = {0}, nQ12[ND * ND], nQ21[ND * ND], nQ22[ND * ND];
+		eng_cplx nQ11[ND * ND], nQ12[ND * ND], nQ21[ND * ND], nQ22[ND * ND];
+		zero_block(nQ11, nd); /* written below only with a left master */
 		if (have_left) {
 			for (int a = 0; a < nd; a++)
 				for (int b = 0; b < nd; b++) {
@@ -459,14 +491,14 @@ static int sweep(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int o
 				}
 		}
 		if (have_left) {
-			memcpy(Q11, nQ11, sizeof Q11);
+			copy_block(Q11, nQ11, nd);
 			if (!last) {
-				memcpy(Q12, nQ12, sizeof Q12);
-				memcpy(Q21, nQ21, sizeof Q21);
+				copy_block(Q12, nQ12, nd);
+				copy_block(Q21, nQ21, nd);
 			}
 		}
 		if (!last)
-			memcpy(Q22, nQ22, sizeof Q22);
+			copy_block(Q22, nQ22, nd);
 		else if (have_left)
 			scatter(c, Dg, order, L, L, Q11);
 #undef EB
