@@ -39,6 +39,7 @@
 #define SRV_DEF_QUEUE_MAX 1000
 /* Wall-clock seconds a job may run (its child is killed past it plus a grace). */
 #define SRV_DEF_JOB_TIME_LIMIT 300
+#define SRV_MAX_WORKER_INPUT (64u << 20) /* a job process's canonical request: past any accepted body */
 /* Grace the parent gives the child past its own deadline to report "timeout" itself. */
 #define SRV_JOB_KILL_GRACE_S 2
 /* Address space of a worker child: the largest kinds need a few hundred MB; 4 GiB stops a

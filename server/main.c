@@ -87,6 +87,8 @@ int main(int argc, char **argv)
 	sigset_t stop_sigs;
 	int sig = 0, port = 0, requeued = 0;
 
+	if (argc > 1 && strcmp(argv[1], "--job-worker") == 0)
+		return srv_worker_exec_main(argc, argv);
 	if (argc > 1 && (strcmp(argv[1], "keys") == 0 || strcmp(argv[1], "backup") == 0 ||
 			 strcmp(argv[1], "check") == 0))
 		return srv_admin_main(argc, argv);

@@ -153,4 +153,8 @@ void srv_static_load(const char *dir);
 /* The file for an exact URL path, or NULL: nothing outside the compiled-in list. */
 const srv_static_file *srv_static_find(const char *url);
 
+/* The job process (build/drilldyn --job-worker UPLOADS LIMIT), exec'd by a worker: reads
+ * the canonical request on stdin, writes progress and the result on fd 3 (worker.c). */
+int srv_worker_exec_main(int argc, char **argv);
+
 #endif

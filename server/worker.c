@@ -40,6 +40,7 @@ typedef struct {
 } worker_slot;
 
 struct srv_workers {
+	char **envp; /* the environment of job processes: ours plus one BLAS thread */
 	store *st;
 	const srv_config *cfg;
 	srv_waiters *waiters;
@@ -111,54 +112,52 @@ static void child_progress(void *ctx, double fraction)
 	child_send(c->fd, 'P', &fraction, sizeof fraction, NULL, 0);
 }
 
-static void child_main(const srv_config *cfg, const char *uploads_dir, const char *canonical,
-		       int wfd, pid_t parent)
+/* The job itself, in a fresh process image (execve of this binary with --job-worker):
+ * nothing of the server's threads, locks or allocator state crosses into it, so no lock
+ * held by another server thread at fork time can hang a job. Reads the canonical request
+ * on stdin, writes its messages on fd 3. Returns the process exit status. */
+int srv_worker_exec_main(int argc, char **argv)
 {
 	struct sigaction sa;
-	sigset_t none;
 	api_error err;
-	char *result = NULL;
+	char *result = NULL, *canonical = NULL;
+	size_t len = 0, cap = 0;
+	const int wfd = 3;
 
-	/* die with the server: a child never outlives the parent that holds its lease */
-	prctl(PR_SET_PDEATHSIG, SIGKILL);
-	if (getppid() != parent)
-		_exit(111);
-	/* SIGTERM/SIGINT go to the server, which drains; the child ignores them (a terminal's
-	 * ^C reaches the whole process group) */
+	if (argc < 4)
+		return 2;
 	memset(&sa, 0, sizeof sa);
-	sa.sa_handler = SIG_IGN;
-	sigaction(SIGTERM, &sa, NULL);
-	sigaction(SIGINT, &sa, NULL);
-	sigaction(SIGHUP, &sa, NULL);
-	sigaction(SIGPIPE, &sa, NULL);
 	sa.sa_handler = child_on_usr1;
 	sigaction(SIGUSR1, &sa, NULL);
-	sigemptyset(&none);
-	sigprocmask(SIG_SETMASK, &none, NULL);
-	/* no listening socket, database, lock file or sibling's pipe in the child (a sibling's
-	 * write end held here would hide that sibling's exit from its parent thread) */
-	if ((wfd > 3 && close_range(3, (unsigned)wfd - 1, 0) != 0) ||
-	    close_range((unsigned)wfd + 1, ~0u, 0) != 0) {
-		long maxfd = sysconf(_SC_OPEN_MAX); /* kernels before 5.9: one by one */
-		for (long fd = 3; fd < (maxfd > 0 ? maxfd : 65536); fd++)
-			if (fd != wfd)
-				close((int)fd);
+	const char *uploads_dir = argv[2];
+	double limit = strtod(argv[3], NULL);
+	/* the canonical request, at most the largest request body the server accepts */
+	for (;;) {
+		if (len + 65536 + 1 > cap) {
+			if (cap >= SRV_MAX_WORKER_INPUT)
+				_exit(114);
+			cap = cap ? 2 * cap : 1 << 20;
+			char *p = realloc(canonical, cap);
+			if (!p)
+				_exit(115);
+			canonical = p;
+		}
+		ssize_t n = read(STDIN_FILENO, canonical + len, cap - len - 1);
+		if (n < 0 && errno == EINTR)
+			continue;
+		if (n < 0)
+			_exit(116);
+		if (n == 0)
+			break;
+		len += (size_t)n;
 	}
-
-#ifndef __SANITIZE_ADDRESS__ /* ASan reserves terabytes of shadow address space */
-	struct rlimit as = {(rlim_t)cfg->job_memory_max, (rlim_t)cfg->job_memory_max};
-	setrlimit(RLIMIT_AS, &as);
-#endif
-	rlim_t cpu = (rlim_t)cfg->job_time_limit_s + SRV_JOB_KILL_GRACE_S;
-	struct rlimit rc = {cpu, cpu + 1};
-	setrlimit(RLIMIT_CPU, &rc);
-
+	canonical[len] = 0;
 	child_progress_ctx pc = {wfd, 0, 0};
 	eng_control ctl = {
-		.cancel = &child_cancel,
-		.deadline = srv_mono() + cfg->job_time_limit_s,
-		.progress = child_progress,
-		.progress_ctx = &pc,
+	    .cancel = &child_cancel,
+	    .deadline = srv_mono() + limit,
+	    .progress = child_progress,
+	    .progress_ctx = &pc,
 	};
 	memset(&err, 0, sizeof err);
 	if (api_job_run(canonical, uploads_dir, &ctl, &result, &err) == 0 && result) {
@@ -172,6 +171,56 @@ static void child_main(const srv_config *cfg, const char *uploads_dir, const cha
 			_exit(112);
 	}
 	_exit(0);
+}
+
+/* In the forked child, before execve: only async-signal-safe calls from here on (the
+ * server is multi-threaded). argv and envp were built by the parent before fork. */
+static void child_exec(const srv_config *cfg, int rfd, int wfd, pid_t parent, char *const *argv,
+		       char *const *envp)
+{
+	struct sigaction sa;
+	sigset_t none;
+
+	/* die with the server: a child never outlives the parent that holds its lease */
+	prctl(PR_SET_PDEATHSIG, SIGKILL);
+	if (getppid() != parent)
+		_exit(111);
+	/* SIGTERM/SIGINT go to the server, which drains; the child ignores them (a terminal's
+	 * ^C reaches the whole process group); ignored signals stay ignored across execve */
+	memset(&sa, 0, sizeof sa);
+	sa.sa_handler = SIG_IGN;
+	sigaction(SIGTERM, &sa, NULL);
+	sigaction(SIGINT, &sa, NULL);
+	sigaction(SIGHUP, &sa, NULL);
+	sigaction(SIGPIPE, &sa, NULL);
+	sigemptyset(&none);
+	sigprocmask(SIG_SETMASK, &none, NULL);
+	/* stdin: the request; fd 3: the reply pipe; nothing else of the server (listening
+	 * socket, database, lock file, a sibling's pipe whose write end would hide that
+	 * sibling's exit from its parent thread) */
+	if (wfd == STDIN_FILENO || rfd == 3) {
+		int t = fcntl(wfd, F_DUPFD, 10), u = fcntl(rfd, F_DUPFD, 10);
+		if (t < 0 || u < 0)
+			_exit(117);
+		wfd = t;
+		rfd = u;
+	}
+	if (dup2(rfd, STDIN_FILENO) < 0 || dup2(wfd, 3) < 0)
+		_exit(117);
+	if (close_range(4, ~0u, 0) != 0) {
+		long maxfd = sysconf(_SC_OPEN_MAX); /* kernels before 5.9: one by one */
+		for (long fd = 4; fd < (maxfd > 0 ? maxfd : 65536); fd++)
+			close((int)fd);
+	}
+#ifndef __SANITIZE_ADDRESS__ /* ASan reserves terabytes of shadow address space */
+	struct rlimit as = {(rlim_t)cfg->job_memory_max, (rlim_t)cfg->job_memory_max};
+	setrlimit(RLIMIT_AS, &as);
+#endif
+	rlim_t cpu = (rlim_t)cfg->job_time_limit_s + SRV_JOB_KILL_GRACE_S;
+	struct rlimit rc = {cpu, cpu + 1};
+	setrlimit(RLIMIT_CPU, &rc);
+	execve("/proc/self/exe", argv, envp);
+	_exit(113);
 }
 
 /* ---- The parent thread ----------------------------------------------------------------- */
@@ -301,18 +350,29 @@ static void worker_run(worker_slot *w, store_job *job)
 	int wst = 0;
 	char reason[256];
 
+	int ifd[2] = {-1, -1};
+	char limit[32];
 	memset(&r, 0, sizeof r);
-	if (pipe2(pfd, O_CLOEXEC) != 0) {
+	if (pipe2(pfd, O_CLOEXEC) != 0 || pipe2(ifd, O_CLOEXEC) != 0) {
 		srv_log("job", "id=%s pipe_failed=\"%s\"", job->id, strerror(errno));
+		for (int k = 0; k < 2; k++) {
+			if (pfd[k] >= 0)
+				close(pfd[k]);
+			if (ifd[k] >= 0)
+				close(ifd[k]);
+		}
 		store_job_requeue(ws->st, job->id, ws->owner, 0);
 		sleep(1);
 		return;
 	}
+	snprintf(limit, sizeof limit, "%d", cfg->job_time_limit_s);
+	char *argv[] = {"drilldyn", "--job-worker", ws->uploads_dir, limit, NULL};
 	pthread_mutex_lock(&ws->lock);
 	pid_t parent = getpid();
 	pid_t pid = fork();
 	if (pid == 0)
-		child_main(cfg, ws->uploads_dir, job->canonical, pfd[1], parent);
+		child_exec(cfg, ifd[0], pfd[1], parent, argv, ws->envp);
+	close(ifd[0]);
 	if (pid > 0) {
 		w->pid = pid;
 		w->cancel = 0;
@@ -321,6 +381,22 @@ static void worker_run(worker_slot *w, store_job *job)
 	}
 	pthread_mutex_unlock(&ws->lock);
 	close(pfd[1]);
+	if (pid > 0) {
+		/* the request on the child's stdin; a child that died early gives EPIPE (SIGPIPE
+		 * is ignored by the server), and its exit is handled below like any other */
+		const char *q = job->canonical;
+		size_t left = strlen(q);
+		while (left > 0) {
+			ssize_t n = write(ifd[1], q, left);
+			if (n < 0 && errno == EINTR)
+				continue;
+			if (n <= 0)
+				break;
+			q += n;
+			left -= (size_t)n;
+		}
+	}
+	close(ifd[1]);
 	if (pid < 0) {
 		srv_log("job", "id=%s fork_failed=\"%s\"", job->id, strerror(errno));
 		close(pfd[0]);
@@ -520,10 +596,28 @@ int srv_workers_start(srv_workers **out, store *st, const srv_config *cfg, const
 	ws->waiters = waiters;
 	snprintf(ws->owner, sizeof ws->owner, "%s", owner);
 	snprintf(ws->uploads_dir, sizeof ws->uploads_dir, "%s/uploads", cfg->data_dir);
+	/* job processes: one BLAS thread each (parallelism is across jobs), built before any
+	 * fork since the child may not allocate */
+	extern char **environ;
+	size_t ne = 0;
+	while (environ && environ[ne])
+		ne++;
+	ws->envp = calloc(ne + 2, sizeof *ws->envp);
+	if (!ws->envp) {
+		free(ws);
+		return -1;
+	}
+	size_t k = 0;
+	for (size_t i = 0; i < ne; i++)
+		if (strncmp(environ[i], "OPENBLAS_NUM_THREADS=", 21) != 0)
+			ws->envp[k++] = environ[i];
+	ws->envp[k++] = "OPENBLAS_NUM_THREADS=1";
+	ws->envp[k] = NULL;
 	pthread_mutex_init(&ws->lock, NULL);
 	pthread_cond_init(&ws->cond, NULL);
 	ws->slots = calloc((size_t)cfg->workers, sizeof *ws->slots);
 	if (!ws->slots) {
+		free(ws->envp);
 		free(ws);
 		return -1;
 	}
@@ -591,5 +685,6 @@ void srv_workers_stop(srv_workers *ws, int drain_s)
 	pthread_mutex_destroy(&ws->lock);
 	pthread_cond_destroy(&ws->cond);
 	free(ws->slots);
+	free(ws->envp);
 	free(ws);
 }
