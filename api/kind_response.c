@@ -843,12 +843,12 @@ int api_response_time_run(const api_kind *k, const api_model *model, const json_
 		api_error_engine(err, st, k->name);
 		goto out;
 	}
-	res = json_pack("{s:s,s:s,s:O,s:O,s:O,s:o,s:o,s:{s:f,s:f,s:f,s:I,s:f,s:f,s:f,s:f},s:{s:s,s:s}}",
+	res = json_pack("{s:s,s:s,s:O,s:O,s:O,s:o,s:o,s:{s:f,s:f,s:f,s:f,s:I,s:f,s:f,s:f,s:f},s:{s:s,s:s}}",
 			"field", FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "quantity", QUANTITIES[q], "input",
 			json_object_get(canon, "input"), "output", json_object_get(canon, "output"),
 			"excitation", json_object_get(canon, "excitation"), "time_s",
 			doubles(r->time_s, r->n), "value", doubles(r->value, r->n), "steps", "dt_s", r->dt,
-			"dt_fft_s", r->dt_fft, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft, "period_s",
+			"dt_force_s", r->dt_force, "dt_fft_s", r->dt_fft, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft, "period_s",
 			r->period, "decay_time_s", r->decay_time, "change_period_doubled", r->err_period,
 			"change_step_halved", r->err_step, "units", "time_s", "s", "value", unit_of(f, q));
 	if (!res) {

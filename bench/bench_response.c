@@ -143,28 +143,36 @@ static void bench_time(const char *name, const eng_excitation *exc)
 	}
 	int n = r->n;
 	double e_fft = rms_rel(r->value, ref->value, n);
-	/* the FEM at the same accuracy: the coarsest of a ladder of meshes and steps (halved
-	 * together; HHT is second order in the step, the mixed mass fourth order in the mesh) whose
-	 * error against the reference is within (a) the FFT's tolerance, (b) the FFT's actual error;
-	 * the ladder stops once a run exceeds 4 s */
-	double t_tol = -1, e_tol = 0, t_act = -1, e_act = 0, last = 0;
+	/* the FEM at the same accuracy: the coarsest of a ladder of meshes and steps (refined
+	 * together by sqrt 2 per rung, so that a rung overshoots the target error by at most
+	 * ~1.6x: HHT is second order in the step, the mixed mass fourth order in the mesh) whose
+	 * error against the reference is within (a) the FFT's tolerance, (b) the FFT's actual
+	 * error; the ladder stops once a run exceeds 4 s. Runs under 0.2 s: the best of 3 */
+	double t_tol = -1, e_tol = 0, t_act = -1, e_act = 0, last = 0, t_below = -1, e_below = 0;
 	double *y = calloc((size_t)n, sizeof(double));
-	static const double hs[] = {8, 4, 2, 1, 0.5, 0.25};
-	static const int subs[] = {1, 2, 4, 8, 16, 32};
 	printf("response.time, Table 3.1 string, %s at the bit, %g s at %g ms (%d samples):\n", name, T_END,
 	       1e3 * DT_OUT, n);
-	printf("  FFT   tol %.0e, nfft %zu, %zu transfer functions: error %.2e (vs tol %.0e), %10.2f ms\n",
-	       tol, r->nfft, r->frf_evaluations, e_fft, REF_TOL, 1e3 * t_fft);
-	for (size_t i = 0; i < sizeof hs / sizeof hs[0] && t_act < 0 && last < 4.0; i++) {
-		double t = fem_run(&m, exc, hs[i], subs[i], y, n);
+	printf("  FFT   tol %.0e, nfft %zu (band %.1f Hz, force step %g ms), %zu transfer functions:\n"
+	       "        estimated change %.1e (period doubled) %.1e (step halved); error %.2e against\n"
+	       "        the reference (the FFT at tol %.0e), %10.2f ms\n",
+	       tol, r->nfft, 0.5 / r->dt_fft, 1e3 * r->dt_force, r->frf_evaluations, r->err_period,
+	       r->err_step, e_fft, REF_TOL, 1e3 * t_fft);
+	for (int i = 0; i <= 12 && t_act < 0 && last < 4.0; i++) {
+		double h = 8 / pow(M_SQRT2, i);
+		int sub = (int)lround(pow(M_SQRT2, i));
+		double t = fem_run(&m, exc, h, sub, y, n);
+		for (int k = 1; k < 3 && t < 0.2; k++)
+			t = fmin(t, fem_run(&m, exc, h, sub, y, n));
 		double e = rms_rel(y, ref->value, n);
 		last = t;
-		printf("  FEM   HHT h = %-4g m, dt = %-6g ms: error %.2e, %10.2f ms\n", hs[i],
-		       1e3 * DT_OUT / subs[i], e, 1e3 * t);
+		printf("  FEM   HHT h = %-5.3g m, dt = %-6.3g ms: error %.2e, %10.2f ms\n", h,
+		       1e3 * DT_OUT / sub, e, 1e3 * t);
 		if (e <= tol && t_tol < 0)
 			t_tol = t, e_tol = e;
 		if (e <= e_fft && t_act < 0)
 			t_act = t, e_act = e;
+		else if (t_act < 0)
+			t_below = t, e_below = e;
 	}
 	if (t_tol > 0)
 		printf("  ratio FEM / FFT at the FFT's tolerance (FEM error %.1e <= %.0e): %.2fx (target >= "
@@ -174,7 +182,10 @@ static void bench_time(const char *name, const eng_excitation *exc)
 		printf("  ratio FEM / FFT at the FFT's actual error (FEM error %.1e <= %.1e): %.2fx (target "
 		       ">= 20x)\n",
 		       e_act, e_fft, t_act / t_fft);
-	else
+	if (t_act > 0 && t_below > 0)
+		printf("  (a lower bound: the rung before it, FEM error %.1e > %.1e, is %.2fx slower)\n",
+		       e_below, e_fft, t_below / t_fft);
+	if (t_act <= 0)
 		printf("  ratio FEM / FFT at the FFT's actual error %.1e: > %.2fx (the ladder stopped at "
 		       "%.1f s)\n",
 		       e_fft, last / t_fft, last);

@@ -90,7 +90,7 @@ static void g_cplx(eng_cplx z, eng_cplx *g1, eng_cplx *g2)
 {
 	if (cimag(z) < 0)
 		z = -z;
-	if (cabs(z) < SERIES_Z) {
+	if (creal(z) * creal(z) + cimag(z) * cimag(z) < SERIES_Z * SERIES_Z) {
 		eng_cplx z2 = z * z;
 		*g1 = 1 - z2 / 3 - z2 * z2 / 45;
 		*g2 = 1 + z2 / 6 + 7 * z2 * z2 / 360;
@@ -154,7 +154,7 @@ static int bar_shape(const void *data, double omega, unsigned flags, double s, c
 		k = -k;
 	eng_cplx z = k * e->L;
 	eng_cplx rl, rr; /* ratios sin k(L-s)/sin kL and sin ks/sin kL */
-	if (cabs(z) < SERIES_Z) {
+	if (creal(z) * creal(z) + cimag(z) * cimag(z) < SERIES_Z * SERIES_Z) {
 		rr = s / e->L;
 		rl = 1 - rr;
 	} else if (c == 0) {

@@ -15,6 +15,9 @@
 #define DECAY_SHARE	 0.1  /* the impulse response must fall below DECAY_SHARE * tol of its peak */
 #define OUT_POINTS	 1000 /* default output samples over the window */
 #define STEPS_PER_PERIOD 20   /* default output samples per period of the excitation bandwidth */
+#define BAND_FACTOR	 8    /* first band of the transfer functions: 8x the excitation bandwidth */
+#define MIN_BAND_SAMPLES 64   /* ... and at least 64 band samples over the window */
+#define TAPER_PERIODS	 4    /* the force's taper past the window: 4 periods of the bandwidth */
 
 /* ---- Internal force of the bar fields ------------------------------------------------ */
 
@@ -23,7 +26,7 @@ static void bar_g(eng_cplx z, eng_cplx *g1, eng_cplx *g2)
 {
 	if (cimag(z) < 0)
 		z = -z;
-	if (cabs(z) < SERIES_Z) {
+	if (creal(z) * creal(z) + cimag(z) * cimag(z) < SERIES_Z * SERIES_Z) {
 		eng_cplx z2 = z * z;
 		*g1 = 1 - z2 / 3 - z2 * z2 / 45;
 		*g2 = 1 + z2 / 6 + 7 * z2 * z2 / 360;
@@ -405,9 +408,16 @@ typedef struct {
 	eng_quantity q;
 	const eng_excitation *exc;
 	double t_end;
+	double t_taper; /* s: the force goes on past t_end, tapered smoothly to 0 over t_taper */
 	const eng_control *ctl;
 	double *cum;	   /* series: integral of the samples up to each one (nsamples) */
 	grid_cache *cache; /* may be NULL */
+	/* the direct path of eq. 2.21 when both points are masters and q is a motion: the
+	 * master indices and a workspace (order^2 + order values, order pivots) set up once per
+	 * call instead of per frequency; ki < 0: every frequency through eng_rsp_frf */
+	int ki, ko, order;
+	eng_cplx *work;
+	lapack_int *ipiv;
 } conv_job;
 
 static void grid_cache_free(grid_cache *c)
@@ -528,6 +538,34 @@ static double exc_integral(const conv_job *jb, double t)
 	return 0;
 }
 
+/* One transfer function of the job at omega: eng_rsp_frf, or its eq. 2.21 branch on the
+ * job's workspace (same factorisation, same errors, no allocation or master search). */
+static int job_frf(const conv_job *jb, double omega, eng_cplx *h)
+{
+	if (jb->ki < 0)
+		return eng_rsp_frf(jb->s, jb->in, jb->out, jb->q, omega, h);
+	int order = jb->order, st;
+	eng_cplx *a = jb->work, *x = jb->work + (size_t)order * (size_t)order;
+	if (order == 1) {
+		/* a 1x1 restrained matrix: H = 1 / D_g, no LAPACK call */
+		if ((st = eng_chain_restrained(jb->s->chain, omega, jb->s->flags, a, NULL)))
+			return st;
+		if (!isfinite(creal(a[0])) || !isfinite(cimag(a[0])) || a[0] == 0)
+			return ENG_ESING;
+		*h = qty_factor(jb->q, omega) / a[0];
+		return ENG_OK;
+	}
+	if ((st = dg_factor(jb->s, omega, order, a, jb->ipiv)))
+		return st;
+	for (int i = 0; i < order; i++)
+		x[i] = i == jb->ki ? 1 : 0;
+	if (LAPACKE_zgetrs(LAPACK_COL_MAJOR, 'N', order, 1, (lapack_complex_double *)a, order, jb->ipiv,
+			   (lapack_complex_double *)x, order))
+		return ENG_ELAPACK;
+	*h = x[jb->ko] * qty_factor(jb->q, omega);
+	return ENG_OK;
+}
+
 /* H(w_j) at w_j = 2 pi j / (N dt), j = 0..N/2. A zero-frequency singularity (a string held by
  * nothing) is the limit 0 for velocity and acceleration, an error otherwise. */
 static int transfer_grid(const conv_job *jb, size_t N, double dt, eng_cplx *H)
@@ -543,7 +581,7 @@ static int transfer_grid(const conv_job *jb, size_t N, double dt, eng_cplx *H)
 		double w = 2 * M_PI * (double)j / period;
 		if (jb->cache)
 			jb->cache->evaluations++;
-		st = eng_rsp_frf(jb->s, jb->in, jb->out, jb->q, w, &H[j]);
+		st = job_frf(jb, w, &H[j]);
 		if (st == ENG_ESING && j == 0 &&
 		    (jb->q == ENG_QTY_VELOCITY || jb->q == ENG_QTY_ACCELERATION)) {
 			H[j] = 0;
@@ -551,7 +589,7 @@ static int transfer_grid(const conv_job *jb, size_t N, double dt, eng_cplx *H)
 		}
 		if (st == ENG_ESING && j > 0) {
 			/* exactly on a pole of an element (undamped): step off by a relative 1e-9 */
-			st = eng_rsp_frf(jb->s, jb->in, jb->out, jb->q, w * (1 + 1e-9), &H[j]);
+			st = job_frf(jb, w * (1 + 1e-9), &H[j]);
 		}
 		if (st)
 			return st;
@@ -560,38 +598,53 @@ static int transfer_grid(const conv_job *jb, size_t N, double dt, eng_cplx *H)
 	return ENG_OK;
 }
 
-/* The response on an FFT of N samples at step dt; y[i] = x(i * stride * dt) for i < nout. */
-static int convolve(const conv_job *jb, size_t N, double dt, size_t stride, int nout, double *y)
+/* The response on a transfer-function grid of N frequencies' period at step dt (band: its
+ * Nyquist frequency 1 / (2 dt)), the force sampled sub times finer (step dt / sub, an FFT of
+ * N sub samples, zero above the band: the trigonometric interpolation of the band-limited
+ * response); y[i] = x(i * stride * dt / sub) for i < nout. */
+static int convolve(const conv_job *jb, size_t N, double dt, size_t sub, size_t stride, int nout, double *y)
 {
 	int st = ENG_OK;
-	size_t nc = N / 2 + 1;
-	double *f = malloc(sizeof(double) * N);
-	eng_cplx *F = malloc(sizeof(eng_cplx) * nc), *H = malloc(sizeof(eng_cplx) * nc);
+	size_t nc = N / 2 + 1, Nf = N * sub, ncf = Nf / 2 + 1;
+	double h = dt / (double)sub;
+	double *f = malloc(sizeof(double) * Nf);
+	eng_cplx *F = malloc(sizeof(eng_cplx) * ncf), *H = malloc(sizeof(eng_cplx) * nc);
 	if (!f || !F || !H) {
 		st = ENG_ENOMEM;
 		goto out;
 	}
-	/* the force over the window, zero beyond it: causality makes the window's response
-	 * independent of what the force does later, and the zeros are the padding. Each sample
-	 * is the exact average of the force over its cell [t - dt/2, t + dt/2] (from the
-	 * force's integral), so that a jump (a pulse, a switch-on) costs O(dt^2), not O(dt) */
-	double Ilo = 0;
-	for (size_t k = 0; k < N; k++) {
-		double t = ((double)k + 0.5) * dt;
-		double Ihi = exc_integral(jb, fmin(t, jb->t_end));
-		f[k] = (Ihi - Ilo) / dt;
+	/* the force over the window, then tapered to 0 (zero after the taper): causality makes
+	 * the window's response independent of what the force does later, so the force goes on
+	 * past t_end multiplied by cos^2 over t_taper (C1: no jump at t_end whose band-limited
+	 * ringing would reach back into the window), and the zeros are the padding. Each sample
+	 * is the exact average of the force over its cell [t - h/2, t + h/2] (from the force's
+	 * integral), so that a jump (a pulse, a switch-on) costs O(h^2), not O(h); past t_end
+	 * that average times the taper at the cell's centre */
+	double Ilo = 0, t_stop = jb->t_end + jb->t_taper;
+	for (size_t k = 0; k < Nf; k++) {
+		double t = ((double)k + 0.5) * h, tm = (double)k * h;
+		double Ihi = exc_integral(jb, fmin(t, t_stop));
+		f[k] = (Ihi - Ilo) / h;
+		if (tm > jb->t_end) {
+			double c = tm < t_stop ? cos(0.5 * M_PI * (tm - jb->t_end) / jb->t_taper) : 0;
+			f[k] *= c * c;
+		}
 		Ilo = Ihi;
 	}
-	if ((st = eng_fft_r2c(N, f, F)))
+	if ((st = eng_fft_r2c(Nf, f, F)))
 		goto out;
 	if ((st = transfer_grid(jb, N, dt, H)))
 		goto out;
 	for (size_t j = 0; j < nc; j++)
 		F[j] *= H[j]; /* eq. 2.29 */
-	if ((st = eng_fft_c2r(N, F, f)))
+	if (sub > 1 && N % 2 == 0)
+		F[N / 2] *= 0.5; /* the band's Nyquist term, split between +-w as in its own c2r */
+	for (size_t j = nc; j < ncf; j++)
+		F[j] = 0; /* above the band */
+	if ((st = eng_fft_c2r(Nf, F, f)))
 		goto out;
 	for (int i = 0; i < nout; i++)
-		y[i] = (size_t)i * stride < N ? f[(size_t)i * stride] : 0;
+		y[i] = (size_t)i * stride < Nf ? f[(size_t)i * stride] : 0;
 out:
 	free(f);
 	free(F);
@@ -666,27 +719,57 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 	int nout = (int)nout_d;
 	grid_cache cache;
 	memset(&cache, 0, sizeof cache);
-	conv_job jb = {s, in, out, q, exc, p->t_end, ctl, NULL, &cache};
+	conv_job jb = {.s = s, .in = in, .out = out, .q = q, .exc = exc, .t_end = p->t_end, .ctl = ctl};
+	jb.t_taper = fmin(TAPER_PERIODS / bw, p->t_end);
+	jb.cache = &cache;
+	jb.ki = jb.ko = -1;
+	if (q != ENG_QTY_FORCE) {
+		jb.ki = eng_rsp_master_index(s->chain, in);
+		jb.ko = eng_rsp_master_index(s->chain, out);
+		jb.order = eng_chain_order(s->chain);
+		if (jb.ki >= 0 && jb.ko >= 0 && jb.order >= 1) {
+			size_t o = (size_t)jb.order;
+			jb.work = malloc(sizeof(eng_cplx) * o * (o + 1));
+			jb.ipiv = malloc(sizeof(lapack_int) * o);
+			if (!jb.work || !jb.ipiv) {
+				st = ENG_ENOMEM;
+				goto out;
+			}
+		} else {
+			jb.ki = -1;
+		}
+	}
 	if (exc->kind == ENG_EXC_SERIES) {
-		if (!(jb.cum = malloc(sizeof(double) * (size_t)exc->nsamples)))
-			return ENG_ENOMEM;
+		if (!(jb.cum = malloc(sizeof(double) * (size_t)exc->nsamples))) {
+			st = ENG_ENOMEM;
+			goto out;
+		}
 		jb.cum[0] = 0;
 		for (int i = 1; i < exc->nsamples; i++)
 			jb.cum[i] =
 			    jb.cum[i - 1] + 0.5 * exc->sample_dt * (exc->samples[i - 1] + exc->samples[i]);
 	}
-	/* FFT step: the output step, halved until its Nyquist frequency is 4x the bandwidth */
+	/* force step: the output step, halved until its Nyquist frequency is 4x the bandwidth */
 	double dt = dt_out;
 	size_t stride = 1;
 	while (0.5 / dt < 4 * bw && stride < ((size_t)1 << 20)) {
 		dt *= 0.5;
 		stride *= 2;
 	}
+	/* the band of the transfer functions: the force step doubled while the Nyquist frequency
+	 * stays above BAND_FACTOR x the bandwidth (and a grid of the window fits), the force still
+	 * sampled at its own step (convolve) */
+	size_t sub = 1;
+	while (0.25 / dt >= BAND_FACTOR * bw && 2 * p->t_end / (2 * dt) >= MIN_BAND_SAMPLES &&
+	       sub < ((size_t)1 << 20)) {
+		dt *= 2;
+		sub *= 2;
+	}
 	/* period: long enough for the impulse response to decay (wrap-around below tol) */
 	size_t N = eng_fft_good_size((size_t)ceil(2 * p->t_end / dt) + 16);
 	double tdec = 0;
 	for (;;) {
-		if (N > maxn) {
+		if (N * sub > maxn) {
 			st = ENG_EMAXITER;
 			goto out;
 		}
@@ -699,7 +782,7 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 	/* the period: at least the window plus the decay time, and preferably the decay grid's
 	 * halved m times, so that the base grid and the doubled period's check are all frequencies
 	 * the decay search evaluated (the cache); the verification below still checks it */
-	size_t need = (size_t)ceil((p->t_end + tdec) / dt) + 16;
+	size_t need = (size_t)ceil((p->t_end + jb.t_taper + tdec) / dt) + 16;
 	while (N % 2 == 0 && N / 2 >= need)
 		N /= 2;
 	if (N < need)
@@ -713,23 +796,23 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 		st = ENG_ENOMEM;
 		goto out;
 	}
-	if (N > maxn) {
+	if (N * sub > maxn) {
 		st = ENG_EMAXITER;
 		goto out;
 	}
-	if ((st = convolve(&jb, N, dt, stride, nout, y0)))
+	if ((st = convolve(&jb, N, dt, sub, stride, nout, y0)))
 		goto out;
 	double ep = INFINITY, es = INFINITY;
 	int it;
 	for (it = 0; it < ENG_RSP_MAX_DOUBLINGS; it++) {
-		if (2 * N > maxn) {
+		if (2 * N * sub > maxn) {
 			st = ENG_EMAXITER;
 			goto out;
 		}
 		/* verification: doubled period (same step), halved step (same period) */
-		if ((st = convolve(&jb, 2 * N, dt, stride, nout, yp)))
+		if ((st = convolve(&jb, 2 * N, dt, sub, stride, nout, yp)))
 			goto out;
-		if ((st = convolve(&jb, 2 * N, 0.5 * dt, 2 * stride, nout, ys)))
+		if ((st = convolve(&jb, 2 * N, 0.5 * dt, sub, 2 * stride, nout, ys)))
 			goto out;
 		ep = rel_rms(y0, yp, nout);
 		es = rel_rms(y0, ys, nout);
@@ -740,11 +823,11 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 			N *= 4;
 			dt *= 0.5;
 			stride *= 2;
-			if (N > maxn) {
+			if (N * sub > maxn) {
 				st = ENG_EMAXITER;
 				goto out;
 			}
-			if ((st = convolve(&jb, N, dt, stride, nout, y0)))
+			if ((st = convolve(&jb, N, dt, sub, stride, nout, y0)))
 				goto out;
 		} else if (ep > tol) {
 			N *= 2;
@@ -768,11 +851,14 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 	}
 	for (int i = 0; i < nout; i++)
 		r->time_s[i] = i * dt_out;
-	r->value = y0;
-	y0 = NULL;
+	/* the result: the finer of the last pair (step halved), err_step the change from the
+	 * coarser one (its error estimate, a bound of the finer's for a converging band) */
+	r->value = ys;
+	ys = NULL;
 	r->dt = dt_out;
-	r->dt_fft = dt;
-	r->nfft = N;
+	r->dt_fft = 0.5 * dt;
+	r->dt_force = 0.5 * dt / (double)sub;
+	r->nfft = 2 * N;
 	r->period = (double)N * dt;
 	r->df_hz = 1.0 / r->period;
 	r->decay_time = tdec;
@@ -785,6 +871,8 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 out:
 	grid_cache_free(&cache);
 	free(jb.cum);
+	free(jb.work);
+	free(jb.ipiv);
 	free(y0);
 	free(yp);
 	free(ys);

@@ -127,26 +127,35 @@ typedef struct {
 	double *time_s;
 	double *value;
 	double dt;		/* output step (s) */
-	double dt_fft;		/* sample step of the FFT (s): dt / 2^m */
+	double dt_fft;		/* step of the transfer functions' grid (s): band 1 / (2 dt_fft) */
 	double df_hz;		/* frequency step of the FFT: 1 / period */
 	double period;		/* padded period nfft dt_fft (s) >= t_end + decay_time */
-	size_t nfft;		/* FFT length */
+	size_t nfft;		/* length of the transfer functions' grid: nfft / 2 + 1 frequencies */
 	double decay_time;	/* s after which the impulse response stays below tol of its peak */
 	double err_period;	/* relative RMS change of the output when the period is doubled */
 	double err_step;	/* relative RMS change when the FFT step is halved */
 	size_t frf_evaluations; /* transfer functions evaluated: decay search, base and checks, each
 				   frequency once (grids that share frequencies reuse them) */
+	double dt_force;	/* step of the force's samples (s): dt_fft / 2^m = dt / 2^k */
 } eng_time_result;
 
 void eng_time_result_free(eng_time_result *r);
 
 /* The response x(t) = ifft[H(w) F(w)] (eq. 2.30) of quantity q at `out` to the excitation at
- * `in`, from rest. Each FFT sample of the force is its exact average over the sample's cell
- * (from the force's integral: a pulse's jumps cost O(dt^2)), over the window, zero-padded
- * beyond it (causality: later force cannot change the window's response); the period is
- * made longer than t_end plus the decay time of the impulse response (so the wrap-around of
- * the circular convolution is below tol), then the period is doubled and the FFT step halved
- * until each changes the output by less than tol (relative RMS over the window).
+ * `in`, from rest. The force is sampled at a step dt_force with each sample its exact
+ * average over the sample's cell (from the force's integral: a pulse's jumps cost
+ * O(dt_force^2)), over the window, then continued past it tapered to 0 by cos^2 over 4
+ * periods of the bandwidth (at most t_end) and zero-padded (causality: later force cannot
+ * change the window's response; the smooth taper leaves no jump whose band-limited ringing
+ * reaches back into the window). The transfer functions are evaluated only up to a band
+ * 1 / (2 dt_fft), first 8x the excitation's bandwidth (dt_fft = dt_force 2^m), and F H is
+ * zero above it (the trigonometric interpolation of the band-limited response onto the
+ * output step). The period is made longer than t_end plus the taper plus the decay time
+ * of the impulse response (so the wrap-around of the circular convolution is below tol),
+ * then the period is doubled and the step (dt_fft and dt_force together: the band doubled)
+ * halved until each changes the output by less than tol (relative RMS over the window); the
+ * result is the step-halved response of the last check (err_step: its change from the
+ * coarser one).
  * *out: new result, caller frees with eng_time_result_free.
  * Errors: ENG_EINVAL (bad parameters), ENG_ESING (H(0) infinite: a string held by nothing),
  * ENG_EMAXITER (not converged within max_fft: too little damping for the window),

@@ -352,6 +352,95 @@ static void test_time(void)
 	eng_chain_free(c);
 }
 
+/* ---- 2a. accuracy, band and causality of the FFT response ---------------------------------- */
+
+/* The HHT FEM response at the bit on a mesh h with step dt (a divisor of `every` steps per
+ * output sample), n samples into y. */
+static void fem_bit(const eng_model *m, const eng_excitation *exc, double h, double dt, int every, int n,
+		    double *y)
+{
+	fem_bar fb;
+	fem_of(m, ENG_FIELD_AXIAL, h, &fb);
+	obs_ctx o = {fb.nn - 1, every, n, y, 0};
+	load_ctx l = {exc};
+	fem_bar_hht(&fb, -0.05, dt, (n - 1) * every, fb.nn - 1, load_fn, &l, obs_fn, &o);
+	fem_bar_free(&fb);
+}
+
+static void test_time_accuracy(void)
+{
+	eng_model m = table31(100, 40000);
+	eng_chain *c = NULL;
+	eng_bar_chain_alloc(&m, ENG_FIELD_AXIAL, NULL, 0, NULL, 0, &c, NULL);
+	eng_rsp_system s = eng_rsp_bar_system(c, &m, ENG_FIELD_AXIAL);
+	eng_rsp_point bit = {eng_chain_nnodes(c) - 1, 0};
+	eng_excitation sine = {.kind = ENG_EXC_SINE, .amplitude = 2e4, .frequency = 2.385};
+	eng_time_params tp = {10.0, 0.002, 1e-3, 0};
+	eng_time_result *r = NULL;
+	int st = eng_rsp_time(&s, bit, bit, ENG_QTY_DISPLACEMENT, &sine, &tp, NULL, &r);
+	CHECK(st == 0 && r, "accuracy case: FFT time response (st %d)", st);
+	if (st || !r) {
+		eng_chain_free(c);
+		return;
+	}
+	/* the grids: the force step divides the output step and the transfer functions' step by
+	 * powers of 2; the band of the result (step halved once after the first band of 8x the
+	 * 2.385 Hz bandwidth) is at least 16x the bandwidth */
+	double q1 = log2(r->dt / r->dt_force), q2 = log2(r->dt_fft / r->dt_force);
+	CHECK(fabs(q1 - nearbyint(q1)) < 1e-9 && q1 >= 0 && fabs(q2 - nearbyint(q2)) < 1e-9 && q2 >= 0 &&
+		  0.5 / r->dt_fft >= 16 * 2.385,
+	      "FFT grids: output %g ms = 2^%.0f force steps, band step %g ms = 2^%.0f, band %.1f Hz",
+	      1e3 * r->dt, q1, 1e3 * r->dt_fft, q2, 0.5 / r->dt_fft);
+	/* every frequency once: the result's grid (nfft/2 + 1) plus the odd frequencies of the
+	 * doubled period's check over the coarser band (a quarter of nfft), when no doubling of
+	 * the period was needed; 2x the grid bounds it with margin, and fails without the reuse */
+	CHECK(r->frf_evaluations <= 2 * (r->nfft / 2 + 1),
+	      "FFT transfer functions evaluated once each (%zu for a grid of %zu)", r->frf_evaluations,
+	      r->nfft / 2 + 1);
+	/* against the FEM, independent: on 1 m and 2 m meshes at 0.25 and 0.5 ms (errors ~(w dt)^2
+	 * and ~(kh)^4, falling ~3x per halving), |FFT - FEM_1| <= err(FFT) + err(FEM_1), with
+	 * err(FFT) <= err_step (the result is the finer of the step pair) and err(FEM_1) <=
+	 * |FEM_1 - FEM_2| (about half of it for a 3x convergence): a bound 30x tighter than tol */
+	int n = r->n;
+	double *y1 = calloc((size_t)n, sizeof(double)), *y2 = calloc((size_t)n, sizeof(double));
+	fem_bit(&m, &sine, 1.0, 0.00025, 8, n, y1);
+	fem_bit(&m, &sine, 2.0, 0.0005, 4, n, y2);
+	double e1 = rms_diff(r->value, y1, n), e12 = rms_diff(y2, y1, n);
+	CHECK(e1 <= 1e-3 && e1 <= r->err_step + e12,
+	      "FFT vs FEM (1 m, 0.25 ms): %.2e <= tol and <= err_step %.1e + |FEM_1 - FEM_2| %.1e", e1,
+	      r->err_step, e12);
+	free(y1);
+	free(y2);
+	eng_time_result_free(r);
+
+	/* causality: a force still on at the window's end (a step at 0.3 s) gives over [0, 5 s]
+	 * the response that a 10 s window gives over its first 5 s; a force cut at t_end would
+	 * ring back into the window's end through the band limit. Each is within tol of the
+	 * truth, so 2 tol bounds the whole window, and the last 0.5 s too (RMS of the response
+	 * there is larger than its window's, so the same relative bound is looser) */
+	eng_excitation step = {.kind = ENG_EXC_PULSE, .amplitude = 1e4, .start = 0.3, .duration = 100};
+	eng_time_params t5 = {5.0, 0.002, 1e-3, 0}, t10 = {10.0, 0.002, 1e-3, 0};
+	eng_time_result *r5 = NULL, *r10 = NULL;
+	st = eng_rsp_time(&s, bit, bit, ENG_QTY_DISPLACEMENT, &step, &t5, NULL, &r5);
+	int st2 = eng_rsp_time(&s, bit, bit, ENG_QTY_DISPLACEMENT, &step, &t10, NULL, &r10);
+	CHECK(st == 0 && st2 == 0 && r5 && r10 && r10->n >= r5->n,
+	      "step force: windows of 5 s and 10 s (st %d %d)", st, st2);
+	if (!st && !st2 && r5 && r10 && r10->n >= r5->n) {
+		double ew = rms_diff(r5->value, r10->value, r5->n);
+		int k0 = r5->n - 250;
+		double ee = rms_diff(r5->value + k0, r10->value + k0, r5->n - k0);
+		CHECK(ew <= 2e-3 && ee <= 2e-3,
+		      "step force: the 5 s window matches the 10 s one (RMS %.1e, last 0.5 s %.1e)", ew, ee);
+		/* and within the two results' own error estimates (each the finer of its step pair) */
+		CHECK(ew <= r5->err_step + r10->err_step,
+		      "step force: windows agree within their estimates (%.1e <= %.1e + %.1e)", ew,
+		      r5->err_step, r10->err_step);
+	}
+	eng_time_result_free(r5);
+	eng_time_result_free(r10);
+	eng_chain_free(c);
+}
+
 /* ---- 2b. torsional FRF and frequency-dependent damping against the FEM -------------------- */
 static void test_frf_torsion_sw(void)
 {
@@ -464,6 +553,7 @@ int main(void)
 	test_frf_fem();
 	test_frf_torsion_sw();
 	test_time();
+	test_time_accuracy();
 	test_identify();
 	return check_done();
 }
