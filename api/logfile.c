@@ -11,6 +11,7 @@
 #include <stdlib.h>
 #include <string.h>
 #include <strings.h>
+#include <sys/mman.h>
 #include <sys/stat.h>
 
 #include "api_int.h"
@@ -146,40 +147,55 @@ static void echo(const char *s, const char *e, char *out, size_t n)
 	out[k] = '\0';
 }
 
-/* A plain decimal number in [s, e) (surrounding blanks allowed): [sign] digits [. digits]
- * [e [sign] digits], so "nan", "inf" and hex are refused. Numbers of at most 19 significant
- * digits that fit 2^53 with a power of ten up to 22 take Clinger's fast path (one correctly
- * rounded multiplication or division of two exact doubles, hence the same value strtod
- * gives); the others go to strtod. 0, -1 empty, -2 not a number. */
-static int parse_number(char *s, char *e, double *v)
+/* The plain decimal number at the start of [c, e): [sign] digits [. digits] [e [sign] digits],
+ * so "nan", "inf" and hex are refused. *stop gets the first character past it. Numbers of at
+ * most 19 significant digits that fit 2^53 with a power of ten up to 22 take Clinger's fast
+ * path (one correctly rounded multiplication or division of two exact doubles, hence the same
+ * value strtod gives) into *v: 0. 1: a number that needs strtod (*v not set); -2: no number. */
+static int number_head(const char *c, const char *e, double *v, const char **stop)
 {
 	static const double p10[23] = {1e0,  1e1,  1e2,	 1e3,  1e4,  1e5,  1e6,	 1e7,  1e8,  1e9,  1e10, 1e11,
 				       1e12, 1e13, 1e14, 1e15, 1e16, 1e17, 1e18, 1e19, 1e20, 1e21, 1e22};
-	trim(&s, &e);
-	if (s == e)
-		return -1;
-	const char *c = s;
 	int neg = 0, ndig = 0, sig = 0, frac = 0, exact = 1;
 	uint64_t m = 0;
-	if (*c == '+' || *c == '-')
+	if (c < e && (*c == '+' || *c == '-'))
 		neg = *c++ == '-';
-	for (; c < e && *c >= '0' && *c <= '9'; c++, ndig++) {
-		if (m == 0 && *c == '0')
-			continue;
-		if (++sig <= 19)
+	/* At most 19 digits in all (every number a log writes): they fit m exactly whatever the
+	 * leading zeros, and the loop needs no test but the digit's. More digits: counted one by
+	 * one below, the significant ones up to 19. */
+	const char *d0 = c;
+	for (; c < e && (unsigned)(*c - '0') < 10u; c++)
+		m = 10 * m + (uint64_t)(*c - '0');
+	ndig = (int)(c - d0 < 20 ? c - d0 : 20);
+	if (ndig <= 19 && c < e && *c == '.') {
+		const char *f0 = ++c;
+		for (; c < e && (unsigned)(*c - '0') < 10u; c++)
 			m = 10 * m + (uint64_t)(*c - '0');
-		else
-			exact = 0;
+		frac = (int)(c - f0 < 20 ? c - f0 : 20);
+		ndig += frac;
 	}
-	if (c < e && *c == '.') {
-		for (c++; c < e && *c >= '0' && *c <= '9'; c++, ndig++) {
-			frac++;
+	if (ndig > 19) {
+		c = d0;
+		m = 0;
+		ndig = frac = 0;
+		for (; c < e && *c >= '0' && *c <= '9'; c++, ndig++) {
 			if (m == 0 && *c == '0')
 				continue;
 			if (++sig <= 19)
 				m = 10 * m + (uint64_t)(*c - '0');
 			else
 				exact = 0;
+		}
+		if (c < e && *c == '.') {
+			for (c++; c < e && *c >= '0' && *c <= '9'; c++, ndig++) {
+				frac++;
+				if (m == 0 && *c == '0')
+					continue;
+				if (++sig <= 19)
+					m = 10 * m + (uint64_t)(*c - '0');
+				else
+					exact = 0;
+			}
 		}
 	}
 	if (ndig == 0)
@@ -198,8 +214,7 @@ static int parse_number(char *s, char *e, double *v)
 		if (eneg)
 			ex = -ex;
 	}
-	if (c != e)
-		return -2;
+	*stop = c;
 	long e10 = ex - frac;
 	if (exact && m <= (1ULL << 53) && e10 >= -22 && e10 <= 22) {
 		double x = (double)m;
@@ -207,6 +222,22 @@ static int parse_number(char *s, char *e, double *v)
 		*v = neg ? -x : x;
 		return 0;
 	}
+	return 1;
+}
+
+/* A plain decimal number (number_head) filling [s, e), surrounding blanks allowed; those
+ * off the fast path go to strtod. 0, -1 empty, -2 not a number. */
+static int parse_number(char *s, char *e, double *v)
+{
+	trim(&s, &e);
+	if (s == e)
+		return -1;
+	const char *stop = s;
+	int rc = number_head(s, e, v, &stop);
+	if (rc < 0 || stop != e)
+		return -2;
+	if (rc == 0)
+		return 0;
 	char save = *e, *end;
 	*e = '\0';
 	double x = strtod(s, &end);
@@ -355,6 +386,22 @@ static int csv_header(log_ctx *c, char *line, size_t len, size_t lineno, api_err
 	return 0;
 }
 
+/* A new array of n bytes for a column, freed with free(). Arrays of megabytes (a column of
+ * 10^6 samples is 8 MB) are aligned to and advised for transparent huge pages: filling one
+ * then takes a page fault per 2 MiB instead of per 4 KiB, which on a virtual machine was a
+ * fifth of the parse. Advice that the kernel refuses changes nothing but the speed. */
+static void *huge_alloc(size_t n)
+{
+	const size_t huge = (size_t)2 << 20;
+	void *p = NULL;
+	if (n < 2 * huge)
+		return malloc(n);
+	if (posix_memalign(&p, huge, n) != 0)
+		return NULL;
+	(void)madvise(p, n & ~(huge - 1), MADV_HUGEPAGE);
+	return p;
+}
+
 /* Grows the reader's arrays to hold one more row. */
 static int grow(log_ctx *c, size_t line_len, api_error *err)
 {
@@ -370,7 +417,7 @@ static int grow(log_ctx *c, size_t line_len, api_error *err)
 	if (nc > c->max_rows)
 		nc = c->max_rows;
 	for (int i = 0; i < c->nread; i++) {
-		double *p = realloc(c->data[i], nc * sizeof(double));
+		double *p = c->data[i] ? realloc(c->data[i], nc * sizeof(double)) : huge_alloc(nc * sizeof(double));
 		if (!p) {
 			api_error_set(err, 500, "out_of_memory", "", "out of memory reading the log");
 			return -1;
@@ -406,6 +453,21 @@ static int data_row(log_ctx *c, char *line, size_t len, size_t lineno, int las, 
 			while (e < end && !is_blank(*e))
 				e++;
 		} else {
+			/* The common field, a number on the fast path that ends at the comma or the
+			 * line's end, is read in the same pass that finds the comma; anything else
+			 * (blanks, strtod's numbers, errors) takes the general route below. */
+			const char *stop = s;
+			double v;
+			if (nf < ncol && (c->scan || c->slot[nf] >= 0) && number_head(s, end, &v, &stop) == 0 &&
+			    (stop == end || *stop == ',') && !(c->info.has_null && v == c->info.null_value)) {
+				if (!c->scan)
+					c->data[c->slot[nf]][c->info.rows] = v;
+				nf++;
+				if (stop == end)
+					break;
+				s = (char *)stop + 1;
+				continue;
+			}
 			e = memchr(s, ',', (size_t)(end - s));
 			if (!e)
 				e = end;

@@ -11,9 +11,13 @@ identify.whirl). Target: under 1 s each, upload + job. Prints the split:
   result   GET of the result JSON
 and, as baselines from the same run: the same upload again (the server hashes the bytes and
 finds them stored) and the identical job again (a cache hit: HTTP and store only).
+On a machine shared with other work the wall times above wander with its load; the CPU
+seconds the server spent (its threads and its reaped job children, /proc/PID/stat, 10 ms
+ticks) on the upload and on the job are printed too, the figure to compare between runs.
 Python 3 standard library; DRILLDYN_BIN names the server (default build/drilldyn); the logs
 come from the generator of tests/http/test_whirlid_http.py (eq. 7.1-7.8, 7.17, 7.23)."""
 import datetime
+import json
 import math
 import os
 import sys
@@ -51,6 +55,20 @@ def write_logs(d):
 
 def iso(s):
     return datetime.datetime.fromisoformat(s.replace("Z", "+00:00")).timestamp()
+
+
+TICK = os.sysconf("SC_CLK_TCK") if hasattr(os, "sysconf") else 100
+
+
+def server_cpu(srv):
+    """CPU seconds of the server so far: user + system of it and of its reaped children
+    (the job workers); NaN where /proc is not there."""
+    try:
+        with open("/proc/%d/stat" % srv.proc.pid) as f:
+            fields = f.read().rsplit(")", 1)[1].split()
+        return sum(int(x) for x in fields[11:15]) / TICK  # utime stime cutime cstime
+    except (OSError, ValueError, IndexError, AttributeError):
+        return float("nan")
 
 
 def upload(srv, path):
@@ -102,9 +120,15 @@ def main():
         ]
         print("%-28s %9s %9s %9s %9s %9s %9s  %s" % ("log", "MB", "upload_s", "job_s", "run_s", "result_s",
                                                     "total_s", "vs baseline (re-upload, cached job)"))
+        cpu = []
         for name, path, params in cases:
+            c0 = server_cpu(srv)
             up, t_up, size = upload(srv, path)
+            c1 = server_cpu(srv)
             j, r, t_job, t_run, t_res = job(srv, params(up["id"]))
+            time.sleep(0.05)  # the worker child reaped, its time in cutime
+            c2 = server_cpu(srv)
+            cpu.append((name, c1 - c0, c2 - c1, len(json.dumps(r))))
             _, t_up2, _ = upload(srv, path)
             _, _, t_job2, _, _ = job(srv, params(up["id"]))
             total = t_up + t_job
@@ -113,6 +137,9 @@ def main():
                   % (name, size / 1e6, t_up, t_job, t_run, t_res, total, t_up / t_up2, t_up2,
                      t_job / t_job2, t_job2, "" if ok else "  (WRONG whirl speed %s)" % r["whirl_speed_hz"]))
             print("# %s: %s under the 1 s target (upload + job)" % (name, "" if total < 1.0 else "NOT"))
+        for name, cu, cj, rb in cpu:
+            print("# server CPU s, %-26s upload %.2f  job %.2f  total %.2f  (result JSON %.0f kB)"
+                  % (name, cu, cj, cu + cj, rb / 1e3))
     finally:
         srv.stop()
 

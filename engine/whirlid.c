@@ -5,15 +5,35 @@
 #include <complex.h>
 #include <math.h>
 #include <stdarg.h>
+#include <stdint.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
 
 #include "fft.h"
 #include "filter.h"
 
 #define TWO_PI	      (2.0 * M_PI)
 #define TIME_STEP_TOL 0.05 /* a log's time step may wander by 5 % (rounded CSV times) */
+
+/* n doubles, freed with free(). Arrays of megabytes (10^6 samples are 8 MB) are aligned to and
+ * advised for transparent huge pages: their first touch then faults once per 2 MiB instead
+ * of once per 4 KiB, which on a virtual machine was a tenth of the analysis. Advice the
+ * kernel refuses changes nothing but the speed. */
+static double *samples_alloc(size_t n)
+{
+	const size_t huge = (size_t)2 << 20;
+	void *p = NULL;
+	if (n > SIZE_MAX / sizeof(double))
+		return NULL;
+	if (n * sizeof(double) < 2 * huge)
+		return malloc(n * sizeof(double));
+	if (posix_memalign(&p, huge, n * sizeof(double)) != 0)
+		return NULL;
+	(void)madvise(p, (n * sizeof(double)) & ~(huge - 1), MADV_HUGEPAGE);
+	return p;
+}
 
 static void why(char *reason, size_t len, const char *fmt, ...) __attribute__((format(printf, 3, 4)));
 static void why(char *reason, size_t len, const char *fmt, ...)
@@ -74,11 +94,26 @@ static int check_channel(const double *v, size_t n, const char *name, char *reas
 		why(reason, rlen, "channel %s is missing", name);
 		return ENG_EINVAL;
 	}
-	for (size_t i = 0; i < n; i++)
-		if (!isfinite(v[i])) {
-			why(reason, rlen, "channel %s has a non-finite value at sample %zu", name, i);
-			return ENG_EINVAL;
+	/* A double is not finite when its exponent bits are all ones: adding 1 to that field then
+	 * carries into the sign bit. Blocks of samples are or-ed with no branch per sample,
+	 * and only a block with a bad sample is searched for its index. */
+	const uint64_t expo = 0x7ff0000000000000ULL, one = 1ULL << 52;
+	for (size_t i0 = 0; i0 < n; i0 += 4096) {
+		size_t i1 = n - i0 < 4096 ? n : i0 + 4096;
+		uint64_t bad = 0;
+		for (size_t i = i0; i < i1; i++) {
+			uint64_t u;
+			memcpy(&u, &v[i], sizeof u);
+			bad |= (u & expo) + one;
 		}
+		if (!(bad >> 63))
+			continue;
+		for (size_t i = i0; i < i1; i++)
+			if (!isfinite(v[i])) {
+				why(reason, rlen, "channel %s has a non-finite value at sample %zu", name, i);
+				return ENG_EINVAL;
+			}
+	}
 	return ENG_OK;
 }
 
@@ -141,15 +176,66 @@ static double select_kth(double *v, size_t n, size_t k)
 	return v[k];
 }
 
+static int cmp_double(const void *a, const void *b)
+{
+	double x = *(const double *)a, y = *(const double *)b;
+	return (x > y) - (x < y);
+}
+
+#define MEDIAN_SAMPLE 4096 /* values sampled to bracket the median of a long array */
+
+/* Brackets the order statistics k - 1 and k of v[0..n-1] (n >= 4 MEDIAN_SAMPLE, 1 <= k < n)
+ * between two values of a sorted regular sample of it (Floyd and Rivest's idea), counts the
+ * values below and in [lo, hi] in one branch-free pass, and when both statistics fall in
+ * the band moves it to v[0..nb) (v is reordered): *below values lie under lo. Returns nb,
+ * or 0 when the sample missed (v untouched; the caller selects from the whole). One pass
+ * and a selection among a sixteenth of the values, where Hoare's selection over all of them
+ * mispredicts a branch at every other comparison. */
+static size_t median_band(double *v, size_t n, size_t k, size_t *below)
+{
+	double smp[MEDIAN_SAMPLE];
+	size_t stride = n / MEDIAN_SAMPLE;
+	for (size_t j = 0; j < MEDIAN_SAMPLE; j++)
+		smp[j] = v[j * stride + stride / 2];
+	qsort(smp, MEDIAN_SAMPLE, sizeof *smp, cmp_double);
+	/* The sample rank of k is k / stride, within sqrt(MEDIAN_SAMPLE) / 2 = 32 of it (one
+	 * standard deviation) for values in random order: 128 either side is 4 of them. */
+	long ks = (long)(k / stride), d = 128;
+	double lo = smp[ks - d < 0 ? 0 : ks - d];
+	double hi = smp[ks + d > MEDIAN_SAMPLE - 1 ? MEDIAN_SAMPLE - 1 : ks + d];
+	size_t nlo = 0, nin = 0;
+	for (size_t i = 0; i < n; i++) {
+		nlo += v[i] < lo;
+		nin += (v[i] >= lo) & (v[i] <= hi);
+	}
+	if (!(k >= nlo + 1 && k < nlo + nin))
+		return 0;
+	size_t nb = 0;
+	for (size_t i = 0; i < n; i++) {
+		double x = v[i];
+		v[nb] = x;
+		nb += (x >= lo) & (x <= hi);
+	}
+	*below = nlo;
+	return nb;
+}
+
 /* Median of v[0..n-1] (v is reordered). */
 static double median(double *v, size_t n)
 {
 	if (n == 0)
 		return NAN;
-	double m = select_kth(v, n, n / 2);
-	if (n % 2 == 0) {
+	const int even = n % 2 == 0;
+	size_t k = n / 2, below = 0, nb = n >= 4 * MEDIAN_SAMPLE ? median_band(v, n, k, &below) : 0;
+	if (nb) {
+		/* k - 1 and k both in the band: the same order statistics, from the band. */
+		n = nb;
+		k -= below;
+	}
+	double m = select_kth(v, n, k);
+	if (even) {
 		double lo = v[0];
-		for (size_t i = 1; i < n / 2; i++)
+		for (size_t i = 1; i < k; i++)
 			if (v[i] > lo)
 				lo = v[i];
 		m = 0.5 * (m + lo);
@@ -208,19 +294,42 @@ static size_t welch_length(size_t n, double fs, double res)
 	return L;
 }
 
+/* The Hann window of L points (periodic) into win; returns the sum of its squares. */
+static double hann(size_t L, double *win)
+{
+	double wss = 0;
+	for (size_t j = 0; j < L; j++) {
+		win[j] = 0.5 - 0.5 * cos(TWO_PI * (double)j / (double)L);
+		wss += win[j] * win[j];
+	}
+	return wss;
+}
+
+/* One Welch segment xs[0..L-1] of a real signal, its mean mx taken out: scale times its
+ * one-sided periodogram added to psd[0..L/2]. rseg: workspace of L, spec of L/2 + 1. */
+static int welch_real_segment(const double *xs, double mx, size_t L, const double *win, double scale,
+			      double *psd, eng_cplx *spec, double *rseg)
+{
+	for (size_t j = 0; j < L; j++)
+		rseg[j] = win[j] * (xs[j] - mx);
+	int rc = eng_fft_r2c(L, rseg, spec);
+	if (rc)
+		return rc;
+	for (size_t k = 0; k <= L / 2; k++)
+		psd[k] += (k == 0 || 2 * k == L ? 1.0 : 2.0) * scale * creal(spec[k] * conj(spec[k]));
+	return ENG_OK;
+}
+
 /* One-sided PSD of x (accumulated into psd[0..L/2], which the caller zeroes) and, when y is
  * non-NULL, the two-sided PSD of x + i y into psd2[0..L-1]. seg: workspace of L complex. */
 static int welch(const double *x, const double *y, size_t n, size_t L, double fs, double *psd, double *psd2,
 		 eng_cplx *seg, eng_cplx *spec, double *rseg)
 {
 	size_t hop = L / 2, nseg = 1 + (n - L) / hop;
-	double wss = 0, *win = malloc(L * sizeof(double));
+	double *win = malloc(L * sizeof(double));
 	if (!win)
 		return ENG_ENOMEM;
-	for (size_t j = 0; j < L; j++) {
-		win[j] = 0.5 - 0.5 * cos(TWO_PI * (double)j / (double)L);
-		wss += win[j] * win[j];
-	}
+	double wss = hann(L, win);
 	int rc = ENG_OK;
 	double scale = 1.0 / (fs * wss * (double)nseg);
 	for (size_t s = 0; s < nseg; s++) {
@@ -246,14 +355,8 @@ static int welch(const double *x, const double *y, size_t n, size_t L, double fs
 					psd[k] +=
 					    (k == 0 || 2 * k == L ? 1.0 : 2.0) * scale * creal(xk * conj(xk));
 			}
-		} else {
-			for (size_t j = 0; j < L; j++)
-				rseg[j] = win[j] * (xs[j] - mx);
-			if ((rc = eng_fft_r2c(L, rseg, spec)))
-				break;
-			for (size_t k = 0; k <= L / 2; k++)
-				psd[k] += (k == 0 || 2 * k == L ? 1.0 : 2.0) * scale *
-					  creal(spec[k] * conj(spec[k]));
+		} else if ((rc = welch_real_segment(xs, mx, L, win, scale, psd, spec, rseg))) {
+			break;
 		}
 	}
 	free(win);
@@ -674,10 +777,10 @@ static int accel_prepare(const eng_whirlid_accel *in, const eng_whirlid_options 
 		    (double)(n - 1) / a->fs, in->lowpass_hz, (double)(2 * pad) / a->fs);
 		return ENG_EINVAL;
 	}
-	a->w2 = malloc(n * sizeof(double));
-	a->axb = malloc(n * sizeof(double));
-	a->fy = malloc(n * sizeof(double));
-	work = malloc((n + 2 * pad) * sizeof(double));
+	a->w2 = samples_alloc(n);
+	a->axb = samples_alloc(n);
+	a->fy = samples_alloc(n);
+	work = samples_alloc(n + 2 * pad);
 	if (!a->w2 || !a->axb || !a->fy || !work) {
 		rc = ENG_ENOMEM;
 		goto out;
@@ -728,9 +831,9 @@ int eng_whirlid_accelerometers(const eng_whirlid_accel *in, const eng_whirlid_op
 		goto out;
 	size_t n = in->n;
 	r = result_alloc(ENG_WHIRLID_ACCELEROMETERS);
-	ph = malloc(n * sizeof(double));
-	scratch = malloc(n * sizeof(double));
-	scratch2 = malloc(n * sizeof(double));
+	ph = samples_alloc(n);
+	scratch = samples_alloc(n);
+	scratch2 = samples_alloc(n);
 	if (!r || !ph || !scratch || !scratch2) {
 		rc = ENG_ENOMEM;
 		goto out;
@@ -1043,7 +1146,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 	accel_filtered a = {0};
 	eng_whirlid_result *r = NULL;
 	double *xo = NULL, *yo = NULL, *rh = NULL, *ph = NULL, *scratch = NULL;
-	double *calx = NULL, *caly = NULL, *cald = NULL, *rseg = NULL;
+	double *calx = NULL, *caly = NULL, *cald = NULL, *rseg = NULL, *win = NULL, *lin = NULL, *ring = NULL;
 	pchip_table tab = {0};
 	eng_cplx *spec = NULL;
 	eng_whirlid_options o = opt_fill(opt);
@@ -1065,11 +1168,11 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 			goto out;
 	}
 	r = result_alloc(ENG_WHIRLID_CONTACT_SENSORS);
-	xo = malloc(n * sizeof(double));
-	yo = malloc(n * sizeof(double));
-	rh = malloc(n * sizeof(double));
-	ph = malloc(n * sizeof(double));
-	scratch = malloc(n * sizeof(double));
+	xo = samples_alloc(n);
+	yo = samples_alloc(n);
+	rh = samples_alloc(n);
+	ph = samples_alloc(n);
+	scratch = samples_alloc(n);
 	if (!r || !xo || !yo || !rh || !ph || !scratch) {
 		rc = ENG_ENOMEM;
 		goto out;
@@ -1105,7 +1208,28 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 		ca[s] = cos(in->angle[s]);
 		sa[s] = sin(in->angle[s]);
 	}
-	size_t failed = 0;
+	/* eq. 7.21-7.22: the hitting frequency N0 = |omega - Omega| / 2 pi is the peak of the
+	 * sensors' distance spectra (their mean), by Welch's method on the distances as the
+	 * loop below makes them: the last L of each sensor are kept in a ring, and each
+	 * segment is transformed as soon as it is complete, so that the distances are computed
+	 * once and never stored whole. */
+	size_t L = welch_length(n, fs, o.spectrum_resolution_hz), hop = L / 2, nseg = 1 + (n - L) / hop;
+	r->nspectrum = L / 2 + 1;
+	r->spectrum_hz = malloc(r->nspectrum * sizeof(double));
+	r->spectrum_psd = calloc(r->nspectrum, sizeof(double));
+	spec = malloc((L / 2 + 1) * sizeof(eng_cplx));
+	rseg = malloc(L * sizeof(double));
+	win = malloc(L * sizeof(double));
+	lin = malloc(L * sizeof(double));
+	ring = malloc((size_t)ns * L * sizeof(double));
+	if (!r->spectrum_hz || !r->spectrum_psd || !spec || !rseg || !win || !lin || !ring) {
+		rc = ENG_ENOMEM;
+		goto out;
+	}
+	for (size_t k = 0; k < r->nspectrum; k++)
+		r->spectrum_hz[k] = (double)k * fs / (double)L;
+	const double scale = 1.0 / (fs * hann(L, win) * (double)nseg);
+	size_t failed = 0, pos = 0, done = 0;
 	int at[ENG_WHIRLID_MAX_SENSORS];
 	for (int s = 0; s < ns; s++)
 		at[s] = -1;
@@ -1114,6 +1238,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 			double d = in->sensor[s][i];
 			if (m)
 				d = pchip_table_eval(&tab, d, &r->calibration_clamped, &at[s]);
+			ring[(size_t)s * L + pos] = d;
 			double rr = in->bit_radius + d;
 			px[s] = rr * ca[s];
 			py[s] = rr * sa[s];
@@ -1124,7 +1249,28 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 			yo[i] = i ? yo[i - 1] : 0.0;
 			rh[i] = i ? rh[i - 1] : in->bit_radius;
 		}
+		if (++pos == L)
+			pos = 0;
+		/* Segment done: samples [i + 1 - L, i], of which the oldest is at pos. */
+		if (done < nseg && i + 1 == done * hop + L) {
+			if ((rc = eng_control_check(ctl)))
+				goto out;
+			for (int s = 0; s < ns; s++) {
+				const double *rs = ring + (size_t)s * L;
+				memcpy(lin, rs + pos, (L - pos) * sizeof(double));
+				memcpy(lin + (L - pos), rs, pos * sizeof(double));
+				double mx = 0;
+				for (size_t j = 0; j < L; j++)
+					mx += lin[j];
+				if ((rc = welch_real_segment(lin, mx / (double)L, L, win, scale, r->spectrum_psd,
+							     spec, rseg)))
+					goto out;
+			}
+			done++;
+		}
 	}
+	for (size_t k = 0; k < r->nspectrum; k++)
+		r->spectrum_psd[k] /= ns;
 	if (failed > n / 10) {
 		why(reason, reason_len, "the sensor distances fix no circle at %zu of %zu samples", failed,
 		    n);
@@ -1148,34 +1294,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 	if ((rc = finish(&c, ctl, r)))
 		goto out;
 
-	/* eq. 7.21-7.22: the hitting frequency N0 = |omega - Omega| / 2 pi is the peak of the
-	 * sensors' distance spectra (their mean). */
-	size_t L = welch_length(n, fs, o.spectrum_resolution_hz);
-	r->nspectrum = L / 2 + 1;
-	r->spectrum_hz = malloc(r->nspectrum * sizeof(double));
-	r->spectrum_psd = calloc(r->nspectrum, sizeof(double));
-	spec = malloc((L / 2 + 1) * sizeof(eng_cplx));
-	rseg = malloc(L * sizeof(double));
-	if (!r->spectrum_hz || !r->spectrum_psd || !spec || !rseg) {
-		rc = ENG_ENOMEM;
-		goto out;
-	}
-	for (size_t k = 0; k < r->nspectrum; k++)
-		r->spectrum_hz[k] = (double)k * fs / (double)L;
-	for (int s = 0; s < ns; s++) {
-		const double *ds = in->sensor[s];
-		if (m) {
-			int hint = -1;
-			for (size_t i = 0; i < n; i++)
-				scratch[i] = pchip_table_eval(&tab, in->sensor[s][i], NULL, &hint);
-			ds = scratch;
-		}
-		if ((rc = eng_control_check(ctl)) ||
-		    (rc = welch(ds, NULL, n, L, fs, r->spectrum_psd, NULL, NULL, spec, rseg)))
-			goto out;
-	}
-	for (size_t k = 0; k < r->nspectrum; k++)
-		r->spectrum_psd[k] /= ns;
+	/* The hitting frequency from the spectrum made above. */
 	if ((r->whole.regime == ENG_WHIRL_FORWARD || r->whole.regime == ENG_WHIRL_BACKWARD) &&
 	    r->nspectrum > 5) {
 		double kb = peak_bin(r->spectrum_psd, r->nspectrum, 3, (long)r->nspectrum - 2, 0);
@@ -1200,6 +1319,9 @@ out:
 	free(cald);
 	free(tab.c);
 	free(rseg);
+	free(win);
+	free(lin);
+	free(ring);
 	free(spec);
 	eng_whirlid_result_free(r);
 	return rc;

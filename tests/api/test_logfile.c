@@ -643,6 +643,90 @@ static void check_numbers(void)
 		free(data[0]);
 }
 
+/* The same, with the numbers as the fields of 3-column rows (the fast path reads a field up to
+ * its comma in one pass), in formats that take the other routes too: more than 19 digits
+ * (zero padded, or long fractions: counted digit by digit, then Clinger or strtod), explicit
+ * signs, a bare leading or trailing point. Every value must be strtod's, bit for bit, in the
+ * column and row it was written to, by the reader and by the scan of uploads. */
+static void check_numbers_columns(void)
+{
+	char path[256];
+	snprintf(path, sizeof path, "%s/numbers3.csv", dir);
+	FILE *f = fopen(path, "wb");
+	fputs("a,b,c\n", f);
+	uint64_t x = 0x9E3779B97F4A7C15ULL;
+	enum { NROW = 20000, NF = 10 };
+	static char text[NROW * 3][48];
+	for (int i = 0; i < NROW * 3; i++) {
+		x ^= x << 13;
+		x ^= x >> 7;
+		x ^= x << 17;
+		double v =
+		    ((double)(x >> 11) / 9007199254740992.0 - 0.5) * pow(10.0, (double)((int)(x % 31) - 15));
+		switch (i % NF) {
+		case 0:
+			snprintf(text[i], sizeof text[i], "%.6g", v);
+			break;
+		case 1:
+			snprintf(text[i], sizeof text[i], "%+.17g", v);
+			break;
+		case 2:
+			snprintf(text[i], sizeof text[i], "%.22f", v); /* > 19 digits */
+			break;
+		case 3:
+			snprintf(text[i], sizeof text[i], "%030.6f", v); /* zero padded: > 19 digits */
+			break;
+		case 4:
+			snprintf(text[i], sizeof text[i], "%.3E", v);
+			break;
+		case 5:
+			snprintf(text[i], sizeof text[i], "%.6f", v);
+			break;
+		case 6:
+			snprintf(text[i], sizeof text[i], "%.0f.", fabs(v) * 1e6); /* "123." */
+			break;
+		case 7: {
+			char t[40];
+			snprintf(t, sizeof t, "%.8f", fabs(v) - floor(fabs(v)));
+			snprintf(text[i], sizeof text[i], "%s", t + 1); /* ".12345678" */
+			break;
+		}
+		case 8:
+			snprintf(text[i], sizeof text[i], "%.19e", v); /* 20 significant digits */
+			break;
+		default:
+			snprintf(text[i], sizeof text[i], "%llu", (unsigned long long)(x >> (x % 64)));
+			break;
+		}
+	}
+	for (int r = 0; r < NROW; r++)
+		fprintf(f, "%s,%s,%s\n", text[3 * r], text[3 * r + 1], text[3 * r + 2]);
+	fclose(f);
+	const char *names[3] = {"a", "b", "c"};
+	double *data[3];
+	size_t n = 0;
+	api_error err;
+	int rc = api_log_read_columns(path, 3, names, NULL, 0, data, &n, NULL, &err);
+	int same = rc == 0 && n == NROW, first_bad = -1;
+	for (int i = 0; same && i < NROW * 3; i++)
+		if (memcmp(&data[i % 3][i / 3], &(double){strtod(text[i], NULL)}, sizeof(double)) != 0) {
+			same = 0;
+			first_bad = i;
+		}
+	CHECK(same, "60000 numbers in 10 formats, 3 to a row, parse to strtod's value bit for bit "
+		    "(first bad %d: %s)",
+	      first_bad, first_bad >= 0 ? text[first_bad] : "");
+	if (rc == 0)
+		for (int k = 0; k < 3; k++)
+			free(data[k]);
+	api_log_info info;
+	rc = api_log_scan(path, &info, &err);
+	CHECK(rc == 0 && info.rows == NROW && info.ncolumns == 3, "the scan accepts the same log: %zu rows",
+	      rc == 0 ? info.rows : 0);
+	if (rc == 0)
+		api_log_info_free(&info);
+}
+
 static void remove_dir(void)
 {
 	DIR *d = opendir(dir);
@@ -710,6 +794,7 @@ int main(void)
 	check_las();
 	check_stream();
 	check_numbers();
+	check_numbers_columns();
 	check_kind();
 	check_head();
 	check_long_lines();

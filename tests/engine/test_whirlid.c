@@ -478,6 +478,63 @@ static void check_bad_input(void)
 	CHECK(rc == ENG_EINVAL && strstr(why, "uniformly"), "an irregular time base: EINVAL (%s)", why);
 	free(tt);
 
+	/* A non-finite sample is refused naming its channel and index, wherever it lies: the
+	 * first and the last sample, either side of a multiple of 4096 (the blocks of the check),
+	 * NaN and both infinities; the same channel with all samples finite again is accepted. */
+	{
+		gen_spec p9 = p;
+		p9.duration = 9; /* 9000 samples: past two blocks */
+		gen_log g9 = generate(&p9);
+		c.n = g9.n;
+		c.time = g9.t;
+		c.sensor = (const double *const *)g9.s;
+		double *bad = malloc(g9.n * sizeof(double));
+		const size_t at[5] = {0, 4095, 4096, 8191, g9.n - 1};
+		const double val[5] = {NAN, INFINITY, -INFINITY, NAN, INFINITY};
+		int all = 1;
+		for (int k = 0; k < 5; k++) {
+			char want[64];
+			memcpy(bad, g9.ay, g9.n * sizeof(double));
+			bad[at[k]] = val[k];
+			a = accel_of(&g9, &p9, 50.0);
+			a.ay = bad;
+			rc = eng_whirlid_accelerometers(&a, NULL, NULL, &r, why, sizeof why);
+			snprintf(want, sizeof want, "ay has a non-finite value at sample %zu", at[k]);
+			if (rc != ENG_EINVAL || r || !strstr(why, want))
+				all = 0;
+			eng_whirlid_result_free(r);
+			r = NULL;
+			memcpy(bad, g9.s[3], g9.n * sizeof(double));
+			bad[at[k]] = val[k];
+			const double *sv[8];
+			for (int j = 0; j < 8; j++)
+				sv[j] = j == 3 ? bad : g9.s[j];
+			eng_whirlid_contact cb = c;
+			cb.sensor = sv;
+			rc = eng_whirlid_contact_sensors(&cb, NULL, NULL, &r, why, sizeof why);
+			if (rc != ENG_EINVAL || r || !strstr(why, "non-finite") ||
+			    !strstr(why, want + strlen("ay has a non-finite value")))
+				all = 0;
+			eng_whirlid_result_free(r);
+			r = NULL;
+		}
+		CHECK(all, "a NaN or infinite sample at 0, 4095, 4096, 8191, n - 1 (ay, a contact sensor): "
+			   "EINVAL naming the sample (last: %s)",
+		      why);
+		memcpy(bad, g9.ay, g9.n * sizeof(double));
+		a = accel_of(&g9, &p9, 50.0);
+		a.ay = bad;
+		rc = eng_whirlid_accelerometers(&a, NULL, NULL, &r, why, sizeof why);
+		CHECK(rc == ENG_OK && r, "the same channel, all finite: accepted (%s)", why);
+		eng_whirlid_result_free(r);
+		r = NULL;
+		free(bad);
+		gen_free(&g9);
+	}
+	c.n = g.n;
+	c.time = g.t;
+	c.sensor = (const double *const *)g.s;
+
 	a = accel_of(&g, &p, 50.0);
 	a.ax1 = g.ax2;
 	a.ax2 = g.ax1;
