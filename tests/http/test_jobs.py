@@ -10,7 +10,7 @@ import os
 
 sys.dont_write_bytecode = True  # no __pycache__ in the source tree
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from drilldyn_http import Server, axial, heavy, check, done, is_error, AXIAL_HZ  # noqa: E402
+from drilldyn_http import Server, axial, heavy, check, done, is_error, AXIAL_HZ, SLOW  # noqa: E402
 
 ISO = re.compile(r"^\d{4}-\d\d-\d\dT\d\d:\d\d:\d\d(\.\d+)?Z$")
 FIELDS = {"id", "kind", "status", "progress", "cached", "created_at", "started_at",
@@ -298,7 +298,12 @@ st, hd, body = srv.request("GET", "/api/v1/x%0aevent=forged%22")
 check("a percent-encoded newline in a path is 404", st == 404, st)
 st, h, _ = srv.json("GET", "/api/v1/health")
 check("the server still answers after every bad request", st == 200 and h["status"] == "ok", st)
+# the request line is logged when the connection completes: give a slow build a moment
+end = time.time() + 2 * SLOW
 log = srv.log_text()
+while 'path="/api/v1/x?event=forged?"' not in log and time.time() < end:
+    time.sleep(0.05)
+    log = srv.log_text()
 check("the log has one line per request with method, path, status and ms",
       re.search(r'event=request method=GET path="/api/v1/health" status=200 ms=\d', log), log[-500:])
 check("the log cannot be forged through a path (no line starts with event=forged)",
