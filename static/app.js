@@ -1,7 +1,9 @@
 // static/app.js: the drilldyn dashboard. Views: drillstring editor (sections, components,
 // ends, mud, damping; SI/oilfield units; sketch to scale; JSON save/load), analysis (a params
 // form generated from GET /api/v1/kinds, submit, progress, cancel, results drawn per kind),
-// logs (upload with progress, column preview, channel mapping) and job history.
+// logs (upload with progress, column preview, channel mapping, contact sensors of identify.whirl)
+// and job history. Quantity parameters of the params form show the chosen unit system too and
+// are sent as "<number> <unit>" strings in units the server accepts (api/units.c).
 // No framework. Every value from the server is inserted as text, never as HTML.
 // The model is held in SI numbers (DESIGN 5.1); inputs show it in the chosen unit system and
 // accept either a number in the shown unit or "<number> <unit>".
@@ -64,14 +66,24 @@ const UNITS = {
   "N*s/m": ["C", 1], "N*s/m2": ["CL", 1], "kg*m2": ["J", 1], "N*m/rad": ["KR", 1], "N*m*s/rad": ["CR", 1],
   Hz: ["f", 1], "rad/s": ["f", 1 / (2 * Math.PI)], rpm: ["f", 1 / 60], s: ["T", 1], ms: ["T", 1e-3],
   "Pa*s": ["V", 1], cP: ["V", 1e-3], "m/s2": ["A", 1], rad: ["ang", 1], deg: ["ang", Math.PI / 180],
+  // oilfield units of damping and rotation: all in api/units.c except lbf*s/ft2, which is only
+  // shown (the model is sent in SI numbers; parameters are sent in accepted units, see PQ below)
+  "lbf*s/in": ["C", 175.126835246], "lbf*s/ft2": ["CL", 4.4482216152605 / (0.3048 * 0.3048)],
+  "lbm*ft2": ["J", 0.45359237 * 0.3048 * 0.3048], "lbf*ft/rad": ["KR", 4.4482216152605 * 0.3048],
+  "lbf*ft*s/rad": ["CR", 4.4482216152605 * 0.3048], "m/s": ["vel", 1], "ft/s": ["vel", 0.3048],
 };
 // quantity -> [dimension, SI display unit, oilfield display unit]
 const QTY = {
   length: ["L", "m", "ft"], diameter: ["L", "mm", "in"], mass: ["M", "kg", "lbm"], force: ["F", "kN", "klbf"],
   modulus: ["P", "GPa", "ksi"], density: ["D", "kg/m3", "lbm/ft3"], mud_density: ["D", "kg/m3", "ppg"],
-  stiffness: ["K", "N/m", "lbf/in"], damping: ["C", "N*s/m", "N*s/m"], dist_damping: ["CL", "N*s/m2", "N*s/m2"],
-  inertia: ["J", "kg*m2", "kg*m2"], rot_stiffness: ["KR", "N*m/rad", "N*m/rad"],
-  rot_damping: ["CR", "N*m*s/rad", "N*m*s/rad"], viscosity: ["V", "cP", "cP"], ratio: [null, "", ""],
+  stiffness: ["K", "N/m", "lbf/in"], damping: ["C", "N*s/m", "lbf*s/in"], dist_damping: ["CL", "N*s/m2", "lbf*s/ft2"],
+  inertia: ["J", "kg*m2", "lbm*ft2"], rot_stiffness: ["KR", "N*m/rad", "lbf*ft/rad"],
+  rot_damping: ["CR", "N*m*s/rad", "lbf*ft*s/rad"], viscosity: ["V", "cP", "cP"], ratio: [null, "", ""],
+  // quantities of the analysis parameters: both display units are in the server's list
+  // (api/units.c), since parameters are sent as "<number> <unit>" in the shown unit
+  p_length: ["L", "m", "ft"], p_small: ["L", "mm", "in"], p_force: ["F", "N", "lbf"], p_mass: ["M", "kg", "lbm"],
+  p_stiffness: ["K", "N/m", "lbf/in"], p_damping: ["C", "N*s/m", "lbf*s/in"], p_freq: ["f", "Hz", "Hz"],
+  p_rpm: ["f", "rpm", "rpm"], p_time: ["T", "s", "s"], p_angle: ["ang", "deg", "deg"], p_velocity: ["vel", "m/s", "ft/s"],
 };
 let unitSystem = "si";
 const dispUnit = (q) => (q && QTY[q] ? QTY[q][unitSystem === "si" ? 1 : 2] : "");
@@ -410,9 +422,77 @@ function buildParamsForm(kind) {
   $("kind-model-note").textContent = needsModel ? "Runs on the drillstring of the Drillstring view." : "This kind takes no drillstring model.";
   $("kind-example-model").hidden = !needsModel;
   paramsState = clone((k.example && k.example.params) || {});
+  paramQFields = [];
   const fs = el("fieldset", {}, el("legend", { text: "Parameters of " + kind }));
   addSchemaFields(fs, k.params_schema || {}, paramsState, "params");
   form.append(fs);
+}
+/* Quantity parameters (DESIGN 5.1). The schema marks a quantity by a type of both number and
+ * string (or, for the untyped leaves of some kinds, by a "<number> <unit>" example); its
+ * dimension comes from the unit of the example or default, else from the field's name. */
+const PARAM_NAMES = [[/radius|clearance|diameter/, "p_small"], [/length|^at$/, "p_length"], [/rpm|rotation_speed/, "p_rpm"],
+  [/frequency|lowpass|resolution|^min$|^max$/, "p_freq"], [/duration|window|^dt$|time/, "p_time"], [/wob|force|load|amplitude/, "p_force"],
+  [/stiffness/, "p_stiffness"], [/damping/, "p_damping"], [/mass/, "p_mass"], [/angle|phase/, "p_angle"], [/velocity/, "p_velocity"]];
+const PQ_OF_DIM = { F: "p_force", M: "p_mass", K: "p_stiffness", C: "p_damping", T: "p_time", ang: "p_angle", vel: "p_velocity" };
+function unitOfString(v) {
+  const m = typeof v === "string" ? /^\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*(\S+)\s*$/.exec(v) : null;
+  return m && UNITS[m[1]] ? m[1] : null;
+}
+function paramQty(key, s, value) {
+  const types = typesOf(s);
+  const typed = types.includes("number") && types.includes("string");
+  const u = unitOfString(value) || unitOfString(s.default);
+  if (!typed && !(types.length === 0 && u)) return null;
+  if (u) {
+    const dim = UNITS[u][0].split("|")[0];
+    if (dim === "L") return ["mm", "cm", "in"].includes(u) ? "p_small" : "p_length";
+    if (dim === "f") return u === "rpm" ? "p_rpm" : "p_freq";
+    if (PQ_OF_DIM[dim]) return PQ_OF_DIM[dim];
+  }
+  for (const [re, q] of PARAM_NAMES) if (re.test(key)) return q;
+  return null;
+}
+// Quantity fields of the params form: converted when the unit switch flips.
+let paramQFields = [];
+const qString = (si, q) => Number(toDisp(si, q).toPrecision(12)) + " " + dispUnit(q);
+function paramQInput(obj, key, q, path) {
+  const f = { obj, key, q, si: null, input: null };
+  const v = obj[key];
+  if (typeof v === "number") f.si = v;
+  else if (typeof v === "string") {
+    const base = Object.keys(UNITS).find((x) => UNITS[x][0].split("|").includes(QTY[q][0]) && UNITS[x][1] === 1);
+    const r = parseQuantity(v, q, base);
+    if (!r.error && r.si !== null) f.si = r.si;
+  }
+  if (f.si !== null) obj[key] = qString(f.si, q);
+  const inp = f.input = el("input", { type: "text", inputmode: "decimal", "data-path": path, "data-q": q, "aria-label": key, size: 14,
+    value: f.si !== null ? fmt(toDisp(f.si, q), 6) : v === undefined || v === null ? "" : String(v) });
+  inp.addEventListener("change", () => {
+    clearFieldError(inp);
+    const t = inp.value.trim();
+    if (t === "") { delete obj[key]; f.si = null; return; }
+    const r = parseQuantity(t, q);
+    if (r.error) {
+      // a word ("bit" for a position), a unit this page does not know or one of another
+      // dimension: sent as typed, for the server to accept or answer 422 next to this field
+      obj[key] = t; f.si = null; return;
+    }
+    f.si = r.si;
+    obj[key] = qString(r.si, q);
+    inp.value = fmt(toDisp(r.si, q), 6);
+  });
+  paramQFields.push(f);
+  return inp;
+}
+function convertParamFields() {
+  for (const f of paramQFields) {
+    if (!f.input.isConnected) continue;
+    const u = document.querySelector('[data-unit-for="' + CSS.escape(f.input.dataset.path) + '"]');
+    if (u) u.textContent = dispUnit(f.q);
+    if (f.si === null) continue;
+    f.obj[f.key] = qString(f.si, f.q);
+    f.input.value = fmt(toDisp(f.si, f.q), 6);
+  }
 }
 function addSchemaFields(parent0, schema, obj, path) {
   const props = schema.properties || {};
@@ -424,6 +504,7 @@ function addSchemaFields(parent0, schema, obj, path) {
   const req = schema.required || [];
   for (const key of keys) {
     const s = props[key] || {};
+    let pq = null;
     const p = path + "." + key;
     const parent = req.includes(key) || isSet(obj[key]) ? parent0 : more;
     const types = typesOf(s);
@@ -454,6 +535,8 @@ function addSchemaFields(parent0, schema, obj, path) {
         if (input.value.trim() === "") { delete obj[key]; return; }
         try { obj[key] = JSON.parse(input.value); } catch (e) { showFieldError(input, "not valid JSON"); }
       });
+    } else if ((pq = paramQty(key, s, obj[key]))) {
+      input = paramQInput(obj, key, pq, p);
     } else {
       const numeric = types.length > 0 && types.every((t) => t === "integer" || t === "number" || t === "null");
       input = el("input", { type: "text", "data-path": p, "aria-label": key, size: 14, inputmode: numeric ? "decimal" : null,
@@ -467,7 +550,7 @@ function addSchemaFields(parent0, schema, obj, path) {
         obj[key] = isFinite(n) && t !== "" && (numeric || /^[-+]?[\d.]+(e[-+]?\d+)?$/i.test(t)) ? n : t;
       });
     }
-    const lab = el("label", { class: "field" }, el("span", { class: "lbl", text: label }), input);
+    const lab = el("label", { class: "field" }, el("span", { class: "lbl", text: label }), input, pq ? el("span", { class: "unit", "data-unit-for": p, text: dispUnit(pq) }) : null);
     if (hint) lab.append(el("span", { class: "hint", text: hint }));
     parent.append(lab);
   }
@@ -659,10 +742,18 @@ function orbitPlot(area, title, paths, unitScale, unitName) {
 }
 const p0 = (a) => a[0];
 
+// Result scalars named with their SI unit (DESIGN 5.1: whirl_radius_m, wob_n, mass_kg) are
+// shown in the chosen unit system.
+function kvConvert(k, v) {
+  const m = typeof v === "number" ? /^(.+)_(m|n|kg)$/.exec(k) : null;
+  if (!m) return [k, v];
+  const q = m[2] === "n" ? "force" : m[2] === "kg" ? "mass" : Math.abs(v) < 1 ? "diameter" : "length";
+  return [m[1] + " (" + dispUnit(q) + ")", toDisp(v, q)];
+}
 function kvTable(area, rows, caption) {
   const t = el("table", { class: "kv" });
   if (caption) t.append(el("caption", { text: caption }));
-  for (const [k, v] of rows) t.append(el("tr", {}, el("th", { scope: "row", text: k }), el("td", { text: typeof v === "number" ? fmt(v, 6) : typeof v === "object" ? JSON.stringify(v) : String(v) })));
+  for (const [k, v] of rows.map(([a, b]) => kvConvert(a, b))) t.append(el("tr", {}, el("th", { scope: "row", text: k }), el("td", { text: typeof v === "number" ? fmt(v, 6) : typeof v === "object" ? JSON.stringify(v) : String(v) })));
   area.append(t);
   return t;
 }
@@ -954,6 +1045,36 @@ function renderKinematics(area, res) {
   const du = unitSystem === "si" ? "mm" : "in";
   orbitPlot(area, "Cutter paths on the hole bottom", (res.paths || []).map((p) => ({ x: p.x_m, y: p.y_m, label: "r = " + fmt(p.cutter_radius_m / UNITS[du][1], 4) + " " + du })), 1 / UNITS[du][1], du);
 }
+// identify.whirl: the estimates, the hole-centre orbit in the bit frame (with its time
+// average), the spectrum, and the estimates window by window.
+function renderIdWhirl(area, res) {
+  kvTable(area, scalarsOf(res));
+  const du = unitSystem === "si" ? "mm" : "in";
+  const s = 1 / UNITS[du][1];
+  const hc = res.hole_centre, ta = res.time_average;
+  const paths = [];
+  if (hc && Array.isArray(hc.x_m)) paths.push({ x: hc.x_m, y: hc.y_m, label: "hole centre", color: "#b8c4cf" });
+  if (ta && Array.isArray(ta.x_m)) paths.push({ x: ta.x_m, y: ta.y_m, label: "average of " + (ta.periods || "?") + " periods", color: COLORS[0] });
+  if (paths.length) orbitPlot(area, "Hole centre seen from the bit", paths, s, du);
+  const sp = res.spectrum;
+  if (sp && Array.isArray(sp.frequency_hz) && Array.isArray(sp.psd)) {
+    // the band holding the lines: 1.5 times the highest frequency above 1 % of the peak, and
+    // at least twice the hitting frequency
+    const peak = Math.max(...sp.psd.filter((v) => typeof v === "number" && isFinite(v)));
+    let fm = 2 * (sp.hitting_frequency_hz || 0);
+    sp.frequency_hz.forEach((f, i) => { if (sp.psd[i] > 0.01 * peak) fm = Math.max(fm, 1.5 * f); });
+    const keep = sp.frequency_hz.map((f) => !(fm > 0) || f <= fm);
+    linePlot(area, "Spectrum: " + (sp.of || "psd"), sp.frequency_hz.filter((_, i) => keep[i]),
+      [{ label: "psd" + (sp.hitting_frequency_hz ? ", hitting at " + fmt(sp.hitting_frequency_hz, 4) + " Hz" : ""), data: sp.psd.filter((_, i) => keep[i]) }],
+      { xlabel: "frequency (Hz)", ylabel: "psd" });
+  }
+  const w = res.windows;
+  if (Array.isArray(w) && w.length) {
+    linePlot(area, "Whirl speed and rotation speed by window", w.map((x) => (x.t_start_s + x.t_end_s) / 2),
+      [{ label: "whirl speed (Hz)", data: w.map((x) => x.whirl_speed_hz), points: true }, { label: "rotation speed (Hz)", data: w.map((x) => x.rotation_speed_hz), points: true }],
+      { xlabel: "time (s)", ylabel: "Hz" });
+  }
+}
 function nestedTables(area, obj, prefix) {
   for (const [k, v] of Object.entries(obj || {})) {
     if (!v || typeof v !== "object" || Array.isArray(v)) continue;
@@ -970,7 +1091,7 @@ const RENDER = {
   "modal.axial": renderModes, "modal.torsional": renderModes, "modal.lateral": renderModes, "campbell.lateral": renderCampbell,
   buckling: renderBuckling, "response.frequency": renderFreqResp, "response.time": renderTimeResp, shock_absorber: renderShock,
   "identify.surface": renderIdSurface, "whirl.lumped": renderWhirlLumped, "whirl.fem": renderWhirlFem,
-  "whirl.kinematics": renderKinematics, "identify.whirl": renderGeneric,
+  "whirl.kinematics": renderKinematics, "identify.whirl": renderIdWhirl,
 };
 
 /* ---------- logs ---------- */
@@ -979,6 +1100,9 @@ function uploadLog(file) {
   const prog = $("upload-progress"), st = $("upload-status");
   prog.hidden = false; prog.value = 0;
   st.className = ""; st.textContent = "uploading " + file.name + "…";
+  // the previous log's mapping is gone until this one is previewed (data-upload marks that)
+  delete st.dataset.upload;
+  $("log-mapping").replaceChildren();
   const head = file.slice(0, 65536).text();
   const xhr = new XMLHttpRequest();
   xhr.open("POST", "/api/v1/uploads");
@@ -993,9 +1117,9 @@ function uploadLog(file) {
     lastUpload = body;
     st.className = "status-succeeded";
     st.textContent = "uploaded " + file.name + ": " + body.format + ", " + body.rows + " rows, id " + body.id;
-    st.dataset.upload = body.id;
     previewLog(body, await head);
     renderMapping();
+    st.dataset.upload = body.id;
   };
   xhr.onerror = () => { st.className = "error"; st.textContent = "upload failed: network error"; };
   xhr.send(file);
@@ -1031,38 +1155,131 @@ function renderMapping() {
   const kindSel = el("select", { id: "map-kind", "aria-label": "identification kind" });
   for (const k of Object.keys(ROLES)) kindSel.append(el("option", { value: k, text: k }));
   const fs = el("fieldset", {}, el("legend", { text: "Map columns to channels" }), el("label", { class: "field" }, el("span", { class: "lbl", text: "kind" }), kindSel));
+  const methodSel = el("select", { id: "map-method", "aria-label": "identification method" },
+    el("option", { value: "accelerometers", text: "accelerometers" }), el("option", { value: "contact_sensors", text: "contact sensors" }));
+  const methodBox = el("label", { class: "field" }, el("span", { class: "lbl", text: "method" }), methodSel);
+  fs.append(methodBox);
   const roles = el("div");
   fs.append(roles);
+  const contact = () => kindSel.value === "identify.whirl" && methodSel.value === "contact_sensors";
   const fillRoles = () => {
     roles.replaceChildren();
-    for (const role of ROLES[kindSel.value]) {
+    methodBox.hidden = kindSel.value !== "identify.whirl";
+    for (const role of contact() ? ["time"] : ROLES[kindSel.value]) {
       const s = el("select", { id: "map-" + role, "aria-label": "column for " + role });
       s.append(el("option", { value: "", text: "—" }));
       const guess = names.find((n) => n.toLowerCase() === role) || names.find((n) => n.toLowerCase().startsWith(role.slice(0, 3))) || "";
       for (const n of names) s.append(el("option", { value: n, text: n, selected: n === guess }));
       roles.append(el("label", { class: "field" }, el("span", { class: "lbl", text: role }), s));
     }
+    if (contact()) fillContact(roles, names);
   };
   kindSel.addEventListener("change", fillRoles);
+  methodSel.addEventListener("change", fillRoles);
   fillRoles();
   fs.append(el("button", { type: "button", id: "map-apply", text: "Use in the analysis form", onclick: () => {
     const kind = kindSel.value;
+    let cs = null;
+    if (contact()) { cs = readContact(); if (!cs) return; }
     $("kind").value = kind;
     buildParamsForm(kind);
     paramsState.upload = lastUpload.id;
     const ch = { ...(paramsState.channels || {}) };
-    for (const role of ROLES[kind]) { const v = $("map-" + role).value; if (v) ch[role] = v; else delete ch[role]; }
+    if (cs) {
+      // the example is of the accelerometer method: drop its roles and radius
+      for (const r of ["ax1", "ax2", "ay", "units"]) delete ch[r];
+      delete paramsState.accelerometer_radius;
+      paramsState.method = "contact_sensors";
+      ch.sensors = cs.sensors;
+      paramsState.bit_radius = cs.bit_radius;
+      if (cs.rotation_speed) paramsState.rotation_speed = cs.rotation_speed; else delete paramsState.rotation_speed;
+      if (cs.calibration) paramsState.calibration = cs.calibration; else delete paramsState.calibration;
+    } else if (kind === "identify.whirl") { paramsState.method = "accelerometers"; delete ch.sensors; }
+    for (const role of contact() ? ["time"] : ROLES[kind]) { const v = $("map-" + role).value; if (v) ch[role] = v; else delete ch[role]; }
     // units the example assumed for columns that are not mapped make no sense: keep only mapped roles
     if (ch.units) for (const r of Object.keys(ch.units)) if (!ch[r]) delete ch.units[r];
     if (ch.units && Object.keys(ch.units).length === 0) delete ch.units;
     paramsState.channels = ch;
     const form = $("params-form"); form.replaceChildren();
+    paramQFields = [];
     const fs2 = el("fieldset", {}, el("legend", { text: "Parameters of " + kind }));
     addSchemaFields(fs2, kindByName(kind).params_schema || {}, paramsState, "params");
     form.append(fs2);
     showView("analysis");
   } }));
   box.append(fs);
+}
+
+// Contact sensors of identify.whirl (DESIGN 5.5, eq. 7.23): any number >= 3 of columns with
+// their angles in the bit frame, the bit radius and an optional calibration table (sensor
+// output against gauge-to-wall distance) when the columns are raw outputs.
+function fillContact(box, names) {
+  const tsel = box.querySelector("#map-time");
+  const timeCol = (tsel && tsel.value) || "";
+  const guess = names.filter((n) => n !== timeCol);
+  const list = el("div", { id: "map-sensors" });
+  const addRow = (col, angle) => {
+    const i = list.children.length;
+    const s = el("select", { class: "map-sensor", "aria-label": "column of sensor " + (i + 1) });
+    s.append(el("option", { value: "", text: "—" }));
+    for (const n of names) s.append(el("option", { value: n, text: n, selected: n === col }));
+    const a = el("input", { type: "text", class: "map-angle", size: 7, inputmode: "decimal", value: angle === undefined ? "" : fmt(angle, 6),
+      "aria-label": "angle of sensor " + (i + 1) });
+    const row = el("div", { class: "field sensor-row" }, el("span", { class: "lbl", text: "sensor " + (i + 1) }), s,
+      el("span", { class: "lbl", text: " angle" }), a, el("span", { class: "unit", text: "deg" }),
+      el("button", { type: "button", class: "small secondary", text: "×", "aria-label": "remove sensor " + (i + 1), onclick: () => row.remove() }));
+    list.append(row);
+  };
+  guess.forEach((n, i) => addRow(n, (360 * i) / guess.length));
+  while (list.children.length < 3) addRow("", undefined);
+  const small = "p_small";
+  const inp = (id, label, q, hint) => el("label", { class: "field" }, el("span", { class: "lbl", text: label }),
+    el("input", { type: "text", id, size: 12, "aria-label": label }), q ? el("span", { class: "unit", "data-q": q, text: dispUnit(q) }) : null,
+    hint ? el("span", { class: "hint", text: hint }) : null);
+  box.append(el("p", { class: "hint", text: "Contact sensors (at least 3): column and angle in the bit frame; the guess spaces them evenly." }), list,
+    el("div", {}, el("button", { type: "button", id: "map-add-sensor", class: "secondary small", text: "Add sensor", onclick: () => addRow("", undefined) })),
+    inp("map-bit-radius", "bit_radius *", small), inp("map-rotation-speed", "rotation_speed", "p_rpm", "optional"),
+    inp("map-cal-output", "calibration output", null, "optional: sensor outputs, comma separated, strictly monotonic"),
+    inp("map-cal-distance", "calibration distance", small, "the gauge-to-wall distances of those outputs"));
+}
+// The contact-sensor mapping as params pieces, or null with the faulty field marked.
+function readContact() {
+  clearAllErrors();
+  const sensors = [];
+  for (const row of document.querySelectorAll("#map-sensors .sensor-row")) {
+    const col = row.querySelector(".map-sensor").value, a = row.querySelector(".map-angle");
+    if (!col && !a.value.trim()) continue;
+    if (!col) { showFieldError(a, "choose the sensor's column"); return null; }
+    const r = parseQuantity(a.value, "p_angle");
+    if (r.error || r.si === null) { showFieldError(a, r.error || "an angle is needed"); return null; }
+    sensors.push({ column: col, angle: qString(r.si, "p_angle") });
+  }
+  if (sensors.length < 3) { showFieldError($("map-add-sensor"), "at least 3 sensors are needed"); return null; }
+  const quantity = (id, q, required) => {
+    const i = $(id), r = parseQuantity(i.value, q);
+    if (r.error) { showFieldError(i, r.error); return undefined; }
+    if (r.si === null) { if (required) showFieldError(i, "required"); return required ? undefined : null; }
+    return qString(r.si, q);
+  };
+  const bit_radius = quantity("map-bit-radius", "p_small", true);
+  if (bit_radius === undefined) return null;
+  const rotation_speed = quantity("map-rotation-speed", "p_rpm", false);
+  if (rotation_speed === undefined) return null;
+  let calibration = null;
+  const co = $("map-cal-output"), cd = $("map-cal-distance");
+  const list = (t) => t.split(/[,;\s]+/).filter((x) => x !== "");
+  if (co.value.trim() || cd.value.trim()) {
+    const out = list(co.value).map(Number);
+    if (out.length < 2 || out.some((x) => !isFinite(x))) { showFieldError(co, "at least 2 numbers are needed"); return null; }
+    // distances: numbers in the shown unit, or one unit after the list ("0, 4, 8 mm")
+    let txt = cd.value.trim(), unit = null;
+    const m = /^(.*?)\s*([A-Za-z][\w*/]*)$/.exec(txt);
+    if (m && UNITS[m[2]]) { txt = m[1]; unit = m[2]; }
+    const ds = list(txt).map((x) => parseQuantity(x + (unit ? " " + unit : ""), "p_small"));
+    if (ds.length !== out.length || ds.some((r) => r.error || r.si === null)) { showFieldError(cd, "one distance per output is needed"); return null; }
+    calibration = { output: out, distance: ds.map((r) => qString(r.si, "p_small")) };
+  }
+  return { sensors, bit_radius, rotation_speed, calibration };
 }
 
 /* ---------- history ---------- */
@@ -1106,10 +1323,16 @@ function showView(name) {
   if (name === "history") loadHistory();
 }
 function setUnits(sys) {
+  // a field still being edited is committed in the unit it was typed in, before the switch
+  const act = document.activeElement;
+  if (act && act !== $("units") && act.matches("input, textarea")) act.blur();
   unitSystem = sys;
   $("units").value = sys;
   localStorage.setItem("drilldyn.units", sys);
   renderModel();
+  convertParamFields();
+  // the mapping's fields take a bare number in the shown unit
+  for (const u of document.querySelectorAll("#log-mapping .unit[data-q]")) u.textContent = dispUnit(u.dataset.q);
   if (currentJob && currentJob.status === "succeeded") showResult(currentJob);
 }
 function modelEdited() { const st = $("model-status"); if (!/edited/.test(st.textContent)) st.textContent += (st.textContent ? ", " : "") + "edited"; }

@@ -193,6 +193,83 @@ async function main() {
     await put(page, "model.sections[0].length", "5");
   } catch (e) { fail("unit switching", e); }
 
+  // 3a. oilfield damping and rotational units of the model (display only: the model goes in SI).
+  try {
+    await page.click("#tab-model");
+    await page.selectOption("#units", "oilfield");
+    const hdr = await page.textContent("#components thead");
+    check(/damping \(lbf\*s\/in\)/.test(hdr), "component damping heading in lbf*s/in in oilfield", hdr);
+    // 40000 N*s/m of the hook; 1 lbf*s/in = 4.4482216152605/0.0254 N*s/m exactly, 6 digits shown
+    const c = Number(await page.inputValue('[data-path="model.top.axial.damping"]'));
+    check(close(c, 40000 * 0.0254 / 4.4482216152605, 1e-5), "40000 N*s/m shows in lbf*s/in", c);
+    // the rotary table's inertia, stiffness and damping in lbm*ft2, lbf*ft/rad, lbf*ft*s/rad
+    await page.selectOption('[data-path="model.top.torsional"]', "springs");
+    const units = await page.$$eval('[data-path^="model.top.torsional."]', (ii) => ii.map((i) => i.parentElement.querySelector(".unit").textContent));
+    check(units.join(",") === "lbm*ft2,lbf*ft/rad,lbf*ft*s/rad", "rotational quantities in oilfield units", units.join(","));
+    await put(page, "model.top.torsional.damping", "100");
+    await page.selectOption("#units", "si");
+    // 1 lbf*ft = 4.4482216152605 * 0.3048 N*m exactly; 6 digits shown
+    const cr = Number(await page.inputValue('[data-path="model.top.torsional.damping"]'));
+    check(close(cr, 100 * 4.4482216152605 * 0.3048, 1e-5), "100 lbf*ft*s/rad typed in oilfield is 135.582 N*m*s/rad", cr);
+    await page.selectOption('[data-path="model.top.torsional"]', "");
+  } catch (e) { fail("oilfield damping units", e); }
+
+  // 3c. parameter fields of the analysis form convert with the switch and are sent with their
+  // unit; the same job in oilfield and SI parameters gives the same result.
+  try {
+    await page.click("#tab-analysis");
+    await page.selectOption("#kind", "whirl.lumped");
+    await page.dispatchEvent("#kind", "change");
+    const pv = async (p) => Number(await page.inputValue(`[data-path="${p}"]`));
+    const unitOf = (p) => page.textContent(`[data-unit-for="${p}"]`);
+    const si = { clearance: await pv("params.clearance"), mass: await pv("params.mass"), force: await pv("params.unbalance_force") };
+    check(si.clearance === 5 && (await unitOf("params.clearance")) === "mm" && si.mass === 1095, "example parameters shown in SI (5 mm, 1095 kg)", JSON.stringify(si));
+    await page.selectOption("#units", "oilfield");
+    const of = { clearance: await pv("params.clearance"), mass: await pv("params.mass"), force: await pv("params.unbalance_force"),
+      stiffness: await pv("params.stiffness") };
+    // exact definitions (1 in = 25.4 mm, 1 lbm = 0.45359237 kg, 1 lbf = 4.4482216152605 N); 6 digits shown: 1e-5
+    check(close(of.clearance, 5 / 25.4, 1e-5) && (await unitOf("params.clearance")) === "in", "clearance converts to in with the switch", of.clearance);
+    check(close(of.mass, 1095 / 0.45359237, 1e-5) && (await unitOf("params.mass")) === "lbm", "mass converts to lbm", of.mass);
+    check(close(of.force, 1000 / 4.4482216152605, 1e-5), "unbalance force converts to lbf", of.force);
+    check(close(of.stiffness, 213124.5 * 0.0254 / 4.4482216152605, 1e-5), "stiffness converts to lbf/in", of.stiffness);
+    // a value typed in oilfield is in the shown unit
+    await put(page, "params.clearance", String(5 / 25.4));
+    const req = await page.evaluate(() => buildRequest().params);
+    check(/ in$/.test(req.clearance) && / lbm$/.test(req.mass) && / lbf$/.test(req.unbalance_force), "parameters sent with their oilfield unit strings", JSON.stringify(req));
+    const runResult = async () => {
+      await page.click("#run");
+      await waitStatus(page, ["succeeded", "failed", "rejected"], 30000);
+      const st = await page.textContent("#run-status");
+      console.log("# " + st);
+      const id = (/ (j[0-9a-f]+):/.exec(st) || [])[1];
+      return (await page.request.get(base + "/api/v1/jobs/" + id + "/result")).json();
+    };
+    const rOil = await runResult();
+    await page.waitForSelector("#result-area table.kv");
+    // the closed-form whirl radius (SI result field whirl_radius_m) shown in inches
+    const kvIn = await page.$$eval("#result-area table.kv tr", (rs) => rs.map((r) => [r.cells[0].textContent, r.cells[1].textContent]).find((x) => x[0] === "whirl_radius (in)"));
+    check(!!kvIn && close(Number(kvIn[1]), rOil.closed_form.whirl_radius_m / 0.0254, 1e-5), "result table converts whirl_radius_m to in", JSON.stringify(kvIn));
+    await page.selectOption("#units", "si");
+    check(close(await pv("params.clearance"), 5, 1e-9), "clearance back to 5 mm in SI", await pv("params.clearance"));
+    const rSi = await runResult();
+    const a = rOil.closed_form || {}, b = rSi.closed_form || {};
+    const keys = Object.keys(b).filter((k) => typeof b[k] === "number");
+    // the oilfield strings carry 12 digits: the SI values agree to 1e-10, the results far better than 1e-6
+    check(keys.length > 0 && keys.every((k) => close(a[k], b[k], 1e-6) || Math.abs(a[k] - b[k]) < 1e-12), "the same whirl.lumped result from oilfield and SI parameters",
+      keys.map((k) => k + " " + a[k] + "/" + b[k]).join(", "));
+    // a unit of the wrong dimension goes to the server as typed; its 422 shows at the field
+    await put(page, "params.clearance", "5 kg");
+    await page.click("#run");
+    await page.waitForSelector('[data-path="params.clearance"][aria-invalid="true"]');
+    const pmsg = await page.$eval('[data-path="params.clearance"]', (i) => { const m = i.parentElement.querySelector(".field-error"); return m ? m.textContent : ""; });
+    check(/clearance/.test(pmsg) && /kg|unit|length/.test(pmsg), "a parameter's 422 shown next to it", pmsg);
+    await put(page, "params.clearance", "5");
+    await page.selectOption("#units", "oilfield");
+    await shot(page, "04c-analysis-params-oilfield");
+    await page.selectOption("#units", "si");
+  } catch (e) { fail("parameter fields convert", e); }
+  try { await page.selectOption("#kind", "modal.axial"); await page.dispatchEvent("#kind", "change"); } catch (e) { fail("back to modal.axial", e); }
+
   // 3b. save the model as JSON and load it back; components drawn on the sketch.
   try {
     await page.click("#tab-model");
@@ -276,6 +353,58 @@ async function main() {
     check(px0 > 200 && px1 > 200, "bit force and bit displacement plots drawn", px0 + " " + px1);
     await shot(page, "07-analysis-identify-surface");
   } catch (e) { fail("upload and identification", e); }
+
+  // 5b. a contact-sensor log (eq. 7.23 turned round, as tests/http/test_whirlid_http.py): the bit
+  // of radius R_b = 4.25 in at 470 rpm rolls backward on a 9 in hole (Omega = 470/60 - 18.5 Hz);
+  // four sensors at 0, 90, 180, 270 deg give raw volts = 0.8 + 400 d (m), undone by a calibration.
+  try {
+    const RB = 0.10795, RH = 0.1143, dR = RH - RB, w = 2 * Math.PI * 470 / 60, W = 2 * Math.PI * (470 / 60 - 18.5);
+    const ang = [0, 90, 180, 270].map((a) => a * Math.PI / 180);
+    const rows = ["time,cs1,cs2,cs3,cs4"];
+    for (let k = 0; k < 4000; k++) {
+      const t = k / 1000, cx = -dR * Math.cos((W - w) * t), cy = -dR * Math.sin((W - w) * t), c2 = cx * cx + cy * cy;
+      rows.push([t.toFixed(3), ...ang.map((a) => { const uc = Math.cos(a) * cx + Math.sin(a) * cy; return (0.8 + 400 * (uc + Math.sqrt(uc * uc - c2 + RH * RH) - RB)).toFixed(6); })].join(","));
+    }
+    const file = path.join(tmp, "contact.csv");
+    writeFileSync(file, rows.join("\n") + "\n");
+    await page.click("#tab-logs");
+    await page.setInputFiles("#log-file", file);
+    await page.waitForFunction(() => /contact\.csv/.test(document.getElementById("upload-status").textContent) && !!document.getElementById("upload-status").dataset.upload);
+    await page.selectOption("#map-kind", "identify.whirl");
+    await page.selectOption("#map-method", "contact_sensors");
+    const cols = await page.$$eval("#map-sensors .map-sensor", (s) => s.map((x) => x.value));
+    const angs = await page.$$eval("#map-sensors .map-angle", (s) => s.map((x) => Number(x.value)));
+    check(cols.join(",") === "cs1,cs2,cs3,cs4" && angs.join(",") === "0,90,180,270", "four sensor columns mapped with evenly spaced angles", cols + " " + angs);
+    // in oilfield a bare bit radius is in inches; the distances carry their unit
+    await page.selectOption("#units", "oilfield");
+    const bu = await page.textContent("#map-bit-radius + .unit");
+    check(bu === "in", "mapping's bit radius unit follows the switch", bu);
+    await page.fill("#map-bit-radius", "4.25");
+    await page.fill("#map-rotation-speed", "470");
+    await page.fill("#map-cal-output", "0.8, 2.4, 4, 5.6, 7.2");
+    await page.fill("#map-cal-distance", "0, 4, 8, 12, 16 mm");
+    await shot(page, "06b-logs-contact-sensors");
+    await page.click("#map-apply");
+    check((await page.inputValue('[data-path="params.method"]')) === "contact_sensors", "method contact_sensors placed in the form");
+    check((await page.evaluate(() => buildRequest().params.bit_radius)) === "4.25 in", "bit radius sent as 4.25 in");
+    await page.selectOption("#units", "si");
+    const req = await page.evaluate(() => buildRequest().params);
+    check(req.channels.sensors.length === 4 && req.calibration && req.calibration.distance.length === 5 && close(parseFloat(req.bit_radius), 107.95, 1e-9),
+      "sensors, bit radius and calibration in the request", JSON.stringify({ ch: req.channels, br: req.bit_radius, cal: req.calibration }));
+    await page.click("#run");
+    await waitStatus(page, ["succeeded", "failed", "rejected"], 30000);
+    const st = await page.textContent("#run-status");
+    check(/succeeded/.test(st), "identify.whirl with contact sensors succeeds", st);
+    const id = (/ (j[0-9a-f]+):/.exec(st) || [])[1];
+    const r = await (await page.request.get(base + "/api/v1/jobs/" + id + "/result")).json();
+    // exact distances: the least-squares circle is exact; 2 % as the HTTP test allows
+    check(r.regime === "backward" && close(r.whirl_speed_hz, 470 / 60 - 18.5, 0.02) && close(r.whirl_radius_m, dR, 0.05), "backward whirl identified from the contact sensors",
+      r.regime + " " + r.whirl_speed_hz + " " + r.whirl_radius_m);
+    await page.waitForSelector("#result-area figure.plot canvas");
+    const px0 = await curvePixels(page, 0), px1 = await curvePixels(page, 1);
+    check(px0 > 100 && px1 > 100, "hole-centre orbit and spectrum drawn", px0 + " " + px1);
+    await shot(page, "07b-analysis-identify-whirl-contact");
+  } catch (e) { fail("contact-sensor log", e); }
 
   // 6. cancel a running job.
   try {
