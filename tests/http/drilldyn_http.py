@@ -95,8 +95,7 @@ def heavy(tag):
     """A distinct request that runs for about a second or more: 2000 sections, 200 modes
     of 1000 shape points each (the api's largest); tag (an int) varies one length."""
     secs = []
-    # a sanitizer build is several times slower: fewer sections keep the job near a second
-    for i in range(int(2000 / SLOW)):
+    for i in range(2000):
         secs.append({"name": "s%d" % i, "length": "%.6g m" % (9.0 + (i % 3) + (tag * 1e-3 if i == 0 else 0)),
                      "outer_diameter": "%d in" % (5 + i % 4), "inner_diameter": "2.8 in"})
     r = copy.deepcopy(AXIAL)
