@@ -17,6 +17,7 @@
 #include <string.h>
 
 #include "kind_lateral.h"
+#include "kinds.h"
 #include "lateral.h"
 #include "units.h"
 
@@ -457,28 +458,7 @@ out:
 
 int api_modal_lateral_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err)
 {
-	const json_t *modes = json_object_get(result, "modes");
-	size_t i;
-	json_t *m;
-	if (!json_is_array(modes)) {
-		api_error_set(err, 422, "invalid_value", "modes", "the result has no modes array");
-		return -1;
-	}
-	api_buf_printf(b, "index,frequency_hz,whirl,modal_mass,modal_stiffness\n");
-	json_array_foreach(modes, i, m)
-	{
-		api_buf_printf(b, "%lld,%.12g,%s,%.12g,%.12g\n",
-			       (long long)json_integer_value(json_object_get(m, "index")),
-			       json_number_value(json_object_get(m, "frequency_hz")),
-			       json_string_value(json_object_get(m, "whirl")),
-			       json_number_value(json_object_get(m, "modal_mass")),
-			       json_number_value(json_object_get(m, "modal_stiffness")));
-	}
-	if (b->failed) {
-		api_error_set(err, 500, "engine_error", "", "%s: the table is too large", k->name);
-		return -1;
-	}
-	return 0;
+	return api_modal_csv(k, result, b, err); /* with its whirl column */
 }
 
 /* Model of the work (seconds, one core), constants in the block at the top: per mode and

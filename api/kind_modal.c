@@ -275,13 +275,16 @@ int api_modal_csv(const api_kind *k, const json_t *result, api_buf *b, api_error
 		api_error_set(err, 422, "invalid_value", "modes", "the result has no modes array");
 		return -1;
 	}
-	api_buf_printf(b, "index,frequency_hz,modal_mass,modal_stiffness\n");
+	/* lateral modes say their whirl direction: one more column */
+	int whirl = json_is_string(json_object_get(json_array_get(modes, 0), "whirl"));
+	api_buf_printf(b, "index,frequency_hz,%smodal_mass,modal_stiffness\n", whirl ? "whirl," : "");
 	json_array_foreach(modes, i, m)
 	{
-		api_buf_printf(b, "%lld,%.12g,%.12g,%.12g\n",
+		const char *w = json_string_value(json_object_get(m, "whirl"));
+		api_buf_printf(b, "%lld,%.12g,%s%s%.12g,%.12g\n",
 			       (long long)json_integer_value(json_object_get(m, "index")),
-			       json_number_value(json_object_get(m, "frequency_hz")),
-			       json_number_value(json_object_get(m, "modal_mass")),
+			       json_number_value(json_object_get(m, "frequency_hz")), whirl ? (w ? w : "") : "",
+			       whirl ? "," : "", json_number_value(json_object_get(m, "modal_mass")),
 			       json_number_value(json_object_get(m, "modal_stiffness")));
 	}
 	if (b->failed) {
