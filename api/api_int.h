@@ -51,6 +51,16 @@ void api_buf_free(api_buf *b);
  * valid UTF-8 strings). */
 void api_utf8_trim(char *s);
 
+/* A new JSON array of x[0..n) times scale for a result (a non-finite value becomes null,
+ * since JSON has no NaN). NULL on memory failure. */
+json_t *api_json_doubles(const double *x, size_t n, double scale);
+
+/* The "ignored" list of a result: appends the request path `what` (i < 0) or
+ * "model.components[i]" + what to list when cond; sets *oom on memory failure. */
+void api_ignore_path(json_t *list, int cond, const char *what, int i, int *oom);
+/* Does an axial or torsional end say anything (fixed, mass, spring or damper)? */
+int api_end1_set(const eng_end1 *e);
+
 /* ---- Canonical numbers (canonical.c) ------------------------------------------------ */
 /* x rounded to API_CANONICAL_DIGITS significant digits (idempotent; 0, inf unchanged). */
 double api_round_sig(double x);

@@ -540,17 +540,6 @@ static json_t *num(double x)
 	return isfinite(x) ? json_real(x) : json_null();
 }
 
-static json_t *doubles(const double *x, size_t n)
-{
-	json_t *a = json_array();
-	for (size_t i = 0; a && i < n; i++)
-		if (json_array_append_new(a, num(x[i])) != 0) {
-			json_decref(a);
-			return NULL;
-		}
-	return a;
-}
-
 static json_t *window_json(const eng_whirlid_window *w, int contact)
 {
 	json_t *o = json_pack("{s:o,s:o,s:o,s:o,s:o,s:o,s:o,s:s}", "t_start_s", num(w->t_start), "t_end_s",
@@ -581,34 +570,34 @@ static json_t *result_json(const eng_whirlid_result *r, int contact, double bit_
 				 contact ? "contact sensor distances (mean of the sensors' "
 					   "autospectra), m^2/Hz"
 					 : "bit-centre acceleration a_xb, (m/s^2)^2/Hz",
-				 "frequency_hz", doubles(r->spectrum_hz, r->nspectrum), "psd",
-				 doubles(r->spectrum_psd, r->nspectrum),
+				 "frequency_hz", api_json_doubles(r->spectrum_hz, r->nspectrum, 1.0), "psd",
+				 api_json_doubles(r->spectrum_psd, r->nspectrum, 1.0),
 				 contact ? "hitting_frequency_hz" : "peak_hz", num(r->spectrum_peak_hz),
 				 "frequency_difference_hz", num(r->spectrum_frequency_difference_hz),
 				 "whirl_speed_hz", num(r->spectrum_whirl_speed_hz));
-	json_t *trace = json_pack("{s:o,s:o,s:o,s:o}", "time_s", doubles(r->trace_t, r->ntrace), "phase_rad",
-				  doubles(r->trace_phase, r->ntrace), contact ? "x_m" : "a_xb_m_s2",
-				  doubles(r->trace_x, r->ntrace), contact ? "y_m" : "a_yb_m_s2",
-				  doubles(r->trace_y, r->ntrace));
+	json_t *trace = json_pack("{s:o,s:o,s:o,s:o}", "time_s", api_json_doubles(r->trace_t, r->ntrace, 1.0), "phase_rad",
+				  api_json_doubles(r->trace_phase, r->ntrace, 1.0), contact ? "x_m" : "a_xb_m_s2",
+				  api_json_doubles(r->trace_x, r->ntrace, 1.0), contact ? "y_m" : "a_yb_m_s2",
+				  api_json_doubles(r->trace_y, r->ntrace, 1.0));
 	if (!spec || !trace || json_object_set_new(res, "spectrum", spec) ||
 	    json_object_set_new(res, contact ? "hole_centre" : "bit_acceleration", trace))
 		goto fail;
 	if (r->ntrace && !isnan(r->trace_rotation_hz[0])) {
-		if (json_object_set_new(trace, "rotation_speed_hz", doubles(r->trace_rotation_hz, r->ntrace)))
+		if (json_object_set_new(trace, "rotation_speed_hz", api_json_doubles(r->trace_rotation_hz, r->ntrace, 1.0)))
 			goto fail;
 	}
-	if (contact && json_object_set_new(trace, "hole_radius_m", doubles(r->trace_hole_radius, r->ntrace)))
+	if (contact && json_object_set_new(trace, "hole_radius_m", api_json_doubles(r->trace_hole_radius, r->ntrace, 1.0)))
 		goto fail;
 	json_t *avg = json_null();
 	if (r->nperiod_bins > 0) {
 		avg = json_pack("{s:f,s:i,s:o,s:o}", "period_s", r->period_s, "periods", r->periods_averaged,
-				contact ? "x_m" : "a_xb_m_s2", doubles(r->avg_x, (size_t)r->nperiod_bins),
-				contact ? "y_m" : "a_yb_m_s2", doubles(r->avg_y, (size_t)r->nperiod_bins));
+				contact ? "x_m" : "a_xb_m_s2", api_json_doubles(r->avg_x, (size_t)r->nperiod_bins, 1.0),
+				contact ? "y_m" : "a_yb_m_s2", api_json_doubles(r->avg_y, (size_t)r->nperiod_bins, 1.0));
 		if (avg && !contact &&
 		    json_object_set_new(avg, "pseudo_trajectory",
 					json_pack("{s:o,s:o}", "x_m",
-						  doubles(r->pseudo_x, (size_t)r->nperiod_bins), "y_m",
-						  doubles(r->pseudo_y, (size_t)r->nperiod_bins)))) {
+						  api_json_doubles(r->pseudo_x, (size_t)r->nperiod_bins, 1.0), "y_m",
+						  api_json_doubles(r->pseudo_y, (size_t)r->nperiod_bins, 1.0)))) {
 			json_decref(avg);
 			avg = NULL;
 		}

@@ -220,35 +220,6 @@ static int get_enum(const json_t *obj, const char *key, const char *const *words
 	return -1;
 }
 
-static json_t *doubles(const double *x, int n)
-{
-	json_t *a = json_array();
-	for (int i = 0; a && i < n; i++)
-		if (json_array_append_new(a, isfinite(x[i]) ? json_real(x[i]) : json_null()) != 0) {
-			json_decref(a);
-			return NULL;
-		}
-	return a;
-}
-
-static void ignore(json_t *list, int cond, const char *what, int i, int *oom)
-{
-	char path[96];
-	if (!cond)
-		return;
-	if (i < 0)
-		snprintf(path, sizeof path, "%s", what);
-	else
-		snprintf(path, sizeof path, "model.components[%d]%s", i, what);
-	if (json_array_append_new(list, json_string(path)) != 0)
-		*oom = 1;
-}
-
-static int end1_set(const eng_end1 *e)
-{
-	return e->fixed || e->mass != 0 || e->stiffness != 0 || e->damping != 0;
-}
-
 /* The model parts the lateral kinds do not use (see the file comment). */
 static json_t *ignored_parts(const eng_model *m, int buckling, int *oom)
 {
@@ -257,20 +228,20 @@ static json_t *ignored_parts(const eng_model *m, int buckling, int *oom)
 		*oom = 1;
 		return NULL;
 	}
-	ignore(l, end1_set(&m->top.axial), "model.top.axial", -1, oom);
-	ignore(l, end1_set(&m->top.torsional), "model.top.torsional", -1, oom);
-	ignore(l, end1_set(&m->bit.axial), "model.bit.axial", -1, oom);
-	ignore(l, end1_set(&m->bit.torsional), "model.bit.torsional", -1, oom);
-	ignore(l, m->bit.inertia != 0, "model.bit.inertia", -1, oom);
-	ignore(l, buckling && m->bit.mass != 0, "model.bit.mass", -1, oom);
-	ignore(l, buckling && m->curvature.present, "model.curvature", -1, oom);
-	ignore(l, m->damping.model != ENG_DAMP_NONE, "model.damping", -1, oom);
+	api_ignore_path(l, api_end1_set(&m->top.axial), "model.top.axial", -1, oom);
+	api_ignore_path(l, api_end1_set(&m->top.torsional), "model.top.torsional", -1, oom);
+	api_ignore_path(l, api_end1_set(&m->bit.axial), "model.bit.axial", -1, oom);
+	api_ignore_path(l, api_end1_set(&m->bit.torsional), "model.bit.torsional", -1, oom);
+	api_ignore_path(l, m->bit.inertia != 0, "model.bit.inertia", -1, oom);
+	api_ignore_path(l, buckling && m->bit.mass != 0, "model.bit.mass", -1, oom);
+	api_ignore_path(l, buckling && m->curvature.present, "model.curvature", -1, oom);
+	api_ignore_path(l, m->damping.model != ENG_DAMP_NONE, "model.damping", -1, oom);
 	for (int i = 0; i < m->ncomponents; i++) {
 		const eng_component *c = &m->components[i];
-		ignore(l, c->type == ENG_COMP_SHOCK_SUB, "", i, oom);
-		ignore(l, c->type == ENG_COMP_STABILIZER && c->damping != 0, ".damping", i, oom);
-		ignore(l, c->type == ENG_COMP_MASS && c->inertia != 0, ".inertia", i, oom);
-		ignore(l, buckling && c->type == ENG_COMP_MASS && c->mass != 0, ".mass", i, oom);
+		api_ignore_path(l, c->type == ENG_COMP_SHOCK_SUB, "", i, oom);
+		api_ignore_path(l, c->type == ENG_COMP_STABILIZER && c->damping != 0, ".damping", i, oom);
+		api_ignore_path(l, c->type == ENG_COMP_MASS && c->inertia != 0, ".inertia", i, oom);
+		api_ignore_path(l, buckling && c->type == ENG_COMP_MASS && c->mass != 0, ".mass", i, oom);
 	}
 	return l;
 }
@@ -420,8 +391,8 @@ int api_modal_lateral_run(const api_kind *k, const api_model *model, const json_
 		goto oom;
 	for (int i = 0; i < r->nmodes; i++) {
 		const eng_mode *m = &r->modes[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", doubles(m->at_m, m->npoints), "value",
-					  doubles(m->value, m->npoints));
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0), "value",
+					  api_json_doubles(m->value, m->npoints, 1.0));
 		json_t *row = json_pack("{s:i,s:f,s:f,s:f,s:s,s:o}", "index", m->index, "frequency_hz",
 					m->frequency_hz, "modal_mass", m->modal_mass, "modal_stiffness",
 					m->modal_stiffness, "whirl", whirl_name(wh[i]), "shape", shape);
@@ -584,7 +555,7 @@ int api_campbell_lateral_run(const api_kind *k, const api_model *model, const js
 		json_t *row =
 		    json_pack("{s:i,s:s,s:o,s:o}", "mode", cv->mode, "whirl",
 			      rpm_sweep ? whirl_name(cv->whirl) : "planar", rpm_sweep ? "rpm" : "wob_n",
-			      doubles(c->sweep, n), "frequency_hz", doubles(cv->frequency_hz, n));
+			      api_json_doubles(c->sweep, n, 1.0), "frequency_hz", api_json_doubles(cv->frequency_hz, n, 1.0));
 		if (!row || json_array_append_new(curves, row) != 0)
 			goto oom;
 	}
@@ -765,8 +736,8 @@ int api_buckling_run(const api_kind *k, const api_model *model, const json_t *ca
 		goto oom;
 	for (int i = 0; i < r->nloads; i++) {
 		const eng_buckling_mode *b = &r->loads[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", doubles(b->at_m, b->npoints), "value",
-					  doubles(b->value, b->npoints));
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(b->at_m, b->npoints, 1.0), "value",
+					  api_json_doubles(b->value, b->npoints, 1.0));
 		json_t *row = json_pack("{s:i,s:f,s:f,s:o}", "index", b->index, "load_n", b->load_n,
 					"top_length_m", b->top_length_m, "shape", shape);
 		if (!row || json_array_append_new(loads, row) != 0)

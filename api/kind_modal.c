@@ -136,26 +136,6 @@ double api_modal_bar_cost(const api_kind *k, const api_model *model, const json_
 	return 1e-3 + modes * nodes * 1e-5 + modes * points * 1e-6;
 }
 
-/* Appends the path `what` (i < 0) or "model.components[i]" + what to the ignored list
- * when cond. */
-static void ignore(json_t *list, int cond, const char *what, int i, int *oom)
-{
-	char path[96];
-	if (!cond)
-		return;
-	if (i < 0)
-		snprintf(path, sizeof path, "%s", what);
-	else
-		snprintf(path, sizeof path, "model.components[%d]%s", i, what);
-	if (json_array_append_new(list, json_string(path)) != 0)
-		*oom = 1;
-}
-
-static int end1_set(const eng_end1 *e)
-{
-	return e->fixed || e->mass != 0 || e->stiffness != 0 || e->damping != 0;
-}
-
 /* The model parts this field does not use, as request paths (see the file comment). */
 static json_t *ignored_parts(const eng_model *m, eng_field f, int *oom)
 {
@@ -165,43 +145,32 @@ static json_t *ignored_parts(const eng_model *m, eng_field f, int *oom)
 		*oom = 1;
 		return NULL;
 	}
-	ignore(l, ax ? end1_set(&m->top.torsional) : end1_set(&m->top.axial),
+	api_ignore_path(l, ax ? api_end1_set(&m->top.torsional) : api_end1_set(&m->top.axial),
 	       ax ? "model.top.torsional" : "model.top.axial", -1, oom);
-	ignore(l, m->top.lateral.kind != ENG_LAT_FREE, "model.top.lateral", -1, oom);
-	ignore(l, ax ? end1_set(&m->bit.torsional) : end1_set(&m->bit.axial),
+	api_ignore_path(l, m->top.lateral.kind != ENG_LAT_FREE, "model.top.lateral", -1, oom);
+	api_ignore_path(l, ax ? api_end1_set(&m->bit.torsional) : api_end1_set(&m->bit.axial),
 	       ax ? "model.bit.torsional" : "model.bit.axial", -1, oom);
-	ignore(l, ax ? m->bit.inertia != 0 : m->bit.mass != 0, ax ? "model.bit.inertia" : "model.bit.mass",
+	api_ignore_path(l, ax ? m->bit.inertia != 0 : m->bit.mass != 0, ax ? "model.bit.inertia" : "model.bit.mass",
 	       -1, oom);
-	ignore(l, m->bit.lateral.kind != ENG_LAT_FREE, "model.bit.lateral", -1, oom);
-	ignore(l, m->mud.present, "model.mud", -1, oom);
-	ignore(l, m->curvature.present, "model.curvature", -1, oom);
-	ignore(l, m->damping.model != ENG_DAMP_NONE, "model.damping", -1, oom);
+	api_ignore_path(l, m->bit.lateral.kind != ENG_LAT_FREE, "model.bit.lateral", -1, oom);
+	api_ignore_path(l, m->mud.present, "model.mud", -1, oom);
+	api_ignore_path(l, m->curvature.present, "model.curvature", -1, oom);
+	api_ignore_path(l, m->damping.model != ENG_DAMP_NONE, "model.damping", -1, oom);
 	for (int i = 0; i < m->ncomponents; i++) {
 		const eng_component *c = &m->components[i];
-		ignore(l, c->type == ENG_COMP_STABILIZER, "", i, oom);
+		api_ignore_path(l, c->type == ENG_COMP_STABILIZER, "", i, oom);
 		if (c->type == ENG_COMP_SHOCK_SUB && ax) {
-			ignore(l, !isinf(c->torsional_stiffness), ".torsional_stiffness", i, oom);
-			ignore(l, c->torsional_damping != 0, ".torsional_damping", i, oom);
+			api_ignore_path(l, !isinf(c->torsional_stiffness), ".torsional_stiffness", i, oom);
+			api_ignore_path(l, c->torsional_damping != 0, ".torsional_damping", i, oom);
 		}
 		if (c->type == ENG_COMP_SHOCK_SUB && !ax) {
-			ignore(l, 1, ".stiffness", i, oom);
-			ignore(l, c->damping != 0, ".damping", i, oom);
+			api_ignore_path(l, 1, ".stiffness", i, oom);
+			api_ignore_path(l, c->damping != 0, ".damping", i, oom);
 		}
 		if (c->type == ENG_COMP_MASS)
-			ignore(l, ax ? c->inertia != 0 : c->mass != 0, ax ? ".inertia" : ".mass", i, oom);
+			api_ignore_path(l, ax ? c->inertia != 0 : c->mass != 0, ax ? ".inertia" : ".mass", i, oom);
 	}
 	return l;
-}
-
-static json_t *doubles(const double *x, int n)
-{
-	json_t *a = json_array();
-	for (int i = 0; a && i < n; i++)
-		if (json_array_append_new(a, json_real(x[i])) != 0) {
-			json_decref(a);
-			return NULL;
-		}
-	return a;
 }
 
 int api_modal_bar_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
@@ -230,8 +199,8 @@ int api_modal_bar_run(const api_kind *k, const api_model *model, const json_t *c
 		goto oom;
 	for (int i = 0; i < r->nmodes; i++) {
 		const eng_mode *m = &r->modes[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", doubles(m->at_m, m->npoints), "value",
-					  doubles(m->value, m->npoints));
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0), "value",
+					  api_json_doubles(m->value, m->npoints, 1.0));
 		json_t *row = json_pack("{s:i,s:f,s:f,s:f,s:o}", "index", m->index, "frequency_hz",
 					m->frequency_hz, "modal_mass", m->modal_mass, "modal_stiffness",
 					m->modal_stiffness, "shape", shape);

@@ -273,17 +273,6 @@ static const char *unit_of(eng_field f, eng_quantity q)
 	}
 }
 
-static json_t *doubles(const double *x, int n)
-{
-	json_t *a = json_array();
-	for (int i = 0; a && i < n; i++)
-		if (json_array_append_new(a, json_real(x[i])) != 0) {
-			json_decref(a);
-			return NULL;
-		}
-	return a;
-}
-
 /* The chain with the input and output points as masters. */
 static int build(const eng_model *m, eng_field f, double in_at, double out_at, eng_chain **c,
 		 eng_rsp_point *in, eng_rsp_point *out)
@@ -431,8 +420,8 @@ int api_response_frequency_run(const api_kind *k, const api_model *model, const 
 	res = json_pack("{s:s,s:s,s:O,s:O,s:o,s:o,s:o,s:{s:s,s:s,s:s}}", "field",
 			FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "quantity", QUANTITIES[q], "input",
 			json_object_get(canon, "input"), "output", json_object_get(canon, "output"),
-			"frequency_hz", doubles(fr, n), "magnitude", doubles(mag, n), "phase_rad",
-			doubles(ph, n), "units", "frequency_hz", "Hz", "magnitude", unit, "phase_rad",
+			"frequency_hz", api_json_doubles(fr, n, 1.0), "magnitude", api_json_doubles(mag, n, 1.0), "phase_rad",
+			api_json_doubles(ph, n, 1.0), "units", "frequency_hz", "Hz", "magnitude", unit, "phase_rad",
 			"rad, of the response relative to the force (e^{i w t})");
 	if (!res) {
 		oom_error(err, k->name);
@@ -847,7 +836,7 @@ int api_response_time_run(const api_kind *k, const api_model *model, const json_
 			"field", FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "quantity", QUANTITIES[q], "input",
 			json_object_get(canon, "input"), "output", json_object_get(canon, "output"),
 			"excitation", json_object_get(canon, "excitation"), "time_s",
-			doubles(r->time_s, r->n), "value", doubles(r->value, r->n), "steps", "dt_s", r->dt,
+			api_json_doubles(r->time_s, r->n, 1.0), "value", api_json_doubles(r->value, r->n, 1.0), "steps", "dt_s", r->dt,
 			"dt_force_s", r->dt_force, "dt_fft_s", r->dt_fft, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft, "period_s",
 			r->period, "decay_time_s", r->decay_time, "change_period_doubled", r->err_period,
 			"change_step_halved", r->err_step, "units", "time_s", "s", "value", unit_of(f, q));
@@ -1134,9 +1123,9 @@ int api_shock_run(const api_kind *k, const api_model *model, const json_t *canon
 		goto oom;
 	for (int i = 0; i < r->ncases; i++) {
 		const eng_shock_case *cs = &r->cases[i];
-		json_t *row = json_pack("{s:s,s:o,s:o,s:o}", "name", cs->name, "frequency_hz", doubles(fr, n),
-					"bit_displacement", doubles(cs->bit_displacement, n), "bit_force",
-					doubles(cs->bit_force, n));
+		json_t *row = json_pack("{s:s,s:o,s:o,s:o}", "name", cs->name, "frequency_hz", api_json_doubles(fr, n, 1.0),
+					"bit_displacement", api_json_doubles(cs->bit_displacement, n, 1.0), "bit_force",
+					api_json_doubles(cs->bit_force, n, 1.0));
 		if (!row || json_array_append_new(cases, row) != 0)
 			goto oom;
 		if (i > 0 && (json_object_set_new(row, "stiffness", json_real(cs->stiffness)) != 0 ||
@@ -1562,8 +1551,8 @@ int api_identify_surface_run_upload(const api_kind *k, const api_model *model, c
 	res = json_pack(
 	    "{s:s,s:s,s:f,s:o,s:o,s:o,s:f,s:f,s:I,s:f,s:{s:s,s:s,s:s}}", "field",
 	    FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "sensor", sensor, "sensor_at_m", at, "time_s",
-	    doubles(r->time_s, r->n), "bit_force", doubles(r->bit_force, r->n), "bit_displacement",
-	    doubles(r->bit_displacement, r->n), "dt_s", dt, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft,
+	    api_json_doubles(r->time_s, r->n, 1.0), "bit_force", api_json_doubles(r->bit_force, r->n, 1.0), "bit_displacement",
+	    api_json_doubles(r->bit_displacement, r->n, 1.0), "dt_s", dt, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft,
 	    "reliable_until_s", t0 + dt * (double)(nrows - 1) - travel, "units", "time_s", "s", "bit_force",
 	    f == ENG_FIELD_AXIAL ? "N, external force on the bit, positive down"
 				 : "N*m, external torque on the bit, positive in the sense of rotation",

@@ -211,17 +211,6 @@ static json_t *real_or_null(double x)
 	return isfinite(x) ? json_real(x) : json_null();
 }
 
-static json_t *doubles(const double *x, int n, double scale)
-{
-	json_t *a = json_array();
-	for (int i = 0; a && i < n; i++)
-		if (json_array_append_new(a, json_real(x[i] * scale)) != 0) {
-			json_decref(a);
-			return NULL;
-		}
-	return a;
-}
-
 /* Sets o[key] = v (stolen); records a failure (v NULL or memory) in *bad. */
 static void put(json_t *o, const char *key, json_t *v, int *bad)
 {
@@ -391,14 +380,14 @@ static json_t *kin_path_json(const eng_whirl_path *q, int n)
 		return NULL;
 	put(o, "cutter_radius_m", json_real(q->cutter_radius), &bad);
 	put(o, "phase_rad", json_real(q->phase), &bad);
-	put(o, "x_m", doubles(q->x, n, 1.0), &bad);
-	put(o, "y_m", doubles(q->y, n, 1.0), &bad);
-	put(o, "vx_m_s", doubles(q->vx, n, 1.0), &bad);
-	put(o, "vy_m_s", doubles(q->vy, n, 1.0), &bad);
-	put(o, "speed_m_s", doubles(q->speed, n, 1.0), &bad);
-	put(o, "ax_m_s2", doubles(q->ax, n, 1.0), &bad);
-	put(o, "ay_m_s2", doubles(q->ay, n, 1.0), &bad);
-	put(o, "acceleration_m_s2", doubles(q->accel, n, 1.0), &bad);
+	put(o, "x_m", api_json_doubles(q->x, n, 1.0), &bad);
+	put(o, "y_m", api_json_doubles(q->y, n, 1.0), &bad);
+	put(o, "vx_m_s", api_json_doubles(q->vx, n, 1.0), &bad);
+	put(o, "vy_m_s", api_json_doubles(q->vy, n, 1.0), &bad);
+	put(o, "speed_m_s", api_json_doubles(q->speed, n, 1.0), &bad);
+	put(o, "ax_m_s2", api_json_doubles(q->ax, n, 1.0), &bad);
+	put(o, "ay_m_s2", api_json_doubles(q->ay, n, 1.0), &bad);
+	put(o, "acceleration_m_s2", api_json_doubles(q->accel, n, 1.0), &bad);
 	put(o, "radius_min_m", json_real(q->radius_min), &bad);
 	put(o, "radius_max_m", json_real(q->radius_max), &bad);
 	put(o, "follows", q->follows >= 0 ? json_integer(q->follows) : json_null(), &bad);
@@ -452,7 +441,7 @@ int api_whirl_kin_run(const api_kind *k, const api_model *model, const json_t *c
 			goto oom;
 	put(res, "paths", paths, &bad);
 	paths = NULL;
-	put(res, "time_s", doubles(r.time, r.npoints, 1.0), &bad);
+	put(res, "time_s", api_json_doubles(r.time, r.npoints, 1.0), &bad);
 	put(res, "hole_lobes", json_real(r.hole_lobes), &bad);
 	put(res, "hole_lobes_integer", json_boolean(r.hole_lobes_integer), &bad);
 	put(res, "speed_ratio", json_real(r.speed_ratio), &bad);
@@ -880,9 +869,9 @@ static json_t *lp_simulation_json(const eng_whirl_simulation *s)
 	put(o, "window_start_s", json_real(s->window_start), &bad);
 	put(o, "steps", json_integer(s->ode.naccept), &bad);
 	put(o, "rejected_steps", json_integer(s->ode.nreject), &bad);
-	put(o, "time_s", doubles(s->time, s->nsamples, 1.0), &bad);
-	put(o, "x_m", doubles(s->x, s->nsamples, 1.0), &bad);
-	put(o, "y_m", doubles(s->y, s->nsamples, 1.0), &bad);
+	put(o, "time_s", api_json_doubles(s->time, s->nsamples, 1.0), &bad);
+	put(o, "x_m", api_json_doubles(s->x, s->nsamples, 1.0), &bad);
+	put(o, "y_m", api_json_doubles(s->y, s->nsamples, 1.0), &bad);
 	if (bad) {
 		json_decref(o);
 		return NULL;
@@ -908,15 +897,15 @@ static json_t *lp_sweep_json(const eng_whirl_sweep_result *r)
 	}
 	put(o, "parameter", json_string(rot ? "rotation_speed" : "friction"), &bad);
 	put(o, rot ? "rotation_speed_hz" : "friction",
-	    doubles(r->values, r->n, rot ? 1.0 / TWO_PI : 1.0), &bad);
+	    api_json_doubles(r->values, r->n, rot ? 1.0 / TWO_PI : 1.0), &bad);
 	put(o, "regime", reg, &bad);
 	put(o, "steady", ste, &bad);
 	put(o, "contact", con, &bad);
-	put(o, "whirl_speed_hz", doubles(r->whirl_speed, r->n, 1.0 / TWO_PI), &bad);
-	put(o, "whirl_radius_m", doubles(r->whirl_radius, r->n, 1.0), &bad);
-	put(o, "closed_form_whirl_speed_hz", doubles(r->closed_form_speed, r->n, 1.0 / TWO_PI),
+	put(o, "whirl_speed_hz", api_json_doubles(r->whirl_speed, r->n, 1.0 / TWO_PI), &bad);
+	put(o, "whirl_radius_m", api_json_doubles(r->whirl_radius, r->n, 1.0), &bad);
+	put(o, "closed_form_whirl_speed_hz", api_json_doubles(r->closed_form_speed, r->n, 1.0 / TWO_PI),
 	    &bad);
-	put(o, "closed_form_whirl_radius_m", doubles(r->closed_form_radius, r->n, 1.0), &bad);
+	put(o, "closed_form_whirl_radius_m", api_json_doubles(r->closed_form_radius, r->n, 1.0), &bad);
 	if (r->critical_index > 0)
 		put(o, "critical_friction_between",
 		    json_pack("[f,f]", r->values[r->critical_index - 1],

@@ -389,17 +389,6 @@ double api_whirl_fem_cost(const api_kind *k, const api_model *model, const json_
 }
 
 /* A JSON array of n doubles times scale. */
-static json_t *doubles(const double *x, int n, double scale)
-{
-	json_t *a = json_array();
-	for (int i = 0; a && i < n; i++)
-		if (json_array_append_new(a, json_real(x[i] * scale)) != 0) {
-			json_decref(a);
-			return NULL;
-		}
-	return a;
-}
-
 static void put(json_t *o, const char *key, json_t *v, int *bad)
 {
 	if (!v || json_object_set_new(o, key, v) != 0)
@@ -439,13 +428,13 @@ int api_whirl_fem_run(const api_kind *k, const api_model *model, const json_t *c
 	put(sim, "steps", json_integer(r.hht.naccept), &bad);
 	put(sim, "rejected_steps", json_integer(r.hht.nreject), &bad);
 	put(sim, "newton_iterations", json_integer(r.hht.nnewton), &bad);
-	put(sim, "time_s", doubles(s->time, s->nsamples, 1.0), &bad);
-	put(sim, "x_m", doubles(s->x, s->nsamples, 1.0), &bad);
-	put(sim, "y_m", doubles(s->y, s->nsamples, 1.0), &bad);
-	put(sim, "contact_force_n", doubles(r.normal_force, s->nsamples, 1.0), &bad);
-	put(sim, "friction_force_n", doubles(r.friction_force, s->nsamples, 1.0), &bad);
-	put(sim, "contact_force_x_n", doubles(r.force_x, s->nsamples, 1.0), &bad);
-	put(sim, "contact_force_y_n", doubles(r.force_y, s->nsamples, 1.0), &bad);
+	put(sim, "time_s", api_json_doubles(s->time, s->nsamples, 1.0), &bad);
+	put(sim, "x_m", api_json_doubles(s->x, s->nsamples, 1.0), &bad);
+	put(sim, "y_m", api_json_doubles(s->y, s->nsamples, 1.0), &bad);
+	put(sim, "contact_force_n", api_json_doubles(r.normal_force, s->nsamples, 1.0), &bad);
+	put(sim, "friction_force_n", api_json_doubles(r.friction_force, s->nsamples, 1.0), &bad);
+	put(sim, "contact_force_x_n", api_json_doubles(r.force_x, s->nsamples, 1.0), &bad);
+	put(sim, "contact_force_y_n", api_json_doubles(r.force_y, s->nsamples, 1.0), &bad);
 	put(res, "simulation", sim, &bad);
 	sim = NULL;
 	put(res, "fem",

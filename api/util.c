@@ -1,5 +1,6 @@
 /* api/util.c: small helpers shared by api/: field paths, allocation through jansson's
  * allocator, capped growable buffers, UTF-8 truncation. */
+#include <math.h>
 #include <stdarg.h>
 #include <stdint.h>
 #include <stdio.h>
@@ -192,4 +193,35 @@ void api_utf8_trim(char *s)
 	}
 	if (want != cont + 1)
 		s[i - 1] = '\0';
+}
+
+json_t *api_json_doubles(const double *x, size_t n, double scale)
+{
+	json_t *a = json_array();
+	for (size_t i = 0; a && i < n; i++) {
+		double v = x[i] * scale;
+		if (json_array_append_new(a, isfinite(v) ? json_real(v) : json_null()) != 0) {
+			json_decref(a);
+			return NULL;
+		}
+	}
+	return a;
+}
+
+void api_ignore_path(json_t *list, int cond, const char *what, int i, int *oom)
+{
+	char path[96];
+	if (!cond)
+		return;
+	if (i < 0)
+		snprintf(path, sizeof path, "%s", what);
+	else
+		snprintf(path, sizeof path, "model.components[%d]%s", i, what);
+	if (json_array_append_new(list, json_string(path)) != 0)
+		*oom = 1;
+}
+
+int api_end1_set(const eng_end1 *e)
+{
+	return e->fixed || e->mass != 0 || e->stiffness != 0 || e->damping != 0;
 }
