@@ -22,32 +22,10 @@
 #include "whirlid.h"
 
 /* Caps of this kind (they belong with the others in api/limits.h, and defer to it). */
-#ifndef API_MAX_UPLOAD_ID_CHARS
-#define API_MAX_UPLOAD_ID_CHARS 128 /* a hex SHA-256 is 64; room for a prefix */
-#endif
 #ifndef API_MAX_COLUMN_NAME_CHARS
 #define API_MAX_COLUMN_NAME_CHARS API_LOG_MAX_NAME_CHARS /* as long as the log's own names */
 #endif
-#ifndef API_MAX_LOWPASS_HZ
-/* downhole accelerometers sample at 1 to 10 kHz: a cutoff past 5 kHz filters nothing */
-#define API_MAX_LOWPASS_HZ 5000.0
-#endif
-#ifndef API_MAX_WHIRLID_TRACE_POINTS
-#define API_MAX_WHIRLID_TRACE_POINTS 20000 /* each trace point is 6 numbers of JSON */
-#endif
 
-/* Declared for the kind table in kinds.h; repeated here so that the file stands alone. */
-extern const char api_identify_whirl_schema[], api_identify_whirl_example[];
-int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
-				 json_t **canon, api_error *err);
-int api_identify_whirl_run(const api_kind *k, const api_model *model, const json_t *canon,
-			   const eng_control *ctl, json_t **result, api_error *err);
-int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
-				  const eng_control *ctl, json_t **result, api_error *err);
-int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
-				    api_error *err);
-int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
-double api_identify_whirl_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
 #define Q  "[\"number\",\"string\"]"
 #define QN "[\"number\",\"string\",\"null\"]"

@@ -19,35 +19,7 @@
 #include "units.h"
 #include "whirl.h"
 
-/* Caps of these kinds (each guards result size or work); they belong with the others in
- * api/limits.h, and defer to it when it defines them. */
-#ifndef API_MAX_WHIRL_PATH_VALUES
-/* cutters x points of whirl.kinematics: each sample carries 8 numbers, so 50000 samples
- * are about 8 MB of JSON (API_MAX_RESULT_BYTES is the backstop) */
-#define API_MAX_WHIRL_PATH_VALUES 50000
-#endif
-#ifndef API_DEFAULT_WHIRL_PATH_POINTS
-#define API_DEFAULT_WHIRL_PATH_POINTS 721 /* half a degree of bit rotation per sample */
-#endif
-#ifndef API_MAX_WHIRL_SWEEP
-/* values of a whirl.lumped sweep: Fig. 5.11-5.14 use fewer than 20; each is a simulation */
-#define API_MAX_WHIRL_SWEEP 200
-#endif
-#ifndef API_MAX_WHIRL_DURATION_S
-/* simulated time of whirl.lumped: the thesis' runs are 20 s; an hour of bit motion is
- * far past any steady state (the cost estimate limits it further) */
-#define API_MAX_WHIRL_DURATION_S 3600.0
-#endif
-#ifndef API_DEFAULT_WHIRL_SAMPLES
-/* stored samples of whirl.lumped: 4001 over the thesis' 20 s is 200 per second, 30 per
- * period of its 6.6 Hz backward whirl */
-#define API_DEFAULT_WHIRL_SAMPLES 4001
-#endif
-#ifndef API_MAX_WHIRL_ROTATION_HZ
-/* bit rotation speed: drilling runs at 60-400 rpm, downhole motors to ~1000 rpm; 50 Hz
- * (3000 rpm) is past any bit */
-#define API_MAX_WHIRL_ROTATION_HZ 50.0
-#endif
+/* The caps of this kind are in api/limits.h. */
 
 static const double TWO_PI = 2.0 * M_PI;
 

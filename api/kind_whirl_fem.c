@@ -14,23 +14,7 @@
 #include "kinds.h"
 #include "units.h"
 
-/* Caps of this kind (each guards work or result size); they belong with the others in
- * api/limits.h, and defer to it when it defines them. */
-#ifndef API_MAX_WHIRL_FEM_DURATION_S
-/* simulated time: the thesis' FEM runs settle within a few seconds; 600 s of bit motion is
- * far past any steady state (the cost estimate limits it further) */
-#define API_MAX_WHIRL_FEM_DURATION_S 600.0
-#endif
-#ifndef API_MAX_WHIRL_FEM_ROTATION_HZ
-#define API_MAX_WHIRL_FEM_ROTATION_HZ 50.0 /* 3000 rpm: past any bit */
-#endif
-#ifndef API_MIN_WHIRL_FEM_ELEMENT_M
-/* shortest element: 1 cm is far below a collar's diameter, where beam theory ends */
-#define API_MIN_WHIRL_FEM_ELEMENT_M 0.01
-#endif
-#ifndef API_DEFAULT_WHIRL_FEM_SAMPLES
-#define API_DEFAULT_WHIRL_FEM_SAMPLES 2001 /* 500 per second over a 4 s run */
-#endif
+/* The caps of this kind are in api/limits.h. */
 
 static const double TWO_PI = 2.0 * M_PI;
 
