@@ -11,7 +11,6 @@
 #include "bar.h"
 #include "fft.h"
 
-#define SERIES_Z	 1e-3 /* |z| below which z cot z, z csc z use their Taylor series (exact to 1e-18) */
 #define DECAY_SHARE	 0.1  /* the impulse response must fall below DECAY_SHARE * tol of its peak */
 #define OUT_POINTS	 1000 /* default output samples over the window */
 #define STEPS_PER_PERIOD 20   /* default output samples per period of the excitation bandwidth */
@@ -20,71 +19,6 @@
 #define TAPER_PERIODS	 4    /* the force's taper past the window: 4 periods of the bandwidth */
 
 /* ---- Internal force of the bar fields ------------------------------------------------ */
-
-/* z cot z and z csc z, both even in z, through e^{2iz} with Im z >= 0 (bounded). */
-static void bar_g(eng_cplx z, eng_cplx *g1, eng_cplx *g2)
-{
-	if (cimag(z) < 0)
-		z = -z;
-	if (creal(z) * creal(z) + cimag(z) * cimag(z) < SERIES_Z * SERIES_Z) {
-		eng_cplx z2 = z * z;
-		*g1 = 1 - z2 / 3 - z2 * z2 / 45;
-		*g2 = 1 + z2 / 6 + 7 * z2 * z2 / 360;
-		return;
-	}
-	eng_cplx e1 = cexp(I * z), e2 = e1 * e1;
-	*g1 = z * I * (e2 + 1) / (e2 - 1);
-	*g2 = z * 2 * I * e1 / (e2 - 1);
-}
-
-/* The 2x2 dynamic stiffness of chain element e of a bar chain (built by eng_bar_chain_alloc
- * from m): eq. 3.3 for a section, eq. 3.1 / 3.12 as a two-node element for a shock sub.
- * This mirrors bar.c's elements (which the chain keeps opaque); the shared convention is
- * D = K + i w C - w^2 M with end forces positive down the string. */
-static int bar_element_dsm(const eng_model *m, eng_field field, const eng_chain *c, int e, double omega,
-			   unsigned flags, eng_cplx D[4])
-{
-	double a = eng_chain_position(c, e), b = eng_chain_position(c, e + 1);
-	double L = eng_model_length(m), tol = 1e-9 * fmax(1.0, L);
-	if (b - a > tol) {
-		int si = eng_model_section_at(m, 0.5 * (a + b));
-		if (si < 0)
-			return ENG_EINVAL;
-		const eng_section *sec = &m->sections[si];
-		double ro = sec->outer_diameter / 2, ri = sec->inner_diameter / 2;
-		double A = M_PI * (ro * ro - ri * ri);
-		double J = M_PI / 2 * (ro * ro * ro * ro - ri * ri * ri * ri);
-		int ax = field == ENG_FIELD_AXIAL;
-		double S = ax ? sec->material.youngs_modulus * A : sec->material.shear_modulus * J;
-		double mu = sec->material.density * (ax ? A : J);
-		double cd = (flags & ENG_UNDAMPED) ? 0 : eng_bar_damping(m, sec, omega) * (ax ? 1.0 : J / A);
-		eng_cplx k2 = (mu * omega * omega - I * omega * cd) / S, g1, g2;
-		bar_g((b - a) * csqrt(k2), &g1, &g2);
-		double f = S / (b - a);
-		D[0] = D[3] = f * g1;
-		D[1] = D[2] = -f * g2;
-		return ENG_OK;
-	}
-	/* a zero-length element: the r-th series spring at this position (component order) */
-	int first = e;
-	while (first > 0 && fabs(eng_chain_position(c, first - 1) - a) <= tol)
-		first--;
-	int r = e - first;
-	for (int k = 0; k < m->ncomponents; k++) {
-		const eng_component *cp = &m->components[k];
-		double ks = field == ENG_FIELD_AXIAL ? cp->stiffness : cp->torsional_stiffness;
-		double cs = field == ENG_FIELD_AXIAL ? cp->damping : cp->torsional_damping;
-		if (cp->type != ENG_COMP_SHOCK_SUB || !isfinite(ks) || fabs(cp->at - a) > tol)
-			continue;
-		if (r-- > 0)
-			continue;
-		eng_cplx kk = ks + ((flags & ENG_UNDAMPED) ? 0 : I * omega * cs);
-		D[0] = D[3] = kk;
-		D[1] = D[2] = -kk;
-		return ENG_OK;
-	}
-	return ENG_EINVAL;
-}
 
 /* Tension (axial) or transmitted torque (torsional) at a node, in the element below it (the
  * element above at the last node): from the element's end forces D_e u. At an element's top
@@ -98,7 +32,7 @@ static int bar_force(const eng_model *m, eng_field field, const eng_chain *c, do
 		return ENG_EINVAL;
 	int top = node < nn - 1, e = top ? node : nn - 2;
 	eng_cplx D[4];
-	int st = bar_element_dsm(m, field, c, e, omega, flags, D);
+	int st = eng_chain_element_dsm(c, e, omega, flags, D, NULL); /* eq. 3.3, or the sub's spring */
 	if (st)
 		return st;
 	double sg = field == ENG_FIELD_AXIAL ? 1.0 : -1.0;
