@@ -345,36 +345,27 @@ out:
 	return st;
 }
 
+typedef struct {
+	const eng_model *m;
+	eng_field field;
+} bar_build_ctx;
+
+static int bar_build(void *ctx, const double *extra, int nextra, eng_chain **out)
+{
+	const bar_build_ctx *b = ctx;
+	return eng_bar_chain_alloc(b->m, b->field, NULL, 0, extra, nextra, out, NULL);
+}
+
 /* One mode: shape recovery, with sections split where an element sits on its own pole. */
 static int bar_mode(const eng_model *m, eng_field field, double omega, int npts, eng_mode *mode)
 {
-	int st = ENG_OK, nextra = 0;
+	int st;
 	double extra[MAX_POLE_SPLITS];
 	eng_chain *ch = NULL;
 	eng_cplx *u = NULL;
 	double mass = 0;
-	for (int attempt = 0;; attempt++) {
-		eng_chain_free(ch);
-		ch = NULL;
-		free(u);
-		u = NULL;
-		if ((st = eng_bar_chain_alloc(m, field, NULL, 0, extra, nextra, &ch, NULL)))
-			goto out;
-		int nn = eng_chain_nnodes(ch);
-		u = malloc(sizeof(eng_cplx) * (size_t)nn);
-		if (!u) {
-			st = ENG_ENOMEM;
-			goto out;
-		}
-		st = eng_chain_mode(ch, omega, 0, u, &mass);
-		if (st != ENG_ESING || attempt == MAX_POLE_SPLITS)
-			break;
-		int e = eng_chain_pole_element(ch);
-		if (e < 0)
-			break;
-		double a = eng_chain_position(ch, e), b = eng_chain_position(ch, e + 1);
-		extra[nextra++] = a + 0.3819660112501051 * (b - a); /* golden split: no new pole */
-	}
+	bar_build_ctx bc = {m, field};
+	st = eng_chain_mode_rebuild(bar_build, &bc, extra, 0, MAX_POLE_SPLITS, omega, 0, &ch, &u, &mass);
 	if (st)
 		goto out;
 	double L = eng_model_length(m);

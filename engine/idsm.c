@@ -1066,3 +1066,44 @@ int eng_chain_shape_at(const eng_chain *c, double omega, unsigned flags, const e
 	}
 	return ENG_EINVAL;
 }
+
+int eng_chain_mode_rebuild(eng_chain_builder build, void *ctx, double *extra, int nextra, int max_splits,
+			   double omega, int dof_norm, eng_chain **chain, eng_cplx **u, double *modal_mass)
+{
+	int st = ENG_OK;
+	eng_chain *ch = NULL;
+	eng_cplx *x = NULL;
+	*chain = NULL;
+	*u = NULL;
+	for (int attempt = 0;; attempt++) {
+		eng_chain_free(ch);
+		ch = NULL;
+		free(x);
+		x = NULL;
+		if ((st = build(ctx, extra, nextra, &ch)))
+			goto out;
+		x = malloc(sizeof(eng_cplx) * (size_t)ch->nn * (size_t)ch->nd);
+		if (!x) {
+			st = ENG_ENOMEM;
+			goto out;
+		}
+		st = eng_chain_mode(ch, omega, dof_norm, x, modal_mass);
+		if (st != ENG_ESING || attempt == max_splits)
+			break;
+		int e = eng_chain_pole_element(ch);
+		if (e < 0)
+			break;
+		double a = ch->x[e], b = ch->x[e + 1];
+		extra[nextra++] = a + 0.3819660112501051 * (b - a); /* golden split: no new pole */
+	}
+	if (st)
+		goto out;
+	*chain = ch;
+	*u = x;
+	ch = NULL;
+	x = NULL;
+out:
+	eng_chain_free(ch);
+	free(x);
+	return st;
+}

@@ -120,6 +120,17 @@ int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double
 /* After ENG_ESING from eng_chain_mode: the element index at a pole, or -1. */
 int eng_chain_pole_element(const eng_chain *c);
 
+/* Builds a field's chain with extra nodes at extra[0..nextra) (m from the top). */
+typedef int (*eng_chain_builder)(void *ctx, const double *extra, int nextra, eng_chain **out);
+
+/* The mode at omega on a chain from build: eng_chain_mode, and while an element sits on its
+ * own clamped-clamped frequency (ENG_ESING), the chain is rebuilt with that element split at
+ * its golden section (which cannot be a pole as well), at most max_splits times.
+ * extra: the caller's extra nodes (nextra of them; the array needs max_splits more slots).
+ * On success *chain (caller frees) and *u (its nnodes*nd displacements, caller frees). */
+int eng_chain_mode_rebuild(eng_chain_builder build, void *ctx, double *extra, int nextra, int max_splits,
+			   double omega, int dof_norm, eng_chain **chain, eng_cplx **u, double *modal_mass);
+
 /* Field value (dof) at position x (m from the top) from nodal displacements u at omega,
  * through the element's exact shape function. Nodes at x take precedence. */
 int eng_chain_shape_at(const eng_chain *c, double omega, unsigned flags, const eng_cplx *u,

@@ -272,6 +272,17 @@ out:
 	return st;
 }
 
+typedef struct {
+	const eng_model *m;
+	const eng_lateral_opts *o;
+} lat_build_ctx;
+
+static int lat_build(void *ctx, const double *extra, int nextra, eng_chain **out)
+{
+	const lat_build_ctx *b = ctx;
+	return eng_lateral_chain_alloc(b->m, b->o, NULL, 0, extra, nextra, out, NULL);
+}
+
 int eng_lateral_mode_shape(const eng_model *m, const eng_lateral_opts *o, double omega, int npts, double *at,
 			   double *value, double *modal_mass)
 {
@@ -289,28 +300,9 @@ int eng_lateral_mode_shape(const eng_model *m, const eng_lateral_opts *o, double
 		return ENG_ENOMEM;
 	for (int i = 0; i < npts; i++)
 		extra[nextra++] = L * (double)i / (double)(npts - 1);
-	for (int attempt = 0;; attempt++) {
-		eng_chain_free(ch);
-		ch = NULL;
-		free(u);
-		u = NULL;
-		if ((st = eng_lateral_chain_alloc(m, o, NULL, 0, extra, nextra, &ch, NULL)))
-			goto out;
-		int nn = eng_chain_nnodes(ch);
-		u = malloc(sizeof(eng_cplx) * (size_t)nn * 2);
-		if (!u) {
-			st = ENG_ENOMEM;
-			goto out;
-		}
-		st = eng_chain_mode(ch, omega, 0, u, modal_mass ? &mass : NULL);
-		if (st != ENG_ESING || attempt == LAT_MAX_POLE_SPLITS)
-			break;
-		int e = eng_chain_pole_element(ch);
-		if (e < 0)
-			break;
-		double a = eng_chain_position(ch, e), b = eng_chain_position(ch, e + 1);
-		extra[nextra++] = a + 0.3819660112501051 * (b - a); /* golden split: no new pole */
-	}
+	lat_build_ctx bc = {m, o};
+	st = eng_chain_mode_rebuild(lat_build, &bc, extra, nextra, LAT_MAX_POLE_SPLITS, omega, 0, &ch, &u,
+				    modal_mass ? &mass : NULL);
 	if (st)
 		goto out;
 	double amax = 0;
