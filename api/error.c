@@ -55,10 +55,6 @@ void api_error_engine(api_error *err, int status, const char *what)
 		api_error_set(err, 500, "cancelled", "", "%s: the job was cancelled", what);
 	else if (status == ENG_ETIME)
 		api_error_set(err, 500, "timeout", "", "%s: the job ran past its deadline", what);
-	else if (status == ENG_ENOMEM)
-		api_error_set(err, 500, "engine_error", "", "%s: %s", what, eng_strerror(status));
-	else if (status == ENG_ERANGE || status == ENG_EUNSUPPORTED || status == ENG_EINVAL)
-		api_error_set(err, 422, "engine_error", "", "%s: %s", what, eng_strerror(status));
-	else
+	else /* engine_error is 500 in server/status.c, the table of HTTP statuses */
 		api_error_set(err, 500, "engine_error", "", "%s: %s", what, eng_strerror(status));
 }

@@ -55,9 +55,9 @@ double srv_mono(void);
 void srv_iso8601(long long ms, char *buf, size_t cap);
 
 /* ---- Error codes to HTTP statuses (status.c): the one table ------------------------ */
-/* The HTTP status for an error code from api/, the store or the server; fallback when the
- * code is not in the table. */
-int srv_http_status(const char *code, int fallback);
+/* The HTTP status for an error code from api/, the store or the server: the only source of
+ * the statuses the server sends (500, and a warning logged, for a code not in the table). */
+int srv_http_status(const char *code);
 /* Fills err for a store status (code and HTTP status from the same table). */
 void srv_store_error(api_error *err, int status, const char *what);
 /* Fills err for a server-side error code with its HTTP status from the table. */

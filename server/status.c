@@ -1,5 +1,9 @@
 /* server/status.c: the one table from error codes (api/, store, server) to HTTP statuses
- * (STYLE.md: engine statuses reach HTTP through api/'s codes and this table only). */
+ * (STYLE.md: engine statuses reach HTTP through api/'s codes and this table only).
+ * Every answer's status comes from here: api_error.http_status is api/'s own note and is
+ * not read by the server. Engine statuses become api codes in api/error.c: ENG_ECANCEL
+ * cancelled, ENG_ETIME timeout, every other engine_error; they end a job (stored on it,
+ * shown in its "error") rather than answer a request. */
 #include "srv.h"
 
 #include <stdarg.h>
@@ -45,17 +49,21 @@ static const struct {
 	{"database_error", 500, STORE_EDB},
 	{"out_of_memory", 500, STORE_ENOMEM},
 	{"engine_error", 500, -1},
+	{"cancelled", 500, -1},
+	{"timeout", 500, -1},
 	{"io_error", 500, -1},
 	{"internal", 500, -1},
 };
 #define SRV_NSTATUS ((int)(sizeof srv_status_table / sizeof srv_status_table[0]))
 
-int srv_http_status(const char *code, int fallback)
+int srv_http_status(const char *code)
 {
 	for (int i = 0; code && i < SRV_NSTATUS; i++)
 		if (strcmp(srv_status_table[i].code, code) == 0)
 			return srv_status_table[i].http;
-	return fallback;
+	srv_log("server", "warning=\"error code %s has no row in server/status.c: sent as 500\"",
+		code ? code : "(none)");
+	return 500;
 }
 
 void srv_store_error(api_error *err, int status, const char *what)
@@ -64,7 +72,7 @@ void srv_store_error(api_error *err, int status, const char *what)
 	for (int i = 0; i < SRV_NSTATUS; i++)
 		if (srv_status_table[i].store_status == status)
 			code = srv_status_table[i].code;
-	api_error_set(err, srv_http_status(code, 500), code, "", "%s: %s", what,
+	api_error_set(err, srv_http_status(code), code, "", "%s: %s", what,
 		      store_strerror(status));
 }
 
@@ -75,5 +83,5 @@ void srv_error(api_error *err, const char *code, const char *path, const char *f
 	va_start(ap, fmt);
 	vsnprintf(msg, sizeof msg, fmt, ap);
 	va_end(ap);
-	api_error_set(err, srv_http_status(code, 500), code, path ? path : "", "%s", msg);
+	api_error_set(err, srv_http_status(code), code, path ? path : "", "%s", msg);
 }

@@ -1,0 +1,208 @@
+/* server/access.c: who may do what: API keys (Bearer or X-API-Key, stored as hashes), the
+ * role each route needs (routes.c), per-key token-bucket rates, CORS, and the keys routes. */
+#include "http_int.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+/* Takes a token from the key's bucket; 0, or the seconds to wait. */
+static int http_rate_take(srv_http *h, const char *id, int per_min)
+{
+	int wait = 0;
+	double now = srv_mono();
+	if (per_min <= 0)
+		return 0;
+	pthread_mutex_lock(&h->rl_lock);
+	int i;
+	for (i = 0; i < h->nbuckets && strcmp(h->buckets[i].id, id) != 0; i++)
+		;
+	if (i == h->nbuckets) {
+		if (h->nbuckets < SRV_MAX_RATE_BUCKETS) {
+			h->nbuckets++;
+		} else {
+			i = h->next_bucket; /* reuse, round-robin: a forgotten bucket starts full */
+			h->next_bucket = (h->next_bucket + 1) % SRV_MAX_RATE_BUCKETS;
+		}
+		snprintf(h->buckets[i].id, sizeof h->buckets[i].id, "%s", id);
+		h->buckets[i].tokens = per_min;
+		h->buckets[i].t = now;
+	}
+	double tokens = h->buckets[i].tokens + (now - h->buckets[i].t) * per_min / 60.0;
+	if (tokens > per_min)
+		tokens = per_min;
+	h->buckets[i].t = now;
+	if (tokens >= 1) {
+		h->buckets[i].tokens = tokens - 1;
+	} else {
+		h->buckets[i].tokens = tokens;
+		wait = (int)ceil((1 - tokens) * 60.0 / per_min);
+		if (wait < 1)
+			wait = 1;
+	}
+	pthread_mutex_unlock(&h->rl_lock);
+	return wait;
+}
+
+int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret)
+{
+	srv_http *h = q->h;
+	api_error err;
+	int need = q->route->role;
+	if (!h->auth_on || need == 0)
+		return 0;
+	const char *a = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Authorization");
+	const char *key = NULL;
+	if (a && strncasecmp(a, "Bearer ", 7) == 0)
+		key = a + 7;
+	if (!key)
+		key = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "X-API-Key");
+	while (key && *key == ' ')
+		key++;
+	if (!key || !*key) {
+		atomic_fetch_add(&h->auth_failures, 1);
+		*ret = http_fail(c, q, "unauthorized", NULL,
+				 "this server needs an API key: send Authorization: Bearer <key> "
+				 "(an operator creates keys with drilldyn keys create)");
+		return -1;
+	}
+	store_key k;
+	char hash[65];
+	int rc = STORE_ENOTFOUND;
+	if (strlen(key) <= SRV_MAX_KEY_CHARS) {
+		srv_key_hash(key, hash);
+		rc = store_key_lookup(h->st, hash, &k);
+	}
+	if (rc != STORE_OK || k.revoked_ms) {
+		atomic_fetch_add(&h->auth_failures, 1);
+		if (rc != STORE_OK && rc != STORE_ENOTFOUND) {
+			srv_store_error(&err, rc, "cannot check the API key");
+			*ret = http_error(c, q, &err, NULL);
+		} else {
+			*ret = http_fail(c, q, "unauthorized", NULL,
+					 rc == STORE_OK ? "this API key has been revoked"
+							: "this API key is not known here");
+		}
+		return -1;
+	}
+	snprintf(q->key_id, sizeof q->key_id, "%s", k.id);
+	if (srv_role_rank(k.role) < need) {
+		srv_error(&err, "forbidden", NULL, "the key %s has the role %s; this needs %s", k.id,
+			  k.role, need >= 3 ? "admin" : need == 2 ? "submit or admin" : "read");
+		*ret = http_error(c, q, &err, NULL);
+		return -1;
+	}
+	q->key_rate = k.rate_per_min ? k.rate_per_min : h->cfg->key_rate_per_min;
+	q->key_max_active = k.max_active ? k.max_active : h->cfg->key_max_active;
+	int wait = http_rate_take(h, k.id, q->key_rate);
+	if (wait) {
+		atomic_fetch_add(&h->rate_limited, 1);
+		q->retry_after = wait;
+		srv_error(&err, "rate_limited", NULL,
+			  "the key %s is over its rate of %d requests a minute; retry in %d s", k.id,
+			  q->key_rate, wait);
+		*ret = http_error(c, q, &err, NULL);
+		return -1;
+	}
+	return 0;
+}
+
+/* Then answers carry the CORS headers. */
+void http_cors(struct MHD_Connection *c, req *q)
+{
+	const char *o = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Origin");
+	const srv_config *cfg = q->h->cfg;
+	for (int i = 0; o && i < cfg->ncors; i++)
+		if (strcmp(o, cfg->cors_origins[i]) == 0) {
+			snprintf(q->origin, sizeof q->origin, "%s", o);
+			return;
+		}
+}
+
+enum MHD_Result http_preflight(struct MHD_Connection *c, req *q, const char *allow)
+{
+	struct MHD_Response *r = MHD_create_response_from_buffer(0, (void *)"", MHD_RESPMEM_PERSISTENT);
+	if (!r)
+		return MHD_NO;
+	http_headers(r, "text/plain", 1);
+	MHD_add_response_header(r, "Allow", allow);
+	if (q->origin[0]) {
+		MHD_add_response_header(r, "Access-Control-Allow-Origin", q->origin);
+		MHD_add_response_header(r, "Vary", "Origin");
+		MHD_add_response_header(r, "Access-Control-Allow-Methods", allow);
+		MHD_add_response_header(r, "Access-Control-Allow-Headers",
+					"Content-Type, Authorization, X-API-Key");
+		MHD_add_response_header(r, "Access-Control-Max-Age", "600");
+	}
+	enum MHD_Result ret = MHD_queue_response(c, 204, r);
+	MHD_destroy_response(r);
+	q->status = 204;
+	q->phase = P_DONE;
+	return ret;
+}
+/* ---- Keys (admin): list, create (the key is in this answer only), revoke ------------------ */
+
+static void http_key_json(void *ctx, const store_key *k, const char *label, long long created)
+{
+	json_t *arr = ctx;
+	json_t *o = json_pack("{s:s, s:s, s:o, s:i, s:i, s:o}", "id", k->id, "role", k->role,
+			      "created_at", http_time(created), "rate_per_min", k->rate_per_min,
+			      "max_active", k->max_active, "revoked_at", http_time(k->revoked_ms));
+	if (o && label)
+		json_object_set_new(o, "label", json_string(label));
+	if (o)
+		json_array_append_new(arr, o);
+}
+
+enum MHD_Result http_key_revoke(struct MHD_Connection *c, req *q)
+{
+	api_error err;
+	int rc = store_key_revoke(q->h->st, q->id);
+	if (rc != STORE_OK) {
+		srv_store_error(&err, rc, "key");
+		if (rc == STORE_ENOTFOUND)
+			snprintf(err.message, sizeof err.message, "no active key %s", q->id);
+		return http_error(c, q, &err, NULL);
+	}
+	srv_log("key", "id=%s status=revoked by=%s", q->id, q->key_id[0] ? q->key_id : "-");
+	return http_jsonv(c, q, 200, json_pack("{s:s, s:b}", "id", q->id, "revoked", 1));
+}
+
+enum MHD_Result http_key_create(struct MHD_Connection *c, req *q)
+{
+	json_error_t je;
+	const char *role = NULL, *label = NULL;
+	int rate = 0, max_active = 0;
+	json_t *b = json_loadb(q->body ? q->body : "", q->len, JSON_REJECT_DUPLICATES, &je);
+	if (!b || json_unpack_ex(b, &je, JSON_STRICT, "{s:s, s?s, s?i, s?i}", "role", &role, "label",
+				 &label, "rate_per_min", &rate, "max_active", &max_active) != 0 ||
+	    !srv_role_rank(role) || rate < 0 || max_active < 0 ||
+	    (label && strlen(label) > SRV_MAX_LABEL_CHARS)) {
+		json_decref(b);
+		return http_fail(c, q, b ? "invalid_value" : "invalid_json", NULL,
+				 "a key is {\"role\": \"read\"|\"submit\"|\"admin\", \"label\"?, "
+				 "\"rate_per_min\"?, \"max_active\"?}");
+	}
+	char key[128], id[24];
+	int rc = srv_key_new(q->h->st, role, label, rate, max_active, key, id);
+	json_t *o = rc == 0 ? json_pack("{s:s, s:s, s:s}", "id", id, "role", role, "key", key) : NULL;
+	if (o)
+		srv_log("key", "id=%s role=%s status=created by=%s", id, role,
+			q->key_id[0] ? q->key_id : "-");
+	json_decref(b); /* role and label were borrowed from it */
+	if (!o)
+		return http_fail(c, q, "internal", NULL, "cannot create the key");
+	return http_jsonv(c, q, 201, o);
+}
+
+enum MHD_Result http_keys_list(struct MHD_Connection *c, req *q)
+{
+	json_t *arr = json_array();
+	if (!arr || store_key_list(q->h->st, http_key_json, arr) != STORE_OK) {
+		json_decref(arr);
+		return http_fail(c, q, "database_error", NULL, "cannot list keys");
+	}
+	return http_jsonv(c, q, 200, json_pack("{s:o}", "keys", arr));
+}

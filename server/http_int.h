@@ -1,0 +1,187 @@
+/* server/http_int.h: what the files of the HTTP daemon share and nothing outside them sees:
+ * the daemon's state, one request, the route table's row, response helpers (http.c), access
+ * (access.c), metrics (metrics.c), uploads (uploads.c) and the handlers of routes.c. */
+#ifndef HTTP_INT_H
+#define HTTP_INT_H
+
+#include <jansson.h>
+#include <microhttpd.h>
+#include <nettle/sha2.h>
+#include <pthread.h>
+#include <stdatomic.h>
+
+#include "srv.h"
+
+/* Seconds a client is told to wait (Retry-After) after 503 and a quota 429. */
+#define HTTP_RETRY_AFTER_S 5
+/* Buckets of the request latency histogram of /metrics (metrics.c holds the bounds). */
+#define HTTP_NLAT 11
+
+struct srv_http {
+	struct MHD_Daemon *d;
+	const srv_config *cfg;
+	store *st;
+	srv_workers *ws;
+	srv_waiters *waiters;
+	char uploads_dir[SRV_MAX_FSPATH + 16];
+	volatile int draining;
+	atomic_int active; /* requests between their first call and their completion */
+	int auth_on;
+	/* per-key token buckets (capacity: a minute's worth), access.c */
+	pthread_mutex_t rl_lock;
+	struct {
+		char id[24];
+		double tokens, t;
+	} buckets[SRV_MAX_RATE_BUCKETS];
+	int nbuckets, next_bucket;
+	/* metrics (metrics.c renders them; any file counts) */
+	atomic_ullong by_status[600];
+	atomic_ullong lat_bucket[HTTP_NLAT + 1];
+	atomic_ullong lat_sum_us;
+	atomic_ullong cache_hits, jobs_new, batches, batch_cases, auth_failures, rate_limited;
+};
+
+/* The role a route needs: the ranks of srv_role_rank (admin.c), 0 for none. */
+enum { HTTP_ROLE_NONE = 0, HTTP_ROLE_READ = 1, HTTP_ROLE_SUBMIT = 2, HTTP_ROLE_ADMIN = 3 };
+/* What a route does with a request body. */
+enum {
+	HTTP_BODY_NONE,   /* drained (up to SRV_MAX_DRAIN) and ignored */
+	HTTP_BODY_JSON,   /* application/json into memory, up to the row's cap */
+	HTTP_BODY_UPLOAD, /* raw bytes streamed to a file, up to the configured upload_max */
+};
+
+enum { P_BODY, P_DONE, P_WAITING };
+
+typedef struct http_route http_route;
+
+/* One request (MHD's con_cls). */
+typedef struct {
+	srv_http *h;
+	double t0;
+	char method[16];
+	char path[SRV_MAX_PATH + 1];
+	char id[40];              /* the {id} of the path */
+	const http_route *route;  /* the row that answers; NULL: 404 or 405 */
+	char allow[40];           /* the methods the path answers ("GET, HEAD"); "" none: 404 */
+	int api;                  /* 0 for the dashboard's files (Cache-Control: no-cache) */
+	int phase;
+	int status; /* the HTTP status sent, for the log */
+	/* JSON body */
+	char *body;
+	size_t len, cap;
+	int too_large;
+	size_t drained;
+	/* upload */
+	int up_fd;
+	char up_tmp[SRV_MAX_FSPATH + 64];
+	struct sha256_ctx up_sha;
+	unsigned long long up_size;
+	int up_error;
+	/* ?wait */
+	srv_waiter waiter;
+	int wait_status;
+	int wait_cached;
+	/* access */
+	char key_id[24]; /* "" when no key (auth off) */
+	int key_rate, key_max_active;
+	int retry_after;  /* Retry-After seconds on the answer, 0: none */
+	char origin[SRV_MAX_ORIGIN]; /* an allowed CORS origin to echo, "" */
+	int http11;
+} req;
+
+/* A handler answers a routed request (its body, if any, is complete in q). */
+typedef enum MHD_Result (*http_handler)(struct MHD_Connection *c, req *q);
+
+/* One row of the route table (routes.c). */
+struct http_route {
+	const char *methods;   /* "GET, HEAD", "POST", "DELETE": the row's part of Allow */
+	const char *pattern;   /* "/api/v1/jobs/{id}/result"; "{static}": the dashboard's files */
+	int role;              /* HTTP_ROLE_*: the least role of the key (when auth is on) */
+	int body;              /* HTTP_BODY_* */
+	size_t body_cap;       /* HTTP_BODY_JSON: bytes; HTTP_BODY_UPLOAD takes cfg->upload_max */
+	const char *body_what; /* HTTP_BODY_JSON: what the 415 asks for ("the job request") */
+	http_handler handler;
+};
+
+/* ---- The route table (routes.c) --------------------------------------------------------- */
+/* The rows, in matching order, and their count (the test of the table reads them too). */
+extern const http_route http_routes[];
+extern const int http_nroutes;
+/* Routes q (method and path set): q->route is the row for the path and method or NULL;
+ * q->allow lists the path's methods ("" when no row has the path); q->id its {id};
+ * q->api is 0 for dashboard files. */
+void http_route_find(req *q);
+/* 1 when method is one of the comma-separated methods. */
+int http_method_ok(const char *methods, const char *method);
+/* The JSON body cap of q's route (0: the route takes no JSON body). */
+size_t http_json_cap(const req *q);
+
+/* ---- Responses (http.c) ----------------------------------------------------------------- */
+/* The security and caching headers of every answer; api: no-store, else no-cache. */
+void http_headers(struct MHD_Response *r, const char *content_type, int api);
+/* Queues status with body (taking ownership when mode is MHD_RESPMEM_MUST_FREE) and the
+ * headers q calls for (Allow when allow is not NULL, Retry-After, CORS); q->phase P_DONE. */
+enum MHD_Result http_send(struct MHD_Connection *c, req *q, int status, const char *content_type,
+			  char *body, size_t len, enum MHD_ResponseMemoryMode mode, const char *allow);
+/* JSON text (steals json; NULL: a 500 out_of_memory) or a JSON value (steals v). */
+enum MHD_Result http_json(struct MHD_Connection *c, req *q, int status, char *json);
+enum MHD_Result http_jsonv(struct MHD_Connection *c, req *q, int status, json_t *v);
+/* Every 4xx/5xx: {"error":{"code","message","path"?}}, the status from status.c's table. */
+enum MHD_Result http_error(struct MHD_Connection *c, req *q, const api_error *err, const char *allow);
+/* http_error for a server-side code and a fixed message. */
+enum MHD_Result http_fail(struct MHD_Connection *c, req *q, const char *code, const char *path,
+			  const char *msg);
+/* ISO-8601 time of ms since the epoch; null for 0 (new reference). */
+json_t *http_time(long long ms);
+/* 1 when s[0..n) is a job, batch or key id: 1 to 39 lowercase letters and digits. */
+int http_valid_id(const char *s, size_t n);
+/* A query number in [lo, hi]; 0 when absent, 1 when set, -1 when malformed. */
+int http_query_num(struct MHD_Connection *c, const char *name, double lo, double hi, double *out);
+/* Content-Length over cap (a missing or chunked one is checked while reading). */
+int http_declared_over(struct MHD_Connection *c, unsigned long long cap);
+
+/* ---- Job and batch handlers (jobs.c) ---------------------------------------------------- */
+/* Answers with the job id (status, cached as given), or suspends the connection until the
+ * job ends when wait_s > 0 (the daemon calls this again, with wait_s 0, on resuming). */
+enum MHD_Result http_answer_job(struct MHD_Connection *c, req *q, const char *id, int status,
+				int cached, double wait_s);
+enum MHD_Result http_submit(struct MHD_Connection *c, req *q);       /* POST jobs */
+enum MHD_Result http_list(struct MHD_Connection *c, req *q);         /* GET jobs */
+enum MHD_Result http_job_get(struct MHD_Connection *c, req *q);      /* GET jobs/{id} */
+enum MHD_Result http_cancel(struct MHD_Connection *c, req *q);       /* DELETE jobs/{id} */
+enum MHD_Result http_result(struct MHD_Connection *c, req *q);       /* GET jobs/{id}/result */
+enum MHD_Result http_batch_submit(struct MHD_Connection *c, req *q); /* POST batches */
+enum MHD_Result http_batch_get(struct MHD_Connection *c, req *q);    /* GET batches/{id} */
+enum MHD_Result http_batch_cancel(struct MHD_Connection *c, req *q); /* DELETE batches/{id} */
+
+/* ---- Access: API keys, roles, rates, CORS (access.c) ------------------------------------- */
+/* 0 when the request may go on; otherwise an answer was queued in *ret (401, 403, 429). */
+int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret);
+/* Sets q->origin to the request's Origin when cors_origins allows it. */
+void http_cors(struct MHD_Connection *c, req *q);
+/* The answer to OPTIONS: 204 with Allow, and the CORS preflight headers for an allowed origin. */
+enum MHD_Result http_preflight(struct MHD_Connection *c, req *q, const char *allow);
+/* /api/v1/keys (admin): list, create (the key is in this answer only), revoke. */
+enum MHD_Result http_keys_list(struct MHD_Connection *c, req *q);
+enum MHD_Result http_key_create(struct MHD_Connection *c, req *q);
+enum MHD_Result http_key_revoke(struct MHD_Connection *c, req *q);
+
+/* ---- Metrics (metrics.c) ------------------------------------------------------------------ */
+/* Counts a finished request: its status and its time from the first byte (s). Thread-safe. */
+void http_metrics_observe(srv_http *h, int status, double secs);
+/* GET /metrics: Prometheus text format 0.0.4. */
+enum MHD_Result http_metrics(struct MHD_Connection *c, req *q);
+
+/* ---- Uploads (uploads.c): streamed to DATA/uploads/tmp-*, hashed, renamed to the hash ---- */
+/* First call of POST /api/v1/uploads: media type, declared size, the temporary file. MHD_YES
+ * to read the body, or an error answer was queued. */
+enum MHD_Result http_upload_begin(struct MHD_Connection *c, req *q);
+/* Body bytes: to the temporary file while under the cap; 0, or -1 when nothing is kept
+ * (over the cap or a write error: the caller drains the rest). */
+int http_upload_body(req *q, const char *data, size_t n);
+/* Discards a partial or rejected upload (any time; idempotent). */
+void http_upload_discard(req *q);
+/* The handler: checks, inspects and stores the upload; 201 new, 200 already stored. */
+enum MHD_Result http_upload_finish(struct MHD_Connection *c, req *q);
+
+#endif
