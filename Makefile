@@ -39,9 +39,14 @@ deps:
 	@sh mk/deps.sh
 	@sh mk/deps-web.sh
 
+# Each layer's include path holds only itself and the layers below it (DESIGN 2), so an
+# include that climbs a layer does not compile; `make check-layering` checks every include.
+$(BUILD)/engine/%.o: LAYER_INC := -iquote engine
+$(BUILD)/api/%.o:    LAYER_INC := -iquote engine -iquote api
+$(BUILD)/server/%.o: LAYER_INC := -iquote engine -iquote api -iquote server
 $(BUILD)/%.o: %.c
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote server -MMD -MP -c $< -o $@
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) $(LAYER_INC) -MMD -MP -c $< -o $@
 
 $(BUILD)/libengine.a: $(ENGINE_OBJ)
 	@rm -f $@; ar rcs $@ $^
@@ -68,13 +73,9 @@ $(BUILD)/bench/%: bench/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
 
-# engine/ sees no HTTP, JSON or SQLite; api/ sees no HTTP or SQLite (DESIGN 2).
+# Every #include of every file against the layers (mk/layering.sh says what each may use).
 check-layering:
-	@if grep -nE '#include *[<"](microhttpd|jansson|sqlite3)' engine/*.[ch]; then \
-	  echo "layering: engine/ must not include microhttpd, jansson or sqlite3"; exit 1; fi
-	@if grep -nE '#include *[<"](microhttpd|sqlite3)' api/*.[ch]; then \
-	  echo "layering: api/ must not include microhttpd or sqlite3"; exit 1; fi
-	@echo "layering ok"
+	@sh mk/layering.sh
 
 test: deps
 	@$(MAKE) --no-print-directory all-tests

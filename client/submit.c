@@ -404,26 +404,17 @@ static int sub_fetch_results(const sub_server *sv, const char *out, int batch, c
 	return bad;
 }
 
-int main(int argc, char **argv)
-{
-	sub_server sv;
-	const char *file = NULL, *sweep = NULL, *out = "drilldyn-results";
-	const char *url = getenv("DRILLDYN_URL");
-	const char *key = getenv("DRILLDYN_KEY");
-	double timeout = 86400;
-	int all_results = 0, no_wait = 0, resume = 0;
-	int result = 3;
-	char *body = NULL;
-	size_t blen = 0;
-	json_t *req = NULL, *final = NULL;
-	json_error_t je;
-	sub_response r;
-	char id[64] = "", errbuf[700];
-	int batch = 0;
+/* The command line. */
+typedef struct {
+	const char *file, *sweep, *out, *url, *key;
+	double timeout;
+	int all_results, no_wait, resume;
+} sub_options;
 
-	memset(&r, 0, sizeof r);
-	memset(&sv, 0, sizeof sv);
-	signal(SIGPIPE, SIG_IGN);
+/* Parses argv into o (over its defaults). -1 to go on, or the exit status: 0 after --help,
+ * 2 for a usage error (said on stderr). */
+static int sub_args(int argc, char **argv, sub_options *o)
+{
 	for (int i = 1; i < argc; i++) {
 		const char *a = argv[i];
 		int more = i + 1 < argc;
@@ -431,137 +422,176 @@ int main(int argc, char **argv)
 			usage(stdout);
 			return 0;
 		} else if (strcmp(a, "--server") == 0 && more) {
-			url = argv[++i];
+			o->url = argv[++i];
 		} else if (strcmp(a, "--key") == 0 && more) {
-			key = argv[++i];
+			o->key = argv[++i];
 		} else if (strcmp(a, "--out") == 0 && more) {
-			out = argv[++i];
+			o->out = argv[++i];
 		} else if (strcmp(a, "--sweep") == 0 && more) {
-			sweep = argv[++i];
+			o->sweep = argv[++i];
 		} else if (strcmp(a, "--timeout") == 0 && more) {
 			char *end = NULL;
-			timeout = strtod(argv[++i], &end);
-			if (!end || *end || !(timeout > 0)) {
+			o->timeout = strtod(argv[++i], &end);
+			if (!end || *end || !(o->timeout > 0)) {
 				sub_msg("--timeout needs a number of seconds");
 				return 2;
 			}
 		} else if (strcmp(a, "--all-results") == 0) {
-			all_results = 1;
+			o->all_results = 1;
 		} else if (strcmp(a, "--no-wait") == 0) {
-			no_wait = 1;
+			o->no_wait = 1;
 		} else if (strcmp(a, "--resume") == 0) {
-			resume = 1;
-		} else if (a[0] == '-' || file) {
+			o->resume = 1;
+		} else if (a[0] == '-' || o->file) {
 			sub_msg("unexpected argument \"%s\" (try --help)", a);
 			return 2;
 		} else {
-			file = a;
+			o->file = a;
 		}
 	}
-	if (!file && !resume) {
+	if (!o->file && !o->resume) {
 		usage(stderr);
 		return 2;
 	}
-	if (sub_parse_url(&sv, url ? url : "http://127.0.0.1:8080") != 0) {
-		sub_msg("--server must look like http://HOST:PORT");
-		return 2;
-	}
-	if (key)
-		snprintf(sv.key, sizeof sv.key, "%s", key);
-	double deadline = sub_now() + timeout;
-	if (mkdir(out, 0755) != 0 && errno != EEXIST) {
-		sub_msg("cannot create %s: %s", out, strerror(errno));
-		return 2;
-	}
+	return -1;
+}
 
-	if (resume) {
-		char p[4200];
-		snprintf(p, sizeof p, "%s/submission.json", out);
-		json_t *s = json_load_file(p, 0, &je);
-		const char *sid = json_string_value(json_object_get(s, "id"));
-		if (!sid || strlen(sid) >= sizeof id) {
-			sub_msg("%s: no submission to resume", p);
-			json_decref(s);
-			return 2;
-		}
-		snprintf(id, sizeof id, "%s", sid);
-		batch = json_is_true(json_object_get(s, "batch"));
+/* --resume: the id and kind of the submission OUT/submission.json records. 0, or 2. */
+static int sub_resume(const char *out, char id[64], int *batch)
+{
+	char p[4200];
+	json_error_t je;
+	snprintf(p, sizeof p, "%s/submission.json", out);
+	json_t *s = json_load_file(p, 0, &je);
+	const char *sid = json_string_value(json_object_get(s, "id"));
+	if (!sid || strlen(sid) >= 64) {
+		sub_msg("%s: no submission to resume", p);
 		json_decref(s);
-		sub_msg("resuming %s %s", batch ? "batch" : "job", id);
-	} else {
-		body = sub_read_file(file, &blen);
-		if (!body) {
-			sub_msg("cannot read %s (or larger than %u bytes)", file, SUB_MAX_FILE);
-			return 2;
-		}
-		req = json_loadb(body, blen, 0, &je);
-		if (!json_is_object(req)) {
-			sub_msg("%s:%d: not a JSON object: %s", file, je.line, je.text);
+		return 2;
+	}
+	snprintf(id, 64, "%s", sid);
+	*batch = json_is_true(json_object_get(s, "batch"));
+	json_decref(s);
+	sub_msg("resuming %s %s", *batch ? "batch" : "job", id);
+	return 0;
+}
+
+/* Reads the request (and the --sweep table over it), submits it as a job or a batch, records
+ * it in OUT/submission.json and prints its id on stdout. 0 with id and *batch set, or the
+ * exit status: 2 unreadable or refused, 3 no answer. */
+static int sub_submit(const sub_server *sv, const sub_options *o, double deadline, char id[64],
+		      int *batch)
+{
+	int result = 3;
+	size_t blen = 0;
+	json_error_t je;
+	sub_response r;
+	char errbuf[700];
+	json_t *req = NULL;
+	char *body = sub_read_file(o->file, &blen);
+
+	memset(&r, 0, sizeof r);
+	if (!body) {
+		sub_msg("cannot read %s (or larger than %u bytes)", o->file, SUB_MAX_FILE);
+		return 2;
+	}
+	req = json_loadb(body, blen, 0, &je);
+	if (!json_is_object(req)) {
+		sub_msg("%s:%d: not a JSON object: %s", o->file, je.line, je.text);
+		result = 2;
+		goto out;
+	}
+	if (o->sweep) {
+		size_t sl = 0;
+		char *csv = sub_read_file(o->sweep, &sl);
+		if (!csv) {
+			sub_msg("cannot read %s", o->sweep);
 			result = 2;
 			goto out;
 		}
-		if (sweep) {
-			size_t sl = 0;
-			char *csv = sub_read_file(sweep, &sl);
-			if (!csv) {
-				sub_msg("cannot read %s", sweep);
-				result = 2;
-				goto out;
-			}
-			json_t *b = json_pack("{s:O, s:s%}", "base", req, "sweep_csv", csv, sl);
-			free(csv);
-			json_decref(req);
-			req = b;
-			free(body);
-			body = json_dumps(req, JSON_COMPACT);
-			blen = body ? strlen(body) : 0;
-		}
-		batch = json_object_get(req, "jobs") || json_object_get(req, "sweep_csv");
-		sub_http_retry(&sv, "POST", batch ? "/api/v1/batches" : "/api/v1/jobs", "application/json",
-			       body, blen, deadline, &r);
-		if (r.status != 200 && r.status != 201) {
-			if (r.status)
-				sub_msg("refused: %s", sub_error_text(&r, errbuf, sizeof errbuf));
-			else
-				sub_msg("gave up: the server did not answer");
-			result = r.status ? 2 : 3;
-			goto out;
-		}
-		json_t *o = json_loads(r.body, 0, &je);
-		const char *sid = json_string_value(json_object_get(o, "id"));
-		if (!sid || strlen(sid) >= sizeof id) {
-			sub_msg("the server's answer has no id");
-			json_decref(o);
-			goto out;
-		}
-		snprintf(id, sizeof id, "%s", sid);
-		json_decref(o);
-		json_t *s = json_pack("{s:s, s:b, s:s}", "id", id, "batch", batch, "server",
-				      url ? url : "http://127.0.0.1:8080");
-		char *st = s ? json_dumps(s, JSON_INDENT(1)) : NULL;
-		json_decref(s);
-		if (!st || sub_write_file(out, "submission.json", st, strlen(st)) != 0)
-			sub_msg("warning: cannot write %s/submission.json", out);
-		free(st);
-		printf("%s %s\n", batch ? "batch" : "job", id);
-		fflush(stdout);
-		free(r.body);
-		r.body = NULL;
-		if (no_wait) {
-			result = 0;
-			goto out;
-		}
+		json_t *b = json_pack("{s:O, s:s%}", "base", req, "sweep_csv", csv, sl);
+		free(csv);
+		json_decref(req);
+		req = b;
+		free(body);
+		body = json_dumps(req, JSON_COMPACT);
+		blen = body ? strlen(body) : 0;
 	}
+	*batch = json_object_get(req, "jobs") || json_object_get(req, "sweep_csv");
+	sub_http_retry(sv, "POST", *batch ? "/api/v1/batches" : "/api/v1/jobs", "application/json",
+		       body, blen, deadline, &r);
+	if (r.status != 200 && r.status != 201) {
+		if (r.status)
+			sub_msg("refused: %s", sub_error_text(&r, errbuf, sizeof errbuf));
+		else
+			sub_msg("gave up: the server did not answer");
+		result = r.status ? 2 : 3;
+		goto out;
+	}
+	json_t *a = json_loads(r.body, 0, &je);
+	const char *sid = json_string_value(json_object_get(a, "id"));
+	if (!sid || strlen(sid) >= 64) {
+		sub_msg("the server's answer has no id");
+		json_decref(a);
+		goto out;
+	}
+	snprintf(id, 64, "%s", sid);
+	json_decref(a);
+	json_t *s = json_pack("{s:s, s:b, s:s}", "id", id, "batch", *batch, "server",
+			      o->url ? o->url : "http://127.0.0.1:8080");
+	char *st = s ? json_dumps(s, JSON_INDENT(1)) : NULL;
+	json_decref(s);
+	if (!st || sub_write_file(o->out, "submission.json", st, strlen(st)) != 0)
+		sub_msg("warning: cannot write %s/submission.json", o->out);
+	free(st);
+	printf("%s %s\n", *batch ? "batch" : "job", id);
+	fflush(stdout);
+	result = 0;
+out:
+	json_decref(req);
+	free(r.body);
+	free(body);
+	return result;
+}
 
-	/* watch: ?wait holds a job's answer until it ends; batches are polled */
-	char path[256];
+/* Progress on stderr: a job's state, or a batch's counts. */
+static void sub_progress(const char *id, int batch, const json_t *now)
+{
+	const char *status = json_string_value(json_object_get(now, "status"));
+	double progress = json_number_value(json_object_get(now, "progress"));
+	if (!batch) {
+		fprintf(stderr, "%s %s %5.1f%%\n", id, status ? status : "?", 100 * progress);
+		return;
+	}
+	json_t *c = json_object_get(now, "counts");
+	fprintf(stderr, "%s %s %5.1f%% queued %lld running %lld done %lld failed %lld\n", id,
+		status ? status : "?", 100 * progress,
+		(long long)json_integer_value(json_object_get(c, "queued")),
+		(long long)json_integer_value(json_object_get(c, "running")),
+		(long long)json_integer_value(json_object_get(c, "succeeded")),
+		(long long)(json_integer_value(json_object_get(c, "failed")) +
+			    json_integer_value(json_object_get(c, "cancelled"))));
+}
+
+/* Watches the job or batch id until it ends (?wait holds a job's answer until it ends;
+ * batches are polled), with progress on stderr. 0 with *final its last state (new
+ * reference), or the exit status: 2 no such id, 3 no answer or --timeout passed. */
+static int sub_watch(const sub_server *sv, const char *id, int batch, double deadline,
+		     json_t **final)
+{
+	char path[256], errbuf[700];
 	double last_print = 0, poll = 0.5;
+	json_error_t je;
+	sub_response r;
+	int result = 3;
+
+	memset(&r, 0, sizeof r);
 	for (;;) {
 		if (batch)
 			snprintf(path, sizeof path, "/api/v1/batches/%s", id);
 		else
 			snprintf(path, sizeof path, "/api/v1/jobs/%s?wait=20", id);
-		sub_http_retry(&sv, "GET", path, NULL, NULL, 0, deadline, &r);
+		sub_http_retry(sv, "GET", path, NULL, NULL, 0, deadline, &r);
 		if (r.status != 200) {
 			if (r.status)
 				sub_msg("%s: %s", id, sub_error_text(&r, errbuf, sizeof errbuf));
@@ -570,29 +600,16 @@ int main(int argc, char **argv)
 			result = r.status == 404 ? 2 : 3;
 			goto out;
 		}
-		json_decref(final);
-		final = json_loads(r.body, 0, &je);
+		json_decref(*final);
+		*final = json_loads(r.body, 0, &je);
 		free(r.body);
 		r.body = NULL;
-		const char *status = json_string_value(json_object_get(final, "status"));
-		double progress = json_number_value(json_object_get(final, "progress"));
+		const char *status = json_string_value(json_object_get(*final, "status"));
 		int ended = status && (strcmp(status, "succeeded") == 0 || strcmp(status, "failed") == 0 ||
 				       strcmp(status, "cancelled") == 0);
 		if (ended || sub_now() - last_print >= 2) {
 			last_print = sub_now();
-			if (batch) {
-				json_t *c = json_object_get(final, "counts");
-				fprintf(stderr,
-					"%s %s %5.1f%% queued %lld running %lld done %lld failed %lld\n", id,
-					status ? status : "?", 100 * progress,
-					(long long)json_integer_value(json_object_get(c, "queued")),
-					(long long)json_integer_value(json_object_get(c, "running")),
-					(long long)json_integer_value(json_object_get(c, "succeeded")),
-					(long long)(json_integer_value(json_object_get(c, "failed")) +
-						    json_integer_value(json_object_get(c, "cancelled"))));
-			} else {
-				fprintf(stderr, "%s %s %5.1f%%\n", id, status ? status : "?", 100 * progress);
-			}
+			sub_progress(id, batch, *final);
 		}
 		if (ended)
 			break;
@@ -605,18 +622,52 @@ int main(int argc, char **argv)
 			poll = poll * 1.5 > 5 ? 5 : poll * 1.5;
 		}
 	}
-	int bad = sub_fetch_results(&sv, out, batch, id, final, all_results, deadline);
+	result = 0;
+out:
+	free(r.body);
+	return result;
+}
+
+int main(int argc, char **argv)
+{
+	sub_server sv;
+	sub_options o = {.out = "drilldyn-results", .url = getenv("DRILLDYN_URL"),
+			 .key = getenv("DRILLDYN_KEY"), .timeout = 86400};
+	json_t *final = NULL;
+	char id[64] = "";
+	int batch = 0;
+
+	memset(&sv, 0, sizeof sv);
+	signal(SIGPIPE, SIG_IGN);
+	int result = sub_args(argc, argv, &o);
+	if (result >= 0)
+		return result;
+	if (sub_parse_url(&sv, o.url ? o.url : "http://127.0.0.1:8080") != 0) {
+		sub_msg("--server must look like http://HOST:PORT");
+		return 2;
+	}
+	if (o.key)
+		snprintf(sv.key, sizeof sv.key, "%s", o.key);
+	double deadline = sub_now() + o.timeout;
+	if (mkdir(o.out, 0755) != 0 && errno != EEXIST) {
+		sub_msg("cannot create %s: %s", o.out, strerror(errno));
+		return 2;
+	}
+	result = o.resume ? sub_resume(o.out, id, &batch) : sub_submit(&sv, &o, deadline, id, &batch);
+	if (result != 0 || (o.no_wait && !o.resume))
+		goto out;
+	result = sub_watch(&sv, id, batch, deadline, &final);
+	if (result != 0)
+		goto out;
+	int bad = sub_fetch_results(&sv, o.out, batch, id, final, o.all_results, deadline);
 	if (!batch && bad) {
 		json_t *e = json_object_get(final, "error");
 		sub_msg("job %s %s: %s", id, json_string_value(json_object_get(final, "status")),
 			e ? json_string_value(json_object_get(e, "message")) : "no result");
 	}
-	printf("results in %s\n", out);
+	printf("results in %s\n", o.out);
 	result = bad ? 1 : 0;
 out:
 	json_decref(final);
-	json_decref(req);
-	free(r.body);
-	free(body);
 	return result;
 }
