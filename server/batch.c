@@ -450,33 +450,26 @@ static void batch_case_error(api_error *err, const batch_cases *bc, int i)
 	err->path[sizeof err->path - 1] = '\0';
 }
 
-int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t len, char id[40],
-		     int *n_cases, int *n_new, int *n_cached, api_error *err)
+/* Reads a batch body into bc (its cases, as requests with their sweep inputs): *root keeps
+ * the parsed body (caller frees), *label is borrowed from it. 0, or -1 with *err. */
+static int batch_read(const char *body, size_t len, json_t **root, const char **label,
+		      batch_cases *bc, api_error *err)
 {
 	int result = -1;
-	json_t *root = NULL;
 	json_error_t je;
-	batch_cases bc;
-	api_job_spec *specs = NULL;
-	store_batch_case *cases = NULL;
-	int nspec = 0;
-	const char *label = NULL;
 
-	memset(&bc, 0, sizeof bc);
-	id[0] = '\0';
-	*n_cases = *n_new = *n_cached = 0;
 	if (api_json_depth(body, len) > SRV_MAX_BATCH_DEPTH) {
 		srv_error(err, "limit_exceeded", NULL, "the batch nests deeper than %d levels",
 			  SRV_MAX_BATCH_DEPTH);
 		goto out;
 	}
-	root = json_loadb(body, len, JSON_REJECT_DUPLICATES, &je);
-	if (!root) {
+	*root = json_loadb(body, len, JSON_REJECT_DUPLICATES, &je);
+	if (!*root) {
 		srv_error(err, "invalid_json", NULL, "the batch is not valid JSON: %s (line %d, column %d)",
 			  je.text, je.line, je.column);
 		goto out;
 	}
-	if (!json_is_object(root)) {
+	if (!json_is_object(*root)) {
 		srv_error(err, "invalid_value", NULL,
 			  "a batch is a JSON object with \"jobs\", or "
 			  "\"base\" and \"sweep_csv\"");
@@ -484,7 +477,7 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 	}
 	const char *key;
 	json_t *v;
-	json_object_foreach(root, key, v)
+	json_object_foreach(*root, key, v)
 	{
 		if (strcmp(key, "jobs") != 0 && strcmp(key, "base") != 0 && strcmp(key, "sweep_csv") != 0 &&
 		    strcmp(key, "label") != 0) {
@@ -495,18 +488,18 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 			goto out;
 		}
 	}
-	json_t *jl = json_object_get(root, "label");
+	json_t *jl = json_object_get(*root, "label");
 	if (jl) {
 		if (!json_is_string(jl) || json_string_length(jl) > SRV_MAX_LABEL_CHARS) {
 			srv_error(err, "invalid_value", "label",
 				  "label must be a string of at most %d characters", SRV_MAX_LABEL_CHARS);
 			goto out;
 		}
-		label = json_string_value(jl);
+		*label = json_string_value(jl);
 	}
-	json_t *jobs = json_object_get(root, "jobs");
-	json_t *base = json_object_get(root, "base");
-	json_t *sweep = json_object_get(root, "sweep_csv");
+	json_t *jobs = json_object_get(*root, "jobs");
+	json_t *base = json_object_get(*root, "base");
+	json_t *sweep = json_object_get(*root, "sweep_csv");
 	if (jobs && (base || sweep)) {
 		srv_error(err, "invalid_value", NULL, "give either jobs or base with sweep_csv, not both");
 		goto out;
@@ -527,7 +520,7 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 		json_array_foreach(jobs, i, v)
 		{
 			json_incref(v);
-			if (batch_add(&bc, v, NULL, err) != 0)
+			if (batch_add(bc, v, NULL, err) != 0)
 				goto out;
 		}
 	} else if (base || sweep) {
@@ -541,37 +534,43 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 				  "sweep_csv must be a string of CSV text");
 			goto out;
 		}
-		if (batch_sweep(base, json_string_value(sweep), json_string_length(sweep), &bc, err) != 0)
+		if (batch_sweep(base, json_string_value(sweep), json_string_length(sweep), bc, err) != 0)
 			goto out;
 	} else {
 		srv_error(err, "missing_field", "jobs", "a batch needs jobs, or base and sweep_csv");
 		goto out;
 	}
 
-	specs = calloc((size_t)bc.n, sizeof *specs);
-	cases = calloc((size_t)bc.n, sizeof *cases);
-	if (!specs || !cases) {
-		srv_error(err, "out_of_memory", NULL, "out of memory");
-		goto out;
-	}
-	for (int i = 0; i < bc.n; i++) {
-		char *text = json_dumps(bc.reqs[i], JSON_COMPACT);
+	result = 0;
+out:
+	return result;
+}
+
+/* Validates every case of bc as a job (api/, the uploads it names, the cost cap) into
+ * specs[] (*nspec of them filled, the caller frees them) and the store's cases[], which
+ * borrow from specs and bc. 0, or -1 with *err naming the case. */
+static int batch_prepare(const srv_config *cfg, const batch_cases *bc, api_job_spec *specs,
+			 store_batch_case *cases, int *nspec, api_error *err)
+{
+	int result = -1;
+	for (int i = 0; i < bc->n; i++) {
+		char *text = json_dumps(bc->reqs[i], JSON_COMPACT);
 		if (!text) {
-			srv_error(err, "invalid_value", bc.columns ? "sweep_csv" : "jobs",
+			srv_error(err, "invalid_value", bc->columns ? "sweep_csv" : "jobs",
 				  "case %d cannot be serialised (is it an object?)", i + 1);
 			goto out;
 		}
 		int rc = api_job_prepare(text, strlen(text), &specs[i], err);
 		free(text);
 		if (rc != 0) {
-			batch_case_error(err, &bc, i);
+			batch_case_error(err, bc, i);
 			goto out;
 		}
-		nspec = i + 1;
+		*nspec = i + 1;
 		char uploads[SRV_MAX_FSPATH + 16];
 		snprintf(uploads, sizeof uploads, "%s/uploads", cfg->data_dir);
 		if (api_job_check_uploads(&specs[i], uploads, err) != 0) {
-			batch_case_error(err, &bc, i);
+			batch_case_error(err, bc, i);
 			goto out;
 		}
 		if (specs[i].cost > cfg->job_cost_max) {
@@ -579,15 +578,44 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 				  "the %s job would take about %.3g s, above this server's limit "
 				  "of %.3g s",
 				  specs[i].kind, specs[i].cost, cfg->job_cost_max);
-			batch_case_error(err, &bc, i);
+			batch_case_error(err, bc, i);
 			goto out;
 		}
 		cases[i].kind = specs[i].kind;
 		cases[i].cache_key = specs[i].cache_key;
 		cases[i].canonical = specs[i].canonical;
 		cases[i].label = specs[i].label;
-		cases[i].inputs = bc.inputs[i];
+		cases[i].inputs = bc->inputs[i];
 	}
+	result = 0;
+out:
+	return result;
+}
+
+int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t len, char id[40],
+		     int *n_cases, int *n_new, int *n_cached, api_error *err)
+{
+	int result = -1;
+	json_t *root = NULL;
+	batch_cases bc;
+	api_job_spec *specs = NULL;
+	store_batch_case *cases = NULL;
+	int nspec = 0;
+	const char *label = NULL;
+
+	memset(&bc, 0, sizeof bc);
+	id[0] = '\0';
+	*n_cases = *n_new = *n_cached = 0;
+	if (batch_read(body, len, &root, &label, &bc, err) != 0)
+		goto out;
+	specs = calloc((size_t)bc.n, sizeof *specs);
+	cases = calloc((size_t)bc.n, sizeof *cases);
+	if (!specs || !cases) {
+		srv_error(err, "out_of_memory", NULL, "out of memory");
+		goto out;
+	}
+	if (batch_prepare(cfg, &bc, specs, cases, &nspec, err) != 0)
+		goto out;
 	char *columns = bc.columns ? json_dumps(bc.columns, JSON_COMPACT) : NULL;
 	int rc =
 	    store_batch_submit(st, label, columns, cases, bc.n, cfg->batch_queue_max, id, n_new, n_cached);
@@ -686,29 +714,15 @@ static json_t *batch_item_headline(store *st, const store_batch_item *it)
 	return h;
 }
 
-int srv_batch_render(store *st, const char *id, int csv, char **out, api_error *err)
+/* The batch as JSON: its state from its items' and each item. New string, or NULL (out of
+ * memory). */
+static char *batch_json(const store_batch *b, const store_batch_item *items, int n,
+			json_t *columns)
 {
-	int result = -1;
-	store_batch b;
-	store_batch_item *items = NULL;
-	int n = 0;
 	long long counts[JOB_NSTATES] = {0};
 	double progress = 0;
 	json_error_t je;
-	json_t *columns = NULL, *o = NULL;
-	char *buf = NULL;
-	size_t blen = 0;
-	FILE *f = NULL;
-
-	*out = NULL;
-	int rc = store_batch_get(st, id, &b, &items, &n);
-	if (rc != STORE_OK) {
-		srv_store_error(err, rc, "batch");
-		if (rc == STORE_ENOTFOUND)
-			snprintf(err->message, sizeof err->message, "no batch %s", id);
-		return -1;
-	}
-	columns = b.columns ? json_loads(b.columns, 0, &je) : NULL;
+	json_t *o = NULL;
 	int ncol = json_is_array(columns) ? (int)json_array_size(columns) : 0;
 	int ncached = 0;
 	for (int i = 0; i < n; i++) {
@@ -717,56 +731,59 @@ int srv_batch_render(store *st, const char *id, int csv, char **out, api_error *
 		progress += items[i].state == JOB_SUCCEEDED ? 1.0 : items[i].progress;
 		ncached += items[i].cached;
 	}
-	if (!csv) {
-		char self[80], csvl[96];
-		snprintf(self, sizeof self, "/api/v1/batches/%s", b.id);
-		snprintf(csvl, sizeof csvl, "/api/v1/batches/%s?format=csv", b.id);
-		json_t *jobs = json_array();
-		for (int i = 0; jobs && i < n; i++) {
-			const store_batch_item *it = &items[i];
-			char jself[80];
-			snprintf(jself, sizeof jself, "/api/v1/jobs/%s", it->job_id);
-			json_t *j =
-			    json_pack("{s:i, s:s, s:s, s:s, s:f, s:b, s:s}", "index", it->index, "id",
-				      it->job_id, "kind", it->kind, "status", store_state_name(it->state),
-				      "progress", it->state == JOB_SUCCEEDED ? 1.0 : it->progress, "cached",
-				      it->cached, "self", jself);
-			if (!j)
-				continue;
-			if (it->inputs && ncol) {
-				json_t *in = json_loads(it->inputs, 0, &je), *m = json_object();
-				for (int c = 0; json_is_array(in) && m && c < ncol; c++)
-					json_object_set(m,
-							json_string_value(json_array_get(columns, (size_t)c)),
-							json_array_get(in, (size_t)c));
-				json_object_set_new(j, "inputs", m ? m : json_null());
-				json_decref(in);
-			}
-			if (it->error_code[0] && (it->state == JOB_FAILED || it->state == JOB_CANCELLED))
-				json_object_set_new(j, "error",
-						    json_pack("{s:s, s:s}", "code", it->error_code, "message",
-							      it->error_message ? it->error_message : ""));
-			json_array_append_new(jobs, j);
+	char self[80], csvl[96];
+	snprintf(self, sizeof self, "/api/v1/batches/%s", b->id);
+	snprintf(csvl, sizeof csvl, "/api/v1/batches/%s?format=csv", b->id);
+	json_t *jobs = json_array();
+	for (int i = 0; jobs && i < n; i++) {
+		const store_batch_item *it = &items[i];
+		char jself[80];
+		snprintf(jself, sizeof jself, "/api/v1/jobs/%s", it->job_id);
+		json_t *j =
+		    json_pack("{s:i, s:s, s:s, s:s, s:f, s:b, s:s}", "index", it->index, "id",
+			      it->job_id, "kind", it->kind, "status", store_state_name(it->state),
+			      "progress", it->state == JOB_SUCCEEDED ? 1.0 : it->progress, "cached",
+			      it->cached, "self", jself);
+		if (!j)
+			continue;
+		if (it->inputs && ncol) {
+			json_t *in = json_loads(it->inputs, 0, &je), *m = json_object();
+			for (int c = 0; json_is_array(in) && m && c < ncol; c++)
+				json_object_set(m,
+						json_string_value(json_array_get(columns, (size_t)c)),
+						json_array_get(in, (size_t)c));
+			json_object_set_new(j, "inputs", m ? m : json_null());
+			json_decref(in);
 		}
-		o = json_pack("{s:s, s:s, s:f, s:o, s:i, s:i, s:{s:I, s:I, s:I, s:I, s:I}, s:O?,"
-			      " s:o, s:{s:s, s:s}}",
-			      "id", b.id, "status", batch_status(counts, n), "progress",
-			      n ? progress / n : 1.0, "created_at", batch_time(b.created_ms), "total", n,
-			      "cached", ncached, "counts", "queued", (json_int_t)counts[JOB_QUEUED],
-			      "running", (json_int_t)counts[JOB_RUNNING], "succeeded",
-			      (json_int_t)counts[JOB_SUCCEEDED], "failed", (json_int_t)counts[JOB_FAILED],
-			      "cancelled", (json_int_t)counts[JOB_CANCELLED], "columns", columns, "jobs",
-			      jobs ? jobs : json_array(), "links", "self", self, "csv", csvl);
-		if (o && b.label)
-			json_object_set_new(o, "label", json_string(b.label));
-		*out = o ? json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(12)) : NULL;
-		if (!*out) {
-			srv_error(err, "out_of_memory", NULL, "out of memory");
-			goto out;
-		}
-		result = 0;
-		goto out;
+		if (it->error_code[0] && (it->state == JOB_FAILED || it->state == JOB_CANCELLED))
+			json_object_set_new(j, "error",
+					    json_pack("{s:s, s:s}", "code", it->error_code, "message",
+						      it->error_message ? it->error_message : ""));
+		json_array_append_new(jobs, j);
 	}
+	o = json_pack("{s:s, s:s, s:f, s:o, s:i, s:i, s:{s:I, s:I, s:I, s:I, s:I}, s:O?,"
+		      " s:o, s:{s:s, s:s}}",
+		      "id", b->id, "status", batch_status(counts, n), "progress",
+		      n ? progress / n : 1.0, "created_at", batch_time(b->created_ms), "total", n,
+		      "cached", ncached, "counts", "queued", (json_int_t)counts[JOB_QUEUED],
+		      "running", (json_int_t)counts[JOB_RUNNING], "succeeded",
+		      (json_int_t)counts[JOB_SUCCEEDED], "failed", (json_int_t)counts[JOB_FAILED],
+		      "cancelled", (json_int_t)counts[JOB_CANCELLED], "columns", columns, "jobs",
+		      jobs ? jobs : json_array(), "links", "self", self, "csv", csvl);
+	if (o && b->label)
+		json_object_set_new(o, "label", json_string(b->label));
+	char *text = o ? json_dumps(o, JSON_COMPACT | JSON_REAL_PRECISION(12)) : NULL;
+	json_decref(o);
+	return text;
+}
+
+/* The batch's summary table as CSV. New string, or NULL (out of memory). */
+static char *batch_csv(store *st, const store_batch_item *items, int n, json_t *columns)
+{
+	json_error_t je;
+	char *buf = NULL;
+	size_t blen = 0;
+	int ncol = json_is_array(columns) ? (int)json_array_size(columns) : 0;
 
 	/* CSV: index, job_id, kind, status, cached, the sweep columns, the headline columns of
 	 * the kinds present (table order, each once), error */
@@ -781,11 +798,9 @@ int srv_batch_render(store *st, const char *id, int csv, char **out, api_error *
 		if (present && !dup)
 			hcols[nh++] = srv_headlines[k].column;
 	}
-	f = open_memstream(&buf, &blen);
-	if (!f) {
-		srv_error(err, "out_of_memory", NULL, "out of memory");
-		goto out;
-	}
+	FILE *f = open_memstream(&buf, &blen);
+	if (!f)
+		return NULL;
 	fputs("index,job_id,kind,status,cached", f);
 	for (int c = 0; c < ncol; c++)
 		csv_cell(f, json_string_value(json_array_get(columns, (size_t)c)), 0);
@@ -813,20 +828,32 @@ int srv_batch_render(store *st, const char *id, int csv, char **out, api_error *
 		fputc('\n', f);
 	}
 	if (fclose(f) != 0) {
-		f = NULL;
-		srv_error(err, "out_of_memory", NULL, "out of memory");
-		goto out;
+		free(buf);
+		return NULL;
 	}
-	f = NULL;
-	*out = buf;
-	buf = NULL;
-	result = 0;
-out:
-	if (f)
-		fclose(f);
-	free(buf);
-	json_decref(o);
+	return buf;
+}
+
+int srv_batch_render(store *st, const char *id, int csv, char **out, api_error *err)
+{
+	store_batch b;
+	store_batch_item *items = NULL;
+	int n = 0;
+	json_error_t je;
+
+	*out = NULL;
+	int rc = store_batch_get(st, id, &b, &items, &n);
+	if (rc != STORE_OK) {
+		srv_store_error(err, rc, "batch");
+		if (rc == STORE_ENOTFOUND)
+			snprintf(err->message, sizeof err->message, "no batch %s", id);
+		return -1;
+	}
+	json_t *columns = b.columns ? json_loads(b.columns, 0, &je) : NULL;
+	*out = csv ? batch_csv(st, items, n, columns) : batch_json(&b, items, n, columns);
+	if (!*out)
+		srv_error(err, "out_of_memory", NULL, "out of memory");
 	json_decref(columns);
 	store_batch_free(&b, items, n);
-	return result;
+	return *out ? 0 : -1;
 }
