@@ -129,16 +129,23 @@ int http_valid_id(const char *s, size_t n)
 	return 1;
 }
 
-/* application/json (any parameters) or no Content-Type at all. */
-static int http_json_type(struct MHD_Connection *c)
+const char *http_media_type(struct MHD_Connection *c, size_t *n)
 {
 	const char *ct = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Type");
 	if (!ct)
-		return 1;
+		return NULL;
 	while (*ct == ' ')
 		ct++;
-	size_t n = strcspn(ct, "; ");
-	return n == 16 && strncasecmp(ct, "application/json", 16) == 0;
+	*n = strcspn(ct, "; ");
+	return ct;
+}
+
+/* application/json (any parameters) or no Content-Type at all. */
+static int http_json_type(struct MHD_Connection *c)
+{
+	size_t n = 0;
+	const char *ct = http_media_type(c, &n);
+	return !ct || (n == 16 && strncasecmp(ct, "application/json", 16) == 0);
 }
 
 int http_declared_over(struct MHD_Connection *c, unsigned long long cap)

@@ -137,6 +137,9 @@ json_t *http_time(long long ms);
 int http_valid_id(const char *s, size_t n);
 /* A query number in [lo, hi]; 0 when absent, 1 when set, -1 when malformed. */
 int http_query_num(struct MHD_Connection *c, const char *name, double lo, double hi, double *out);
+/* The request's media type: Content-Type without its parameters (not NUL-terminated, its
+ * length in *n), borrowed from MHD; NULL when the request has none. */
+const char *http_media_type(struct MHD_Connection *c, size_t *n);
 /* Content-Length over cap (a missing or chunked one is checked while reading). */
 int http_declared_over(struct MHD_Connection *c, unsigned long long cap);
 

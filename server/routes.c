@@ -84,6 +84,8 @@ static int http_pattern_match(const char *pattern, const char *path, char id[40]
 int http_method_ok(const char *methods, const char *method)
 {
 	size_t n = strlen(method);
+	if (n == 0)
+		return 0; /* strstr would find "" everywhere */
 	for (const char *p = methods; (p = strstr(p, method)) != NULL; p += n)
 		if ((p == methods || p[-1] == ' ') && (p[n] == ',' || p[n] == '\0'))
 			return 1;

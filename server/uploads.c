@@ -18,12 +18,10 @@ static int http_upload_type(struct MHD_Connection *c)
 {
 	static const char *const ok[] = {"text/csv", "text/plain", "application/octet-stream",
 					 "application/vnd.las", "application/x-las", "text/x-las"};
-	const char *ct = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Content-Type");
+	size_t n = 0;
+	const char *ct = http_media_type(c, &n);
 	if (!ct)
 		return 1;
-	while (*ct == ' ')
-		ct++;
-	size_t n = strcspn(ct, "; ");
 	for (size_t i = 0; i < sizeof ok / sizeof ok[0]; i++)
 		if (strlen(ok[i]) == n && strncasecmp(ct, ok[i], n) == 0)
 			return 1;
