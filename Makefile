@@ -32,8 +32,43 @@ ENGINE_TESTS := $(patsubst tests/engine/%.c,$(BUILD)/tests/engine/%,$(wildcard t
 API_TESTS    := $(patsubst tests/api/%.c,$(BUILD)/tests/api/%,$(wildcard tests/api/test_*.c))
 BENCHES      := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
-.PHONY: all deps run test check-layering bench clean format fuzz
-all: $(BUILD)/drilldyn $(BUILD)/drilldyn-submit
+VENDOR := static/vendor/uPlot.iife.min.js static/vendor/uPlot.min.css
+.PHONY: all deps run test check-layering bench clean format fuzz install
+all: $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(VENDOR)
+
+# The dashboard's charting library: the pinned uPlot of package-lock.json, copied into
+# static/vendor/ where the server serves it (server/static.c). A plain `make` makes them,
+# running `npm ci` only when node_modules lacks them (`make deps` installs npm itself).
+static/vendor/%: node_modules/uplot/dist/%
+	@mkdir -p static/vendor
+	cp $< $@
+node_modules/uplot/dist/%: | node_modules/uplot/package.json ;
+.PRECIOUS: node_modules/uplot/dist/%
+node_modules/uplot/package.json:
+	@command -v npm >/dev/null 2>&1 || { echo "make: npm is missing: run 'make deps' (Debian: apt-get install npm)"; exit 1; }
+	npm ci --no-audit --no-fund --ignore-scripts --prefer-offline --loglevel=error
+
+# make install [PREFIX=/usr/local] [DESTDIR=]: binaries in PREFIX/bin, the dashboard with
+# its vendored uPlot in PREFIX/share/drilldyn/static (the server looks there next to its
+# binary, server/main.c), the README in PREFIX/share/doc/drilldyn, the systemd units in
+# SYSTEMDDIR and the configuration in SYSCONFDIR/drilldyn (never over an edited one), all
+# with PREFIX written into the paths they name.
+PREFIX     ?= /usr/local
+SYSCONFDIR ?= /etc
+SYSTEMDDIR ?= /etc/systemd/system
+STATIC_FILES := static/index.html static/app.js static/style.css
+UNITS := deploy/drilldyn.service deploy/drilldyn-backup.service deploy/drilldyn-backup.timer
+install: all
+	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/drilldyn/static/vendor \
+	  $(DESTDIR)$(PREFIX)/share/doc/drilldyn $(DESTDIR)$(SYSTEMDDIR) $(DESTDIR)$(SYSCONFDIR)/drilldyn
+	install -m 755 $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(DESTDIR)$(PREFIX)/bin/
+	install -m 644 $(STATIC_FILES) $(DESTDIR)$(PREFIX)/share/drilldyn/static/
+	install -m 644 $(VENDOR) $(DESTDIR)$(PREFIX)/share/drilldyn/static/vendor/
+	install -m 644 README.md deploy/drilldyn.conf.example deploy/nginx.conf.example $(DESTDIR)$(PREFIX)/share/doc/drilldyn/
+	for u in $(UNITS); do sed -e 's|/usr/local|$(PREFIX)|g' -e 's|/etc/drilldyn|$(SYSCONFDIR)/drilldyn|g' $$u \
+	  >$(DESTDIR)$(SYSTEMDDIR)/$$(basename $$u) && chmod 644 $(DESTDIR)$(SYSTEMDDIR)/$$(basename $$u) || exit 1; done
+	@c=$(DESTDIR)$(SYSCONFDIR)/drilldyn/drilldyn.conf; if [ -e $$c ]; then echo "install: keeping $$c"; else \
+	  sed 's|^static = .*|static = $(PREFIX)/share/drilldyn/static|' deploy/drilldyn.conf.example >$$c && chmod 644 $$c; fi
 
 deps:
 	@sh mk/deps.sh
@@ -61,9 +96,11 @@ $(BUILD)/drilldyn-submit: client/submit.c
 $(BUILD)/tests/engine/%: tests/engine/%.c $(BUILD)/libengine.a tests/check.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote tests -o $@ $< $(BUILD)/libengine.a $(LDFLAGS) $(ENGINE_LIBS)
+# the thesis cases (tests/cases) by absolute path, so a test finds them from any directory
+TEST_CASES_DEF = -DDRILLDYN_TEST_CASES='"$(abspath tests/cases)"'
 $(BUILD)/tests/api/%: tests/api/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a tests/check.h
 	@mkdir -p $(dir $@)
-	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) $(TEST_CASES_DEF) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
 $(BUILD)/bench/%: bench/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
@@ -80,7 +117,7 @@ test: deps
 	@$(MAKE) --no-print-directory all-tests
 	@SANITIZE="$(SANITIZE)" sh tests/run.sh $(BUILD)
 
-all-tests: check-layering $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(ENGINE_TESTS) $(API_TESTS)
+all-tests: check-layering all $(ENGINE_TESTS) $(API_TESTS)
 
 run: deps
 	@$(MAKE) --no-print-directory all

@@ -973,8 +973,9 @@ static enum MHD_Result http_health(struct MHD_Connection *c, req *q)
 		srv_store_error(&err, rc, "health");
 		return http_error(c, q, &err, NULL);
 	}
-	json_t *o = json_pack("{s:s, s:s, s:{s:I, s:I, s:I, s:I, s:I, s:i, s:i, s:i}}", "status",
-			      q->h->draining ? "draining" : "ok", "version", api_version(), "queue",
+	json_t *o = json_pack("{s:s, s:s, s:s, s:{s:I, s:I, s:I, s:I, s:I, s:i, s:i, s:i}}",
+			      "status", q->h->draining ? "draining" : "ok", "version", api_version(),
+			      "static", srv_static_complete() ? "ok" : "incomplete", "queue",
 			      "queued", (json_int_t)n[JOB_QUEUED], "running",
 			      (json_int_t)n[JOB_RUNNING], "succeeded", (json_int_t)n[JOB_SUCCEEDED],
 			      "failed", (json_int_t)n[JOB_FAILED], "cancelled",
@@ -1101,10 +1102,38 @@ static enum MHD_Result http_static(struct MHD_Connection *c, req *q)
 			 NULL);
 }
 
+/* A POST that carries no bytes (or only white space, for JSON): most often curl -d @FILE or
+ * --data-binary @FILE with a FILE curl cannot read, which curl only warns about before it
+ * sends an empty body. */
+static int http_body_empty(const req *q)
+{
+	if (q->route == R_UPLOADS)
+		return !q->too_large && !q->up_error && q->up_size == 0;
+	if (!http_json_cap(q) || q->too_large)
+		return 0;
+	for (size_t i = 0; i < q->len; i++)
+		if (!strchr(" \t\r\n", q->body[i]))
+			return 0;
+	return 1;
+}
+
 static enum MHD_Result http_dispatch(struct MHD_Connection *c, req *q)
 {
 	int del = strcmp(q->method, "DELETE") == 0;
 	int post = strcmp(q->method, "POST") == 0;
+	if (post && http_body_empty(q)) {
+		if (q->route == R_UPLOADS)
+			http_upload_discard(q);
+		return http_fail(c, q, "empty_body", NULL,
+				 q->route == R_UPLOADS
+					 ? "the upload has no body: send the log file's bytes. curl -d @FILE "
+					   "or --data-binary @FILE sends an empty body when FILE cannot be "
+					   "read: check the file name and the folder curl runs in"
+					 : "the request has no body: send the JSON request. curl -d @FILE "
+					   "sends an empty body when FILE cannot be read, and -d @- when "
+					   "nothing comes through the pipe: check the file name, the folder "
+					   "curl runs in and the command before the pipe");
+	}
 	switch (q->route) {
 	case R_JOBS: return post ? http_submit(c, q) : http_list(c, q);
 	case R_JOB: {

@@ -49,10 +49,11 @@ static int main_file_exists(const char *dir, const char *name)
 	return stat(path, &sb) == 0;
 }
 
-/* The dashboard: --static/config, else ./static, else <binary>/../static. */
+/* The dashboard: the config's static, else ./static, else <binary>/../share/drilldyn/static
+ * (make install's layout), else <binary>/../static. */
 static void main_static_dir(srv_config *cfg)
 {
-	char exe[SRV_MAX_FSPATH];
+	char exe[SRV_MAX_FSPATH], share[SRV_MAX_FSPATH + 32];
 	if (cfg->static_dir[0])
 		return;
 	if (main_file_exists("static", "index.html")) {
@@ -62,7 +63,15 @@ static void main_static_dir(srv_config *cfg)
 	ssize_t n = readlink("/proc/self/exe", exe, sizeof exe - 1);
 	if (n > 0) {
 		exe[n] = '\0';
-		snprintf(cfg->static_dir, sizeof cfg->static_dir, "%s/../static", dirname(exe));
+		char *bindir = dirname(exe);
+		snprintf(share, sizeof share, "%s/../share/drilldyn/static", bindir);
+		if (!main_file_exists(share, "index.html"))
+			snprintf(share, sizeof share, "%s/../static", bindir);
+		size_t len = strlen(share);
+		if (len >= sizeof cfg->static_dir)
+			len = 0; /* too long a path: no dashboard rather than a truncated one */
+		memcpy(cfg->static_dir, share, len);
+		cfg->static_dir[len] = '\0';
 	} else {
 		snprintf(cfg->static_dir, sizeof cfg->static_dir, "%s", "static");
 	}

@@ -148,8 +148,11 @@ typedef struct {
 	size_t len;
 } srv_static_file;
 /* Loads the fixed list of dashboard files from dir. Missing files are logged and served
- * as 404. */
+ * as 404; if any is missing, one warning line says the dashboard is incomplete. */
 void srv_static_load(const char *dir);
+/* 1 when every dashboard file (pages and the vendored chart library) was loaded, else 0:
+ * /api/v1/health reports it as "static": "ok" | "incomplete". */
+int srv_static_complete(void);
 /* The file for an exact URL path, or NULL: nothing outside the compiled-in list. */
 const srv_static_file *srv_static_find(const char *url);
 

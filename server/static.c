@@ -42,8 +42,11 @@ out:
 	return result;
 }
 
+static int srv_static_missing = SRV_NSTATIC; /* files not loaded by the last srv_static_load */
+
 void srv_static_load(const char *dir)
 {
+	srv_static_missing = 0;
 	for (int i = 0; i < SRV_NSTATIC; i++) {
 		srv_static_file *f = &srv_static_files[i];
 		char path[SRV_MAX_FSPATH + 64];
@@ -51,9 +54,23 @@ void srv_static_load(const char *dir)
 		free(f->data);
 		f->data = NULL;
 		f->len = 0;
-		if (static_read(path, &f->data, &f->len) != 0)
+		if (static_read(path, &f->data, &f->len) != 0) {
 			srv_log("server", "static=missing file=\"%s\"", path);
+			srv_static_missing++;
+		}
 	}
+	if (srv_static_missing)
+		srv_log("server",
+			"level=warning static=incomplete dir=\"%s\" missing=%d msg=\"the dashboard "
+			"cannot draw its charts: run make (it copies the pinned uPlot into "
+			"static/vendor/) or make install, or set static = DIR in the config "
+			"file\"",
+			dir, srv_static_missing);
+}
+
+int srv_static_complete(void)
+{
+	return srv_static_missing == 0;
 }
 
 const srv_static_file *srv_static_find(const char *url)

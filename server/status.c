@@ -13,6 +13,7 @@ static const struct {
 } srv_status_table[] = {
 	/* request syntax */
 	{"invalid_json", 400, -1},
+	{"empty_body", 400, -1},
 	{"bad_request", 400, -1},
 	/* invalid values (api/ validation; engine limits surface as these) */
 	{"unknown_field", 422, -1},

@@ -3,7 +3,8 @@
 # "not ok - name: why"). Ends with the line "N passed, N failed"; exits 1 on any failure.
 BUILD=${1:-build}
 export DRILLDYN_BIN="$BUILD/drilldyn"
-export DRILLDYN_CASES="${DRILLDYN_CASES:-$(cd "$(dirname "$0")/../.." && pwd)/shared/cases}"
+# the thesis cases are the project's own fixtures (tests/cases); DRILLDYN_CASES=DIR overrides
+export DRILLDYN_CASES="${DRILLDYN_CASES:-$(cd "$(dirname "$0")/.." && pwd)/tests/cases}"
 if [ -n "${SANITIZE:-}" ]; then
   # Sanitizer builds: waits on the server stretch (tests/http/drilldyn_http.py), and a
   # deliberate SIGSEGV in a worker stays a signal (as in production) instead of becoming an

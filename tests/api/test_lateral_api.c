@@ -96,7 +96,7 @@ static json_t *load_case(const char *file)
 {
 	const char *cd = getenv("DRILLDYN_CASES");
 	char path[1024];
-	snprintf(path, sizeof path, "%s/%s", cd ? cd : "../shared/cases", file);
+	snprintf(path, sizeof path, "%s/%s", cd ? cd : DRILLDYN_TEST_CASES, file);
 	json_t *c = json_load_file(path, 0, NULL);
 	CHECK(c != NULL, "case %s loads (set DRILLDYN_CASES)", path);
 	return c;

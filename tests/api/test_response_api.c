@@ -1,7 +1,7 @@
 /* tests/api/test_response_api.c: the kinds response.frequency, response.time, shock_absorber and
  * identify.surface through the api (api_job_prepare, api_job_run, api_result_csv): the binding
  * result fields of DESIGN 5.4 checked against closed forms and an independent fine-mesh FEM,
- * the shock-sub case of sec. 3.2.7 (shared/cases/shock-subs-section-3-2-7.json), and every bad
+ * the shock-sub case of sec. 3.2.7 (tests/cases/shock-subs-section-3-2-7.json), and every bad
  * input answered with its HTTP status, machine code and the path of the offending field. */
 #include <complex.h>
 #include <errno.h>
@@ -18,7 +18,7 @@
 
 #define IN 0.0254
 
-/* The Table 3.1 string on the Fig. 3.1 hook (shared/cases/axial-string-table-3-1.json), with
+/* The Table 3.1 string on the Fig. 3.1 hook (tests/cases/axial-string-table-3-1.json), with
  * the distributed damping of sec. 3.2.6 and a surface sensor at 10 m (Fig. 3.1b). */
 #define T31_SECTIONS                                                                                         \
 	"\"sections\":["                                                                                     \
@@ -305,7 +305,7 @@ static void time_tests(void)
 		     body);
 }
 
-/* ---- shock_absorber: shared/cases/shock-subs-section-3-2-7.json through the api ----------- */
+/* ---- shock_absorber: tests/cases/shock-subs-section-3-2-7.json through the api ----------- */
 static void shock_tests(void)
 {
 	char body[8192];

@@ -261,13 +261,13 @@ int main(void)
 		json_decref(doc);
 	}
 
-	/* the thesis cases' requests (shared/cases) are accepted */
+	/* the thesis cases' requests (tests/cases) are accepted */
 	{
 		const char *cd = getenv("DRILLDYN_CASES");
 		const char *files[] = {"axial-string-table-3-1.json", "torsional-string-table-3-1.json"};
 		for (int i = 0; i < 2; i++) {
 			char path[1024];
-			snprintf(path, sizeof path, "%s/%s", cd ? cd : "../shared/cases", files[i]);
+			snprintf(path, sizeof path, "%s/%s", cd ? cd : DRILLDYN_TEST_CASES, files[i]);
 			json_t *c = json_load_file(path, 0, NULL);
 			char *body = c ? json_dumps(json_object_get(c, "request"), JSON_COMPACT) : NULL;
 			api_job_spec spec;

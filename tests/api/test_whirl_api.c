@@ -1,6 +1,6 @@
 /* tests/api/test_whirl_api.c: the whirl kinds (whirl.kinematics, whirl.lumped, whirl.fem)
  * through api/api.h: requests prepared, run and tabulated as the server does; the thesis'
- * lumped case (shared/cases/whirl-lumped-chapter-5.json) through the API; the binding result
+ * lumped case (tests/cases/whirl-lumped-chapter-5.json) through the API; the binding result
  * fields of DESIGN 5.4; and bad input refused with a 422, a machine code and the path of the
  * field at api_job_prepare, before anything runs. */
 #include <jansson.h>
@@ -97,7 +97,7 @@ static void lumped_case(void)
 {
 	const char *dir = getenv("DRILLDYN_CASES");
 	char path[1024];
-	snprintf(path, sizeof path, "%s/whirl-lumped-chapter-5.json", dir ? dir : "../shared/cases");
+	snprintf(path, sizeof path, "%s/whirl-lumped-chapter-5.json", dir ? dir : DRILLDYN_TEST_CASES);
 	json_error_t je;
 	json_t *cf = json_load_file(path, 0, &je);
 	CHECK(cf != NULL, "case file %s loads (%s)", path, cf ? "ok" : je.text);

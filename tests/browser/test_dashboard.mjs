@@ -146,7 +146,7 @@ async function main() {
     await page.waitForFunction(() => document.querySelectorAll("#modes-table tbody tr").length >= 7, null, { timeout: 30000 });
     const f = await page.$$eval("#modes-table td.freq", (tds) => tds.map((t) => Number(t.textContent)));
     // Table 3.2, IDSM column; mode 5 is printed 17.446 where the exact value is 17.466
-    // (transposed digits, see shared/cases/axial-string-table-3-1.json). The page shows 3
+    // (transposed digits, see tests/cases/axial-string-table-3-1.json). The page shows 3
     // decimals like the thesis: 1e-3 relative covers the printed rounding.
     const table32 = [1.194, 3.615, 7.293, 12.843, 17.466, 22.394, 26.701];
     check(f.length === 7 && table32.every((v, i) => close(f[i], v, 1e-3)), "modal.axial on the form-built string shows Table 3.2 frequencies", f.join(" "));

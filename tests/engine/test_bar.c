@@ -214,7 +214,7 @@ static void test_thesis_tables(void)
 	m.top.torsional = (eng_end1){.mass = 2000, .stiffness = 400, .damping = 8000};
 
 	/* Table 3.2, IDSM column; mode 5 is printed 17.446 but the exact value is 17.466
-	 * (transposed digits, see shared/cases/axial-string-table-3-1.json). 0.1 % is the
+	 * (transposed digits, see tests/cases/axial-string-table-3-1.json). 0.1 % is the
 	 * issue's tolerance; the printed values have 4-5 digits. */
 	const double t32[7] = {1.194, 3.615, 7.293, 12.843, 17.466, 22.394, 26.701};
 	eng_modal_result *r = modal(&m, ENG_FIELD_AXIAL, 7, 30);

@@ -224,7 +224,7 @@ static void test_elements(void)
 	test_long_element();
 }
 
-/* ---- The BHA of Table 4.1 / Fig. 4.8 (shared/cases/lateral-bha-table-4-1.json) --------- */
+/* ---- The BHA of Table 4.1 / Fig. 4.8 (tests/cases/lateral-bha-table-4-1.json) --------- */
 static const double bha_len[5] = {3.81, 19.812, 10.67, 10.67, 6.238};
 static const double bha_od[5] = {0.17145, 0.17145, 0.17145, 0.2032, 0.2032};
 static const double bha_id = 0.142876;

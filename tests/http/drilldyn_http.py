@@ -19,7 +19,7 @@ BIN = os.environ.get("DRILLDYN_BIN", "build/drilldyn")
 # every wait on the server's progress is stretched by it (never the limits under test).
 SLOW = max(1.0, float(os.environ.get("DRILLDYN_TEST_SLOW", "1")))
 
-# The workhorse job: the modal.axial request of shared/cases/axial-string-table-3-1.json
+# The workhorse job: the modal.axial request of tests/cases/axial-string-table-3-1.json
 # (thesis Table 3.1 string on the Fig. 3.1 hook), copied here so the tests carry it.
 AXIAL = {
     "kind": "modal.axial",

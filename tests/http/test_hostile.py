@@ -106,7 +106,8 @@ cases = [
     ("a lone surrogate escape", job_with(lambda r: sec(r, name="XX")).replace(b'"XX"', b'"\\ud800"'), (400, 422), None),
     ("a NUL escape in a string", job_with(lambda r: sec(r, name="XX")).replace(b'"XX"', b'"a\\u0000b"'), (400, 422), None),
     ("duplicate keys", b'{"kind":"modal.axial","kind":"modal.axial","model":{},"params":{}}', (400,), "invalid_json"),
-    ("an empty body", b"", (400,), "invalid_json"),
+    ("an empty body", b"", (400,), "empty_body"),
+    ("a body of white space only", b" \n\t\n", (400,), "empty_body"),
     ("the body null", b"null", (400, 422), None),
     ("an array body", b"[1,2,3]", (400, 422), None),
     ("a number body", b"12345", (400, 422), None),
@@ -139,7 +140,7 @@ for name, body, statuses in (
     st, b = post_body(json.dumps(body).encode(), "/api/v1/batches")
     expect("POST a batch with " + name, st, b, statuses)
 for name, body, ctype, statuses in (
-        ("an empty log", b"", "text/csv", (422,)),
+        ("an empty log", b"", "text/csv", (400,)),
         ("binary garbage", bytes(range(256)) * 64, "application/octet-stream", (422,)),
         ("a CSV with a NaN and 1e999", b"t,x\n0,nan\n1,1e999\n", "text/csv", (422,)),
         ("a 2 MB line without a newline", b"t," + b"x" * 2000000, "text/csv", (422,)),

@@ -85,7 +85,9 @@ st, bad, _ = post("~A\n1 2\n", "text/plain")
 check("a malformed LAS is 422 invalid_log naming a line", st == 422 and is_error(bad, "invalid_log")
       and "line " in bad["error"]["message"], (st, bad))
 st, bad, _ = post("")
-check("an empty upload is 422", st == 422 and is_error(bad), (st, bad))
+check("an empty upload is 400 empty_body", st == 400 and is_error(bad, "empty_body"), (st, bad))
+check("its message names the curl -d @FILE mistake",
+      "@FILE" in (bad or {}).get("error", {}).get("message", ""), bad)
 check("rejected uploads leave no file behind", stray() == [] and len(os.listdir(uploads)) == 3, os.listdir(uploads))
 
 # ---- the cap -------------------------------------------------------------------------------
