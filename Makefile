@@ -33,7 +33,7 @@ API_TESTS    := $(patsubst tests/api/%.c,$(BUILD)/tests/api/%,$(wildcard tests/a
 BENCHES      := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
 VENDOR := static/vendor/uPlot.iife.min.js static/vendor/uPlot.min.css
-.PHONY: all deps run test check-layering bench clean format fuzz install
+.PHONY: all deps run test check-layering bench clean format fuzz install test-programs
 all: $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(VENDOR)
 
 # The dashboard's charting library: the pinned uPlot of package-lock.json, copied into
@@ -118,6 +118,8 @@ test: deps
 	@SANITIZE="$(SANITIZE)" sh tests/run.sh $(BUILD)
 
 all-tests: check-layering all $(ENGINE_TESTS) $(API_TESTS)
+# the engine and api test programs alone (tests/http/test_clean_clone.py builds them in a copy)
+test-programs: $(ENGINE_TESTS) $(API_TESTS)
 
 run: deps
 	@$(MAKE) --no-print-directory all

@@ -1361,6 +1361,16 @@ async function loadHealth() {
     const q = r.body.queue || {};
     h.textContent = r.body.status + " · " + r.body.version + " · " + (q.queued || 0) + " queued, " + (q.running || 0) + " running";
   } else h.textContent = "server: " + errorText(r);
+  if (r.status === 200 && r.body.static === "incomplete") staticBanner("the server's dashboard files are incomplete");
+}
+
+// A dashboard without its chart library must say so rather than draw empty charts.
+function staticBanner(why) {
+  const b = $("static-banner");
+  if (!b || !b.hidden) return;
+  b.textContent = "Charts are unavailable: " + why + " (the uPlot files of static/vendor/ are missing). " +
+    "Build with `make` or install with `make install`, then restart drilldyn.";
+  b.hidden = false;
 }
 
 document.addEventListener("DOMContentLoaded", () => {
@@ -1399,6 +1409,7 @@ document.addEventListener("DOMContentLoaded", () => {
   $("hist-kind").addEventListener("change", () => loadHistory());
   $("hist-status").addEventListener("change", () => loadHistory());
   $("hist-more").addEventListener("click", () => loadHistory(histNext));
+  if (typeof uPlot === "undefined") staticBanner("the charting library did not load");
   renderModel();
   loadHealth();
   loadKinds();
