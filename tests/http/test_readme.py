@@ -103,6 +103,22 @@ if check("both identify.whirl examples gave results", acc and len(acc) == 2, acc
               and abs(rr["whirl_speed_hz"] / make_logs.WHIRL_HZ - 1) < 0.03
               and abs(rr["whirl_radius_m"] / make_logs.WHIRL_R - 1) < 0.03, rr.get("regime"))
 
+# the committed logs are what the documented script writes, byte for byte
+import filecmp  # noqa: E402
+import tempfile  # noqa: E402
+with tempfile.TemporaryDirectory(prefix="drilldyn-logs-") as d:
+    gen = subprocess.run([sys.executable, os.path.join(ROOT, "examples", "make_logs.py"), d],
+                         capture_output=True, text=True, timeout=120 * SLOW)
+    logs = sorted(os.listdir(os.path.join(ROOT, "examples", "logs")))
+    same = [f for f in logs if os.path.isfile(os.path.join(d, f))
+            and filecmp.cmp(os.path.join(d, f), os.path.join(ROOT, "examples", "logs", f), shallow=False)]
+    check("examples/make_logs.py writes the committed sample logs again", gen.returncode == 0 and same == logs
+          and len(logs) >= 4, (gen.stderr[-300:], sorted(set(logs) - set(same))))
+with open(os.path.join(ROOT, "examples", "logs", "surface.las"), "rb") as f:
+    st, up, _ = srv.json("POST", "/api/v1/uploads", f.read(), {"Content-Type": "text/plain"})
+check("the LAS 2.0 sample log uploads with its three curves", st in (200, 201)
+      and "HKLD" in json.dumps(up) and "ACC" in json.dumps(up), (st, up))
+
 st, h, _ = srv.json("GET", "/api/v1/health")
 check("the server the README ran against serves a complete dashboard", h.get("static") == "ok", h)
 srv.stop()

@@ -4,11 +4,12 @@ repository root serves every file with the vendored uPlot and /api/v1/health say
 logs a warning at start, and the page carries the banner that app.js shows then."""
 import os
 import shutil
+import subprocess
 import sys
 import tempfile
 
 sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
-from drilldyn_http import Server, check, done  # noqa: E402
+from drilldyn_http import BIN, Server, check, done  # noqa: E402
 
 ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), "..", ".."))
 
@@ -40,6 +41,46 @@ try:
     log = srv.log_text()
     check("the server warned at start that the dashboard is incomplete",
           "level=warning static=incomplete" in log and "missing=2" in log, log[-600:])
+
+    # make install into a DESTDIR: the installed binary finds its dashboard, complete,
+    # from any working directory (PREFIX/share/drilldyn/static, server/main.c)
+    dest = os.path.join(tmp, "dest")
+    env = {k: v for k, v in os.environ.items() if k not in ("MAKEFLAGS", "MFLAGS", "MAKELEVEL")}
+    build = os.path.relpath(os.path.dirname(os.path.abspath(BIN)), ROOT)
+    mk = subprocess.run(["make", "--no-print-directory", "-s", "install", "BUILD=" + build,
+                         "PREFIX=/opt/dd", "DESTDIR=" + dest], cwd=ROOT, env=env,
+                        capture_output=True, text=True, timeout=600)
+    check("make install PREFIX DESTDIR runs", mk.returncode == 0, mk.stderr[-500:])
+    inst = dest + "/opt/dd"
+    want = ["bin/drilldyn", "bin/drilldyn-submit", "share/drilldyn/static/index.html",
+            "share/drilldyn/static/vendor/uPlot.iife.min.js", "share/drilldyn/static/vendor/uPlot.min.css"]
+    check("it installs the binaries and the dashboard with uPlot",
+          all(os.path.isfile(os.path.join(inst, w)) for w in want),
+          [w for w in want if not os.path.isfile(os.path.join(inst, w))])
+    unit = os.path.join(dest, "etc/systemd/system/drilldyn.service")
+    conf = os.path.join(dest, "etc/drilldyn/drilldyn.conf")
+    text = open(unit).read() if os.path.isfile(unit) else ""
+    check("the installed unit runs PREFIX/bin/drilldyn", "ExecStart=/opt/dd/bin/drilldyn " in text, text[:0])
+    check("the installed config points at PREFIX/share/drilldyn/static",
+          os.path.isfile(conf) and "static = /opt/dd/share/drilldyn/static" in open(conf).read(), conf)
+    data = os.path.join(tmp, "idata")
+    os.mkdir(data)
+    p = subprocess.Popen([inst + "/bin/drilldyn", "--listen", "127.0.0.1:0", "--data", data, "--workers", "1"],
+                         cwd=data, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
+    try:
+        line = p.stdout.readline().decode()
+        port = int(line.strip().rsplit(":", 1)[1]) if line.startswith("listening on") else 0
+        import http.client
+        import json
+        c = http.client.HTTPConnection("127.0.0.1", port, timeout=30)
+        c.request("GET", "/api/v1/health")
+        h = json.loads(c.getresponse().read())
+        check("the installed server, started elsewhere, has a complete dashboard", h.get("static") == "ok", h)
+    except (OSError, ValueError) as e:
+        check("the installed server answers", False, e)
+    finally:
+        p.terminate()
+        p.wait(30)
 finally:
     shutil.rmtree(tmp, ignore_errors=True)
 done()
