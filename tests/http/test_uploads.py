@@ -2,6 +2,7 @@
 CSV and LAS 2.0 logs streamed to disk, stored once by content hash, malformed logs named by
 line and column, the size cap (declared and chunked), media types, partial uploads."""
 import hashlib
+import json
 import os
 import re
 import socket
@@ -88,6 +89,17 @@ st, bad, _ = post("")
 check("an empty upload is 400 empty_body", st == 400 and is_error(bad, "empty_body"), (st, bad))
 check("its message names the curl -d @FILE mistake",
       "@FILE" in (bad or {}).get("error", {}).get("message", ""), bad)
+# a job or batch POST with no body at all (no Content-Length: curl -d @- of an empty pipe
+# sends one of 0; http.client sends none for a None body) is 400 empty_body too
+for what, url in (("job", "/api/v1/jobs"), ("batch", "/api/v1/batches")):
+    for body in (None, b""):
+        st, hd, raw = srv.request("POST", url, body, {"Content-Type": "application/json"})
+        try:
+            e = json.loads(raw)
+        except ValueError:
+            e = None
+        check("a %s POST with %s is 400 empty_body" % (what, "no body" if body is None else "an empty body"),
+              st == 400 and is_error(e, "empty_body") and "@FILE" in e["error"]["message"], (st, raw[:200]))
 check("rejected uploads leave no file behind", stray() == [] and len(os.listdir(uploads)) == 3, os.listdir(uploads))
 
 # ---- the cap -------------------------------------------------------------------------------
