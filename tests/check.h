@@ -41,4 +41,10 @@ static void check_report(int ok, const char *fmt, ...)
 		} while (0)
 
 static inline int check_done(void) { return check_failures ? 1 : 0; }
+
+/* The thesis cases (tests/cases, DRILLDYN_CASES overrides): the Makefile compiles in their
+ * absolute path so a test finds them from any directory; relative to the root otherwise. */
+#ifndef DRILLDYN_TEST_CASES
+#define DRILLDYN_TEST_CASES "tests/cases"
+#endif
 #endif
