@@ -1112,7 +1112,7 @@ static int http_body_empty(const req *q)
 	if (!http_json_cap(q) || q->too_large)
 		return 0;
 	for (size_t i = 0; i < q->len; i++)
-		if (!strchr(" \t\r\n", q->body[i]))
+		if (q->body[i] != ' ' && q->body[i] != '\t' && q->body[i] != '\r' && q->body[i] != '\n')
 			return 0;
 	return 1;
 }
