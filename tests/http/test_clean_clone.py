@@ -39,7 +39,7 @@ BUILD = os.path.relpath(os.path.dirname(BIN), ROOT)
 FULL_PROGRAMS = {"test_validate", "test_modal", "test_lateral_api", "test_whirl_api", "test_logfile",
                  "test_bar", "test_contact", "test_ode", "test_whirl_kin", "test_canonical",
                  "test_chaos", "test_model", "test_mutate", "test_units", "test_shock"}
-TIME_CAP = 2 * SLOW
+TIME_CAP = 2  # s, not stretched by SLOW: it bounds the cost, not a wait on progress
 
 top = "/" + ROOT.strip("/").split("/")[0]
 base = next(d for d in ("/tmp", "/var/tmp", "/dev/shm") if d != top and os.path.isdir(d))
