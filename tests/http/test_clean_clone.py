@@ -5,9 +5,10 @@ How it proves it, and why this way (strace-free and cheap enough for make test):
   are in the working tree now) are copied into a fresh temporary folder that has no
   siblings, on a file system root other than the repository's, so a relative path such as
   ../../shared/cases leads nowhere.
-- The build's library objects and engine test programs are copied along with their times
-  (they hold no data path), so only the api test programs are compiled again, in the copy:
-  their compiled-in tests/cases path (DRILLDYN_TEST_CASES) is the copy's.
+- The build's library objects and test programs are copied along with their times, except
+  the programs that use the compiled-in tests/cases path (DRILLDYN_TEST_CASES): those are
+  compiled again in the copy, so their path is the copy's. A kept program that read a file
+  of the original tree would fail below, since the original is hidden.
 - The test programs then run inside a private mount namespace (unshare -rm) where an empty
   tmpfs covers the top-level folder that holds the original repository (e.g. /work or
   /root), so an absolute path into the original tree or beside it (the thesis cases once
@@ -65,12 +66,15 @@ try:
         bdir = os.path.join(ROOT, BUILD)
         for d, dirs, names in os.walk(bdir):
             rel = os.path.relpath(d, ROOT)
-            dirs[:] = [x for x in dirs if not (d == bdir and x in ("bench", "screenshots"))
-                       and not (rel == os.path.join(BUILD, "tests") and x == "api")]
+            dirs[:] = [x for x in dirs if not (d == bdir and x in ("bench", "screenshots"))]
             for n in names:
-                # the api tests are built again (they hold the tests/cases path); the
-                # engine tests read no data file and are kept with their times
-                if n.endswith((".o", ".d", ".a")) or rel == os.path.join(BUILD, "tests", "engine"):
+                # the programs that name the cases folder (DRILLDYN_TEST_CASES) are built
+                # again, so theirs is the copy's; the others are kept with their times (one
+                # that read a file of the original tree would fail below, as it is hidden)
+                src = os.path.join(ROOT, "tests", os.path.basename(d), n + ".c")
+                names_cases = os.path.isfile(src) and "DRILLDYN_TEST_CASES" in open(src, errors="replace").read()
+                if n.endswith((".o", ".d", ".a")) or (rel.startswith(os.path.join(BUILD, "tests", ""))
+                                                     and not names_cases):
                     t.add(os.path.join(d, n), os.path.join(rel, n), recursive=False)
     with tarfile.open(arc) as t:
         t.extractall(copy)
