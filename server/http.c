@@ -174,6 +174,37 @@ int http_query_num(struct MHD_Connection *c, const char *name, double lo, double
 	return 1;
 }
 
+/* A POST that carries no bytes (or only white space, for JSON): most often curl -d @FILE or
+ * --data-binary @FILE with a FILE curl cannot read, which curl only warns about before it
+ * sends an empty body. */
+static int http_body_empty(const req *q)
+{
+	if (q->route->body == HTTP_BODY_UPLOAD)
+		return !q->too_large && !q->up_error && q->up_size == 0;
+	if (!http_json_cap(q) || q->too_large)
+		return 0;
+	for (size_t i = 0; i < q->len; i++)
+		if (q->body[i] != ' ' && q->body[i] != '\t' && q->body[i] != '\r' && q->body[i] != '\n')
+			return 0;
+	return 1;
+}
+
+/* 400 empty_body, naming the curl mistake that usually causes it. */
+static enum MHD_Result http_empty_body(struct MHD_Connection *c, req *q)
+{
+	int upload = q->route->body == HTTP_BODY_UPLOAD;
+	if (upload)
+		http_upload_discard(q);
+	return http_fail(c, q, "empty_body", NULL,
+			 upload ? "the upload has no body: send the log file's bytes. curl -d @FILE "
+				  "or --data-binary @FILE sends an empty body when FILE cannot be "
+				  "read: check the file name and the folder curl runs in"
+				: "the request has no body: send the JSON request. curl -d @FILE "
+				  "sends an empty body when FILE cannot be read, and -d @- when "
+				  "nothing comes through the pipe: check the file name, the folder "
+				  "curl runs in and the command before the pipe");
+}
+
 /* ---- MHD callbacks -------------------------------------------------------------------- */
 
 /* First call of a request: route, method, access, media type and declared size. */
@@ -295,6 +326,8 @@ static enum MHD_Result http_access(void *cls, struct MHD_Connection *c, const ch
 			  "the request body is larger than the limit of %zu bytes", http_json_cap(q));
 		return http_error(c, q, &err, NULL);
 	}
+	if (strcmp(q->method, "POST") == 0 && http_body_empty(q))
+		return http_empty_body(c, q);
 	return q->route->handler(c, q);
 }
 

@@ -138,8 +138,9 @@ static enum MHD_Result http_health(struct MHD_Connection *c, req *q)
 		srv_store_error(&err, rc, "health");
 		return http_error(c, q, &err, NULL);
 	}
-	json_t *o = json_pack("{s:s, s:s, s:{s:I, s:I, s:I, s:I, s:I, s:i, s:i, s:i}}", "status",
-			      q->h->draining ? "draining" : "ok", "version", api_version(), "queue",
+	json_t *o = json_pack("{s:s, s:s, s:s, s:{s:I, s:I, s:I, s:I, s:I, s:i, s:i, s:i}}",
+			      "status", q->h->draining ? "draining" : "ok", "version", api_version(),
+			      "static", srv_static_complete() ? "ok" : "incomplete", "queue",
 			      "queued", (json_int_t)n[JOB_QUEUED], "running",
 			      (json_int_t)n[JOB_RUNNING], "succeeded", (json_int_t)n[JOB_SUCCEEDED],
 			      "failed", (json_int_t)n[JOB_FAILED], "cancelled",
