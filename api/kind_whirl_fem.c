@@ -10,9 +10,9 @@
 #include <stdio.h>
 #include <string.h>
 
-#include "fem3d.h"
 #include "kinds.h"
 #include "units.h"
+#include "whirl_fem.h"
 
 /* The caps of this kind are in api/limits.h. */
 

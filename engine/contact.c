@@ -1,5 +1,5 @@
 /* engine/contact.c: the disk-holewall contact element of thesis sec. 6.3: detection
- * (eq. 6.7-6.11), wall force laws, damping, friction and their consistent tangents (fem3d.h).
+ * (eq. 6.7-6.11), wall force laws, damping, friction and their consistent tangents (contact.h).
  *
  * Where the printed equations and the mechanics disagree, the mechanics is followed:
  * - eq. 6.20a: the disk surface at the contact point R_d u moves at omega x (R_d u) =
@@ -17,7 +17,7 @@
  * - the tangents are the exact derivatives of these forces (eq. 6.33-6.52 carry index typos
  *   in 6.50; the dynamic case, eq. 6.47-6.48, is only stated); tests check them against
  *   finite differences. */
-#include "fem3d.h"
+#include "contact.h"
 
 #include <math.h>
 #include <string.h>

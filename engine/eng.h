@@ -13,6 +13,10 @@
 
 #define ENG_VERSION "0.1.0"
 
+/* Standard gravity, m/s2 (CGPM 1901): the one value of g in the engine, the one api/units.c
+ * converts kgf and g with. */
+#define ENG_STANDARD_GRAVITY 9.80665
+
 typedef double complex eng_cplx;
 
 /* One status enum for the engine; ENG_OK is 0. */

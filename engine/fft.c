@@ -2,13 +2,13 @@
  * FFTW_ESTIMATE | FFTW_UNALIGNED on scratch arrays and executed with the new-array API on
  * private aligned copies, so callers' buffers need no alignment and are never clobbered. */
 #include "fft.h"
+#include "limits.h"
 
 #include <fftw3.h>
 #include <pthread.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define FFT_CACHE 32 /* distinct (kind, n) plans kept; older ones are replaced round-robin */
 
 enum { K_R2C, K_C2R, K_C2C_FWD, K_C2C_INV };
 
@@ -20,7 +20,7 @@ typedef struct {
 } fft_entry;
 
 static pthread_mutex_t fft_lock = PTHREAD_MUTEX_INITIALIZER;
-static fft_entry fft_cache[FFT_CACHE];
+static fft_entry fft_cache[ENG_FFT_CACHE_PLANS];
 static int fft_next;
 
 /* A plan for (kind, n): from the cache, or made and cached in a slot nobody is using.
@@ -30,7 +30,7 @@ static fftw_plan fft_plan(int kind, size_t n, int *slot)
 	fftw_plan p = NULL;
 	*slot = -1;
 	pthread_mutex_lock(&fft_lock);
-	for (int i = 0; i < FFT_CACHE; i++)
+	for (int i = 0; i < ENG_FFT_CACHE_PLANS; i++)
 		if (fft_cache[i].plan && fft_cache[i].kind == kind && fft_cache[i].n == n) {
 			fft_cache[i].users++;
 			*slot = i;
@@ -55,14 +55,14 @@ static fftw_plan fft_plan(int kind, size_t n, int *slot)
 	fftw_free(c2);
 	if (p) {
 		/* round-robin over the slots not in use; the plan of an evicted slot is destroyed */
-		for (int k = 0; k < FFT_CACHE; k++) {
-			int i = (fft_next + k) % FFT_CACHE;
+		for (int k = 0; k < ENG_FFT_CACHE_PLANS; k++) {
+			int i = (fft_next + k) % ENG_FFT_CACHE_PLANS;
 			if (fft_cache[i].users)
 				continue;
 			if (fft_cache[i].plan)
 				fftw_destroy_plan(fft_cache[i].plan);
 			fft_cache[i] = (fft_entry){kind, n, p, 1};
-			fft_next = (i + 1) % FFT_CACHE;
+			fft_next = (i + 1) % ENG_FFT_CACHE_PLANS;
 			*slot = i;
 			break;
 		}

@@ -6,8 +6,7 @@
 #include <stddef.h>
 
 #include "eng.h"
-
-#define ENG_BUTTER_MAX_ORDER 12 /* beyond this the bilinear sections lose digits at low cutoffs */
+#include "limits.h" /* ENG_BUTTER_MAX_ORDER */
 
 /* A digital Butterworth low-pass as cascaded second-order sections (plain data).
  * Section k: H_k(z) = (b[k][0] + b[k][1] z^-1 + b[k][2] z^-2) / (1 + a[k][0] z^-1 + a[k][1] z^-2),

@@ -1,8 +1,8 @@
 /* engine/hht.c: the Hilber-Hughes-Taylor alpha method of thesis sec. 6.2.2 (eq. 6.4-6.6) with
- * Newton-Raphson iterations on banded LU and automatic step-size control (fem3d.h). */
-#include "fem3d.h"
+ * Newton-Raphson iterations on banded LU and automatic step-size control (hht.h). */
+#include "hht.h"
+#include "limits.h"
 
-#include <lapacke.h>
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
@@ -16,8 +16,7 @@
 
 struct eng_hht_work {
 	int n, kl, ku;
-	eng_band S;
-	lapack_int *ipiv;
+	eng_band S; /* the iteration matrix of eq. 6.6 and its LU */
 	double *qt, *vt, *at, *r, *fnew; /* trial state of a step */
 	double *qb, *vb, *ab, *fb;	 /* the state at the start of a step (run) */
 };
@@ -29,9 +28,9 @@ eng_hht_opts eng_hht_opts_default(void)
 	o.adaptive = 1;
 	o.rtol = 1e-4;
 	o.atol = 1e-8;
-	o.max_newton = 8;
+	o.max_newton = ENG_HHT_DEFAULT_MAX_NEWTON;
 	o.newton_tol = 1e-3;
-	o.max_steps = 10000000L;
+	o.max_steps = ENG_HHT_DEFAULT_MAX_STEPS;
 	return o;
 }
 
@@ -46,9 +45,8 @@ eng_hht_work *eng_hht_work_alloc(int n, int kl, int ku)
 	w->kl = kl;
 	w->ku = ku;
 	size_t sz = sizeof(double) * (size_t)n;
-	w->ipiv = malloc(sizeof(lapack_int) * (size_t)n);
 	double **v[] = {&w->qt, &w->vt, &w->at, &w->r, &w->fnew, &w->qb, &w->vb, &w->ab, &w->fb};
-	int ok = w->ipiv != NULL && eng_band_alloc(&w->S, n, kl, ku) == ENG_OK;
+	int ok = eng_band_alloc(&w->S, n, kl, ku) == ENG_OK;
 	for (size_t i = 0; i < sizeof(v) / sizeof(v[0]); i++)
 		ok = ok && (*v[i] = malloc(sz)) != NULL;
 	if (!ok) {
@@ -63,7 +61,6 @@ void eng_hht_work_free(eng_hht_work *w)
 	if (!w)
 		return;
 	eng_band_free(&w->S);
-	free(w->ipiv);
 	double *v[] = {w->qt, w->vt, w->at, w->r, w->fnew, w->qb, w->vb, w->ab, w->fb};
 	for (size_t i = 0; i < sizeof(v) / sizeof(v[0]); i++)
 		free(v[i]);
@@ -86,38 +83,13 @@ static double weight(const eng_hht_opts *o, int i, double x, double y)
 	return s > 0 ? s : 1e-300;
 }
 
-/* Rows and columns of held dofs become those of the identity. */
-static void hold_rows(eng_band *S, const unsigned char *held)
-{
-	if (!held)
-		return;
-	for (int i = 0; i < S->n; i++) {
-		if (!held[i])
-			continue;
-		for (int j = i - S->ku; j <= i + S->kl; j++) {
-			if (j < 0 || j >= S->n)
-				continue;
-			S->ab[S->kl + S->ku + i - j + (size_t)j * S->ldab] = 0.0; /* row i */
-			S->ab[S->kl + S->ku + j - i + (size_t)i * S->ldab] = 0.0; /* column i */
-		}
-		S->ab[S->kl + S->ku + (size_t)i * S->ldab] = 1.0;
-	}
-}
-
-/* Solves S x = r in place (r becomes x) by banded LU. The _work entry points skip LAPACKE's
- * NaN scan of the band (13% of a whirl run's time): the caller has checked r, and a
- * non-finite S shows up as a non-finite solution, which the Newton loop rejects. */
+/* Solves S x = r in place (r becomes x) by banded LU, without LAPACKE's NaN scan of the
+ * band (13% of a whirl run's time): the caller has checked r, and a non-finite S shows up
+ * as a non-finite solution, which the Newton loop rejects. */
 static int band_solve(eng_hht_work *w)
 {
-	lapack_int info =
-	    LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, w->n, w->n, w->kl, w->ku, w->S.ab, w->S.ldab, w->ipiv);
-	if (info > 0)
-		return ENG_ESING;
-	if (info < 0)
-		return ENG_ELAPACK;
-	info = LAPACKE_dgbtrs_work(LAPACK_COL_MAJOR, 'N', w->n, w->kl, w->ku, 1, w->S.ab, w->S.ldab, w->ipiv, w->r,
-			      w->n);
-	return info ? ENG_ELAPACK : ENG_OK;
+	int result = eng_band_lu(&w->S);
+	return result == ENG_OK ? eng_band_lu_solve(&w->S, w->r) : result;
 }
 
 static int all_finite(const double *x, int n)
@@ -169,7 +141,7 @@ int eng_hht_step(eng_hht_fn f, void *ctx, const eng_band *M, const unsigned char
 			result = ENG_EMAXITER;
 			goto out;
 		}
-		hold_rows(&w->S, held);
+		eng_band_hold(&w->S, held);
 		if ((result = band_solve(w)) != ENG_OK) {
 			if (result == ENG_ESING)
 				result = ENG_EMAXITER; /* a smaller step may cure it */
@@ -213,6 +185,60 @@ out:
 	return result;
 }
 
+/* The initial acceleration: M a0 = -f(t0, q0, v0) on the free dofs; fn gets f(t0, q0, v0),
+ * *nfev counts the evaluation. */
+static int initial_acceleration(eng_hht_fn f, void *ctx, const eng_band *M, const unsigned char *held, double t0,
+				const double *q, const double *v, eng_hht_work *w, double *acc, double *fn,
+				long *nfev)
+{
+	int result, n = w->n;
+	if ((result = f(ctx, t0, q, v, fn, 0.0, 0.0, NULL)) != ENG_OK)
+		goto out;
+	++*nfev;
+	eng_band_zero(&w->S);
+	eng_band_axpy(&w->S, 1.0, M);
+	for (int i = 0; i < n; i++)
+		w->r[i] = held && held[i] ? 0.0 : -fn[i];
+	eng_band_hold(&w->S, held);
+	if ((result = band_solve(w)) != ENG_OK)
+		goto out;
+	memcpy(acc, w->r, sizeof(double) * (size_t)n);
+out:
+	return result;
+}
+
+/* The step after an accepted one of size hh with error err (adaptive: the controller's
+ * (0.9 / err)^(1/3) within [0.2, 2]; else the fixed h0). */
+static double next_step(const eng_hht_opts *o, double hh, double err)
+{
+	if (!o->adaptive)
+		return o->h0;
+	return hh * (err > 0 ? fmin(HHT_GROW_MAX, fmax(HHT_SHRINK_MIN, HHT_SAFETY * pow(err, -1.0 / 3.0)))
+			     : HHT_GROW_MAX);
+}
+
+/* Books an accepted step of size hh ending at t. */
+static void count_accepted(eng_hht_stats *st, double hh, double t)
+{
+	st->naccept++;
+	st->hlast = hh;
+	st->t_reached = t;
+	if (hh < st->hmin_used)
+		st->hmin_used = hh;
+	if (hh > st->hmax_used)
+		st->hmax_used = hh;
+}
+
+/* Puts the state saved at the start of a step back (a rejected step). */
+static void restore(const eng_hht_work *w, double *q, double *v, double *acc, double *fn)
+{
+	size_t sz = sizeof(double) * (size_t)w->n;
+	memcpy(q, w->qb, sz);
+	memcpy(v, w->vb, sz);
+	memcpy(acc, w->ab, sz);
+	memcpy(fn, w->fb, sz);
+}
+
 int eng_hht_run(eng_hht_fn f, void *ctx, const eng_band *M, const unsigned char *held, double t0, double t1,
 		double *q, double *v, double *a, const eng_hht_opts *o, eng_hht_work *w, eng_hht_observer obs,
 		void *obs_ctx, const eng_control *ctl, eng_hht_stats *stats)
@@ -232,18 +258,8 @@ int eng_hht_run(eng_hht_fn f, void *ctx, const eng_band *M, const unsigned char 
 		result = ENG_ENOMEM;
 		goto out;
 	}
-	/* initial acceleration: M a0 = -f(t0, q0, v0) on the free dofs */
-	if ((result = f(ctx, t0, q, v, fn, 0.0, 0.0, NULL)) != ENG_OK)
+	if ((result = initial_acceleration(f, ctx, M, held, t0, q, v, w, acc, fn, &st.nfev)) != ENG_OK)
 		goto out;
-	st.nfev++;
-	eng_band_zero(&w->S);
-	eng_band_axpy(&w->S, 1.0, M);
-	for (int i = 0; i < n; i++)
-		w->r[i] = held && held[i] ? 0.0 : -fn[i];
-	hold_rows(&w->S, held);
-	if ((result = band_solve(w)) != ENG_OK)
-		goto out;
-	memcpy(acc, w->r, sizeof(double) * (size_t)n);
 	double span = t1 - t0, hmin = o->hmin > 0 ? o->hmin : 1e-12 * span;
 	double hmax = o->hmax > 0 ? o->hmax : span, h = fmin(o->h0, hmax), t = t0;
 	st.hmin_used = INFINITY;
@@ -286,10 +302,7 @@ int eng_hht_run(eng_hht_fn f, void *ctx, const eng_band *M, const unsigned char 
 		}
 		st.nfev++;
 		if (o->adaptive && err > 1.0) {
-			memcpy(q, w->qb, sz);
-			memcpy(v, w->vb, sz);
-			memcpy(acc, w->ab, sz);
-			memcpy(fn, w->fb, sz);
+			restore(w, q, v, acc, fn);
 			st.nreject++;
 			h = hh * fmax(HHT_SHRINK_MIN, HHT_SAFETY * pow(err, -1.0 / 3.0));
 			if (h < hmin) {
@@ -304,22 +317,11 @@ int eng_hht_run(eng_hht_fn f, void *ctx, const eng_band *M, const unsigned char 
 				goto out;
 		}
 		t = hh == t1 - t ? t1 : t + hh;
-		st.naccept++;
-		st.hlast = hh;
-		st.t_reached = t;
-		if (hh < st.hmin_used)
-			st.hmin_used = hh;
-		if (hh > st.hmax_used)
-			st.hmax_used = hh;
+		count_accepted(&st, hh, t);
 		cap *= HHT_CAP_RELAX;
 		if ((st.naccept & 63) == 0)
 			eng_control_progress(ctl, (t - t0) / span);
-		if (o->adaptive)
-			h = hh * (err > 0 ? fmin(HHT_GROW_MAX,
-						 fmax(HHT_SHRINK_MIN, HHT_SAFETY * pow(err, -1.0 / 3.0)))
-					  : HHT_GROW_MAX);
-		else
-			h = o->h0;
+		h = next_step(o, hh, err);
 	}
 	eng_control_progress(ctl, 1.0);
 	if (a)

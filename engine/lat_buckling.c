@@ -211,7 +211,7 @@ int eng_buckling(const eng_model *m, const eng_buckling_params *p, const eng_con
 		return ENG_EUNSUPPORTED;
 	eng_lateral_opts o = {.param = ENG_BEAM_LOAD,
 			      .whirl = 1,
-			      .g = 9.81,
+			      .g = ENG_STANDARD_GRAVITY,
 			      .axial_load = p->top_follows_wob ? ENG_LOAD_DISTRIBUTED : p->axial_load};
 	roots = malloc(sizeof(double) * (size_t)p->loads);
 	r = calloc(1, sizeof *r);

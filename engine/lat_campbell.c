@@ -2,12 +2,12 @@
  * lateral frequencies over a sweep of rpm or WOB, each curve one mode, tracked by mode-shape
  * correlation (MAC) and frequency continuity. */
 #include "lateral.h"
+#include "limits.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define CAMP_MAX_POINTS 10000 /* sweep points per request: a plotted curve needs far fewer */
 #define CAMP_MIN_MAC	0.3   /* below this correlation a point starts a new curve */
 
 void eng_campbell_free(eng_campbell *c)
@@ -49,7 +49,7 @@ int eng_campbell_lateral(const eng_model *m, const eng_lateral_params *p, eng_sw
 	eng_modal_result *r = NULL;
 	int *wh = NULL;
 	*out = NULL;
-	if (!p || !values || nvalues < 1 || nvalues > CAMP_MAX_POINTS || p->modes < 1 ||
+	if (!p || !values || nvalues < 1 || nvalues > ENG_CAMPBELL_MAX_POINTS || p->modes < 1 ||
 	    p->shape_points < 2 || (what != ENG_SWEEP_RPM && what != ENG_SWEEP_WOB))
 		return ENG_EINVAL;
 	for (int i = 0; i < nvalues; i++)

@@ -2,13 +2,12 @@
  * 4.14) under a prescribed elliptical bit orbit plus the bit unbalance, by the forward and
  * backward complex-coordinate chains (lateral.h). */
 #include "lateral.h"
+#include "limits.h"
 
 #include <math.h>
 #include <stdlib.h>
 #include <string.h>
 
-#define ORB_MAX_POINTS	1000   /* orbit points per request */
-#define ORB_MAX_SAMPLES 100000 /* time samples per orbit */
 
 void eng_orbit_result_free(eng_orbit_result *r)
 {
@@ -79,8 +78,8 @@ int eng_whirl_orbits(const eng_model *m, const eng_orbit_params *p, const double
 	eng_orbit_result *r = NULL;
 	eng_cplx *Za = NULL, *Zb = NULL, *Zu = NULL;
 	*out = NULL;
-	if (!p || !at || nat < 1 || nat > ORB_MAX_POINTS || p->nsamples < 2 ||
-	    p->nsamples > ORB_MAX_SAMPLES || !(p->duration > 0) || !isfinite(p->duration) ||
+	if (!p || !at || nat < 1 || nat > ENG_ORBIT_MAX_POINTS || p->nsamples < 2 ||
+	    p->nsamples > ENG_ORBIT_MAX_SAMPLES || !(p->duration > 0) || !isfinite(p->duration) ||
 	    !isfinite(p->rpm) || !isfinite(p->whirl_hz) || !isfinite(p->xc) || !isfinite(p->xs) ||
 	    !isfinite(p->yc) || !isfinite(p->ys) || !isfinite(p->unbalance) || !isfinite(p->wob))
 		return ENG_EINVAL;

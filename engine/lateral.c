@@ -95,7 +95,7 @@ int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const
 	    !isfinite(o->spin) || !isfinite(o->wob))
 		return ENG_EINVAL;
 	const double L = eng_model_length(m), tol = 1e-9 * fmax(1.0, L);
-	const double g = o->g > 0 ? o->g : 9.81;
+	const double g = o->g > 0 ? o->g : ENG_STANDARD_GRAVITY;
 	const double ltol = o->load_tol > 0 ? o->load_tol : 0.005;
 	const int distributed = o->axial_load == ENG_LOAD_DISTRIBUTED;
 	double R = o->use_curvature ? eng_lateral_radius(m) : INFINITY;

@@ -115,7 +115,7 @@ typedef struct {
 	int whirl;	      /* +1 forward, -1 backward */
 	double wob;	      /* N, compression at the bit (frequency chains) */
 	eng_axial_load axial_load;
-	double g;	   /* gravity, m/s2 (<= 0: 9.81) */
+	double g;	   /* gravity, m/s2 (<= 0: ENG_STANDARD_GRAVITY, 9.80665) */
 	double load_tol;   /* distributed load: the largest change of P over one sub-element
 			      as a fraction of max |P| (<= 0: 0.005); P is taken at its midpoint */
 	int use_curvature; /* honour model->curvature (in-plane, non-rotating) */

@@ -1,6 +1,7 @@
 /* engine/ode.c: adaptive Runge-Kutta-Fehlberg 4(5) integration with embedded error
  * control and Hermite dense output (see ode.h for the method and the contracts). */
 #include "ode.h"
+#include "limits.h"
 
 #include <float.h>
 #include <math.h>
@@ -46,7 +47,7 @@ eng_ode_opts eng_ode_opts_default(void)
 			  .atol_v = NULL,
 			  .h0 = 0.0,
 			  .hmax = 0.0,
-			  .max_steps = 10000000L};
+			  .max_steps = ENG_ODE_DEFAULT_MAX_STEPS};
 	return o;
 }
 

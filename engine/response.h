@@ -19,14 +19,9 @@
 #define ENG_RESPONSE_H
 
 #include "idsm.h"
+#include "limits.h"
 
-/* ---- Limits of this module (one place, each with its reason) ------------------------ */
-#define ENG_RSP_MAX_FFT	       ((size_t)1 << 22) /* 4M samples: 64 MB of complex work, ~1 s of FRFs */
-#define ENG_RSP_MAX_DOUBLINGS  12		 /* convergence doublings of period or step */
-#define ENG_RSP_MAX_HARMONICS  32		 /* terms of a sum-of-harmonics excitation */
-#define ENG_RSP_MAX_CANDIDATES 64		 /* shock-sub candidates evaluated in one call */
-#define ENG_RSP_CACHE_GRIDS    2		 /* transfer-function grids eng_rsp_time reuses */
-#define ENG_RSP_CACHE_POINTS   ((size_t)1 << 20) /* largest grid kept: 16 MB of complex per slot */
+/* Its caps (ENG_RSP_MAX_FFT, _DOUBLINGS, _HARMONICS, _CANDIDATES, ENG_RSP_CACHE_*) are in limits.h. */
 
 typedef enum {
 	ENG_QTY_DISPLACEMENT, /* m (rad) */

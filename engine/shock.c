@@ -14,7 +14,6 @@
 
 #define BAND_POINTS 200	 /* default samples of the operating band */
 #define PEAK_RTOL   1e-7 /* relative tolerance of a refined peak frequency */
-#define MAX_BRENT   100	 /* iterations of one Brent search (converges in ~30) */
 #define GRID_1D	    16	 /* default bracketing grid over log stiffness */
 #define GRID_2D	    8	 /* default bracketing grid over log damping */
 #define INFEASIBLE  1e3	 /* penalty base of an infeasible design in the outer search */
@@ -86,7 +85,7 @@ static double brent_min(fn1 f, void *ctx, double a, double b, double rtol, doubl
 	const double cg = 0.3819660112501051;
 	double x = a + cg * (b - a), w = x, v = x;
 	double fx = f(ctx, x), fw = fx, fv = fx, d = 0, e = 0;
-	for (int it = 0; it < MAX_BRENT; it++) {
+	for (int it = 0; it < ENG_SHOCK_MAX_BRENT; it++) {
 		double mid = 0.5 * (a + b), tol1 = rtol * fabs(x) + atol, tol2 = 2 * tol1;
 		if (fabs(x - mid) <= tol2 - 0.5 * (b - a))
 			break;
@@ -152,7 +151,7 @@ static void brent_root(fn1 f, void *ctx, double a, double b, double fa, double f
 		       double *flo, double *hi, double *fhi)
 {
 	double c = a, fc = fa, d = b - a, e = d;
-	for (int it = 0; it < MAX_BRENT; it++) {
+	for (int it = 0; it < ENG_SHOCK_MAX_BRENT; it++) {
 		if ((fb > 0) == (fc > 0)) {
 			c = a;
 			fc = fa;

@@ -11,21 +11,11 @@
 #define ENG_WHIRL_H
 
 #include "eng.h"
+#include "limits.h"
 #include "ode.h"
+#include "whirl_regime.h" /* eng_whirl_regime, the steady-state window */
 
-/* Limits of this module (each a guard on input-driven work or memory). */
-/* paths in one kinematics result: bits carry fewer than 100 cutters */
-#define ENG_WHIRL_MAX_CUTTERS 256
-/* samples per kinematics path */
-#define ENG_WHIRL_MAX_POINTS 200001
-/* cutters x points of one kinematics result: 8 doubles each, 128 MB at most */
-#define ENG_WHIRL_MAX_PATH_SAMPLES 2000000L
-/* stored samples of a lumped simulation (time, x, y: 4.8 MB) */
-#define ENG_WHIRL_MAX_SAMPLES 200001
-/* RKF45 steps of one simulation: about 10 s of CPU */
-#define ENG_WHIRL_MAX_STEPS 20000000L
-/* values in one sweep (each a simulation) */
-#define ENG_WHIRL_MAX_SWEEP 1000
+/* The caps of this module (ENG_WHIRL_MAX_*) are in limits.h. */
 /* analysis samples per period of the fastest motion (not a limit: the sampling rule) */
 #define ENG_WHIRL_SAMPLES_PER_PERIOD 32
 
@@ -144,16 +134,6 @@ typedef struct {
 				     motion, ENG_WHIRL_SAMPLES_PER_PERIOD), capped */
 } eng_whirl_lumped_params;
 
-typedef enum {
-	ENG_WHIRL_NONE = 0,            /* no whirl, or no steady state reached */
-	ENG_WHIRL_FORWARD_SYNCHRONOUS, /* Omega = omega */
-	ENG_WHIRL_FORWARD,             /* Omega > 0, Omega != omega */
-	ENG_WHIRL_BACKWARD             /* Omega < 0 */
-} eng_whirl_regime;
-
-/* "none", "forward_synchronous", "forward", "backward" (DESIGN 5.4); static string. */
-const char *eng_whirl_regime_name(eng_whirl_regime r);
-
 /* The closed-form steady backward whirl of sec. 5.3.2. */
 typedef struct {
 	double whirl_speed;   /* Omega, eq. 5.38, rad/s (< 0) */
@@ -167,9 +147,9 @@ typedef struct {
 
 /* Steady state of the simulation, measured over the analysis window (the last
  * settle_fraction of the run) and its two halves. */
-typedef struct {
+typedef struct eng_whirl_simulation {
 	eng_whirl_regime regime;
-	int steady;  /* the two halves agree (see eng_whirl_window_classify) */
+	int steady;  /* the two halves agree (see eng_whirl_window_classify, whirl_regime.h) */
 	int contact; /* the bit touches the wall (r > Delta r) somewhere in the window */
 	double contact_fraction; /* share of the window's samples in contact */
 	double whirl_speed;      /* window mean of eq. 5.42 over the samples, rad/s */
@@ -185,34 +165,6 @@ typedef struct {
 	eng_whirl_closed_form closed_form;
 	eng_whirl_simulation simulation;
 } eng_whirl_lumped_result;
-
-/* ---- Steady-state analysis of a whirl orbit (shared by the lumped and FE simulations) --
- * A plain accumulator fed with samples of the whirling point, uniform in time over the
- * analysis window [t_start, t_end]; its two halves decide steadiness. Usage:
- * eng_whirl_window_init, eng_whirl_window_add for each sample (those before t_start are
- * ignored), eng_whirl_window_classify. No allocation; one per simulation. */
-typedef struct {
-	double t_start, t_mid, clearance;
-	struct {
-		long n, ncontact;
-		double sum_speed, sum_r, rmin, rmax;
-	} h[2];
-} eng_whirl_window;
-
-/* The window [t_start, t_end]; clearance: r above it counts as wall contact. */
-void eng_whirl_window_init(eng_whirl_window *w, double t_start, double t_end, double clearance);
-/* One sample at time t: position (X, Y) and velocity (X', Y') of the whirling centre. */
-void eng_whirl_window_add(eng_whirl_window *w, double t, double X, double Y, double Xd,
-			  double Yd);
-/* Fills the steady-state fields of *s (regime, steady, contact, contact_fraction,
- * whirl_speed, whirl_radius, radius_min, radius_max, window_start; the rest untouched):
- * whirl speed = window mean of eq. 5.42, radius = mean of r; steady when the halves' means
- * agree within 1% (speed relative to max(|Omega|, omega), radius relative to r); regime
- * none when not steady, when r <= min_radius (the bit stays at the centre) or when
- * |Omega| <= 1e-3 omega (it does not go round); else backward (Omega < 0), forward
- * synchronous (|Omega - omega| <= 1% omega) or forward. rotation_speed: omega, rad/s. */
-void eng_whirl_window_classify(const eng_whirl_window *w, double rotation_speed,
-			       double min_radius, eng_whirl_simulation *s);
 
 /* ENG_OK when every parameter is finite and in its domain (see the struct), else
  * ENG_EINVAL; ENG_ERANGE when output_points exceeds ENG_WHIRL_MAX_SAMPLES or the run

@@ -1,5 +1,5 @@
 /* engine/whirl_lumped.c: the lumped bit-holewall contact model of sec. 5.3: eq. 5.31 by
- * RKF45 from rest, steady-state detection by eq. 5.42, the closed form 5.35-5.40, sweeps. */
+ * RKF45 from rest, steady state by eq. 5.42 (whirl_regime.c), the closed form 5.35-5.40, sweeps. */
 #include "whirl.h"
 
 #include <math.h>
@@ -9,9 +9,6 @@
 #define LP_RTOL_DEFAULT 1e-6
 #define LP_SLIP_DEFAULT 1e-3   /* slip regularisation as a fraction of R_b omega */
 #define LP_SETTLE_DEFAULT 0.25 /* last quarter of the run: 5 s of the thesis' 20 s runs */
-#define LP_STEADY_TOL 0.01     /* halves of the window agree to 1% (speed and radius) */
-#define LP_SYNC_TOL 0.01       /* |Omega - omega| <= 1% omega: synchronous */
-#define LP_STILL_TOL 1e-3      /* |Omega| <= 0.1% omega: not whirling */
 #define LP_STABLE_H 3.0        /* RKF45 steps at least ~ duration omega2 / 3 (stability) */
 
 /* Parameters with defaults resolved and derived constants. */
@@ -20,21 +17,6 @@ typedef struct {
 	double C;      /* viscous damping, N s/m */
 	double omega2; /* sqrt((K + Kc)/M) */
 } lp_model;
-
-const char *eng_whirl_regime_name(eng_whirl_regime r)
-{
-	switch (r) {
-	case ENG_WHIRL_FORWARD_SYNCHRONOUS:
-		return "forward_synchronous";
-	case ENG_WHIRL_FORWARD:
-		return "forward";
-	case ENG_WHIRL_BACKWARD:
-		return "backward";
-	case ENG_WHIRL_NONE:
-	default:
-		return "none";
-	}
-}
 
 static int pos(double v)
 {
@@ -149,63 +131,6 @@ int eng_whirl_closed_form_solve(const eng_whirl_lumped_params *p, eng_whirl_clos
 }
 
 /* ---- the simulation and its steady state ------------------------------------------ */
-
-void eng_whirl_window_init(eng_whirl_window *w, double t_start, double t_end, double clearance)
-{
-	memset(w, 0, sizeof(*w));
-	w->t_start = t_start;
-	w->t_mid = 0.5 * (t_start + t_end);
-	w->clearance = clearance;
-}
-
-void eng_whirl_window_add(eng_whirl_window *w, double t, double X, double Y, double Xd, double Yd)
-{
-	if (t < w->t_start)
-		return;
-	int i = t < w->t_mid ? 0 : 1;
-	double r2 = X * X + Y * Y, r = sqrt(r2);
-	/* eq. 5.42: Omega = (X Y' - Y X') / (X^2 + Y^2); undefined at the centre */
-	double W = r2 > 0.0 ? (X * Yd - Y * Xd) / r2 : 0.0;
-	if (w->h[i].n == 0 || r < w->h[i].rmin)
-		w->h[i].rmin = r;
-	if (w->h[i].n == 0 || r > w->h[i].rmax)
-		w->h[i].rmax = r;
-	w->h[i].n++;
-	w->h[i].sum_speed += W;
-	w->h[i].sum_r += r;
-	w->h[i].ncontact += r > w->clearance;
-}
-
-void eng_whirl_window_classify(const eng_whirl_window *w, double rotation_speed, double min_radius,
-			       eng_whirl_simulation *s)
-{
-	long na = w->h[0].n, nb = w->h[1].n, n = na + nb;
-	double om = rotation_speed;
-	s->regime = ENG_WHIRL_NONE;
-	s->steady = 0;
-	s->window_start = w->t_start;
-	if (na < 1 || nb < 1)
-		return;
-	s->whirl_speed = (w->h[0].sum_speed + w->h[1].sum_speed) / n;
-	s->whirl_radius = (w->h[0].sum_r + w->h[1].sum_r) / n;
-	s->radius_min = fmin(w->h[0].rmin, w->h[1].rmin);
-	s->radius_max = fmax(w->h[0].rmax, w->h[1].rmax);
-	s->contact_fraction = (double)(w->h[0].ncontact + w->h[1].ncontact) / n;
-	s->contact = w->h[0].ncontact + w->h[1].ncontact > 0;
-	double Wa = w->h[0].sum_speed / na, Wb = w->h[1].sum_speed / nb;
-	double ra = w->h[0].sum_r / na, rb = w->h[1].sum_r / nb;
-	s->steady = fabs(Wa - Wb) <= LP_STEADY_TOL * fmax(fabs(s->whirl_speed), om) &&
-		    fabs(ra - rb) <= LP_STEADY_TOL * s->whirl_radius;
-	if (!s->steady || !(s->whirl_radius > min_radius) ||
-	    fabs(s->whirl_speed) <= LP_STILL_TOL * om)
-		return;
-	if (s->whirl_speed < 0.0)
-		s->regime = ENG_WHIRL_BACKWARD;
-	else if (fabs(s->whirl_speed - om) <= LP_SYNC_TOL * om)
-		s->regime = ENG_WHIRL_FORWARD_SYNCHRONOUS;
-	else
-		s->regime = ENG_WHIRL_FORWARD;
-}
 
 /* The integrator's observer: stores every stride-th sample, feeds the window. */
 typedef struct {

@@ -128,7 +128,7 @@ static void test_greenhill(void)
 	 * weight when q L^3/EI = 7.8373. With the bit clamped, the top free and the load
 	 * distributed, the length set by Greenhill's constant makes the first critical WOB
 	 * the column's own weight (no compression left at the top). */
-	double ro = 0.0635, ri = 0.0540, rho = 7850, g = 9.81;
+	double ro = 0.0635, ri = 0.0540, rho = 7850, g = ENG_STANDARD_GRAVITY;
 	double A = M_PI * (ro * ro - ri * ri), EI = 210e9 * 0.25 * M_PI * (pow(ro, 4) - pow(ri, 4));
 	double q = rho * A * g, L = cbrt(7.8373 * EI / q);
 	eng_model m = column(L, ro, ri, 0.0, rho);
@@ -172,7 +172,7 @@ static fem_chain bha45_fem(const eng_model *m, double per_m)
 	c.nseg = m->nsections;
 	for (int i = 0; i < m->nsections; i++) {
 		eng_beam_section p;
-		eng_beam_section_props(m, &m->sections[i], 9.81, &p);
+		eng_beam_section_props(m, &m->sections[i], ENG_STANDARD_GRAVITY, &p);
 		c.seg[i] = (fem_beam){m->sections[i].length, p.ei, p.ks, p.mass, p.rot, 0, 0, 0, 1};
 		c.weight[i] = p.weight;
 		c.nel[i] = (int)ceil(m->sections[i].length * per_m);
@@ -381,7 +381,7 @@ static void test_eq_4_21(void)
 		double W = 0;
 		for (int i = 0; i < 3; i++) {
 			eng_beam_section p;
-			eng_beam_section_props(&mk, &mk.sections[i], 9.81, &p);
+			eng_beam_section_props(&mk, &mk.sections[i], ENG_STANDARD_GRAVITY, &p);
 			W += p.weight * mk.sections[i].length;
 		}
 		CHECK_REL(W, P[k], 1e-9, "eq. 4.21: string weight = WOB");

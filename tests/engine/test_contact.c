@@ -2,7 +2,7 @@
  * force laws against their closed forms and the consistent tangents K = dg/dd, C = dg/dv
  * (eq. 6.31-6.52) against central differences at random states in and out of contact. */
 #include "check.h"
-#include "fem3d.h"
+#include "contact.h"
 
 #include <math.h>
 #include <string.h>

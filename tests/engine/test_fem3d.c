@@ -4,6 +4,7 @@
  * vibration; pinned ends and a rigid stabilizer; the banded eigensolver against a dense one. */
 #include "check.h"
 #include "fem3d.h"
+#include "whirl_fem.h"
 #include "lateral.h"
 
 #include <lapacke.h>

@@ -5,7 +5,9 @@
  * amplification matrix written here, energy conserved with alpha = 0 on an undamped beam, the
  * adaptive step control, banded cost O(nodes) per step, and the cancel flag. */
 #include "check.h"
+#include "contact.h"
 #include "fem3d.h"
+#include "hht.h"
 #include "ode.h"
 
 #include <lapacke.h>

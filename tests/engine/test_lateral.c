@@ -261,7 +261,7 @@ static fem_chain bha_fem(const eng_model *m, double wob, int distributed, double
 	c.nseg = m->nsections;
 	for (int i = 0; i < m->nsections; i++) {
 		eng_beam_section p;
-		eng_beam_section_props(m, &m->sections[i], 9.81, &p);
+		eng_beam_section_props(m, &m->sections[i], ENG_STANDARD_GRAVITY, &p);
 		c.seg[i] = (fem_beam){m->sections[i].length, p.ei, p.ks, p.mass, p.rot, 0, 0, 0, 1};
 		c.weight[i] = p.weight;
 		c.nel[i] = (int)ceil(m->sections[i].length * per_m);
