@@ -39,13 +39,114 @@ typedef struct {
 	double *last_shape; /* npts */
 } track;
 
+/* The sweep's state: the curves so far and the track (last frequency and shape) of each. */
+typedef struct {
+	eng_campbell *c;
+	track *tr;
+	int ntr, cap; /* tracks (= curves) and room for them */
+	int npts;     /* shape points */
+	int nvalues;  /* sweep points */
+} sweep_state;
+
+/* Greedy assignment of the modes of one sweep point to the tracks on MAC - |ln f ratio|, same
+ * whirl direction only: mode_c[k] gets the track of mode k or -1; taken_c marks the tracks. */
+static void match_modes(const sweep_state *ss, const eng_modal_result *r, const int *wh, int *mode_c,
+			int *taken_c)
+{
+	int n = r->nmodes;
+	for (int k = 0; k < n; k++)
+		mode_c[k] = -1;
+	for (;;) {
+		double best = -INFINITY;
+		int bk = -1, bt = -1;
+		for (int k = 0; k < n; k++) {
+			if (mode_c[k] >= 0)
+				continue;
+			for (int t = 0; t < ss->ntr; t++) {
+				const track *tk = &ss->tr[t];
+				if (taken_c[t] || tk->whirl != wh[k] || !isfinite(tk->last_hz))
+					continue;
+				double mc = mac(tk->last_shape, r->modes[k].value, ss->npts);
+				if (mc < CAMP_MIN_MAC)
+					continue;
+				double sc = mc - fabs(log(r->modes[k].frequency_hz / tk->last_hz));
+				if (sc > best) {
+					best = sc;
+					bk = k;
+					bt = t;
+				}
+			}
+		}
+		if (bk < 0)
+			break;
+		mode_c[bk] = bt;
+		taken_c[bt] = 1;
+	}
+}
+
+/* A new curve (and track) of the given whirl, NaN at every sweep point: *index gets it.
+ * ENG_OK or ENG_ENOMEM (a curve allocated halfway is counted, so the frees find it). */
+static int new_curve(sweep_state *ss, int whirl, int *index)
+{
+	eng_campbell *c = ss->c;
+	if (ss->ntr == ss->cap) {
+		int nc = ss->cap ? 2 * ss->cap : 16;
+		track *t2 = realloc(ss->tr, sizeof *ss->tr * (size_t)nc);
+		eng_campbell_curve *c2 = realloc(c->curves, sizeof *c->curves * (size_t)nc);
+		if (t2)
+			ss->tr = t2;
+		if (c2)
+			c->curves = c2;
+		if (!t2 || !c2)
+			return ENG_ENOMEM;
+		ss->cap = nc;
+	}
+	int t = ss->ntr++;
+	ss->tr[t] = (track){whirl, NAN, malloc(sizeof(double) * (size_t)ss->npts)};
+	c->curves[t] = (eng_campbell_curve){t + 1, whirl, malloc(sizeof(double) * (size_t)ss->nvalues)};
+	c->ncurves = t + 1;
+	if (!ss->tr[t].last_shape || !c->curves[t].frequency_hz)
+		return ENG_ENOMEM;
+	for (int i = 0; i < ss->nvalues; i++)
+		c->curves[t].frequency_hz[i] = NAN;
+	*index = t;
+	return ENG_OK;
+}
+
+/* Books the modes r (whirl directions wh) of sweep point s on the curves. ENG_OK, ENG_ENOMEM. */
+static int add_point(sweep_state *ss, int s, const eng_modal_result *r, const int *wh)
+{
+	int st = ENG_OK, n = r->nmodes;
+	int *taken_c = calloc((size_t)(ss->ntr ? ss->ntr : 1), sizeof(int));
+	int *mode_c = malloc(sizeof(int) * (size_t)(n ? n : 1));
+	if (!taken_c || !mode_c) {
+		st = ENG_ENOMEM;
+		goto out;
+	}
+	match_modes(ss, r, wh, mode_c, taken_c);
+	/* unmatched modes start new curves */
+	for (int k = 0; k < n; k++)
+		if (mode_c[k] < 0 && (st = new_curve(ss, wh[k], &mode_c[k])))
+			goto out;
+	for (int t = 0; t < ss->ntr; t++)
+		ss->c->curves[t].frequency_hz[s] = NAN;
+	for (int k = 0; k < n; k++) {
+		int t = mode_c[k];
+		ss->c->curves[t].frequency_hz[s] = r->modes[k].frequency_hz;
+		ss->tr[t].last_hz = r->modes[k].frequency_hz;
+		memcpy(ss->tr[t].last_shape, r->modes[k].value, sizeof(double) * (size_t)ss->npts);
+	}
+out:
+	free(taken_c);
+	free(mode_c);
+	return st;
+}
+
 int eng_campbell_lateral(const eng_model *m, const eng_lateral_params *p, eng_sweep what,
 			 const double *values, int nvalues, const eng_control *ctl, eng_campbell **out)
 {
 	int st = ENG_OK;
-	eng_campbell *c = NULL;
-	track *tr = NULL;
-	int ntr = 0, cap = 0, npts = 0;
+	sweep_state ss = {0};
 	eng_modal_result *r = NULL;
 	int *wh = NULL;
 	*out = NULL;
@@ -55,8 +156,9 @@ int eng_campbell_lateral(const eng_model *m, const eng_lateral_params *p, eng_sw
 	for (int i = 0; i < nvalues; i++)
 		if (!isfinite(values[i]))
 			return ENG_EINVAL;
-	npts = p->shape_points;
-	c = calloc(1, sizeof *c);
+	ss.npts = p->shape_points;
+	ss.nvalues = nvalues;
+	eng_campbell *c = ss.c = calloc(1, sizeof *c);
 	if (!c || !(c->sweep = malloc(sizeof(double) * (size_t)nvalues))) {
 		st = ENG_ENOMEM;
 		goto out;
@@ -79,105 +181,21 @@ int eng_campbell_lateral(const eng_model *m, const eng_lateral_params *p, eng_sw
 			sub = *ctl;
 			sub.progress = NULL;
 		}
-		if ((st = eng_modal_lateral(m, &q, ctl ? &sub : NULL, &r, &wh)))
+		if ((st = eng_modal_lateral(m, &q, ctl ? &sub : NULL, &r, &wh)) || (st = add_point(&ss, s, r, wh)))
 			goto out;
-		/* greedy assignment on MAC - |ln f ratio|, same whirl direction only */
-		int n = r->nmodes;
-		int *taken_c = calloc((size_t)(ntr ? ntr : 1), sizeof(int));
-		int *mode_c = malloc(sizeof(int) * (size_t)(n ? n : 1));
-		if (!taken_c || !mode_c) {
-			free(taken_c);
-			free(mode_c);
-			st = ENG_ENOMEM;
-			goto out;
-		}
-		for (int k = 0; k < n; k++)
-			mode_c[k] = -1;
-		for (;;) {
-			double best = -INFINITY;
-			int bk = -1, bt = -1;
-			for (int k = 0; k < n; k++) {
-				if (mode_c[k] >= 0)
-					continue;
-				for (int t = 0; t < ntr; t++) {
-					if (taken_c[t] || tr[t].whirl != wh[k] || !isfinite(tr[t].last_hz))
-						continue;
-					double mc = mac(tr[t].last_shape, r->modes[k].value, npts);
-					if (mc < CAMP_MIN_MAC)
-						continue;
-					double sc = mc - fabs(log(r->modes[k].frequency_hz / tr[t].last_hz));
-					if (sc > best) {
-						best = sc;
-						bk = k;
-						bt = t;
-					}
-				}
-			}
-			if (bk < 0)
-				break;
-			mode_c[bk] = bt;
-			taken_c[bt] = 1;
-		}
-		/* unmatched modes start new curves */
-		for (int k = 0; k < n; k++) {
-			if (mode_c[k] >= 0)
-				continue;
-			if (ntr == cap) {
-				int nc = cap ? 2 * cap : 16;
-				track *t2 = realloc(tr, sizeof *tr * (size_t)nc);
-				eng_campbell_curve *c2 = realloc(c->curves, sizeof *c->curves * (size_t)nc);
-				if (t2)
-					tr = t2;
-				if (c2)
-					c->curves = c2;
-				if (!t2 || !c2) {
-					free(taken_c);
-					free(mode_c);
-					st = ENG_ENOMEM;
-					goto out;
-				}
-				cap = nc;
-			}
-			tr[ntr] = (track){wh[k], NAN, malloc(sizeof(double) * (size_t)npts)};
-			c->curves[ntr] =
-			    (eng_campbell_curve){ntr + 1, wh[k], malloc(sizeof(double) * (size_t)nvalues)};
-			c->ncurves = ntr + 1;
-			if (!tr[ntr].last_shape || !c->curves[ntr].frequency_hz) {
-				free(tr[ntr].last_shape);
-				ntr++;
-				tr[ntr - 1].last_shape = NULL;
-				free(taken_c);
-				free(mode_c);
-				st = ENG_ENOMEM;
-				goto out;
-			}
-			for (int i = 0; i < nvalues; i++)
-				c->curves[ntr].frequency_hz[i] = NAN;
-			mode_c[k] = ntr++;
-		}
-		for (int t = 0; t < ntr; t++)
-			c->curves[t].frequency_hz[s] = NAN;
-		for (int k = 0; k < n; k++) {
-			int t = mode_c[k];
-			c->curves[t].frequency_hz[s] = r->modes[k].frequency_hz;
-			tr[t].last_hz = r->modes[k].frequency_hz;
-			memcpy(tr[t].last_shape, r->modes[k].value, sizeof(double) * (size_t)npts);
-		}
-		free(taken_c);
-		free(mode_c);
 		eng_modal_result_free(r);
 		r = NULL;
 		free(wh);
 		wh = NULL;
 		eng_control_progress(ctl, (double)(s + 1) / nvalues);
 	}
-	*out = c;
-	c = NULL;
+	*out = ss.c;
+	ss.c = NULL;
 out:
-	for (int t = 0; t < ntr; t++)
-		free(tr[t].last_shape);
-	free(tr);
-	eng_campbell_free(c);
+	for (int t = 0; t < ss.ntr; t++)
+		free(ss.tr[t].last_shape);
+	free(ss.tr);
+	eng_campbell_free(ss.c);
 	eng_modal_result_free(r);
 	free(wh);
 	return st;

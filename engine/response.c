@@ -628,6 +628,145 @@ static double rel_rms(const double *a, const double *b, int n)
 	return sqrt(d / r);
 }
 
+/* The job's workspaces, set up once per call: the direct path's (when both points are masters
+ * and q is a motion) and a series' running integral. ENG_OK or ENG_ENOMEM; jb's pointers are
+ * freed by the caller either way. */
+static int job_setup(conv_job *jb)
+{
+	const eng_excitation *exc = jb->exc;
+	jb->ki = jb->ko = -1;
+	if (jb->q != ENG_QTY_FORCE) {
+		jb->ki = eng_rsp_master_index(jb->s->chain, jb->in);
+		jb->ko = eng_rsp_master_index(jb->s->chain, jb->out);
+		jb->order = eng_chain_order(jb->s->chain);
+		if (jb->ki >= 0 && jb->ko >= 0 && jb->order >= 1) {
+			size_t o = (size_t)jb->order;
+			jb->work = malloc(sizeof(eng_cplx) * o * (o + 1));
+			jb->ipiv = malloc(sizeof(lapack_int) * o);
+			if (!jb->work || !jb->ipiv)
+				return ENG_ENOMEM;
+		} else {
+			jb->ki = -1;
+		}
+	}
+	if (exc->kind == ENG_EXC_SERIES) {
+		if (!(jb->cum = malloc(sizeof(double) * (size_t)exc->nsamples)))
+			return ENG_ENOMEM;
+		jb->cum[0] = 0;
+		for (int i = 1; i < exc->nsamples; i++)
+			jb->cum[i] =
+			    jb->cum[i - 1] + 0.5 * exc->sample_dt * (exc->samples[i - 1] + exc->samples[i]);
+	}
+	return ENG_OK;
+}
+
+/* The sampling of a time response: an FFT period of N transfer-function steps dt, the force
+ * sampled sub times finer, the output every stride-th force step. */
+typedef struct {
+	size_t N, sub, stride;
+	double dt;
+} time_grid;
+
+/* The first grid from the output step and the excitation's bandwidth bw, its period long
+ * enough for the impulse response to decay below DECAY_SHARE tol (*tdec its decay time).
+ * Errors: ENG_EMAXITER (the period outgrows maxn), those of impulse_decay. */
+static int first_grid(const conv_job *jb, double dt_out, double bw, double tol, size_t maxn, time_grid *g,
+		      double *tdec)
+{
+	int st = ENG_OK;
+	/* force step: the output step, halved until its Nyquist frequency is 4x the bandwidth */
+	double dt = dt_out;
+	size_t stride = 1;
+	while (0.5 / dt < 4 * bw && stride < ((size_t)1 << 20)) {
+		dt *= 0.5;
+		stride *= 2;
+	}
+	/* the band of the transfer functions: the force step doubled while the Nyquist frequency
+	 * stays above BAND_FACTOR x the bandwidth (and a grid of the window fits), the force still
+	 * sampled at its own step (convolve) */
+	size_t sub = 1;
+	while (0.25 / dt >= BAND_FACTOR * bw && 2 * jb->t_end / (2 * dt) >= MIN_BAND_SAMPLES &&
+	       sub < ((size_t)1 << 20)) {
+		dt *= 2;
+		sub *= 2;
+	}
+	/* period: long enough for the impulse response to decay (wrap-around below tol) */
+	size_t N = eng_fft_good_size((size_t)ceil(2 * jb->t_end / dt) + 16);
+	*tdec = 0;
+	for (;;) {
+		if (N * sub > maxn) {
+			st = ENG_EMAXITER;
+			goto out;
+		}
+		if ((st = impulse_decay(jb, N, dt, DECAY_SHARE * tol, tdec)))
+			goto out;
+		if (*tdec < (double)N * dt)
+			break;
+		N = eng_fft_good_size(2 * N);
+	}
+	/* the period: at least the window plus the decay time, and preferably the decay grid's
+	 * halved m times, so that the base grid and the doubled period's check are all frequencies
+	 * the decay search evaluated (the cache); the verification below still checks it */
+	size_t need = (size_t)ceil((jb->t_end + jb->t_taper + *tdec) / dt) + 16;
+	while (N % 2 == 0 && N / 2 >= need)
+		N /= 2;
+	if (N < need)
+		N = eng_fft_good_size(need);
+	*g = (time_grid){.N = N, .sub = sub, .stride = stride, .dt = dt};
+out:
+	return st;
+}
+
+/* Verifies the response y0 on grid g against a doubled period (yp) and a halved step (ys),
+ * refining g until both changes are within tol; on ENG_OK ys holds the finer of the last pair,
+ * *ep and *es the changes, g the coarser grid. Errors: ENG_EMAXITER (ENG_RSP_MAX_DOUBLINGS or
+ * maxn reached), those of convolve. */
+static int converge(const conv_job *jb, time_grid *g, size_t maxn, double tol, int nout, double *y0, double *yp,
+		    double *ys, double *ep, double *es)
+{
+	int st = ENG_OK, it;
+	*ep = *es = INFINITY;
+	for (it = 0; it < ENG_RSP_MAX_DOUBLINGS; it++) {
+		if (2 * g->N * g->sub > maxn) {
+			st = ENG_EMAXITER;
+			goto out;
+		}
+		/* verification: doubled period (same step), halved step (same period) */
+		if ((st = convolve(jb, 2 * g->N, g->dt, g->sub, g->stride, nout, yp)))
+			goto out;
+		if ((st = convolve(jb, 2 * g->N, 0.5 * g->dt, g->sub, 2 * g->stride, nout, ys)))
+			goto out;
+		*ep = rel_rms(y0, yp, nout);
+		*es = rel_rms(y0, ys, nout);
+		eng_control_progress(jb->ctl, 0.2 + 0.8 * (it + 1) / ENG_RSP_MAX_DOUBLINGS);
+		if (*ep <= tol && *es <= tol)
+			break;
+		if (*ep > tol && *es > tol) {
+			g->N *= 4;
+			g->dt *= 0.5;
+			g->stride *= 2;
+			if (g->N * g->sub > maxn) {
+				st = ENG_EMAXITER;
+				goto out;
+			}
+			if ((st = convolve(jb, g->N, g->dt, g->sub, g->stride, nout, y0)))
+				goto out;
+		} else if (*ep > tol) {
+			g->N *= 2;
+			memcpy(y0, yp, sizeof(double) * (size_t)nout);
+		} else {
+			g->N *= 2;
+			g->dt *= 0.5;
+			g->stride *= 2;
+			memcpy(y0, ys, sizeof(double) * (size_t)nout);
+		}
+	}
+	if (it == ENG_RSP_MAX_DOUBLINGS)
+		st = ENG_EMAXITER;
+out:
+	return st;
+}
+
 int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, eng_quantity q,
 		 const eng_excitation *exc, const eng_time_params *p, const eng_control *ctl,
 		 eng_time_result **res)
@@ -656,71 +795,10 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 	conv_job jb = {.s = s, .in = in, .out = out, .q = q, .exc = exc, .t_end = p->t_end, .ctl = ctl};
 	jb.t_taper = fmin(TAPER_PERIODS / bw, p->t_end);
 	jb.cache = &cache;
-	jb.ki = jb.ko = -1;
-	if (q != ENG_QTY_FORCE) {
-		jb.ki = eng_rsp_master_index(s->chain, in);
-		jb.ko = eng_rsp_master_index(s->chain, out);
-		jb.order = eng_chain_order(s->chain);
-		if (jb.ki >= 0 && jb.ko >= 0 && jb.order >= 1) {
-			size_t o = (size_t)jb.order;
-			jb.work = malloc(sizeof(eng_cplx) * o * (o + 1));
-			jb.ipiv = malloc(sizeof(lapack_int) * o);
-			if (!jb.work || !jb.ipiv) {
-				st = ENG_ENOMEM;
-				goto out;
-			}
-		} else {
-			jb.ki = -1;
-		}
-	}
-	if (exc->kind == ENG_EXC_SERIES) {
-		if (!(jb.cum = malloc(sizeof(double) * (size_t)exc->nsamples))) {
-			st = ENG_ENOMEM;
-			goto out;
-		}
-		jb.cum[0] = 0;
-		for (int i = 1; i < exc->nsamples; i++)
-			jb.cum[i] =
-			    jb.cum[i - 1] + 0.5 * exc->sample_dt * (exc->samples[i - 1] + exc->samples[i]);
-	}
-	/* force step: the output step, halved until its Nyquist frequency is 4x the bandwidth */
-	double dt = dt_out;
-	size_t stride = 1;
-	while (0.5 / dt < 4 * bw && stride < ((size_t)1 << 20)) {
-		dt *= 0.5;
-		stride *= 2;
-	}
-	/* the band of the transfer functions: the force step doubled while the Nyquist frequency
-	 * stays above BAND_FACTOR x the bandwidth (and a grid of the window fits), the force still
-	 * sampled at its own step (convolve) */
-	size_t sub = 1;
-	while (0.25 / dt >= BAND_FACTOR * bw && 2 * p->t_end / (2 * dt) >= MIN_BAND_SAMPLES &&
-	       sub < ((size_t)1 << 20)) {
-		dt *= 2;
-		sub *= 2;
-	}
-	/* period: long enough for the impulse response to decay (wrap-around below tol) */
-	size_t N = eng_fft_good_size((size_t)ceil(2 * p->t_end / dt) + 16);
-	double tdec = 0;
-	for (;;) {
-		if (N * sub > maxn) {
-			st = ENG_EMAXITER;
-			goto out;
-		}
-		if ((st = impulse_decay(&jb, N, dt, DECAY_SHARE * tol, &tdec)))
-			goto out;
-		if (tdec < (double)N * dt)
-			break;
-		N = eng_fft_good_size(2 * N);
-	}
-	/* the period: at least the window plus the decay time, and preferably the decay grid's
-	 * halved m times, so that the base grid and the doubled period's check are all frequencies
-	 * the decay search evaluated (the cache); the verification below still checks it */
-	size_t need = (size_t)ceil((p->t_end + jb.t_taper + tdec) / dt) + 16;
-	while (N % 2 == 0 && N / 2 >= need)
-		N /= 2;
-	if (N < need)
-		N = eng_fft_good_size(need);
+	time_grid g;
+	double tdec, ep, es;
+	if ((st = job_setup(&jb)) || (st = first_grid(&jb, dt_out, bw, tol, maxn, &g, &tdec)))
+		goto out;
 	eng_control_progress(ctl, 0.2);
 	y0 = malloc(sizeof(double) * (size_t)nout);
 	yp = malloc(sizeof(double) * (size_t)nout);
@@ -730,53 +808,13 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 		st = ENG_ENOMEM;
 		goto out;
 	}
-	if (N * sub > maxn) {
+	if (g.N * g.sub > maxn) {
 		st = ENG_EMAXITER;
 		goto out;
 	}
-	if ((st = convolve(&jb, N, dt, sub, stride, nout, y0)))
+	if ((st = convolve(&jb, g.N, g.dt, g.sub, g.stride, nout, y0)) ||
+	    (st = converge(&jb, &g, maxn, tol, nout, y0, yp, ys, &ep, &es)))
 		goto out;
-	double ep = INFINITY, es = INFINITY;
-	int it;
-	for (it = 0; it < ENG_RSP_MAX_DOUBLINGS; it++) {
-		if (2 * N * sub > maxn) {
-			st = ENG_EMAXITER;
-			goto out;
-		}
-		/* verification: doubled period (same step), halved step (same period) */
-		if ((st = convolve(&jb, 2 * N, dt, sub, stride, nout, yp)))
-			goto out;
-		if ((st = convolve(&jb, 2 * N, 0.5 * dt, sub, 2 * stride, nout, ys)))
-			goto out;
-		ep = rel_rms(y0, yp, nout);
-		es = rel_rms(y0, ys, nout);
-		eng_control_progress(ctl, 0.2 + 0.8 * (it + 1) / ENG_RSP_MAX_DOUBLINGS);
-		if (ep <= tol && es <= tol)
-			break;
-		if (ep > tol && es > tol) {
-			N *= 4;
-			dt *= 0.5;
-			stride *= 2;
-			if (N * sub > maxn) {
-				st = ENG_EMAXITER;
-				goto out;
-			}
-			if ((st = convolve(&jb, N, dt, sub, stride, nout, y0)))
-				goto out;
-		} else if (ep > tol) {
-			N *= 2;
-			memcpy(y0, yp, sizeof(double) * (size_t)nout);
-		} else {
-			N *= 2;
-			dt *= 0.5;
-			stride *= 2;
-			memcpy(y0, ys, sizeof(double) * (size_t)nout);
-		}
-	}
-	if (it == ENG_RSP_MAX_DOUBLINGS) {
-		st = ENG_EMAXITER;
-		goto out;
-	}
 	r->n = nout;
 	r->time_s = malloc(sizeof(double) * (size_t)nout);
 	if (!r->time_s) {
@@ -790,10 +828,10 @@ int eng_rsp_time(const eng_rsp_system *s, eng_rsp_point in, eng_rsp_point out, e
 	r->value = ys;
 	ys = NULL;
 	r->dt = dt_out;
-	r->dt_fft = 0.5 * dt;
-	r->dt_force = 0.5 * dt / (double)sub;
-	r->nfft = 2 * N;
-	r->period = (double)N * dt;
+	r->dt_fft = 0.5 * g.dt;
+	r->dt_force = 0.5 * g.dt / (double)g.sub;
+	r->nfft = 2 * g.N;
+	r->period = (double)g.N * g.dt;
 	r->df_hz = 1.0 / r->period;
 	r->decay_time = tdec;
 	r->err_period = ep;
