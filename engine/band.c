@@ -125,12 +125,11 @@ void eng_band_hold(eng_band *b, const unsigned char *held)
 	for (int i = 0; i < b->n; i++) {
 		if (!held[i])
 			continue;
-		for (int j = i - b->ku; j <= i + b->kl; j++) {
-			if (j < 0 || j >= b->n)
-				continue;
-			b->ab[at(b->kl, b->ku, b->ldab, i, j)] = 0.0; /* row i */
-			b->ab[at(b->kl, b->ku, b->ldab, j, i)] = 0.0; /* column i */
-		}
+		/* row i spans columns i - kl .. i + ku, column i rows i - ku .. i + kl */
+		for (int j = i - b->kl < 0 ? 0 : i - b->kl; j <= i + b->ku && j < b->n; j++)
+			b->ab[at(b->kl, b->ku, b->ldab, i, j)] = 0.0;
+		for (int j = i - b->ku < 0 ? 0 : i - b->ku; j <= i + b->kl && j < b->n; j++)
+			b->ab[at(b->kl, b->ku, b->ldab, j, i)] = 0.0;
 		b->ab[at(b->kl, b->ku, b->ldab, i, i)] = 1.0;
 	}
 }

@@ -14,17 +14,20 @@
 #define ENG_FEM3D_MAX_NODES 4001
 /* HHT steps of one whirl run: a few minutes of CPU at the largest mesh. */
 #define ENG_WHIRL_FEM_MAX_STEPS 4000000L
-/* Newton iterations per HHT step of a whirl run: the contact's stick-slip switch needs more
- * than the integrator's default; past 12 a smaller step converges sooner. */
+/* Newton iterations per HHT step of a whirl run (the integrator's default is 8): past them the
+ * step is retried at a quarter of its size, which is what converges near the contact's
+ * stick-slip transitions (hht.h). */
 #define ENG_WHIRL_FEM_MAX_NEWTON 12
-/* Default cap on attempted HHT steps (eng_hht_opts_default): minutes of CPU on a small model. */
+/* Default cap on attempted HHT steps (eng_hht_opts_default); a caller that can size its run
+ * sets its own (whirl_fem.c: ENG_WHIRL_FEM_MAX_STEPS). */
 #define ENG_HHT_DEFAULT_MAX_STEPS 10000000L
-/* Default Newton iterations per HHT step: a converging iteration on a smooth problem takes 2-4. */
+/* Default Newton iterations per HHT step: a step that needs more is retried smaller (hht.c). */
 #define ENG_HHT_DEFAULT_MAX_NEWTON 8
 
 /* ==== Integrators (ode.c) ============================================================ */
 
-/* Default cap on attempted RKF45 steps (eng_ode_opts_default): ~10 s of CPU for 4 states. */
+/* Default cap on attempted RKF45 steps (eng_ode_opts_default): seconds of CPU for a few states
+ * (the lumped whirl's ENG_WHIRL_MAX_STEPS, twice as many, take about 10 s). */
 #define ENG_ODE_DEFAULT_MAX_STEPS 10000000L
 
 /* ==== Bit whirl: kinematics, lumped model (whirl_kin.c, whirl_lumped.c) ============== */
@@ -44,9 +47,9 @@
 
 /* ==== Lateral analyses of the BHA (lat_whirl.c, lat_campbell.c) ====================== */
 
-/* Orbit points per request: one per component is already more than a plot shows. */
+/* Positions along the string whose orbits one request asks for: bounds the work and the result. */
 #define ENG_ORBIT_MAX_POINTS 1000
-/* Time samples per orbit: 100 per revolution over 1000 revolutions. */
+/* Time samples per orbit: bounds the work and the result of one orbit. */
 #define ENG_ORBIT_MAX_SAMPLES 100000
 /* Sweep points of a Campbell diagram: a plotted curve needs far fewer. */
 #define ENG_CAMPBELL_MAX_POINTS 10000
@@ -57,7 +60,7 @@
 #define ENG_RSP_MAX_FFT ((size_t)1 << 22)
 /* Convergence doublings of the period or the step of a time response. */
 #define ENG_RSP_MAX_DOUBLINGS 12
-/* Terms of a sum-of-harmonics excitation: a tricone's 3 orders with their overtones. */
+/* Terms of a sum-of-harmonics excitation: sizes the fixed arrays of eng_excitation (response.h). */
 #define ENG_RSP_MAX_HARMONICS 32
 /* Shock-sub candidates evaluated in one call. */
 #define ENG_RSP_MAX_CANDIDATES 64
