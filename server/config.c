@@ -25,6 +25,8 @@ void srv_config_defaults(srv_config *c)
 	c->upload_max = SRV_DEF_UPLOAD_MAX;
 	c->job_memory_max = SRV_DEF_JOB_MEMORY_MAX;
 	c->drain_s = SRV_DEF_DRAIN_S;
+	c->worker_max_jobs = SRV_DEF_WORKER_MAX_JOBS;
+	c->worker_max_rss = SRV_DEF_WORKER_MAX_RSS;
 	c->batch_queue_max = SRV_DEF_BATCH_QUEUE_MAX;
 	c->job_cost_max = SRV_DEF_JOB_COST_MAX;
 	c->auth = SRV_AUTH_AUTO;
@@ -172,6 +174,7 @@ static int cfg_set(srv_config *c, const char *key_in, const char *v, char *err, 
 	INT_OPT("queue_max", queue_max, 1, 10000000)
 	INT_OPT("job_time_limit", job_time_limit_s, 1, 7 * 86400)
 	INT_OPT("drain", drain_s, 0, 3600)
+	INT_OPT("worker_max_jobs", worker_max_jobs, 1, SRV_MAX_WORKER_JOBS)
 	if (strcmp(key, "auth") == 0) {
 		if (strcmp(v, "auto") == 0)
 			c->auth = SRV_AUTH_AUTO;
@@ -210,6 +213,7 @@ static int cfg_set(srv_config *c, const char *key_in, const char *v, char *err, 
 	}
 	SIZE_OPT("upload_max", upload_max, SRV_MAX_UPLOAD_MAX)
 	SIZE_OPT("job_memory_max", job_memory_max, 1ull << 40)
+	SIZE_OPT("worker_max_rss", worker_max_rss, 1ull << 40)
 #undef INT_OPT
 #undef SIZE_OPT
 	snprintf(err, errlen, "unknown option \"%s\"", key_in);

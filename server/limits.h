@@ -37,7 +37,7 @@
 /* ---- Jobs ---------------------------------------------------------------------------- */
 /* Queued jobs: beyond this the backlog cannot finish in reasonable time; POST says 503. */
 #define SRV_DEF_QUEUE_MAX 1000
-/* Wall-clock seconds a job may run (its child is killed past it plus a grace). */
+/* Wall-clock seconds a job may run (its worker is killed past it plus a grace). */
 #define SRV_DEF_JOB_TIME_LIMIT 300
 #define SRV_MAX_WORKER_INPUT (64u << 20) /* a job process's canonical request: past any accepted body */
 /* Grace the parent gives the child past its own deadline to report "timeout" itself. */
@@ -45,6 +45,23 @@
 /* Address space of a worker child: the largest kinds need a few hundred MB; 4 GiB stops a
  * runaway allocation before the OOM killer picks the server (config: job_memory_max). */
 #define SRV_DEF_JOB_MEMORY_MAX (4ull << 30)
+/* Jobs one persistent worker process runs before it is replaced (config: worker_max_jobs):
+ * a slow leak in a kind or a library (heap fragmentation, a cache that only grows) is
+ * bounded by it, while the ~20 ms start of a process is spread over 10 000 jobs. */
+#define SRV_DEF_WORKER_MAX_JOBS 10000
+#define SRV_MAX_WORKER_JOBS 100000000
+/* Resident memory past which a worker is replaced after its job (config: worker_max_rss):
+ * a finished job should give its memory back; 1 GiB left resident means it did not, and
+ * the next job should not start with that much of the machine taken. */
+#define SRV_DEF_WORKER_MAX_RSS (1ull << 30)
+/* Jobs a worker thread claims at once (one store transaction): only while its recent jobs
+ * are short (SRV_CLAIM_GROUP_S of work in the group), so an interactive job queued behind
+ * a group waits a few ms at most (fair scheduling, issue 12). */
+#define SRV_MAX_CLAIM_GROUP 16
+#define SRV_CLAIM_GROUP_S 0.002
+/* Finished jobs committed in one transaction at most (group commit): one fsync for all;
+ * the cap bounds the time the store lock is held by one commit. */
+#define SRV_MAX_COMMIT_GROUP 256
 /* Attempts per job: a crash or timeout is retried once (it may have been the machine),
  * then the job fails with the reason. */
 #define SRV_MAX_ATTEMPTS 2

@@ -25,6 +25,8 @@ typedef struct {
 	unsigned long long upload_max;
 	unsigned long long job_memory_max;
 	int drain_s;
+	int worker_max_jobs;                 /* jobs a worker process runs before it is recycled */
+	unsigned long long worker_max_rss;   /* resident bytes past which it is recycled */
 	long long batch_queue_max;
 	double job_cost_max;
 	int auth;                /* SRV_AUTH_AUTO, _ON, _OFF */
@@ -87,15 +89,18 @@ int srv_waiters_suspend(srv_waiters *w, srv_waiter *slot, struct MHD_Connection 
 /* Resumes every waiter now and refuses new ones (shutdown). */
 void srv_waiters_resume_all(srv_waiters *w);
 
-/* ---- Workers (worker.c): threads that run jobs in forked children --------------------- */
+/* ---- Workers (worker.c): a pool of persistent job processes ------------------------- */
 typedef struct srv_workers srv_workers;
-/* Starts cfg->workers threads claiming jobs from st under lease owner prefix owner.
+/* Starts cfg->workers slot threads, each claiming jobs from st under lease owner owner and
+ * running them one after another on its own job process, and the committer thread that
+ * stores their outcomes in groups.
  * Borrows st, cfg and waiters until srv_workers_stop. */
 int srv_workers_start(srv_workers **out, store *st, const srv_config *cfg, const char *owner,
 		      srv_waiters *waiters);
 /* A job was queued: wake an idle worker. */
 void srv_workers_wake(srv_workers *ws);
-/* Kills the child running job_id, if any here (the store has it cancelled already). */
+/* Kills the worker process running job_id, if any here (the store has it cancelled
+ * already); the slot replaces it. */
 void srv_workers_cancel(srv_workers *ws, const char *job_id);
 /* Jobs running now. */
 int srv_workers_running(const srv_workers *ws);
@@ -153,8 +158,9 @@ void srv_static_load(const char *dir);
 /* The file for an exact URL path, or NULL: nothing outside the compiled-in list. */
 const srv_static_file *srv_static_find(const char *url);
 
-/* The job process (build/drilldyn --job-worker UPLOADS LIMIT), exec'd by a worker: reads
- * the canonical request on stdin, writes progress and the result on fd 3 (worker.c). */
+/* The job process (build/drilldyn --job-worker UPLOADS LIMIT), exec'd once per worker: runs
+ * the canonical requests it reads on stdin one after another, writing progress and results
+ * on fd 3 (protocol in worker.c). */
 int srv_worker_exec_main(int argc, char **argv);
 
 #endif

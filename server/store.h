@@ -93,6 +93,19 @@ void store_job_list_free(store_job *jobs, int n);
  * interactive jobs (oldest first) and batch jobs take turns, and batches take turns among
  * themselves (round-robin, each batch's cases oldest first). */
 int store_job_claim(store *st, const char *owner, int lease_s, store_job *out);
+/* Claims up to max queued jobs (1 <= max) in one transaction: each one exactly as
+ * store_job_claim would claim it (running, lease held by owner for lease_s seconds, attempt
+ * counter up), picked in the same fair order as max successive store_job_claim calls
+ * (interactive and batch jobs take turns, batches round-robin), so a group never lets a
+ * batch jump ahead of a queued interactive job. out: caller's array of max jobs, the first
+ * *n filled (free each with store_job_clear). STORE_ENOTFOUND with *n = 0 when none was
+ * queued; on any other error nothing is claimed and *n = 0.
+ * Durability: a claim need not survive a power loss (the job is then simply still queued,
+ * or running with a lease that recovery re-queues), so a backend may commit it without
+ * waiting for the disk; it must still be atomic, and visible to every node at once (the
+ * PostgreSQL backend: SELECT ... ORDER BY ... LIMIT max FOR UPDATE SKIP LOCKED). */
+int store_job_claim_many(store *st, const char *owner, int lease_s, int max, store_job *out,
+			 int *n);
 /* Extends the lease of a running job held by owner. STORE_ECONFLICT when the lease was
  * lost (the job was cancelled or re-queued). */
 int store_job_renew(store *st, const char *id, const char *owner, int lease_s);
@@ -105,6 +118,24 @@ int store_job_progress(store *st, const char *id, const char *owner, double prog
 int store_job_finish(store *st, const char *id, const char *owner, int state,
 		     const char *result_json, const char *headline_json, const char *error_code,
 		     const char *error_message);
+/* One finished job for store_job_finish_many (borrowed strings): state JOB_SUCCEEDED with
+ * result_json (NULL stores "{}") and headline_json (may be NULL), or JOB_FAILED with
+ * error_code and error_message. status is written by the call. */
+typedef struct {
+	const char *id;
+	int state;
+	const char *result_json, *headline_json, *error_code, *error_message;
+	int status; /* out: STORE_OK, or STORE_ECONFLICT when owner had lost that job's lease */
+} store_finish;
+/* Group commit: ends n running jobs held by owner in ONE transaction, each as
+ * store_job_finish would (state, result row, error), committed with full durability (one
+ * fsync for the group) before the call returns, so a caller may tell clients of any of them
+ * once it returns STORE_OK. A job whose lease was lost (cancelled, re-queued) is left as it
+ * is and gets f[i].status = STORE_ECONFLICT; it does not fail the others. Returns STORE_OK
+ * when the transaction committed; any other status means nothing at all was written and
+ * every f[i].status is that status (the caller may retry, or leave the leases to expire).
+ * n = 0 is a no-op returning STORE_OK. */
+int store_job_finish_many(store *st, const char *owner, store_finish *f, int n);
 /* Returns a running job held by owner to the queue. count_attempt = 0 takes back the
  * claim's attempt (the server stopped, not the job's fault). */
 int store_job_requeue(store *st, const char *id, const char *owner, int count_attempt);

@@ -683,18 +683,16 @@ static long long store_pick_locked(store *st, long long *batch_seq)
 	return seq;
 }
 
-int store_job_claim(store *st, const char *owner, int lease_s, store_job *out)
+/* Claims the next job in fair order into *out. Under st->lock; STORE_ENOTFOUND when none. */
+static int store_claim_locked(store *st, const char *owner, int lease_s, long long now,
+			      store_job *out)
 {
 	int result;
-	long long now = store_now_ms();
 	long long batch_seq = 0;
 	memset(out, 0, sizeof *out);
-	pthread_mutex_lock(&st->lock);
 	long long seq = store_pick_locked(st, &batch_seq);
-	if (seq < 0) {
-		pthread_mutex_unlock(&st->lock);
+	if (seq < 0)
 		return STORE_ENOTFOUND;
-	}
 	sqlite3_stmt *s = st->q[Q_CLAIM];
 	store_bind_text(s, 1, owner);
 	sqlite3_bind_int64(s, 2, now + (long long)lease_s * 1000);
@@ -715,10 +713,60 @@ int store_job_claim(store *st, const char *owner, int lease_s, store_job *out)
 		st->turn_batch = batch_seq == 0;
 		if (batch_seq > 0)
 			st->last_batch = batch_seq;
+	} else {
+		store_job_clear(out);
+	}
+	return result;
+}
+
+int store_job_claim(store *st, const char *owner, int lease_s, store_job *out)
+{
+	pthread_mutex_lock(&st->lock);
+	int result = store_claim_locked(st, owner, lease_s, store_now_ms(), out);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_job_claim_many(store *st, const char *owner, int lease_s, int max, store_job *out,
+			 int *n)
+{
+	int result;
+	int in_tx = 0, turn = 0;
+	long long last = 0, now = store_now_ms();
+	*n = 0;
+	pthread_mutex_lock(&st->lock);
+	turn = st->turn_batch;
+	last = st->last_batch;
+	/* a lost claim leaves the job queued (or leased, which recovery undoes): no fsync */
+	store_exec(st, Q_SYNC_NORMAL);
+	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
+		goto out;
+	in_tx = 1;
+	while (*n < max) {
+		result = store_claim_locked(st, owner, lease_s, now, &out[*n]);
+		if (result != STORE_OK)
+			break;
+		(*n)++;
+	}
+	if (result == STORE_ENOTFOUND && *n > 0)
+		result = STORE_OK;
+	if (result != STORE_OK)
+		goto out;
+	result = store_exec(st, Q_COMMIT);
+	in_tx = result != STORE_OK;
+out:
+	if (in_tx)
+		store_exec(st, Q_ROLLBACK);
+	store_exec(st, Q_SYNC_FULL);
+	if (result != STORE_OK) {
+		for (int i = 0; i < *n; i++)
+			store_job_clear(&out[i]);
+		*n = 0;
+		/* nothing was claimed: the turn is where it was */
+		st->turn_batch = turn;
+		st->last_batch = last;
 	}
 	pthread_mutex_unlock(&st->lock);
-	if (result != STORE_OK)
-		store_job_clear(out);
 	return result;
 }
 
@@ -760,44 +808,71 @@ int store_job_progress(store *st, const char *id, const char *owner, double prog
 	return store_lease_update(st, Q_PROGRESS, id, owner, progress, 1);
 }
 
-int store_job_finish(store *st, const char *id, const char *owner, int state,
-		     const char *result_json, const char *headline_json, const char *error_code,
-		     const char *error_message)
+/* Ends one job inside the caller's transaction: STORE_ECONFLICT when the lease was lost
+ * (nothing written for it). Under st->lock. */
+static int store_finish_locked(store *st, const char *owner, const store_finish *f,
+			       long long now)
 {
 	int result;
+	sqlite3_stmt *s = st->q[Q_FINISH];
+	store_bind_text(s, 1, f->id);
+	store_bind_text(s, 2, owner);
+	store_bind_text(s, 3, store_state_name(f->state));
+	sqlite3_bind_int64(s, 4, now);
+	store_bind_text(s, 5, f->state == JOB_SUCCEEDED ? NULL : f->error_code);
+	store_bind_text(s, 6, f->state == JOB_SUCCEEDED ? NULL : f->error_message);
+	if ((result = store_exec(st, Q_FINISH)) != STORE_OK)
+		return result;
+	if (sqlite3_changes(st->db) == 0)
+		return STORE_ECONFLICT;
+	if (f->state == JOB_SUCCEEDED) {
+		s = st->q[Q_RESULT_INSERT];
+		store_bind_text(s, 1, f->id);
+		store_bind_text(s, 2, f->result_json ? f->result_json : "{}");
+		store_bind_text(s, 3, f->headline_json);
+		result = store_exec(st, Q_RESULT_INSERT);
+	}
+	return result;
+}
+
+int store_job_finish_many(store *st, const char *owner, store_finish *f, int n)
+{
+	int result = STORE_OK;
 	int in_tx = 0;
+	long long now = store_now_ms();
+	if (n <= 0)
+		return STORE_OK;
 	pthread_mutex_lock(&st->lock);
 	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
 		goto out;
 	in_tx = 1;
-	sqlite3_stmt *s = st->q[Q_FINISH];
-	store_bind_text(s, 1, id);
-	store_bind_text(s, 2, owner);
-	store_bind_text(s, 3, store_state_name(state));
-	sqlite3_bind_int64(s, 4, store_now_ms());
-	store_bind_text(s, 5, state == JOB_SUCCEEDED ? NULL : error_code);
-	store_bind_text(s, 6, state == JOB_SUCCEEDED ? NULL : error_message);
-	if ((result = store_exec(st, Q_FINISH)) != STORE_OK)
-		goto out;
-	if (sqlite3_changes(st->db) == 0) {
-		result = STORE_ECONFLICT;
-		goto out;
-	}
-	if (state == JOB_SUCCEEDED) {
-		s = st->q[Q_RESULT_INSERT];
-		store_bind_text(s, 1, id);
-		store_bind_text(s, 2, result_json ? result_json : "{}");
-		store_bind_text(s, 3, headline_json);
-		if ((result = store_exec(st, Q_RESULT_INSERT)) != STORE_OK)
+	for (int i = 0; i < n; i++) {
+		f[i].status = store_finish_locked(st, owner, &f[i], now);
+		if (f[i].status != STORE_OK && f[i].status != STORE_ECONFLICT) {
+			result = f[i].status;
 			goto out;
+		}
 	}
+	/* one durable commit (synchronous=FULL) for the whole group */
 	result = store_exec(st, Q_COMMIT);
 	in_tx = result != STORE_OK;
 out:
 	if (in_tx)
 		store_exec(st, Q_ROLLBACK);
+	if (result != STORE_OK)
+		for (int i = 0; i < n; i++)
+			f[i].status = result;
 	pthread_mutex_unlock(&st->lock);
 	return result;
+}
+
+int store_job_finish(store *st, const char *id, const char *owner, int state,
+		     const char *result_json, const char *headline_json, const char *error_code,
+		     const char *error_message)
+{
+	store_finish f = {id, state, result_json, headline_json, error_code, error_message, 0};
+	int result = store_job_finish_many(st, owner, &f, 1);
+	return result == STORE_OK ? f.status : result;
 }
 
 int store_job_requeue(store *st, const char *id, const char *owner, int count_attempt)

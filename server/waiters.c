@@ -1,6 +1,7 @@
 /* server/waiters.c: connections held by ?wait=S. A waiting connection is suspended (MHD
- * suspend/resume), so no HTTP thread blocks; it is resumed when its job ends (a worker
- * calls srv_waiters_notify) or when its deadline passes (a timer thread). */
+ * suspend/resume), so no HTTP thread blocks; it is resumed when its job ends (the worker
+ * pool calls srv_waiters_notify right after the job's commit) or when its deadline passes
+ * (a timer thread that sleeps until the earliest deadline: nothing polls). */
 #include "srv.h"
 
 #include <microhttpd.h>
@@ -10,9 +11,8 @@
 #include <string.h>
 #include <time.h>
 
-/* How often the timer thread looks for expired waits when nothing else wakes it: a wait
- * ends at most this late (seconds). */
-#define WAITERS_TICK_S 0.1
+/* Longest sleep of the timer thread with no waiter (s): it is woken by every new wait. */
+#define WAITERS_IDLE_S 60.0
 
 struct srv_waiters {
 	pthread_mutex_t lock;
@@ -42,17 +42,31 @@ static void waiters_resume_locked(srv_waiters *w, const char *job_id, double now
 	}
 }
 
+/* The earliest deadline of a waiter (srv_mono seconds), or now + WAITERS_IDLE_S. Lock held. */
+static double waiters_next_locked(const srv_waiters *w)
+{
+	double next = srv_mono() + WAITERS_IDLE_S;
+	for (const srv_waiter *x = w->head; x; x = x->next)
+		if (x->deadline < next)
+			next = x->deadline;
+	return next;
+}
+
 static void *waiters_timer(void *arg)
 {
 	srv_waiters *w = arg;
 	pthread_mutex_lock(&w->lock);
 	while (!w->stop) {
-		struct timespec ts;
-		clock_gettime(CLOCK_REALTIME, &ts);
-		long ns = ts.tv_nsec + (long)(WAITERS_TICK_S * 1e9);
-		ts.tv_sec += ns / 1000000000L;
-		ts.tv_nsec = ns % 1000000000L;
-		pthread_cond_timedwait(&w->cond, &w->lock, &ts);
+		/* CLOCK_REALTIME for the condition variable: a deadline from srv_mono moved over */
+		double dt = waiters_next_locked(w) - srv_mono();
+		if (dt > 0) {
+			struct timespec ts;
+			clock_gettime(CLOCK_REALTIME, &ts);
+			long long ns = ts.tv_nsec + (long long)(dt * 1e9) + 1000000; /* +1 ms: past it */
+			ts.tv_sec += (time_t)(ns / 1000000000LL);
+			ts.tv_nsec = (long)(ns % 1000000000LL);
+			pthread_cond_timedwait(&w->cond, &w->lock, &ts);
+		}
 		waiters_resume_locked(w, NULL, srv_mono());
 	}
 	pthread_mutex_unlock(&w->lock);
@@ -129,6 +143,7 @@ int srv_waiters_suspend(srv_waiters *w, srv_waiter *slot, struct MHD_Connection 
 		w->head = slot;
 		MHD_suspend_connection(conn);
 		suspended = 1;
+		pthread_cond_signal(&w->cond); /* the timer re-arms for this deadline */
 	}
 	pthread_mutex_unlock(&w->lock);
 	return suspended;
