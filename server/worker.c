@@ -7,10 +7,12 @@
  * outcome to the committer and retries a crashed job once.
  *
  * Protocol over the worker's pipes, each message one type byte, a uint32 length (host
- * order: same machine) and the payload. To the worker (its stdin): 'J' the canonical
- * request; EOF asks it to exit. From the worker (its fd 3): 'P' progress (a double), 'T' the
- * seconds api_job_run took (a double), then exactly one of 'R' result JSON or 'E' an error
- * (code, NUL, message) ends the job. The worker never touches the store. */
+ * order: same machine) and the payload. To the worker (its stdin): 'J' the job's kind, NUL,
+ * its canonical request; EOF asks it to exit. From the worker (its fd 3): 'P' progress (a
+ * double), 'T' the seconds api_job_run took (a double), 'H' the batch headline of a result
+ * (srv_headline: parsing the result is the job process's work, not the server's), then
+ * exactly one of 'R' result JSON or 'E' an error (code, NUL, message) ends the job. The
+ * worker never touches the store. */
 #include "srv.h"
 
 #include <errno.h>
@@ -60,6 +62,7 @@ typedef struct {
 	double progress;
 	double last_progress_t;
 	double run_secs; /* 'T' payload */
+	char *headline;  /* 'H' payload, NULL when none */
 	char *result;    /* 'R' payload, NUL-terminated */
 	char err_code[48];
 	char err_message[512];
@@ -194,9 +197,10 @@ static void child_arm_cpu(int limit_s)
 	setrlimit(RLIMIT_CPU, &rc);
 }
 
-/* Reads the next 'J' request into *buf (grown up to SRV_MAX_WORKER_INPUT): 1, 0 on EOF
- * (the server asks us to exit), -1 on a broken message. */
-static int child_read_job(char **buf, size_t *cap)
+/* Reads the next 'J' request into *buf (grown up to SRV_MAX_WORKER_INPUT), *canonical
+ * pointing into it after the kind: 1, 0 on EOF (the server asks us to exit), -1 on a broken
+ * message. */
+static int child_read_job(char **buf, size_t *cap, const char **canonical)
 {
 	unsigned char hdr[5];
 	uint32_t n;
@@ -216,15 +220,20 @@ static int child_read_job(char **buf, size_t *cap)
 	if (n > 0 && read_all(STDIN_FILENO, *buf, n) != 1)
 		return -1;
 	(*buf)[n] = '\0';
+	size_t kl = strnlen(*buf, n);
+	if (kl == n)
+		return -1;
+	*canonical = *buf + kl + 1;
 	return 1;
 }
 
 /* One job: runs the canonical request and sends 'T' then 'R' or 'E'. 0, or -1 when the
  * reply could not be written (the server is gone). */
-static int child_run_job(const char *canonical, const char *uploads_dir, int limit_s, int wfd)
+static int child_run_job(const char *kind, const char *canonical, const char *uploads_dir,
+			 int limit_s, int wfd)
 {
 	api_error err;
-	char *result = NULL;
+	char *result = NULL, *headline = NULL;
 	int rc = 0;
 	child_cancel = 0;
 	child_arm_cpu(limit_s);
@@ -241,15 +250,20 @@ static int child_run_job(const char *canonical, const char *uploads_dir, int lim
 	double secs = srv_mono() - t0;
 	if (msg_send(wfd, 'T', &secs, sizeof secs, NULL, 0) != 0)
 		rc = -1;
-	else if (ok)
-		rc = msg_send(wfd, 'R', result, strlen(result), NULL, 0);
-	else {
+	else if (ok) {
+		headline = srv_headline(kind, result);
+		if (headline && msg_send(wfd, 'H', headline, strlen(headline), NULL, 0) != 0)
+			rc = -1;
+		else
+			rc = msg_send(wfd, 'R', result, strlen(result), NULL, 0);
+	} else {
 		if (!err.code[0])
 			snprintf(err.code, sizeof err.code, "%s", "engine_error");
 		rc = msg_send(wfd, 'E', err.code, strlen(err.code) + 1, err.message,
 			      strlen(err.message));
 	}
 	free(result);
+	free(headline);
 	return rc;
 }
 
@@ -261,7 +275,8 @@ static int child_run_job(const char *canonical, const char *uploads_dir, int lim
 int srv_worker_exec_main(int argc, char **argv)
 {
 	struct sigaction sa;
-	char *canonical = NULL;
+	char *buf = NULL;
+	const char *canonical = NULL;
 	size_t cap = 0;
 	int status = 0;
 	const int wfd = 3;
@@ -276,17 +291,17 @@ int srv_worker_exec_main(int argc, char **argv)
 	if (limit < 1)
 		limit = 1;
 	for (;;) {
-		int rc = child_read_job(&canonical, &cap);
+		int rc = child_read_job(&buf, &cap, &canonical);
 		if (rc <= 0) {
 			status = rc == 0 ? 0 : 116;
 			break;
 		}
-		if (child_run_job(canonical, uploads_dir, (int)limit, wfd) != 0) {
+		if (child_run_job(buf, canonical, uploads_dir, (int)limit, wfd) != 0) {
 			status = 112;
 			break;
 		}
 	}
-	free(canonical);
+	free(buf);
 	return status;
 }
 
@@ -478,6 +493,8 @@ static void reply_parse(worker_slot *w, const store_job *job, child_reply *r)
 			}
 		} else if (type == 'T' && n == sizeof(double)) {
 			memcpy(&r->run_secs, p, sizeof(double));
+		} else if (type == 'H' && !r->headline) {
+			r->headline = strndup(p, n); /* NULL when out of memory: no headline */
 		} else if (type == 'R' && !r->result) {
 			r->result = malloc((size_t)n + 1);
 			if (r->result) {
@@ -532,6 +549,7 @@ static int reply_read(int fd, child_reply *r)
 static void reply_reset(child_reply *r)
 {
 	free(r->result);
+	free(r->headline);
 	if (r->cap > (1u << 20)) {
 		free(r->buf);
 		r->buf = NULL;
@@ -546,15 +564,17 @@ static void reply_reset(child_reply *r)
 
 /* ---- The committer: group commit, then wake-ups ------------------------------------------ */
 
-/* Queues a finished job for the committer. result: stolen (may be NULL). */
+/* Queues a finished job for the committer. result and headline: stolen (may be NULL). */
 static void commit_push(srv_workers *ws, const store_job *job, int state, char *result,
-			const char *code, const char *message, double secs, double run_secs)
+			char *headline, const char *code, const char *message, double secs,
+			double run_secs)
 {
 	commit_item *c = calloc(1, sizeof *c);
 	if (!c) {
 		/* the lease expires and the sweep re-queues the job: nothing is lost */
 		srv_log("job", "id=%s finish_failed=\"out of memory\"", job->id);
 		free(result);
+		free(headline);
 		return;
 	}
 	snprintf(c->id, sizeof c->id, "%s", job->id);
@@ -562,8 +582,7 @@ static void commit_push(srv_workers *ws, const store_job *job, int state, char *
 	c->state = state;
 	c->attempts = job->attempts;
 	c->result = result;
-	/* the batch summary's numbers, computed here on the slot's core, not the committer's */
-	c->headline = state == JOB_SUCCEEDED ? srv_headline(job->kind, result) : NULL;
+	c->headline = headline;
 	c->code = code ? strdup(code) : NULL;
 	c->message = message ? strdup(message) : NULL;
 	c->secs = secs;
@@ -663,7 +682,7 @@ static void worker_retry_or_fail(worker_slot *w, const store_job *job, const cha
 			job->kind, job->attempts, reason);
 		return;
 	}
-	commit_push(ws, job, JOB_FAILED, NULL, code, reason, secs, 0);
+	commit_push(ws, job, JOB_FAILED, NULL, NULL, code, reason, secs, 0);
 }
 
 /* Renews the lease of the running job and of the jobs held for later. */
@@ -726,7 +745,8 @@ static int worker_send(worker_slot *w, const store_job *job)
 		job->attempts, (int)w->proc.pid);
 	/* a worker that died meanwhile gives EPIPE (SIGPIPE is ignored by the server); its
 	 * exit is then seen as EOF on its replies like any other death */
-	msg_send(w->proc.in_fd, 'J', job->canonical, strlen(job->canonical), NULL, 0);
+	msg_send(w->proc.in_fd, 'J', job->kind, strlen(job->kind) + 1, job->canonical,
+		 strlen(job->canonical));
 	return 0;
 }
 
@@ -771,9 +791,9 @@ static void worker_judge_failure(worker_slot *w, const store_job *job, const job
 	if (r->too_large) {
 		snprintf(reason, sizeof reason, "the result is larger than %u MiB",
 			 SRV_MAX_RESULT >> 20);
-		commit_push(w->ws, job, JOB_FAILED, NULL, "limit_exceeded", reason, secs, r->run_secs);
+		commit_push(w->ws, job, JOB_FAILED, NULL, NULL, "limit_exceeded", reason, secs, r->run_secs);
 	} else if (r->got_error && !timeout_e && (!jr->dead || WIFEXITED(wst))) {
-		commit_push(w->ws, job, JOB_FAILED, NULL, r->err_code, r->err_message, secs,
+		commit_push(w->ws, job, JOB_FAILED, NULL, NULL, r->err_code, r->err_message, secs,
 			    r->run_secs);
 	} else if (jr->timed_out || timeout_e ||
 		   (jr->dead && WIFSIGNALED(wst) && WTERMSIG(wst) == SIGXCPU)) {
@@ -806,8 +826,9 @@ static void worker_judge(worker_slot *w, const store_job *job, job_run *jr)
 			srv_log("job", "id=%s kind=%s status=queued reason=\"server stopping\"",
 				job->id, job->kind);
 	} else if (r->result && !r->too_large) {
-		commit_push(ws, job, JOB_SUCCEEDED, r->result, NULL, NULL, secs, r->run_secs);
-		r->result = NULL; /* stolen */
+		commit_push(ws, job, JOB_SUCCEEDED, r->result, r->headline, NULL, NULL, secs,
+			    r->run_secs);
+		r->result = r->headline = NULL; /* stolen */
 	} else {
 		worker_judge_failure(w, job, jr, secs);
 	}
@@ -821,6 +842,9 @@ static void worker_run(worker_slot *w, store_job *job)
 	memset(&jr, 0, sizeof jr);
 	jr.t0 = jr.last_renew = srv_mono();
 	reply_reset(&w->r);
+	/* a job shorter than one progress period never writes progress: the store is for the
+	 * results (the committer), and a progress write would wait behind a group's fsync */
+	w->r.last_progress_t = jr.t0;
 	if (worker_send(w, job) != 0) {
 		store_job_requeue(ws->st, job->id, ws->owner, 0);
 		sleep(1);
