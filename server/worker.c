@@ -80,7 +80,8 @@ typedef struct {
 	worker_proc proc;
 	child_reply r; /* reused across jobs */
 	store_job held[SRV_MAX_CLAIM_GROUP]; /* claimed, not yet run: held[next..nheld) */
-	int nheld, next;
+	int held_cancel[SRV_MAX_CLAIM_GROUP]; /* set by srv_workers_cancel (under ws->lock) */
+	int nheld, next;                       /* changed under ws->lock */
 	double avg_s; /* moving average of this slot's job durations (claim group size) */
 } worker_slot;
 
@@ -302,7 +303,9 @@ int srv_worker_exec_main(int argc, char **argv)
 		}
 	}
 	free(buf);
-	return status;
+	/* as a job process always has: no atexit handlers of the libraries (OpenBLAS' thread
+	 * pool teardown) between the last reply and the exit the slot waits for */
+	_exit(status);
 }
 
 /* In the forked child, before execve: only async-signal-safe calls from here on (the
@@ -885,7 +888,9 @@ static void worker_release_held(worker_slot *w)
 		store_job_requeue(w->ws->st, w->held[i].id, w->ws->owner, 0);
 		store_job_clear(&w->held[i]);
 	}
+	pthread_mutex_lock(&w->ws->lock);
 	w->nheld = w->next = 0;
+	pthread_mutex_unlock(&w->ws->lock);
 }
 
 /* Waits for a wake-up (a job queued, a sweep, stop) unless one came since seq. */
@@ -914,14 +919,29 @@ static void *worker_thread(void *arg)
 			break;
 		if (w->next < w->nheld) {
 			/* the next held job at once: no timer, no store round trip */
-			worker_run(w, &w->held[w->next]);
-			store_job_clear(&w->held[w->next]);
-			w->next++;
+			pthread_mutex_lock(&ws->lock);
+			int cancelled = w->held_cancel[w->next];
+			pthread_mutex_unlock(&ws->lock);
+			int i = w->next;
+			if (cancelled)
+				srv_log("job", "id=%s kind=%s status=cancelled secs=0", w->held[i].id,
+					w->held[i].kind);
+			else
+				worker_run(w, &w->held[i]);
+			pthread_mutex_lock(&ws->lock);
+			w->next++; /* out of srv_workers_cancel's sight before it is cleared */
+			pthread_mutex_unlock(&ws->lock);
+			store_job_clear(&w->held[i]);
 			continue;
 		}
-		w->nheld = w->next = 0;
+		int n = 0;
 		int rc = store_job_claim_many(ws->st, ws->owner, SRV_LEASE_S, worker_group_size(w),
-					      w->held, &w->nheld);
+					      w->held, &n);
+		pthread_mutex_lock(&ws->lock);
+		memset(w->held_cancel, 0, sizeof w->held_cancel);
+		w->next = 0;
+		w->nheld = n;
+		pthread_mutex_unlock(&ws->lock);
 		if (rc == STORE_OK)
 			continue;
 		if (rc != STORE_ENOTFOUND)
@@ -1061,6 +1081,10 @@ void srv_workers_cancel(srv_workers *ws, const char *job_id)
 			w->cancel = 1;
 			kill(w->pid, SIGKILL); /* not yet reaped: w->pid is still our child */
 		}
+		/* claimed in a group but not started: skipped when its turn comes */
+		for (int k = w->next; k < w->nheld; k++)
+			if (strcmp(w->held[k].id, job_id) == 0)
+				w->held_cancel[k] = 1;
 	}
 	pthread_mutex_unlock(&ws->lock);
 }
