@@ -17,6 +17,8 @@ sys.path.insert(0, os.path.dirname(os.path.abspath(__file__)))
 from drilldyn_http import SLOW, Server, axial, heavy, check, done  # noqa: E402
 
 tmp = tempfile.TemporaryDirectory(prefix="drilldyn-pool-")
+for part in ("leak", "crash", "recycle", "rss"):
+    os.makedirs(os.path.join(tmp.name, part))
 
 
 def rss_kb(pid):
@@ -47,8 +49,9 @@ def sweep(srv, n, first):
 
 
 def own_log(srv):
-    """This server's part of the log (servers of one test may share the file)."""
-    return srv.log_text().split("status=started version=")[-1]
+    """This server's log: each server of this test has its own parent directory, so its
+    own log file (servers sharing a directory append to one file)."""
+    return srv.log_text()
 
 
 def worker_pids(srv):
@@ -58,7 +61,7 @@ def worker_pids(srv):
 # ---- 1000 jobs through one worker ---------------------------------------------------------
 # job_time_limit = 1: each job may use 1 s (+2 s grace) of CPU; 1600 Table 3.1 jobs use more
 # than 3 s of CPU in total, so a CPU limit that added up across jobs would kill the worker.
-srv = Server(data_dir=tmp.name + "/leak", workers=1, config="job_time_limit = 1\n").start()
+srv = Server(data_dir=tmp.name + "/leak/data", workers=1, config="job_time_limit = 1\n").start()
 # Warm-up: a 500-case batch (claim and commit groups) and single jobs, so that every
 # high-water mark (allocator arenas, SQLite's page cache) is reached before measuring. The
 # measured 1000 jobs are single ?wait submissions: a batch body's validation raises the
@@ -112,7 +115,7 @@ check("batch results were committed in groups (one transaction for several jobs)
 srv.stop()
 
 # ---- a crashing job's worker is replaced, the next job succeeds --------------------------
-c = Server(data_dir=tmp.name + "/crash", workers=1, config="job_time_limit = 120\n").start()
+c = Server(data_dir=tmp.name + "/crash/data", workers=1, config="job_time_limit = 120\n").start()
 st, ok0, _ = c.submit(axial("5.5 m"), wait=30)
 check("a job runs before the crash", ok0["status"] == "succeeded", ok0)
 first = c.children()
@@ -142,14 +145,14 @@ check("on a new worker process (the crashed ones were replaced)",
 c.stop()
 
 # ---- recycling ------------------------------------------------------------------------------
-r = Server(data_dir=tmp.name + "/recycle", workers=1, config="worker_max_jobs = 3\n").start()
+r = Server(data_dir=tmp.name + "/recycle/data", workers=1, config="worker_max_jobs = 3\n").start()
 res = [r.submit(axial("%.2f m" % (7 + 0.01 * i)), wait=30)[1]["status"] for i in range(7)]
 check("7 jobs succeed with worker_max_jobs = 3", res == ["succeeded"] * 7, res)
 log = own_log(r)
 check("the worker is recycled after every 3 jobs (twice for 7)", log.count("reason=max_jobs") == 2 and len(worker_pids(r)) == 3,
       (log.count("reason=max_jobs"), worker_pids(r)))
 r.stop()
-m = Server(data_dir=tmp.name + "/rss", workers=1, config="worker_max_rss = 1M\n").start()
+m = Server(data_dir=tmp.name + "/rss/data", workers=1, config="worker_max_rss = 1M\n").start()
 res = [m.submit(axial("%.2f m" % (8 + 0.01 * i)), wait=30)[1]["status"] for i in range(3)]
 end = time.time() + 10 * SLOW  # the recycle follows the answer
 while time.time() < end and own_log(m).count("reason=max_rss") < 3:
