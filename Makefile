@@ -15,11 +15,18 @@ ifdef SANITIZE
 CFLAGS   += -fsanitize=$(SANITIZE) -fno-omit-frame-pointer -O1
 LDFLAGS  += -fsanitize=$(SANITIZE)
 endif
+# PostgreSQL (the shared store, server/store_pg.c) when libpq-dev is installed; without it
+# the build has the embedded store only and the PostgreSQL tests say loudly that they skip.
+HAVE_LIBPQ := $(shell pkg-config --exists libpq 2>/dev/null && echo 1)
+ifeq ($(HAVE_LIBPQ),1)
+PKGS     += libpq
+CFLAGS   += -DSTORE_HAVE_PG
+endif
 PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 ENGINE_LIBS = $(shell pkg-config --libs lapacke openblas fftw3 2>/dev/null) -lm
 API_LIBS    = $(shell pkg-config --libs jansson nettle 2>/dev/null)
-SERVER_LIBS = $(shell pkg-config --libs libmicrohttpd sqlite3 2>/dev/null) -lpthread
+SERVER_LIBS = $(shell pkg-config --libs libmicrohttpd sqlite3 $(if $(HAVE_LIBPQ),libpq) 2>/dev/null) -lpthread
 
 ENGINE_SRC := $(wildcard engine/*.c)
 API_SRC    := $(wildcard api/*.c)
@@ -30,6 +37,7 @@ SERVER_OBJ := $(SERVER_SRC:%.c=$(BUILD)/%.o)
 
 ENGINE_TESTS := $(patsubst tests/engine/%.c,$(BUILD)/tests/engine/%,$(wildcard tests/engine/test_*.c))
 API_TESTS    := $(patsubst tests/api/%.c,$(BUILD)/tests/api/%,$(wildcard tests/api/test_*.c))
+STORE_TESTS  := $(BUILD)/tests/store/test_store
 BENCHES      := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
 .PHONY: all deps run test check-layering bench clean format fuzz
@@ -64,6 +72,10 @@ $(BUILD)/tests/engine/%: tests/engine/%.c $(BUILD)/libengine.a tests/check.h
 $(BUILD)/tests/api/%: tests/api/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a tests/check.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
+# the store conformance suite links the server library: both backends behind store.h
+$(BUILD)/tests/store/%: tests/store/%.c $(BUILD)/libserver.a $(BUILD)/libapi.a $(BUILD)/libengine.a tests/check.h
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote server -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libserver.a $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(SERVER_LIBS) $(API_LIBS) $(ENGINE_LIBS)
 $(BUILD)/bench/%: bench/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
@@ -80,7 +92,7 @@ test: deps
 	@$(MAKE) --no-print-directory all-tests
 	@SANITIZE="$(SANITIZE)" sh tests/run.sh $(BUILD)
 
-all-tests: check-layering $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(ENGINE_TESTS) $(API_TESTS)
+all-tests: check-layering $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(ENGINE_TESTS) $(API_TESTS) $(STORE_TESTS)
 
 run: deps
 	@$(MAKE) --no-print-directory all

@@ -570,6 +570,11 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 		nspec = i + 1;
 		char uploads[SRV_MAX_FSPATH + 16];
 		snprintf(uploads, sizeof uploads, "%s/uploads", cfg->data_dir);
+		int up = srv_upload_ensure(st, specs[i].canonical, uploads);
+		if (up != STORE_OK && up != STORE_ENOTFOUND) {
+			srv_store_error(err, up, "cannot fetch the upload from the store");
+			goto out;
+		}
 		if (api_job_check_uploads(&specs[i], uploads, err) != 0) {
 			batch_case_error(err, &bc, i);
 			goto out;

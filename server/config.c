@@ -163,6 +163,14 @@ static int cfg_set(srv_config *c, const char *key_in, const char *v, char *err, 
 		return cfg_listen(c, v, err, errlen);
 	if (strcmp(key, "data") == 0)
 		return cfg_path(c->data_dir, sizeof c->data_dir, key, v, err, errlen);
+	if (strcmp(key, "store") == 0) {
+		if (strcmp(v, "sqlite") != 0 && strncmp(v, "postgresql://", 13) != 0 &&
+		    strncmp(v, "postgres://", 11) != 0) {
+			snprintf(err, errlen, "store: expected sqlite or a postgresql:// URI, got \"%.64s\"", v);
+			return -1;
+		}
+		return cfg_path(c->store_url, sizeof c->store_url, key, v, err, errlen);
+	}
 	if (strcmp(key, "static") == 0)
 		return cfg_path(c->static_dir, sizeof c->static_dir, key, v, err, errlen);
 	INT_OPT("workers", workers, 1, SRV_MAX_WORKERS)
@@ -279,17 +287,20 @@ out:
 static void cfg_usage(FILE *to, const char *argv0)
 {
 	fprintf(to,
-		"usage: %s [--listen HOST:PORT] [--data DIR] [--workers N] [--config FILE]\n"
+		"usage: %s [--listen HOST:PORT] [--data DIR] [--workers N] [--config FILE] [--store URL]\n"
 		"  --listen HOST:PORT  address to serve (default 127.0.0.1:8080; port 0: any free)\n"
 		"  --data DIR          database, uploads and lock file (default ./var)\n"
 		"  --workers N         jobs run at once (default: one per core)\n"
-		"  --config FILE       key = value options, see deploy/drilldyn.conf.example\n",
+		"  --config FILE       key = value options, see deploy/drilldyn.conf.example\n"
+		"  --store URL         sqlite (default: the database in --data) or a shared\n"
+		"                      PostgreSQL store, postgresql://user@host/db (--data then\n"
+		"                      holds only local scratch)\n",
 		argv0);
 }
 
 int srv_config_from_args(srv_config *c, int argc, char **argv, char *err, size_t errlen)
 {
-	static const char *const opts[] = {"--listen", "--data", "--workers", "--config"};
+	static const char *const opts[] = {"--listen", "--data", "--workers", "--config", "--store"};
 	const char *config = NULL;
 	/* pass 1: find --config and check the syntax; pass 2: file, then the other options */
 	for (int pass = 0; pass < 2; pass++) {

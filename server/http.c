@@ -498,7 +498,16 @@ static int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret
 	}
 	q->key_rate = k.rate_per_min ? k.rate_per_min : h->cfg->key_rate_per_min;
 	q->key_max_active = k.max_active ? k.max_active : h->cfg->key_max_active;
-	int wait = http_rate_take(h, k.id, q->key_rate);
+	/* a shared store counts the key's rate for every node */
+	int wait = 0;
+	int rrc = store_rate_take(h->st, k.id, q->key_rate, &wait);
+	if (rrc == STORE_ENOTFOUND)
+		wait = http_rate_take(h, k.id, q->key_rate);
+	else if (rrc != STORE_OK) {
+		srv_store_error(&err, rrc, "cannot check the key's rate");
+		*ret = http_error(c, q, &err, NULL);
+		return -1;
+	}
 	if (wait) {
 		atomic_fetch_add(&h->rate_limited, 1);
 		q->retry_after = wait;
@@ -685,7 +694,14 @@ static enum MHD_Result http_submit(struct MHD_Connection *c, req *q)
 	}
 	if (api_job_prepare(q->body ? q->body : "", q->len, &spec, &err) != 0)
 		return http_error(c, q, &err, NULL);
-	/* an upload the request names must exist, with the columns it maps, before queueing */
+	/* an upload the request names must exist, with the columns it maps, before queueing
+	 * (with a shared store it may have been made on another node: fetched here first) */
+	int up = srv_upload_ensure(h->st, spec.canonical, h->uploads_dir);
+	if (up != STORE_OK && up != STORE_ENOTFOUND) {
+		srv_store_error(&err, up, "cannot fetch the upload from the store");
+		ret = http_error(c, q, &err, NULL);
+		goto out;
+	}
 	if (api_job_check_uploads(&spec, h->uploads_dir, &err) != 0) {
 		ret = http_error(c, q, &err, NULL);
 		goto out;
@@ -1076,6 +1092,13 @@ static enum MHD_Result http_upload_finish(struct MHD_Connection *c, req *q)
 		return http_fail(c, q, "internal", NULL, "the upload could not be stored");
 	}
 	q->up_tmp[0] = '\0';
+	/* a shared store: every node can feed a job from it (streamed in chunks) */
+	int prc = store_upload_put(q->h->st, id, final);
+	if (prc != STORE_OK) {
+		free(info);
+		srv_store_error(&err, prc, "the upload could not be stored");
+		return http_error(c, q, &err, NULL);
+	}
 	json_error_t je;
 	o = json_loads(info, JSON_REJECT_DUPLICATES, &je);
 	free(info);

@@ -16,6 +16,10 @@
 #define SRV_DEF_UPLOAD_MAX (256ull << 20)
 /* Hard ceiling for upload_max in the config file: beyond this, logs belong in batches. */
 #define SRV_MAX_UPLOAD_MAX (4ull << 30)
+/* Bytes per row of an upload in a shared (PostgreSQL) store: the one buffer an upload is
+ * streamed through (memory stays flat for any size), far under the 1 GB field cap, and
+ * few enough rows (200 for 200 MB) that fetching them costs round trips of microseconds. */
+#define SRV_UPLOAD_CHUNK (1u << 20)
 /* Bytes of a chunked over-cap upload drained (not stored) to send a clean 413 before the
  * connection is dropped instead. */
 #define SRV_MAX_DRAIN (4u << 20)
@@ -111,5 +115,7 @@
 #define SRV_MAX_CONFIG_LINES 1000
 /* Paths under the data directory. */
 #define SRV_MAX_FSPATH 4096
+/* A libpq connection URI: host lists and a few parameters fit in a line of a config file. */
+#define SRV_MAX_STORE_URL 1024
 
 #endif

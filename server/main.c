@@ -68,6 +68,22 @@ static void main_static_dir(srv_config *cfg)
 	}
 }
 
+/* What a shared store's listener wakes: waiters of a job another node ended, idle workers
+ * when another node queued work. */
+typedef struct {
+	srv_waiters *waiters;
+	srv_workers *ws;
+} main_events;
+
+static void main_on_event(void *ctx, int event, const char *job_id)
+{
+	main_events *ev = ctx;
+	if (event == STORE_EVENT_ENDED && job_id[0])
+		srv_waiters_notify(ev->waiters, job_id);
+	else if (event == STORE_EVENT_QUEUED)
+		srv_workers_wake(ev->ws);
+}
+
 /* OpenBLAS, when it is the BLAS linked in (weak: absent otherwise). */
 extern void openblas_set_num_threads(int n) __attribute__((weak));
 
@@ -128,8 +144,7 @@ int main(int argc, char **argv)
 	}
 	snprintf(path, sizeof path, "%s/uploads", cfg.data_dir);
 	main_clean_uploads(path);
-	snprintf(path, sizeof path, "%s/drilldyn.db", cfg.data_dir);
-	if (store_open(path, &st, err, sizeof err) != STORE_OK) {
+	if (store_open_url(cfg.store_url, cfg.data_dir, &st, err, sizeof err) != STORE_OK) {
 		fprintf(stderr, "drilldyn: %s\n", err);
 		goto out;
 	}
@@ -140,7 +155,8 @@ int main(int argc, char **argv)
 		memset(rnd, 0, sizeof rnd);
 	snprintf(owner, sizeof owner, "%s:%d:%02x%02x%02x%02x", host, (int)getpid(), rnd[0],
 		 rnd[1], rnd[2], rnd[3]);
-	/* we hold the lock, so running jobs belong to a server that is gone */
+	/* we hold the lock, so running jobs belong to a server that is gone (a shared store
+	 * leaves other nodes' jobs alone: their leases say whether they are alive) */
 	if (store_requeue_orphans(st, owner, &requeued) != STORE_OK) {
 		fprintf(stderr, "drilldyn: cannot recover running jobs\n");
 		goto out;
@@ -152,6 +168,11 @@ int main(int argc, char **argv)
 		fprintf(stderr, "drilldyn: cannot start workers\n");
 		goto out;
 	}
+	main_events ev = {waiters, ws};
+	if (store_listen(st, main_on_event, &ev) != STORE_OK) {
+		fprintf(stderr, "drilldyn: cannot listen for other nodes' events\n");
+		goto out;
+	}
 	if (srv_http_start(&http, &cfg, st, ws, waiters, &port, err, sizeof err) != 0) {
 		fprintf(stderr, "drilldyn: %s\n", err);
 		goto out;
@@ -160,17 +181,21 @@ int main(int argc, char **argv)
 	printf("listening on http://%s%s%s:%d\n", v6 ? "[" : "", cfg.listen_host, v6 ? "]" : "",
 	       port);
 	fflush(stdout);
-	srv_log("server", "status=started version=%s port=%d workers=%d data=\"%s\" owner=%s "
-		"requeued=%d", api_version(), port, cfg.workers, cfg.data_dir, owner, requeued);
+	srv_log("server", "status=started version=%s port=%d workers=%d data=\"%s\" store=%s "
+		"owner=%s requeued=%d", api_version(), port, cfg.workers, cfg.data_dir,
+		store_backend_name(st), owner, requeued);
 
 	while (sigwait(&stop_sigs, &sig) != 0)
 		;
 	srv_log("server", "status=stopping signal=%d running=%d", sig, srv_workers_running(ws));
 	srv_http_drain(http);
+	store_listen(st, NULL, NULL); /* before the workers it wakes are gone */
 	srv_workers_stop(ws, cfg.drain_s);
 	ws = NULL;
 	result = 0;
 out:
+	if (st)
+		store_listen(st, NULL, NULL);
 	srv_http_stop(http);
 	srv_workers_stop(ws, 0);
 	srv_waiters_free(waiters);

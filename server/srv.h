@@ -15,6 +15,7 @@ typedef struct {
 	char listen_host[256];
 	int listen_port; /* 0: any free port */
 	char data_dir[SRV_MAX_FSPATH];
+	char store_url[SRV_MAX_STORE_URL]; /* "" or "sqlite": embedded; postgresql://... shared */
 	char static_dir[SRV_MAX_FSPATH]; /* "" : ./static, else <binary dir>/../static */
 	int workers;
 	int connection_limit;
@@ -138,6 +139,13 @@ int srv_key_new(store *st, const char *role, const char *label, int rate, int ma
 		char key[128], char id[24]);
 /* 1 read, 2 submit, 3 admin, 0 unknown. */
 int srv_role_rank(const char *role);
+
+/* ---- Uploads in a shared store (upload_fetch.c) -------------------------------------- */
+/* With a shared store, makes the upload the canonical request names (params.upload), if
+ * any, a verified local file in uploads_dir (store_upload_fetch). STORE_OK also when the
+ * store is embedded or the request names no upload; STORE_ENOTFOUND when the store has no
+ * such upload; another status when it cannot be fetched now. Thread-safe. */
+int srv_upload_ensure(store *st, const char *canonical, const char *uploads_dir);
 
 /* ---- Static files (static.c) ---------------------------------------------------------- */
 typedef struct {

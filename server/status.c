@@ -41,6 +41,7 @@ static const struct {
 	/* capacity */
 	{"queue_full", 503, STORE_EFULL},
 	{"shutting_down", 503, -1},
+	{"store_unavailable", 503, STORE_EUNAVAILABLE},
 	/* our side */
 	{"database_error", 500, STORE_EDB},
 	{"out_of_memory", 500, STORE_ENOMEM},

@@ -24,6 +24,7 @@ typedef enum {
 	STORE_EDB,       /* the database failed (I/O, corruption, busy past the timeout) */
 	STORE_ENOMEM,
 	STORE_ENOSPACE,  /* the disk is full: nothing was written */
+	STORE_EUNAVAILABLE, /* a shared store's database cannot be reached now (retry later) */
 	STORE_NSTATUS
 } store_status;
 
@@ -205,5 +206,42 @@ int store_backup(store *st, const char *path, char *err, size_t errlen);
 int store_integrity(store *st, char *msg, size_t cap);
 /* The schema version this build migrates to (PRAGMA user_version). */
 int store_schema_version(void);
+
+/* ---- Backends and shared stores (store.c) ------------------------------------------------ */
+/* Opens the store named by url: NULL, "" or "sqlite" is the embedded SQLite database
+ * <data_dir>/drilldyn.db (store_open); "postgresql://..." or "postgres://..." is a libpq
+ * connection URI of a shared PostgreSQL store (schema migrated under an advisory lock, so
+ * nodes starting together migrate once). STORE_EDB with a sentence in err on failure, also
+ * when this build has no PostgreSQL support. *out: new handle. */
+int store_open_url(const char *url, const char *data_dir, store **out, char *err,
+		   size_t errlen);
+/* "sqlite" or "postgresql". */
+const char *store_backend_name(const store *st);
+/* 1 when other drilldyn processes may share this store (PostgreSQL): uploads then live in
+ * the store, rates are counted in it, and running jobs of other nodes are never orphans. */
+int store_is_shared(const store *st);
+
+/* Uploads in a shared store: content-addressed by id (hex SHA-256 of the bytes).
+ * store_upload_put streams the file at path into the store in chunks (never whole in
+ * memory); an id stored already is left as it is. store_upload_fetch makes <dir>/<id> a
+ * local copy (streamed, its SHA-256 checked against id before it is renamed into place);
+ * STORE_ENOTFOUND when the store has no such upload. With the embedded store both only
+ * look at <dir>/<id> (put: STORE_OK; fetch: STORE_OK when the file exists). Thread-safe. */
+int store_upload_put(store *st, const char *id, const char *path);
+int store_upload_fetch(store *st, const char *id, const char *dir);
+
+/* A key's request rate counted in a shared store (a token bucket of per_min tokens a
+ * minute, refilled continuously): *wait_s 0 when the request may go on, else the seconds
+ * to wait. STORE_ENOTFOUND when the store keeps no rates (embedded: count in-process). */
+int store_rate_take(store *st, const char *key_id, int per_min, int *wait_s);
+
+/* Events other nodes announce through a shared store. */
+enum { STORE_EVENT_QUEUED = 1, STORE_EVENT_ENDED = 2 };
+/* Calls on_event(ctx, event, job_id) from a store thread for each job queued or ended on
+ * any node (job_id "" when several: a batch, expired leases, a reconnection). on_event
+ * NULL stops the calls (returns once no call runs any more); store_close stops them too.
+ * A no-op (STORE_OK) in the embedded store, whose workers notify in-process. */
+int store_listen(store *st, void (*on_event)(void *ctx, int event, const char *job_id),
+		 void *ctx);
 
 #endif

@@ -1,6 +1,7 @@
 /* server/store_sqlite.c: the SQLite backend of the job store (store.h).
  * One connection behind a mutex, prepared statements only, WAL + synchronous=FULL. */
-#include "store.h"
+#define STORE_BACKEND_SQLITE /* entry points as store_sqlite_*: store.c dispatches */
+#include "store_backend.h"
 
 #include <errno.h>
 #include <pthread.h>
@@ -222,6 +223,7 @@ static const char *const store_sql[Q_N] = {
 };
 
 struct store {
+	const store_ops *ops; /* first: all that store.c reads */
 	sqlite3 *db;
 	sqlite3_stmt *q[Q_N];
 	pthread_mutex_t lock;
@@ -261,6 +263,7 @@ const char *store_strerror(int status)
 		[STORE_EDB] = "the database failed",
 		[STORE_ENOMEM] = "out of memory",
 		[STORE_ENOSPACE] = "the disk holding the database is full",
+		[STORE_EUNAVAILABLE] = "the database cannot be reached now; retry later",
 	};
 	return status >= 0 && status < STORE_NSTATUS ? msg[status] : "unknown store status";
 }
@@ -350,34 +353,48 @@ static int store_migrate(sqlite3 *db, char *err, size_t errlen)
 {
 	int result = STORE_EDB;
 	sqlite3_stmt *s = NULL;
-	int version = -1;
+	int version = -1, in_tx = 0;
 	char *msg = NULL;
 
+	/* the version is read inside the write transaction: two processes opening a new
+	 * database at once migrate it once (the second waits, then finds it current) */
+	if (sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, &msg) != SQLITE_OK) {
+		snprintf(err, errlen, "cannot lock the database to migrate it: %s",
+			 msg ? msg : sqlite3_errmsg(db));
+		goto out;
+	}
+	in_tx = 1;
 	if (sqlite3_prepare_v2(db, "PRAGMA user_version", -1, &s, NULL) != SQLITE_OK ||
 	    sqlite3_step(s) != SQLITE_ROW)
 		goto out;
 	version = sqlite3_column_int(s, 0);
+	sqlite3_finalize(s);
+	s = NULL;
 	if (version > STORE_NMIGRATIONS) {
 		snprintf(err, errlen, "database schema version %d is newer than this server (%d)",
 			 version, STORE_NMIGRATIONS);
 		goto out;
 	}
+	/* every migration and its version bump commit together (DDL is transactional) */
 	for (int v = version; v < STORE_NMIGRATIONS; v++) {
 		char pragma[64];
 		snprintf(pragma, sizeof pragma, "PRAGMA user_version = %d", v + 1);
-		/* each migration and its version bump commit together (DDL is transactional) */
-		if (sqlite3_exec(db, "BEGIN IMMEDIATE", NULL, NULL, &msg) != SQLITE_OK ||
-		    sqlite3_exec(db, store_migrations[v], NULL, NULL, &msg) != SQLITE_OK ||
-		    sqlite3_exec(db, pragma, NULL, NULL, &msg) != SQLITE_OK ||
-		    sqlite3_exec(db, "COMMIT", NULL, NULL, &msg) != SQLITE_OK) {
+		if (sqlite3_exec(db, store_migrations[v], NULL, NULL, &msg) != SQLITE_OK ||
+		    sqlite3_exec(db, pragma, NULL, NULL, &msg) != SQLITE_OK) {
 			snprintf(err, errlen, "migration to schema %d failed: %s", v + 1,
 				 msg ? msg : sqlite3_errmsg(db));
-			sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
 			goto out;
 		}
 	}
+	if (sqlite3_exec(db, "COMMIT", NULL, NULL, &msg) != SQLITE_OK) {
+		snprintf(err, errlen, "migration commit failed: %s", msg ? msg : sqlite3_errmsg(db));
+		goto out;
+	}
+	in_tx = 0;
 	result = STORE_OK;
 out:
+	if (in_tx)
+		sqlite3_exec(db, "ROLLBACK", NULL, NULL, NULL);
 	sqlite3_free(msg);
 	sqlite3_finalize(s);
 	return result;
@@ -395,6 +412,7 @@ int store_open(const char *path, store **out, char *err, size_t errlen)
 		result = STORE_ENOMEM;
 		goto out;
 	}
+	st->ops = &store_sqlite_ops;
 	pthread_mutex_init(&st->lock, NULL);
 	if (sqlite3_open_v2(path, &st->db,
 			    SQLITE_OPEN_READWRITE | SQLITE_OPEN_CREATE | SQLITE_OPEN_NOMUTEX,
@@ -443,29 +461,9 @@ void store_close(store *st)
 	free(st);
 }
 
-/* A random job id: "j" + 24 hex digits (96 bits; unguessable, so listing is the only way
- * to learn other people's jobs). */
-static int store_new_id_p(char id[40], char prefix)
-{
-	unsigned char r[12];
-	size_t got = 0;
-	while (got < sizeof r) {
-		ssize_t n = getrandom(r + got, sizeof r - got, 0);
-		if (n < 0 && errno == EINTR)
-			continue;
-		if (n <= 0)
-			return STORE_EDB;
-		got += (size_t)n;
-	}
-	id[0] = prefix;
-	for (size_t i = 0; i < sizeof r; i++)
-		snprintf(id + 1 + 2 * i, 3, "%02x", r[i]);
-	return STORE_OK;
-}
-
 static int store_new_id(char id[40])
 {
-	return store_new_id_p(id, 'j');
+	return store_random_id(id, 'j');
 }
 
 static int store_find_key_locked(store *st, const char *cache_key, store_job *out)
@@ -967,7 +965,7 @@ int store_batch_submit(store *st, const char *label, const char *columns,
 		result = STORE_EDB;
 		goto out;
 	}
-	if ((result = store_new_id_p(id, 'b')) != STORE_OK)
+	if ((result = store_random_id(id, 'b')) != STORE_OK)
 		goto out;
 	sqlite3_stmt *s = st->q[Q_BATCH_INSERT];
 	store_bind_text(s, 1, id);
@@ -1289,3 +1287,34 @@ int store_schema_version(void)
 {
 	return STORE_NMIGRATIONS;
 }
+
+/* The names are store_sqlite_* (store_backend.h); the shared-store calls are NULL. */
+const store_ops store_sqlite_ops = {
+	.name = "sqlite",
+	.close = store_close,
+	.job_submit = store_job_submit,
+	.job_find_by_key = store_job_find_by_key,
+	.job_get = store_job_get,
+	.job_list = store_job_list,
+	.job_claim = store_job_claim,
+	.job_renew = store_job_renew,
+	.job_progress = store_job_progress,
+	.job_finish = store_job_finish,
+	.job_requeue = store_job_requeue,
+	.job_cancel = store_job_cancel,
+	.requeue_expired = store_requeue_expired,
+	.requeue_orphans = store_requeue_orphans,
+	.result_get = store_result_get,
+	.counts = store_counts,
+	.batch_submit = store_batch_submit,
+	.batch_get = store_batch_get,
+	.batch_cancel = store_batch_cancel,
+	.key_create = store_key_create,
+	.key_revoke = store_key_revoke,
+	.key_lookup = store_key_lookup,
+	.key_list = store_key_list,
+	.count_active_by = store_count_active_by,
+	.job_set_submitter = store_job_set_submitter,
+	.backup = store_backup,
+	.integrity = store_integrity,
+};

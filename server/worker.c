@@ -353,6 +353,14 @@ static void worker_run(worker_slot *w, store_job *job)
 	int ifd[2] = {-1, -1};
 	char limit[32];
 	memset(&r, 0, sizeof r);
+	/* a shared store: the job's upload may have been made on another node */
+	int up = srv_upload_ensure(ws->st, job->canonical, ws->uploads_dir);
+	if (up != STORE_OK && up != STORE_ENOTFOUND) {
+		srv_log("job", "id=%s upload_fetch_failed=\"%s\"", job->id, store_strerror(up));
+		store_job_requeue(ws->st, job->id, ws->owner, 0);
+		sleep(1);
+		return;
+	}
 	if (pipe2(pfd, O_CLOEXEC) != 0 || pipe2(ifd, O_CLOEXEC) != 0) {
 		srv_log("job", "id=%s pipe_failed=\"%s\"", job->id, strerror(errno));
 		for (int k = 0; k < 2; k++) {

@@ -31,6 +31,8 @@ for t in "$BUILD"/tests/engine/test_* "$BUILD"/tests/api/test_*; do
   [ -x "$t" ] || continue
   run "$(basename "$t")" "$t"
 done
+# the store conformance suite, SQLite and (its own throw-away cluster) PostgreSQL
+run store_conformance python3 tests/store/run_store.py "$BUILD"
 for t in tests/http/test_*.py; do
   [ -f "$t" ] || continue
   run "$(basename "$t")" python3 "$t"

@@ -1,0 +1,552 @@
+/* tests/store/test_store.c: the store conformance suite: the same checks of store.h
+ * against either backend. Usage: test_store sqlite DIR | test_store postgresql://... DIR
+ * (DIR: a new empty scratch folder; a PostgreSQL database must be empty). Each check is a
+ * TAP-like line prefixed with the backend's name. */
+#include "store.h"
+
+#include <nettle/sha2.h>
+#include <pthread.h>
+#include <stdatomic.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <sys/stat.h>
+#include <time.h>
+#include <unistd.h>
+
+#include "check.h"
+
+static const char *url, *dir;
+static char be[16]; /* "sqlite" or "postgresql" */
+
+static int open_store(store **st)
+{
+	char err[512];
+	int rc = store_open_url(url, dir, st, err, sizeof err);
+	if (rc != STORE_OK)
+		fprintf(stderr, "open: %s\n", err);
+	return rc;
+}
+
+static void sleep_ms(int ms)
+{
+	struct timespec ts = {ms / 1000, (long)(ms % 1000) * 1000000L};
+	nanosleep(&ts, NULL);
+}
+
+/* ---- Migrations: three handles opening a fresh store at once migrate it once ---------- */
+static void *open_thread(void *arg)
+{
+	store **st = arg;
+	if (open_store(st) != STORE_OK)
+		*st = NULL;
+	return NULL;
+}
+
+static void test_migrations(void)
+{
+	pthread_t t[3];
+	store *st[3] = {NULL, NULL, NULL};
+	for (int i = 0; i < 3; i++)
+		pthread_create(&t[i], NULL, open_thread, &st[i]);
+	for (int i = 0; i < 3; i++)
+		pthread_join(t[i], NULL);
+	CHECK(st[0] && st[1] && st[2], "%s: three handles opening a fresh store at once all open", be);
+	for (int i = 0; i < 3; i++) {
+		char msg[256] = "";
+		if (st[i])
+			CHECK(store_integrity(st[i], msg, sizeof msg) == STORE_OK,
+			      "%s: handle %d: schema and integrity check: %s", be, i, msg);
+		store_close(st[i]);
+	}
+	store *again = NULL;
+	CHECK(open_store(&again) == STORE_OK, "%s: an already migrated store opens again", be);
+	CHECK(again && strcmp(store_backend_name(again), be) == 0, "%s: the backend names itself", be);
+	store_close(again);
+}
+
+/* ---- Submit, cache key, queue cap --------------------------------------------------------- */
+static void test_submit(store *st)
+{
+	store_job a, b, c;
+	int ex = -1;
+	int rc = store_job_submit(st, "modal.axial", "key-submit-1", "{\"n\":1}", "first", 10, &a, &ex);
+	CHECK(rc == STORE_OK && ex == 0 && a.state == JOB_QUEUED && a.id[0] == 'j' &&
+		      strlen(a.id) == 25 && a.canonical && strcmp(a.canonical, "{\"n\":1}") == 0 &&
+		      a.label && strcmp(a.label, "first") == 0 && a.created_ms > 1.7e12,
+	      "%s: submit queues a new job with its fields (rc %d, id %s)", be, rc, a.id);
+	rc = store_job_submit(st, "modal.axial", "key-submit-1", "{\"n\":1}", NULL, 10, &b, &ex);
+	CHECK(rc == STORE_OK && ex == 1 && strcmp(a.id, b.id) == 0,
+	      "%s: the same cache key answers the existing job", be);
+	rc = store_job_find_by_key(st, "key-submit-1", &c);
+	CHECK(rc == STORE_OK && strcmp(c.id, a.id) == 0, "%s: find_by_key", be);
+	store_job_clear(&c);
+	rc = store_job_get(st, a.id, &c);
+	CHECK(rc == STORE_OK && c.attempts == 0 && strcmp(c.kind, "modal.axial") == 0, "%s: get", be);
+	store_job_clear(&c);
+	CHECK(store_job_get(st, "jnosuchjob", &c) == STORE_ENOTFOUND, "%s: get of no job: ENOTFOUND", be);
+	store_job_clear(&b);
+	rc = store_job_submit(st, "modal.torsional", "key-submit-2", "{\"n\":2}", NULL, 2, &b, &ex);
+	CHECK(rc == STORE_OK && ex == 0, "%s: a second key is a second job", be);
+	store_job_clear(&b);
+	rc = store_job_submit(st, "modal.axial", "key-submit-3", "{\"n\":3}", NULL, 2, &b, &ex);
+	CHECK(rc == STORE_EFULL, "%s: queue_max 2 with 2 queued: EFULL (rc %d)", be, rc);
+	store_job_clear(&b);
+
+	store_job *jobs = NULL;
+	int n = 0;
+	rc = store_job_list(st, NULL, -1, NULL, 10, &jobs, &n);
+	CHECK(rc == STORE_OK && n == 2 && strcmp(jobs[1].id, a.id) == 0 && !jobs[0].canonical,
+	      "%s: list, newest first, without canonical (n %d)", be, n);
+	store_job_list_free(jobs, n);
+	rc = store_job_list(st, "modal.axial", JOB_QUEUED, NULL, 10, &jobs, &n);
+	CHECK(rc == STORE_OK && n == 1, "%s: list filtered by kind and state", be);
+	store_job_list_free(jobs, n);
+	store_job_list(st, NULL, -1, NULL, 1, &jobs, &n);
+	char before[40];
+	snprintf(before, sizeof before, "%s", n == 1 ? jobs[0].id : "");
+	store_job_list_free(jobs, n);
+	rc = store_job_list(st, NULL, -1, before, 10, &jobs, &n);
+	CHECK(rc == STORE_OK && n == 1 && strcmp(jobs[0].id, a.id) == 0, "%s: list before a job", be);
+	store_job_list_free(jobs, n);
+	CHECK(store_job_list(st, NULL, -1, "jnosuch", 10, &jobs, &n) == STORE_ENOTFOUND,
+	      "%s: list before no job: ENOTFOUND", be);
+	store_job_clear(&a);
+}
+
+/* Claims and finishes every queued job (test cleanup between sections). */
+static void drain(store *st)
+{
+	store_job j;
+	while (store_job_claim(st, "drainer", 30, &j) == STORE_OK) {
+		store_job_finish(st, j.id, "drainer", JOB_FAILED, NULL, NULL, "test", "drained");
+		store_job_clear(&j);
+	}
+}
+
+/* ---- Claim, renew, progress, finish, result, cache of a succeeded job -------------------- */
+static void test_claim_finish(store *st)
+{
+	store_job j, k;
+	int ex;
+	drain(st);
+	store_job_submit(st, "modal.axial", "key-claim-1", "{\"c\":1}", NULL, 10, &k, &ex);
+	int rc = store_job_claim(st, "node-a:1", 30, &j);
+	CHECK(rc == STORE_OK && strcmp(j.id, k.id) == 0 && j.state == JOB_RUNNING && j.attempts == 1 &&
+		      j.started_ms > 0 && j.canonical && strcmp(j.canonical, "{\"c\":1}") == 0,
+	      "%s: claim leases the queued job with its canonical request", be);
+	store_job none;
+	CHECK(store_job_claim(st, "node-b:1", 30, &none) == STORE_ENOTFOUND,
+	      "%s: nothing more to claim: ENOTFOUND", be);
+	CHECK(store_job_renew(st, j.id, "node-b:1", 30) == STORE_ECONFLICT,
+	      "%s: renew by another owner: ECONFLICT", be);
+	CHECK(store_job_renew(st, j.id, "node-a:1", 30) == STORE_OK, "%s: renew by the owner", be);
+	CHECK(store_job_progress(st, j.id, "node-a:1", 0.625) == STORE_OK, "%s: progress", be);
+	store_job g;
+	store_job_get(st, j.id, &g);
+	CHECK_ABS(g.progress, 0.625, 1e-12, "progress stored");
+	store_job_clear(&g);
+	CHECK(store_job_finish(st, j.id, "node-b:1", JOB_SUCCEEDED, "{}", NULL, NULL, NULL) ==
+		      STORE_ECONFLICT,
+	      "%s: finish by another owner: ECONFLICT", be);
+	rc = store_job_finish(st, j.id, "node-a:1", JOB_SUCCEEDED, "{\"hz\":[1.194]}", "{\"f1\":1.194}",
+			      NULL, NULL);
+	CHECK(rc == STORE_OK, "%s: finish succeeded", be);
+	char *json = NULL;
+	rc = store_result_get(st, j.id, &json);
+	CHECK(rc == STORE_OK && json && strcmp(json, "{\"hz\":[1.194]}") == 0, "%s: result_get", be);
+	free(json);
+	store_job again;
+	rc = store_job_submit(st, "modal.axial", "key-claim-1", "{\"c\":1}", NULL, 10, &again, &ex);
+	CHECK(rc == STORE_OK && ex == 1 && again.state == JOB_SUCCEEDED && again.progress == 1 &&
+		      strcmp(again.id, j.id) == 0,
+	      "%s: the same request again answers the succeeded job (cached)", be);
+	store_job_clear(&again);
+	long long counts[JOB_NSTATES];
+	CHECK(store_counts(st, counts) == STORE_OK && counts[JOB_SUCCEEDED] == 1 &&
+		      counts[JOB_RUNNING] == 0,
+	      "%s: counts", be);
+	CHECK(store_result_get(st, "jnosuch", &json) == STORE_ENOTFOUND, "%s: no result: ENOTFOUND", be);
+	store_job_clear(&j);
+	store_job_clear(&k);
+}
+
+/* ---- Lease expiry, requeue, cancel ----------------------------------------------------- */
+static void test_leases(store *st)
+{
+	store_job j, k;
+	int ex, requeued = -1, failed = -1;
+	drain(st);
+	store_job_submit(st, "modal.axial", "key-lease-1", "{\"l\":1}", NULL, 10, &k, &ex);
+	store_job_claim(st, "dead-node", 0, &j); /* a lease of 0 s: expired at once */
+	sleep_ms(30);
+	int rc = store_requeue_expired(st, 2, &requeued, &failed);
+	CHECK(rc == STORE_OK && requeued == 1 && failed == 0,
+	      "%s: an expired lease goes back to the queue (requeued %d failed %d)", be, requeued,
+	      failed);
+	CHECK(store_job_finish(st, j.id, "dead-node", JOB_SUCCEEDED, "{}", NULL, NULL, NULL) ==
+		      STORE_ECONFLICT,
+	      "%s: the owner of an expired, requeued lease cannot finish", be);
+	store_job_clear(&j);
+	rc = store_job_claim(st, "node-c", 0, &j);
+	CHECK(rc == STORE_OK && j.attempts == 2 && strcmp(j.id, k.id) == 0,
+	      "%s: another node takes it over (attempt 2)", be);
+	sleep_ms(30);
+	store_requeue_expired(st, 2, &requeued, &failed);
+	store_job g;
+	store_job_get(st, k.id, &g);
+	CHECK(requeued == 0 && failed == 1 && g.state == JOB_FAILED &&
+		      strcmp(g.error_code, "worker_lost") == 0,
+	      "%s: expired again at max_attempts: failed worker_lost", be);
+	store_job_clear(&g);
+	store_job_clear(&j);
+	store_job_clear(&k);
+
+	store_job_submit(st, "modal.axial", "key-lease-2", "{\"l\":2}", NULL, 10, &k, &ex);
+	store_job_claim(st, "node-a", 30, &j);
+	CHECK(store_job_requeue(st, j.id, "node-a", 0) == STORE_OK, "%s: requeue by its owner", be);
+	store_job_get(st, k.id, &g);
+	CHECK(g.state == JOB_QUEUED && g.attempts == 0, "%s: requeue without counting the attempt", be);
+	store_job_clear(&g);
+	CHECK(store_job_requeue(st, j.id, "node-a", 0) == STORE_ECONFLICT,
+	      "%s: requeue of a job not running: ECONFLICT", be);
+	store_job_clear(&j);
+	int prev = -2;
+	CHECK(store_job_cancel(st, k.id, &prev) == STORE_OK && prev == JOB_QUEUED,
+	      "%s: cancel a queued job", be);
+	CHECK(store_job_cancel(st, k.id, &prev) == STORE_ECONFLICT && prev == JOB_CANCELLED,
+	      "%s: cancel of a cancelled job: ECONFLICT", be);
+	CHECK(store_job_cancel(st, "jnosuch", &prev) == STORE_ENOTFOUND, "%s: cancel of no job", be);
+	store_job_clear(&k);
+	store_job_submit(st, "modal.axial", "key-lease-3", "{\"l\":3}", NULL, 10, &k, &ex);
+	store_job_claim(st, "node-a", 30, &j);
+	CHECK(store_job_cancel(st, k.id, &prev) == STORE_OK && prev == JOB_RUNNING,
+	      "%s: cancel a running job", be);
+	CHECK(store_job_renew(st, j.id, "node-a", 30) == STORE_ECONFLICT,
+	      "%s: its worker's next renew sees the lease lost", be);
+	store_job_clear(&j);
+	store_job_clear(&k);
+}
+
+/* ---- Batches and fair claiming ----------------------------------------------------------- */
+static void test_batches(store *st)
+{
+	store_job done, j;
+	int ex;
+	drain(st);
+	store_job_submit(st, "modal.axial", "key-batch-done", "{}", NULL, 10, &done, &ex);
+	store_job_claim(st, "n", 30, &j);
+	store_job_finish(st, j.id, "n", JOB_SUCCEEDED, "{\"r\":1}", "{\"h\":2}", NULL, NULL);
+	store_job_clear(&j);
+	store_batch_case cs[4] = {
+		{"modal.axial", "key-batch-done", "{}", NULL, "{\"x\":1}"},
+		{"modal.axial", "key-batch-b", "{\"b\":1}", "bee", "{\"x\":2}"},
+		{"modal.axial", "key-batch-b", "{\"b\":1}", "bee", "{\"x\":3}"},
+		{"modal.axial", "key-batch-c", "{\"c\":1}", NULL, NULL},
+	};
+	char id[40];
+	int n_new = -1, n_cached = -1;
+	int rc = store_batch_submit(st, "sweep", "[\"x\"]", cs, 4, 100, id, &n_new, &n_cached);
+	CHECK(rc == STORE_OK && id[0] == 'b' && n_new == 2 && n_cached == 2,
+	      "%s: batch: a succeeded key and a repeated case are cached (new %d cached %d)", be,
+	      n_new, n_cached);
+	store_batch b;
+	store_batch_item *items = NULL;
+	int n = 0;
+	rc = store_batch_get(st, id, &b, &items, &n);
+	CHECK(rc == STORE_OK && n == 4 && b.n_cases == 4 && b.label && strcmp(b.label, "sweep") == 0 &&
+		      items[0].cached && items[0].state == JOB_SUCCEEDED && items[0].headline &&
+		      strcmp(items[0].headline, "{\"h\":2}") == 0 &&
+		      strcmp(items[1].job_id, items[2].job_id) == 0 && !items[1].cached &&
+		      items[2].cached && items[3].inputs == NULL && items[1].inputs &&
+		      strcmp(items[1].inputs, "{\"x\":2}") == 0,
+	      "%s: batch_get gives the cases in order with their jobs and headlines", be);
+	store_batch_free(&b, items, n);
+	char id2[40];
+	rc = store_batch_submit(st, NULL, NULL, cs + 3, 1, 100, id2, &n_new, &n_cached);
+	CHECK(rc == STORE_OK && n_new == 0 && n_cached == 1, "%s: a later batch shares queued jobs", be);
+	store_batch_case big[3] = {
+		{"modal.axial", "key-full-1", "{}", NULL, NULL},
+		{"modal.axial", "key-full-2", "{}", NULL, NULL},
+		{"modal.axial", "key-full-3", "{}", NULL, NULL},
+	};
+	rc = store_batch_submit(st, NULL, NULL, big, 3, 4, id2, &n_new, &n_cached);
+	CHECK(rc == STORE_EFULL && id2[0] == '\0', "%s: past batch_queue_max: EFULL, nothing in", be);
+	CHECK(store_job_find_by_key(st, "key-full-1", &j) == STORE_ENOTFOUND,
+	      "%s: a refused batch left no job", be);
+
+	/* fair order: an interactive job submitted after the batch still runs next */
+	store_job inter;
+	store_job_submit(st, "modal.axial", "key-inter", "{}", NULL, 10, &inter, &ex);
+	store_job c1, c2;
+	store_job_claim(st, "fair", 30, &c1);
+	store_job_claim(st, "fair", 30, &c2);
+	CHECK((strcmp(c1.id, inter.id) == 0) != (strcmp(c2.id, inter.id) == 0),
+	      "%s: interactive and batch jobs take turns", be);
+	store_job_clear(&c1);
+	store_job_clear(&c2);
+	store_job_clear(&inter);
+	store_batch_case more[2] = {
+		{"modal.axial", "key-batch2-a", "{}", NULL, NULL},
+		{"modal.axial", "key-batch2-b", "{}", NULL, NULL},
+	};
+	rc = store_batch_submit(st, NULL, NULL, more, 2, 100, id2, &n_new, &n_cached);
+	int cancelled = -1;
+	rc = store_batch_cancel(st, id2, &cancelled);
+	CHECK(rc == STORE_OK && cancelled == 2,
+	      "%s: batch_cancel cancels its queued jobs (%d)", be, cancelled);
+	CHECK(store_batch_cancel(st, "bnosuch", &cancelled) == STORE_ENOTFOUND, "%s: no batch", be);
+	CHECK(store_batch_get(st, "bnosuch", &b, &items, &n) == STORE_ENOTFOUND,
+	      "%s: batch_get of no batch", be);
+	store_job_clear(&done);
+}
+
+/* ---- API keys ---------------------------------------------------------------------------- */
+static int key_count;
+static void count_key(void *ctx, const store_key *k, const char *label, long long created)
+{
+	(void)ctx;
+	if (strcmp(k->id, "k0123456789ab") == 0 && label && strcmp(label, "ops") == 0 &&
+	    k->rate_per_min == 7 && created > 0)
+		key_count++;
+}
+
+static void test_keys(store *st)
+{
+	store_key k;
+	int rc = store_key_create(st, "k0123456789ab", "hash-of-key-1", "submit", "ops", 7, 3);
+	CHECK(rc == STORE_OK, "%s: key_create", be);
+	CHECK(store_key_create(st, "k0123456789ab", "hash-of-key-1", "submit", "ops", 7, 3) != STORE_OK,
+	      "%s: a duplicate key is refused", be);
+	rc = store_key_lookup(st, "hash-of-key-1", &k);
+	CHECK(rc == STORE_OK && strcmp(k.id, "k0123456789ab") == 0 && strcmp(k.role, "submit") == 0 &&
+		      k.rate_per_min == 7 && k.max_active == 3 && k.revoked_ms == 0,
+	      "%s: key_lookup by hash", be);
+	CHECK(store_key_lookup(st, "nohash", &k) == STORE_ENOTFOUND, "%s: lookup of no key", be);
+	key_count = 0;
+	CHECK(store_key_list(st, count_key, NULL) == STORE_OK && key_count == 1, "%s: key_list", be);
+	store_job j;
+	int ex;
+	long long n = -1;
+	store_job_submit(st, "modal.axial", "key-by-key", "{}", NULL, 10, &j, &ex);
+	store_job_set_submitter(st, j.id, "k0123456789ab");
+	store_job_set_submitter(st, j.id, "kother");
+	rc = store_count_active_by(st, "k0123456789ab", &n);
+	CHECK(rc == STORE_OK && n == 1,
+	      "%s: count_active_by the first submitter (%lld)", be, n);
+	store_job_clear(&j);
+	CHECK(store_key_revoke(st, "k0123456789ab") == STORE_OK, "%s: revoke", be);
+	CHECK(store_key_revoke(st, "k0123456789ab") == STORE_ENOTFOUND, "%s: revoke twice", be);
+	store_key_lookup(st, "hash-of-key-1", &k);
+	CHECK(k.revoked_ms > 0, "%s: a revoked key says when", be);
+	int wait = -1;
+	rc = store_rate_take(st, "k0123456789ab", 2, &wait);
+	if (store_is_shared(st)) {
+		int w2 = -1, w3 = -1;
+		store_rate_take(st, "k0123456789ab", 2, &w2);
+		store_rate_take(st, "k0123456789ab", 2, &w3);
+		/* 2 a minute, bucket full: two go, the third waits 30 s (one token's refill) */
+		CHECK(rc == STORE_OK && wait == 0 && w2 == 0 && w3 >= 29 && w3 <= 30,
+		      "%s: a key's rate is counted in the store (waits %d %d %d)", be, wait, w2, w3);
+	} else {
+		CHECK(rc == STORE_ENOTFOUND, "%s: the embedded store leaves rates to the process", be);
+	}
+}
+
+/* ---- Uploads ---------------------------------------------------------------------------- */
+static void test_uploads(store *st)
+{
+	char src[4200], dst[4200], path[4300], id[65];
+	snprintf(src, sizeof src, "%s/up-src", dir);
+	snprintf(dst, sizeof dst, "%s/up-dst", dir);
+	mkdir(src, 0700);
+	mkdir(dst, 0700);
+	/* 2.5 chunks of pseudo-random bytes: several rows and a short last one */
+	size_t size = (5u << 20) / 2 + 12345;
+	unsigned char *buf = malloc(size);
+	unsigned long long x = 88172645463325252ull;
+	for (size_t i = 0; i < size; i++) {
+		x ^= x << 13, x ^= x >> 7, x ^= x << 17;
+		buf[i] = (unsigned char)x;
+	}
+	struct sha256_ctx c;
+	uint8_t d[SHA256_DIGEST_SIZE];
+	sha256_init(&c);
+	sha256_update(&c, size, buf);
+	sha256_digest(&c, sizeof d, d);
+	for (int i = 0; i < SHA256_DIGEST_SIZE; i++)
+		snprintf(id + 2 * i, 3, "%02x", d[i]);
+	snprintf(path, sizeof path, "%s/%s", src, id);
+	FILE *f = fopen(path, "wb");
+	fwrite(buf, 1, size, f);
+	fclose(f);
+	CHECK(store_upload_put(st, id, path) == STORE_OK, "%s: upload_put", be);
+	CHECK(store_upload_put(st, id, path) == STORE_OK, "%s: upload_put of a stored id", be);
+	CHECK(store_upload_fetch(st, id, src) == STORE_OK, "%s: fetch where the file is", be);
+	int rc = store_upload_fetch(st, id, dst);
+	if (store_is_shared(st)) {
+		snprintf(path, sizeof path, "%s/%s", dst, id);
+		unsigned char *back = malloc(size + 1);
+		f = fopen(path, "rb");
+		size_t got = f ? fread(back, 1, size + 1, f) : 0;
+		if (f)
+			fclose(f);
+		CHECK(rc == STORE_OK && got == size && memcmp(back, buf, size) == 0,
+		      "%s: fetch into another folder gives the same %zu bytes (got %zu)", be, size, got);
+		free(back);
+		char msg[256];
+		CHECK(store_integrity(st, msg, sizeof msg) == STORE_OK, "%s: integrity with uploads: %s",
+		      be, msg);
+	} else {
+		CHECK(rc == STORE_ENOTFOUND, "%s: the embedded store has no uploads of other folders", be);
+	}
+	CHECK(store_upload_fetch(st, "00000000000000000000000000000000000000000000000000000000000000ff",
+				 dst) == STORE_ENOTFOUND,
+	      "%s: fetch of no upload: ENOTFOUND", be);
+	free(buf);
+}
+
+/* ---- Two handles (two nodes) at once --------------------------------------------------- */
+#define RACE_JOBS 60
+typedef struct {
+	store *st;
+	char owner[16];
+	int claimed;
+	char ids[RACE_JOBS][40];
+	int submit_existing, submit_rc;
+	char submit_id[40];
+	pthread_barrier_t *bar;
+} node;
+
+static void *claim_all(void *arg)
+{
+	node *n = arg;
+	store_job j;
+	pthread_barrier_wait(n->bar);
+	while (store_job_claim(n->st, n->owner, 30, &j) == STORE_OK) {
+		snprintf(n->ids[n->claimed++], 40, "%s", j.id);
+		store_job_finish(n->st, j.id, n->owner, JOB_SUCCEEDED, "{}", NULL, NULL, NULL);
+		store_job_clear(&j);
+	}
+	return NULL;
+}
+
+static void *submit_same(void *arg)
+{
+	node *n = arg;
+	store_job j;
+	pthread_barrier_wait(n->bar);
+	n->submit_rc = store_job_submit(n->st, "modal.axial", "key-race", "{}", NULL, 1000, &j,
+					&n->submit_existing);
+	snprintf(n->submit_id, sizeof n->submit_id, "%s", j.id);
+	store_job_clear(&j);
+	return NULL;
+}
+
+static atomic_int events_ended;
+static char event_id[40];
+static void on_event(void *ctx, int event, const char *job_id)
+{
+	(void)ctx;
+	if (event == STORE_EVENT_ENDED && strcmp(job_id, event_id) == 0)
+		atomic_fetch_add(&events_ended, 1);
+}
+
+static void test_two_nodes(store *st)
+{
+	store *st2 = NULL;
+	pthread_barrier_t bar;
+	pthread_t t[2];
+	node nodes[2];
+	int ex;
+	drain(st);
+	if (open_store(&st2) != STORE_OK) {
+		CHECK(0, "%s: a second handle opens", be);
+		return;
+	}
+	memset(nodes, 0, sizeof nodes);
+	pthread_barrier_init(&bar, NULL, 2);
+	for (int i = 0; i < RACE_JOBS; i++) {
+		char key[32];
+		store_job j;
+		snprintf(key, sizeof key, "key-race-%d", i);
+		store_job_submit(st, "modal.axial", key, "{}", NULL, 1000, &j, &ex);
+		store_job_clear(&j);
+	}
+	for (int i = 0; i < 2; i++) {
+		nodes[i].st = i ? st2 : st;
+		snprintf(nodes[i].owner, sizeof nodes[i].owner, "node-%d", i);
+		nodes[i].bar = &bar;
+		pthread_create(&t[i], NULL, claim_all, &nodes[i]);
+	}
+	for (int i = 0; i < 2; i++)
+		pthread_join(t[i], NULL);
+	int dup = 0;
+	for (int a = 0; a < nodes[0].claimed; a++)
+		for (int b = 0; b < nodes[1].claimed; b++)
+			dup += strcmp(nodes[0].ids[a], nodes[1].ids[b]) == 0;
+	CHECK(nodes[0].claimed + nodes[1].claimed == RACE_JOBS && dup == 0,
+	      "%s: two nodes claiming at once take each of %d jobs once (%d + %d, %d twice)", be,
+	      RACE_JOBS, nodes[0].claimed, nodes[1].claimed, dup);
+	for (int i = 0; i < 2; i++)
+		pthread_create(&t[i], NULL, submit_same, &nodes[i]);
+	for (int i = 0; i < 2; i++)
+		pthread_join(t[i], NULL);
+	CHECK(nodes[0].submit_rc == STORE_OK && nodes[1].submit_rc == STORE_OK &&
+		      nodes[0].submit_existing + nodes[1].submit_existing == 1 &&
+		      strcmp(nodes[0].submit_id, nodes[1].submit_id) == 0,
+	      "%s: the same request on two nodes at once makes one job", be);
+
+	/* an ended job is announced to the other node's listener */
+	atomic_store(&events_ended, 0);
+	store_job j, k;
+	store_job_submit(st, "modal.axial", "key-event", "{}", NULL, 1000, &k, &ex);
+	snprintf(event_id, sizeof event_id, "%s", k.id);
+	store_listen(st2, on_event, NULL);
+	sleep_ms(300); /* the listener connects and LISTENs */
+	store_job_claim(st, "node-0", 30, &j);
+	while (strcmp(j.id, k.id) != 0 && j.id[0]) { /* the race job is also queued */
+		store_job_finish(st, j.id, "node-0", JOB_SUCCEEDED, "{}", NULL, NULL, NULL);
+		store_job_clear(&j);
+		store_job_claim(st, "node-0", 30, &j);
+	}
+	store_job_finish(st, j.id, "node-0", JOB_SUCCEEDED, "{}", NULL, NULL, NULL);
+	for (int i = 0; i < 100 && atomic_load(&events_ended) == 0; i++)
+		sleep_ms(20);
+	if (store_is_shared(st))
+		CHECK(atomic_load(&events_ended) == 1, "%s: node B hears that node A finished a job",
+		      be);
+	else
+		CHECK(atomic_load(&events_ended) == 0, "%s: the embedded store announces in-process only", be);
+	store_listen(st2, NULL, NULL);
+	store_job_clear(&j);
+	store_job_clear(&k);
+	pthread_barrier_destroy(&bar);
+	store_close(st2);
+}
+
+int main(int argc, char **argv)
+{
+	store *st = NULL;
+	if (argc != 3) {
+		fprintf(stderr, "usage: test_store sqlite|postgresql://... DIR\n");
+		return 2;
+	}
+	url = argv[1];
+	dir = argv[2];
+	snprintf(be, sizeof be, "%s", strncmp(url, "postgres", 8) == 0 ? "postgresql" : "sqlite");
+	test_migrations();
+	if (open_store(&st) != STORE_OK) {
+		CHECK(0, "%s: the store opens", be);
+		return 1;
+	}
+	test_submit(st);
+	test_claim_finish(st);
+	test_leases(st);
+	test_batches(st);
+	test_keys(st);
+	test_uploads(st);
+	test_two_nodes(st);
+	store_close(st);
+	return check_done();
+}
