@@ -6,6 +6,7 @@
  *   drilldyn keys revoke KEY_ID --data DIR
  *   drilldyn backup --data DIR OUT         online backup (sqlite3_backup) to a new file
  *   drilldyn check --data DIR              PRAGMA integrity_check
+ * Each also takes --store URL (a shared PostgreSQL store instead of --data's database).
  * Exit status 0, 1 when the operation failed, 2 on a usage error. */
 #include "srv.h"
 
@@ -73,7 +74,8 @@ static void admin_usage(FILE *to)
 		    "       drilldyn keys list --data DIR\n"
 		    "       drilldyn keys revoke KEY_ID --data DIR\n"
 		    "       drilldyn backup --data DIR OUT\n"
-		    "       drilldyn check --data DIR\n");
+		    "       drilldyn check --data DIR\n"
+		    "each also takes --store URL: a shared PostgreSQL store (postgresql://...)\n");
 }
 
 static void admin_print_key(void *ctx, const store_key *k, const char *label, long long created)
@@ -102,7 +104,7 @@ static int admin_int(const char *s, int *out)
 
 int srv_admin_main(int argc, char **argv)
 {
-	const char *data = "./var", *role = NULL, *label = NULL;
+	const char *data = "./var", *role = NULL, *label = NULL, *store_url = NULL;
 	const char *pos[3] = {NULL, NULL, NULL};
 	int npos = 0, rate = 0, max_active = 0, result = 1;
 	char path[SRV_MAX_FSPATH + 64], err[512];
@@ -113,6 +115,8 @@ int srv_admin_main(int argc, char **argv)
 		int more = i + 1 < argc;
 		if (strcmp(a, "--data") == 0 && more)
 			data = argv[++i];
+		else if (strcmp(a, "--store") == 0 && more)
+			store_url = argv[++i];
 		else if (strcmp(a, "--role") == 0 && more)
 			role = argv[++i];
 		else if (strcmp(a, "--label") == 0 && more)
@@ -152,12 +156,12 @@ int srv_admin_main(int argc, char **argv)
 		return 2;
 	}
 	struct stat sb;
-	if (stat(data, &sb) != 0 || !S_ISDIR(sb.st_mode)) {
+	if (!store_url && (stat(data, &sb) != 0 || !S_ISDIR(sb.st_mode))) {
 		fprintf(stderr, "drilldyn: %s is not a data directory\n", data);
 		return 1;
 	}
 	snprintf(path, sizeof path, "%s/drilldyn.db", data);
-	if (store_open(path, &st, err, sizeof err) != STORE_OK) {
+	if (store_open_url(store_url, data, &st, err, sizeof err) != STORE_OK) {
 		fprintf(stderr, "drilldyn: %s\n", err);
 		return 1;
 	}

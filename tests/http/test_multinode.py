@@ -1,0 +1,153 @@
+"""tests/http/test_multinode.py: three drilldyn nodes on one shared PostgreSQL store (DESIGN
+4.1 --store): a throw-away cluster of the test's own (tests/pg_cluster.py), a 300-case batch
+submitted to node A, node B killed with SIGKILL while it runs jobs, every result fetched from
+node C. Checks that every case ended once as succeeded (B's jobs taken over after their
+leases expired), that the same request sent to C answers cached, that a log uploaded on A
+feeds a job submitted on C (no shared disk: each node has its own --data), that a ?wait on
+C wakes when another node finishes, and that drilldyn check passes on the store.
+Without PostgreSQL on the machine it prints a loud SKIP (stdout and stderr) and passes."""
+import os
+import signal
+import subprocess
+import sys
+import time
+
+sys.dont_write_bytecode = True
+HERE = os.path.dirname(os.path.abspath(__file__))
+sys.path.insert(0, HERE)
+sys.path.insert(0, os.path.join(HERE, ".."))
+import pg_cluster  # noqa: E402
+from drilldyn_http import BIN, SLOW, Server, axial, check, done  # noqa: E402
+from test_whirlid_http import BACK, G, R1, accel_rows, csv_text  # noqa: E402
+
+N_CASES = 300
+# The lease of a running job (server/limits.h SRV_LEASE_S) plus a sweep period
+# (SRV_SWEEP_S): after this a dead node's jobs are back in the queue.
+LEASE_S, SWEEP_S = 30, 5
+
+if pg_cluster.find_bin() is None:
+    msg = pg_cluster.skip_message()
+    print("ok - multi-node test # " + msg, flush=True)
+    sys.stderr.write("\n*** %s ***\n\n" % msg)
+    sys.exit(0)
+
+pg = pg_cluster.PgCluster().start()
+try:
+    nodes = {}
+    for name in "ABC":
+        nodes[name] = Server(workers=1, extra=["--store", pg.url]).start()
+    A, B, C = nodes["A"], nodes["B"], nodes["C"]
+    check("three nodes start on one PostgreSQL store", all(n.port for n in nodes.values()))
+    check("each logs the shared store", all("store=postgresql" in n.log_text() for n in nodes.values()))
+
+    # ---- an upload on A feeds a job on C ----------------------------------------------------
+    rows = accel_rows(BACK["rpm"], BACK["whirl_hz"], BACK["radius_m"], R1, 1000.0, 4000, noise=0.3, seed=5)
+    text = csv_text(["time", "ax1", "ax2", "ay"], [(t, a / G, b / G, c / G) for t, a, b, c in rows])
+    st, up, _ = A.json("POST", "/api/v1/uploads", text, {"Content-Type": "text/csv"})
+    check("an accelerometer log uploads to node A (201)", st == 201 and up and len(up["id"]) == 64, (st, up))
+    check("C's data directory does not have it", not os.path.exists(os.path.join(C.data_dir, "uploads", up["id"])))
+    params = {"upload": up["id"], "method": "accelerometers",
+              "channels": {"time": "time", "ax1": "ax1", "ax2": "ax2", "ay": "ay",
+                           "units": {"ax1": "g", "ax2": "g", "ay": "g"}},
+              "accelerometer_radius": "3.5 in", "lowpass": "50 Hz"}
+    t0 = time.time()
+    st, j, _ = C.submit({"kind": "identify.whirl", "params": params}, wait=60 * SLOW)
+    check("the identify.whirl job naming A's upload is accepted by node C (201)", st == 201 and j, (st, j))
+    if j and j.get("status") != "succeeded":
+        j = C.wait_job(j["id"], timeout=60)
+    check("and succeeds (on whichever node claimed it)", j and j["status"] == "succeeded", j)
+    st, r, _ = C.json("GET", "/api/v1/jobs/%s/result" % j["id"]) if j else (0, None, None)
+    want = BACK["whirl_hz"]
+    # 2 %: the tolerance of test_whirlid_http.py for the same log (eq. 7.11's phase slope)
+    check("its whirl speed is the log's %.3f Hz within 2 %%" % want,
+          st == 200 and abs(r["whirl_speed_hz"] - want) / abs(want) < 0.02, (st, r and r.get("whirl_speed_hz")))
+
+    # ---- the 300-case batch on A, B killed mid-run ---------------------------------------------
+    reqs = [axial(length_m="%.4f m" % (4.0 + 0.0137 * i)) for i in range(N_CASES)]
+    st, b, _ = A.json("POST", "/api/v1/batches", {"jobs": reqs, "label": "multinode"})
+    check("a %d-case batch is accepted by node A (201)" % N_CASES,
+          st == 201 and b and b["total"] == N_CASES and b["cached"] == 0, (st, b and b.get("cached")))
+    bid = b["id"]
+    kids = B.wait_children(timeout=60)
+    b_pid = B.proc.pid
+    # B's lease owner is host:pid:random (server/main.c); its running jobs at the kill
+    running_b = 0
+    if kids:
+        B.kill9()
+        running_b = int(pg.psql("SELECT count(*) FROM jobs WHERE status = 'running' AND "
+                                "lease_owner LIKE '%%:%d:%%'" % b_pid))
+    check("node B is killed (SIGKILL) while it runs a job", kids and running_b >= 1, (kids, running_b))
+    lost_ids = pg.psql("SELECT id FROM jobs WHERE status = 'running' AND lease_owner LIKE '%%:%d:%%'"
+                       % b_pid).split()
+
+    # every result, fetched from C
+    end = time.time() + (LEASE_S + SWEEP_S + 90) * SLOW
+    fin = None
+    while time.time() < end:
+        st, fin, _ = C.json("GET", "/api/v1/batches/" + bid)
+        if st == 200 and fin["status"] in ("succeeded", "failed", "cancelled"):
+            break
+        time.sleep(0.5)
+    check("node C sees the batch end succeeded", fin and fin["status"] == "succeeded" and
+          fin["counts"]["succeeded"] == N_CASES, fin and (fin["status"], fin["counts"]))
+    ok_results = 0
+    for case in (fin or {}).get("jobs", []):
+        st, res, _ = C.json("GET", "/api/v1/jobs/%s/result" % case["id"])
+        ok_results += st == 200 and isinstance(res, dict) and len(res.get("modes", [])) > 0
+    check("node C serves all %d results" % N_CASES, ok_results == N_CASES, ok_results)
+    row = pg.psql("SELECT count(*), count(DISTINCT cache_key), sum(CASE WHEN status = 'succeeded' "
+                  "THEN 1 ELSE 0 END), (SELECT count(*) FROM results r JOIN batch_jobs bj ON "
+                  "bj.job_id = r.job_id) FROM jobs j WHERE j.id IN (SELECT job_id FROM batch_jobs)")
+    n, keys, ok, results = (int(x) for x in row.split("|"))
+    check("every case is one job, ended once as succeeded with one result (%s)" % row,
+          n == N_CASES and keys == N_CASES and ok == N_CASES and results == N_CASES, row)
+    if lost_ids:
+        att = pg.psql("SELECT min(attempts), max(attempts), min(status), max(status) FROM jobs "
+                      "WHERE id IN (%s)" % ",".join("'%s'" % i for i in lost_ids))
+        check("the jobs B was running were taken over by another node and succeeded (%s)" % att,
+              att.endswith("succeeded|succeeded") and att.startswith("2|2"), att)
+    leased = pg.psql("SELECT count(*) FROM jobs WHERE lease_owner IS NOT NULL")
+    check("no job is left leased", leased == "0", leased)
+
+    # ---- the same request on C: cached ---------------------------------------------------------
+    st, same, _ = C.submit(reqs[7])
+    check("the same request sent to node C answers cached (200, the batch's job)",
+          st == 200 and same and same["cached"] is True and same["status"] == "succeeded" and
+          same["id"] == fin["jobs"][7]["id"], (st, same))
+
+    # ---- a ?wait on one node wakes when another node's worker finishes ------------------------
+    # B is dead, C serves, A serves. A heavy job keeps one node's only worker busy; a light
+    # job sent with ?wait to that busy node can only run on the other one, so the waiting
+    # connection can only be woken by the store's notification (LISTEN/NOTIFY).
+    from drilldyn_http import heavy  # noqa: E402
+    st, hj, _ = A.submit(heavy(3))
+    busy = None
+    end = time.time() + 30 * SLOW
+    while busy is None and time.time() < end:
+        for n in (A, C):
+            if n.children():
+                busy = n
+        time.sleep(0.02)
+    check("a heavy job runs on one of the live nodes", busy is not None and st == 201, (st, hj))
+    if busy is not None:
+        idle = C if busy is A else A
+        t0 = time.time()
+        st, w, _ = busy.submit(axial(length_m="9.876 m"), wait=60 * SLOW)
+        took = time.time() - t0
+        heavy_state = pg.psql("SELECT status FROM jobs WHERE id = '%s'" % hj["id"])
+        check("a ?wait on the busy node answers when the other node finishes the job "
+              "(%.2f s, the heavy job still %s)" % (took, heavy_state),
+              st == 201 and w and w["status"] == "succeeded" and heavy_state == "running",
+              (st, w, heavy_state))
+        busy.json("DELETE", "/api/v1/jobs/" + hj["id"])
+        busy.wait_job(hj["id"], timeout=30)
+
+    # ---- drilldyn check on the shared store -----------------------------------------------------
+    r = subprocess.run([BIN, "check", "--store", pg.url], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
+    check("drilldyn check --store passes (ok)", r.returncode == 0 and r.stdout.strip() == b"ok",
+          (r.returncode, r.stdout, r.stderr))
+    A.stop()
+    C.stop()
+finally:
+    pg.stop()
+done()
