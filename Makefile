@@ -76,6 +76,9 @@ $(BUILD)/tests/api/%: tests/api/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a tests
 $(BUILD)/tests/store/%: tests/store/%.c $(BUILD)/libserver.a $(BUILD)/libapi.a $(BUILD)/libengine.a tests/check.h
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote server -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libserver.a $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(SERVER_LIBS) $(API_LIBS) $(ENGINE_LIBS)
+$(BUILD)/bench/bench_store: bench/bench_store.c $(BUILD)/libserver.a $(BUILD)/libapi.a $(BUILD)/libengine.a
+	@mkdir -p $(dir $@)
+	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote server -iquote engine -iquote api -o $@ $< $(BUILD)/libserver.a $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(SERVER_LIBS) $(API_LIBS) $(ENGINE_LIBS)
 $(BUILD)/bench/%: bench/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a
 	@mkdir -p $(dir $@)
 	$(CC) $(CFLAGS) $(PKG_CFLAGS) -iquote engine -iquote api -iquote tests -o $@ $< $(BUILD)/libapi.a $(BUILD)/libengine.a $(LDFLAGS) $(API_LIBS) $(ENGINE_LIBS)
