@@ -9,6 +9,7 @@ find_bin() is None on a machine without PostgreSQL: callers then print a loud SK
 import glob
 import os
 import shutil
+import signal
 import subprocess
 import tempfile
 import time
@@ -65,6 +66,12 @@ class PgCluster:
                            stdout=subprocess.PIPE, stderr=subprocess.STDOUT, cwd=self.tmp)
         if r.returncode != 0:
             raise RuntimeError("initdb failed: " + r.stdout.decode(errors="replace")[-2000:])
+        self._run_postgres(timeout)
+        if not self._psql_ok("postgres", "CREATE DATABASE drilldyn"):
+            raise RuntimeError("cannot create the database: " + self.log_text()[-2000:])
+        return self
+
+    def _run_postgres(self, timeout):
         logf = open(self.log, "ab")
         if self.as_user:
             shutil.chown(self.log, self.as_user)
@@ -84,9 +91,28 @@ class PgCluster:
             time.sleep(0.2)
         else:
             raise RuntimeError("postgres did not start: " + self.log_text()[-2000:])
-        if not self._psql_ok("postgres", "CREATE DATABASE drilldyn"):
-            raise RuntimeError("cannot create the database: " + self.log_text()[-2000:])
-        return self
+
+    def _signal(self, sig):
+        """Signals the postmaster itself (its pid file's first line): runuser, our child,
+        does not pass every signal on."""
+        try:
+            with open(os.path.join(self.data, "postmaster.pid")) as f:
+                os.kill(int(f.readline()), sig)
+            return True
+        except (OSError, ValueError):
+            return False
+
+    def halt(self):
+        """Stops the server (fast shutdown: clients are disconnected), keeping its data."""
+        if self.proc and self.proc.poll() is None:
+            if not self._signal(signal.SIGINT):
+                self.proc.terminate()
+            self.proc.wait(30)
+        self.proc = None
+
+    def resume(self, timeout=60):
+        """Starts the halted server again on the same data and socket."""
+        self._run_postgres(timeout)
 
     def _psql_ok(self, db, sql):
         psql = os.path.join(self.bindir, "psql")
@@ -112,7 +138,8 @@ class PgCluster:
 
     def stop(self):
         if self.proc and self.proc.poll() is None:
-            self.proc.terminate()  # SIGTERM: smart shutdown
+            if not self._signal(signal.SIGINT):  # fast shutdown
+                self.proc.terminate()
             try:
                 self.proc.wait(20)
             except subprocess.TimeoutExpired:

@@ -142,6 +142,26 @@ try:
         busy.json("DELETE", "/api/v1/jobs/" + hj["id"])
         busy.wait_job(hj["id"], timeout=30)
 
+    # ---- the database unreachable: 503 with Retry-After, no crash, reconnection -----------------
+    pg.halt()
+    st, body, hd = A.json("GET", "/api/v1/jobs")
+    check("with the database down a request is 503 with Retry-After",
+          st == 503 and hd.get("retry-after") and body and body.get("error", {}).get("code") == "store_unavailable",
+          (st, body, hd.get("retry-after")))
+    st, body, hd = A.json("POST", "/api/v1/jobs", axial(length_m="8.765 m"))
+    check("and a submission too (nothing is accepted that is not stored)", st == 503 and hd.get("retry-after"), (st, body))
+    time.sleep(1.5)
+    check("the node is still running", A.proc.poll() is None and C.proc.poll() is None)
+    pg.resume()
+    ok = False
+    end = time.time() + 20 * SLOW
+    while not ok and time.time() < end:
+        st, w, _ = A.submit(axial(length_m="8.765 m"), wait=30 * SLOW)
+        ok = st == 201 and w and w["status"] == "succeeded"
+        if not ok:
+            time.sleep(0.5)
+    check("once the database is back the node reconnects and runs jobs", ok, (st, w))
+
     # ---- drilldyn check on the shared store -----------------------------------------------------
     r = subprocess.run([BIN, "check", "--store", pg.url], stdout=subprocess.PIPE, stderr=subprocess.PIPE)
     check("drilldyn check --store passes (ok)", r.returncode == 0 and r.stdout.strip() == b"ok",
