@@ -47,6 +47,10 @@ if pg_cluster.find_bin() is None:
     sys.exit(0)
 with pg_cluster.PgCluster() as pg, tempfile.TemporaryDirectory(prefix="drilldyn-bench-") as d:
     subprocess.call([exe, pg.url, d, "500"])
+    # the 200 MB upload's memory bound with the bytes going into PostgreSQL in chunks
+    print("# bench_upload.py with --store postgresql:", flush=True)
+    subprocess.call([sys.executable, os.path.join(HERE, "bench_upload.py")],
+                    env=dict(os.environ, DRILLDYN_STORE=pg.url))
     for k in (1, 2, 3):
         nodes = [Server(workers=1, extra=["--store", pg.url]).start() for _ in range(k)]
         print("nodes postgresql %d node%s: %6.1f jobs/s (%d modal.axial jobs)"

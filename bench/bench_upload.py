@@ -73,6 +73,8 @@ def body(total):
 
 def start(data_dir):
     args = [BIN, "--listen", "127.0.0.1:0", "--data", data_dir, "--workers", "1"]
+    if os.environ.get("DRILLDYN_STORE"):  # bench_nodes.py: the same upload into PostgreSQL
+        args += ["--store", os.environ["DRILLDYN_STORE"]]
     proc = subprocess.Popen(args, stdout=subprocess.PIPE, stderr=subprocess.DEVNULL)
     line = b""
     end = time.time() + 15

@@ -1553,7 +1553,8 @@ static void *pg_listener(void *arg)
 				usleep((useconds_t)(PG_RECONNECT_S * 1e6));
 				continue;
 			}
-			/* events missed while disconnected: let every waiter look again */
+			/* jobs queued while disconnected: idle workers look again (a waiter whose
+			 * job ended meanwhile answers at its deadline, with the final state) */
 			st->on_event(st->event_ctx, STORE_EVENT_QUEUED, "");
 		}
 		struct pollfd p = {.fd = PQsocket(c), .events = POLLIN};

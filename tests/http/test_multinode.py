@@ -24,6 +24,7 @@ N_CASES = 300
 # The lease of a running job (server/limits.h SRV_LEASE_S) plus a sweep period
 # (SRV_SWEEP_S): after this a dead node's jobs are back in the queue.
 LEASE_S, SWEEP_S = 30, 5
+WAIT = 60  # the longest ?wait the API takes (s)
 
 if pg_cluster.find_bin() is None:
     msg = pg_cluster.skip_message()
@@ -51,23 +52,23 @@ try:
                            "units": {"ax1": "g", "ax2": "g", "ay": "g"}},
               "accelerometer_radius": "3.5 in", "lowpass": "50 Hz"}
     t0 = time.time()
-    st, j, _ = C.submit({"kind": "identify.whirl", "params": params}, wait=60 * SLOW)
+    st, j, _ = C.submit({"kind": "identify.whirl", "params": params}, wait=WAIT)
     check("the identify.whirl job naming A's upload is accepted by node C (201)", st == 201 and j, (st, j))
-    if j and j.get("status") != "succeeded":
+    if st == 201 and j["status"] != "succeeded":
         j = C.wait_job(j["id"], timeout=60)
     check("and succeeds (on whichever node claimed it)", j and j["status"] == "succeeded", j)
-    st, r, _ = C.json("GET", "/api/v1/jobs/%s/result" % j["id"]) if j else (0, None, None)
+    st, r, _ = C.json("GET", "/api/v1/jobs/%s/result" % j["id"]) if j and "id" in j else (0, None, None)
     want = BACK["whirl_hz"]
     # 2 %: the tolerance of test_whirlid_http.py for the same log (eq. 7.11's phase slope)
     check("its whirl speed is the log's %.3f Hz within 2 %%" % want,
-          st == 200 and abs(r["whirl_speed_hz"] - want) / abs(want) < 0.02, (st, r and r.get("whirl_speed_hz")))
+          st == 200 and r and abs(r["whirl_speed_hz"] - want) / abs(want) < 0.02, (st, r and r.get("whirl_speed_hz")))
 
     # ---- the 300-case batch on A, B killed mid-run ---------------------------------------------
     reqs = [axial(length_m="%.4f m" % (4.0 + 0.0137 * i)) for i in range(N_CASES)]
     st, b, _ = A.json("POST", "/api/v1/batches", {"jobs": reqs, "label": "multinode"})
     check("a %d-case batch is accepted by node A (201)" % N_CASES,
           st == 201 and b and b["total"] == N_CASES and b["cached"] == 0, (st, b and b.get("cached")))
-    bid = b["id"]
+    bid = b["id"] if st == 201 else ""
     kids = B.wait_children(timeout=60)
     b_pid = B.proc.pid
     # B's lease owner is host:pid:random (server/main.c); its running jobs at the kill
@@ -132,7 +133,7 @@ try:
     if busy is not None:
         idle = C if busy is A else A
         t0 = time.time()
-        st, w, _ = busy.submit(axial(length_m="9.876 m"), wait=60 * SLOW)
+        st, w, _ = busy.submit(axial(length_m="9.876 m"), wait=WAIT)
         took = time.time() - t0
         heavy_state = pg.psql("SELECT status FROM jobs WHERE id = '%s'" % hj["id"])
         check("a ?wait on the busy node answers when the other node finishes the job "
@@ -156,7 +157,7 @@ try:
     ok = False
     end = time.time() + 20 * SLOW
     while not ok and time.time() < end:
-        st, w, _ = A.submit(axial(length_m="8.765 m"), wait=30 * SLOW)
+        st, w, _ = A.submit(axial(length_m="8.765 m"), wait=WAIT)
         ok = st == 201 and w and w["status"] == "succeeded"
         if not ok:
             time.sleep(0.5)
