@@ -80,7 +80,10 @@ out=$(
 	check tests/engine/ "engine tests" "$ENGINE_LIBS" tests/engine/*.[ch]
 	check tests/api/ "engine api tests" "$API_LIBS" tests/api/*.[ch]
 	check tests/fuzz/ "engine api" "$API_LIBS" tests/fuzz/*.[ch]
-	check bench/ "engine api tests" "$API_LIBS" bench/*.[ch]
+	check tests/store/ "engine api server tests" "$SERVER_LIBS" tests/store/*.[ch]
+	check bench/ "engine api tests" "$API_LIBS" $(ls bench/*.[ch] | grep -v bench_store.c)
+	# the store bench links the server library, as the store conformance suite does
+	check bench/ "engine api server" "$SERVER_LIBS" bench/bench_store.c
 )
 if [ -n "$out" ]; then
 	printf '%s\n' "$out"

@@ -96,7 +96,16 @@ int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret)
 	}
 	q->key_rate = k.rate_per_min ? k.rate_per_min : h->cfg->key_rate_per_min;
 	q->key_max_active = k.max_active ? k.max_active : h->cfg->key_max_active;
-	int wait = http_rate_take(h, k.id, q->key_rate);
+	/* a shared store counts the key's rate for every node */
+	int wait = 0;
+	int rrc = store_rate_take(h->st, k.id, q->key_rate, &wait);
+	if (rrc == STORE_ENOTFOUND)
+		wait = http_rate_take(h, k.id, q->key_rate);
+	else if (rrc != STORE_OK) {
+		srv_store_error(&err, rrc, "cannot check the key's rate");
+		*ret = http_error(c, q, &err, NULL);
+		return -1;
+	}
 	if (wait) {
 		atomic_fetch_add(&h->rate_limited, 1);
 		q->retry_after = wait;

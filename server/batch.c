@@ -546,10 +546,11 @@ out:
 	return result;
 }
 
-/* Validates every case of bc as a job (api/, the uploads it names, the cost cap) into
+/* Validates every case of bc as a job (api/, the uploads it names, fetched from a shared store
+ * first, the cost cap) into
  * specs[] (*nspec of them filled, the caller frees them) and the store's cases[], which
  * borrow from specs and bc. 0, or -1 with *err naming the case. */
-static int batch_prepare(const srv_config *cfg, const batch_cases *bc, api_job_spec *specs,
+static int batch_prepare(store *st, const srv_config *cfg, const batch_cases *bc, api_job_spec *specs,
 			 store_batch_case *cases, int *nspec, api_error *err)
 {
 	int result = -1;
@@ -569,6 +570,11 @@ static int batch_prepare(const srv_config *cfg, const batch_cases *bc, api_job_s
 		*nspec = i + 1;
 		char uploads[SRV_MAX_FSPATH + 16];
 		snprintf(uploads, sizeof uploads, "%s/uploads", cfg->data_dir);
+		int up = srv_upload_ensure(st, specs[i].canonical, uploads);
+		if (up != STORE_OK && up != STORE_ENOTFOUND) {
+			srv_store_error(err, up, "cannot fetch the upload from the store");
+			goto out;
+		}
 		if (api_job_check_uploads(&specs[i], uploads, err) != 0) {
 			batch_case_error(err, bc, i);
 			goto out;
@@ -614,7 +620,7 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 		srv_error(err, "out_of_memory", NULL, "out of memory");
 		goto out;
 	}
-	if (batch_prepare(cfg, &bc, specs, cases, &nspec, err) != 0)
+	if (batch_prepare(st, cfg, &bc, specs, cases, &nspec, err) != 0)
 		goto out;
 	char *columns = bc.columns ? json_dumps(bc.columns, JSON_COMPACT) : NULL;
 	int rc =

@@ -113,7 +113,14 @@ enum MHD_Result http_submit(struct MHD_Connection *c, req *q)
 	}
 	if (api_job_prepare(q->body ? q->body : "", q->len, &spec, &err) != 0)
 		return http_error(c, q, &err, NULL);
-	/* an upload the request names must exist, with the columns it maps, before queueing */
+	/* an upload the request names must exist, with the columns it maps, before queueing
+	 * (with a shared store it may have been made on another node: fetched here first) */
+	int up = srv_upload_ensure(h->st, spec.canonical, h->uploads_dir);
+	if (up != STORE_OK && up != STORE_ENOTFOUND) {
+		srv_store_error(&err, up, "cannot fetch the upload from the store");
+		ret = http_error(c, q, &err, NULL);
+		goto out;
+	}
 	if (api_job_check_uploads(&spec, h->uploads_dir, &err) != 0) {
 		ret = http_error(c, q, &err, NULL);
 		goto out;

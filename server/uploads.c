@@ -153,6 +153,13 @@ enum MHD_Result http_upload_finish(struct MHD_Connection *c, req *q)
 		return http_fail(c, q, "internal", NULL, "the upload could not be stored");
 	}
 	q->up_tmp[0] = '\0';
+	/* a shared store: every node can feed a job from it (streamed in chunks) */
+	int prc = store_upload_put(q->h->st, id, final);
+	if (prc != STORE_OK) {
+		free(info);
+		srv_store_error(&err, prc, "the upload could not be stored");
+		return http_error(c, q, &err, NULL);
+	}
 	json_error_t je;
 	o = json_loads(info, JSON_REJECT_DUPLICATES, &je);
 	free(info);

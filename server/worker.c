@@ -848,6 +848,14 @@ static void worker_run(worker_slot *w, store_job *job)
 	/* a job shorter than one progress period never writes progress: the store is for the
 	 * results (the committer), and a progress write would wait behind a group's fsync */
 	w->r.last_progress_t = jr.t0;
+	/* a shared store: the job's upload may have been made on another node */
+	int up = srv_upload_ensure(ws->st, job->canonical, ws->uploads_dir);
+	if (up != STORE_OK && up != STORE_ENOTFOUND) {
+		srv_log("job", "id=%s upload_fetch_failed=\"%s\"", job->id, store_strerror(up));
+		store_job_requeue(ws->st, job->id, ws->owner, 0);
+		sleep(1);
+		return;
+	}
 	if (worker_send(w, job) != 0) {
 		store_job_requeue(ws->st, job->id, ws->owner, 0);
 		sleep(1);
