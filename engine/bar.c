@@ -175,6 +175,16 @@ static int bar_shape(const void *data, double omega, unsigned flags, double s, c
 	return ENG_OK;
 }
 
+/* eng_element_split_fn: the pieces [0, tL] and [tL, L] of a uniform bar */
+static int bar_split(const void *data, double t, void *left, void *right)
+{
+	bar_elem *l = left, *r = right;
+	*l = *r = *(const bar_elem *)data;
+	l->L *= t;
+	r->L -= l->L;
+	return l->L > 0 && r->L > 0 ? ENG_OK : ENG_EINVAL;
+}
+
 static int lumped_fn(const void *data, double omega, unsigned flags, eng_cplx *K, eng_cplx *dK)
 {
 	const lumped *l = data;
@@ -299,7 +309,8 @@ int eng_bar_chain_alloc(const eng_model *m, eng_field field, const double *maste
 			st = ENG_EINVAL; /* eq. 3.4-3.5 need the mud's density and viscosity */
 			goto out;
 		}
-		if ((st = eng_chain_set_element(ch, lower[i], bar_dsm, bar_shape, &e, sizeof e)))
+		if ((st = eng_chain_set_element(ch, lower[i], bar_dsm, bar_shape, &e, sizeof e)) ||
+		    (st = eng_chain_set_element_split(ch, lower[i], bar_split)))
 			goto out;
 	}
 	/* lumped masses (inertias) at the upper node of their position */
@@ -376,18 +387,24 @@ static int bar_mode(const eng_model *m, eng_field field, double omega, int npts,
 		st = ENG_ENOMEM;
 		goto out;
 	}
-	double amax = 1.0; /* nodal maximum after eng_chain_mode */
+	/* normalised by the peak of the exact shape, wherever it lies between the points */
+	double xp;
+	eng_cplx peak;
+	if ((st = eng_chain_shape_peak(ch, omega, ENG_UNDAMPED, u, 0, &xp, &peak)))
+		goto out;
+	double amax = creal(peak);
+	if (!(fabs(amax) > 0)) {
+		st = ENG_ESING;
+		goto out;
+	}
 	for (int i = 0; i < npts; i++) {
 		double x = L * (double)i / (double)(npts - 1);
 		eng_cplx v;
 		if ((st = eng_chain_shape_at(ch, omega, ENG_UNDAMPED, u, x, 0, &v)))
 			goto out;
 		mode->at_m[i] = x;
-		mode->value[i] = creal(v);
-		amax = fmax(amax, fabs(creal(v)));
+		mode->value[i] = creal(v) / amax;
 	}
-	for (int i = 0; i < npts; i++)
-		mode->value[i] /= amax;
 	mode->frequency_hz = omega / (2 * M_PI);
 	mode->modal_mass = mass / (amax * amax);
 	mode->modal_stiffness = omega * omega * mode->modal_mass;

@@ -573,3 +573,12 @@ int eng_lateral_node_fn(const void *data, double omega, unsigned flags, eng_cplx
 	}
 	return ENG_OK;
 }
+
+int eng_beam_split(const void *data, double t, void *left, void *right)
+{
+	eng_beam *l = left, *r = right;
+	*l = *r = *(const eng_beam *)data;
+	l->length *= t;
+	r->length -= l->length;
+	return l->length > 0 && r->length > 0 ? ENG_OK : ENG_EINVAL;
+}

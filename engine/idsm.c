@@ -25,11 +25,28 @@
 #define MAX_BRACKET_DOUBLINGS 80 /* upper bound search: 1 rad/s * 2^80 is past any physics */
 #define OMEGA_CEILING 1e9
 #define RIGID_FRACTION 1e-7 /* roots below this fraction of the band are rigid-body (0) */  /* rad/s: no drillstring analysis asks above this */
+#define GOLDEN_T 0.3819660112501051 /* split fraction: its pieces' poles are irrational
+				       multiples of the whole element's, never a coincidence */
+#define POLE_FILTER 100.0  /* |D| below this times its static |D(0)|: no pole near */
+#define POLE_PROBE 1e-8    /* relative step of the pole probe: D changing by POLE_JUMP over
+			      it means a pole within ~1e-6 relative (|D| ~ 1/distance) */
+#define POLE_JUMP 0.01
+#define SHAPE_SCAN 12       /* scan points per half wave of an element (peak search) */
+#define SHAPE_SCAN_MAX 4096 /* scan points of one element at most */
+#define SHAPE_GOLDEN_ITER 80 /* 0.618^80: far below the 1e-9 stop */
+#define RIGID_TOL 1e-11    /* eigenvalue of D (relative to the largest element entry) that
+			      round-off cannot tell from zero: a rigid-body mode at omega ~ 0 */
 
 typedef struct {
 	eng_element_dsm_fn dsm;
 	eng_element_shape_fn shape;
 	void *data;
+	size_t size;
+	/* Pole handling (eng_chain_set_element_split): the element's two pieces at GOLDEN_T,
+	 * used in place of it wherever omega sits near one of its clamped-clamped frequencies,
+	 * and its static scale max |D(0)|. */
+	void *piece[2];
+	double scale0;
 } chain_elem;
 
 typedef struct {
@@ -49,6 +66,7 @@ struct eng_chain {
 	unsigned *fixed;
 	unsigned char *master;
 	int pole_elem;
+	double escale; /* largest |element entry| of the last sweep (round-off scale) */
 	/* workspace */
 	eng_cplx *dg;  /* restrained matrix scratch for counting */
 	int dg_cap;
@@ -84,8 +102,11 @@ void eng_chain_free(eng_chain *c)
 	if (!c)
 		return;
 	if (c->el)
-		for (int i = 0; i < c->nn; i++)
+		for (int i = 0; i < c->nn; i++) {
 			free(c->el[i].data);
+			free(c->el[i].piece[0]);
+			free(c->el[i].piece[1]);
+		}
 	for (int i = 0; i < c->nnod; i++)
 		free(c->nod[i].data);
 	free(c->nod);
@@ -132,10 +153,69 @@ int eng_chain_set_element(eng_chain *c, int i, eng_element_dsm_fn dsm, eng_eleme
 	if (!p)
 		return ENG_ENOMEM;
 	free(c->el[i].data);
-	c->el[i].dsm = dsm;
-	c->el[i].shape = shape;
-	c->el[i].data = p;
+	free(c->el[i].piece[0]);
+	free(c->el[i].piece[1]);
+	c->el[i] = (chain_elem){.dsm = dsm, .shape = shape, .data = p, .size = size};
 	return ENG_OK;
+}
+
+static double max_abs(const eng_cplx *a, int n)
+{
+	double m = 0;
+	for (int i = 0; i < n; i++)
+		m = fmax(m, cabs(a[i]));
+	return m;
+}
+
+int eng_chain_set_element_split(eng_chain *c, int i, eng_element_split_fn split)
+{
+	if (i < 0 || i >= c->nn - 1 || !split || !c->el[i].dsm)
+		return ENG_EINVAL;
+	chain_elem *e = &c->el[i];
+	void *l = dup_data(e->data, e->size), *r = dup_data(e->data, e->size);
+	int st = (l && r) ? split(e->data, GOLDEN_T, l, r) : ENG_ENOMEM;
+	if (st) {
+		free(l);
+		free(r);
+		return st;
+	}
+	free(e->piece[0]);
+	free(e->piece[1]);
+	e->piece[0] = l;
+	e->piece[1] = r;
+	eng_cplx D[4 * ND * ND];
+	int n2 = 2 * c->nd;
+	memset(D, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	e->scale0 = e->dsm(e->data, 0, ENG_UNDAMPED, D, NULL, NULL) ? 0 : max_abs(D, n2 * n2);
+	return ENG_OK;
+}
+
+/* Is element j's D at omega (status st_dsm, matrix E when st_dsm is ENG_OK) within about
+ * 1e-6 (relative) of one of its poles, its clamped-clamped frequencies? Near a pole D ~
+ * R / (omega - omega_p): a pivot that holds it and the Schur complement that subtracts it
+ * again lose every digit (the count and the eigenvalue of a root that coincides with the
+ * pole are then noise). Only elements that can be split are asked. */
+static int near_pole(const eng_chain *c, int j, double omega, unsigned flags, int st_dsm, const eng_cplx *E)
+{
+	const chain_elem *e = &c->el[j];
+	int n2 = 2 * c->nd;
+	if (!e->piece[0])
+		return 0;
+	if (st_dsm)
+		return st_dsm == ENG_ESING;
+	if (omega == 0)
+		return 0;
+	double s = max_abs(E, n2 * n2);
+	if (e->scale0 > 0 && s <= POLE_FILTER * e->scale0)
+		return 0;
+	eng_cplx E2[4 * ND * ND];
+	memset(E2, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	if (e->dsm(e->data, omega * (1 + POLE_PROBE), flags, E2, NULL, NULL))
+		return 1;
+	double d = 0;
+	for (int k = 0; k < n2 * n2; k++)
+		d = fmax(d, cabs(E2[k] - E[k]));
+	return d > POLE_JUMP * s;
 }
 
 int eng_chain_element_dsm(const eng_chain *c, int i, double omega, unsigned flags, eng_cplx *D,
@@ -376,141 +456,205 @@ static void scatter(const eng_chain *c, eng_cplx *Dg, int order, int r, int s, c
 			Dg[(orr + a) + (size_t)(os + b) * order] += B[ir[a] + (size_t)is[b] * ND];
 }
 
+/* The active two-port of the condensation sweep. */
+typedef struct {
+	eng_cplx Q11[ND * ND], Q12[ND * ND], Q21[ND * ND], Q22[ND * ND];
+	int have_left, L, poles;
+} sweep_state;
+
+/* Eliminates a slave station whose free dofs are f[0..m) (Q22 holds its condensed block
+ * and nodal terms): attaches the next element E ((2nd) x (2nd); NULL at the last node),
+ * counts the negative pivots (count), and updates the two-port. */
+static int eliminate(const eng_chain *c, sweep_state *S, eng_cplx *Dg, int order, const eng_cplx *E,
+		     const int *f, int m, int count)
+{
+	const int nd = c->nd, n2 = 2 * nd, last = E == NULL;
+	eng_cplx A[ND * ND], Ah[ND * ND], R[ND * 2 * ND];
+#define EB(r, s) (E[(r) + (size_t)(s) * n2])
+	for (int a = 0; a < m; a++)
+		for (int b = 0; b < m; b++)
+			A[a + b * ND] = S->Q22[f[a] + f[b] * ND] + (last ? 0 : EB(f[a], f[b]));
+	if (count) {
+		for (int a = 0; a < m; a++)
+			for (int b = 0; b < m; b++)
+				Ah[a + b * ND] = A[a + b * ND];
+		int neg = hermitian_negatives(m, Ah, ND);
+		if (neg == -1)
+			return ENG_ESING;
+		if (neg < 0)
+			return ENG_ELAPACK;
+		S->poles += neg;
+	}
+	/* right-hand sides: [Q21_f (m x nd) | E12_f (m x nd)] */
+	int nr = 0;
+	if (S->have_left) {
+		for (int b = 0; b < nd; b++)
+			for (int a = 0; a < m; a++)
+				R[a + (size_t)b * ND] = S->Q21[f[a] + b * ND];
+		nr += nd;
+	}
+	if (!last) {
+		for (int b = 0; b < nd; b++)
+			for (int a = 0; a < m; a++)
+				R[a + (size_t)(nr + b) * ND] = EB(f[a], nd + b);
+		nr += nd;
+	}
+	int st = solve_small(m, A, nr, R);
+	if (st)
+		return st;
+	const eng_cplx *XQ = R;                               /* A^-1 Q21_f */
+	const eng_cplx *XE = R + (S->have_left ? nd * ND : 0); /* A^-1 E12_f */
+	eng_cplx nQ11[ND * ND], nQ12[ND * ND], nQ21[ND * ND], nQ22[ND * ND];
+	zero_block(nQ11, nd); /* written below only with a left master */
+	if (S->have_left) {
+		for (int a = 0; a < nd; a++)
+			for (int b = 0; b < nd; b++) {
+				eng_cplx s11 = 0, s12 = 0;
+				for (int k = 0; k < m; k++) {
+					s11 += S->Q12[a + f[k] * ND] * XQ[k + b * ND];
+					if (!last)
+						s12 += S->Q12[a + f[k] * ND] * XE[k + b * ND];
+				}
+				nQ11[a + b * ND] = S->Q11[a + b * ND] - s11;
+				nQ12[a + b * ND] = -s12;
+			}
+	}
+	if (!last) {
+		for (int a = 0; a < nd; a++)
+			for (int b = 0; b < nd; b++) {
+				eng_cplx s21 = 0, s22 = 0;
+				for (int k = 0; k < m; k++) {
+					if (S->have_left)
+						s21 += EB(nd + a, f[k]) * XQ[k + b * ND];
+					s22 += EB(nd + a, f[k]) * XE[k + b * ND];
+				}
+				nQ21[a + b * ND] = -s21;
+				nQ22[a + b * ND] = EB(nd + a, nd + b) - s22;
+			}
+	}
+#undef EB
+	if (S->have_left) {
+		copy_block(S->Q11, nQ11, nd);
+		if (!last) {
+			copy_block(S->Q12, nQ12, nd);
+			copy_block(S->Q21, nQ21, nd);
+		}
+	}
+	if (!last)
+		copy_block(S->Q22, nQ22, nd);
+	else if (S->have_left)
+		scatter(c, Dg, order, S->L, S->L, S->Q11);
+	return ENG_OK;
+}
+
+/* Element j's D at omega into E, its J0 into *j0 (when count). When the element sits near
+ * one of its poles and can be split, E is its upper piece instead and *split is set: the
+ * caller then eliminates a virtual node and attaches the lower piece (elem_piece), which
+ * is the same exact condensation without the pole in any pivot. */
+static int elem_eval(eng_chain *c, int j, double omega, unsigned fl, eng_cplx *E, int *j0, int *split)
+{
+	const chain_elem *e = &c->el[j];
+	int n2 = 2 * c->nd;
+	memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	int st = e->dsm(e->data, omega, fl, E, NULL, j0);
+	*split = 0;
+	if (near_pole(c, j, omega, fl & ENG_UNDAMPED, st, E)) {
+		*split = 1;
+		memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+		st = e->dsm(e->piece[0], omega, fl, E, NULL, j0);
+	}
+	if (st)
+		c->pole_elem = j;
+	else
+		c->escale = fmax(c->escale, max_abs(E, n2 * n2));
+	return st;
+}
+
+static int elem_piece(eng_chain *c, int j, double omega, unsigned fl, eng_cplx *E, int *j0)
+{
+	int n2 = 2 * c->nd;
+	memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	int st = c->el[j].dsm(c->el[j].piece[1], omega, fl, E, NULL, j0);
+	if (st)
+		c->pole_elem = j;
+	else
+		c->escale = fmax(c->escale, max_abs(E, n2 * n2));
+	return st;
+}
+
 /* One condensation sweep. Dg: order x order (written). neg_pole: negatives of eliminated
  * pivots plus element J0 (the count of the chain with its masters clamped). */
 static int sweep(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int order, int count,
 		 int *neg_pole)
 {
 	const int nd = c->nd, n2 = 2 * nd;
-	eng_cplx Q11[ND * ND], Q12[ND * ND], Q21[ND * ND], Q22[ND * ND];
+	sweep_state S;
 	eng_cplx E[4 * ND * ND];
-	int have_left = 0, L = -1, poles = 0;
+	int all[ND];
 	unsigned fl = flags | (count ? ENG_WANT_J0 : 0);
 
+	for (int d = 0; d < nd; d++)
+		all[d] = d;
+	S.have_left = 0;
+	S.L = -1;
+	S.poles = 0;
+	c->escale = 0;
 	memset(Dg, 0, sizeof(eng_cplx) * (size_t)order * (size_t)order);
-	zero_block(Q22, nd);
+	zero_block(S.Q22, nd);
 	for (int j = 0; j < c->nn; j++) {
-		int st = add_nodal(c, j, omega, flags, Q22, NULL);
+		int st = add_nodal(c, j, omega, flags, S.Q22, NULL);
 		if (st)
 			return st;
-		int last = (j == c->nn - 1);
+		int last = (j == c->nn - 1), split = 0;
 		if (!last) {
 			int j0 = 0;
-			memset(E, 0, sizeof(eng_cplx) * (size_t)n2 * n2);
-			st = c->el[j].dsm(c->el[j].data, omega, fl, E, NULL, count ? &j0 : NULL);
-			if (st) {
-				c->pole_elem = j;
+			if ((st = elem_eval(c, j, omega, fl, E, count ? &j0 : NULL, &split)))
 				return st;
-			}
-			poles += j0;
+			S.poles += j0;
 		}
-#define EB(r, s) (E[(r) + (size_t)(s) * n2])
 		if (c->master[j]) {
-			if (have_left) {
-				scatter(c, Dg, order, L, L, Q11);
-				scatter(c, Dg, order, L, j, Q12);
-				scatter(c, Dg, order, j, L, Q21);
+			if (S.have_left) {
+				scatter(c, Dg, order, S.L, S.L, S.Q11);
+				scatter(c, Dg, order, S.L, j, S.Q12);
+				scatter(c, Dg, order, j, S.L, S.Q21);
 			}
-			scatter(c, Dg, order, j, j, Q22);
+			scatter(c, Dg, order, j, j, S.Q22);
 			if (!last) {
-				have_left = 1;
-				L = j;
+				S.have_left = 1;
+				S.L = j;
 				for (int a = 0; a < nd; a++)
 					for (int b = 0; b < nd; b++) {
-						Q11[a + b * ND] = EB(a, b);
-						Q12[a + b * ND] = EB(a, nd + b);
-						Q21[a + b * ND] = EB(nd + a, b);
-						Q22[a + b * ND] = EB(nd + a, nd + b);
+						S.Q11[a + b * ND] = E[a + (size_t)b * n2];
+						S.Q12[a + b * ND] = E[a + (size_t)(nd + b) * n2];
+						S.Q21[a + b * ND] = E[nd + a + (size_t)b * n2];
+						S.Q22[a + b * ND] = E[nd + a + (size_t)(nd + b) * n2];
 					}
 			}
-			continue;
+		} else {
+			int f[ND];
+			int m = free_dofs(c, j, f);
+			if ((st = eliminate(c, &S, Dg, order, last ? NULL : E, f, m, count)))
+				return st;
 		}
-		/* slave node j: eliminate its free dofs */
-		int f[ND];
-		int m = free_dofs(c, j, f);
-		eng_cplx A[ND * ND], Ah[ND * ND], R[ND * 2 * ND];
-		for (int a = 0; a < m; a++)
-			for (int b = 0; b < m; b++)
-				A[a + b * ND] = Q22[f[a] + f[b] * ND] + (last ? 0 : EB(f[a], f[b]));
-		if (count) {
-			for (int a = 0; a < m; a++)
-				for (int b = 0; b < m; b++)
-					Ah[a + b * ND] = A[a + b * ND];
-			int neg = hermitian_negatives(m, Ah, ND);
-			if (neg == -1)
-				return ENG_ESING;
-			if (neg < 0)
-				return ENG_ELAPACK;
-			poles += neg;
+		if (split) {
+			/* the virtual node inside element j: all dofs free, no nodal terms */
+			int j0 = 0;
+			if ((st = elem_piece(c, j, omega, fl, E, count ? &j0 : NULL)))
+				return st;
+			S.poles += j0;
+			if ((st = eliminate(c, &S, Dg, order, E, all, nd, count)))
+				return st;
 		}
-		/* right-hand sides: [Q21_f (m x nd) | E12_f (m x nd)] */
-		int nr = 0;
-		if (have_left) {
-			for (int b = 0; b < nd; b++)
-				for (int a = 0; a < m; a++)
-					R[a + (size_t)b * ND] = Q21[f[a] + b * ND];
-			nr += nd;
-		}
-		if (!last) {
-			for (int b = 0; b < nd; b++)
-				for (int a = 0; a < m; a++)
-					R[a + (size_t)(nr + b) * ND] = EB(f[a], nd + b);
-			nr += nd;
-		}
-		st = solve_small(m, A, nr, R);
-		if (st)
-			return st;
-		const eng_cplx *XQ = R;                        /* A^-1 Q21_f */
-		const eng_cplx *XE = R + (have_left ? nd * ND : 0); /* A^-1 E12_f */
-		eng_cplx nQ11[ND * ND], nQ12[ND * ND], nQ21[ND * ND], nQ22[ND * ND];
-		zero_block(nQ11, nd); /* written below only with a left master */
-		if (have_left) {
-			for (int a = 0; a < nd; a++)
-				for (int b = 0; b < nd; b++) {
-					eng_cplx s11 = 0, s12 = 0;
-					for (int k = 0; k < m; k++) {
-						s11 += Q12[a + f[k] * ND] * XQ[k + b * ND];
-						if (!last)
-							s12 += Q12[a + f[k] * ND] * XE[k + b * ND];
-					}
-					nQ11[a + b * ND] = Q11[a + b * ND] - s11;
-					nQ12[a + b * ND] = -s12;
-				}
-		}
-		if (!last) {
-			for (int a = 0; a < nd; a++)
-				for (int b = 0; b < nd; b++) {
-					eng_cplx s21 = 0, s22 = 0;
-					for (int k = 0; k < m; k++) {
-						if (have_left)
-							s21 += EB(nd + a, f[k]) * XQ[k + b * ND];
-						s22 += EB(nd + a, f[k]) * XE[k + b * ND];
-					}
-					nQ21[a + b * ND] = -s21;
-					nQ22[a + b * ND] = EB(nd + a, nd + b) - s22;
-				}
-		}
-		if (have_left) {
-			copy_block(Q11, nQ11, nd);
-			if (!last) {
-				copy_block(Q12, nQ12, nd);
-				copy_block(Q21, nQ21, nd);
-			}
-		}
-		if (!last)
-			copy_block(Q22, nQ22, nd);
-		else if (have_left)
-			scatter(c, Dg, order, L, L, Q11);
-#undef EB
 	}
 	if (neg_pole)
-		*neg_pole = poles;
+		*neg_pole = S.poles;
 	return ENG_OK;
 }
 
 /* Restrained matrix with both parts of the count: the pole count P (masters clamped) and
  * the negatives of Dg. */
-static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int *pole, int *dgneg)
+static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int *pole, int *dgneg,
+		       int rigid)
 {
 	int order = eng_chain_order(c);
 	int count = pole || dgneg;
@@ -527,7 +671,7 @@ static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg,
 		if (!tmp)
 			return ENG_ENOMEM;
 		memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
-		int neg = order > 64 ? -2 : hermitian_negatives(order, tmp, order);
+		int neg = order > 64 || rigid ? -2 : hermitian_negatives(order, tmp, order);
 		if (neg == -2) {
 			/* large restrained matrices: inertia from the eigenvalues */
 			memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
@@ -537,9 +681,12 @@ static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg,
 				return ENG_ENOMEM;
 			}
 			lapack_int info = LAPACKE_zheev(LAPACK_COL_MAJOR, 'N', 'L', order, tmp, order, w);
+			/* rigid: an eigenvalue round-off cannot tell from zero is a rigid-body
+			 * mode at omega ~ 0, whose eigenvalue -omega^2 M is negative */
+			double thr = rigid ? RIGID_TOL * c->escale : 0;
 			neg = 0;
 			for (int i = 0; i < order; i++)
-				if (w[i] < 0)
+				if (w[i] < thr)
 					neg++;
 			free(w);
 			if (info) {
@@ -564,7 +711,7 @@ int eng_chain_restrained(eng_chain *c, double omega, unsigned flags, eng_cplx *D
 	if (count && !(flags & ENG_UNDAMPED))
 		return ENG_EINVAL;
 	int p = 0, s = 0;
-	int st = restrained2(c, omega, flags, Dg, count ? &p : NULL, count ? &s : NULL);
+	int st = restrained2(c, omega, flags, Dg, count ? &p : NULL, count ? &s : NULL, 0);
 	if (!st && count)
 		*count = p + s;
 	return st;
@@ -593,10 +740,16 @@ static int count_split(eng_chain *c, double *omega, int *pole, int *dgneg)
 	 * round-off of K): step w up by 1e-14 growing fourfold to at most 2e-7 relative. A
 	 * count is wanted at a bracket end, and the caller takes the moved end. */
 	for (int k = 0; k < 14; k++) {
-		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg);
+		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg, 0);
 		if (st != ENG_ESING)
 			break;
 		w = *omega * (1 + 1e-14 * pow(4.0, k)) + (*omega == 0 ? 1e-300 : 0);
+	}
+	/* A restrained matrix that stays exactly singular however omega moves is a rigid-body
+	 * mode far below omega's round-off (-omega^2 M below eps K): it counts as below. */
+	if (st == ENG_ESING) {
+		w = *omega;
+		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg, 1);
 	}
 	*omega = w;
 	return st;
@@ -619,7 +772,7 @@ static int dg_eigenvalue(eng_chain *c, double omega, int i, double *lambda)
 	int st = ensure_dg(c, order);
 	if (st)
 		return st;
-	st = restrained2(c, omega, ENG_UNDAMPED, c->dg, NULL, NULL);
+	st = restrained2(c, omega, ENG_UNDAMPED, c->dg, NULL, NULL, 0);
 	if (st)
 		return st;
 	if (order == 1) {
@@ -972,6 +1125,21 @@ int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double
 		st = ENG_EINVAL;
 		goto out;
 	}
+	/* An element on (or within ~1e-6 of) its own clamped-clamped frequency has a D of size
+	 * 1/distance: the LU below would lose the mode (and a mode with nodes at both of its
+	 * ends has no nodal motion at all). Report it: eng_chain_mode_rebuild splits it. */
+	c->pole_elem = -1;
+	for (int j = 0; j + 1 < c->nn; j++) {
+		eng_cplx E[4 * ND * ND];
+		int n2 = 2 * c->nd;
+		memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+		int sd = c->el[j].dsm(c->el[j].data, omega, ENG_UNDAMPED, E, NULL, NULL);
+		if (near_pole(c, j, omega, ENG_UNDAMPED, sd, E)) {
+			c->pole_elem = j;
+			st = ENG_ESING;
+			goto out;
+		}
+	}
 	/* Inverse iteration at the root: the LU of a nearly singular banded matrix; an exactly
 	 * zero pivot is moved off by a relative shift of the frequency. */
 	double w = omega;
@@ -1105,5 +1273,99 @@ int eng_chain_mode_rebuild(eng_chain_builder build, void *ctx, double *extra, in
 out:
 	eng_chain_free(ch);
 	free(x);
+	return st;
+}
+
+/* |field| at x inside element j (local coordinate s). */
+static int elem_abs(const eng_chain *c, int j, double omega, unsigned flags, const eng_cplx *u, int dof, double s,
+		    eng_cplx *v)
+{
+	eng_cplx out[ND];
+	int st = c->el[j].shape(c->el[j].data, omega, flags, s, u + (size_t)j * c->nd, out);
+	if (!st)
+		*v = out[dof];
+	return st;
+}
+
+int eng_chain_shape_peak(const eng_chain *c, double omega, unsigned flags, const eng_cplx *u, int dof,
+			 double *x_peak, eng_cplx *value)
+{
+	int st = ENG_OK, nd = c->nd;
+	if (dof < 0 || dof >= nd || !u || !x_peak || !value)
+		return ENG_EINVAL;
+	double best = -1;
+	for (int j = 0; j < c->nn; j++)
+		if (cabs(u[(size_t)j * nd + dof]) > best) {
+			best = cabs(u[(size_t)j * nd + dof]);
+			*x_peak = c->x[j];
+			*value = u[(size_t)j * nd + dof];
+		}
+	for (int j = 0; j + 1 < c->nn; j++) {
+		double len = c->x[j + 1] - c->x[j];
+		if (!c->el[j].shape || !(len > 0))
+			continue;
+		int j0 = 0, n2 = 2 * nd;
+		eng_cplx E[4 * ND * ND];
+		memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+		if (c->el[j].dsm(c->el[j].data, omega, ENG_UNDAMPED | ENG_WANT_J0, E, NULL, &j0))
+			j0 = 0;
+		int ns = SHAPE_SCAN * (j0 + 1);
+		if (ns > SHAPE_SCAN_MAX)
+			ns = SHAPE_SCAN_MAX;
+		int ib = -1;
+		double bj = best;
+		eng_cplx v;
+		for (int i = 1; i < ns; i++) {
+			if ((st = elem_abs(c, j, omega, flags, u, dof, len * i / ns, &v)))
+				goto out;
+			if (cabs(v) > bj) {
+				bj = cabs(v);
+				ib = i;
+			}
+		}
+		if (ib < 0)
+			continue;
+		/* golden-section search for the local maximum of |v| around the best sample */
+		double a = len * (ib - 1) / ns, b = len * (ib + 1) / ns;
+		double x1 = b - (1 - GOLDEN_T) * (b - a), x2 = a + (1 - GOLDEN_T) * (b - a);
+		eng_cplx v1, v2;
+		if ((st = elem_abs(c, j, omega, flags, u, dof, x1, &v1)) ||
+		    (st = elem_abs(c, j, omega, flags, u, dof, x2, &v2)))
+			goto out;
+		for (int it = 0; it < SHAPE_GOLDEN_ITER && b - a > 1e-9 * len; it++) {
+			if (cabs(v1) >= cabs(v2)) {
+				b = x2;
+				x2 = x1;
+				v2 = v1;
+				x1 = b - (1 - GOLDEN_T) * (b - a);
+				if ((st = elem_abs(c, j, omega, flags, u, dof, x1, &v1)))
+					goto out;
+			} else {
+				a = x1;
+				x1 = x2;
+				v1 = v2;
+				x2 = a + (1 - GOLDEN_T) * (b - a);
+				if ((st = elem_abs(c, j, omega, flags, u, dof, x2, &v2)))
+					goto out;
+			}
+		}
+		double xs = len * ib / ns;
+		if ((st = elem_abs(c, j, omega, flags, u, dof, xs, &v)))
+			goto out;
+		if (cabs(v1) > cabs(v)) {
+			v = v1;
+			xs = x1;
+		}
+		if (cabs(v2) > cabs(v)) {
+			v = v2;
+			xs = x2;
+		}
+		best = cabs(v);
+		*x_peak = c->x[j] + xs;
+		*value = v;
+	}
+	if (!(best > 0))
+		st = ENG_EINVAL;
+out:
 	return st;
 }

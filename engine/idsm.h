@@ -63,6 +63,20 @@ double eng_chain_position(const eng_chain *c, int node);
 int eng_chain_set_element(eng_chain *c, int i, eng_element_dsm_fn dsm, eng_element_shape_fn shape,
 			  const void *data, size_t size);
 
+/* Writes into left and right (each as large as data) the data of the two pieces [0, t L]
+ * and [t L, L] of the element, 0 < t < 1: the same element type, shorter. */
+typedef int (*eng_element_split_fn)(const void *data, double t, void *left, void *right);
+
+/* Lets the core split element i (after eng_chain_set_element) wherever omega sits within
+ * about 1e-6 of one of its clamped-clamped frequencies (its J0 poles): the sweep then
+ * condenses its two pieces (at the golden section, whose poles never coincide with the
+ * whole element's) through a virtual interior node, so no pivot holds the pole and no
+ * Schur complement cancels it; and eng_chain_mode reports such an element (ENG_ESING,
+ * eng_chain_pole_element) so that eng_chain_mode_rebuild splits it for the mode.
+ * Mathematically the count and the restrained matrix are unchanged (exact condensation).
+ * Errors: ENG_EINVAL, ENG_ENOMEM, the split function's. */
+int eng_chain_set_element_split(eng_chain *c, int i, eng_element_split_fn split);
+
 /* The dynamic stiffness of element i (between node i and i+1) at omega, as its dsm function
  * gives it (D: (2nd) x (2nd) column-major; dD may be NULL). For recovering internal forces
  * from end displacements. Thread-safe (reads only). */
@@ -130,6 +144,16 @@ typedef int (*eng_chain_builder)(void *ctx, const double *extra, int nextra, eng
  * On success *chain (caller frees) and *u (its nnodes*nd displacements, caller frees). */
 int eng_chain_mode_rebuild(eng_chain_builder build, void *ctx, double *extra, int nextra, int max_splits,
 			   double omega, int dof_norm, eng_chain **chain, eng_cplx **u, double *modal_mass);
+
+/* The largest |value| of field dof over the whole exact shape from nodal displacements u
+ * at omega: the nodes and, inside every element with a shape function, a scan of
+ * 16 (J0 + 1) points (J0: the element's clamped-clamped count, about its number of half
+ * waves) refined by golden-section search around the best point (relative 1e-9 in x).
+ * *x_peak, *value: its position and complex value. A shape that is zero at every sample
+ * point of a caller (all on nodes of the mode) still has its true peak here.
+ * Errors: ENG_EINVAL (dof out of range, the shape is zero everywhere), shape errors. */
+int eng_chain_shape_peak(const eng_chain *c, double omega, unsigned flags, const eng_cplx *u, int dof,
+			 double *x_peak, eng_cplx *value);
 
 /* Field value (dof) at position x (m from the top) from nodal displacements u at omega,
  * through the element's exact shape function. Nodes at x take precedence. */

@@ -165,7 +165,8 @@ int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const
 		} else {
 			b.load = o->wob - relief;
 		}
-		if ((st = eng_chain_set_element(ch, i, eng_beam_dsm, eng_beam_shape, &b, sizeof b)))
+		if ((st = eng_chain_set_element(ch, i, eng_beam_dsm, eng_beam_shape, &b, sizeof b)) ||
+		    (st = eng_chain_set_element_split(ch, i, eng_beam_split)))
 			goto out;
 	}
 	for (int k = 0; k < m->ncomponents; k++) {
@@ -305,27 +306,25 @@ int eng_lateral_mode_shape(const eng_model *m, const eng_lateral_opts *o, double
 				    modal_mass ? &mass : NULL);
 	if (st)
 		goto out;
-	double amax = 0;
+	/* normalised by the peak of the exact shape inside every element: sample points that
+	 * all fall on zero-displacement points (fixed ends, rigid stabilizers) are no trouble */
+	double xp;
+	eng_cplx peak;
+	if ((st = eng_chain_shape_peak(ch, omega, ENG_UNDAMPED, u, 0, &xp, &peak)))
+		goto out;
+	double amax = fabs(creal(peak)), sgn = creal(peak) < 0 ? -1.0 : 1.0;
+	if (!(amax > 0)) {
+		st = ENG_ESING;
+		goto out;
+	}
 	for (int i = 0; i < npts; i++) {
 		double x = L * (double)i / (double)(npts - 1);
 		eng_cplx v;
 		if ((st = eng_chain_shape_at(ch, omega, ENG_UNDAMPED, u, x, 0, &v)))
 			goto out;
 		at[i] = x;
-		value[i] = creal(v);
-		amax = fmax(amax, fabs(value[i]));
+		value[i] = creal(v) * sgn / amax;
 	}
-	if (!(amax > 0)) {
-		st = ENG_ESING;
-		goto out;
-	}
-	int imax = 0;
-	for (int i = 0; i < npts; i++)
-		if (fabs(value[i]) > fabs(value[imax]))
-			imax = i;
-	double sgn = value[imax] < 0 ? -1.0 : 1.0;
-	for (int i = 0; i < npts; i++)
-		value[i] *= sgn / amax;
 	if (modal_mass)
 		*modal_mass = mass / (amax * amax);
 out:

@@ -79,6 +79,10 @@ int eng_beam_dsm(const void *data, double omega, unsigned flags, eng_cplx *D, en
 int eng_beam_shape(const void *data, double omega, unsigned flags, double x, const eng_cplx *u,
 		   eng_cplx *out);
 
+/* eng_element_split_fn for eng_beam data: the pieces [0, t length] and [t length, length]
+ * (the load of a buckling chain's piece is the element's: P is uniform over it). */
+int eng_beam_split(const void *data, double t, void *left, void *right);
+
 /* The first-order state transfer matrix of the element (eq. 2.16, App. B/C in the state
  * [w, psi, S, M]): T (4x4 column-major) maps the state at x = 0 to the state at x = len
  * (0 < len <= length) at omega. For recovering states of short spans (whirl orbits); long
