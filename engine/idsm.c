@@ -67,6 +67,7 @@ struct eng_chain {
 	unsigned char *master;
 	int pole_elem;
 	double escale; /* largest |element entry| of the last sweep (round-off scale) */
+	double rigid_floor; /* eng_chain_roots: counts at or below it take the rigid rule */
 	/* workspace */
 	eng_cplx *dg;  /* restrained matrix scratch for counting */
 	int dg_cap;
@@ -671,7 +672,7 @@ static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg,
 		if (!tmp)
 			return ENG_ENOMEM;
 		memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
-		int neg = order > 64 || rigid ? -2 : hermitian_negatives(order, tmp, order);
+		int neg = order == 0 ? 0 : (order > 64 || rigid ? -2 : hermitian_negatives(order, tmp, order));
 		if (neg == -2) {
 			/* large restrained matrices: inertia from the eigenvalues */
 			memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
@@ -736,6 +737,13 @@ static int count_split(eng_chain *c, double *omega, int *pole, int *dgneg)
 	if (st)
 		return st;
 	double w = *omega;
+	if (w <= c->rigid_floor) {
+		/* the floor of a root search: an eigenvalue round-off cannot tell from zero is a
+		 * rigid-body mode (below it), whatever sign the rounding gave it */
+		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg, 1);
+		if (st != ENG_ESING)
+			return st;
+	}
 	/* An exact zero pivot (w on a pole, or a rigid-body mode whose -w^2 M is below the
 	 * round-off of K): step w up by 1e-14 growing fourfold to at most 2e-7 relative. A
 	 * count is wanted at a bracket end, and the caller takes the moved end. */
@@ -911,8 +919,9 @@ int eng_chain_roots(eng_chain *c, double omega_max, int nmax, double rtol, const
 	/* zero-frequency (rigid-body) modes: those counted below a tiny fraction of the band */
 	double floor_w = top * RIGID_FRACTION;
 	int z;
+	c->rigid_floor = floor_w;
 	if ((st = eng_chain_count(c, floor_w, &z)))
-		return st;
+		goto out;
 	lo = malloc(sizeof(double) * (size_t)n);
 	hi = malloc(sizeof(double) * (size_t)n);
 	if (!lo || !hi) {
@@ -951,13 +960,14 @@ int eng_chain_roots(eng_chain *c, double omega_max, int nmax, double rtol, const
 	/* A rigid-body mode sits at zero, where the count is decided by round-off (the pivots
 	 * are -w^2 M against eps K): a root below RIGID_FRACTION of the band is that mode. */
 	for (int k = 0; k < n; k++)
-		if (roots[k] < RIGID_FRACTION * top)
+		if (roots[k] < RIGID_FRACTION * top * (1 + 1e-6))
 			roots[k] = 0;
 	/* a multiple root is found once per multiplicity: keep them ordered */
 	for (int k = 1; k < n; k++)
 		if (roots[k] < roots[k - 1])
 			roots[k] = roots[k - 1];
 out:
+	c->rigid_floor = 0;
 	if (!st)
 		*nroots = n;
 	free(lo);
@@ -1287,6 +1297,57 @@ static int elem_abs(const eng_chain *c, int j, double omega, unsigned flags, con
 	return st;
 }
 
+/* Golden-section search of the largest |v| of element j on [a, b] (local coordinates), from
+ * the start point xs (value vs): the best point found into *xs, *vs. */
+static int golden_peak(const eng_chain *c, int j, double omega, unsigned flags, const eng_cplx *u, int dof, double a,
+		       double b, double *xs, eng_cplx *vs)
+{
+	int st;
+	double len = c->x[j + 1] - c->x[j];
+	double x1 = b - (1 - GOLDEN_T) * (b - a), x2 = a + (1 - GOLDEN_T) * (b - a);
+	eng_cplx v1, v2;
+	if ((st = elem_abs(c, j, omega, flags, u, dof, x1, &v1)) || (st = elem_abs(c, j, omega, flags, u, dof, x2, &v2)))
+		return st;
+	for (int it = 0; it < SHAPE_GOLDEN_ITER && b - a > 1e-9 * len; it++) {
+		if (cabs(v1) >= cabs(v2)) {
+			b = x2;
+			x2 = x1;
+			v2 = v1;
+			x1 = b - (1 - GOLDEN_T) * (b - a);
+			if ((st = elem_abs(c, j, omega, flags, u, dof, x1, &v1)))
+				return st;
+		} else {
+			a = x1;
+			x1 = x2;
+			v1 = v2;
+			x2 = a + (1 - GOLDEN_T) * (b - a);
+			if ((st = elem_abs(c, j, omega, flags, u, dof, x2, &v2)))
+				return st;
+		}
+	}
+	if (cabs(v1) > cabs(*vs)) {
+		*vs = v1;
+		*xs = x1;
+	}
+	if (cabs(v2) > cabs(*vs)) {
+		*vs = v2;
+		*xs = x2;
+	}
+	return ENG_OK;
+}
+
+/* Scan points of element j at omega: SHAPE_SCAN per half wave (its J0 + 1). */
+static int scan_points(const eng_chain *c, int j, double omega)
+{
+	int j0 = 0, n2 = 2 * c->nd;
+	eng_cplx E[4 * ND * ND];
+	memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	if (c->el[j].dsm(c->el[j].data, omega, ENG_UNDAMPED | ENG_WANT_J0, E, NULL, &j0))
+		j0 = 0;
+	int ns = SHAPE_SCAN * (j0 + 1);
+	return ns > SHAPE_SCAN_MAX ? SHAPE_SCAN_MAX : ns;
+}
+
 int eng_chain_shape_peak(const eng_chain *c, double omega, unsigned flags, const eng_cplx *u, int dof,
 			 double *x_peak, eng_cplx *value)
 {
@@ -1300,72 +1361,55 @@ int eng_chain_shape_peak(const eng_chain *c, double omega, unsigned flags, const
 			*x_peak = c->x[j];
 			*value = u[(size_t)j * nd + dof];
 		}
-	for (int j = 0; j + 1 < c->nn; j++) {
-		double len = c->x[j + 1] - c->x[j];
-		if (!c->el[j].shape || !(len > 0))
-			continue;
-		int j0 = 0, n2 = 2 * nd;
-		eng_cplx E[4 * ND * ND];
-		memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
-		if (c->el[j].dsm(c->el[j].data, omega, ENG_UNDAMPED | ENG_WANT_J0, E, NULL, &j0))
-			j0 = 0;
-		int ns = SHAPE_SCAN * (j0 + 1);
-		if (ns > SHAPE_SCAN_MAX)
-			ns = SHAPE_SCAN_MAX;
-		int ib = -1;
-		double bj = best;
-		eng_cplx v;
-		for (int i = 1; i < ns; i++) {
-			if ((st = elem_abs(c, j, omega, flags, u, dof, len * i / ns, &v)))
-				goto out;
-			if (cabs(v) > bj) {
-				bj = cabs(v);
-				ib = i;
+	/* pass 1: the largest sample; pass 2: every sampled local maximum within the scan's
+	 * resolution of it (12 points per half wave see at least cos(pi/24) > 0.99 of a peak)
+	 * is refined, so the true peak is never missed for a neighbour's sample */
+	double sbest = best;
+	double *av = malloc(sizeof(double) * (SHAPE_SCAN_MAX + 1));
+	if (!av)
+		return ENG_ENOMEM;
+	for (int pass = 0; pass < 2; pass++)
+		for (int j = 0; j + 1 < c->nn; j++) {
+			double len = c->x[j + 1] - c->x[j];
+			if (!c->el[j].shape || !(len > 0))
+				continue;
+			int ns = scan_points(c, j, omega);
+			av[0] = cabs(u[(size_t)j * nd + dof]);
+			av[ns] = cabs(u[(size_t)(j + 1) * nd + dof]);
+			for (int i = 1; i < ns; i++) {
+				eng_cplx v;
+				if ((st = elem_abs(c, j, omega, flags, u, dof, len * i / ns, &v)))
+					goto out;
+				av[i] = cabs(v);
+				sbest = fmax(sbest, av[i]);
+			}
+			if (pass == 0)
+				continue;
+			/* every sampled local maximum (the element's ends included: a peak may sit
+			 * between a node and its first sample) near the best is refined */
+			for (int i = 0; i <= ns; i++) {
+				double l = i > 0 ? av[i - 1] : -1, r = i < ns ? av[i + 1] : -1;
+				if (!(av[i] >= l && av[i] >= r && av[i] >= 0.985 * sbest && av[i] > 0))
+					continue;
+				double xs = len * i / ns;
+				eng_cplx vs;
+				if (i == 0 || i == ns)
+					vs = u[(size_t)(j + (i == ns)) * nd + dof];
+				else if ((st = elem_abs(c, j, omega, flags, u, dof, xs, &vs)))
+					goto out;
+				if ((st = golden_peak(c, j, omega, flags, u, dof, len * (i > 0 ? i - 1 : 0) / ns,
+						      len * (i < ns ? i + 1 : ns) / ns, &xs, &vs)))
+					goto out;
+				if (cabs(vs) > best) {
+					best = cabs(vs);
+					*x_peak = c->x[j] + xs;
+					*value = vs;
+				}
 			}
 		}
-		if (ib < 0)
-			continue;
-		/* golden-section search for the local maximum of |v| around the best sample */
-		double a = len * (ib - 1) / ns, b = len * (ib + 1) / ns;
-		double x1 = b - (1 - GOLDEN_T) * (b - a), x2 = a + (1 - GOLDEN_T) * (b - a);
-		eng_cplx v1, v2;
-		if ((st = elem_abs(c, j, omega, flags, u, dof, x1, &v1)) ||
-		    (st = elem_abs(c, j, omega, flags, u, dof, x2, &v2)))
-			goto out;
-		for (int it = 0; it < SHAPE_GOLDEN_ITER && b - a > 1e-9 * len; it++) {
-			if (cabs(v1) >= cabs(v2)) {
-				b = x2;
-				x2 = x1;
-				v2 = v1;
-				x1 = b - (1 - GOLDEN_T) * (b - a);
-				if ((st = elem_abs(c, j, omega, flags, u, dof, x1, &v1)))
-					goto out;
-			} else {
-				a = x1;
-				x1 = x2;
-				v1 = v2;
-				x2 = a + (1 - GOLDEN_T) * (b - a);
-				if ((st = elem_abs(c, j, omega, flags, u, dof, x2, &v2)))
-					goto out;
-			}
-		}
-		double xs = len * ib / ns;
-		if ((st = elem_abs(c, j, omega, flags, u, dof, xs, &v)))
-			goto out;
-		if (cabs(v1) > cabs(v)) {
-			v = v1;
-			xs = x1;
-		}
-		if (cabs(v2) > cabs(v)) {
-			v = v2;
-			xs = x2;
-		}
-		best = cabs(v);
-		*x_peak = c->x[j] + xs;
-		*value = v;
-	}
 	if (!(best > 0))
 		st = ENG_EINVAL;
 out:
+	free(av);
 	return st;
 }
