@@ -1131,10 +1131,6 @@ int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double
 		st = ENG_ENOMEM;
 		goto out;
 	}
-	if (b.n == 0) {
-		st = ENG_EINVAL;
-		goto out;
-	}
 	/* An element on (or within ~1e-6 of) its own clamped-clamped frequency has a D of size
 	 * 1/distance: the LU below would lose the mode (and a mode with nodes at both of its
 	 * ends has no nodal motion at all). Report it: eng_chain_mode_rebuild splits it. */
@@ -1149,6 +1145,10 @@ int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double
 			st = ENG_ESING;
 			goto out;
 		}
+	}
+	if (b.n == 0) {
+		st = ENG_EINVAL;
+		goto out;
 	}
 	/* Inverse iteration at the root: the LU of a nearly singular banded matrix; an exactly
 	 * zero pivot is moved off by a relative shift of the frequency. */
@@ -1165,8 +1165,23 @@ int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double
 		 * shape error is of order w^2 M / K, far below what is reported */
 		w = omega > 0 ? omega * (1 + 1e-13 * (double)(1 << (2 * k))) : 1e-9 * pow(100.0, k);
 	}
+	if (info > 0) {
+		/* still an exact zero pivot (a root whose last pivot cancels to 0.0, a soft
+		 * spring against stiff pipe): inverse iteration's classical remedy, the zero
+		 * pivot of U replaced by eps times the matrix scale; the solve then returns the
+		 * null vector amplified */
+		double sc = 0;
+		for (size_t q = 0; q < (size_t)b.ldab * (size_t)b.n; q++)
+			sc = fmax(sc, cabs(b.ab[q]));
+		for (int i = 0; i < b.n; i++) {
+			eng_cplx *d = &b.ab[(size_t)(b.kl + b.ku) + (size_t)i * b.ldab];
+			if (*d == 0)
+				*d = DBL_EPSILON * (sc > 0 ? sc : 1.0);
+		}
+		info = 0;
+	}
 	if (info != 0) {
-		st = info > 0 ? ENG_ESING : ENG_ELAPACK;
+		st = ENG_ELAPACK;
 		goto out;
 	}
 	for (int i = 0; i < b.n; i++)
