@@ -243,40 +243,80 @@ static double median(double *v, size_t n)
 	return m;
 }
 
-/* Unwrapped phase of (x[i] - mx, y[i] - my), i = 0..n-1 (sec. 7.3.2 method 2, eq. 7.27). */
-static void unwrap_phase_offset(const double *x, const double *y, size_t n, double mx, double my, double *ph)
+/* Unwrapped phase of (x[i] - mx, y[i] - my), i = 0..n-1 (sec. 7.3.2 method 2, eq. 7.27).
+ * bad (may be NULL): samples a shock spoiled; across a run of them the phase advances by the
+ * rate of the good samples before it (an exponential mean of their steps), and only the
+ * difference from that prediction is wrapped, so a gap cannot add a turn. */
+static void unwrap_phase_mask(const double *x, const double *y, const unsigned char *bad, size_t n, double mx,
+			      double my, double *ph)
 {
+	double rate = 0;
+	if (bad) {
+		/* the starting rate: the median step of consecutive good samples (ph as scratch) */
+		size_t k = 0;
+		for (size_t i = 1; i < n; i++)
+			if (!bad[i] && !bad[i - 1]) {
+				double d = atan2(y[i] - my, x[i] - mx) - atan2(y[i - 1] - my, x[i - 1] - mx);
+				ph[k++] = d - TWO_PI * floor(d / TWO_PI + 0.5);
+			}
+		if (k)
+			rate = median(ph, k);
+	}
 	double prev = atan2(y[0] - my, x[0] - mx), acc = prev;
+	size_t last = 0;
 	ph[0] = acc;
 	for (size_t i = 1; i < n; i++) {
 		double a = atan2(y[i] - my, x[i] - mx);
-		double d = a - prev;
-		if (d > M_PI)
-			d -= TWO_PI;
-		else if (d < -M_PI)
-			d += TWO_PI;
+		if (bad && bad[i]) {
+			ph[i] = acc + rate * (double)(i - last);
+			continue;
+		}
+		double pred = rate * (double)(i - last);
+		double d = a - prev - pred;
+		d -= TWO_PI * floor(d / TWO_PI + 0.5);
+		d += pred;
+		if (i - last == 1)
+			rate += 0.01 * (d - rate);
 		acc += d;
 		ph[i] = acc;
 		prev = a;
+		last = i;
 	}
+}
+
+static void unwrap_phase_offset(const double *x, const double *y, size_t n, double mx, double my, double *ph)
+{
+	unwrap_phase_mask(x, y, NULL, n, mx, my, ph);
 }
 
 /* Least-squares line of ph against t over [i0, i1) (eq. 7.11b: the linear fit of phi(t)):
  * returns the slope; *tm and *pm get the means the line passes through. */
-static double ls_slope(const double *t, const double *ph, size_t i0, size_t i1, double *tm, double *pm)
+static double ls_slope_mask(const double *t, const double *ph, const unsigned char *bad, size_t i0, size_t i1,
+			    double *tm, double *pm)
 {
-	double mt = 0, mp = 0, m = (double)(i1 - i0);
-	for (size_t i = i0; i < i1; i++) {
-		mt += t[i];
-		mp += ph[i];
+	double mt = 0, mp = 0, m = 0;
+	for (size_t i = i0; i < i1; i++)
+		if (!bad || !bad[i]) {
+			mt += t[i];
+			mp += ph[i];
+			m++;
+		}
+	if (m == 0) { /* every sample spoiled: the whole stretch (a number, not a reading) */
+		bad = NULL;
+		for (size_t i = i0; i < i1; i++) {
+			mt += t[i];
+			mp += ph[i];
+			m++;
+		}
 	}
 	mt /= m;
 	mp /= m;
 	double sxy = 0, sxx = 0;
-	for (size_t i = i0; i < i1; i++) {
-		sxy += (t[i] - mt) * (ph[i] - mp);
-		sxx += (t[i] - mt) * (t[i] - mt);
-	}
+	for (size_t i = i0; i < i1; i++)
+		if (!bad || !bad[i]) {
+			sxy += (t[i] - mt) * (ph[i] - mp);
+			sxx += (t[i] - mt) * (t[i] - mt);
+		}
 	*tm = mt;
 	*pm = mp;
 	return sxx > 0 ? sxy / sxx : 0.0;
@@ -437,54 +477,84 @@ typedef struct {
 	eng_whirlid_options o;
 	double *scratch;  /* n doubles */
 	double *scratch2; /* n doubles (accelerometers: the phase after the offsets are out) */
+	const unsigned char *bad; /* n flags: samples a shock spoiled (NULL: none) */
 } wid_core;
 
+static int good(const wid_core *c, size_t i) { return !c->bad || !c->bad[i]; }
+
 /* Coherence of the vector (vx - mx, vy - my) over [i0, i1) against the phase line
- * pm + slope (t - tm): |mean(v e^{-i phi_fit})| / rms|v|, 1 for a clean whirl, near 0 for
- * noise alone. */
+ * pm + slope (t - tm): |median(v e^{-i phi_fit})| / median |v| over the good samples (each
+ * component's median), 1 for a clean whirl, near 0 for noise alone. */
 static double coherence(const wid_core *c, size_t i0, size_t i1, double mx, double my, double tm, double pm,
 			double slope)
 {
-	/* A ratio of means: 16384 samples spread over the stretch estimate it to about 1 %. */
+	/* 16384 samples spread over the stretch estimate each median to about 1 %. */
 	size_t step = (i1 - i0) / 16384 + 1, cnt = 0;
-	double cr = 0, ci = 0, pw = 0;
-	for (size_t i = i0; i < i1; i += step, cnt++) {
-		double x = c->vx[i] - mx, y = c->vy[i] - my;
-		double a = pm + slope * (c->t[i] - tm), ca = cos(a), sa = sin(a);
-		cr += x * ca + y * sa;
-		ci += y * ca - x * sa;
-		pw += x * x + y * y;
+	double *s = c->scratch, num[2];
+	for (int part = 0; part < 3; part++) {
+		cnt = 0;
+		for (size_t i = i0; i < i1; i += step) {
+			if (!good(c, i))
+				continue;
+			double x = c->vx[i] - mx, y = c->vy[i] - my;
+			if (part == 2) {
+				s[cnt++] = sqrt(x * x + y * y);
+				continue;
+			}
+			double a = pm + slope * (c->t[i] - tm), ca = cos(a), sa = sin(a);
+			s[cnt++] = part == 0 ? x * ca + y * sa : y * ca - x * sa;
+		}
+		if (cnt == 0)
+			return 0.0;
+		if (part < 2)
+			num[part] = median(s, cnt);
+		else {
+			double den = median(s, cnt);
+			return den > 0 ? fmin(1.0, hypot(num[0], num[1]) / den) : 0.0;
+		}
 	}
-	return pw > 0 ? sqrt(cr * cr + ci * ci) / sqrt(pw * (double)cnt) : 0.0;
+	return 0.0;
 }
 
-/* Median of |(vx - mx, vy - my)| over [i0, i1). */
+/* Median of |(vx - mx, vy - my)| over the good samples of [i0, i1). */
 static double median_magnitude(const wid_core *c, size_t i0, size_t i1, double mx, double my)
 {
+	size_t k = 0;
 	for (size_t i = i0; i < i1; i++) {
+		if (!good(c, i))
+			continue;
 		double dx = c->vx[i] - mx, dy = c->vy[i] - my;
-		c->scratch[i - i0] = sqrt(dx * dx + dy * dy);
+		c->scratch[k++] = sqrt(dx * dx + dy * dy);
 	}
-	return median(c->scratch, i1 - i0);
+	return median(c->scratch, k);
+}
+
+/* Median of v over the good samples of [i0, i1). */
+static double median_good(const wid_core *c, const double *v, size_t i0, size_t i1)
+{
+	size_t k = 0;
+	for (size_t i = i0; i < i1; i++)
+		if (good(c, i))
+			c->scratch[k++] = v[i];
+	return median(c->scratch, k);
 }
 
 /* The whirl parameters over samples [i0, i1). */
 static void analyse_range(const wid_core *c, size_t i0, size_t i1, eng_whirlid_window *w)
 {
 	size_t m = i1 - i0;
-	double *s = c->scratch;
 	w->t_start = c->t[i0];
 	w->t_end = c->t[i1 - 1];
 	/* eq. 7.9 (accelerometers): omega^2 = (a_x2 - a_x1) / 2 R1 after the low-pass; the median
 	 * over the stretch keeps the rare shocks that survive the filter from biasing it. */
 	double omega = c->omega_given;
 	if (!(omega > 0)) {
-		memcpy(s, c->w2 + i0, m * sizeof *s);
-		double w2m = median(s, m);
+		double w2m = median_good(c, c->w2, i0, i1);
 		omega = w2m > 0 ? sqrt(w2m) : 0.0;
 	}
 	/* eq. 7.11b / 7.27: d(phi)/dt = Omega - omega in our sign (see whirlid.h). */
-	double tm, pm, slope = ls_slope(c->t, c->ph, i0, i1, &tm, &pm);
+	double tm, pm, slope = ls_slope_mask(c->t, c->ph, c->bad, i0, i1, &tm, &pm);
+	w->radius_includes_offsets = 0;
 	double radius;
 	if (c->method == ENG_WHIRLID_ACCELEROMETERS) {
 		/* Two readings of the stretch. Rotating whirl: offsets out (eq. 7.18, the means over
@@ -495,25 +565,25 @@ static void analyse_range(const wid_core *c, size_t i0, size_t i1, eng_whirlid_w
 		 * reading wins when its vector turns coherently at a speed other than omega; taking
 		 * the phase after the offsets are out keeps offsets larger than the whirl's own
 		 * acceleration from stopping the phase. */
-		double mx = 0, my = 0;
-		for (size_t i = i0; i < i1; i++) {
-			mx += c->vx[i];
-			my += c->vy[i];
-		}
-		mx /= (double)m;
-		my /= (double)m;
+		/* the offsets of eq. 7.18: medians of the good samples (a shock the detector missed
+		 * cannot move them) */
+		double mx = median_good(c, c->vx, i0, i1), my = median_good(c, c->vy, i0, i1);
+		if (!isfinite(mx) || !isfinite(my))
+			mx = my = 0;
 		double *phd = c->scratch2 + i0;
 		double dtm, dpm;
-		unwrap_phase_offset(c->vx + i0, c->vy + i0, m, mx, my, phd);
-		double dslope = ls_slope(c->t + i0, phd, 0, m, &dtm, &dpm);
+		unwrap_phase_mask(c->vx + i0, c->vy + i0, c->bad ? c->bad + i0 : NULL, m, mx, my, phd);
+		double dslope = ls_slope_mask(c->t + i0, phd, c->bad ? c->bad + i0 : NULL, 0, m, &dtm, &dpm);
 		double dcoh = coherence(c, i0, i1, mx, my, dtm, dpm, dslope);
 		if (dcoh >= c->o.min_coherence && fabs(dslope) > c->o.sync_tolerance * omega) {
 			slope = dslope;
 			w->coherence = dcoh;
 			radius = median_magnitude(c, i0, i1, mx, my);
 		} else if (fabs(slope) <= c->o.sync_tolerance * omega) {
+			/* sec. 7.3.2 method 2, Fig. 7.3c: the phase constant over the window */
 			w->coherence = coherence(c, i0, i1, 0, 0, tm, pm, slope);
 			radius = median_magnitude(c, i0, i1, 0, 0);
+			w->radius_includes_offsets = 1;
 		} else {
 			slope = dslope; /* neither reading holds: the coherence says none */
 			w->coherence = dcoh;
@@ -530,8 +600,7 @@ static void analyse_range(const wid_core *c, size_t i0, size_t i1, eng_whirlid_w
 	} else {
 		/* eq. 7.26 and 7.25 at every sample; medians over the stretch. */
 		radius = median_magnitude(c, i0, i1, 0, 0);
-		memcpy(s, c->rh + i0, m * sizeof *s);
-		w->hole_radius_m = median(s, m);
+		w->hole_radius_m = median_good(c, c->rh, i0, i1);
 		w->coherence = coherence(c, i0, i1, 0, 0, tm, pm, slope);
 	}
 	double diff = -slope;
@@ -725,6 +794,8 @@ typedef struct {
 	double *w2;  /* omega^2 of eq. 7.9 at every sample (first the filtered a_x1) */
 	double *axb; /* eq. 7.10a (first the filtered a_x2) */
 	double *fy;  /* filtered a_y: a_yb of eq. 7.10b */
+	unsigned char *bad; /* samples a shock spoiled (NULL: none excluded) */
+	size_t shocks, excluded;
 } accel_filtered;
 
 static void accel_filtered_free(accel_filtered *a)
@@ -732,7 +803,82 @@ static void accel_filtered_free(accel_filtered *a)
 	free(a->w2);
 	free(a->axb);
 	free(a->fy);
+	free(a->bad);
 	memset(a, 0, sizeof *a);
+}
+
+#define SHOCK_Z 5.0 /* robust standard deviations of the residual that make a shock: a
+			   vibration above the band (MAD 0.7 of its amplitude) stays 5x below */
+#define SHOCK_GUARD_PERIODS 1.5	 /* cutoff periods excluded either side (the filtfilt spread) */
+#define SHOCK_MAX_EXCLUDED 0.5	 /* more than this fraction flagged: not shocks, the log's own
+				    statistics (nothing excluded) */
+
+/* Flags in bad[] the samples where the raw channel departs from its low-passed version by
+ * more than SHOCK_Z robust standard deviations (1.4826 MAD of the residual: white noise and
+ * vibrations above the band set it, shocks of a few samples do not); *runs counts the
+ * flagged runs (those closer than a cutoff period are one shock). work: n doubles. */
+static void shock_flags(const double *raw, const double *filt, size_t n, size_t gap, double *work,
+			unsigned char *bad, size_t *runs)
+{
+	for (size_t i = 0; i < n; i++)
+		work[i] = raw[i] - filt[i];
+	double med = median(work, n);
+	for (size_t i = 0; i < n; i++)
+		work[i] = fabs(raw[i] - filt[i] - med);
+	double mad = median(work, n);
+	double thr = SHOCK_Z * 1.4826 * mad;
+	size_t last = (size_t)-1;
+	for (size_t i = 0; i < n; i++) {
+		double r = fabs(raw[i] - filt[i] - med);
+		if (!(r > thr) || !(thr > 0))
+			continue;
+		if (last == (size_t)-1 || i - last > gap)
+			(*runs)++;
+		bad[i] = 1;
+		last = i;
+	}
+}
+
+/* The shock mask of the three channels (filtered versions in f1, f2, fy): flags widened by
+ * the filter's spread into a->bad; nothing excluded when most of the log is flagged. */
+static int shock_mask(const eng_whirlid_accel *in, accel_filtered *a, const double *f1, const double *f2,
+		      const double *fy, double *work)
+{
+	size_t n = in->n, runs = 0;
+	size_t gap = (size_t)ceil(a->fs / in->lowpass_hz);
+	size_t guard = (size_t)ceil(SHOCK_GUARD_PERIODS * a->fs / in->lowpass_hz);
+	unsigned char *raw = calloc(n, 1);
+	a->bad = calloc(n, 1);
+	if (!raw || !a->bad) {
+		free(raw);
+		return ENG_ENOMEM;
+	}
+	size_t r1 = 0, r2 = 0, r3 = 0;
+	shock_flags(in->ax1, f1, n, gap, work, raw, &r1);
+	shock_flags(in->ax2, f2, n, gap, work, raw, &r2);
+	shock_flags(in->ay, fy, n, gap, work, raw, &r3);
+	size_t last = (size_t)-1, excl = 0;
+	for (size_t i = 0; i < n; i++) {
+		if (!raw[i])
+			continue;
+		if (last == (size_t)-1 || i - last > gap)
+			runs++;
+		last = i;
+		size_t lo = i > guard ? i - guard : 0, hi = i + guard < n ? i + guard : n - 1;
+		for (size_t k = lo; k <= hi; k++)
+			a->bad[k] = 1;
+	}
+	for (size_t i = 0; i < n; i++)
+		excl += a->bad[i];
+	free(raw);
+	a->shocks = runs;
+	a->excluded = excl;
+	if ((double)excl > SHOCK_MAX_EXCLUDED * (double)n) {
+		free(a->bad);
+		a->bad = NULL;
+		a->excluded = 0;
+	}
+	return ENG_OK;
 }
 
 /* Validates the channels, low-passes them (sec. 7.3.5 (1), (2)) and forms eq. 7.9 and 7.10a. */
@@ -789,6 +935,8 @@ static int accel_prepare(const eng_whirlid_accel *in, const eng_whirlid_options 
 	    (rc = eng_butter_filtfilt(&f, n, in->ax2, a->axb, work)) || (rc = eng_control_check(ctl)) ||
 	    (rc = eng_butter_filtfilt(&f, n, in->ay, a->fy, work)))
 		goto out;
+	if ((rc = shock_mask(in, a, a->w2, a->axb, a->fy, work)))
+		goto out;
 	double R1 = in->accelerometer_radius, sum = 0;
 	for (size_t i = 0; i < n; i++) {
 		double f1 = a->w2[i], f2 = a->axb[i];
@@ -840,7 +988,7 @@ int eng_whirlid_accelerometers(const eng_whirlid_accel *in, const eng_whirlid_op
 	}
 	r->sample_hz = a.fs;
 	/* eq. 7.11a: the phase of the filtered bit-centre acceleration (a_xb, a_yb). */
-	unwrap_phase_offset(a.axb, a.fy, n, 0, 0, ph);
+	unwrap_phase_mask(a.axb, a.fy, a.bad, n, 0, 0, ph);
 	eng_control_progress(ctl, 0.4);
 	wid_core c = {.method = ENG_WHIRLID_ACCELEROMETERS,
 		      .n = n,
@@ -854,7 +1002,10 @@ int eng_whirlid_accelerometers(const eng_whirlid_accel *in, const eng_whirlid_op
 		      .o = o,
 		      .filter = &a.filter,
 		      .scratch = scratch,
-		      .scratch2 = scratch2};
+		      .scratch2 = scratch2,
+		      .bad = a.bad};
+	r->shocks_detected = a.shocks;
+	r->samples_excluded = a.excluded;
 	if ((rc = finish(&c, ctl, r)))
 		goto out;
 

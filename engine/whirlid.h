@@ -82,11 +82,15 @@ typedef struct {
 	 * includes the accelerometer offsets (contact sensors have no such limit). */
 	double whirl_radius_m;
 	double hole_radius_m; /* R_h (contact sensors; NAN for accelerometers) */
-	/* |mean(v e^{-i phi_fit(t)})| / rms |v| of the bit-frame vector v against its fitted
-	 * phase line: 1 for a clean whirl, ~0 for noise alone. A / sqrt(A^2 + 2 sigma^2) for a
-	 * whirl of amplitude A in noise of sigma per component. */
+	/* |median(v e^{-i phi_fit(t)})| / median |v| of the bit-frame vector v against its
+	 * fitted phase line (the median of each component), over the samples no shock touched:
+	 * 1 for a clean whirl, ~0 for noise alone; medians, so that a few shocks the detector
+	 * missed cannot dominate it as they dominate a mean of squares. */
 	double coherence;
 	eng_whirl_regime regime;
+	/* 1 when the radius is the synchronous reading's (sec. 7.3.2 method 2, Fig. 7.3c: the
+	 * bit-frame vector steady): it then includes the accelerometer offsets of eq. 7.17. */
+	int radius_includes_offsets;
 } eng_whirlid_window;
 
 typedef enum { ENG_WHIRLID_ACCELEROMETERS, ENG_WHIRLID_CONTACT_SENSORS } eng_whirlid_method;
@@ -123,6 +127,10 @@ typedef struct {
 	double *avg_x, *avg_y, *pseudo_x, *pseudo_y;
 	/* Samples whose raw output lay outside the calibration table (clamped to its ends). */
 	size_t calibration_clamped;
+	/* Accelerometers: shocks found in the raw channels (a residual from the low-passed
+	 * channel above 5 robust standard deviations, runs closer than a cutoff period merged),
+	 * and the samples excluded from every statistic around them (the filter's spread). */
+	size_t shocks_detected, samples_excluded;
 	int nwindows;
 	eng_whirlid_window *windows;
 } eng_whirlid_result;

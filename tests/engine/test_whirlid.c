@@ -41,7 +41,8 @@ typedef struct {
 	double t_switch;	      /* > duration: one regime */
 	double R1;		      /* accelerometer radius */
 	double noise;		      /* white noise, m/s^2 (standard deviation) */
-	double shock_rate, shock_amp; /* random half-sine shocks of 2 ms: per second, m/s^2 */
+	double shock_rate, shock_amp; /* random half-sine shocks: per second, m/s^2 */
+	double shock_len;	      /* s (0: 2 ms) */
 	double vib_hz[2], vib_amp[2]; /* unrelated vibrations (above the low-pass band) */
 	double off1, off2, offy;      /* accelerometer offsets (eq. 7.17, 7.18) */
 	/* contact sensors */
@@ -94,7 +95,7 @@ static gen_log generate(const gen_spec *p)
 	}
 	rng_state = p->seed;
 	double w = TWO_PI * p->rot_hz, thw = 0.3; /* whirl angle, integrated */
-	double shock_left = 0, shock_a = 0, shock_len = 0.002;
+	double shock_left = 0, shock_a = 0, shock_len = p->shock_len > 0 ? p->shock_len : 0.002;
 	double vph[2] = {urand() * TWO_PI, urand() * TWO_PI};
 	for (size_t i = 0; i < n; i++) {
 		double t = (double)i / p->fs;
@@ -634,8 +635,91 @@ static void check_pchip(void)
 	CHECK(cl == 1 && v == 3.0, "pchip: beyond the table the end value, counted as clamped");
 }
 
+/* The issue's logs: eq. 7.17 with white noise of 1-2 m/s^2, offsets up to 1 m/s^2, shocks
+ * of 50-150 m/s^2 lasting 4-8 samples (which survive the low-pass), an unrelated vibration
+ * above the band; forward synchronous (3 mm at 4.5 Hz), forward, backward and no whirl.
+ * The regime, the rotation speed (1 %) and the whirl speed (2 %) must come back, and the
+ * shocks must be counted. No whirl is generated with offsets of at most 0.1 m/s^2: a
+ * constant bit-frame vector is a synchronous whirl or an offset, which accelerometers
+ * cannot tell apart (whirlid.h), so larger offsets read as synchronous by design. */
+static void check_robust_grid(void)
+{
+	static const double noise[] = {1.0, 2.0}, offs[] = {0.3, 1.0}, shocks[] = {50, 150};
+	int bad = 0, runs = 0;
+	for (int regime = 0; regime < 4; regime++)
+		for (int a = 0; a < 2; a++)
+			for (int b = 0; b < 2; b++)
+				for (int c = 0; c < 2; c++) {
+					gen_spec p = base_spec();
+					p.seed = 7000 + 97 * regime + 13 * a + 5 * b + c;
+					p.noise = noise[a];
+					double o = regime == 3 ? 0.1 : offs[b];
+					p.off1 = o;
+					p.off2 = -0.7 * o;
+					p.offy = 0.9 * o;
+					p.shock_amp = shocks[c];
+					p.shock_len = 0.004 + 0.004 * c;
+					p.shock_rate = 1.5;
+					p.vib_amp[1] = 0;
+					eng_whirl_regime want;
+					switch (regime) {
+					case 0:
+						p.rot_hz = p.whirl_hz = 4.5;
+						p.radius = 0.003;
+						want = ENG_WHIRL_FORWARD_SYNCHRONOUS;
+						break;
+					case 1:
+						p.rot_hz = 3.7;
+						p.whirl_hz = 6.2;
+						p.radius = 0.0025;
+						want = ENG_WHIRL_FORWARD;
+						break;
+					case 2:
+						p.rot_hz = 470.0 / 60.0;
+						p.whirl_hz = p.rot_hz - 18.5;
+						p.radius = 0.0032;
+						want = ENG_WHIRL_BACKWARD;
+						break;
+					default:
+						p.rot_hz = 4.5;
+						p.whirl_hz = 0;
+						p.radius = 0;
+						want = ENG_WHIRL_NONE;
+						break;
+					}
+					gen_log g = generate(&p);
+					eng_whirlid_accel ac = accel_of(&g, &p, 50.0);
+					eng_whirlid_result *r = NULL;
+					char why[ENG_WHIRLID_REASON];
+					int rc = eng_whirlid_accelerometers(&ac, NULL, NULL, &r, why, sizeof why);
+					int ok = rc == ENG_OK && r && r->whole.regime == want &&
+						 fabs(r->whole.rotation_speed_hz - p.rot_hz) <= TOL_ROT * p.rot_hz &&
+						 (want == ENG_WHIRL_NONE ||
+						  fabs(r->whole.whirl_speed_hz - p.whirl_hz) <= TOL_WHIRL * fabs(p.whirl_hz)) &&
+						 r->shocks_detected > 0;
+					runs++;
+					if (!ok) {
+						bad++;
+						CHECK(0,
+						      "robust grid: %s, noise %g, offsets %g, shocks %g: got %s, "
+						      "rotation %.4g Hz, whirl %.4g Hz, coherence %.3g, %zu shocks (%s)",
+						      eng_whirl_regime_name(want), p.noise, o, p.shock_amp,
+						      r ? eng_whirl_regime_name(r->whole.regime) : "error",
+						      r ? r->whole.rotation_speed_hz : NAN, r ? r->whole.whirl_speed_hz : NAN,
+						      r ? r->whole.coherence : NAN, r ? r->shocks_detected : 0, why);
+					}
+					if (r && want == ENG_WHIRL_FORWARD_SYNCHRONOUS)
+						CHECK(r->whole.radius_includes_offsets,
+						      "robust grid: the synchronous radius says it includes the offsets");
+					eng_whirlid_result_free(r);
+					gen_free(&g);
+				}
+	CHECK(bad == 0, "robust grid: %d logs, %d misread", runs, bad);
+}
+
 int main(void)
 {
+	check_robust_grid();
 	check_filter();
 	check_pchip();
 
