@@ -529,6 +529,12 @@ static json_t *window_json(const eng_whirlid_window *w, int contact)
 		json_decref(o);
 		o = NULL;
 	}
+	/* the synchronous reading's radius includes the accelerometer offsets (eq. 7.17) */
+	if (o && !contact &&
+	    json_object_set_new(o, "radius_includes_offsets", json_boolean(w->radius_includes_offsets))) {
+		json_decref(o);
+		o = NULL;
+	}
 	return o;
 }
 
@@ -589,6 +595,9 @@ static json_t *result_json(const eng_whirlid_result *r, int contact, double bit_
 		goto fail;
 	}
 	json_decref(extra);
+	if (!contact && (json_object_set_new(res, "shocks_detected", json_integer((json_int_t)r->shocks_detected)) ||
+			 json_object_set_new(res, "samples_excluded", json_integer((json_int_t)r->samples_excluded))))
+		goto fail;
 	if (contact) {
 		/* Rolling on the wall: the whirl radius reaches the clearance R_h - R_b (sec. 5.2.2);
 		 * 5 % of the clearance allows for the fit's noise. */

@@ -780,7 +780,14 @@ static int dg_eigenvalue(eng_chain *c, double omega, int i, double *lambda)
 	int st = ensure_dg(c, order);
 	if (st)
 		return st;
-	st = restrained2(c, omega, ENG_UNDAMPED, c->dg, NULL, NULL, 0);
+	/* an exact zero pivot of the condensation inside the bracket (a sub-chain's own
+	 * frequency, hit to the last bit by commensurate pieces): the eigenvalue is continuous
+	 * there, so a step of a few ulps of omega reads it */
+	for (int k = 0; k < 6; k++) {
+		st = restrained2(c, omega * (1 + (k ? 1e-15 * pow(4.0, k) : 0)), ENG_UNDAMPED, c->dg, NULL, NULL, 0);
+		if (st != ENG_ESING)
+			break;
+	}
 	if (st)
 		return st;
 	if (order == 1) {
@@ -849,6 +856,8 @@ static int refine_root(eng_chain *c, int k, double lo, double hi, double rtol, c
 					m = 0.5 * (a + b);
 					st = dg_eigenvalue(c, m, idx, &fm);
 				}
+				if (st == ENG_ESING)
+					goto bisect; /* the count still brackets the root */
 				if (st)
 					return st;
 				if (fm > 0) {

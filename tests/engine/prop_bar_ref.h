@@ -87,13 +87,22 @@ static inline void pb_mesh_free(pb_mesh *f)
 	free(f->me);
 }
 
-/* Elements of at most h m in each bar (at least one). Returns 0 on success. */
+/* Elements of at most h m in each bar, and at least PB_MIN_EL (a short bar against a soft
+ * spring carries a mode whose mass the averaged matrix must still resolve). Returns 0 on
+ * success. */
+#define PB_MIN_EL 16
+static inline int pb_nel(double L, double h)
+{
+	int ne = (int)ceil(L / h);
+	return ne < PB_MIN_EL ? PB_MIN_EL : ne;
+}
+
 static inline int pb_mesh_build(const pb_string *s, double h, pb_mesh *f)
 {
 	int n = 1;
 	for (int i = 0; i < s->nseg; i++)
 		if (s->seg[i].kind == PB_BAR)
-			n += (int)ceil(s->seg[i].L / h);
+			n += pb_nel(s->seg[i].L, h);
 		else if (s->seg[i].kind == PB_SPRING)
 			n += 1;
 	f->n = n;
@@ -114,7 +123,7 @@ static inline int pb_mesh_build(const pb_string *s, double h, pb_mesh *f)
 			f->ke[j] -= g->k;
 			j++;
 		} else {
-			int ne = (int)ceil(g->L / h);
+			int ne = pb_nel(g->L, h);
 			double he = g->L / ne, ke = g->EA / he, m = g->rhoA * he;
 			/* average of consistent (m/6 [2 1; 1 2]) and lumped (m/2 I) */
 			double mdiag = 0.5 * (m / 3 + m / 2), moff = 0.5 * (m / 6);

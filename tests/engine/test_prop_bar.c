@@ -9,7 +9,7 @@
  * strings, and a band whose top is exactly a natural frequency. Any engine error fails.
  * Tolerances: the engine refines to rtol 1e-12 here and the exact root is bisected to
  * 1e-14, so 1e-8 relative leaves room for the rounding of long strings; where the exact
- * function has no sign change to refine (a root within 1e-4 of another), the FEM root
+ * function has no sign change to refine (a root within 1e-3 of another), the FEM root
  * (error below 1e-6 at kh <= 0.02 for the averaged mass) is used with 1e-5. */
 #include <stdio.h>
 #include <stdlib.h>
@@ -169,9 +169,19 @@ static double ref_root(const pb_string *s, const pb_mesh *f, int k, double whi, 
 	double w = 0.5 * (lo + hi);
 	if (w < 1e-9 * whi)
 		return 0;
-	double a = w * (1 - 1e-4), b = w * (1 + 1e-4), fa = pb_exact(s, a), fb = pb_exact(s, b);
-	/* one sign change only: the neighbours are farther than 1e-4 */
-	if (pb_mesh_count(f, s, a) != k - 1 || pb_mesh_count(f, s, b) != k || (fa < 0) == (fb < 0))
+	/* a window with one sign change of the exact function, where the mesh counts k - 1 and
+	 * k at its ends (the neighbours are outside it): 1e-3 first, wider for near-rigid modes
+	 * whose mesh value is least accurate */
+	double a = 0, b = 0, fa = 0, fb = 0;
+	int found = 0;
+	for (double win = 1e-3; win < 0.2 && !found; win *= 10) {
+		a = w * (1 - win);
+		b = w * (1 + win);
+		fa = pb_exact(s, a);
+		fb = pb_exact(s, b);
+		found = pb_mesh_count(f, s, a) == k - 1 && pb_mesh_count(f, s, b) == k && (fa < 0) != (fb < 0);
+	}
+	if (!found)
 		return w;
 	for (int it = 0; it < 200 && b - a > 1e-15 * b; it++) {
 		double m = 0.5 * (a + b), fm = pb_exact(s, m);
