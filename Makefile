@@ -32,7 +32,7 @@ ENGINE_TESTS := $(patsubst tests/engine/%.c,$(BUILD)/tests/engine/%,$(wildcard t
 API_TESTS    := $(patsubst tests/api/%.c,$(BUILD)/tests/api/%,$(wildcard tests/api/test_*.c))
 BENCHES      := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
-.PHONY: all deps run test check-layering bench clean format fuzz
+.PHONY: all deps run test check-layering bench clean format fuzz proptest
 all: $(BUILD)/drilldyn $(BUILD)/drilldyn-submit
 
 deps:
@@ -86,6 +86,13 @@ run: deps
 	@$(MAKE) --no-print-directory all
 	mkdir -p var
 	exec $(BUILD)/drilldyn --listen 127.0.0.1:8080 --data ./var
+
+# The property tests (tests/engine/test_prop_*) on many more seeded strings than make test's.
+PROPTEST_SEEDS ?= 5000
+proptest: deps
+	@$(MAKE) --no-print-directory $(BUILD)/tests/engine/test_prop_bar $(BUILD)/tests/engine/test_prop_lateral
+	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_bar | tail -n 20
+	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_lateral | tail -n 20
 
 bench: deps
 	@$(MAKE) --no-print-directory OPT="-O2 -g -DNDEBUG" $(BUILD)/drilldyn $(BENCHES)
