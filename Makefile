@@ -91,8 +91,8 @@ run: deps
 PROPTEST_SEEDS ?= 5000
 proptest: deps
 	@$(MAKE) --no-print-directory $(BUILD)/tests/engine/test_prop_bar $(BUILD)/tests/engine/test_prop_lateral
-	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_bar | tail -n 20
-	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_lateral | tail -n 20
+	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_bar
+	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_lateral
 
 bench: deps
 	@$(MAKE) --no-print-directory OPT="-O2 -g -DNDEBUG" $(BUILD)/drilldyn $(BENCHES)

@@ -233,8 +233,9 @@ static json_t *http_job_json(const store_job *j, int cached)
 		json_object_set_new(o, "label", json_string(j->label));
 	if (j->error_code[0] && (j->state == JOB_FAILED || j->state == JOB_CANCELLED))
 		json_object_set_new(o, "error",
-				    json_pack("{s:s, s:s}", "code", j->error_code, "message",
-					      j->error_message ? j->error_message : ""));
+				    json_pack("{s:s, s:s, s:s?}", "code", j->error_code, "message",
+					      j->error_message ? j->error_message : "", "path",
+					      j->error_path[0] ? j->error_path : NULL));
 	return o;
 }
 

@@ -60,6 +60,7 @@ typedef struct {
 	long long created_ms, started_ms, finished_ms;
 	char error_code[48];  /* "" unless failed or cancelled */
 	char *error_message;  /* NULL unless failed or cancelled */
+	char error_path[256]; /* the request field the error names, "" when none */
 } store_job;
 
 void store_job_clear(store_job *j);
@@ -105,6 +106,9 @@ int store_job_progress(store *st, const char *id, const char *owner, double prog
 int store_job_finish(store *st, const char *id, const char *owner, int state,
 		     const char *result_json, const char *headline_json, const char *error_code,
 		     const char *error_message);
+/* Records the request field (api_error.path) that a job's coming failure names; called
+ * before store_job_finish(JOB_FAILED). NULL or "" stores none. */
+int store_job_set_error_path(store *st, const char *job_id, const char *path);
 /* Returns a running job held by owner to the queue. count_attempt = 0 takes back the
  * claim's attempt (the server stopped, not the job's fault). */
 int store_job_requeue(store *st, const char *id, const char *owner, int count_attempt);

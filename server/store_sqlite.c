@@ -76,15 +76,17 @@ static const char *const store_migrations[] = {
 	" revoked_at INTEGER);"
 	"ALTER TABLE jobs ADD COLUMN submitted_by TEXT;"
 	"CREATE INDEX jobs_submitter ON jobs(submitted_by, status);",
+	/* 4: the request field a failed job's error names (error.path), NULL when none */
+	"ALTER TABLE jobs ADD COLUMN error_path TEXT;",
 };
 #define STORE_NMIGRATIONS ((int)(sizeof store_migrations / sizeof store_migrations[0]))
 
 #define JOB_COLS                                                                             \
 	"id, kind, cache_key, canonical, label, status, progress, attempts, created_at,"    \
-	" started_at, finished_at, error_code, error_message"
+	" started_at, finished_at, error_code, error_message, error_path"
 #define JOB_COLS_LIST                                                                        \
 	"id, kind, cache_key, NULL, label, status, progress, attempts, created_at,"         \
-	" started_at, finished_at, error_code, error_message"
+	" started_at, finished_at, error_code, error_message, error_path"
 #define LIVE "('queued','running','succeeded')"
 
 enum {
@@ -111,6 +113,7 @@ enum {
 	Q_KEY_LIST,
 	Q_COUNT_ACTIVE_BY,
 	Q_SET_SUBMITTER,
+	Q_SET_ERROR_PATH,
 	Q_GET,
 	Q_LIST,
 	Q_SEQ_OF,
@@ -162,6 +165,7 @@ static const char *const store_sql[Q_N] = {
 	[Q_COUNT_ACTIVE_BY] = "SELECT count(*) FROM jobs WHERE submitted_by = ?1 AND"
 			      " status IN ('queued','running')",
 	[Q_SET_SUBMITTER] = "UPDATE jobs SET submitted_by = ?2 WHERE id = ?1 AND submitted_by IS NULL",
+	[Q_SET_ERROR_PATH] = "UPDATE jobs SET error_path = ?2 WHERE id = ?1",
 	[Q_BATCH_INSERT] = "INSERT INTO batches (id, label, columns, created_at, n_cases)"
 			   " VALUES (?1, ?2, ?3, ?4, ?5)",
 	[Q_BATCH_JOB_INSERT] = "INSERT INTO batch_jobs (batch_seq, idx, job_id, cached, inputs)"
@@ -311,6 +315,7 @@ static int store_row_job(sqlite3_stmt *s, store_job *j)
 	j->finished_ms = sqlite3_column_int64(s, 10);
 	store_copy_col(s, 11, j->error_code, sizeof j->error_code);
 	j->error_message = store_strdup_col(s, 12);
+	store_copy_col(s, 13, j->error_path, sizeof j->error_path);
 	if ((sqlite3_column_type(s, 3) != SQLITE_NULL && !j->canonical) ||
 	    (sqlite3_column_type(s, 4) != SQLITE_NULL && !j->label) ||
 	    (sqlite3_column_type(s, 12) != SQLITE_NULL && !j->error_message)) {
@@ -1229,6 +1234,17 @@ int store_job_set_submitter(store *st, const char *job_id, const char *key_id)
 	store_bind_text(s, 1, job_id);
 	store_bind_text(s, 2, key_id);
 	int result = store_exec(st, Q_SET_SUBMITTER);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_job_set_error_path(store *st, const char *job_id, const char *path)
+{
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_SET_ERROR_PATH];
+	store_bind_text(s, 1, job_id);
+	store_bind_text(s, 2, path && path[0] ? path : NULL);
+	int result = store_exec(st, Q_SET_ERROR_PATH);
 	pthread_mutex_unlock(&st->lock);
 	return result;
 }

@@ -166,8 +166,12 @@ int srv_worker_exec_main(int argc, char **argv)
 	} else {
 		if (!err.code[0])
 			snprintf(err.code, sizeof err.code, "%s", "engine_error");
-		if (child_send(wfd, 'E', err.code, strlen(err.code) + 1, err.message,
-			       strlen(err.message)) != 0)
+		/* code NUL message NUL path: the parent's message read stops at the NUL */
+		char mp[sizeof err.message + sizeof err.path + 1];
+		size_t ml = strlen(err.message), pl = strlen(err.path);
+		memcpy(mp, err.message, ml + 1);
+		memcpy(mp + ml + 1, err.path, pl);
+		if (child_send(wfd, 'E', err.code, strlen(err.code) + 1, mp, ml + 1 + pl) != 0)
 			_exit(112);
 	}
 	_exit(0);
@@ -233,6 +237,7 @@ typedef struct {
 	char *result; /* 'R' payload, NUL-terminated */
 	char err_code[48];
 	char err_message[512];
+	char err_path[256];
 	int got_error;
 	int too_large;
 } child_reply;
@@ -271,6 +276,10 @@ static void reply_parse(worker_slot *w, const store_job *job, child_reply *r)
 			if (cl < n)
 				snprintf(r->err_message, sizeof r->err_message, "%.*s",
 					 (int)(n - cl - 1), p + cl + 1);
+			size_t ml = cl < n ? strnlen(p + cl + 1, n - cl - 1) : 0;
+			if (cl + 1 + ml < n)
+				snprintf(r->err_path, sizeof r->err_path, "%.*s", (int)(n - cl - ml - 2),
+					 p + cl + ml + 2);
 			r->got_error = 1;
 		}
 		off += 5 + n;
@@ -484,6 +493,8 @@ static void worker_run(worker_slot *w, store_job *job)
 		goto out;
 	}
 	if (r.got_error && strcmp(r.err_code, "timeout") != 0 && WIFEXITED(wst)) {
+		if (r.err_path[0])
+			store_job_set_error_path(w->ws->st, job->id, r.err_path);
 		worker_finish(w, job, JOB_FAILED, NULL, r.err_code, r.err_message, secs);
 		goto out;
 	}
