@@ -31,7 +31,7 @@
 #define POLE_PROBE 1e-8    /* relative step of the pole probe: D changing by POLE_JUMP over
 			      it means a pole within ~1e-6 relative (|D| ~ 1/distance) */
 #define POLE_JUMP 0.01
-#define SHAPE_SCAN 12       /* scan points per half wave of an element (peak search) */
+#define SHAPE_SCAN 8        /* scan points per half wave of an element (peak search) */
 #define SHAPE_SCAN_MAX 4096 /* scan points of one element at most */
 #define SHAPE_GOLDEN_ITER 80 /* 0.618^80: far below the 1e-9 stop */
 #define RIGID_TOL 1e-11    /* eigenvalue of D (relative to the largest element entry) that
@@ -1385,15 +1385,15 @@ int eng_chain_shape_peak(const eng_chain *c, double omega, unsigned flags, const
 			*x_peak = c->x[j];
 			*value = u[(size_t)j * nd + dof];
 		}
-	/* pass 1: the largest sample; pass 2: every sampled local maximum within the scan's
-	 * resolution of it (12 points per half wave see at least cos(pi/24) > 0.99 of a peak)
-	 * is refined, so the true peak is never missed for a neighbour's sample */
+	/* every sampled local maximum within the scan's resolution of the largest sample so far
+	 * (8 points per half wave see at least cos(pi/16) > 0.98 of a peak) is refined: the
+	 * true peak is never lost to a neighbour's sample, and one pass suffices since the
+	 * running best never exceeds the final one */
 	double sbest = best;
 	double *av = malloc(sizeof(double) * (SHAPE_SCAN_MAX + 1));
 	if (!av)
 		return ENG_ENOMEM;
-	for (int pass = 0; pass < 2; pass++)
-		for (int j = 0; j + 1 < c->nn; j++) {
+	for (int j = 0; j + 1 < c->nn; j++) {
 			double len = c->x[j + 1] - c->x[j];
 			if (!c->el[j].shape || !(len > 0))
 				continue;
@@ -1407,13 +1407,11 @@ int eng_chain_shape_peak(const eng_chain *c, double omega, unsigned flags, const
 				av[i] = cabs(v);
 				sbest = fmax(sbest, av[i]);
 			}
-			if (pass == 0)
-				continue;
 			/* every sampled local maximum (the element's ends included: a peak may sit
 			 * between a node and its first sample) near the best is refined */
 			for (int i = 0; i <= ns; i++) {
 				double l = i > 0 ? av[i - 1] : -1, r = i < ns ? av[i + 1] : -1;
-				if (!(av[i] >= l && av[i] >= r && av[i] >= 0.985 * sbest && av[i] > 0))
+				if (!(av[i] >= l && av[i] >= r && av[i] >= 0.975 * sbest && av[i] > 0))
 					continue;
 				double xs = len * i / ns;
 				eng_cplx vs;

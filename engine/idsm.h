@@ -147,7 +147,7 @@ int eng_chain_mode_rebuild(eng_chain_builder build, void *ctx, double *extra, in
 
 /* The largest |value| of field dof over the whole exact shape from nodal displacements u
  * at omega: the nodes and, inside every element with a shape function, a scan of
- * 16 (J0 + 1) points (J0: the element's clamped-clamped count, about its number of half
+ * 8 (J0 + 1) points (J0: the element's clamped-clamped count, about its number of half
  * waves) refined by golden-section search around the best point (relative 1e-9 in x).
  * *x_peak, *value: its position and complex value. A shape that is zero at every sample
  * point of a caller (all on nodes of the mode) still has its true peak here.
