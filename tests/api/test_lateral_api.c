@@ -501,9 +501,11 @@ static void test_table_4_1(void)
 				      1e-9 * num(md, "modal_stiffness") &&
 				  json_array_size(json_object_get(sh, "at_m")) == 201 &&
 				  fabs(at(json_object_get(sh, "at_m"), 200) - 51.2) < 1e-9 &&
-				  fabs(vmax - 1) < 1e-12 && at(v, 0) == 0,
+				  vmax <= 1 + 1e-12 && vmax > 0.99 && at(v, 0) == 0,
+			      /* normalised by the exact peak, which may lie between samples (201
+			       * points of a mode of at most 6 half waves: within cos(6 pi / 400)) */
 			      "Table 4.1 mode %zu: index, K = w^2 M > 0, 201 samples to 51.2 m, clamped top, "
-			      "max |value| 1",
+			      "max |value| ~1",
 			      i + 1);
 		}
 		json_decref(r);

@@ -126,8 +126,11 @@ int main(void)
 				CHECK(json_array_size(at) == 201 && json_array_size(val) == 201 &&
 					  json_number_value(json_array_get(at, 0)) == 0 &&
 					  fabs(json_number_value(json_array_get(at, 200)) - 530) < 1e-9 &&
-					  fabs(vmax - 1) < 1e-9,
-				      "axial mode %zu: 201 shape points from 0 to 530 m, max |value| 1",
+					  vmax <= 1 + 1e-9 && vmax > 0.995,
+				      /* normalised by the exact peak, which may lie between samples: 201
+				       * points of a mode with at most 7 half waves come within
+				       * cos(7 pi / 400) = 0.9985 of it */
+				      "axial mode %zu: 201 shape points from 0 to 530 m, max |value| ~1",
 				      i + 1);
 			}
 			CHECK(strcmp(json_string_value(json_object_get(r, "field")), "axial") == 0 &&
