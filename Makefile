@@ -41,7 +41,7 @@ STORE_TESTS  := $(BUILD)/tests/store/test_store
 BENCHES      := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
 VENDOR := static/vendor/uPlot.iife.min.js static/vendor/uPlot.min.css
-.PHONY: all deps run test check-layering bench clean format fuzz install test-programs
+.PHONY: all deps run test check-layering bench clean format fuzz install test-programs proptest
 all: $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(VENDOR)
 
 # The dashboard's charting library: the pinned uPlot of package-lock.json, copied into
@@ -141,6 +141,13 @@ run: deps
 	@$(MAKE) --no-print-directory all
 	mkdir -p var
 	exec $(BUILD)/drilldyn --listen 127.0.0.1:8080 --data ./var
+
+# The property tests (tests/engine/test_prop_*) on many more seeded strings than make test's.
+PROPTEST_SEEDS ?= 5000
+proptest: deps
+	@$(MAKE) --no-print-directory $(BUILD)/tests/engine/test_prop_bar $(BUILD)/tests/engine/test_prop_lateral
+	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_bar
+	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_lateral
 
 bench: deps
 	@$(MAKE) --no-print-directory OPT="-O2 -g -DNDEBUG" $(BUILD)/drilldyn $(BENCHES)

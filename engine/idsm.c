@@ -25,11 +25,28 @@
 #define MAX_BRACKET_DOUBLINGS 80 /* upper bound search: 1 rad/s * 2^80 is past any physics */
 #define OMEGA_CEILING 1e9
 #define RIGID_FRACTION 1e-7 /* roots below this fraction of the band are rigid-body (0) */  /* rad/s: no drillstring analysis asks above this */
+#define GOLDEN_T 0.3819660112501051 /* split fraction: its pieces' poles are irrational
+				       multiples of the whole element's, never a coincidence */
+#define POLE_FILTER 100.0  /* |D| below this times its static |D(0)|: no pole near */
+#define POLE_PROBE 1e-8    /* relative step of the pole probe: D changing by POLE_JUMP over
+			      it means a pole within ~1e-6 relative (|D| ~ 1/distance) */
+#define POLE_JUMP 0.01
+#define SHAPE_SCAN 8        /* scan points per half wave of an element (peak search) */
+#define SHAPE_SCAN_MAX 4096 /* scan points of one element at most */
+#define SHAPE_GOLDEN_ITER 80 /* 0.618^80: far below the 1e-9 stop */
+#define RIGID_TOL 1e-11    /* eigenvalue of D (relative to the largest element entry) that
+			      round-off cannot tell from zero: a rigid-body mode at omega ~ 0 */
 
 typedef struct {
 	eng_element_dsm_fn dsm;
 	eng_element_shape_fn shape;
 	void *data;
+	size_t size;
+	/* Pole handling (eng_chain_set_element_split): the element's two pieces at GOLDEN_T,
+	 * used in place of it wherever omega sits near one of its clamped-clamped frequencies,
+	 * and its static scale max |D(0)|. */
+	void *piece[2];
+	double scale0;
 } chain_elem;
 
 typedef struct {
@@ -49,6 +66,8 @@ struct eng_chain {
 	unsigned *fixed;
 	unsigned char *master;
 	int pole_elem;
+	double escale; /* largest |element entry| of the last sweep (round-off scale) */
+	double rigid_floor; /* eng_chain_roots: counts at or below it take the rigid rule */
 	/* workspace */
 	eng_cplx *dg;  /* restrained matrix scratch for counting */
 	int dg_cap;
@@ -84,8 +103,11 @@ void eng_chain_free(eng_chain *c)
 	if (!c)
 		return;
 	if (c->el)
-		for (int i = 0; i < c->nn; i++)
+		for (int i = 0; i < c->nn; i++) {
 			free(c->el[i].data);
+			free(c->el[i].piece[0]);
+			free(c->el[i].piece[1]);
+		}
 	for (int i = 0; i < c->nnod; i++)
 		free(c->nod[i].data);
 	free(c->nod);
@@ -132,10 +154,69 @@ int eng_chain_set_element(eng_chain *c, int i, eng_element_dsm_fn dsm, eng_eleme
 	if (!p)
 		return ENG_ENOMEM;
 	free(c->el[i].data);
-	c->el[i].dsm = dsm;
-	c->el[i].shape = shape;
-	c->el[i].data = p;
+	free(c->el[i].piece[0]);
+	free(c->el[i].piece[1]);
+	c->el[i] = (chain_elem){.dsm = dsm, .shape = shape, .data = p, .size = size};
 	return ENG_OK;
+}
+
+static double max_abs(const eng_cplx *a, int n)
+{
+	double m = 0;
+	for (int i = 0; i < n; i++)
+		m = fmax(m, cabs(a[i]));
+	return m;
+}
+
+int eng_chain_set_element_split(eng_chain *c, int i, eng_element_split_fn split)
+{
+	if (i < 0 || i >= c->nn - 1 || !split || !c->el[i].dsm)
+		return ENG_EINVAL;
+	chain_elem *e = &c->el[i];
+	void *l = dup_data(e->data, e->size), *r = dup_data(e->data, e->size);
+	int st = (l && r) ? split(e->data, GOLDEN_T, l, r) : ENG_ENOMEM;
+	if (st) {
+		free(l);
+		free(r);
+		return st;
+	}
+	free(e->piece[0]);
+	free(e->piece[1]);
+	e->piece[0] = l;
+	e->piece[1] = r;
+	eng_cplx D[4 * ND * ND];
+	int n2 = 2 * c->nd;
+	memset(D, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	e->scale0 = e->dsm(e->data, 0, ENG_UNDAMPED, D, NULL, NULL) ? 0 : max_abs(D, n2 * n2);
+	return ENG_OK;
+}
+
+/* Is element j's D at omega (status st_dsm, matrix E when st_dsm is ENG_OK) within about
+ * 1e-6 (relative) of one of its poles, its clamped-clamped frequencies? Near a pole D ~
+ * R / (omega - omega_p): a pivot that holds it and the Schur complement that subtracts it
+ * again lose every digit (the count and the eigenvalue of a root that coincides with the
+ * pole are then noise). Only elements that can be split are asked. */
+static int near_pole(const eng_chain *c, int j, double omega, unsigned flags, int st_dsm, const eng_cplx *E)
+{
+	const chain_elem *e = &c->el[j];
+	int n2 = 2 * c->nd;
+	if (!e->piece[0])
+		return 0;
+	if (st_dsm)
+		return st_dsm == ENG_ESING;
+	if (omega == 0)
+		return 0;
+	double s = max_abs(E, n2 * n2);
+	if (e->scale0 > 0 && s <= POLE_FILTER * e->scale0)
+		return 0;
+	eng_cplx E2[4 * ND * ND];
+	memset(E2, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	if (e->dsm(e->data, omega * (1 + POLE_PROBE), flags, E2, NULL, NULL))
+		return 1;
+	double d = 0;
+	for (int k = 0; k < n2 * n2; k++)
+		d = fmax(d, cabs(E2[k] - E[k]));
+	return d > POLE_JUMP * s;
 }
 
 int eng_chain_element_dsm(const eng_chain *c, int i, double omega, unsigned flags, eng_cplx *D,
@@ -376,141 +457,205 @@ static void scatter(const eng_chain *c, eng_cplx *Dg, int order, int r, int s, c
 			Dg[(orr + a) + (size_t)(os + b) * order] += B[ir[a] + (size_t)is[b] * ND];
 }
 
+/* The active two-port of the condensation sweep. */
+typedef struct {
+	eng_cplx Q11[ND * ND], Q12[ND * ND], Q21[ND * ND], Q22[ND * ND];
+	int have_left, L, poles;
+} sweep_state;
+
+/* Eliminates a slave station whose free dofs are f[0..m) (Q22 holds its condensed block
+ * and nodal terms): attaches the next element E ((2nd) x (2nd); NULL at the last node),
+ * counts the negative pivots (count), and updates the two-port. */
+static int eliminate(const eng_chain *c, sweep_state *S, eng_cplx *Dg, int order, const eng_cplx *E,
+		     const int *f, int m, int count)
+{
+	const int nd = c->nd, n2 = 2 * nd, last = E == NULL;
+	eng_cplx A[ND * ND], Ah[ND * ND], R[ND * 2 * ND];
+#define EB(r, s) (E[(r) + (size_t)(s) * n2])
+	for (int a = 0; a < m; a++)
+		for (int b = 0; b < m; b++)
+			A[a + b * ND] = S->Q22[f[a] + f[b] * ND] + (last ? 0 : EB(f[a], f[b]));
+	if (count) {
+		for (int a = 0; a < m; a++)
+			for (int b = 0; b < m; b++)
+				Ah[a + b * ND] = A[a + b * ND];
+		int neg = hermitian_negatives(m, Ah, ND);
+		if (neg == -1)
+			return ENG_ESING;
+		if (neg < 0)
+			return ENG_ELAPACK;
+		S->poles += neg;
+	}
+	/* right-hand sides: [Q21_f (m x nd) | E12_f (m x nd)] */
+	int nr = 0;
+	if (S->have_left) {
+		for (int b = 0; b < nd; b++)
+			for (int a = 0; a < m; a++)
+				R[a + (size_t)b * ND] = S->Q21[f[a] + b * ND];
+		nr += nd;
+	}
+	if (!last) {
+		for (int b = 0; b < nd; b++)
+			for (int a = 0; a < m; a++)
+				R[a + (size_t)(nr + b) * ND] = EB(f[a], nd + b);
+		nr += nd;
+	}
+	int st = solve_small(m, A, nr, R);
+	if (st)
+		return st;
+	const eng_cplx *XQ = R;                               /* A^-1 Q21_f */
+	const eng_cplx *XE = R + (S->have_left ? nd * ND : 0); /* A^-1 E12_f */
+	eng_cplx nQ11[ND * ND], nQ12[ND * ND], nQ21[ND * ND], nQ22[ND * ND];
+	zero_block(nQ11, nd); /* written below only with a left master */
+	if (S->have_left) {
+		for (int a = 0; a < nd; a++)
+			for (int b = 0; b < nd; b++) {
+				eng_cplx s11 = 0, s12 = 0;
+				for (int k = 0; k < m; k++) {
+					s11 += S->Q12[a + f[k] * ND] * XQ[k + b * ND];
+					if (!last)
+						s12 += S->Q12[a + f[k] * ND] * XE[k + b * ND];
+				}
+				nQ11[a + b * ND] = S->Q11[a + b * ND] - s11;
+				nQ12[a + b * ND] = -s12;
+			}
+	}
+	if (!last) {
+		for (int a = 0; a < nd; a++)
+			for (int b = 0; b < nd; b++) {
+				eng_cplx s21 = 0, s22 = 0;
+				for (int k = 0; k < m; k++) {
+					if (S->have_left)
+						s21 += EB(nd + a, f[k]) * XQ[k + b * ND];
+					s22 += EB(nd + a, f[k]) * XE[k + b * ND];
+				}
+				nQ21[a + b * ND] = -s21;
+				nQ22[a + b * ND] = EB(nd + a, nd + b) - s22;
+			}
+	}
+#undef EB
+	if (S->have_left) {
+		copy_block(S->Q11, nQ11, nd);
+		if (!last) {
+			copy_block(S->Q12, nQ12, nd);
+			copy_block(S->Q21, nQ21, nd);
+		}
+	}
+	if (!last)
+		copy_block(S->Q22, nQ22, nd);
+	else if (S->have_left)
+		scatter(c, Dg, order, S->L, S->L, S->Q11);
+	return ENG_OK;
+}
+
+/* Element j's D at omega into E, its J0 into *j0 (when count). When the element sits near
+ * one of its poles and can be split, E is its upper piece instead and *split is set: the
+ * caller then eliminates a virtual node and attaches the lower piece (elem_piece), which
+ * is the same exact condensation without the pole in any pivot. */
+static int elem_eval(eng_chain *c, int j, double omega, unsigned fl, eng_cplx *E, int *j0, int *split)
+{
+	const chain_elem *e = &c->el[j];
+	int n2 = 2 * c->nd;
+	memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	int st = e->dsm(e->data, omega, fl, E, NULL, j0);
+	*split = 0;
+	if (near_pole(c, j, omega, fl & ENG_UNDAMPED, st, E)) {
+		*split = 1;
+		memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+		st = e->dsm(e->piece[0], omega, fl, E, NULL, j0);
+	}
+	if (st)
+		c->pole_elem = j;
+	else
+		c->escale = fmax(c->escale, max_abs(E, n2 * n2));
+	return st;
+}
+
+static int elem_piece(eng_chain *c, int j, double omega, unsigned fl, eng_cplx *E, int *j0)
+{
+	int n2 = 2 * c->nd;
+	memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	int st = c->el[j].dsm(c->el[j].piece[1], omega, fl, E, NULL, j0);
+	if (st)
+		c->pole_elem = j;
+	else
+		c->escale = fmax(c->escale, max_abs(E, n2 * n2));
+	return st;
+}
+
 /* One condensation sweep. Dg: order x order (written). neg_pole: negatives of eliminated
  * pivots plus element J0 (the count of the chain with its masters clamped). */
 static int sweep(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int order, int count,
 		 int *neg_pole)
 {
 	const int nd = c->nd, n2 = 2 * nd;
-	eng_cplx Q11[ND * ND], Q12[ND * ND], Q21[ND * ND], Q22[ND * ND];
+	sweep_state S;
 	eng_cplx E[4 * ND * ND];
-	int have_left = 0, L = -1, poles = 0;
+	int all[ND];
 	unsigned fl = flags | (count ? ENG_WANT_J0 : 0);
 
+	for (int d = 0; d < nd; d++)
+		all[d] = d;
+	S.have_left = 0;
+	S.L = -1;
+	S.poles = 0;
+	c->escale = 0;
 	memset(Dg, 0, sizeof(eng_cplx) * (size_t)order * (size_t)order);
-	zero_block(Q22, nd);
+	zero_block(S.Q22, nd);
 	for (int j = 0; j < c->nn; j++) {
-		int st = add_nodal(c, j, omega, flags, Q22, NULL);
+		int st = add_nodal(c, j, omega, flags, S.Q22, NULL);
 		if (st)
 			return st;
-		int last = (j == c->nn - 1);
+		int last = (j == c->nn - 1), split = 0;
 		if (!last) {
 			int j0 = 0;
-			memset(E, 0, sizeof(eng_cplx) * (size_t)n2 * n2);
-			st = c->el[j].dsm(c->el[j].data, omega, fl, E, NULL, count ? &j0 : NULL);
-			if (st) {
-				c->pole_elem = j;
+			if ((st = elem_eval(c, j, omega, fl, E, count ? &j0 : NULL, &split)))
 				return st;
-			}
-			poles += j0;
+			S.poles += j0;
 		}
-#define EB(r, s) (E[(r) + (size_t)(s) * n2])
 		if (c->master[j]) {
-			if (have_left) {
-				scatter(c, Dg, order, L, L, Q11);
-				scatter(c, Dg, order, L, j, Q12);
-				scatter(c, Dg, order, j, L, Q21);
+			if (S.have_left) {
+				scatter(c, Dg, order, S.L, S.L, S.Q11);
+				scatter(c, Dg, order, S.L, j, S.Q12);
+				scatter(c, Dg, order, j, S.L, S.Q21);
 			}
-			scatter(c, Dg, order, j, j, Q22);
+			scatter(c, Dg, order, j, j, S.Q22);
 			if (!last) {
-				have_left = 1;
-				L = j;
+				S.have_left = 1;
+				S.L = j;
 				for (int a = 0; a < nd; a++)
 					for (int b = 0; b < nd; b++) {
-						Q11[a + b * ND] = EB(a, b);
-						Q12[a + b * ND] = EB(a, nd + b);
-						Q21[a + b * ND] = EB(nd + a, b);
-						Q22[a + b * ND] = EB(nd + a, nd + b);
+						S.Q11[a + b * ND] = E[a + (size_t)b * n2];
+						S.Q12[a + b * ND] = E[a + (size_t)(nd + b) * n2];
+						S.Q21[a + b * ND] = E[nd + a + (size_t)b * n2];
+						S.Q22[a + b * ND] = E[nd + a + (size_t)(nd + b) * n2];
 					}
 			}
-			continue;
+		} else {
+			int f[ND];
+			int m = free_dofs(c, j, f);
+			if ((st = eliminate(c, &S, Dg, order, last ? NULL : E, f, m, count)))
+				return st;
 		}
-		/* slave node j: eliminate its free dofs */
-		int f[ND];
-		int m = free_dofs(c, j, f);
-		eng_cplx A[ND * ND], Ah[ND * ND], R[ND * 2 * ND];
-		for (int a = 0; a < m; a++)
-			for (int b = 0; b < m; b++)
-				A[a + b * ND] = Q22[f[a] + f[b] * ND] + (last ? 0 : EB(f[a], f[b]));
-		if (count) {
-			for (int a = 0; a < m; a++)
-				for (int b = 0; b < m; b++)
-					Ah[a + b * ND] = A[a + b * ND];
-			int neg = hermitian_negatives(m, Ah, ND);
-			if (neg == -1)
-				return ENG_ESING;
-			if (neg < 0)
-				return ENG_ELAPACK;
-			poles += neg;
+		if (split) {
+			/* the virtual node inside element j: all dofs free, no nodal terms */
+			int j0 = 0;
+			if ((st = elem_piece(c, j, omega, fl, E, count ? &j0 : NULL)))
+				return st;
+			S.poles += j0;
+			if ((st = eliminate(c, &S, Dg, order, E, all, nd, count)))
+				return st;
 		}
-		/* right-hand sides: [Q21_f (m x nd) | E12_f (m x nd)] */
-		int nr = 0;
-		if (have_left) {
-			for (int b = 0; b < nd; b++)
-				for (int a = 0; a < m; a++)
-					R[a + (size_t)b * ND] = Q21[f[a] + b * ND];
-			nr += nd;
-		}
-		if (!last) {
-			for (int b = 0; b < nd; b++)
-				for (int a = 0; a < m; a++)
-					R[a + (size_t)(nr + b) * ND] = EB(f[a], nd + b);
-			nr += nd;
-		}
-		st = solve_small(m, A, nr, R);
-		if (st)
-			return st;
-		const eng_cplx *XQ = R;                        /* A^-1 Q21_f */
-		const eng_cplx *XE = R + (have_left ? nd * ND : 0); /* A^-1 E12_f */
-		eng_cplx nQ11[ND * ND], nQ12[ND * ND], nQ21[ND * ND], nQ22[ND * ND];
-		zero_block(nQ11, nd); /* written below only with a left master */
-		if (have_left) {
-			for (int a = 0; a < nd; a++)
-				for (int b = 0; b < nd; b++) {
-					eng_cplx s11 = 0, s12 = 0;
-					for (int k = 0; k < m; k++) {
-						s11 += Q12[a + f[k] * ND] * XQ[k + b * ND];
-						if (!last)
-							s12 += Q12[a + f[k] * ND] * XE[k + b * ND];
-					}
-					nQ11[a + b * ND] = Q11[a + b * ND] - s11;
-					nQ12[a + b * ND] = -s12;
-				}
-		}
-		if (!last) {
-			for (int a = 0; a < nd; a++)
-				for (int b = 0; b < nd; b++) {
-					eng_cplx s21 = 0, s22 = 0;
-					for (int k = 0; k < m; k++) {
-						if (have_left)
-							s21 += EB(nd + a, f[k]) * XQ[k + b * ND];
-						s22 += EB(nd + a, f[k]) * XE[k + b * ND];
-					}
-					nQ21[a + b * ND] = -s21;
-					nQ22[a + b * ND] = EB(nd + a, nd + b) - s22;
-				}
-		}
-		if (have_left) {
-			copy_block(Q11, nQ11, nd);
-			if (!last) {
-				copy_block(Q12, nQ12, nd);
-				copy_block(Q21, nQ21, nd);
-			}
-		}
-		if (!last)
-			copy_block(Q22, nQ22, nd);
-		else if (have_left)
-			scatter(c, Dg, order, L, L, Q11);
-#undef EB
 	}
 	if (neg_pole)
-		*neg_pole = poles;
+		*neg_pole = S.poles;
 	return ENG_OK;
 }
 
 /* Restrained matrix with both parts of the count: the pole count P (masters clamped) and
  * the negatives of Dg. */
-static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int *pole, int *dgneg)
+static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg, int *pole, int *dgneg,
+		       int rigid)
 {
 	int order = eng_chain_order(c);
 	int count = pole || dgneg;
@@ -527,7 +672,7 @@ static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg,
 		if (!tmp)
 			return ENG_ENOMEM;
 		memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
-		int neg = order > 64 ? -2 : hermitian_negatives(order, tmp, order);
+		int neg = order == 0 ? 0 : (order > 64 || rigid ? -2 : hermitian_negatives(order, tmp, order));
 		if (neg == -2) {
 			/* large restrained matrices: inertia from the eigenvalues */
 			memcpy(tmp, Dg, sizeof(eng_cplx) * (size_t)order * order);
@@ -537,9 +682,12 @@ static int restrained2(eng_chain *c, double omega, unsigned flags, eng_cplx *Dg,
 				return ENG_ENOMEM;
 			}
 			lapack_int info = LAPACKE_zheev(LAPACK_COL_MAJOR, 'N', 'L', order, tmp, order, w);
+			/* rigid: an eigenvalue round-off cannot tell from zero is a rigid-body
+			 * mode at omega ~ 0, whose eigenvalue -omega^2 M is negative */
+			double thr = rigid ? RIGID_TOL * c->escale : 0;
 			neg = 0;
 			for (int i = 0; i < order; i++)
-				if (w[i] < 0)
+				if (w[i] < thr)
 					neg++;
 			free(w);
 			if (info) {
@@ -564,7 +712,7 @@ int eng_chain_restrained(eng_chain *c, double omega, unsigned flags, eng_cplx *D
 	if (count && !(flags & ENG_UNDAMPED))
 		return ENG_EINVAL;
 	int p = 0, s = 0;
-	int st = restrained2(c, omega, flags, Dg, count ? &p : NULL, count ? &s : NULL);
+	int st = restrained2(c, omega, flags, Dg, count ? &p : NULL, count ? &s : NULL, 0);
 	if (!st && count)
 		*count = p + s;
 	return st;
@@ -589,14 +737,27 @@ static int count_split(eng_chain *c, double *omega, int *pole, int *dgneg)
 	if (st)
 		return st;
 	double w = *omega;
+	if (w <= c->rigid_floor) {
+		/* the floor of a root search: an eigenvalue round-off cannot tell from zero is a
+		 * rigid-body mode (below it), whatever sign the rounding gave it */
+		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg, 1);
+		if (st != ENG_ESING)
+			return st;
+	}
 	/* An exact zero pivot (w on a pole, or a rigid-body mode whose -w^2 M is below the
 	 * round-off of K): step w up by 1e-14 growing fourfold to at most 2e-7 relative. A
 	 * count is wanted at a bracket end, and the caller takes the moved end. */
 	for (int k = 0; k < 14; k++) {
-		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg);
+		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg, 0);
 		if (st != ENG_ESING)
 			break;
 		w = *omega * (1 + 1e-14 * pow(4.0, k)) + (*omega == 0 ? 1e-300 : 0);
+	}
+	/* A restrained matrix that stays exactly singular however omega moves is a rigid-body
+	 * mode far below omega's round-off (-omega^2 M below eps K): it counts as below. */
+	if (st == ENG_ESING) {
+		w = *omega;
+		st = restrained2(c, w, ENG_UNDAMPED, c->dg, pole, dgneg, 1);
 	}
 	*omega = w;
 	return st;
@@ -619,7 +780,14 @@ static int dg_eigenvalue(eng_chain *c, double omega, int i, double *lambda)
 	int st = ensure_dg(c, order);
 	if (st)
 		return st;
-	st = restrained2(c, omega, ENG_UNDAMPED, c->dg, NULL, NULL);
+	/* an exact zero pivot of the condensation inside the bracket (a sub-chain's own
+	 * frequency, hit to the last bit by commensurate pieces): the eigenvalue is continuous
+	 * there, so a step of a few ulps of omega reads it */
+	for (int k = 0; k < 6; k++) {
+		st = restrained2(c, omega * (1 + (k ? 1e-15 * pow(4.0, k) : 0)), ENG_UNDAMPED, c->dg, NULL, NULL, 0);
+		if (st != ENG_ESING)
+			break;
+	}
 	if (st)
 		return st;
 	if (order == 1) {
@@ -688,6 +856,8 @@ static int refine_root(eng_chain *c, int k, double lo, double hi, double rtol, c
 					m = 0.5 * (a + b);
 					st = dg_eigenvalue(c, m, idx, &fm);
 				}
+				if (st == ENG_ESING)
+					goto bisect; /* the count still brackets the root */
 				if (st)
 					return st;
 				if (fm > 0) {
@@ -758,8 +928,9 @@ int eng_chain_roots(eng_chain *c, double omega_max, int nmax, double rtol, const
 	/* zero-frequency (rigid-body) modes: those counted below a tiny fraction of the band */
 	double floor_w = top * RIGID_FRACTION;
 	int z;
+	c->rigid_floor = floor_w;
 	if ((st = eng_chain_count(c, floor_w, &z)))
-		return st;
+		goto out;
 	lo = malloc(sizeof(double) * (size_t)n);
 	hi = malloc(sizeof(double) * (size_t)n);
 	if (!lo || !hi) {
@@ -798,13 +969,14 @@ int eng_chain_roots(eng_chain *c, double omega_max, int nmax, double rtol, const
 	/* A rigid-body mode sits at zero, where the count is decided by round-off (the pivots
 	 * are -w^2 M against eps K): a root below RIGID_FRACTION of the band is that mode. */
 	for (int k = 0; k < n; k++)
-		if (roots[k] < RIGID_FRACTION * top)
+		if (roots[k] < RIGID_FRACTION * top * (1 + 1e-6))
 			roots[k] = 0;
 	/* a multiple root is found once per multiplicity: keep them ordered */
 	for (int k = 1; k < n; k++)
 		if (roots[k] < roots[k - 1])
 			roots[k] = roots[k - 1];
 out:
+	c->rigid_floor = 0;
 	if (!st)
 		*nroots = n;
 	free(lo);
@@ -968,6 +1140,21 @@ int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double
 		st = ENG_ENOMEM;
 		goto out;
 	}
+	/* An element on (or within ~1e-6 of) its own clamped-clamped frequency has a D of size
+	 * 1/distance: the LU below would lose the mode (and a mode with nodes at both of its
+	 * ends has no nodal motion at all). Report it: eng_chain_mode_rebuild splits it. */
+	c->pole_elem = -1;
+	for (int j = 0; j + 1 < c->nn; j++) {
+		eng_cplx E[4 * ND * ND];
+		int n2 = 2 * c->nd;
+		memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+		int sd = c->el[j].dsm(c->el[j].data, omega, ENG_UNDAMPED, E, NULL, NULL);
+		if (near_pole(c, j, omega, ENG_UNDAMPED, sd, E)) {
+			c->pole_elem = j;
+			st = ENG_ESING;
+			goto out;
+		}
+	}
 	if (b.n == 0) {
 		st = ENG_EINVAL;
 		goto out;
@@ -987,8 +1174,23 @@ int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double
 		 * shape error is of order w^2 M / K, far below what is reported */
 		w = omega > 0 ? omega * (1 + 1e-13 * (double)(1 << (2 * k))) : 1e-9 * pow(100.0, k);
 	}
+	if (info > 0) {
+		/* still an exact zero pivot (a root whose last pivot cancels to 0.0, a soft
+		 * spring against stiff pipe): inverse iteration's classical remedy, the zero
+		 * pivot of U replaced by eps times the matrix scale; the solve then returns the
+		 * null vector amplified */
+		double sc = 0;
+		for (size_t q = 0; q < (size_t)b.ldab * (size_t)b.n; q++)
+			sc = fmax(sc, cabs(b.ab[q]));
+		for (int i = 0; i < b.n; i++) {
+			eng_cplx *d = &b.ab[(size_t)(b.kl + b.ku) + (size_t)i * b.ldab];
+			if (*d == 0)
+				*d = DBL_EPSILON * (sc > 0 ? sc : 1.0);
+		}
+		info = 0;
+	}
 	if (info != 0) {
-		st = info > 0 ? ENG_ESING : ENG_ELAPACK;
+		st = ENG_ELAPACK;
 		goto out;
 	}
 	for (int i = 0; i < b.n; i++)
@@ -1105,5 +1307,131 @@ int eng_chain_mode_rebuild(eng_chain_builder build, void *ctx, double *extra, in
 out:
 	eng_chain_free(ch);
 	free(x);
+	return st;
+}
+
+/* |field| at x inside element j (local coordinate s). */
+static int elem_abs(const eng_chain *c, int j, double omega, unsigned flags, const eng_cplx *u, int dof, double s,
+		    eng_cplx *v)
+{
+	eng_cplx out[ND];
+	int st = c->el[j].shape(c->el[j].data, omega, flags, s, u + (size_t)j * c->nd, out);
+	if (!st)
+		*v = out[dof];
+	return st;
+}
+
+/* Golden-section search of the largest |v| of element j on [a, b] (local coordinates), from
+ * the start point xs (value vs): the best point found into *xs, *vs. */
+static int golden_peak(const eng_chain *c, int j, double omega, unsigned flags, const eng_cplx *u, int dof, double a,
+		       double b, double *xs, eng_cplx *vs)
+{
+	int st;
+	double len = c->x[j + 1] - c->x[j];
+	double x1 = b - (1 - GOLDEN_T) * (b - a), x2 = a + (1 - GOLDEN_T) * (b - a);
+	eng_cplx v1, v2;
+	if ((st = elem_abs(c, j, omega, flags, u, dof, x1, &v1)) || (st = elem_abs(c, j, omega, flags, u, dof, x2, &v2)))
+		return st;
+	for (int it = 0; it < SHAPE_GOLDEN_ITER && b - a > 1e-9 * len; it++) {
+		if (cabs(v1) >= cabs(v2)) {
+			b = x2;
+			x2 = x1;
+			v2 = v1;
+			x1 = b - (1 - GOLDEN_T) * (b - a);
+			if ((st = elem_abs(c, j, omega, flags, u, dof, x1, &v1)))
+				return st;
+		} else {
+			a = x1;
+			x1 = x2;
+			v1 = v2;
+			x2 = a + (1 - GOLDEN_T) * (b - a);
+			if ((st = elem_abs(c, j, omega, flags, u, dof, x2, &v2)))
+				return st;
+		}
+	}
+	if (cabs(v1) > cabs(*vs)) {
+		*vs = v1;
+		*xs = x1;
+	}
+	if (cabs(v2) > cabs(*vs)) {
+		*vs = v2;
+		*xs = x2;
+	}
+	return ENG_OK;
+}
+
+/* Scan points of element j at omega: SHAPE_SCAN per half wave (its J0 + 1). */
+static int scan_points(const eng_chain *c, int j, double omega)
+{
+	int j0 = 0, n2 = 2 * c->nd;
+	eng_cplx E[4 * ND * ND];
+	memset(E, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
+	if (c->el[j].dsm(c->el[j].data, omega, ENG_UNDAMPED | ENG_WANT_J0, E, NULL, &j0))
+		j0 = 0;
+	int ns = SHAPE_SCAN * (j0 + 1);
+	return ns > SHAPE_SCAN_MAX ? SHAPE_SCAN_MAX : ns;
+}
+
+int eng_chain_shape_peak(const eng_chain *c, double omega, unsigned flags, const eng_cplx *u, int dof,
+			 double *x_peak, eng_cplx *value)
+{
+	int st = ENG_OK, nd = c->nd;
+	if (dof < 0 || dof >= nd || !u || !x_peak || !value)
+		return ENG_EINVAL;
+	double best = -1;
+	for (int j = 0; j < c->nn; j++)
+		if (cabs(u[(size_t)j * nd + dof]) > best) {
+			best = cabs(u[(size_t)j * nd + dof]);
+			*x_peak = c->x[j];
+			*value = u[(size_t)j * nd + dof];
+		}
+	/* every sampled local maximum within the scan's resolution of the largest sample so far
+	 * (8 points per half wave see at least cos(pi/16) > 0.98 of a peak) is refined: the
+	 * true peak is never lost to a neighbour's sample, and one pass suffices since the
+	 * running best never exceeds the final one */
+	double sbest = best;
+	double *av = malloc(sizeof(double) * (SHAPE_SCAN_MAX + 1));
+	if (!av)
+		return ENG_ENOMEM;
+	for (int j = 0; j + 1 < c->nn; j++) {
+			double len = c->x[j + 1] - c->x[j];
+			if (!c->el[j].shape || !(len > 0))
+				continue;
+			int ns = scan_points(c, j, omega);
+			av[0] = cabs(u[(size_t)j * nd + dof]);
+			av[ns] = cabs(u[(size_t)(j + 1) * nd + dof]);
+			for (int i = 1; i < ns; i++) {
+				eng_cplx v;
+				if ((st = elem_abs(c, j, omega, flags, u, dof, len * i / ns, &v)))
+					goto out;
+				av[i] = cabs(v);
+				sbest = fmax(sbest, av[i]);
+			}
+			/* every sampled local maximum (the element's ends included: a peak may sit
+			 * between a node and its first sample) near the best is refined */
+			for (int i = 0; i <= ns; i++) {
+				double l = i > 0 ? av[i - 1] : -1, r = i < ns ? av[i + 1] : -1;
+				if (!(av[i] >= l && av[i] >= r && av[i] >= 0.975 * sbest && av[i] > 0))
+					continue;
+				double xs = len * i / ns;
+				eng_cplx vs;
+				if (i == 0 || i == ns)
+					vs = u[(size_t)(j + (i == ns)) * nd + dof];
+				else if ((st = elem_abs(c, j, omega, flags, u, dof, xs, &vs)))
+					goto out;
+				if ((st = golden_peak(c, j, omega, flags, u, dof, len * (i > 0 ? i - 1 : 0) / ns,
+						      len * (i < ns ? i + 1 : ns) / ns, &xs, &vs)))
+					goto out;
+				if (cabs(vs) > best) {
+					best = cabs(vs);
+					*x_peak = c->x[j] + xs;
+					*value = vs;
+				}
+			}
+		}
+	if (!(best > 0))
+		st = ENG_EINVAL;
+out:
+	free(av);
 	return st;
 }

@@ -61,6 +61,7 @@ typedef struct {
 	long long created_ms, started_ms, finished_ms;
 	char error_code[48];  /* "" unless failed or cancelled */
 	char *error_message;  /* NULL unless failed or cancelled */
+	char error_path[256]; /* the request field the error names, "" when none */
 } store_job;
 
 void store_job_clear(store_job *j);
@@ -137,6 +138,9 @@ typedef struct {
  * every f[i].status is that status (the caller may retry, or leave the leases to expire).
  * n = 0 is a no-op returning STORE_OK. */
 int store_job_finish_many(store *st, const char *owner, store_finish *f, int n);
+/* Records the request field (api_error.path) that a job's coming failure names; called
+ * before store_job_finish(JOB_FAILED). NULL or "" stores none. */
+int store_job_set_error_path(store *st, const char *job_id, const char *path);
 /* Returns a running job held by owner to the queue. count_attempt = 0 takes back the
  * claim's attempt (the server stopped, not the job's fault). */
 int store_job_requeue(store *st, const char *id, const char *owner, int count_attempt);

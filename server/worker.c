@@ -66,6 +66,7 @@ typedef struct {
 	char *result;    /* 'R' payload, NUL-terminated */
 	char err_code[48];
 	char err_message[512];
+	char err_path[256]; /* the request field the error names, "" when none */
 	int got_error;
 	int too_large;
 } child_reply;
@@ -260,8 +261,12 @@ static int child_run_job(const char *kind, const char *canonical, const char *up
 	} else {
 		if (!err.code[0])
 			snprintf(err.code, sizeof err.code, "%s", "engine_error");
-		rc = msg_send(wfd, 'E', err.code, strlen(err.code) + 1, err.message,
-			      strlen(err.message));
+		/* code NUL message NUL path: the parent's message read stops at the NUL */
+		char mp[sizeof err.message + sizeof err.path + 1];
+		size_t ml = strlen(err.message), pl = strlen(err.path);
+		memcpy(mp, err.message, ml + 1);
+		memcpy(mp + ml + 1, err.path, pl);
+		rc = msg_send(wfd, 'E', err.code, strlen(err.code) + 1, mp, ml + 1 + pl);
 	}
 	free(result);
 	free(headline);
@@ -512,6 +517,10 @@ static void reply_parse(worker_slot *w, const store_job *job, child_reply *r)
 			if (cl < n)
 				snprintf(r->err_message, sizeof r->err_message, "%.*s",
 					 (int)(n - cl - 1), p + cl + 1);
+			size_t ml = cl < n ? strnlen(p + cl + 1, n - cl - 1) : 0;
+			if (cl + 1 + ml < n)
+				snprintf(r->err_path, sizeof r->err_path, "%.*s", (int)(n - cl - ml - 2),
+					 p + cl + ml + 2);
 			r->got_error = 1;
 		}
 		off += 5 + n;
@@ -796,6 +805,8 @@ static void worker_judge_failure(worker_slot *w, const store_job *job, const job
 			 SRV_MAX_RESULT >> 20);
 		commit_push(w->ws, job, JOB_FAILED, NULL, NULL, "limit_exceeded", reason, secs, r->run_secs);
 	} else if (r->got_error && !timeout_e && (!jr->dead || WIFEXITED(wst))) {
+		if (r->err_path[0])
+			store_job_set_error_path(w->ws->st, job->id, r->err_path);
 		commit_push(w->ws, job, JOB_FAILED, NULL, NULL, r->err_code, r->err_message, secs,
 			    r->run_secs);
 	} else if (jr->timed_out || timeout_e ||
