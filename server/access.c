@@ -53,6 +53,16 @@ int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret)
 	int need = q->route->role;
 	if (!h->auth_on || need == 0)
 		return 0;
+	int blocked = http_guard_auth_blocked(h, q->client);
+	if (blocked) {
+		atomic_fetch_add(&h->rate_limited, 1);
+		q->retry_after = blocked;
+		srv_error(&err, "auth_throttled", NULL,
+			  "more than %d requests from this address had a missing or wrong API key "
+			  "in %d s; retry in %d s", SRV_AUTH_FAIL_MAX, SRV_AUTH_FAIL_WINDOW_S, blocked);
+		*ret = http_error(c, q, &err, NULL);
+		return -1;
+	}
 	const char *a = MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Authorization");
 	const char *key = NULL;
 	if (a && strncasecmp(a, "Bearer ", 7) == 0)
@@ -63,6 +73,7 @@ int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret)
 		key++;
 	if (!key || !*key) {
 		atomic_fetch_add(&h->auth_failures, 1);
+		http_guard_auth_failed(h, q->client);
 		*ret = http_fail(c, q, "unauthorized", NULL,
 				 "this server needs an API key: send Authorization: Bearer <key> "
 				 "(an operator creates keys with drilldyn keys create)");
@@ -77,6 +88,8 @@ int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret)
 	}
 	if (rc != STORE_OK || k.revoked_ms) {
 		atomic_fetch_add(&h->auth_failures, 1);
+		if (rc == STORE_OK || rc == STORE_ENOTFOUND)
+			http_guard_auth_failed(h, q->client);
 		if (rc != STORE_OK && rc != STORE_ENOTFOUND) {
 			srv_store_error(&err, rc, "cannot check the API key");
 			*ret = http_error(c, q, &err, NULL);
@@ -170,20 +183,42 @@ enum MHD_Result http_key_revoke(struct MHD_Connection *c, req *q)
 	return http_jsonv(c, q, 200, json_pack("{s:s, s:b}", "id", q->id, "revoked", 1));
 }
 
+/* A whole number field of a key in [0, hi]: 0 with *out set (0 when absent), or -1 with
+ * err naming the field (never truncated into an int). */
+static int http_key_limit(json_t *v, const char *name, json_int_t hi, int *out, api_error *err)
+{
+	*out = 0;
+	if (!v)
+		return 0;
+	if (!json_is_integer(v) || json_integer_value(v) < 0 || json_integer_value(v) > hi) {
+		srv_error(err, "invalid_value", name, "%s must be a whole number from 0 to %lld (0: "
+			  "the server's default)", name, (long long)hi);
+		return -1;
+	}
+	*out = (int)json_integer_value(v);
+	return 0;
+}
+
 enum MHD_Result http_key_create(struct MHD_Connection *c, req *q)
 {
 	json_error_t je;
+	api_error err;
 	const char *role = NULL, *label = NULL;
+	json_t *jrate = NULL, *jactive = NULL;
 	int rate = 0, max_active = 0;
 	json_t *b = json_loadb(q->body ? q->body : "", q->len, JSON_REJECT_DUPLICATES, &je);
-	if (!b || json_unpack_ex(b, &je, JSON_STRICT, "{s:s, s?s, s?i, s?i}", "role", &role, "label",
-				 &label, "rate_per_min", &rate, "max_active", &max_active) != 0 ||
-	    !srv_role_rank(role) || rate < 0 || max_active < 0 ||
-	    (label && strlen(label) > SRV_MAX_LABEL_CHARS)) {
+	if (!b || json_unpack_ex(b, &je, JSON_STRICT, "{s:s, s?s, s?o, s?o}", "role", &role, "label",
+				 &label, "rate_per_min", &jrate, "max_active", &jactive) != 0 ||
+	    !srv_role_rank(role) || (label && strlen(label) > SRV_MAX_LABEL_CHARS)) {
 		json_decref(b);
 		return http_fail(c, q, b ? "invalid_value" : "invalid_json", NULL,
 				 "a key is {\"role\": \"read\"|\"submit\"|\"admin\", \"label\"?, "
 				 "\"rate_per_min\"?, \"max_active\"?}");
+	}
+	if (http_key_limit(jrate, "rate_per_min", SRV_MAX_KEY_RATE, &rate, &err) != 0 ||
+	    http_key_limit(jactive, "max_active", SRV_MAX_KEY_ACTIVE, &max_active, &err) != 0) {
+		json_decref(b);
+		return http_error(c, q, &err, NULL);
 	}
 	char key[128], id[24];
 	int rc = srv_key_new(q->h->st, role, label, rate, max_active, key, id);

@@ -654,15 +654,31 @@ static const char *batch_status(const long long n[JOB_NSTATES], int total)
 	return n[JOB_FAILED] ? "failed" : "cancelled";
 }
 
-/* A CSV cell: quoted when it holds a comma, quote or line break. */
+/* 1 when a spreadsheet would take the cell for a formula (OWASP CSV injection: a cell
+ * starting with = + - @, tab or carriage return) and it is not simply a number: "-2.5" and
+ * "+1e3" stay numbers, "=HYPERLINK(...)" and "-2+3" do not. */
+static int csv_formula(const char *s)
+{
+	if (!strchr("=+-@\t\r", s[0]) || s[0] == '\0')
+		return 0;
+	char *end = NULL;
+	(void)strtod(s, &end);
+	return !(s[0] == '-' || s[0] == '+') || end == s || *end != '\0';
+}
+
+/* A CSV cell: quoted when it holds a comma, quote or line break; one a spreadsheet would
+ * run as a formula is quoted and prefixed with ' (OWASP), so it shows as the text sent. */
 static void csv_cell(FILE *f, const char *s, int first)
 {
 	if (!first)
 		fputc(',', f);
 	if (!s)
 		return;
-	if (strpbrk(s, ",\"\r\n")) {
+	int formula = csv_formula(s);
+	if (formula || strpbrk(s, ",\"\r\n")) {
 		fputc('"', f);
+		if (formula)
+			fputc('\'', f);
 		for (; *s; s++) {
 			if (*s == '"')
 				fputc('"', f);

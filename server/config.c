@@ -2,12 +2,15 @@
  * Every option is documented in deploy/drilldyn.conf.example. */
 #include "srv.h"
 
+#include <arpa/inet.h>
 #include <ctype.h>
 #include <errno.h>
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
 #include <unistd.h>
+
+static int cfg_int(const char *s, long long lo, long long hi, long long *out);
 
 void srv_config_defaults(srv_config *c)
 {
@@ -30,6 +33,49 @@ void srv_config_defaults(srv_config *c)
 	c->auth = SRV_AUTH_AUTO;
 	c->key_rate_per_min = SRV_DEF_KEY_RATE;
 	c->key_max_active = SRV_DEF_KEY_MAX_ACTIVE;
+	c->header_timeout_s = SRV_DEF_HEADER_TIMEOUT;
+	c->body_timeout_s = SRV_DEF_BODY_TIMEOUT;
+	c->body_min_rate = SRV_DEF_BODY_MIN_RATE;
+	c->wait_limit = SRV_DEF_WAIT_LIMIT;
+	c->wait_per_ip_limit = SRV_DEF_WAIT_PER_IP_LIMIT;
+}
+
+/* trusted_proxies: addresses or CIDR blocks separated by commas or spaces
+ * ("127.0.0.1, 10.0.0.0/8, ::1"). */
+static int cfg_proxies(srv_config *c, const char *v, char *err, size_t errlen)
+{
+	c->nproxies = 0;
+	while (*v) {
+		v += strspn(v, ", \t");
+		size_t n = strcspn(v, ", \t");
+		if (n == 0)
+			break;
+		char one[64];
+		long long bits = -1;
+		int ok = c->nproxies < SRV_MAX_PROXIES && n < sizeof one;
+		if (ok) {
+			memcpy(one, v, n);
+			one[n] = '\0';
+			char *slash = strchr(one, '/');
+			if (slash) {
+				*slash = '\0';
+				ok = cfg_int(slash + 1, 0, 128, &bits) == 0;
+			}
+		}
+		int fam = ok && strchr(one, ':') ? AF_INET6 : AF_INET;
+		ok = ok && inet_pton(fam, one, c->trusted_proxies[c->nproxies].addr) == 1 &&
+		     bits <= (fam == AF_INET ? 32 : 128);
+		if (!ok) {
+			snprintf(err, errlen, "trusted_proxies: at most %d addresses or CIDR blocks "
+				 "such as 127.0.0.1, 10.0.0.0/8, ::1", SRV_MAX_PROXIES);
+			return -1;
+		}
+		c->trusted_proxies[c->nproxies].family = fam;
+		c->trusted_proxies[c->nproxies].bits = bits < 0 ? (fam == AF_INET ? 32 : 128) : (int)bits;
+		c->nproxies++;
+		v += n;
+	}
+	return 0;
 }
 
 /* cors_origins: origins separated by commas or spaces ("https://a.example, https://b"). */
@@ -187,6 +233,13 @@ static int cfg_set(srv_config *c, const char *key_in, const char *v, char *err, 
 	}
 	if (strcmp(key, "cors_origins") == 0)
 		return cfg_cors(c, v, err, errlen);
+	if (strcmp(key, "trusted_proxies") == 0)
+		return cfg_proxies(c, v, err, errlen);
+	INT_OPT("header_timeout", header_timeout_s, 1, 3600)
+	INT_OPT("body_timeout", body_timeout_s, 1, 86400)
+	INT_OPT("body_min_rate", body_min_rate, 0, 1 << 30)
+	INT_OPT("wait_limit", wait_limit, 0, 100000)
+	INT_OPT("wait_per_ip_limit", wait_per_ip_limit, 0, 100000)
 	INT_OPT("key_rate_per_min", key_rate_per_min, 0, 1000000)
 	INT_OPT("key_max_active", key_max_active, 0, 10000000)
 	if (strcmp(key, "batch_queue_max") == 0) {

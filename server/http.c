@@ -61,6 +61,8 @@ enum MHD_Result http_send(struct MHD_Connection *c, req *q, int status,
 	}
 	if (status == 401)
 		MHD_add_response_header(r, "WWW-Authenticate", "Bearer realm=\"drilldyn\"");
+	if (q->close)
+		MHD_add_response_header(r, "Connection", "close");
 	if (q->origin[0]) {
 		MHD_add_response_header(r, "Access-Control-Allow-Origin", q->origin);
 		MHD_add_response_header(r, "Vary", "Origin");
@@ -90,10 +92,40 @@ enum MHD_Result http_jsonv(struct MHD_Connection *c, req *q, int status, json_t 
 	return http_json(c, q, status, s);
 }
 
-/* Every 4xx/5xx: {"error":{"code","message","path"?}}, the status from the one table. */
-enum MHD_Result http_error(struct MHD_Connection *c, req *q, const api_error *err,
+/* Replaces every byte of s that is not part of well-formed UTF-8 (RFC 3629: no overlong
+ * forms, surrogates or code points past U+10FFFF) with '?', in place: a message that
+ * quotes a client's bytes, or was cut by a length limit, stays valid JSON text. */
+static void http_utf8_clean(char *s)
+{
+	unsigned char *p = (unsigned char *)s;
+	while (*p) {
+		unsigned c = p[0];
+		int n = c < 0x80 ? 1 : (c & 0xE0) == 0xC0 ? 2 : (c & 0xF0) == 0xE0 ? 3 : (c & 0xF8) == 0xF0 ? 4 : 0;
+		int ok = n > 0;
+		unsigned cp = n == 1 ? c : n == 2 ? c & 0x1F : n == 3 ? c & 0x0F : c & 0x07;
+		for (int i = 1; ok && i < n; i++) {
+			ok = (p[i] & 0xC0) == 0x80;
+			cp = (cp << 6) | (p[i] & 0x3Fu);
+		}
+		if (ok && n > 1)
+			ok = !(n == 2 && cp < 0x80) && !(n == 3 && cp < 0x800) && !(n == 4 && cp < 0x10000) &&
+			     !(cp >= 0xD800 && cp <= 0xDFFF) && cp <= 0x10FFFF;
+		if (!ok) {
+			*p++ = '?';
+			continue;
+		}
+		p += n;
+	}
+}
+
+/* Every 4xx/5xx: {"error":{"code","message","path"?}}, the status from the one table;
+ * the message and path cleaned to UTF-8 (api_error_json escapes quotes and controls). */
+enum MHD_Result http_error(struct MHD_Connection *c, req *q, const api_error *err_in,
 				  const char *allow)
 {
+	api_error e = *err_in, *err = &e;
+	http_utf8_clean(e.message);
+	http_utf8_clean(e.path);
 	int status = srv_http_status(err->code);
 	char *s = api_error_json(err);
 	if (!s)
@@ -176,11 +208,115 @@ int http_query_num(struct MHD_Connection *c, const char *name, double lo, double
 
 /* ---- MHD callbacks -------------------------------------------------------------------- */
 
-/* First call of a request: route, method, access, media type and declared size. */
+/* ---- Framing -------------------------------------------------------------------------- */
+/* libmicrohttpd 0.9.75 itself answers a Content-Length that is not a number with 400 and
+ * closes; it does NOT refuse a second Content-Length (it uses the first and parses the
+ * body's rest as the next request: request smuggling), Content-Length together with
+ * Transfer-Encoding (it uses chunked), nor a Transfer-Encoding other than chunked (it
+ * waits for a body it cannot delimit until the timeout). drilldyn refuses all of those
+ * with 400 and closes the connection, before any body is read (RFC 9112 6.1, 6.3). */
+typedef struct {
+	int ncl, nte, bad_cl, bad_te;
+} http_framing;
+
+static enum MHD_Result http_framing_header(void *cls, enum MHD_ValueKind kind, const char *key,
+					   const char *value)
+{
+	http_framing *f = cls;
+	(void)kind;
+	if (!key)
+		return MHD_YES;
+	if (strcasecmp(key, "Content-Length") == 0) {
+		size_t n = value ? strspn(value, "0123456789") : 0;
+		f->ncl++;
+		f->bad_cl |= n == 0 || n > 18 || value[n] != '\0';
+	} else if (strcasecmp(key, "Transfer-Encoding") == 0) {
+		f->nte++;
+		f->bad_te |= !value || strcasecmp(value, "chunked") != 0;
+	}
+	return MHD_YES;
+}
+
+/* NULL when the request's framing is sound, else why not. */
+static const char *http_framing_error(struct MHD_Connection *c)
+{
+	http_framing f = {0, 0, 0, 0};
+	MHD_get_connection_values(c, MHD_HEADER_KIND, http_framing_header, &f);
+	if (f.ncl > 1)
+		return "the request has more than one Content-Length header";
+	if (f.bad_cl)
+		return "Content-Length must be a non-negative whole number of bytes";
+	if (f.nte && f.ncl)
+		return "a request may have Content-Length or Transfer-Encoding, not both";
+	if (f.nte > 1 || f.bad_te)
+		return "the only Transfer-Encoding accepted is chunked";
+	return NULL;
+}
+
+/* 1 when the raw (still percent-encoded) URI has a control byte, %00 anywhere, or a
+ * percent-encoded control character in its path: MHD decodes the path before the handler
+ * sees it, and a %00 would cut it short ("/index.html%00.js" would serve index.html). */
+static int http_raw_uri_bad(const char *uri)
+{
+	int in_path = 1;
+	for (const unsigned char *p = (const unsigned char *)uri; *p; p++) {
+		if (*p < 0x20 || *p == 0x7f)
+			return 1;
+		if (*p == '?')
+			in_path = 0;
+		if (*p == '%' && p[1] && p[2]) {
+			int hi = p[1] >= '0' && p[1] <= '9' ? p[1] - '0' : (p[1] | 0x20) - 'a' + 10;
+			int lo = p[2] >= '0' && p[2] <= '9' ? p[2] - '0' : (p[2] | 0x20) - 'a' + 10;
+			if (hi >= 0 && hi < 16 && lo >= 0 && lo < 16) {
+				int v = hi * 16 + lo;
+				if (v == 0 || (in_path && (v < 0x20 || v == 0x7f)))
+					return 1;
+			}
+		}
+	}
+	return 0;
+}
+
+/* A new request (MHD_OPTION_URI_LOG_CALLBACK: the raw URI, before MHD decodes it): its
+ * req, which becomes *con_cls. NULL when out of memory (the access handler tries again). */
+static void *http_uri_log(void *cls, const char *uri, struct MHD_Connection *c)
+{
+	req *q = calloc(1, sizeof *q);
+	if (!q)
+		return NULL;
+	q->h = cls;
+	q->t0 = srv_mono();
+	q->up_fd = -1;
+	q->api = 1;
+	q->conn = http_guard_conn(c);
+	q->bad_path = uri && http_raw_uri_bad(uri);
+	return q;
+}
+
+/* ---- MHD callbacks -------------------------------------------------------------------- */
+
+/* First call of a request: connection limits, framing, route, method, access, media type
+ * and declared size. */
 static enum MHD_Result http_begin(struct MHD_Connection *c, req *q)
 {
 	api_error err;
 	enum MHD_Result ret;
+	const char *bad;
+	http_guard_client(q->h, c, q->conn, q->client, sizeof q->client);
+	if (http_guard_request(q->h, q->conn, q->client) != 0) {
+		q->close = 1;
+		q->retry_after = HTTP_RETRY_AFTER_S;
+		return http_fail(c, q, "too_many_connections", NULL,
+				 "too many connections from this address are sending requests "
+				 "(per_ip_limit); retry in a few seconds");
+	}
+	if ((bad = http_framing_error(c)) != NULL) {
+		q->close = 1;
+		return http_fail(c, q, "bad_request", NULL, bad);
+	}
+	if (q->bad_path)
+		return http_fail(c, q, "bad_request", NULL,
+				 "the request path contains a NUL or control character");
 	if (q->http11 && !MHD_lookup_connection_value(c, MHD_HEADER_KIND, "Host"))
 		return http_fail(c, q, "bad_request", NULL, "an HTTP/1.1 request needs a Host header");
 	if (!q->allow[0])
@@ -258,23 +394,28 @@ static enum MHD_Result http_access(void *cls, struct MHD_Connection *c, const ch
 	srv_http *h = cls;
 	req *q = *con_cls;
 	api_error err;
+	enum MHD_Result r;
 
 	if (!q) {
-		q = calloc(1, sizeof *q);
+		q = http_uri_log(h, NULL, c);
 		if (!q)
 			return MHD_NO;
-		q->h = h;
-		q->t0 = srv_mono();
-		q->up_fd = -1;
+		*con_cls = q;
+	}
+	if (!q->started) {
+		q->started = 1;
 		snprintf(q->method, sizeof q->method, "%s", method);
 		snprintf(q->path, sizeof q->path, "%s", url);
 		q->http11 = version && strcmp(version, "HTTP/1.1") == 0;
-		q->api = 1;
+		atomic_fetch_add(&h->active, 1);
+		if (http_guard_refused(q->conn))
+			return MHD_NO; /* answered 503 at accept */
 		if (strlen(url) <= SRV_MAX_PATH)
 			http_route_find(q);
-		*con_cls = q;
-		atomic_fetch_add(&h->active, 1);
-		return http_begin(c, q);
+		r = http_begin(c, q);
+		if (q->phase != P_BODY)
+			http_guard_received(h, q->conn); /* answered early: no body is read */
+		return r;
 	}
 	if (q->phase == P_WAITING) {
 		/* resumed: the job ended or the wait ran out */
@@ -286,10 +427,12 @@ static enum MHD_Result http_access(void *cls, struct MHD_Connection *c, const ch
 		return MHD_YES;
 	}
 	if (*upload_data_size > 0) {
-		enum MHD_Result r = http_body(q, upload_data, *upload_data_size);
+		http_guard_body(q->conn, *upload_data_size);
+		r = http_body(q, upload_data, *upload_data_size);
 		*upload_data_size = 0;
 		return r;
 	}
+	http_guard_received(h, q->conn); /* the whole request is in */
 	if (q->too_large && http_json_cap(q)) {
 		srv_error(&err, "too_large", NULL,
 			  "the request body is larger than the limit of %zu bytes", http_json_cap(q));
@@ -305,6 +448,16 @@ static void http_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 	if (!q)
 		return;
 	http_upload_discard(q); /* a partial upload never survives its request */
+	if (q->wait_slot)
+		http_guard_wait_put(q->h, q->client);
+	if (toe == MHD_REQUEST_TERMINATED_COMPLETED_OK && !q->close)
+		http_guard_idle(q->h, q->conn);
+	if (!q->started) {
+		/* MHD refused the head itself (and logged why): not a request of ours */
+		free(q);
+		*con_cls = NULL;
+		return;
+	}
 	/* MHD has percent-decoded the path: no control bytes or quotes into the log */
 	for (unsigned char *p = (unsigned char *)q->path; *p; p++)
 		if (*p < 0x20 || *p == 0x7f || *p == '"' || *p == '\\')
@@ -312,10 +465,10 @@ static void http_completed(void *cls, struct MHD_Connection *c, void **con_cls,
 	for (unsigned char *p = (unsigned char *)q->method; *p; p++)
 		if (*p <= 0x20 || *p >= 0x7f || *p == '"')
 			*p = '?';
-	srv_log("request", "method=%s path=\"%s\" status=%d ms=%.1f%s%s%s", q->method, q->path,
-		q->status, 1e3 * (srv_mono() - q->t0),
+	srv_log("request", "method=%s path=\"%s\" status=%d ms=%.1f%s%s%s addr=%s", q->method,
+		q->path, q->status, 1e3 * (srv_mono() - q->t0),
 		toe == MHD_REQUEST_TERMINATED_COMPLETED_OK ? "" : " aborted=1",
-		q->key_id[0] ? " key=" : "", q->key_id);
+		q->key_id[0] ? " key=" : "", q->key_id, q->client[0] ? q->client : "-");
 	http_metrics_observe(q->h, q->status, srv_mono() - q->t0);
 	atomic_fetch_sub(&q->h->active, 1);
 	free(q->body);
@@ -363,6 +516,10 @@ int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers
 	h->ws = ws;
 	h->waiters = waiters;
 	pthread_mutex_init(&h->rl_lock, NULL);
+	if (http_guard_start(h) != 0) {
+		snprintf(err, errlen, "cannot start the connection guard");
+		goto out;
+	}
 	h->auth_on = cfg->auth == SRV_AUTH_ON ||
 		     (cfg->auth == SRV_AUTH_AUTO && !http_loopback(cfg->listen_host));
 	if (!h->auth_on)
@@ -388,9 +545,12 @@ int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers
 	h->d = MHD_start_daemon(
 		flags, 0, NULL, NULL, http_access, h, MHD_OPTION_SOCK_ADDR, ai->ai_addr,
 		MHD_OPTION_THREAD_POOL_SIZE, (unsigned)SRV_HTTP_THREADS,
-		MHD_OPTION_CONNECTION_LIMIT, (unsigned)cfg->connection_limit,
-		MHD_OPTION_PER_IP_CONNECTION_LIMIT, (unsigned)cfg->per_ip_limit,
+		/* per_ip_limit and the spare are guard.c's: MHD's own per-IP limit resets the
+		 * connection and counts suspended waits */
+		MHD_OPTION_CONNECTION_LIMIT, (unsigned)(cfg->connection_limit + SRV_CONN_SPARE),
 		MHD_OPTION_CONNECTION_TIMEOUT, (unsigned)cfg->connection_timeout_s,
+		MHD_OPTION_NOTIFY_CONNECTION, http_guard_notify, h,
+		MHD_OPTION_URI_LOG_CALLBACK, http_uri_log, h,
 		MHD_OPTION_NOTIFY_COMPLETED, http_completed, h,
 		MHD_OPTION_EXTERNAL_LOGGER, http_mhd_log, h, MHD_OPTION_END);
 	if (!h->d) {
@@ -409,6 +569,7 @@ out:
 	if (h) {
 		if (h->d)
 			MHD_stop_daemon(h->d);
+		http_guard_stop(h);
 		free(h);
 	}
 	return result;
@@ -434,6 +595,7 @@ void srv_http_stop(srv_http *h)
 		nanosleep(&ts, NULL);
 	}
 	MHD_stop_daemon(h->d);
+	http_guard_stop(h);
 	if (listen_fd != MHD_INVALID_SOCKET)
 		close(listen_fd);
 	pthread_mutex_destroy(&h->rl_lock);

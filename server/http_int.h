@@ -39,7 +39,11 @@ struct srv_http {
 	atomic_ullong lat_bucket[HTTP_NLAT + 1];
 	atomic_ullong lat_sum_us;
 	atomic_ullong cache_hits, jobs_new, batches, batch_cases, auth_failures, rate_limited;
+	struct http_guard *guard; /* connection hygiene (guard.c) */
 };
+
+typedef struct http_guard http_guard;
+typedef struct http_conn http_conn;
 
 /* The role a route needs: the ranks of srv_role_rank (admin.c), 0 for none. */
 enum { HTTP_ROLE_NONE = 0, HTTP_ROLE_READ = 1, HTTP_ROLE_SUBMIT = 2, HTTP_ROLE_ADMIN = 3 };
@@ -87,6 +91,13 @@ typedef struct {
 	int retry_after;  /* Retry-After seconds on the answer, 0: none */
 	char origin[SRV_MAX_ORIGIN]; /* an allowed CORS origin to echo, "" */
 	int http11;
+	/* connection hygiene (guard.c) */
+	http_conn *conn;        /* the socket's guard state (NULL: not guarded) */
+	char client[46];        /* the client's address (X-Forwarded-For behind a trusted proxy) */
+	int started;            /* the first access call has been made */
+	int bad_path;           /* the raw path holds a NUL or control character (%00...) */
+	int wait_slot;          /* holds one of the wait cap's slots */
+	int close;              /* the answer ends the connection (Connection: close) */
 } req;
 
 /* A handler answers a routed request (its body, if any, is complete in q). */
@@ -168,6 +179,41 @@ enum MHD_Result http_preflight(struct MHD_Connection *c, req *q, const char *all
 enum MHD_Result http_keys_list(struct MHD_Connection *c, req *q);
 enum MHD_Result http_key_create(struct MHD_Connection *c, req *q);
 enum MHD_Result http_key_revoke(struct MHD_Connection *c, req *q);
+
+/* ---- Connection hygiene (guard.c) ---------------------------------------------------------- */
+/* Starts the guard's state and sweep thread into h->guard (before the daemon); 0 or -1. */
+int http_guard_start(srv_http *h);
+/* Stops the sweep and frees h->guard (after the daemon has stopped). Idempotent. */
+void http_guard_stop(srv_http *h);
+/* MHD_OPTION_NOTIFY_CONNECTION (cls: h): a new socket gets its http_conn, counted against
+ * its address; one over connection_limit or per_ip_limit is answered 503 and closed. */
+void http_guard_notify(void *cls, struct MHD_Connection *c, void **socket_context,
+		       enum MHD_ConnectionNotificationCode code);
+/* The socket's http_conn (borrowed; NULL when not guarded). */
+http_conn *http_guard_conn(struct MHD_Connection *c);
+/* 1 when k was refused at accept (a 503 is already written: answer nothing more). */
+int http_guard_refused(const http_conn *k);
+/* The client's address into out: the peer, or behind a trusted proxy the rightmost
+ * X-Forwarded-For address that is not itself a trusted proxy. */
+void http_guard_client(srv_http *h, struct MHD_Connection *c, const http_conn *k, char *out,
+		       size_t cap);
+/* The head is complete: k's body phase begins, counted against client. 0, or -1 when
+ * client is over per_ip_limit (answer 503 too_many_connections and close). */
+int http_guard_request(srv_http *h, http_conn *k, const char *client);
+/* n body bytes arrived (for the minimum rate). Any thread. */
+void http_guard_body(http_conn *k, size_t n);
+/* The request is received (or answered early): k stops counting and has no deadline. */
+void http_guard_received(srv_http *h, http_conn *k);
+/* The answer is done: k waits for its next head (header_timeout, counted again). */
+void http_guard_idle(srv_http *h, http_conn *k);
+/* Takes a slot of the wait cap for client: 0, 1 over wait_per_ip_limit, 2 over wait_limit.
+ * http_guard_wait_put gives it back. Thread-safe. */
+int http_guard_wait_take(srv_http *h, const char *client);
+void http_guard_wait_put(srv_http *h, const char *client);
+/* Seconds client must wait before its next try of a key (0: it may try now); and the
+ * count of one failed key. Thread-safe. */
+int http_guard_auth_blocked(srv_http *h, const char *client);
+void http_guard_auth_failed(srv_http *h, const char *client);
 
 /* ---- Metrics (metrics.c) ------------------------------------------------------------------ */
 /* Counts a finished request: its status and its time from the first byte (s). Thread-safe. */

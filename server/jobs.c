@@ -58,6 +58,32 @@ static int http_job_is_final(void *ctx)
 	return fin;
 }
 
+/* ?wait=S > 0 takes a slot of the wait cap (given back when the request ends: a suspended
+ * wait holds no slot of per_ip_limit, and waits have their own caps). 0, or -1 with a 503
+ * too_many_waits queued in *ret: checked before anything is queued, so a refused POST
+ * leaves no job behind. */
+static int http_wait_refused(struct MHD_Connection *c, req *q, double wait_s,
+			     enum MHD_Result *ret)
+{
+	api_error err;
+	if (wait_s <= 0 || q->wait_slot)
+		return 0;
+	int over = http_guard_wait_take(q->h, q->client);
+	if (over == 0) {
+		q->wait_slot = 1;
+		return 0;
+	}
+	q->retry_after = HTTP_RETRY_AFTER_S;
+	srv_error(&err, "too_many_waits", "wait",
+		  over == 1 ? "this address already has %d requests waiting (wait_per_ip_limit); "
+			      "retry without wait, or later"
+			    : "the server already has %d requests waiting (wait_limit); retry "
+			      "without wait, or later",
+		  over == 1 ? q->h->cfg->wait_per_ip_limit : q->h->cfg->wait_limit);
+	*ret = http_error(c, q, &err, NULL);
+	return -1;
+}
+
 enum MHD_Result http_answer_job(struct MHD_Connection *c, req *q, const char *id,
 				       int status, int cached, double wait_s)
 {
@@ -97,6 +123,8 @@ enum MHD_Result http_submit(struct MHD_Connection *c, req *q)
 	if (http_query_num(c, "wait", 0, SRV_MAX_WAIT_S, &wait_s) < 0)
 		return http_fail(c, q, "bad_request", "wait",
 				 "wait must be a number of seconds from 0 to 60");
+	if (http_wait_refused(c, q, wait_s, &ret) != 0)
+		return ret;
 	if (h->draining)
 		return http_fail(c, q, "shutting_down", NULL,
 				 "the server is shutting down and accepts no new jobs");
@@ -160,9 +188,12 @@ out:
 enum MHD_Result http_job_get(struct MHD_Connection *c, req *q)
 {
 	double wait_s = 0;
+	enum MHD_Result ret;
 	if (http_query_num(c, "wait", 0, SRV_MAX_WAIT_S, &wait_s) < 0)
 		return http_fail(c, q, "bad_request", "wait",
 				 "wait must be a number of seconds from 0 to 60");
+	if (http_wait_refused(c, q, wait_s, &ret) != 0)
+		return ret;
 	return http_answer_job(c, q, q->id, 200, 0, wait_s);
 }
 

@@ -23,12 +23,57 @@
  * slow clients from stalling everyone on a 2-core box. */
 #define SRV_HTTP_THREADS 4
 /* Concurrent connections in total: bounded by file descriptors and per-connection memory
- * (MHD keeps a 32 KiB pool each); 256 is plenty behind a reverse proxy. */
-#define SRV_DEF_CONNECTION_LIMIT 256
-/* Connections from one address: a runaway script must not starve the others. */
+ * (MHD keeps a 32 KiB pool each: 1024 are 32 MiB); past it the slowest connection still
+ * sending its head is closed for the new one, or the new one gets 503 (guard.c). 1024
+ * leaves room for 300 slowloris connections plus every waiting client of a busy site. */
+#define SRV_DEF_CONNECTION_LIMIT 1024
+/* Connections MHD itself accepts past connection_limit, so that drilldyn (not MHD's reset)
+ * answers the ones over the limit: the first half of it is accepted while the sweep closes
+ * the slowest heads, the second half is answered 503 (a burst of this many new connections
+ * within SRV_EVICT_MIN_AGE_S is still answered, not reset). */
+#define SRV_CONN_SPARE 64
+/* Connections from one client address that are still sending a request (head or body; a
+ * suspended ?wait and an answer being written do not count): a runaway script must not
+ * starve the others. Past it 503 too_many_connections with Retry-After. */
 #define SRV_DEF_PER_IP_LIMIT 32
-/* Seconds of silence before MHD drops a connection (slowloris). */
+/* Seconds of silence before MHD drops a connection (a client that stops reading). */
 #define SRV_DEF_CONNECTION_TIMEOUT 30
+/* Seconds a request's head may take, from the connection's start or the end of the
+ * previous answer (an idle keep-alive connection is waiting for a head too): a real client
+ * sends its head in one packet; 10 s is many round trips of the slowest mobile link, and
+ * what a slowloris client can hold a slot for (config: header_timeout). */
+#define SRV_DEF_HEADER_TIMEOUT 10
+/* Seconds a request's body may take in all (config: body_timeout): the largest upload
+ * (256 MiB) at 1 MB/s takes ~270 s; 600 s leaves twice that. */
+#define SRV_DEF_BODY_TIMEOUT 600
+/* Bytes a second a body must average once SRV_BODY_GRACE_S have passed (config:
+ * body_min_rate): 1 KiB/s is a 1990s modem; below it a client only holds a slot. */
+#define SRV_DEF_BODY_MIN_RATE 1024
+/* Seconds of a body before the minimum rate applies: TCP slow start and a client that
+ * writes its head and body separately. */
+#define SRV_BODY_GRACE_S 5.0
+/* How often the guard's sweep looks at the deadlines: a deadline is enforced at most this
+ * late (seconds). */
+#define SRV_GUARD_TICK_S 0.2
+/* A connection is only closed to make room for a new one when its head has taken this
+ * long (seconds): a real client's head arrives in milliseconds. */
+#define SRV_EVICT_MIN_AGE_S 0.5
+/* Seconds a connection refused with a 503 written at accept is kept open for the client to
+ * read it before it is closed. */
+#define SRV_REFUSED_LINGER_S 1.0
+/* Suspended ?wait requests in total and per client address (config: wait_limit,
+ * wait_per_ip_limit): a wait holds a connection (an fd and MHD's pool) but no thread;
+ * half of connection_limit in total leaves the other half for everything else, and 32 a
+ * client is a dashboard with many tabs. Past either: 503 too_many_waits. */
+#define SRV_DEF_WAIT_LIMIT 512
+#define SRV_DEF_WAIT_PER_IP_LIMIT 32
+/* Client addresses the guard keeps counters for (connections, waits, failed keys); past
+ * it an address is not counted per address (the total limits still hold). */
+#define SRV_MAX_ADDRS 4096
+/* Entries of trusted_proxies (addresses or CIDR blocks of reverse proxies). */
+#define SRV_MAX_PROXIES 16
+/* Addresses of X-Forwarded-For looked at, from the right (each proxy appends one). */
+#define SRV_MAX_XFF_HOPS 16
 /* ?wait=S holds a connection at most this long: proxies commonly time out at 60 s. */
 #define SRV_MAX_WAIT_S 60
 /* Length of a request path we route; longer ones are 404 without more work. */
@@ -97,6 +142,17 @@
 #define SRV_MAX_RATE_BUCKETS 1024
 /* Length of an Authorization header value we look at. */
 #define SRV_MAX_KEY_CHARS 128
+/* Failed API keys (missing, unknown, revoked) from one client address within
+ * SRV_AUTH_FAIL_WINDOW_S, past which every request of it that needs a key is 429
+ * auth_throttled until the window ends: a person mistypes a key a few times and a script
+ * with a revoked key retries a few times a minute; 20 a minute stops guessing and keeps a
+ * flood of 401s (150 000 in 20 s were measured) from costing a key lookup each. */
+#define SRV_AUTH_FAIL_MAX 20
+#define SRV_AUTH_FAIL_WINDOW_S 60
+/* Largest rate_per_min and max_active of a key (POST /api/v1/keys; 422 past them): the
+ * config file's own ceilings for key_rate_per_min and key_max_active. */
+#define SRV_MAX_KEY_RATE 1000000
+#define SRV_MAX_KEY_ACTIVE 10000000
 
 /* ---- Listing ------------------------------------------------------------------------- */
 /* Default and largest page of GET /api/v1/jobs. */

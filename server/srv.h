@@ -32,6 +32,15 @@ typedef struct {
 	int key_max_active;      /* default per-key queued+running jobs, 0: unlimited */
 	char cors_origins[SRV_MAX_CORS][SRV_MAX_ORIGIN]; /* allowed Origin values; none: off */
 	int ncors;
+	/* connection hygiene (http guard.c) */
+	int header_timeout_s, body_timeout_s, body_min_rate;
+	int wait_limit, wait_per_ip_limit;
+	struct {
+		int family;             /* AF_INET or AF_INET6 */
+		unsigned char addr[16]; /* network byte order */
+		int bits;               /* prefix length */
+	} trusted_proxies[SRV_MAX_PROXIES]; /* peers whose X-Forwarded-For is believed */
+	int nproxies;
 } srv_config;
 
 enum { SRV_AUTH_AUTO, SRV_AUTH_ON, SRV_AUTH_OFF };

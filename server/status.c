@@ -40,11 +40,14 @@ static const struct {
 	{"forbidden", 403, -1},
 	{"rate_limited", 429, -1},
 	{"quota_exceeded", 429, -1},
+	{"auth_throttled", 429, -1},
 	{"insufficient_storage", 507, STORE_ENOSPACE},
 	{"unsupported_media_type", 415, -1},
 	/* capacity */
 	{"queue_full", 503, STORE_EFULL},
 	{"shutting_down", 503, -1},
+	{"too_many_connections", 503, -1},
+	{"too_many_waits", 503, -1},
 	/* our side */
 	{"database_error", 500, STORE_EDB},
 	{"out_of_memory", 500, STORE_ENOMEM},
