@@ -153,7 +153,7 @@ for path, statuses in (("/api/v1/jobs?wait=1e308", (400,)), ("/api/v1/jobs?wait=
                        ("/api/v1/jobs?wait=-1", (400,)), ("/api/v1/jobs?limit=1000000000", (400,)),
                        ("/api/v1/jobs?limit=abc", (400,)), ("/api/v1/jobs?before=%27%20OR%201%3D1%20--", (400,)),
                        ("/api/v1/jobs?status=queued%27", (400,)), ("/api/v1/jobs?kind=" + "k" * 5000, (400,)),
-                       ("/api/v1/jobs/../../../etc/passwd", (404,)), ("/api/v1/jobs/%00", (404,)),
+                       ("/api/v1/jobs/../../../etc/passwd", (404,)), ("/api/v1/jobs/%00", (400,)),
                        ("/api/v1/jobs/" + "a" * 1000, (404,)), ("/api/v1/jobs/jX!/result", (404,)),
                        ("/api/v1/batches/b%2F..%2F..", (404,)), ("/" + "x" * 5000, (404, 414))):
     method = "POST" if "wait=" in path else "GET"
@@ -234,13 +234,13 @@ refused = 0
 for c in held:
     c.settimeout(0.3)
     try:
-        refused += c.recv(10) == b""
+        refused += c.recv(13) == b"HTTP/1.1 503 "  # answered, not reset (issue 19)
     except socket.timeout:
         pass
     except OSError:
-        refused += 1
+        pass
 # connections of earlier checks may still count for a moment: at least the 4 past the limit
-check("12 connections from one address with per_ip_limit = 8: at least 4 refused", 4 <= refused <= 6, refused)
+check("12 connections from one address with per_ip_limit = 8: at least 4 answered 503", 4 <= refused <= 6, refused)
 for c in held:
     c.close()
 time.sleep(0.2)

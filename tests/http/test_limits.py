@@ -68,15 +68,25 @@ for i in range(6):
 readable, _, _ = select.select(held, [], [], 0.5)
 
 
-def closed_by_peer(sock):
+def refused_503(sock):
+    """The server answered 503 with Retry-After and closed (issue 19: before, MHD's own
+    per-IP limit reset the connection with no answer)."""
+    got = b""
     try:
-        return sock.recv(4096) == b""
-    except ConnectionResetError:
-        return True
+        sock.settimeout(3)
+        while True:
+            d = sock.recv(4096)
+            if not d:
+                break
+            got += d
+    except OSError:
+        return False
+    return got.startswith(b"HTTP/1.1 503 ") and b"\r\nRetry-After: " in got and b'"too_many_connections"' in got
 
 
-refused = [s for s in held if s in readable and closed_by_peer(s)]
-check("with per_ip_limit = 4, of six connections from one address two are refused at once",
+refused = [s for s in held if s in readable and refused_503(s)]
+check("with per_ip_limit = 4, of six connections from one address two are answered 503 with "
+      "Retry-After at once, and closed",
       len(refused) == 2 and refused == held[4:], (len(refused), [held.index(s) for s in refused]))
 for s in refused:
     s.close()
