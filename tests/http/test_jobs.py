@@ -295,7 +295,7 @@ for junk in (b"GARBAGE\r\n\r\n", b"GET / HTTP/1.1\r\nContent-Length: -5\r\n\r\n"
         pass
     s.close()
 st, hd, body = srv.request("GET", "/api/v1/x%0aevent=forged%22")
-check("a percent-encoded newline in a path is 404", st == 404, st)
+check("a percent-encoded newline in a path is 400 (control characters in paths are refused, issue 19)", st == 400, st)
 st, h, _ = srv.json("GET", "/api/v1/health")
 check("the server still answers after every bad request", st == 200 and h["status"] == "ok", st)
 # the request line is logged when the connection completes: give a slow build a moment
