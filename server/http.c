@@ -206,11 +206,11 @@ int http_query_num(struct MHD_Connection *c, const char *name, double lo, double
 	return 1;
 }
 
-/* ---- MHD callbacks -------------------------------------------------------------------- */
-
 /* ---- Framing -------------------------------------------------------------------------- */
-/* libmicrohttpd 0.9.75 itself answers a Content-Length that is not a number with 400 and
- * closes; it does NOT refuse a second Content-Length (it uses the first and parses the
+/* libmicrohttpd 0.9.75 itself answers a Content-Length that is not a number (-5, 12abc)
+ * with 400 and closes, before the access handler is called (it writes its status line and
+ * headers twice: its bug, out of drilldyn's reach; nothing after it is read as a request).
+ * It does NOT refuse a second Content-Length (it uses the first and parses the
  * body's rest as the next request: request smuggling), Content-Length together with
  * Transfer-Encoding (it uses chunked), nor a Transfer-Encoding other than chunked (it
  * waits for a body it cannot delimit until the timeout). drilldyn refuses all of those

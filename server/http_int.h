@@ -1,6 +1,7 @@
 /* server/http_int.h: what the files of the HTTP daemon share and nothing outside them sees:
  * the daemon's state, one request, the route table's row, response helpers (http.c), access
- * (access.c), metrics (metrics.c), uploads (uploads.c) and the handlers of routes.c. */
+ * (access.c), connection hygiene (guard.c), metrics (metrics.c), uploads (uploads.c) and
+ * the handlers of routes.c. */
 #ifndef HTTP_INT_H
 #define HTTP_INT_H
 
