@@ -168,7 +168,13 @@ srv.stop()
 srv = Server(workers=1, config="connection_limit = 100\nper_ip_limit = 4\nheader_timeout = 3\n"
              "body_timeout = 9\nbody_min_rate = 100\n").start()
 slow = Slowloris(srv, 300, 75, 10, 1.0)
+# the 300 arrive at once: MHD takes connection_limit + 64 of them, the kernel's backlog
+# holds the rest until the sweep has closed the slowest; wait until that has settled
+end = time.time() + 5 * SLOW
 time.sleep(1.0)
+while slow.open_count() > 100 + 32 and time.time() < end:
+    time.sleep(0.2)
+time.sleep(0.6)  # the held ones are past SRV_EVICT_MIN_AGE_S: a new client may evict one
 worst, sts = normal_clients(srv)
 check("connection_limit = 100 and 300 slowloris connections: a normal client is still served within a second",
       all(st == 200 for st in sts) and worst < 1.0 * SLOW, (sts, worst))
