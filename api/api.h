@@ -7,6 +7,7 @@
 #ifndef API_H
 #define API_H
 
+#include <jansson.h>
 #include <stddef.h>
 
 #include "eng.h"
@@ -56,6 +57,39 @@ int api_job_check_uploads(const api_job_spec *spec, const char *uploads_dir, api
 /* The tabular parts of a result as CSV (header line, then rows). *csv: new string, caller
  * frees. Returns 0, or -1 with *err (422 "no_table" when the kind has no table). */
 int api_result_csv(const char *kind, const char *result_json, char **csv, api_error *err);
+
+/* A headline of a batch's CSV summary (server/batch.c): one number (or word) taken from a
+ * job's result JSON, declared by the kind's row. */
+typedef enum {
+	API_HEADLINE_VALUE,  /* the value at path */
+	API_HEADLINE_LEN,    /* the length of the array at path */
+	API_HEADLINE_MAXABS, /* the largest |x| of the array at path */
+	API_HEADLINE_ARGMAX  /* the entry of the array at path where the array at path2 peaks */
+} api_headline_op;
+
+typedef struct {
+	const char *column; /* CSV column and key of the headline object; NULL ends a list */
+	const char *path;   /* into the result: "modes[0].frequency_hz" */
+	api_headline_op op;
+	const char *path2; /* API_HEADLINE_ARGMAX: the array whose largest |y| picks the entry */
+} api_headline;
+
+/* The name of the i-th kind in table order (the order of /api/v1/kinds), or NULL past the
+ * last. Static strings; reentrant. */
+const char *api_kind_at(size_t i);
+
+/* The headlines of a kind: a borrowed static list ended by a row whose column is NULL, or
+ * NULL for an unknown kind. Reentrant. */
+const api_headline *api_kind_headlines(const char *kind);
+
+/* GET /api/v1/units: {"units":[{"dimension","name","factor","offset"?}...],
+ * "dimensions":[{"dimension","description","si"}...]}, generated from the one unit table
+ * of api/units.c: a value v in unit `name` is v * factor + offset in SI (offset, present
+ * only when not 0). "dimension" is a machine name ("length", "rotational_stiffness"); a
+ * bare JSON number of that dimension means its "si" unit. Unit names are matched after
+ * normalisation (a space means '*', '^' is dropped), as api_unit_lookup does. New reference (caller
+ * json_decref's), NULL on memory failure. Reentrant. */
+json_t *api_units_table(void);
 
 /* GET /api/v1/kinds: {"kinds":[{"kind","summary","params_schema","example"}...]}.
  * Returns a borrowed, static string built once. */

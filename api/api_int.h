@@ -98,18 +98,35 @@ typedef struct {
 int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err);
 void api_model_free(api_model *m);
 
+struct api_param; /* params.h */
+
 /* ---- The job-kind table (kinds.c): one row per kind -------------------------------- */
 enum {
-	API_KIND_NO_MODEL = 1u << 0,	  /* the kind takes no model ("model" is an unknown field) */
-	API_KIND_MODEL_OPTIONAL = 1u << 1 /* "model" may be absent or null (then NULL is passed) */
+	API_KIND_NO_MODEL = 1u << 0,	   /* the kind takes no model ("model" is an unknown field) */
+	API_KIND_MODEL_OPTIONAL = 1u << 1, /* "model" may be absent or null (then NULL is passed) */
+	API_KIND_UPLOADS = 1u << 2	   /* the kind reads uploaded logs (params.upload): its run
+					      needs api_run_ctx.uploads_dir */
 };
+
+/* What a kind's run is given besides its canonical params: one struct for every kind, so
+ * that a kind reading uploads has the same signature as one that does not. */
+typedef struct {
+	const api_model *model;	 /* NULL for API_KIND_NO_MODEL, and an optional model not given */
+	const char *uploads_dir; /* folder of uploaded logs named by their id; never NULL for an
+				    API_KIND_UPLOADS kind (api_job_run refuses the job first) */
+	const eng_control *ctl;	 /* cancel flag, deadline, progress; may be NULL */
+} api_run_ctx;
 
 /* A row of the kind table. The member order is the table's column order: kinds.c writes
  * its rows positionally, one line each, so add new members at the end. */
 typedef struct api_kind {
 	const char *name;
 	const char *summary;
-	const char *params_schema; /* JSON Schema (text) of "params" */
+	/* The params of the kind (params.h): their JSON Schema for /api/v1/kinds is generated
+	 * from these rows. NULL for a kind whose params are read by hand; then params_schema
+	 * is its schema text. */
+	const struct api_param *params;
+	const char *params_schema; /* JSON Schema (text) of "params", when params is NULL */
 	const char *example;	   /* an example request (text) */
 	unsigned flags;
 	/* Validates params (raw user JSON, may be NULL when absent) against the model (NULL for
@@ -119,12 +136,8 @@ typedef struct api_kind {
 	int (*normalise)(const struct api_kind *k, const api_model *model, const json_t *params,
 			 json_t **canon, api_error *err);
 	/* Runs the job from canonical params; *result: new JSON object. 0, or -1 with err. */
-	int (*run)(const struct api_kind *k, const api_model *model, const json_t *canon,
-		   const eng_control *ctl, json_t **result, api_error *err);
-	/* For kinds that read uploaded logs (identify.*): as run, with the folder of the
-	 * uploads (files named by their id). When set, api_job_run calls it instead of run. */
-	int (*run_upload)(const struct api_kind *k, const api_model *model, const json_t *canon,
-			  const char *uploads_dir, const eng_control *ctl, json_t **result, api_error *err);
+	int (*run)(const struct api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		   api_error *err);
 	/* For kinds that read uploaded logs: checks, before the job is queued, what can be seen
 	 * from the log's head (the columns named exist, the log is long enough). 0, or -1 with a
 	 * 422 err at a params path. NULL: only the upload's existence is checked. */
@@ -134,6 +147,9 @@ typedef struct api_kind {
 	int (*csv)(const struct api_kind *k, const json_t *result, api_buf *b, api_error *err);
 	/* Estimated work in seconds on one core from the canonical params. */
 	double (*cost)(const struct api_kind *k, const api_model *model, const json_t *canon);
+	/* The few numbers of a result a batch's CSV summary shows (api.h api_headline), ended
+	 * by a row whose column is NULL. */
+	const api_headline *headlines;
 	const void *data; /* the kind's own constant data (e.g. which field a modal kind solves) */
 } api_kind;
 

@@ -247,6 +247,7 @@ int api_job_run(const char *canonical, const char *uploads_dir, const eng_contro
 	json_t *root = NULL, *params = NULL, *res = NULL;
 	api_model model;
 	const api_kind *k = NULL;
+	api_run_ctx ctx;
 	api_buf b;
 	int result = -1;
 
@@ -256,17 +257,16 @@ int api_job_run(const char *canonical, const char *uploads_dir, const eng_contro
 	if (load(canonical, strlen(canonical), &root, err) != 0 ||
 	    request_parse(root, &k, &model, &params, err) != 0)
 		goto out;
-	if (k->run_upload) {
-		if (!uploads_dir) {
-			api_error_set(err, 500, "engine_error", "",
-				      "%s reads uploaded logs, but no uploads folder was given", k->name);
-			goto out;
-		}
-		if (k->run_upload(k, model_or_null(&model), params, uploads_dir, ctl, &res, err) != 0)
-			goto out;
-	} else if (k->run(k, model_or_null(&model), params, ctl, &res, err) != 0) {
+	if ((k->flags & API_KIND_UPLOADS) && !uploads_dir) {
+		api_error_set(err, 500, "engine_error", "",
+			      "%s reads uploaded logs, but no uploads folder was given", k->name);
 		goto out;
 	}
+	ctx.model = model_or_null(&model);
+	ctx.uploads_dir = uploads_dir;
+	ctx.ctl = ctl;
+	if (k->run(k, &ctx, params, &res, err) != 0)
+		goto out;
 	if (json_object_set_new(res, "kind", json_string(k->name)) != 0 ||
 	    json_dump_callback(res, dump_cb, &b, JSON_COMPACT | JSON_REAL_PRECISION(12)) != 0 ||
 	    !(*result_json = api_buf_steal(&b))) {

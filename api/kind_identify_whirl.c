@@ -497,20 +497,6 @@ double api_identify_whirl_cost(const api_kind *k, const api_model *model, const 
 	return 1e-6 * cols * (double)API_LOG_MAX_ROWS / 4.0;
 }
 
-int api_identify_whirl_run(const api_kind *k, const api_model *model, const json_t *canon,
-			   const eng_control *ctl, json_t **result, api_error *err)
-{
-	(void)model;
-	(void)canon;
-	(void)ctl;
-	*result = NULL;
-	api_error_set(err, 500, "engine_error", "",
-		      "%s needs the uploads directory: the job runner must call "
-		      "api_identify_whirl_run_upload",
-		      k->name);
-	return -1;
-}
-
 /* ---- the result ------------------------------------------------------------------------ */
 
 static json_t *num(double x)
@@ -743,9 +729,11 @@ int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, cons
 	return 0;
 }
 
-int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
-				  const eng_control *ctl, json_t **result, api_error *err)
+int api_identify_whirl_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+			   api_error *err)
 {
+	const char *uploads_dir = ctx->uploads_dir;
+	const eng_control *ctl = ctx->ctl;
 	job_columns jc;
 	const char *const *names = jc.names;
 	const char *const *paths = jc.paths;

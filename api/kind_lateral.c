@@ -373,9 +373,11 @@ static const char *whirl_name(int w)
 	return w > 0 ? "forward" : (w < 0 ? "backward" : "planar");
 }
 
-int api_modal_lateral_run(const api_kind *k, const api_model *model, const json_t *canon,
-			  const eng_control *ctl, json_t **result, api_error *err)
+int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	eng_lateral_params lp;
 	eng_modal_result *r = NULL;
 	int *wh = NULL, rc = -1, oom = 0, st;
@@ -517,9 +519,11 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 	return 0;
 }
 
-int api_campbell_lateral_run(const api_kind *k, const api_model *model, const json_t *canon,
-			     const eng_control *ctl, json_t **result, api_error *err)
+int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	int rpm_sweep = strcmp(json_string_value(json_object_get(canon, "sweep")), "rpm") == 0;
 	int n = (int)json_integer_value(json_object_get(canon, "points"));
 	double from = json_number_value(json_object_get(canon, "from"));
@@ -710,9 +714,11 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 	return 0;
 }
 
-int api_buckling_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		     json_t **result, api_error *err)
+int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	const json_t *mv = json_object_get(canon, "max_load");
 	eng_buckling_params bp = {
 	    .loads = (int)json_integer_value(json_object_get(canon, "loads")),

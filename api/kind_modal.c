@@ -173,9 +173,11 @@ static json_t *ignored_parts(const eng_model *m, eng_field f, int *oom)
 	return l;
 }
 
-int api_modal_bar_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		      json_t **result, api_error *err)
+int api_modal_bar_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	eng_field f = kind_field(k);
 	int ax = f == ENG_FIELD_AXIAL;
 	eng_modal_result *r = NULL;

@@ -370,9 +370,11 @@ double api_response_frequency_cost(const api_kind *k, const api_model *model, co
 	return 1e-3 + 6e-6 * n * model_nodes(model);
 }
 
-int api_response_frequency_run(const api_kind *k, const api_model *model, const json_t *canon,
-			       const eng_control *ctl, json_t **result, api_error *err)
+int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	eng_field f = canon_field(canon);
 	eng_quantity q = canon_quantity(canon);
 	double lo, hi, in_at = point_value(canon, "input"), out_at = point_value(canon, "output");
@@ -786,9 +788,11 @@ double api_response_time_cost(const api_kind *k, const api_model *model, const j
 	return 1e-2 + 5 * n * (1e-6 * model_nodes(model) + 2e-7);
 }
 
-int api_response_time_run(const api_kind *k, const api_model *model, const json_t *canon,
-			  const eng_control *ctl, json_t **result, api_error *err)
+int api_response_time_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	eng_field f = canon_field(canon);
 	eng_quantity q = canon_quantity(canon);
 	double in_at = point_value(canon, "input"), out_at = point_value(canon, "output");
@@ -1078,9 +1082,11 @@ static json_t *summary_json(const eng_shock_summary *s)
 			 s->with.peak_force);
 }
 
-int api_shock_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		  json_t **result, api_error *err)
+int api_shock_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	eng_field f = canon_field(canon);
 	int ax = f == ENG_FIELD_AXIAL;
 	double lo, hi;
@@ -1421,24 +1427,12 @@ double api_identify_surface_cost(const api_kind *k, const api_model *model, cons
 	return 1e-2 + rows * (3e-6 + 1e-6 * model_nodes(model));
 }
 
-int api_identify_surface_run(const api_kind *k, const api_model *model, const json_t *canon,
-			     const eng_control *ctl, json_t **result, api_error *err)
+int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+			     api_error *err)
 {
-	(void)model;
-	(void)canon;
-	(void)ctl;
-	*result = NULL;
-	api_error_set(
-	    err, 500, "engine_error", "",
-	    "%s needs the uploads directory: the job runner must call api_identify_surface_run_upload",
-	    k->name);
-	return -1;
-}
-
-int api_identify_surface_run_upload(const api_kind *k, const api_model *model, const json_t *canon,
-				    const char *uploads_dir, const eng_control *ctl, json_t **result,
-				    api_error *err)
-{
+	const api_model *model = ctx->model;
+	const char *uploads_dir = ctx->uploads_dir;
+	const eng_control *ctl = ctx->ctl;
 	eng_field f = canon_field(canon);
 	const json_t *ch = json_object_get(canon, "channels"), *units = json_object_get(ch, "units");
 	const char *sensor = json_string_value(json_object_get(canon, "sensor"));

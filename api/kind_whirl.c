@@ -370,9 +370,11 @@ static json_t *kin_path_json(const eng_whirl_path *q, int n)
 	return o;
 }
 
-int api_whirl_kin_run(const api_kind *k, const api_model *model, const json_t *canon,
-		      const eng_control *ctl, json_t **result, api_error *err)
+int api_whirl_kin_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	const json_t *cv = json_object_get(canon, "cutters");
 	size_t nc = json_array_size(cv);
 	eng_whirl_cutter cut[ENG_WHIRL_MAX_CUTTERS];
@@ -892,9 +894,11 @@ static json_t *lp_sweep_json(const eng_whirl_sweep_result *r)
 	return o;
 }
 
-int api_whirl_lumped_run(const api_kind *k, const api_model *model, const json_t *canon,
-			 const eng_control *ctl, json_t **result, api_error *err)
+int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	eng_whirl_lumped_params p;
 	eng_whirl_lumped_result r;
 	eng_whirl_sweep_result sr;

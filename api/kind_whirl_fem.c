@@ -379,9 +379,11 @@ static void put(json_t *o, const char *key, json_t *v, int *bad)
 		*bad = 1;
 }
 
-int api_whirl_fem_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		      json_t **result, api_error *err)
+int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	eng_whirl_fem_params p;
 	eng_whirl_fem_result r;
 	json_t *res = NULL, *sim = NULL;

@@ -11,15 +11,6 @@
 static const eng_field field_axial = ENG_FIELD_AXIAL;
 static const eng_field field_torsional = ENG_FIELD_TORSIONAL;
 
-/* identify.whirl's run_upload takes no model (the kind has none): adapt it to the row. */
-static int identify_whirl_run_upload(const api_kind *k, const api_model *model, const json_t *canon,
-				     const char *uploads_dir, const eng_control *ctl, json_t **result,
-				     api_error *err)
-{
-	(void)model;
-	return api_identify_whirl_run_upload(k, canon, uploads_dir, ctl, result, err);
-}
-
 /* Summaries: what /api/v1/kinds shows first. */
 #define S_MODAL_AXIAL                                                                               \
 	"Axial natural frequencies, mode shapes, modal masses and stiffnesses of the string "       \
@@ -59,29 +50,74 @@ static int identify_whirl_run_upload(const api_kind *k, const api_model *model, 
 	"Bit rotation speed, whirl speed, whirl radius and regime from a downhole log of "          \
 	"accelerometers or contact sensors (ch. 7), from an uploaded log"
 
-#define NO_MODEL API_KIND_NO_MODEL
+/* Headlines of a batch's CSV summary, per kind (api.h api_headline). */
+#define HL_END {NULL, NULL, API_HEADLINE_VALUE, NULL}
+static const api_headline h_modal[] = {
+    {"first_frequency_hz", "modes[0].frequency_hz", API_HEADLINE_VALUE, NULL},
+    {"modes_found", "modes", API_HEADLINE_LEN, NULL}, HL_END};
+static const api_headline h_campbell[] = {
+    {"first_frequency_hz", "curves[0].frequency_hz[0]", API_HEADLINE_VALUE, NULL}, HL_END};
+static const api_headline h_buckling[] = {
+    {"first_critical_load_n", "critical_loads[0].load_n", API_HEADLINE_VALUE, NULL}, HL_END};
+static const api_headline h_rsp_freq[] = {
+    {"peak_magnitude", "magnitude", API_HEADLINE_MAXABS, NULL},
+    {"peak_frequency_hz", "frequency_hz", API_HEADLINE_ARGMAX, "magnitude"}, HL_END};
+static const api_headline h_rsp_time[] = {{"max_abs_value", "value", API_HEADLINE_MAXABS, NULL}, HL_END};
+static const api_headline h_shock[] = {{"cases", "cases", API_HEADLINE_LEN, NULL}, HL_END};
+static const api_headline h_surface[] = {
+    {"max_abs_bit_force_n", "bit_force", API_HEADLINE_MAXABS, NULL},
+    {"max_abs_bit_displacement", "bit_displacement", API_HEADLINE_MAXABS, NULL}, HL_END};
+static const api_headline h_whirl_kin[] = {{"hole_lobes", "hole_lobes", API_HEADLINE_VALUE, NULL}, HL_END};
+static const api_headline h_whirl_lumped[] = {
+    {"regime", "simulation.regime", API_HEADLINE_VALUE, NULL},
+    {"whirl_speed_hz", "simulation.whirl_speed_hz", API_HEADLINE_VALUE, NULL},
+    {"whirl_radius_m", "simulation.whirl_radius_m", API_HEADLINE_VALUE, NULL},
+    {"closed_form_whirl_speed_hz", "closed_form.whirl_speed_hz", API_HEADLINE_VALUE, NULL}, HL_END};
+static const api_headline h_whirl_fem[] = {
+    {"regime", "simulation.regime", API_HEADLINE_VALUE, NULL},
+    {"whirl_speed_hz", "simulation.whirl_speed_hz", API_HEADLINE_VALUE, NULL},
+    {"whirl_radius_m", "simulation.whirl_radius_m", API_HEADLINE_VALUE, NULL}, HL_END};
+static const api_headline h_identify_whirl[] = {
+    {"regime", "regime", API_HEADLINE_VALUE, NULL},
+    {"whirl_speed_hz", "whirl_speed_hz", API_HEADLINE_VALUE, NULL},
+    {"whirl_radius_m", "whirl_radius_m", API_HEADLINE_VALUE, NULL},
+    {"rotation_speed_hz", "rotation_speed_hz", API_HEADLINE_VALUE, NULL}, HL_END};
+
+#define NO_MODEL  API_KIND_NO_MODEL
 #define OPT_MODEL API_KIND_MODEL_OPTIONAL
+#define UPLOADS	  API_KIND_UPLOADS
 
 /* clang-format off */
 static const api_kind kinds[] = {
-/*	 name                  summary               params_schema                  example                         flags      normalise                         run                         run_upload                       check_upload                     csv                         cost                         data */
-	{"modal.axial",        S_MODAL_AXIAL,        api_modal_bar_schema,          api_modal_axial_example,        0,         api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            NULL,                            api_modal_csv,              api_modal_bar_cost,          &field_axial},
-	{"modal.torsional",    S_MODAL_TORSIONAL,    api_modal_bar_schema,          api_modal_torsional_example,    0,         api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            NULL,                            api_modal_csv,              api_modal_bar_cost,          &field_torsional},
-	{"modal.lateral",      S_MODAL_LATERAL,      api_modal_lateral_schema,      api_modal_lateral_example,      0,         api_modal_lateral_normalise,      api_modal_lateral_run,      NULL,                            NULL,                            api_modal_lateral_csv,      api_modal_lateral_cost,      NULL},
-	{"campbell.lateral",   S_CAMPBELL,           api_campbell_lateral_schema,   api_campbell_lateral_example,   0,         api_campbell_lateral_normalise,   api_campbell_lateral_run,   NULL,                            NULL,                            api_campbell_lateral_csv,   api_campbell_lateral_cost,   NULL},
-	{"buckling",           S_BUCKLING,           api_buckling_schema,           api_buckling_example,           0,         api_buckling_normalise,           api_buckling_run,           NULL,                            NULL,                            api_buckling_csv,           api_buckling_cost,           NULL},
-	{"response.frequency", S_RESPONSE_FREQUENCY, api_response_frequency_schema, api_response_frequency_example, 0,         api_response_frequency_normalise, api_response_frequency_run, NULL,                            NULL,                            api_response_frequency_csv, api_response_frequency_cost, NULL},
-	{"response.time",      S_RESPONSE_TIME,      api_response_time_schema,      api_response_time_example,      0,         api_response_time_normalise,      api_response_time_run,      NULL,                            NULL,                            api_response_time_csv,      api_response_time_cost,      NULL},
-	{"shock_absorber",     S_SHOCK,              api_shock_schema,              api_shock_example,              0,         api_shock_normalise,              api_shock_run,              NULL,                            NULL,                            api_shock_csv,              api_shock_cost,              NULL},
-	{"identify.surface",   S_IDENTIFY_SURFACE,   api_identify_surface_schema,   api_identify_surface_example,   0,         api_identify_surface_normalise,   api_identify_surface_run,   api_identify_surface_run_upload, NULL,                            api_identify_surface_csv,   api_identify_surface_cost,   NULL},
-	{"whirl.kinematics",   S_WHIRL_KIN,          api_whirl_kin_schema,          api_whirl_kin_example,          NO_MODEL,  api_whirl_kin_normalise,          api_whirl_kin_run,          NULL,                            NULL,                            api_whirl_kin_csv,          api_whirl_kin_cost,          NULL},
-	{"whirl.lumped",       S_WHIRL_LUMPED,       api_whirl_lumped_schema,       api_whirl_lumped_example,       OPT_MODEL, api_whirl_lumped_normalise,       api_whirl_lumped_run,       NULL,                            NULL,                            api_whirl_lumped_csv,       api_whirl_lumped_cost,       NULL},
-	{"whirl.fem",          S_WHIRL_FEM,          api_whirl_fem_schema,          api_whirl_fem_example,          0,         api_whirl_fem_normalise,          api_whirl_fem_run,          NULL,                            NULL,                            api_whirl_fem_csv,          api_whirl_fem_cost,          NULL},
-	{"identify.whirl",     S_IDENTIFY_WHIRL,     api_identify_whirl_schema,     api_identify_whirl_example,     NO_MODEL,  api_identify_whirl_normalise,     api_identify_whirl_run,     identify_whirl_run_upload,       api_identify_whirl_check_upload, api_identify_whirl_csv,     api_identify_whirl_cost,     NULL},
+/*	 name                  summary               params                      params_schema                  example                         flags               normalise                         run                         check_upload                     csv                         cost                         headlines         data */
+	{"modal.axial",        S_MODAL_AXIAL,        NULL,                       api_modal_bar_schema,          api_modal_axial_example,        0,                  api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            api_modal_csv,              api_modal_bar_cost,          h_modal,          &field_axial},
+	{"modal.torsional",    S_MODAL_TORSIONAL,    NULL,                       api_modal_bar_schema,          api_modal_torsional_example,    0,                  api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            api_modal_csv,              api_modal_bar_cost,          h_modal,          &field_torsional},
+	{"modal.lateral",      S_MODAL_LATERAL,      NULL,                       api_modal_lateral_schema,      api_modal_lateral_example,      0,                  api_modal_lateral_normalise,      api_modal_lateral_run,      NULL,                            api_modal_lateral_csv,      api_modal_lateral_cost,      h_modal,          NULL},
+	{"campbell.lateral",   S_CAMPBELL,           NULL,                       api_campbell_lateral_schema,   api_campbell_lateral_example,   0,                  api_campbell_lateral_normalise,   api_campbell_lateral_run,   NULL,                            api_campbell_lateral_csv,   api_campbell_lateral_cost,   h_campbell,       NULL},
+	{"buckling",           S_BUCKLING,           NULL,                       api_buckling_schema,           api_buckling_example,           0,                  api_buckling_normalise,           api_buckling_run,           NULL,                            api_buckling_csv,           api_buckling_cost,           h_buckling,       NULL},
+	{"response.frequency", S_RESPONSE_FREQUENCY, NULL,                       api_response_frequency_schema, api_response_frequency_example, 0,                  api_response_frequency_normalise, api_response_frequency_run, NULL,                            api_response_frequency_csv, api_response_frequency_cost, h_rsp_freq,       NULL},
+	{"response.time",      S_RESPONSE_TIME,      NULL,                       api_response_time_schema,      api_response_time_example,      0,                  api_response_time_normalise,      api_response_time_run,      NULL,                            api_response_time_csv,      api_response_time_cost,      h_rsp_time,       NULL},
+	{"shock_absorber",     S_SHOCK,              NULL,                       api_shock_schema,              api_shock_example,              0,                  api_shock_normalise,              api_shock_run,              NULL,                            api_shock_csv,              api_shock_cost,              h_shock,          NULL},
+	{"identify.surface",   S_IDENTIFY_SURFACE,   NULL,                       api_identify_surface_schema,   api_identify_surface_example,   UPLOADS,            api_identify_surface_normalise,   api_identify_surface_run,   NULL,                            api_identify_surface_csv,   api_identify_surface_cost,   h_surface,        NULL},
+	{"whirl.kinematics",   S_WHIRL_KIN,          NULL,                       api_whirl_kin_schema,          api_whirl_kin_example,          NO_MODEL,           api_whirl_kin_normalise,          api_whirl_kin_run,          NULL,                            api_whirl_kin_csv,          api_whirl_kin_cost,          h_whirl_kin,      NULL},
+	{"whirl.lumped",       S_WHIRL_LUMPED,       NULL,                       api_whirl_lumped_schema,       api_whirl_lumped_example,       OPT_MODEL,          api_whirl_lumped_normalise,       api_whirl_lumped_run,       NULL,                            api_whirl_lumped_csv,       api_whirl_lumped_cost,       h_whirl_lumped,   NULL},
+	{"whirl.fem",          S_WHIRL_FEM,          NULL,                       api_whirl_fem_schema,          api_whirl_fem_example,          0,                  api_whirl_fem_normalise,          api_whirl_fem_run,          NULL,                            api_whirl_fem_csv,          api_whirl_fem_cost,          h_whirl_fem,      NULL},
+	{"identify.whirl",     S_IDENTIFY_WHIRL,     NULL,                       api_identify_whirl_schema,     api_identify_whirl_example,     NO_MODEL | UPLOADS, api_identify_whirl_normalise,     api_identify_whirl_run,     api_identify_whirl_check_upload, api_identify_whirl_csv,     api_identify_whirl_cost,     h_identify_whirl, NULL},
 };
 /* clang-format on */
 
 #define NKINDS (sizeof kinds / sizeof kinds[0])
+
+const char *api_kind_at(size_t i)
+{
+	return i < NKINDS ? kinds[i].name : NULL;
+}
+
+const api_headline *api_kind_headlines(const char *kind)
+{
+	const api_kind *k = api_kind_find(kind ? kind : "");
+	return k ? k->headlines : NULL;
+}
 
 const api_kind *api_kind_find(const char *name)
 {

@@ -11,8 +11,8 @@ extern const char api_modal_axial_example[];
 extern const char api_modal_torsional_example[];
 int api_modal_bar_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			    api_error *err);
-int api_modal_bar_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		      json_t **result, api_error *err);
+int api_modal_bar_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_modal_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_modal_bar_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
@@ -21,14 +21,14 @@ extern const char api_whirl_kin_schema[], api_whirl_kin_example[];
 extern const char api_whirl_lumped_schema[], api_whirl_lumped_example[];
 int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			    api_error *err);
-int api_whirl_kin_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		      json_t **result, api_error *err);
+int api_whirl_kin_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_whirl_kin_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_whirl_kin_cost(const api_kind *k, const api_model *model, const json_t *canon);
 int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const json_t *params,
 			       json_t **canon, api_error *err);
-int api_whirl_lumped_run(const api_kind *k, const api_model *model, const json_t *canon,
-			 const eng_control *ctl, json_t **result, api_error *err);
+int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_whirl_lumped_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
@@ -39,41 +39,35 @@ extern const char api_shock_schema[], api_shock_example[];
 extern const char api_identify_surface_schema[], api_identify_surface_example[];
 int api_response_frequency_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				     json_t **canon, api_error *err);
-int api_response_frequency_run(const api_kind *k, const api_model *model, const json_t *canon,
-			       const eng_control *ctl, json_t **result, api_error *err);
+int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_response_frequency_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_response_frequency_cost(const api_kind *k, const api_model *model, const json_t *canon);
 int api_response_time_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				json_t **canon, api_error *err);
-int api_response_time_run(const api_kind *k, const api_model *model, const json_t *canon,
-			  const eng_control *ctl, json_t **result, api_error *err);
+int api_response_time_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_response_time_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_response_time_cost(const api_kind *k, const api_model *model, const json_t *canon);
 int api_shock_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			api_error *err);
-int api_shock_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		  json_t **result, api_error *err);
+int api_shock_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_shock_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_shock_cost(const api_kind *k, const api_model *model, const json_t *canon);
 int api_identify_surface_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				   json_t **canon, api_error *err);
-int api_identify_surface_run(const api_kind *k, const api_model *model, const json_t *canon,
-			     const eng_control *ctl, json_t **result, api_error *err);
-int api_identify_surface_run_upload(const api_kind *k, const api_model *model, const json_t *canon,
-				    const char *uploads_dir, const eng_control *ctl, json_t **result,
-				    api_error *err);
+int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_identify_surface_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_identify_surface_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
-/* kind_identify_whirl.c: identify.whirl (no model; reads an uploaded log). Its run_upload
- * takes no model, unlike the table's member: kinds.c adapts it. */
+/* kind_identify_whirl.c: identify.whirl (no model; reads an uploaded log). */
 extern const char api_identify_whirl_schema[], api_identify_whirl_example[];
 int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				 json_t **canon, api_error *err);
-int api_identify_whirl_run(const api_kind *k, const api_model *model, const json_t *canon,
-			   const eng_control *ctl, json_t **result, api_error *err);
-int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
-				  const eng_control *ctl, json_t **result, api_error *err);
+int api_identify_whirl_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
 				    api_error *err);
 int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
@@ -83,8 +77,8 @@ double api_identify_whirl_cost(const api_kind *k, const api_model *model, const 
 extern const char api_whirl_fem_schema[], api_whirl_fem_example[];
 int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const json_t *params,
 			    json_t **canon, api_error *err);
-int api_whirl_fem_run(const api_kind *k, const api_model *model, const json_t *canon,
-		      const eng_control *ctl, json_t **result, api_error *err);
+int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		api_error *err);
 int api_whirl_fem_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_whirl_fem_cost(const api_kind *k, const api_model *model, const json_t *canon);
 

@@ -23,126 +23,135 @@ typedef struct {
 	const char *name;
 	api_dim dim;
 	double factor; /* SI value of one unit */
+	double offset; /* SI value of the unit's zero (0 for every unit today; a temperature in
+			  degC would have 273.15): si = value * factor + offset */
 } unit_row;
 
 /* Spellings are matched after normalisation (spaces -> '*', '^' dropped). */
 static const unit_row units[] = {
-    {"m", API_DIM_LENGTH, 1.0},
-    {"mm", API_DIM_LENGTH, 1e-3},
-    {"cm", API_DIM_LENGTH, 1e-2},
-    {"km", API_DIM_LENGTH, 1e3},
-    {"in", API_DIM_LENGTH, IN},
-    {"ft", API_DIM_LENGTH, FT},
+    {"m", API_DIM_LENGTH, 1.0, 0},
+    {"mm", API_DIM_LENGTH, 1e-3, 0},
+    {"cm", API_DIM_LENGTH, 1e-2, 0},
+    {"km", API_DIM_LENGTH, 1e3, 0},
+    {"in", API_DIM_LENGTH, IN, 0},
+    {"ft", API_DIM_LENGTH, FT, 0},
 
-    {"kg", API_DIM_MASS, 1.0},
-    {"g", API_DIM_MASS, 1e-3},
-    {"t", API_DIM_MASS, 1e3},
-    {"lbm", API_DIM_MASS, LBM},
+    {"kg", API_DIM_MASS, 1.0, 0},
+    {"g", API_DIM_MASS, 1e-3, 0},
+    {"t", API_DIM_MASS, 1e3, 0},
+    {"lbm", API_DIM_MASS, LBM, 0},
 
-    {"N", API_DIM_FORCE, 1.0},
-    {"kN", API_DIM_FORCE, 1e3},
-    {"MN", API_DIM_FORCE, 1e6},
-    {"lbf", API_DIM_FORCE, LBF},
-    {"klbf", API_DIM_FORCE, 1e3 * LBF},
-    {"kgf", API_DIM_FORCE, KGF},
-    {"tf", API_DIM_FORCE, 1e3 * KGF},
+    {"N", API_DIM_FORCE, 1.0, 0},
+    {"kN", API_DIM_FORCE, 1e3, 0},
+    {"MN", API_DIM_FORCE, 1e6, 0},
+    {"lbf", API_DIM_FORCE, LBF, 0},
+    {"klbf", API_DIM_FORCE, 1e3 * LBF, 0},
+    {"kgf", API_DIM_FORCE, KGF, 0},
+    {"tf", API_DIM_FORCE, 1e3 * KGF, 0},
 
-    {"Pa", API_DIM_PRESSURE, 1.0},
-    {"kPa", API_DIM_PRESSURE, 1e3},
-    {"MPa", API_DIM_PRESSURE, 1e6},
-    {"GPa", API_DIM_PRESSURE, 1e9},
-    {"bar", API_DIM_PRESSURE, 1e5},
-    {"psi", API_DIM_PRESSURE, LBF / (IN * IN)},
-    {"ksi", API_DIM_PRESSURE, 1e3 * LBF / (IN * IN)},
+    {"Pa", API_DIM_PRESSURE, 1.0, 0},
+    {"kPa", API_DIM_PRESSURE, 1e3, 0},
+    {"MPa", API_DIM_PRESSURE, 1e6, 0},
+    {"GPa", API_DIM_PRESSURE, 1e9, 0},
+    {"bar", API_DIM_PRESSURE, 1e5, 0},
+    {"psi", API_DIM_PRESSURE, LBF / (IN * IN), 0},
+    {"ksi", API_DIM_PRESSURE, 1e3 * LBF / (IN * IN), 0},
 
-    {"kg/m3", API_DIM_DENSITY, 1.0},
-    {"g/cm3", API_DIM_DENSITY, 1e3},
-    {"ppg", API_DIM_DENSITY, LBM / GAL},
-    {"lbm/gal", API_DIM_DENSITY, LBM / GAL},
-    {"lbm/ft3", API_DIM_DENSITY, LBM / (FT * FT * FT)},
+    {"kg/m3", API_DIM_DENSITY, 1.0, 0},
+    {"g/cm3", API_DIM_DENSITY, 1e3, 0},
+    {"ppg", API_DIM_DENSITY, LBM / GAL, 0},
+    {"lbm/gal", API_DIM_DENSITY, LBM / GAL, 0},
+    {"lbm/ft3", API_DIM_DENSITY, LBM / (FT * FT * FT), 0},
 
-    {"N/m", API_DIM_STIFFNESS, 1.0},
-    {"kN/m", API_DIM_STIFFNESS, 1e3},
-    {"MN/m", API_DIM_STIFFNESS, 1e6},
-    {"lbf/in", API_DIM_STIFFNESS, LBF / IN},
-    {"lb/in", API_DIM_STIFFNESS, LBF / IN},
+    {"N/m", API_DIM_STIFFNESS, 1.0, 0},
+    {"kN/m", API_DIM_STIFFNESS, 1e3, 0},
+    {"MN/m", API_DIM_STIFFNESS, 1e6, 0},
+    {"lbf/in", API_DIM_STIFFNESS, LBF / IN, 0},
+    {"lb/in", API_DIM_STIFFNESS, LBF / IN, 0},
 
-    {"N*s/m", API_DIM_DAMPING, 1.0},
-    {"Ns/m", API_DIM_DAMPING, 1.0},
-    {"kN*s/m", API_DIM_DAMPING, 1e3},
-    {"lbf*s/in", API_DIM_DAMPING, LBF / IN},
+    {"N*s/m", API_DIM_DAMPING, 1.0, 0},
+    {"Ns/m", API_DIM_DAMPING, 1.0, 0},
+    {"kN*s/m", API_DIM_DAMPING, 1e3, 0},
+    {"lbf*s/in", API_DIM_DAMPING, LBF / IN, 0},
 
-    {"N*s/m2", API_DIM_DIST_DAMPING, 1.0},
-    {"Ns/m2", API_DIM_DIST_DAMPING, 1.0},
+    {"N*s/m2", API_DIM_DIST_DAMPING, 1.0, 0},
+    {"Ns/m2", API_DIM_DIST_DAMPING, 1.0, 0},
+    {"lbf*s/ft2", API_DIM_DIST_DAMPING, LBF / (FT * FT), 0},
 
-    {"kg*m2", API_DIM_INERTIA, 1.0},
-    {"lbm*ft2", API_DIM_INERTIA, LBM *FT *FT},
+    {"kg*m2", API_DIM_INERTIA, 1.0, 0},
+    {"lbm*ft2", API_DIM_INERTIA, LBM *FT *FT, 0},
 
-    {"N*m/rad", API_DIM_ROT_STIFFNESS, 1.0},
-    {"kN*m/rad", API_DIM_ROT_STIFFNESS, 1e3},
-    {"lbf*ft/rad", API_DIM_ROT_STIFFNESS, LBF *FT},
+    {"N*m/rad", API_DIM_ROT_STIFFNESS, 1.0, 0},
+    {"kN*m/rad", API_DIM_ROT_STIFFNESS, 1e3, 0},
+    {"lbf*ft/rad", API_DIM_ROT_STIFFNESS, LBF *FT, 0},
 
-    {"N*m*s/rad", API_DIM_ROT_DAMPING, 1.0},
-    {"lbf*ft*s/rad", API_DIM_ROT_DAMPING, LBF *FT},
+    {"N*m*s/rad", API_DIM_ROT_DAMPING, 1.0, 0},
+    {"lbf*ft*s/rad", API_DIM_ROT_DAMPING, LBF *FT, 0},
 
-    {"Hz", API_DIM_FREQUENCY, 1.0},
-    {"kHz", API_DIM_FREQUENCY, 1e3},
-    {"rad/s", API_DIM_FREQUENCY, 1.0 / (2.0 * PI)},
-    {"rpm", API_DIM_FREQUENCY, 1.0 / 60.0},
+    {"Hz", API_DIM_FREQUENCY, 1.0, 0},
+    {"kHz", API_DIM_FREQUENCY, 1e3, 0},
+    {"rad/s", API_DIM_FREQUENCY, 1.0 / (2.0 * PI), 0},
+    {"rpm", API_DIM_FREQUENCY, 1.0 / 60.0, 0},
 
-    {"s", API_DIM_TIME, 1.0},
-    {"ms", API_DIM_TIME, 1e-3},
-    {"min", API_DIM_TIME, 60.0},
+    {"s", API_DIM_TIME, 1.0, 0},
+    {"ms", API_DIM_TIME, 1e-3, 0},
+    {"min", API_DIM_TIME, 60.0, 0},
 
-    {"Pa*s", API_DIM_VISCOSITY, 1.0},
-    {"mPa*s", API_DIM_VISCOSITY, 1e-3},
-    {"cP", API_DIM_VISCOSITY, 1e-3},
+    {"Pa*s", API_DIM_VISCOSITY, 1.0, 0},
+    {"mPa*s", API_DIM_VISCOSITY, 1e-3, 0},
+    {"cP", API_DIM_VISCOSITY, 1e-3, 0},
 
-    {"m/s2", API_DIM_ACCELERATION, 1.0},
-    {"g", API_DIM_ACCELERATION, GN},
+    {"m/s2", API_DIM_ACCELERATION, 1.0, 0},
+    {"g", API_DIM_ACCELERATION, GN, 0},
 
-    {"rad", API_DIM_ANGLE, 1.0},
-    {"deg", API_DIM_ANGLE, PI / 180.0},
+    {"rad", API_DIM_ANGLE, 1.0, 0},
+    {"deg", API_DIM_ANGLE, PI / 180.0, 0},
 
-    {"N*m", API_DIM_TORQUE, 1.0},
-    {"kN*m", API_DIM_TORQUE, 1e3},
-    {"lbf*ft", API_DIM_TORQUE, LBF *FT},
-    {"ft*lbf", API_DIM_TORQUE, LBF *FT},
+    {"N*m", API_DIM_TORQUE, 1.0, 0},
+    {"kN*m", API_DIM_TORQUE, 1e3, 0},
+    {"lbf*ft", API_DIM_TORQUE, LBF *FT, 0},
+    {"ft*lbf", API_DIM_TORQUE, LBF *FT, 0},
 
-    {"m/s", API_DIM_VELOCITY, 1.0},
-    {"ft/s", API_DIM_VELOCITY, FT},
+    {"m/s", API_DIM_VELOCITY, 1.0, 0},
+    {"ft/s", API_DIM_VELOCITY, FT, 0},
 };
 
 typedef struct {
-	const char *name, *si, *list;
+	const char *key;	     /* machine name of the dimension (api_units_table) */
+	const char *name, *si, *list; /* for messages: "length", "m", "m, mm, cm, km, in, ft" */
 } dim_row;
 
 /* Indexed by api_dim; `list` must name every unit of the dimension (test_units checks). */
 static const dim_row dims[API_NDIM] = {
-    [API_DIM_NONE] = {"dimensionless number", "", "a number without unit"},
-    [API_DIM_LENGTH] = {"length", "m", "m, mm, cm, km, in, ft"},
-    [API_DIM_MASS] = {"mass", "kg", "kg, g, t, lbm"},
-    [API_DIM_FORCE] = {"force", "N", "N, kN, MN, lbf, klbf, kgf, tf"},
-    [API_DIM_PRESSURE] = {"pressure or modulus", "Pa", "Pa, kPa, MPa, GPa, bar, psi, ksi"},
-    [API_DIM_DENSITY] = {"density", "kg/m3", "kg/m3, g/cm3, ppg, lbm/gal, lbm/ft3"},
-    [API_DIM_STIFFNESS] = {"stiffness", "N/m", "N/m, kN/m, MN/m, lbf/in, lb/in"},
-    [API_DIM_DAMPING] = {"viscous damping", "N*s/m", "N*s/m, Ns/m, kN*s/m, lbf*s/in"},
-    [API_DIM_DIST_DAMPING] = {"distributed damping", "N*s/m2", "N*s/m2, Ns/m2"},
-    [API_DIM_INERTIA] = {"mass moment of inertia", "kg*m2", "kg*m2, lbm*ft2"},
-    [API_DIM_ROT_STIFFNESS] = {"rotational stiffness", "N*m/rad", "N*m/rad, kN*m/rad, lbf*ft/rad"},
-    [API_DIM_ROT_DAMPING] = {"rotational damping", "N*m*s/rad", "N*m*s/rad, lbf*ft*s/rad"},
-    [API_DIM_FREQUENCY] = {"frequency", "Hz", "Hz, kHz, rad/s, rpm"},
-    [API_DIM_TIME] = {"time", "s", "s, ms, min"},
-    [API_DIM_VISCOSITY] = {"viscosity", "Pa*s", "Pa*s, mPa*s, cP"},
-    [API_DIM_ACCELERATION] = {"acceleration", "m/s2", "m/s2, g"},
-    [API_DIM_ANGLE] = {"angle", "rad", "rad, deg"},
-    [API_DIM_TORQUE] = {"torque", "N*m", "N*m, kN*m, lbf*ft, ft*lbf"},
-    [API_DIM_VELOCITY] = {"velocity", "m/s", "m/s, ft/s"},
+    [API_DIM_NONE] = {"none", "dimensionless number", "", "a number without unit"},
+    [API_DIM_LENGTH] = {"length", "length", "m", "m, mm, cm, km, in, ft"},
+    [API_DIM_MASS] = {"mass", "mass", "kg", "kg, g, t, lbm"},
+    [API_DIM_FORCE] = {"force", "force", "N", "N, kN, MN, lbf, klbf, kgf, tf"},
+    [API_DIM_PRESSURE] = {"pressure", "pressure or modulus", "Pa", "Pa, kPa, MPa, GPa, bar, psi, ksi"},
+    [API_DIM_DENSITY] = {"density", "density", "kg/m3", "kg/m3, g/cm3, ppg, lbm/gal, lbm/ft3"},
+    [API_DIM_STIFFNESS] = {"stiffness", "stiffness", "N/m", "N/m, kN/m, MN/m, lbf/in, lb/in"},
+    [API_DIM_DAMPING] = {"damping", "viscous damping", "N*s/m", "N*s/m, Ns/m, kN*s/m, lbf*s/in"},
+    [API_DIM_DIST_DAMPING] = {"distributed_damping", "distributed damping", "N*s/m2", "N*s/m2, Ns/m2, lbf*s/ft2"},
+    [API_DIM_INERTIA] = {"inertia", "mass moment of inertia", "kg*m2", "kg*m2, lbm*ft2"},
+    [API_DIM_ROT_STIFFNESS] = {"rotational_stiffness", "rotational stiffness", "N*m/rad", "N*m/rad, kN*m/rad, lbf*ft/rad"},
+    [API_DIM_ROT_DAMPING] = {"rotational_damping", "rotational damping", "N*m*s/rad", "N*m*s/rad, lbf*ft*s/rad"},
+    [API_DIM_FREQUENCY] = {"frequency", "frequency", "Hz", "Hz, kHz, rad/s, rpm"},
+    [API_DIM_TIME] = {"time", "time", "s", "s, ms, min"},
+    [API_DIM_VISCOSITY] = {"viscosity", "viscosity", "Pa*s", "Pa*s, mPa*s, cP"},
+    [API_DIM_ACCELERATION] = {"acceleration", "acceleration", "m/s2", "m/s2, g"},
+    [API_DIM_ANGLE] = {"angle", "angle", "rad", "rad, deg"},
+    [API_DIM_TORQUE] = {"torque", "torque", "N*m", "N*m, kN*m, lbf*ft, ft*lbf"},
+    [API_DIM_VELOCITY] = {"velocity", "velocity", "m/s", "m/s, ft/s"},
 };
 
 const char *api_dim_name(api_dim d)
 {
 	return (d >= 0 && d < API_NDIM) ? dims[d].name : "?";
+}
+
+const char *api_dim_key(api_dim d)
+{
+	return (d >= 0 && d < API_NDIM) ? dims[d].key : "?";
 }
 
 const char *api_dim_si(api_dim d)
@@ -346,4 +355,33 @@ void api_quantity_echo(const json_t *v, api_dim dim, char *buf, size_t n)
 	else
 		snprintf(buf, n, "?");
 	api_utf8_trim(buf);
+}
+
+json_t *api_units_table(void)
+{
+	json_t *root = json_object(), *ul = json_array(), *dl = json_array();
+	int bad = !root || !ul || !dl || json_object_set(root, "units", ul) != 0 ||
+		  json_object_set(root, "dimensions", dl) != 0;
+	for (size_t i = 0; !bad && i < sizeof units / sizeof units[0]; i++) {
+		const unit_row *u = &units[i];
+		json_t *row = json_pack("{s:s,s:s,s:f}", "dimension", dims[u->dim].key, "name", u->name,
+					"factor", u->factor);
+		if (row && u->offset != 0.0 && json_object_set_new(row, "offset", json_real(u->offset)) != 0)
+			bad = 1;
+		if (!row || json_array_append_new(ul, row) != 0)
+			bad = 1;
+	}
+	for (int d = 0; !bad && d < API_NDIM; d++) {
+		json_t *row = json_pack("{s:s,s:s,s:s}", "dimension", dims[d].key, "description",
+					dims[d].name, "si", dims[d].si);
+		if (!row || json_array_append_new(dl, row) != 0)
+			bad = 1;
+	}
+	json_decref(ul);
+	json_decref(dl);
+	if (bad) {
+		json_decref(root);
+		root = NULL;
+	}
+	return root;
 }

@@ -34,6 +34,9 @@ typedef enum {
 
 /* "length", "mass"...; static string. */
 const char *api_dim_name(api_dim d);
+/* Machine name of the dimension ("length", "rotational_stiffness"), as api_units_table
+ * and the params' JSON Schema ("x-dimension") give it; static string. */
+const char *api_dim_key(api_dim d);
 /* The SI unit a bare number means ("m", "Hz", "" for dimensionless); static string. */
 const char *api_dim_si(api_dim d);
 

@@ -16,7 +16,8 @@
  *   sweep_csv with the row and column named in the message).
  * - Batch status: queued (nothing started), running, succeeded (every case), failed
  *   (all ended, some failed), cancelled (all ended, none failed, some cancelled).
- * - The CSV summary's headline columns come from one table per kind (srv_headline). */
+ * - The CSV summary's headline columns are declared by each kind's row of api/kinds.c
+ *   (api_kind_headlines); srv_headline computes them from a result. */
 #include "srv.h"
 
 #include <ctype.h>
@@ -131,43 +132,10 @@ fail:
 
 /* ---- Headlines: the few numbers per case of the CSV summary -------------------------- */
 
-enum { H_VALUE, H_LEN, H_MAXABS, H_ARGMAX };
-
-static const struct {
-	const char *kind;
-	const char *column; /* CSV column and headline key */
-	const char *path;   /* into the result */
-	int op;		    /* H_ARGMAX: path of x, path2 of y */
-	const char *path2;
-} srv_headlines[] = {
-    {"modal.axial", "first_frequency_hz", "modes[0].frequency_hz", H_VALUE, NULL},
-    {"modal.axial", "modes_found", "modes", H_LEN, NULL},
-    {"modal.torsional", "first_frequency_hz", "modes[0].frequency_hz", H_VALUE, NULL},
-    {"modal.torsional", "modes_found", "modes", H_LEN, NULL},
-    {"modal.lateral", "first_frequency_hz", "modes[0].frequency_hz", H_VALUE, NULL},
-    {"modal.lateral", "modes_found", "modes", H_LEN, NULL},
-    {"campbell.lateral", "first_frequency_hz", "curves[0].frequency_hz[0]", H_VALUE, NULL},
-    {"buckling", "first_critical_load_n", "critical_loads[0].load_n", H_VALUE, NULL},
-    {"response.frequency", "peak_magnitude", "magnitude", H_MAXABS, NULL},
-    {"response.frequency", "peak_frequency_hz", "frequency_hz", H_ARGMAX, "magnitude"},
-    {"response.time", "max_abs_value", "value", H_MAXABS, NULL},
-    {"shock_absorber", "cases", "cases", H_LEN, NULL},
-    {"identify.surface", "max_abs_bit_force_n", "bit_force", H_MAXABS, NULL},
-    {"identify.surface", "max_abs_bit_displacement", "bit_displacement", H_MAXABS, NULL},
-    {"whirl.kinematics", "hole_lobes", "hole_lobes", H_VALUE, NULL},
-    {"whirl.lumped", "regime", "simulation.regime", H_VALUE, NULL},
-    {"whirl.lumped", "whirl_speed_hz", "simulation.whirl_speed_hz", H_VALUE, NULL},
-    {"whirl.lumped", "whirl_radius_m", "simulation.whirl_radius_m", H_VALUE, NULL},
-    {"whirl.lumped", "closed_form_whirl_speed_hz", "closed_form.whirl_speed_hz", H_VALUE, NULL},
-    {"whirl.fem", "regime", "simulation.regime", H_VALUE, NULL},
-    {"whirl.fem", "whirl_speed_hz", "simulation.whirl_speed_hz", H_VALUE, NULL},
-    {"whirl.fem", "whirl_radius_m", "simulation.whirl_radius_m", H_VALUE, NULL},
-    {"identify.whirl", "regime", "regime", H_VALUE, NULL},
-    {"identify.whirl", "whirl_speed_hz", "whirl_speed_hz", H_VALUE, NULL},
-    {"identify.whirl", "whirl_radius_m", "whirl_radius_m", H_VALUE, NULL},
-    {"identify.whirl", "rotation_speed_hz", "rotation_speed_hz", H_VALUE, NULL},
-};
-#define SRV_NHEADLINES ((int)(sizeof srv_headlines / sizeof srv_headlines[0]))
+/* The columns of each kind are declared by the kind's row in api/kinds.c
+ * (api_kind_headlines); a summary has them in the kind table's order, each column once. */
+/* Headline columns of one summary: every kind's at most (kinds x a few). */
+#define SRV_MAX_HEADLINE_COLUMNS 64
 
 /* Path segments in a headline or sweep path. */
 #define BATCH_MAX_SEGS 16
@@ -184,19 +152,17 @@ char *srv_headline(const char *kind, const char *result_json)
 	json_error_t je;
 	json_t *res = result_json ? json_loads(result_json, 0, &je) : NULL;
 	json_t *h = res ? json_object() : NULL;
+	const api_headline *hl = api_kind_headlines(kind);
 	char *out = NULL;
-	for (int i = 0; h && i < SRV_NHEADLINES; i++) {
-		if (strcmp(srv_headlines[i].kind, kind) != 0)
-			continue;
-		json_t *v = headline_at(res, srv_headlines[i].path), *nv = NULL;
-		if (srv_headlines[i].op == H_VALUE && v) {
+	for (int i = 0; h && hl && hl[i].column; i++) {
+		json_t *v = headline_at(res, hl[i].path), *nv = NULL;
+		if (hl[i].op == API_HEADLINE_VALUE && v) {
 			nv = json_copy(v);
-		} else if (srv_headlines[i].op == H_LEN && json_is_array(v)) {
+		} else if (hl[i].op == API_HEADLINE_LEN && json_is_array(v)) {
 			nv = json_integer((json_int_t)json_array_size(v));
-		} else if ((srv_headlines[i].op == H_MAXABS || srv_headlines[i].op == H_ARGMAX) &&
+		} else if ((hl[i].op == API_HEADLINE_MAXABS || hl[i].op == API_HEADLINE_ARGMAX) &&
 			   json_is_array(v)) {
-			json_t *y =
-			    srv_headlines[i].op == H_ARGMAX ? headline_at(res, srv_headlines[i].path2) : v;
+			json_t *y = hl[i].op == API_HEADLINE_ARGMAX ? headline_at(res, hl[i].path2) : v;
 			size_t best = 0, ny = json_array_size(y);
 			double bv = -1;
 			for (size_t k = 0; k < ny; k++) {
@@ -207,11 +173,11 @@ char *srv_headline(const char *kind, const char *result_json)
 				}
 			}
 			if (ny > 0)
-				nv = srv_headlines[i].op == H_MAXABS ? json_real(bv)
+				nv = hl[i].op == API_HEADLINE_MAXABS ? json_real(bv)
 								     : json_copy(json_array_get(v, best));
 		}
 		if (nv)
-			json_object_set_new(h, srv_headlines[i].column, nv);
+			json_object_set_new(h, hl[i].column, nv);
 	}
 	if (h)
 		out = json_dumps(h, JSON_COMPACT | JSON_REAL_PRECISION(12));
@@ -770,16 +736,21 @@ int srv_batch_render(store *st, const char *id, int csv, char **out, api_error *
 
 	/* CSV: index, job_id, kind, status, cached, the sweep columns, the headline columns of
 	 * the kinds present (table order, each once), error */
-	const char *hcols[SRV_NHEADLINES];
+	const char *hcols[SRV_MAX_HEADLINE_COLUMNS];
 	int nh = 0;
-	for (int k = 0; k < SRV_NHEADLINES; k++) {
-		int present = 0, dup = 0;
+	for (size_t k = 0; api_kind_at(k); k++) {
+		const char *kind = api_kind_at(k);
+		const api_headline *hl = api_kind_headlines(kind);
+		int present = 0;
 		for (int i = 0; i < n && !present; i++)
-			present = strcmp(items[i].kind, srv_headlines[k].kind) == 0;
-		for (int h = 0; h < nh && !dup; h++)
-			dup = strcmp(hcols[h], srv_headlines[k].column) == 0;
-		if (present && !dup)
-			hcols[nh++] = srv_headlines[k].column;
+			present = strcmp(items[i].kind, kind) == 0;
+		for (int j = 0; present && hl && hl[j].column && nh < SRV_MAX_HEADLINE_COLUMNS; j++) {
+			int dup = 0;
+			for (int h = 0; h < nh && !dup; h++)
+				dup = strcmp(hcols[h], hl[j].column) == 0;
+			if (!dup)
+				hcols[nh++] = hl[j].column;
+		}
 	}
 	f = open_memstream(&buf, &blen);
 	if (!f) {

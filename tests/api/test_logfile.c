@@ -13,15 +13,6 @@
 #include "kinds.h"
 #include "logfile.h"
 
-/* api/kind_identify_whirl.c (declared there for the kind table) */
-int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
-				 json_t **canon, api_error *err);
-int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
-				  const eng_control *ctl, json_t **result, api_error *err);
-int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
-int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
-				    api_error *err);
-
 static char dir[64];
 
 static const char *write_file(const char *name, const char *text)
@@ -298,7 +289,8 @@ static json_t *run_kind(const char *text, api_error *err, int *stage)
 		if (api_identify_whirl_normalise(&kind, NULL, canon, &again, err) == 0 &&
 		    json_equal(canon, again)) {
 			*stage = 2;
-			if (api_identify_whirl_run_upload(&kind, canon, dir, NULL, &res, err) == 0)
+			api_run_ctx ctx = {NULL, dir, NULL};
+			if (api_identify_whirl_run(&kind, &ctx, canon, &res, err) == 0)
 				*stage = 3;
 		}
 	}

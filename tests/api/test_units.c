@@ -2,6 +2,7 @@
  * against its definition, exactness of the defined factors, bad spellings, wrong
  * dimensions, non-finite values. */
 #include <math.h>
+#include <stdio.h>
 #include <string.h>
 
 #include "api_int.h"
@@ -242,6 +243,67 @@ int main(void)
 		}
 		CHECK(count > 0 && bad == 0, "the %d units listed for %s are all accepted", count,
 		      api_dim_name((api_dim)d));
+	}
+	/* api_units_table: every unit the grammar accepts, with the factor the grammar uses;
+	 * each row's quantity "1 <name>" reads back as factor, and the names of each dimension
+	 * are exactly the list its messages give (api_dim_units). */
+	{
+		json_t *t = api_units_table();
+		json_t *ul = json_object_get(t, "units"), *dl = json_object_get(t, "dimensions"), *u;
+		size_t i;
+		int bad = 0, nunits = 0;
+		CHECK(json_is_array(ul) && json_is_array(dl) && json_array_size(dl) == API_NDIM,
+		      "api_units_table: units and %d dimensions", API_NDIM);
+		json_array_foreach(ul, i, u)
+		{
+			const char *name = json_string_value(json_object_get(u, "name"));
+			const char *dk = json_string_value(json_object_get(u, "dimension"));
+			double f = json_number_value(json_object_get(u, "factor")), si = NAN;
+			int d = -1;
+			for (int k = 0; k < API_NDIM; k++)
+				if (dk && strcmp(api_dim_key((api_dim)k), dk) == 0)
+					d = k;
+			char utext[96];
+			snprintf(utext, sizeof utext, "1 %s", name ? name : "?");
+			api_error ue;
+			if (d < 0 || !name || api_quantity_text(utext, (api_dim)d, "u", &si, &ue) != 0 ||
+			    si != f || json_object_get(u, "offset")) {
+				bad++;
+				printf("# unit row %zu (%s %s): read %.17g, table %.17g\n", i, name, dk, si, f);
+			}
+			/* the name is in its dimension's list of the messages */
+			const char *list = d >= 0 ? api_dim_units((api_dim)d) : "";
+			size_t nl = name ? strlen(name) : 0;
+			const char *at = name ? strstr(list, name) : NULL;
+			while (at && !((at == list || at[-1] == ' ') && (at[nl] == ',' || at[nl] == '\0')))
+				at = strstr(at + 1, name);
+			if (!at) {
+				bad++;
+				printf("# unit %s missing from the list \"%s\"\n", name, list);
+			}
+			nunits++;
+		}
+		CHECK(bad == 0 && nunits > 60, "api_units_table: %d units, each read back with its factor "
+		      "by the quantity grammar, each in its dimension's list", nunits);
+		/* a few factors against their definitions */
+		int found = 0;
+		json_array_foreach(ul, i, u)
+		{
+			const char *name = json_string_value(json_object_get(u, "name"));
+			double f = json_number_value(json_object_get(u, "factor"));
+			if (strcmp(name, "lbf") == 0)
+				found += f == 0.45359237 * 9.80665;
+			if (strcmp(name, "ft") == 0)
+				found += f == 12 * 0.0254;
+			if (strcmp(name, "rpm") == 0)
+				found += f == 1.0 / 60.0;
+		}
+		CHECK(found == 3, "api_units_table: lbf, ft, rpm from their definitions");
+		size_t nd = 0;
+		json_array_foreach(dl, i, u)
+			nd += json_is_string(json_object_get(u, "si")) && json_is_string(json_object_get(u, "description"));
+		CHECK(nd == API_NDIM, "api_units_table: every dimension names its SI unit");
+		json_decref(t);
 	}
 	return check_done();
 }
