@@ -17,6 +17,7 @@
 
 #include "filter.h"
 #include "kinds.h"
+#include "params.h"
 #include "logfile.h"
 #include "units.h"
 #include "whirlid.h"
@@ -83,47 +84,25 @@ static int oom(api_error *err, const char *what)
 	return -1;
 }
 
-/* An optional quantity: 1 and *v when present (not null), 0 when absent, -1 on error. A
- * present value must be > 0 (positive) or >= 0. */
-static int opt_quantity(const json_t *obj, const char *key, api_dim dim, int positive, api_path *p, double *v,
-			api_error *err)
-{
-	const json_t *x = json_object_get(obj, key);
-	if (!x || json_is_null(x))
-		return 0;
-	size_t old = api_path_key(p, key);
-	char echo[96];
-	int rc = api_quantity(x, dim, 0, p->s, v, err);
-	if (rc == 0 && (positive ? !(*v > 0) : !(*v >= 0))) {
-		api_quantity_echo(x, dim, echo, sizeof echo);
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be %s (got %s)", p->s,
-			      positive ? "positive" : "zero or more", echo);
-		rc = -1;
-	}
-	api_path_pop(p, old);
-	return rc == 0 ? 1 : -1;
-}
-
-static int opt_number(const json_t *obj, const char *key, double def, double lo_excl, double hi, api_path *p,
-		      double *v, api_error *err)
-{
-	const json_t *x = json_object_get(obj, key);
-	*v = def;
-	if (!x || json_is_null(x))
-		return 0;
-	size_t old = api_path_key(p, key);
-	int rc = 0;
-	if (!json_is_number(x) || !isfinite(json_number_value(x)) || !(json_number_value(x) > lo_excl) ||
-	    json_number_value(x) > hi) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be a number in (%g, %g]", p->s,
-			      lo_excl, hi);
-		rc = -1;
-	} else {
-		*v = api_round_sig(json_number_value(x));
-	}
-	api_path_pop(p, old);
-	return rc;
-}
+/* The numbers of params (absent or null: the default). */
+enum { IW_R1, IW_LOWPASS, IW_RB, IW_ROT, IW_WINDOW, IW_MINR, IW_RES, IW_TOL, IW_COH, IW_NNUM };
+#define IW_Q(key, dim, def) \
+	{key, API_P_QUANTITY, dim, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, INFINITY, def, NULL, NULL, API_P_NOWHERE, NULL}
+static const api_param iw_numbers[IW_NNUM] = {
+    [IW_R1] = IW_Q("accelerometer_radius", API_DIM_LENGTH, 0),
+    [IW_LOWPASS] = {"lowpass", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
+		    API_MAX_LOWPASS_HZ, 50, NULL, NULL, API_P_NOWHERE, NULL},
+    [IW_RB] = IW_Q("bit_radius", API_DIM_LENGTH, 0),
+    [IW_ROT] = IW_Q("rotation_speed", API_DIM_FREQUENCY, 0),
+    [IW_WINDOW] = IW_Q("window", API_DIM_TIME, 0),
+    [IW_MINR] = IW_Q("min_whirl_radius", API_DIM_LENGTH, 1e-4),
+    [IW_RES] = IW_Q("spectrum_resolution", API_DIM_FREQUENCY, 0.1),
+    [IW_TOL] = {"sync_tolerance", API_P_NUMBER, API_DIM_NONE,
+		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 0.5, 0.05, NULL, NULL, API_P_NOWHERE, NULL},
+    [IW_COH] = {"min_coherence", API_P_NUMBER, API_DIM_NONE,
+		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 1, 0.5, NULL, NULL, API_P_NOWHERE, NULL},
+};
+#undef IW_Q
 
 /* A column name (required). */
 static int column_name(const json_t *obj, const char *key, api_path *p, const char **out, api_error *err)
@@ -353,43 +332,31 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 		goto nomem;
 
 	/* numbers */
-	double R1 = 0, lp = 50, Rb = 0, rot = 0, win = 0, minr = 1e-4, res = 0.1, tol, coh;
-	int has;
-	if ((has = opt_quantity(params, "accelerometer_radius", API_DIM_LENGTH, 1, &p, &R1, err)) < 0)
-		goto out;
-	if (!has && json_object_get(ch, "ax1")) {
+	double num_v[IW_NNUM];
+	int num_has[IW_NNUM];
+	for (int i = 0; i < IW_NNUM; i++)
+		if (api_param_quantity(params, &iw_numbers[i], &p, &num_v[i], &num_has[i], err) != 0)
+			goto out;
+	double R1 = num_v[IW_R1], lp = num_v[IW_LOWPASS], Rb = num_v[IW_RB], rot = num_v[IW_ROT];
+	double win = num_v[IW_WINDOW], minr = num_v[IW_MINR], res = num_v[IW_RES], tol = num_v[IW_TOL];
+	double coh = num_v[IW_COH];
+	if (!num_has[IW_R1] && json_object_get(ch, "ax1")) {
 		api_error_set(err, 422, "missing_field", "params.accelerometer_radius",
 			      "params.accelerometer_radius (R1 of eq. 7.8) is required with ax1 and ax2");
 		goto out;
 	}
-	if (opt_quantity(params, "lowpass", API_DIM_FREQUENCY, 1, &p, &lp, err) < 0)
-		goto out;
-	if (lp > API_MAX_LOWPASS_HZ) {
-		api_error_set(err, 422, "limit_exceeded", "params.lowpass",
-			      "params.lowpass must be at most %g Hz", API_MAX_LOWPASS_HZ);
-		goto out;
-	}
-	if ((has = opt_quantity(params, "bit_radius", API_DIM_LENGTH, 1, &p, &Rb, err)) < 0)
-		goto out;
-	if (contact && !has) {
+	if (contact && !num_has[IW_RB]) {
 		api_error_set(err, 422, "missing_field", "params.bit_radius",
 			      "params.bit_radius (R_b of eq. 7.23) is required by contact_sensors");
 		goto out;
 	}
-	if ((has = opt_quantity(params, "rotation_speed", API_DIM_FREQUENCY, 1, &p, &rot, err)) < 0)
-		goto out;
-	if (contact && !has && !json_object_get(ch, "ax1")) {
+	if (contact && !num_has[IW_ROT] && !json_object_get(ch, "ax1")) {
 		api_error_set(err, 422, "missing_field", "params.rotation_speed",
 			      "params.rotation_speed is required unless channels ax1, ax2 and ay "
 			      "give it (eq. 7.9)");
 		goto out;
 	}
-	if (opt_quantity(params, "window", API_DIM_TIME, 1, &p, &win, err) < 0 ||
-	    opt_quantity(params, "min_whirl_radius", API_DIM_LENGTH, 1, &p, &minr, err) < 0 ||
-	    opt_quantity(params, "spectrum_resolution", API_DIM_FREQUENCY, 1, &p, &res, err) < 0 ||
-	    opt_number(params, "sync_tolerance", 0.05, 0, 0.5, &p, &tol, err) < 0 ||
-	    opt_number(params, "min_coherence", 0.5, 0, 1, &p, &coh, err) < 0 ||
-	    api_get_int(params, "filter_order", 4, 1, ENG_BUTTER_MAX_ORDER, &p, &order, err) ||
+	if (api_get_int(params, "filter_order", 4, 1, ENG_BUTTER_MAX_ORDER, &p, &order, err) ||
 	    api_get_int(params, "trace_points", 2000, 2, API_MAX_WHIRLID_TRACE_POINTS, &p, &trace, err))
 		goto out;
 

@@ -19,6 +19,7 @@
 #include "kind_lateral.h"
 #include "kinds.h"
 #include "lateral.h"
+#include "params.h"
 #include "units.h"
 
 /* ---- Limits of the lateral kinds ---------------------------------------------------------
@@ -149,26 +150,6 @@ const char api_buckling_example[] =
 
 /* ---- readers --------------------------------------------------------------------------- */
 
-/* A quantity field in [lo, hi] (def when absent). */
-static int get_quantity(const json_t *obj, const char *key, api_dim dim, double def, double lo, double hi,
-			api_path *p, double *out, api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	*out = def;
-	if (!v)
-		return 0;
-	size_t old = api_path_key(p, key);
-	char echo[96];
-	int rc = api_quantity(v, dim, 0, p->s, out, err);
-	if (rc == 0 && !(*out >= lo && *out <= hi)) {
-		api_quantity_echo(v, dim, echo, sizeof echo);
-		api_error_set(err, 422, "invalid_value", p->s, "%s must lie in [%g, %g] %s (got %s)", p->s,
-			      lo, hi, api_dim_si(dim), echo);
-		rc = -1;
-	}
-	api_path_pop(p, old);
-	return rc;
-}
 
 /* rpm: a plain number is rev/min, a string a frequency with its unit. */
 static int get_rpm(const json_t *obj, const char *key, double def, api_path *p, double *out, api_error *err)
@@ -314,14 +295,13 @@ int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const
 	    api_get_int(params, "shape_points", API_DEFAULT_SHAPE_POINTS, API_MIN_SHAPE_POINTS,
 			API_MAX_SHAPE_POINTS, &p, &points, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob, err) !=
+	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) !=
 		0 ||
 	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
 		return -1;
 	const json_t *fv = json_object_get(params, "max_frequency");
 	if (fv && !json_is_null(fv) &&
-	    get_quantity(params, "max_frequency", API_DIM_FREQUENCY, 0, 1e-6, LAT_MAX_FREQUENCY_HZ, &p, &fmax,
-			 err) != 0)
+	    api_get_quantity(params, "max_frequency", API_DIM_FREQUENCY, API_P_HI_INVALID, 1e-6, LAT_MAX_FREQUENCY_HZ, 0, &p, &fmax, NULL, err) != 0)
 		return -1;
 	if ((long)modes * points > API_MAX_SHAPE_VALUES) {
 		size_t old = api_path_key(&p, "shape_points");
@@ -486,7 +466,7 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 	    api_get_int(params, "shape_points", LAT_DEFAULT_CAMPBELL_SHAPE, 5, LAT_MAX_CAMPBELL_SHAPE, &p,
 			&spts, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob, err) !=
+	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) !=
 		0 ||
 	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
 		return -1;
@@ -494,10 +474,8 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 		if (get_rpm(params, "from", 0, &p, &from, err) != 0 ||
 		    get_rpm(params, "to", 0, &p, &to, err) != 0)
 			return -1;
-	} else if (get_quantity(params, "from", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p,
-				&from, err) != 0 ||
-		   get_quantity(params, "to", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &to,
-				err) != 0) {
+	} else if (api_get_quantity(params, "from", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, &p, &from, NULL, err) != 0 ||
+		   api_get_quantity(params, "to", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, &p, &to, NULL, err) != 0) {
 		return -1;
 	}
 	if (check_curvature(k, model, err) != 0)
@@ -666,7 +644,7 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 		return -1;
 	const json_t *mv = json_object_get(params, "max_load");
 	if (mv && !json_is_null(mv) &&
-	    get_quantity(params, "max_load", API_DIM_FORCE, 0, 1e-6, LAT_MAX_FORCE_N, &p, &maxl, err) != 0)
+	    api_get_quantity(params, "max_load", API_DIM_FORCE, API_P_HI_INVALID, 1e-6, LAT_MAX_FORCE_N, 0, &p, &maxl, NULL, err) != 0)
 		return -1;
 	const json_t *fv = json_object_get(params, "top_follows_wob");
 	if (fv) {

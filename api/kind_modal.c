@@ -14,19 +14,19 @@
 
 #include "bar.h"
 #include "kinds.h"
+#include "params.h"
 #include "units.h"
 
-const char api_modal_bar_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"properties\":{"
-    "\"modes\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":200,\"default\":10,"
-    "\"description\":\"how many natural frequencies, lowest first\"},"
-    "\"max_frequency\":{\"type\":[\"number\",\"string\",\"null\"],\"default\":null,"
-    "\"description\":\"upper end of the band (a frequency: Hz, kHz, rad/s, rpm; a number is "
-    "Hz; at most 1000 Hz); modes above it are not reported\"},"
-    "\"shape_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":5001,\"default\":201,"
-    "\"description\":\"points of each mode shape along the string; modes x shape_points "
-    "<= 200000\"}}}";
+const api_param api_modal_bar_params[] = {
+    {"modes", API_P_INT, API_DIM_NONE, 0, 1, API_MAX_MODES, API_DEFAULT_MODES, NULL, NULL,
+     API_P_AT(eng_modal_params, modes), "how many natural frequencies, lowest first"},
+    {"shape_points", API_P_INT, API_DIM_NONE, 0, API_MIN_SHAPE_POINTS, API_MAX_SHAPE_POINTS,
+     API_DEFAULT_SHAPE_POINTS, NULL, NULL, API_P_AT(eng_modal_params, shape_points),
+     "points of each mode shape along the string; modes x shape_points <= 200000"},
+    {"max_frequency", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_DEFAULT | API_P_LO_OPEN, 0,
+     API_MAX_FREQUENCY_BAR_HZ, 0, NULL, NULL, API_P_AT(eng_modal_params, max_frequency),
+     "upper end of the band; modes above it are not reported (null: the first `modes`)"},
+    API_PARAM_END};
 
 const char api_modal_axial_example[] =
     "{\"kind\":\"modal.axial\",\"model\":{"
@@ -69,56 +69,25 @@ static eng_field kind_field(const api_kind *k)
 int api_modal_bar_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			    api_error *err)
 {
-	static const char *const keys[] = {"modes", "max_frequency", "shape_points", NULL};
 	api_path p;
-	int modes, points;
-	double fmax = 0;
-	const json_t *fv;
-	*canon = NULL;
+	eng_modal_params mp;
+	int rc = -1;
+	(void)model;
 	api_path_init(&p, "params");
-	if (params && api_check_object(params, keys, &p, err) != 0)
-		return -1;
-	if (api_get_int(params, "modes", API_DEFAULT_MODES, 1, API_MAX_MODES, &p, &modes, err) != 0 ||
-	    api_get_int(params, "shape_points", API_DEFAULT_SHAPE_POINTS, API_MIN_SHAPE_POINTS,
-			API_MAX_SHAPE_POINTS, &p, &points, err) != 0)
-		return -1;
-	fv = json_object_get(params, "max_frequency");
-	if (fv && !json_is_null(fv)) {
-		size_t old = api_path_key(&p, "max_frequency");
-		char echo[96];
-		int rc = api_quantity(fv, API_DIM_FREQUENCY, 0, p.s, &fmax, err);
-		api_quantity_echo(fv, API_DIM_FREQUENCY, echo, sizeof echo);
-		if (rc == 0 && !(fmax > 0)) {
-			api_error_set(err, 422, "invalid_value", p.s, "%s must be greater than 0 Hz (got %s)",
-				      p.s, echo);
-			rc = -1;
-		} else if (rc == 0 && fmax > API_MAX_FREQUENCY_BAR_HZ) {
-			api_error_set(err, 422, "limit_exceeded", p.s,
-				      "%s must be at most %g Hz for %s (got %s)", p.s,
-				      API_MAX_FREQUENCY_BAR_HZ, k->name, echo);
-			rc = -1;
-		}
-		api_path_pop(&p, old);
-		if (rc != 0)
-			return -1;
-	}
-	if ((long)modes * points > API_MAX_SHAPE_VALUES) {
-		size_t old = api_path_key(&p, "shape_points");
-		api_error_set(err, 422, "limit_exceeded", p.s,
+	if (api_params_read(k->params, params, &p, canon, &mp, err) != 0)
+		goto out;
+	if ((long)mp.modes * mp.shape_points > API_MAX_SHAPE_VALUES) {
+		api_error_set(err, 422, "limit_exceeded", "params.shape_points",
 			      "modes x shape_points is %ld; at most %d shape values are returned "
 			      "(lower shape_points)",
-			      (long)modes * points, API_MAX_SHAPE_VALUES);
-		api_path_pop(&p, old);
-		return -1;
+			      (long)mp.modes * mp.shape_points, API_MAX_SHAPE_VALUES);
+		json_decref(*canon);
+		*canon = NULL;
+		goto out;
 	}
-	*canon = json_pack("{s:i,s:i,s:o}", "modes", modes, "shape_points", points, "max_frequency",
-			   fmax > 0 ? json_real(fmax) : json_null());
-	if (!*canon) {
-		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
-		return -1;
-	}
-	(void)model;
-	return 0;
+	rc = 0;
+out:
+	return rc;
 }
 
 /* Model of the work (seconds, one core): each mode costs a Wittrick-Williams count and a
@@ -184,13 +153,10 @@ int api_modal_bar_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 	eng_modal_params mp;
 	json_t *res = NULL, *modes = NULL;
 	int rc = -1, oom = 0, st;
-	const json_t *fv = json_object_get(canon, "max_frequency");
 
 	*result = NULL;
 	memset(&mp, 0, sizeof mp);
-	mp.modes = (int)json_integer_value(json_object_get(canon, "modes"));
-	mp.shape_points = (int)json_integer_value(json_object_get(canon, "shape_points"));
-	mp.max_frequency = json_is_number(fv) ? json_number_value(fv) : 0.0;
+	api_params_copy(k->params, canon, &mp);
 	mp.rtol = 0; /* the engine's 1e-10 */
 	st = eng_modal_bar(&model->m, f, &mp, ctl, &r);
 	if (st != ENG_OK) {

@@ -23,6 +23,7 @@
 #include "kinds.h"
 #include "logfile.h"
 #include "response.h"
+#include "params.h"
 #include "units.h"
 
 /* ---- Caps of these kinds (to be moved into api/limits.h by its owner) ------------------- */
@@ -43,45 +44,6 @@ static void oom_error(api_error *err, const char *what)
 	api_error_set(err, 500, "out_of_memory", "", "%s: out of memory", what);
 }
 
-/* obj[key] as a quantity of dimension dim in [lo, hi] (strict: lo excluded). Absent: def,
- * or an error when def is NAN. */
-static int get_q(const json_t *obj, const char *key, api_dim dim, double def, int strict, double lo,
-		 double hi, api_path *p, double *out, api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	size_t old = api_path_key(p, key);
-	char echo[96];
-	int rc = -1;
-	double x;
-	if (!v) {
-		if (isnan(def)) {
-			api_error_set(err, 422, "missing_field", p->s, "%s is required (a %s)", p->s,
-				      api_dim_name(dim));
-			goto out;
-		}
-		*out = def;
-		rc = 0;
-		goto out;
-	}
-	if (api_quantity(v, dim, 0, p->s, &x, err) != 0)
-		goto out;
-	api_quantity_echo(v, dim, echo, sizeof echo);
-	if ((strict && !(x > lo)) || (!strict && !(x >= lo))) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be %s %g %s (got %s)", p->s,
-			      strict ? "greater than" : "at least", lo, api_dim_si(dim), echo);
-		goto out;
-	}
-	if (x > hi) {
-		api_error_set(err, 422, "limit_exceeded", p->s, "%s must be at most %g %s (got %s)", p->s, hi,
-			      api_dim_si(dim), echo);
-		goto out;
-	}
-	*out = x;
-	rc = 0;
-out:
-	api_path_pop(p, old);
-	return rc;
-}
 
 /* obj[key] as one of words (NULL-terminated); def when absent (def < 0: required). */
 static int get_word(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
@@ -155,7 +117,7 @@ static int get_point(const json_t *params, const char *key, const char *const *e
 		rc = 0;
 		goto out;
 	}
-	if (get_q(v, "at", API_DIM_LENGTH, NAN, 0, 0, L, p, at, err) != 0)
+	if (api_get_quantity(v, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, L, 0, p, at, NULL, err) != 0)
 		goto out;
 	rc = 0;
 out:
@@ -188,8 +150,8 @@ static int get_grid(const json_t *params, const char *key, api_path *p, double *
 		goto out;
 	}
 	if (api_check_object(v, keys, p, err) != 0 ||
-	    get_q(v, "min", API_DIM_FREQUENCY, 0, 0, 0, RSP_MAX_FREQUENCY_HZ, p, lo, err) != 0 ||
-	    get_q(v, "max", API_DIM_FREQUENCY, NAN, 1, 0, RSP_MAX_FREQUENCY_HZ, p, hi, err) != 0 ||
+	    api_get_quantity(v, "min", API_DIM_FREQUENCY, 0, 0, RSP_MAX_FREQUENCY_HZ, 0, p, lo, NULL, err) != 0 ||
+	    api_get_quantity(v, "max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, p, hi, NULL, err) != 0 ||
 	    api_get_int(v, "points", RSP_DEFAULT_POINTS, 2, RSP_MAX_POINTS, p, n, err) != 0)
 		goto out;
 	if (!(*hi > *lo)) {
@@ -540,19 +502,16 @@ static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_e
 	if (get_word(v, "type", EXC_TYPES, -1, p, &t, err) != 0 || api_check_object(v, keys[t], p, err) != 0)
 		goto out;
 	e->kind = (eng_exc_kind)t;
-	if (get_q(v, "start", API_DIM_TIME, 0, 0, 0, RSP_MAX_WINDOW_S, p, &e->start, err) != 0)
+	if (api_get_quantity(v, "start", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, p, &e->start, NULL, err) != 0)
 		goto out;
-	if (t != ENG_EXC_SERIES && get_q(v, "duration", API_DIM_TIME, t == ENG_EXC_PULSE ? NAN : 0,
-					 t == ENG_EXC_PULSE, 0, RSP_MAX_WINDOW_S, p, &e->duration, err) != 0)
+	if (t != ENG_EXC_SERIES && api_get_quantity(v, "duration", API_DIM_TIME, (t == ENG_EXC_PULSE ? API_P_LO_OPEN : 0) | (t == ENG_EXC_PULSE ? API_P_REQUIRED : 0), 0, RSP_MAX_WINDOW_S, 0, p, &e->duration, NULL, err) != 0)
 		goto out;
-	if (t <= ENG_EXC_PULSE && get_q(v, "amplitude", adim, NAN, 0, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE,
-					p, &e->amplitude, err) != 0)
+	if (t <= ENG_EXC_PULSE && api_get_quantity(v, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, 0, p, &e->amplitude, NULL, err) != 0)
 		goto out;
 	if ((t == ENG_EXC_SINE || t == ENG_EXC_TRIANGLE) &&
-	    get_q(v, "frequency", API_DIM_FREQUENCY, NAN, 1, 0, RSP_MAX_FREQUENCY_HZ, p, &e->frequency,
-		  err) != 0)
+	    api_get_quantity(v, "frequency", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
 		goto out;
-	if (t == ENG_EXC_SINE && get_q(v, "phase", API_DIM_ANGLE, 0, 0, -1e3, 1e3, p, &e->phase, err) != 0)
+	if (t == ENG_EXC_SINE && api_get_quantity(v, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->phase, NULL, err) != 0)
 		goto out;
 	json_t *c = json_pack("{s:s,s:f}", "type", EXC_TYPES[t], "start", e->start);
 	if (!c)
@@ -568,8 +527,7 @@ static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_e
 	if (t == ENG_EXC_SINE && json_object_set_new(c, "phase", json_real(e->phase)) != 0)
 		goto oom;
 	if (t == ENG_EXC_HARMONICS) {
-		if (get_q(v, "rpm", API_DIM_FREQUENCY, NAN, 1, 0, RSP_MAX_FREQUENCY_HZ, p, &e->frequency,
-			  err) != 0)
+		if (api_get_quantity(v, "rpm", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
 			goto out;
 		const json_t *h = json_object_get(v, "harmonics");
 		size_t o2 = api_path_key(p, "harmonics");
@@ -593,11 +551,9 @@ static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_e
 			size_t o3 = api_path_index(p, (size_t)j);
 			int bad =
 			    api_check_object(hj, k_h, p, err) != 0 ||
-			    get_q(hj, "order", API_DIM_NONE, NAN, 1, 0, 1000, p, &e->order[j], err) != 0 ||
-			    get_q(hj, "amplitude", adim, NAN, 0, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, p,
-				  &e->harmonic_amplitude[j], err) != 0 ||
-			    get_q(hj, "phase", API_DIM_ANGLE, 0, 0, -1e3, 1e3, p, &e->harmonic_phase[j],
-				  err) != 0;
+			    api_get_quantity(hj, "order", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1000, 0, p, &e->order[j], NULL, err) != 0 ||
+			    api_get_quantity(hj, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, 0, p, &e->harmonic_amplitude[j], NULL, err) != 0 ||
+			    api_get_quantity(hj, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->harmonic_phase[j], NULL, err) != 0;
 			if (!bad && e->order[j] * e->frequency > RSP_MAX_FREQUENCY_HZ) {
 				api_error_set(err, 422, "limit_exceeded", p->s,
 					      "%s: order x rpm must be at most %g Hz", p->s,
@@ -619,7 +575,7 @@ static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_e
 		api_path_pop(p, o2);
 	}
 	if (t == ENG_EXC_SERIES) {
-		if (get_q(v, "sample_dt", API_DIM_TIME, NAN, 1, 0, RSP_MAX_WINDOW_S, p, &e->sample_dt, err) !=
+		if (api_get_quantity(v, "sample_dt", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, 0, p, &e->sample_dt, NULL, err) !=
 		    0)
 			goto out;
 		const json_t *sa = json_object_get(v, "samples");
@@ -737,9 +693,9 @@ int api_response_time_normalise(const api_kind *k, const api_model *model, const
 	    get_point(params, "input", NULL, L, &p, &in_at, err) != 0 ||
 	    get_point(params, "output", OUT_KEYS, L, &p, &out_at, err) != 0 ||
 	    get_quantity(params, &p, &q, err) != 0 ||
-	    get_q(params, "duration", API_DIM_TIME, NAN, 1, 0, RSP_MAX_WINDOW_S, &p, &t_end, err) != 0 ||
-	    get_q(params, "dt", API_DIM_TIME, 0, 0, 0, RSP_MAX_WINDOW_S, &p, &dt, err) != 0 ||
-	    get_q(params, "tolerance", API_DIM_NONE, 1e-3, 0, RSP_MIN_TOL, 0.1, &p, &tol, err) != 0 ||
+	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, 0, &p, &t_end, NULL, err) != 0 ||
+	    api_get_quantity(params, "dt", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, &p, &dt, NULL, err) != 0 ||
+	    api_get_quantity(params, "tolerance", API_DIM_NONE, 0, RSP_MIN_TOL, 0.1, 1e-3, &p, &tol, NULL, err) != 0 ||
 	    get_excitation(params, f == ENG_FIELD_AXIAL ? API_DIM_FORCE : API_DIM_TORQUE, &p, &e, &ej, err) !=
 		0)
 		return -1;
@@ -908,7 +864,7 @@ static int get_at(const json_t *obj, double L, api_path *p, double *at, api_erro
 		*at = -1;
 		return 0;
 	}
-	return get_q(obj, "at", API_DIM_LENGTH, NAN, 0, 0, L, p, at, err);
+	return api_get_quantity(obj, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, L, 0, p, at, NULL, err);
 }
 
 int api_shock_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
@@ -962,8 +918,8 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 			snprintf(defname, sizeof defname, "sub%zu", i + 1);
 			if (api_check_object(s, k_sub, &p, err) != 0 ||
 			    api_get_string(s, "name", defname, API_MAX_NAME_CHARS, &p, &name, err) != 0 ||
-			    get_q(s, "stiffness", ks, NAN, 1, 0, API_MAX_MAGNITUDE, &p, &kk, err) != 0 ||
-			    get_q(s, "damping", cs, 0, 0, 0, API_MAX_MAGNITUDE, &p, &cc, err) != 0 ||
+			    api_get_quantity(s, "stiffness", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p, &kk, NULL, err) != 0 ||
+			    api_get_quantity(s, "damping", cs, 0, 0, API_MAX_MAGNITUDE, 0, &p, &cc, NULL, err) != 0 ||
 			    get_at(s, L, &p, &at, err) != 0)
 				goto fail;
 			api_path_pop(&p, o2);
@@ -980,11 +936,9 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 	if (ov) {
 		size_t old = api_path_key(&p, "operating");
 		if (api_check_object(ov, k_op, &p, err) != 0 ||
-		    get_q(ov, "rpm_min", API_DIM_FREQUENCY, NAN, 0, 0, RSP_MAX_FREQUENCY_HZ, &p, &rmin,
-			  err) != 0 ||
-		    get_q(ov, "rpm_max", API_DIM_FREQUENCY, NAN, 1, 0, RSP_MAX_FREQUENCY_HZ, &p, &rmax,
-			  err) != 0 ||
-		    get_q(ov, "order", API_DIM_NONE, 1, 1, 0, 100, &p, &order, err) != 0 ||
+		    api_get_quantity(ov, "rpm_min", API_DIM_FREQUENCY, API_P_REQUIRED, 0, RSP_MAX_FREQUENCY_HZ, 0, &p, &rmin, NULL, err) != 0 ||
+		    api_get_quantity(ov, "rpm_max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, &p, &rmax, NULL, err) != 0 ||
+		    api_get_quantity(ov, "order", API_DIM_NONE, API_P_LO_OPEN, 0, 100, 1, &p, &order, NULL, err) != 0 ||
 		    api_get_int(ov, "band_points", 200, 3, SHOCK_MAX_BAND_POINTS, &p, &bp, err) != 0)
 			goto fail;
 		if (rmax < rmin) {
@@ -1012,12 +966,11 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 			goto fail;
 		}
 		if (api_check_object(dv, k_des, &p, err) != 0 ||
-		    get_q(dv, "stiffness_min", ks, NAN, 1, 0, API_MAX_MAGNITUDE, &p, &kmin, err) != 0 ||
-		    get_q(dv, "stiffness_max", ks, NAN, 1, 0, API_MAX_MAGNITUDE, &p, &kmax, err) != 0 ||
-		    get_q(dv, "damping_min", cs, 0, 0, 0, API_MAX_MAGNITUDE, &p, &cmin, err) != 0 ||
-		    get_q(dv, "damping_max", cs, cmin, 0, 0, API_MAX_MAGNITUDE, &p, &cmax, err) != 0 ||
-		    get_q(dv, "max_displacement_amplification", API_DIM_NONE, NAN, 1, 0, 1e6, &p, &lim,
-			  err) != 0 ||
+		    api_get_quantity(dv, "stiffness_min", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p, &kmin, NULL, err) != 0 ||
+		    api_get_quantity(dv, "stiffness_max", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p, &kmax, NULL, err) != 0 ||
+		    api_get_quantity(dv, "damping_min", cs, 0, 0, API_MAX_MAGNITUDE, 0, &p, &cmin, NULL, err) != 0 ||
+		    api_get_quantity(dv, "damping_max", cs, 0, 0, API_MAX_MAGNITUDE, cmin, &p, &cmax, NULL, err) != 0 ||
+		    api_get_quantity(dv, "max_displacement_amplification", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1e6, 0, &p, &lim, NULL, err) != 0 ||
 		    get_at(dv, L, &p, &at, err) != 0)
 			goto fail;
 		if (!(kmax > kmin) || cmax < cmin || (cmax > cmin && !(cmin > 0))) {

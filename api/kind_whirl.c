@@ -16,6 +16,7 @@
 
 #include "kinds.h"
 #include "lateral.h"
+#include "params.h"
 #include "units.h"
 #include "whirl.h"
 
@@ -112,54 +113,7 @@ const char api_whirl_lumped_example[] =
 
 /* ==== shared readers ================================================================ */
 
-/* A quantity value v at path: its SI value, which must lie in [lo, hi] (lo excluded when
- * lo_open). 0, or -1 with a 422 naming the path and echoing what the user wrote. */
-static int check_q(const json_t *v, api_dim dim, double lo, int lo_open, double hi,
-		   const char *path, double *out, api_error *err)
-{
-	char echo[96];
-	const char *u = api_dim_si(dim);
-	if (api_quantity(v, dim, 0, path, out, err) != 0)
-		return -1;
-	api_quantity_echo(v, dim, echo, sizeof echo);
-	if (lo_open ? !(*out > lo) : !(*out >= lo)) {
-		api_error_set(err, 422, "invalid_value", path, "%s must be %s %g%s%s (got %s)",
-			      path, lo_open ? "greater than" : "at least", lo, *u ? " " : "", u,
-			      echo);
-		return -1;
-	}
-	if (!(*out <= hi)) {
-		api_error_set(err, 422, "limit_exceeded", path,
-			      "%s must be at most %g%s%s (got %s)", path, hi, *u ? " " : "", u,
-			      echo);
-		return -1;
-	}
-	return 0;
-}
 
-/* A quantity field of obj: absent (or null) gives def and *present = 0 (an error when
- * required); else check_q. present may be NULL. */
-static int get_q(const json_t *obj, const char *key, api_dim dim, int required, double def,
-		 double lo, int lo_open, double hi, api_path *p, double *out, int *present,
-		 api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	size_t old = api_path_key(p, key);
-	int rc = -1;
-	if (present)
-		*present = 0;
-	if (!v || json_is_null(v)) {
-		if (required)
-			api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
-		else
-			*out = def;
-		rc = required ? -1 : 0;
-	} else if ((rc = check_q(v, dim, lo, lo_open, hi, p->s, out, err)) == 0 && present) {
-		*present = 1;
-	}
-	api_path_pop(p, old);
-	return rc;
-}
 
 static const char *str_or(const char *s)
 {
@@ -232,20 +186,15 @@ int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const jso
 	}
 	if (api_check_object(params, keys, &p, err) != 0)
 		return -1;
-	if (get_q(params, "rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1,
-		  API_MAX_WHIRL_ROTATION_HZ, &p, &f, NULL, err) != 0 ||
-	    get_q(params, "whirl_speed", API_DIM_FREQUENCY, 1, 0, -1e4, 0, 1e4, &p, &W, NULL,
-		  err) != 0 ||
-	    get_q(params, "whirl_radius", API_DIM_LENGTH, 0, 0, 0, 0, API_MAX_DIAMETER_M, &p, &dR,
-		  &has_dR, err) != 0 ||
-	    get_q(params, "hole_radius", API_DIM_LENGTH, 0, 0, 0, 1, API_MAX_DIAMETER_M, &p, &Rh,
-		  &has_Rh, err) != 0 ||
-	    get_q(params, "bit_radius", API_DIM_LENGTH, 0, 0, 0, 1, API_MAX_DIAMETER_M, &p, &Rb,
-		  &has_Rb, err) != 0 ||
+	if (api_get_quantity(params, "rotation_speed", API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_WHIRL_ROTATION_HZ, 0, &p, &f, NULL, err) != 0 ||
+	    api_get_quantity(params, "whirl_speed", API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED, -1e4, 1e4, 0, &p, &W, NULL, err) != 0 ||
+	    api_get_quantity(params, "whirl_radius", API_DIM_LENGTH, API_P_NULL_ABSENT, 0, API_MAX_DIAMETER_M, 0, &p, &dR, &has_dR, err) != 0 ||
+	    api_get_quantity(params, "hole_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0, &p, &Rh, &has_Rh, err) != 0 ||
+	    api_get_quantity(params, "bit_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0, &p, &Rb, &has_Rb, err) != 0 ||
 	    api_get_int(params, "blades", 0, 0, 64, &p, &blades, err) != 0 ||
 	    api_get_int(params, "points", API_DEFAULT_WHIRL_PATH_POINTS, 2,
 			API_MAX_WHIRL_PATH_VALUES, &p, &points, err) != 0 ||
-	    get_q(params, "duration", API_DIM_TIME, 0, 0, 0, 1, 1e6, &p, &dur, &has_dur, err) != 0)
+	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 1e6, 0, &p, &dur, &has_dur, err) != 0)
 		return -1;
 	if (has_dR && has_Rh) {
 		api_error_set(err, 422, "invalid_value", "params.hole_radius",
@@ -307,10 +256,8 @@ int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const jso
 		size_t o2 = api_path_index(&p, i);
 		double r, ph;
 		int bad = api_check_object(ci, ckeys, &p, err) != 0 ||
-			  get_q(ci, "radius", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M, &p,
-				&r, NULL, err) != 0 ||
-			  get_q(ci, "phase", API_DIM_ANGLE, 0, 0, -1e3, 0, 1e3, &p, &ph, NULL,
-				err) != 0;
+			  api_get_quantity(ci, "radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED, 0, API_MAX_DIAMETER_M, 0, &p, &r, NULL, err) != 0 ||
+			  api_get_quantity(ci, "phase", API_DIM_ANGLE, API_P_NULL_ABSENT, -1e3, 1e3, 0, &p, &ph, NULL, err) != 0;
 		api_path_pop(&p, o2);
 		if (bad)
 			goto out;
@@ -574,9 +521,8 @@ static int lp_sweep_read(const json_t *sv, api_path *p, json_t **out, api_error 
 		double x;
 		size_t o2 = api_path_index(p, i);
 		int bad =
-			fr ? check_q(json_array_get(va, i), API_DIM_NONE, 0, 0, 2.0, p->s, &x, err)
-			   : check_q(json_array_get(va, i), API_DIM_FREQUENCY, 0, 1,
-				     API_MAX_WHIRL_ROTATION_HZ, p->s, &x, err);
+			fr ? api_check_quantity(json_array_get(va, i), API_DIM_NONE, 0, 0, 2.0, p->s, &x, err)
+			   : api_check_quantity(json_array_get(va, i), API_DIM_FREQUENCY, API_P_LO_OPEN, 0, API_MAX_WHIRL_ROTATION_HZ, p->s, &x, err);
 		api_path_pop(p, o2);
 		if (bad)
 			goto out;
@@ -604,9 +550,9 @@ static int lp_critical_read(const json_t *cv, api_path *p, json_t **out, api_err
 	*out = NULL;
 	size_t old = api_path_key(p, "critical_friction");
 	if (api_check_object(cv, keys, p, err) != 0 ||
-	    get_q(cv, "min", API_DIM_NONE, 1, 0, 0, 0, 2.0, p, &lo, NULL, err) != 0 ||
-	    get_q(cv, "max", API_DIM_NONE, 1, 0, 0, 1, 2.0, p, &hi, NULL, err) != 0 ||
-	    get_q(cv, "tolerance", API_DIM_NONE, 0, 0.005, 1e-6, 0, 1.0, p, &tol, NULL, err) != 0)
+	    api_get_quantity(cv, "min", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 2.0, 0, p, &lo, NULL, err) != 0 ||
+	    api_get_quantity(cv, "max", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, 2.0, 0, p, &hi, NULL, err) != 0 ||
+	    api_get_quantity(cv, "tolerance", API_DIM_NONE, API_P_NULL_ABSENT, 1e-6, 1.0, 0.005, p, &tol, NULL, err) != 0)
 		goto out;
 	if (!(hi > lo)) {
 		api_path_key(p, "max");
@@ -663,8 +609,7 @@ int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const 
 		const lp_field *f = &lp_fields[i];
 		/* with a drillstring model the first lateral mode gives mass and stiffness */
 		int req = f->required && !(model && (i == LP_MASS || i == LP_STIFFNESS));
-		if (get_q(params, f->key, f->dim, req, f->def, f->lo, f->lo_open, f->hi, &p, &v[i],
-			  &present[i], err) != 0)
+		if (api_get_quantity(params, f->key, f->dim, API_P_NULL_ABSENT | (req ? API_P_REQUIRED : 0) | (f->lo_open ? API_P_LO_OPEN : 0), f->lo, f->hi, f->def, &p, &v[i], &present[i], err) != 0)
 			return -1;
 	}
 	if (model && (present[LP_MASS] || present[LP_STIFFNESS])) {
@@ -681,8 +626,7 @@ int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const 
 	 * through a rotation sweep) */
 	double slip;
 	int has_slip;
-	if (get_q(params, "slip_velocity", API_DIM_VELOCITY, 0, 0.0, 0, 1, 10.0, &p, &slip,
-		  &has_slip, err) != 0)
+	if (api_get_quantity(params, "slip_velocity", API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 10.0, 0.0, &p, &slip, &has_slip, err) != 0)
 		return -1;
 	const json_t *sv = json_object_get(params, "sweep");
 	if (sv && !json_is_null(sv) && lp_sweep_read(sv, &p, &sweep, err) != 0)

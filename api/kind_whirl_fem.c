@@ -12,6 +12,7 @@
 
 #include "fem3d.h"
 #include "kinds.h"
+#include "params.h"
 #include "units.h"
 
 /* The caps of this kind are in api/limits.h. */
@@ -83,47 +84,6 @@ const char api_whirl_fem_example[] =
 
 /* ==== readers ======================================================================= */
 
-/* A quantity field of obj in [lo, hi] (lo excluded when lo_open); absent or null: def (an
- * error when required). *present (may be NULL) says whether it was given. */
-static int get_q(const json_t *obj, const char *key, api_dim dim, int required, double def, double lo,
-		 int lo_open, double hi, api_path *p, double *out, int *present, api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	size_t old = api_path_key(p, key);
-	int rc = -1;
-	if (present)
-		*present = 0;
-	if (!v || json_is_null(v)) {
-		if (required)
-			api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
-		else {
-			*out = def;
-			rc = 0;
-		}
-		goto out;
-	}
-	if (api_quantity(v, dim, 0, p->s, out, err) != 0)
-		goto out;
-	char echo[96];
-	const char *u = api_dim_si(dim);
-	api_quantity_echo(v, dim, echo, sizeof echo);
-	if (lo_open ? !(*out > lo) : !(*out >= lo)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be %s %g%s%s (got %s)", p->s,
-			      lo_open ? "greater than" : "at least", lo, *u ? " " : "", u, echo);
-		goto out;
-	}
-	if (!(*out <= hi)) {
-		api_error_set(err, 422, "limit_exceeded", p->s, "%s must be at most %g%s%s (got %s)", p->s,
-			      hi, *u ? " " : "", u, echo);
-		goto out;
-	}
-	if (present)
-		*present = 1;
-	rc = 0;
-out:
-	api_path_pop(p, old);
-	return rc;
-}
 
 /* An optional sub-object of params: NULL when absent or null, else checked for its keys. */
 static int get_obj(const json_t *params, const char *key, const char *const *keys, int required, api_path *p,
@@ -221,13 +181,11 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 		return -1;
 	double L = eng_model_length(&model->m);
 	double w, dur, alpha, tol, settle;
-	if (get_q(params, "rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1, API_MAX_WHIRL_FEM_ROTATION_HZ, &p,
-		  &w, NULL, err) != 0 ||
-	    get_q(params, "duration", API_DIM_TIME, 1, 0, 0, 1, API_MAX_WHIRL_FEM_DURATION_S, &p, &dur, NULL,
-		  err) != 0 ||
-	    get_q(params, "hht_alpha", API_DIM_NONE, 0, 0.1, 0, 0, 1.0 / 3.0, &p, &alpha, NULL, err) != 0 ||
-	    get_q(params, "tolerance", API_DIM_NONE, 0, 1e-3, 1e-8, 0, 0.05, &p, &tol, NULL, err) != 0 ||
-	    get_q(params, "settle_fraction", API_DIM_NONE, 0, 0.25, 0.05, 0, 0.9, &p, &settle, NULL, err) !=
+	if (api_get_quantity(params, "rotation_speed", API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_WHIRL_FEM_ROTATION_HZ, 0, &p, &w, NULL, err) != 0 ||
+	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_WHIRL_FEM_DURATION_S, 0, &p, &dur, NULL, err) != 0 ||
+	    api_get_quantity(params, "hht_alpha", API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0 / 3.0, 0.1, &p, &alpha, NULL, err) != 0 ||
+	    api_get_quantity(params, "tolerance", API_DIM_NONE, API_P_NULL_ABSENT, 1e-8, 0.05, 1e-3, &p, &tol, NULL, err) != 0 ||
+	    api_get_quantity(params, "settle_fraction", API_DIM_NONE, API_P_NULL_ABSENT, 0.05, 0.9, 0.25, &p, &settle, NULL, err) !=
 		0 ||
 	    api_get_int(params, "output_points", API_DEFAULT_WHIRL_FEM_SAMPLES, 2, ENG_WHIRL_MAX_SAMPLES, &p,
 			&points, err) != 0)
@@ -241,7 +199,7 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	int bad = 0;
 	if (atv && !json_is_null(atv) &&
 	    !(json_is_string(atv) && strcmp(json_string_value(atv), "bit") == 0)) {
-		bad = get_q(ct, "at", API_DIM_LENGTH, 1, 0, 0, 0, INFINITY, &p, &at, NULL, err);
+		bad = api_get_quantity(ct, "at", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED, 0, INFINITY, 0, &p, &at, NULL, err);
 		if (!bad && at > L) {
 			/* not a cap: a point below the bit is not on the string */
 			api_path_key(&p, "at");
@@ -254,16 +212,14 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	}
 	/* k_e is in N/m^m: a stiffness (any unit of N/m) for the linear law, else a number in SI */
 	bad = bad ||
-	      get_q(ct, "clearance", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M, &p, &cl, NULL, err) ||
-	      get_q(ct, "exponent", API_DIM_NONE, 0, 1, 0, 1, 4.0, &p, &ex, NULL, err) ||
-	      get_q(ct, "wall_stiffness", ex == 1.0 ? API_DIM_STIFFNESS : API_DIM_NONE, 1, 0, 0, 1,
-		    API_MAX_MAGNITUDE, &p, &ke, NULL, err) ||
-	      get_q(ct, "wall_damping", API_DIM_DAMPING, 0, 0, 0, 0, API_MAX_MAGNITUDE, &p, &cw, NULL, err) ||
-	      get_q(ct, "friction", API_DIM_NONE, 1, 0, 0, 0, 2.0, &p, &mu, NULL, err) ||
-	      get_q(ct, "axial_friction", API_DIM_NONE, 0, 0, 0, 0, 2.0, &p, &mul, NULL, err) ||
-	      get_q(ct, "disk_radius", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M / 2, &p, &rd, NULL,
-		    err) ||
-	      get_q(ct, "slip_velocity", API_DIM_VELOCITY, 0, 1e-3, 0, 1, 10.0, &p, &eps, NULL, err);
+	      api_get_quantity(ct, "clearance", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0, &p, &cl, NULL, err) ||
+	      api_get_quantity(ct, "exponent", API_DIM_NONE, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 4.0, 1, &p, &ex, NULL, err) ||
+	      api_get_quantity(ct, "wall_stiffness", ex == 1.0 ? API_DIM_STIFFNESS : API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p, &ke, NULL, err) ||
+	      api_get_quantity(ct, "wall_damping", API_DIM_DAMPING, API_P_NULL_ABSENT, 0, API_MAX_MAGNITUDE, 0, &p, &cw, NULL, err) ||
+	      api_get_quantity(ct, "friction", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 2.0, 0, &p, &mu, NULL, err) ||
+	      api_get_quantity(ct, "axial_friction", API_DIM_NONE, API_P_NULL_ABSENT, 0, 2.0, 0, &p, &mul, NULL, err) ||
+	      api_get_quantity(ct, "disk_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M / 2, 0, &p, &rd, NULL, err) ||
+	      api_get_quantity(ct, "slip_velocity", API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 10.0, 1e-3, &p, &eps, NULL, err);
 	api_path_pop(&p, old);
 	if (bad)
 		return -1;
@@ -275,26 +231,23 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 		return -1;
 	if (sf) {
 		old = api_path_key(&p, "side_force");
-		bad = get_q(sf, "amplitude", API_DIM_FORCE, 0, 0, 0, 0, API_MAX_MAGNITUDE, &p, &F0, NULL,
-			    err) ||
-		      get_q(sf, "frequency", API_DIM_FREQUENCY, 0, w, -API_MAX_WHIRL_FEM_ROTATION_HZ, 0,
-			    API_MAX_WHIRL_FEM_ROTATION_HZ, &p, &wext, NULL, err);
+		bad = api_get_quantity(sf, "amplitude", API_DIM_FORCE, API_P_NULL_ABSENT, 0, API_MAX_MAGNITUDE, 0, &p, &F0, NULL, err) ||
+		      api_get_quantity(sf, "frequency", API_DIM_FREQUENCY, API_P_NULL_ABSENT, -API_MAX_WHIRL_FEM_ROTATION_HZ, API_MAX_WHIRL_FEM_ROTATION_HZ, w, &p, &wext, NULL, err);
 		api_path_pop(&p, old);
 		if (bad)
 			return -1;
 	}
 	if (sd) {
 		old = api_path_key(&p, "structural_damping");
-		bad = get_q(sd, "mass", API_DIM_NONE, 0, 0, 0, 0, 1e4, &p, &ra, NULL, err) ||
-		      get_q(sd, "stiffness", API_DIM_NONE, 0, 3e-4, 0, 0, 1.0, &p, &rb, NULL, err);
+		bad = api_get_quantity(sd, "mass", API_DIM_NONE, API_P_NULL_ABSENT, 0, 1e4, 0, &p, &ra, NULL, err) ||
+		      api_get_quantity(sd, "stiffness", API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0, 3e-4, &p, &rb, NULL, err);
 		api_path_pop(&p, old);
 		if (bad)
 			return -1;
 	}
 	if (me) {
 		old = api_path_key(&p, "mesh");
-		bad = get_q(me, "max_element_length", API_DIM_LENGTH, 0, 0.5, API_MIN_WHIRL_FEM_ELEMENT_M, 0,
-			    API_MAX_STRING_LENGTH_M, &p, &hmax, NULL, err);
+		bad = api_get_quantity(me, "max_element_length", API_DIM_LENGTH, API_P_NULL_ABSENT, API_MIN_WHIRL_FEM_ELEMENT_M, API_MAX_STRING_LENGTH_M, 0.5, &p, &hmax, NULL, err);
 		api_path_pop(&p, old);
 		if (bad)
 			return -1;

@@ -7,6 +7,7 @@
 
 #include "kind_lateral.h"
 #include "kinds.h"
+#include "params.h"
 
 static const eng_field field_axial = ENG_FIELD_AXIAL;
 static const eng_field field_torsional = ENG_FIELD_TORSIONAL;
@@ -90,8 +91,8 @@ static const api_headline h_identify_whirl[] = {
 /* clang-format off */
 static const api_kind kinds[] = {
 /*	 name                  summary               params                      params_schema                  example                         flags               normalise                         run                         check_upload                     csv                         cost                         headlines         data */
-	{"modal.axial",        S_MODAL_AXIAL,        NULL,                       api_modal_bar_schema,          api_modal_axial_example,        0,                  api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            api_modal_csv,              api_modal_bar_cost,          h_modal,          &field_axial},
-	{"modal.torsional",    S_MODAL_TORSIONAL,    NULL,                       api_modal_bar_schema,          api_modal_torsional_example,    0,                  api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            api_modal_csv,              api_modal_bar_cost,          h_modal,          &field_torsional},
+	{"modal.axial",        S_MODAL_AXIAL,        api_modal_bar_params,       NULL,                          api_modal_axial_example,        0,                  api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            api_modal_csv,              api_modal_bar_cost,          h_modal,          &field_axial},
+	{"modal.torsional",    S_MODAL_TORSIONAL,    api_modal_bar_params,       NULL,                          api_modal_torsional_example,    0,                  api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            api_modal_csv,              api_modal_bar_cost,          h_modal,          &field_torsional},
 	{"modal.lateral",      S_MODAL_LATERAL,      NULL,                       api_modal_lateral_schema,      api_modal_lateral_example,      0,                  api_modal_lateral_normalise,      api_modal_lateral_run,      NULL,                            api_modal_lateral_csv,      api_modal_lateral_cost,      h_modal,          NULL},
 	{"campbell.lateral",   S_CAMPBELL,           NULL,                       api_campbell_lateral_schema,   api_campbell_lateral_example,   0,                  api_campbell_lateral_normalise,   api_campbell_lateral_run,   NULL,                            api_campbell_lateral_csv,   api_campbell_lateral_cost,   h_campbell,       NULL},
 	{"buckling",           S_BUCKLING,           NULL,                       api_buckling_schema,           api_buckling_example,           0,                  api_buckling_normalise,           api_buckling_run,           NULL,                            api_buckling_csv,           api_buckling_cost,           h_buckling,       NULL},
@@ -158,7 +159,8 @@ static void build_doc(void)
 	json_t *root = json_object(), *arr = json_array();
 	int bad = !root || !arr || json_object_set(root, "kinds", arr) != 0;
 	for (size_t i = 0; i < NKINDS && !bad; i++) {
-		json_t *schema = json_loads(kinds[i].params_schema, JSON_REJECT_DUPLICATES, NULL);
+		json_t *schema = kinds[i].params ? api_params_schema(kinds[i].params)
+						 : json_loads(kinds[i].params_schema, JSON_REJECT_DUPLICATES, NULL);
 		json_t *example = json_loads(kinds[i].example, JSON_REJECT_DUPLICATES, NULL);
 		json_t *row = json_pack("{s:s,s:s,s:o?,s:o?}", "kind", kinds[i].name, "summary",
 					kinds[i].summary, "params_schema", schema, "example", example);

@@ -4,9 +4,10 @@
 #define API_KINDS_H
 
 #include "api_int.h"
+#include "params.h"
 
 /* kind_modal.c: modal.axial and modal.torsional (row data: a const eng_field *). */
-extern const char api_modal_bar_schema[];
+extern const struct api_param api_modal_bar_params[];
 extern const char api_modal_axial_example[];
 extern const char api_modal_torsional_example[];
 int api_modal_bar_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,

@@ -23,6 +23,7 @@
 #include <string.h>
 
 #include "api_int.h"
+#include "params.h"
 #include "units.h"
 
 static const eng_material steel = {210e9, 81e9, 7850.0, 0.3, 0.5};
@@ -113,49 +114,6 @@ out:
 	return rc;
 }
 
-/* obj[key] as a quantity of dimension dim. Absent: def, unless required (def NAN). Then
- * the range: lo < x (GT) or lo <= x (GE), and x <= hi. Past hi is "limit_exceeded" (a cap
- * of limits.h), or "invalid_value" with PHYS (hi is a bound of physics: Poisson 0.5). */
-enum { GE = 0, GT = 1, PHYS = 2 };
-static int get_q(const json_t *obj, const char *key, api_dim dim, unsigned flags, double def, int strict,
-		 double lo, double hi, api_path *p, double *out, api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	size_t old = api_path_key(p, key);
-	char echo[96];
-	const char *sp = dim == API_DIM_NONE ? "" : " ";
-	int rc = -1, phys = (strict & PHYS) != 0;
-	double x;
-	strict &= GT;
-	if (!v) {
-		if (isnan(def)) {
-			api_error_set(err, 422, "missing_field", p->s, "%s is required (a %s)", p->s,
-				      api_dim_name(dim));
-			goto out;
-		}
-		*out = def;
-		rc = 0;
-		goto out;
-	}
-	if (api_quantity(v, dim, flags, p->s, &x, err) != 0)
-		goto out;
-	api_quantity_echo(v, dim, echo, sizeof echo);
-	if ((strict && !(x > lo)) || (!strict && !(x >= lo))) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be %s %g%s%s (got %s)", p->s,
-			      strict ? "greater than" : "at least", lo, sp, api_dim_si(dim), echo);
-		goto out;
-	}
-	if (x > hi && !(isinf(x) && (flags & API_Q_RIGID))) {
-		api_error_set(err, 422, phys ? "invalid_value" : "limit_exceeded", p->s,
-			      "%s must be at most %g%s%s (got %s)", p->s, hi, sp, api_dim_si(dim), echo);
-		goto out;
-	}
-	*out = x;
-	rc = 0;
-out:
-	api_path_pop(p, old);
-	return rc;
-}
 
 /* One of the words in `words` (NULL-terminated); its index in *out. */
 static int get_word(const json_t *v, const char *const *words, api_path *p, int *out, api_error *err)
@@ -195,16 +153,11 @@ static int parse_material(const json_t *v, const eng_material *base, api_path *p
 					   "poisson_ratio",  "shear_coefficient", NULL};
 	if (api_check_object(v, keys, p, err) != 0)
 		return -1;
-	if (get_q(v, "youngs_modulus", API_DIM_PRESSURE, 0, base->youngs_modulus, GT, 0, API_MAX_MODULUS_PA,
-		  p, &m->youngs_modulus, err) != 0 ||
-	    get_q(v, "shear_modulus", API_DIM_PRESSURE, 0, base->shear_modulus, GT, 0, API_MAX_MODULUS_PA, p,
-		  &m->shear_modulus, err) != 0 ||
-	    get_q(v, "density", API_DIM_DENSITY, 0, base->density, GT, 0, API_MAX_DENSITY_KG_M3, p,
-		  &m->density, err) != 0 ||
-	    get_q(v, "poisson_ratio", API_DIM_NONE, 0, base->poisson_ratio, GE, 0, API_MAX_MAGNITUDE, p,
-		  &m->poisson_ratio, err) != 0 ||
-	    get_q(v, "shear_coefficient", API_DIM_NONE, 0, base->shear_coefficient, GT | PHYS, 0, 1.0, p,
-		  &m->shear_coefficient, err) != 0)
+	if (api_get_quantity(v, "youngs_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA, base->youngs_modulus, p, &m->youngs_modulus, NULL, err) != 0 ||
+	    api_get_quantity(v, "shear_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA, base->shear_modulus, p, &m->shear_modulus, NULL, err) != 0 ||
+	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3, base->density, p, &m->density, NULL, err) != 0 ||
+	    api_get_quantity(v, "poisson_ratio", API_DIM_NONE, 0, 0, API_MAX_MAGNITUDE, base->poisson_ratio, p, &m->poisson_ratio, NULL, err) != 0 ||
+	    api_get_quantity(v, "shear_coefficient", API_DIM_NONE, API_P_LO_OPEN | API_P_HI_INVALID, 0, 1.0, base->shear_coefficient, p, &m->shear_coefficient, NULL, err) != 0)
 		return -1;
 	if (m->poisson_ratio >= 0.5) {
 		size_t old = api_path_key(p, "poisson_ratio");
@@ -233,12 +186,10 @@ static int parse_section(const json_t *v, const eng_material *base, api_path *p,
 	char echo[96];
 	if (api_check_object(v, keys, p, err) != 0 ||
 	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
-	    get_q(v, "length", API_DIM_LENGTH, 0, NAN, GT, 0, API_MAX_STRING_LENGTH_M, p, &s->length, err) !=
+	    api_get_quantity(v, "length", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_STRING_LENGTH_M, 0, p, &s->length, NULL, err) !=
 		0 ||
-	    get_q(v, "outer_diameter", API_DIM_LENGTH, 0, NAN, GT, 0, API_MAX_DIAMETER_M, p,
-		  &s->outer_diameter, err) != 0 ||
-	    get_q(v, "inner_diameter", API_DIM_LENGTH, 0, 0.0, GE, 0, API_MAX_DIAMETER_M, p,
-		  &s->inner_diameter, err) != 0)
+	    api_get_quantity(v, "outer_diameter", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0, p, &s->outer_diameter, NULL, err) != 0 ||
+	    api_get_quantity(v, "inner_diameter", API_DIM_LENGTH, 0, 0, API_MAX_DIAMETER_M, 0.0, p, &s->inner_diameter, NULL, err) != 0)
 		return -1;
 	snprintf(s->name, sizeof s->name, "%s", name);
 	if (s->inner_diameter >= s->outer_diameter) {
@@ -295,7 +246,7 @@ static int parse_component(const json_t *v, double length, api_path *p, eng_comp
 	api_path_pop(p, old);
 	if (rc != 0 || api_check_object(v, keys[type], p, err) != 0 ||
 	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
-	    get_q(v, "at", API_DIM_LENGTH, 0, NAN, GE, 0, API_MAX_STRING_LENGTH_M, p, &c->at, err) != 0)
+	    api_get_quantity(v, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, API_MAX_STRING_LENGTH_M, 0, p, &c->at, NULL, err) != 0)
 		return -1;
 	snprintf(c->name, sizeof c->name, "%s", name);
 	if (c->at > length) {
@@ -312,24 +263,18 @@ static int parse_component(const json_t *v, double length, api_path *p, eng_comp
 	switch (type) {
 	case 0: /* stabilizer: lateral spring to the hole wall */
 		c->type = ENG_COMP_STABILIZER;
-		if (get_q(v, "stiffness", API_DIM_STIFFNESS, API_Q_RIGID, NAN, GT, 0, API_MAX_MAGNITUDE, p,
-			  &c->stiffness, err) != 0 ||
-		    get_q(v, "damping", API_DIM_DAMPING, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &c->damping,
-			  err) != 0)
+		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS, API_P_REQUIRED | API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &c->stiffness, NULL, err) != 0 ||
+		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->damping, NULL, err) != 0)
 			goto fail;
 		put(*canon, "stiffness", api_json_quantity(c->stiffness), &oom);
 		put(*canon, "damping", json_real(c->damping), &oom);
 		break;
 	case 1: /* shock sub: series axial (and torsional) spring-damper */
 		c->type = ENG_COMP_SHOCK_SUB;
-		if (get_q(v, "stiffness", API_DIM_STIFFNESS, 0, NAN, GT, 0, API_MAX_MAGNITUDE, p,
-			  &c->stiffness, err) != 0 ||
-		    get_q(v, "damping", API_DIM_DAMPING, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &c->damping,
-			  err) != 0 ||
-		    get_q(v, "torsional_stiffness", API_DIM_ROT_STIFFNESS, API_Q_RIGID, INFINITY, GT, 0,
-			  API_MAX_MAGNITUDE, p, &c->torsional_stiffness, err) != 0 ||
-		    get_q(v, "torsional_damping", API_DIM_ROT_DAMPING, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p,
-			  &c->torsional_damping, err) != 0)
+		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &c->stiffness, NULL, err) != 0 ||
+		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->damping, NULL, err) != 0 ||
+		    api_get_quantity(v, "torsional_stiffness", API_DIM_ROT_STIFFNESS, API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, INFINITY, p, &c->torsional_stiffness, NULL, err) != 0 ||
+		    api_get_quantity(v, "torsional_damping", API_DIM_ROT_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->torsional_damping, NULL, err) != 0)
 			goto fail;
 		put(*canon, "stiffness", json_real(c->stiffness), &oom);
 		put(*canon, "damping", json_real(c->damping), &oom);
@@ -340,9 +285,8 @@ static int parse_component(const json_t *v, double length, api_path *p, eng_comp
 		c->type = ENG_COMP_MASS;
 		c->stiffness = 0;
 		c->torsional_stiffness = 0;
-		if (get_q(v, "mass", API_DIM_MASS, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &c->mass, err) != 0 ||
-		    get_q(v, "inertia", API_DIM_INERTIA, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &c->inertia,
-			  err) != 0)
+		if (api_get_quantity(v, "mass", API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->mass, NULL, err) != 0 ||
+		    api_get_quantity(v, "inertia", API_DIM_INERTIA, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->inertia, NULL, err) != 0)
 			goto fail;
 		put(*canon, "mass", json_real(c->mass), &oom);
 		put(*canon, "inertia", json_real(c->inertia), &oom);
@@ -390,11 +334,10 @@ static int parse_end1(const json_t *v, int top, int torsional, api_path *p, eng_
 		}
 		if (api_check_object(v, top ? (torsional ? k_top_to : k_top_ax) : k_bit, p, err) != 0)
 			return -1;
-		if (top && get_q(v, mk, torsional ? API_DIM_INERTIA : API_DIM_MASS, 0, 0.0, GE, 0,
-				 API_MAX_MAGNITUDE, p, &e->mass, err) != 0)
+		if (top && api_get_quantity(v, mk, torsional ? API_DIM_INERTIA : API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->mass, NULL, err) != 0)
 			return -1;
-		if (get_q(v, "stiffness", kd, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &e->stiffness, err) != 0 ||
-		    get_q(v, "damping", cd, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &e->damping, err) != 0)
+		if (api_get_quantity(v, "stiffness", kd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->stiffness, NULL, err) != 0 ||
+		    api_get_quantity(v, "damping", cd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->damping, NULL, err) != 0)
 			return -1;
 	}
 	if (e->fixed)
@@ -433,10 +376,8 @@ static int parse_lateral(const json_t *v, int top, api_path *p, eng_end_lateral 
 		return -1;
 	}
 	if (api_check_object(v, top ? k_top : k_bit, p, err) != 0 ||
-	    get_q(v, "lateral_stiffness", API_DIM_STIFFNESS, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p,
-		  &e->lateral_stiffness, err) != 0 ||
-	    (top && get_q(v, "rotational_stiffness", API_DIM_ROT_STIFFNESS, 0, 0.0, GE, 0, API_MAX_MAGNITUDE,
-			  p, &e->rotational_stiffness, err) != 0))
+	    api_get_quantity(v, "lateral_stiffness", API_DIM_STIFFNESS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->lateral_stiffness, NULL, err) != 0 ||
+	    (top && api_get_quantity(v, "rotational_stiffness", API_DIM_ROT_STIFFNESS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->rotational_stiffness, NULL, err) != 0))
 		return -1;
 	e->kind = ENG_LAT_SPRING;
 	if (top)
@@ -510,8 +451,8 @@ static int parse_bit(const json_t *v, api_path *p, eng_bit *b, json_t **canon, a
 	*canon = NULL;
 	if (v && api_check_object(v, keys, p, err) != 0)
 		return -1;
-	if (get_q(v, "mass", API_DIM_MASS, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &b->mass, err) != 0 ||
-	    get_q(v, "inertia", API_DIM_INERTIA, 0, 0.0, GE, 0, API_MAX_MAGNITUDE, p, &b->inertia, err) != 0)
+	if (api_get_quantity(v, "mass", API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &b->mass, NULL, err) != 0 ||
+	    api_get_quantity(v, "inertia", API_DIM_INERTIA, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &b->inertia, NULL, err) != 0)
 		return -1;
 	WITH_KEY(p, "axial", parse_end1(json_object_get(v, "axial"), 0, 0, p, &b->axial, &ax, err));
 	WITH_KEY(p, "torsional",
@@ -544,11 +485,10 @@ static int parse_mud(const json_t *v, api_path *p, eng_mud *m, json_t **canon, a
 		return 0;
 	}
 	if (api_check_object(v, keys, p, err) != 0 ||
-	    get_q(v, "density", API_DIM_DENSITY, 0, NAN, GT, 0, API_MAX_DENSITY_KG_M3, p, &m->density, err) !=
+	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3, 0, p, &m->density, NULL, err) !=
 		0 ||
-	    get_q(v, "viscosity", API_DIM_VISCOSITY, 0, 0.0, GE, 0, 1e6, p, &m->viscosity, err) != 0 ||
-	    get_q(v, "added_mass_coefficient", API_DIM_NONE, 0, 1.0, GE, 0, 100.0, p,
-		  &m->added_mass_coefficient, err) != 0)
+	    api_get_quantity(v, "viscosity", API_DIM_VISCOSITY, 0, 0, 1e6, 0.0, p, &m->viscosity, NULL, err) != 0 ||
+	    api_get_quantity(v, "added_mass_coefficient", API_DIM_NONE, 0, 0, 100.0, 1.0, p, &m->added_mass_coefficient, NULL, err) != 0)
 		return -1;
 	m->present = 1;
 	*canon = json_pack("{s:f,s:f,s:f}", "density", m->density, "viscosity", m->viscosity,
@@ -584,14 +524,13 @@ static int parse_damping(const json_t *v, const eng_mud *mud, api_path *p, eng_d
 	switch (w) {
 	case 1:
 		d->model = ENG_DAMP_VISCOUS;
-		if (get_q(v, "coefficient", API_DIM_DIST_DAMPING, 0, NAN, GE, 0, API_MAX_MAGNITUDE, p,
-			  &d->coefficient, err) != 0)
+		if (api_get_quantity(v, "coefficient", API_DIM_DIST_DAMPING, API_P_REQUIRED, 0, API_MAX_MAGNITUDE, 0, p, &d->coefficient, NULL, err) != 0)
 			return -1;
 		*canon = json_pack("{s:s,s:f}", "model", "viscous", "coefficient", d->coefficient);
 		break;
 	case 2:
 		d->model = ENG_DAMP_SQUIRE_WHITEHOUSE;
-		if (get_q(v, "k_gamma", API_DIM_NONE, 0, NAN, GE, 0, 3.0, p, &d->k_gamma, err) != 0)
+		if (api_get_quantity(v, "k_gamma", API_DIM_NONE, API_P_REQUIRED, 0, 3.0, 0, p, &d->k_gamma, NULL, err) != 0)
 			return -1;
 		if (!mud->present) {
 			size_t old = api_path_key(p, "model");
@@ -629,12 +568,11 @@ static int parse_curvature(const json_t *v, api_path *p, eng_curvature *c, json_
 		return -1;
 	}
 	if (has_ratio) {
-		if (get_q(v, "ratio", API_DIM_NONE, 0, NAN, GT, 0, API_MAX_MAGNITUDE, p, &c->ratio, err) != 0)
+		if (api_get_quantity(v, "ratio", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &c->ratio, NULL, err) != 0)
 			return -1;
 		*canon = json_pack("{s:f}", "ratio", c->ratio);
 	} else {
-		if (get_q(v, "radius", API_DIM_LENGTH, 0, NAN, GT, 0, API_MAX_MAGNITUDE, p, &c->radius,
-			  err) != 0)
+		if (api_get_quantity(v, "radius", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &c->radius, NULL, err) != 0)
 			return -1;
 		*canon = json_pack("{s:f}", "radius", c->radius);
 	}

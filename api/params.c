@@ -1,0 +1,537 @@
+/* api/params.c: the parameter rows of params.h read, checked, written in canonical form,
+ * copied into engine structs and described as JSON Schema; the one quantity reader. */
+#include "params.h"
+
+#include <math.h>
+#include <stdio.h>
+#include <string.h>
+
+/* How the user wrote v, for messages (the string, or the number with its SI unit). */
+static void echo_of(const json_t *v, api_dim dim, char *buf, size_t n)
+{
+	api_quantity_echo(v, dim, buf, n);
+}
+
+/* v of obj[key], NULL when absent (or null and the row says null is absent). */
+static const json_t *row_value(const json_t *obj, const api_param *row)
+{
+	const json_t *v = obj ? json_object_get(obj, row->key) : NULL;
+	if (v && json_is_null(v) && (row->flags & (API_P_NULL_ABSENT | API_P_NULL_DEFAULT)))
+		v = NULL;
+	return v;
+}
+
+/* The value x (already SI) against the row's bounds; v is what the user wrote. */
+static int check_bounds(const api_param *row, const json_t *v, double x, const char *path, api_error *err)
+{
+	char echo[96];
+	const char *u = api_dim_si(row->dim), *sp = *u ? " " : "";
+	int open = (row->flags & API_P_LO_OPEN) != 0;
+	if (!(row->flags & API_P_NO_LO) && (open ? !(x > row->lo) : !(x >= row->lo))) {
+		echo_of(v, row->dim, echo, sizeof echo);
+		api_error_set(err, 422, "invalid_value", path, "%s must be %s %g%s%s (got %s)", path,
+			      open ? "greater than" : "at least", row->lo, sp, u, echo);
+		return -1;
+	}
+	if (x > row->hi && !(isinf(x) && (row->flags & API_P_RIGID))) {
+		echo_of(v, row->dim, echo, sizeof echo);
+		api_error_set(err, 422, (row->flags & API_P_HI_INVALID) ? "invalid_value" : "limit_exceeded",
+			      path, "%s must be at most %g%s%s (got %s)", path, row->hi, sp, u, echo);
+		return -1;
+	}
+	return 0;
+}
+
+/* Absent: the default, or missing_field. */
+static int absent(const api_param *row, const char *path, api_error *err)
+{
+	if (!(row->flags & API_P_REQUIRED))
+		return 0;
+	if (row->type == API_P_QUANTITY && row->dim != API_DIM_NONE)
+		api_error_set(err, 422, "missing_field", path, "%s is required (a %s)", path,
+			      api_dim_name(row->dim));
+	else
+		api_error_set(err, 422, "missing_field", path, "%s is required", path);
+	return -1;
+}
+
+int api_param_value(const json_t *v, const api_param *row, const char *path, double *out, api_error *err)
+{
+	double x;
+	if (row->type == API_P_NUMBER) {
+		if (!json_is_number(v) || !isfinite(json_number_value(v))) {
+			api_error_set(err, 422, "invalid_value", path, "%s must be a number", path);
+			return -1;
+		}
+		x = api_round_sig(json_number_value(v));
+	} else if (api_quantity(v, row->dim, (row->flags & API_P_RIGID) ? API_Q_RIGID : 0, path, &x, err) != 0) {
+		return -1;
+	}
+	if (check_bounds(row, v, x, path, err) != 0)
+		return -1;
+	*out = x;
+	return 0;
+}
+
+int api_param_quantity(const json_t *obj, const api_param *row, api_path *p, double *out, int *present,
+		       api_error *err)
+{
+	const json_t *v = row_value(obj, row);
+	size_t old = api_path_key(p, row->key);
+	int rc = -1;
+	if (present)
+		*present = 0;
+	if (!v) {
+		if ((rc = absent(row, p->s, err)) == 0)
+			*out = row->def;
+	} else if ((rc = api_param_value(v, row, p->s, out, err)) == 0 && present) {
+		*present = 1;
+	}
+	api_path_pop(p, old);
+	return rc;
+}
+
+int api_get_quantity(const json_t *obj, const char *key, api_dim dim, unsigned flags, double lo, double hi,
+		     double def, api_path *p, double *out, int *present, api_error *err)
+{
+	const api_param row = {key, API_P_QUANTITY, dim, flags, lo, hi, def, NULL, NULL, API_P_NOWHERE, NULL};
+	return api_param_quantity(obj, &row, p, out, present, err);
+}
+
+int api_check_quantity(const json_t *v, api_dim dim, unsigned flags, double lo, double hi, const char *path,
+		       double *out, api_error *err)
+{
+	const api_param row = {"", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE, NULL};
+	return api_param_value(v, &row, path, out, err);
+}
+
+int api_param_int(const json_t *obj, const api_param *row, api_path *p, int *out, int *present,
+		  api_error *err)
+{
+	const json_t *v = row_value(obj, row);
+	size_t old = api_path_key(p, row->key);
+	int rc = -1;
+	if (present)
+		*present = 0;
+	if (!v) {
+		if ((rc = absent(row, p->s, err)) == 0)
+			*out = (int)row->def;
+		goto out;
+	}
+	double x = json_number_value(v);
+	if (!json_is_number(v) || x != floor(x)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be an integer", p->s);
+		goto out;
+	}
+	if (x < row->lo || x > row->hi) {
+		api_error_set(err, 422, x > row->hi ? "limit_exceeded" : "invalid_value", p->s,
+			      "%s must be between %.0f and %.0f (got %.0f)", p->s, row->lo, row->hi, x);
+		goto out;
+	}
+	*out = (int)x;
+	if (present)
+		*present = 1;
+	rc = 0;
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+/* "\"free\", \"fixed\"" into list[n]. */
+static void word_list(const char *const *words, char *list, size_t n)
+{
+	list[0] = '\0';
+	for (int i = 0; words[i]; i++) {
+		size_t k = strlen(list);
+		snprintf(list + k, n - k, "%s\"%s\"", i ? ", " : "", words[i]);
+	}
+}
+
+int api_param_enum(const json_t *obj, const api_param *row, api_path *p, int *out, int *present,
+		   api_error *err)
+{
+	const json_t *v = row_value(obj, row);
+	size_t old = api_path_key(p, row->key);
+	char list[256];
+	int rc = -1;
+	if (present)
+		*present = 0;
+	if (!v) {
+		if (!(row->flags & API_P_REQUIRED)) {
+			*out = (int)row->def;
+			rc = 0;
+			goto out;
+		}
+		word_list(row->words, list, sizeof list);
+		api_error_set(err, 422, "missing_field", p->s, "%s is required (one of %s)", p->s, list);
+		goto out;
+	}
+	if (json_is_string(v))
+		for (int i = 0; row->words[i]; i++)
+			if (strcmp(json_string_value(v), row->words[i]) == 0) {
+				*out = i;
+				if (present)
+					*present = 1;
+				rc = 0;
+				goto out;
+			}
+	word_list(row->words, list, sizeof list);
+	api_error_set(err, 422, "invalid_value", p->s, "%s must be one of %s", p->s, list);
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+/* A STRING row: borrowed from obj (or "" when absent and optional). */
+static int param_string(const json_t *obj, const api_param *row, api_path *p, const char **out,
+			api_error *err)
+{
+	const json_t *v = row_value(obj, row);
+	size_t old = api_path_key(p, row->key);
+	int rc = -1;
+	if (!v) {
+		if ((rc = absent(row, p->s, err)) == 0)
+			*out = "";
+		goto out;
+	}
+	if (!json_is_string(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be a string", p->s);
+		goto out;
+	}
+	if (json_string_length(v) > (size_t)row->hi || strlen(json_string_value(v)) != json_string_length(v)) {
+		api_error_set(err, 422, "limit_exceeded", p->s, "%s must be at most %.0f characters, without NUL bytes",
+			      p->s, row->hi);
+		goto out;
+	}
+	*out = json_string_value(v);
+	rc = 0;
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+/* Refuses the keys of v that are no row's: "unknown_field" at the key. */
+static int check_keys(const api_param *rows, const json_t *v, api_path *p, api_error *err)
+{
+	const char *key;
+	json_t *val;
+	if (!json_is_object(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->n ? p->s : "the request");
+		return -1;
+	}
+	json_object_foreach((json_t *)v, key, val)
+	{
+		const api_param *r = rows;
+		while (r->key && strcmp(r->key, key) != 0)
+			r++;
+		if (!r->key) {
+			size_t old = api_path_key(p, key);
+			api_error_set(err, 422, "unknown_field", p->s, "%s is not a known field", p->s);
+			api_path_pop(p, old);
+			return -1;
+		}
+	}
+	return 0;
+}
+
+static int read_array(const api_param *row, const json_t *obj, api_path *p, json_t **canon, api_error *err);
+
+/* One row of obj into *cv (new reference) and dst. */
+static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t **cv, void *dst,
+		    api_error *err)
+{
+	char *at = dst && row->offset >= 0 ? (char *)dst + row->offset : NULL;
+	int present = 0, rc = -1;
+	*cv = NULL;
+	switch (row->type) {
+	case API_P_QUANTITY:
+	case API_P_NUMBER: {
+		double x = 0;
+		if (api_param_quantity(obj, row, p, &x, &present, err) != 0)
+			break;
+		/* absent with NULL_DEFAULT: null in the canonical form, row->def in dst */
+		*cv = !present && (row->flags & API_P_NULL_DEFAULT) ? json_null() : api_json_quantity(x);
+		if (at)
+			memcpy(at, &x, sizeof x);
+		rc = 0;
+		break;
+	}
+	case API_P_INT:
+	case API_P_ENUM: {
+		int i = 0;
+		if ((row->type == API_P_INT ? api_param_int(obj, row, p, &i, &present, err)
+					    : api_param_enum(obj, row, p, &i, &present, err)) != 0)
+			break;
+		if (!present && (row->flags & API_P_NULL_DEFAULT))
+			*cv = json_null();
+		else
+			*cv = row->type == API_P_INT ? json_integer(i) : json_string(row->words[i]);
+		if (at)
+			memcpy(at, &i, sizeof i);
+		rc = 0;
+		break;
+	}
+	case API_P_STRING: {
+		const char *s = NULL;
+		if (param_string(obj, row, p, &s, err) != 0)
+			break;
+		*cv = json_string(s);
+		rc = 0;
+		break;
+	}
+	case API_P_OBJECT: {
+		const json_t *v = row_value(obj, row);
+		size_t old = api_path_key(p, row->key);
+		if (!v && (row->flags & API_P_REQUIRED))
+			rc = absent(row, p->s, err);
+		else if (!v && (row->flags & API_P_NULL_DEFAULT))
+			*cv = json_null(), rc = 0;
+		else
+			rc = api_params_read(row->sub, v, p, cv, dst, err);
+		api_path_pop(p, old);
+		break;
+	}
+	case API_P_ARRAY:
+		rc = read_array(row, obj, p, cv, err);
+		break;
+	}
+	if (rc == 0 && !*cv) {
+		api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->n ? p->s : "params");
+		rc = -1;
+	}
+	return rc;
+}
+
+/* An ARRAY row: lo..hi objects, each by the sub-table. */
+static int read_array(const api_param *row, const json_t *obj, api_path *p, json_t **canon, api_error *err)
+{
+	const json_t *v = row_value(obj, row);
+	size_t old = api_path_key(p, row->key), n = json_array_size(v);
+	json_t *arr = NULL, *item = NULL;
+	int rc = -1;
+	if (!v && !(row->flags & API_P_REQUIRED) && (row->flags & API_P_NULL_DEFAULT)) {
+		arr = json_null();
+		rc = 0;
+		goto out;
+	}
+	if (!json_is_array(v) || (double)n < row->lo) {
+		api_error_set(err, 422, v ? "invalid_value" : "missing_field", p->s,
+			      "%s must be an array of at least %.0f item%s", p->s, row->lo, row->lo == 1 ? "" : "s");
+		goto out;
+	}
+	if ((double)n > row->hi) {
+		api_error_set(err, 422, "limit_exceeded", p->s, "%s holds at most %.0f items (got %zu)", p->s,
+			      row->hi, n);
+		goto out;
+	}
+	if (!(arr = json_array()))
+		goto oom;
+	for (size_t i = 0; i < n; i++) {
+		size_t o2 = api_path_index(p, i);
+		int r = api_params_read(row->sub, json_array_get(v, i), p, &item, NULL, err);
+		api_path_pop(p, o2);
+		if (r != 0)
+			goto out;
+		if (json_array_append_new(arr, item) != 0) {
+			item = NULL;
+			goto oom;
+		}
+		item = NULL;
+	}
+	rc = 0;
+	goto out;
+oom:
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->s);
+out:
+	api_path_pop(p, old);
+	if (rc == 0) {
+		*canon = arr;
+		arr = NULL;
+	}
+	json_decref(arr);
+	return rc;
+}
+
+int api_params_read(const api_param *rows, const json_t *v, api_path *p, json_t **canon, void *dst,
+		    api_error *err)
+{
+	json_t *c = NULL, *cv = NULL;
+	int rc = -1;
+	*canon = NULL;
+	if (v && check_keys(rows, v, p, err) != 0)
+		goto out;
+	if (!(c = json_object()))
+		goto oom;
+	for (const api_param *r = rows; r->key; r++) {
+		if (read_row(r, v, p, &cv, dst, err) != 0)
+			goto out;
+		if (json_object_set_new(c, r->key, cv) != 0) {
+			cv = NULL;
+			goto oom;
+		}
+		cv = NULL;
+	}
+	*canon = c;
+	c = NULL;
+	rc = 0;
+	goto out;
+oom:
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->n ? p->s : "params");
+out:
+	json_decref(c);
+	return rc;
+}
+
+void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
+{
+	for (const api_param *r = rows; r->key; r++) {
+		const json_t *v = json_object_get(canon, r->key);
+		char *at = r->offset >= 0 ? (char *)dst + r->offset : NULL;
+		if (r->type == API_P_OBJECT) {
+			api_params_copy(r->sub, json_is_object(v) ? v : NULL, dst);
+			continue;
+		}
+		if (!at)
+			continue;
+		if (r->type == API_P_QUANTITY || r->type == API_P_NUMBER) {
+			double x = json_is_number(v)   ? json_number_value(v)
+				   : json_is_string(v) ? INFINITY /* "rigid" */
+						       : r->def; /* null or absent */
+			memcpy(at, &x, sizeof x);
+		} else if (r->type == API_P_INT) {
+			int i = v ? (int)json_integer_value(v) : (int)r->def;
+			memcpy(at, &i, sizeof i);
+		} else if (r->type == API_P_ENUM) {
+			int i = (int)r->def;
+			for (int w = 0; json_is_string(v) && r->words[w]; w++)
+				if (strcmp(r->words[w], json_string_value(v)) == 0)
+					i = w;
+			memcpy(at, &i, sizeof i);
+		}
+	}
+}
+
+/* ---- JSON Schema ------------------------------------------------------------------- */
+
+static json_t *schema_object(const api_param *rows);
+
+static json_t *schema_types(const api_param *r, const char *a, const char *b)
+{
+	int nullable = (r->flags & (API_P_NULL_ABSENT | API_P_NULL_DEFAULT)) != 0;
+	json_t *t = json_array();
+	if (!b && !nullable) {
+		json_decref(t);
+		return json_string(a);
+	}
+	if (t) {
+		json_array_append_new(t, json_string(a));
+		if (b)
+			json_array_append_new(t, json_string(b));
+		if (nullable)
+			json_array_append_new(t, json_string("null"));
+	}
+	return t;
+}
+
+/* One row's schema; new reference or NULL. */
+static json_t *schema_row(const api_param *r)
+{
+	json_t *s = json_object();
+	int bad = !s, req = (r->flags & API_P_REQUIRED) != 0, nulldef = (r->flags & API_P_NULL_DEFAULT) != 0;
+	const char *lo_key = (r->flags & API_P_LO_OPEN) ? "exclusiveMinimum" : "minimum";
+	int lo = !(r->flags & API_P_NO_LO);
+	switch (r->type) {
+	case API_P_QUANTITY:
+	case API_P_NUMBER:
+		if (r->type == API_P_QUANTITY) {
+			bad |= json_object_set_new(s, "type", schema_types(r, "number", "string"));
+			bad |= json_object_set_new(s, "x-dimension", json_string(api_dim_key(r->dim)));
+			bad |= json_object_set_new(s, "x-unit", json_string(api_dim_si(r->dim)));
+		} else {
+			bad |= json_object_set_new(s, "type", schema_types(r, "number", NULL));
+		}
+		if (lo)
+			bad |= json_object_set_new(s, lo_key, json_real(r->lo));
+		if (isfinite(r->hi))
+			bad |= json_object_set_new(s, "maximum", json_real(r->hi));
+		if (!req)
+			bad |= json_object_set_new(s, "default", nulldef ? json_null() : json_real(r->def));
+		break;
+	case API_P_INT:
+		bad |= json_object_set_new(s, "type", schema_types(r, "integer", NULL));
+		bad |= json_object_set_new(s, "minimum", json_integer((json_int_t)r->lo));
+		bad |= json_object_set_new(s, "maximum", json_integer((json_int_t)r->hi));
+		if (!req)
+			bad |= json_object_set_new(s, "default",
+						   nulldef ? json_null() : json_integer((json_int_t)r->def));
+		break;
+	case API_P_ENUM: {
+		json_t *e = json_array();
+		for (int i = 0; e && r->words[i]; i++)
+			bad |= json_array_append_new(e, json_string(r->words[i]));
+		bad |= json_object_set_new(s, "enum", e);
+		if (!req)
+			bad |= json_object_set_new(s, "default", nulldef ? json_null() : json_string(r->words[(int)r->def]));
+		break;
+	}
+	case API_P_STRING:
+		bad |= json_object_set_new(s, "type", json_string("string"));
+		bad |= json_object_set_new(s, "maxLength", json_integer((json_int_t)r->hi));
+		break;
+	case API_P_OBJECT:
+		json_decref(s);
+		s = schema_object(r->sub);
+		bad = !s;
+		break;
+	case API_P_ARRAY:
+		bad |= json_object_set_new(s, "type", schema_types(r, "array", NULL));
+		bad |= json_object_set_new(s, "minItems", json_integer((json_int_t)r->lo));
+		bad |= json_object_set_new(s, "maxItems", json_integer((json_int_t)r->hi));
+		bad |= json_object_set_new(s, "items", schema_object(r->sub));
+		break;
+	}
+	if (!bad && r->doc)
+		bad |= json_object_set_new(s, "description", json_string(r->doc));
+	if (bad) {
+		json_decref(s);
+		s = NULL;
+	}
+	return s;
+}
+
+static json_t *schema_object(const api_param *rows)
+{
+	json_t *s = json_object(), *props = json_object(), *req = json_array();
+	int bad = !s || !props || !req;
+	for (const api_param *r = rows; !bad && r->key; r++) {
+		bad |= json_object_set_new(props, r->key, schema_row(r));
+		if (r->flags & API_P_REQUIRED)
+			bad |= json_array_append_new(req, json_string(r->key));
+	}
+	if (!bad) {
+		bad |= json_object_set_new(s, "type", json_string("object"));
+		bad |= json_object_set_new(s, "additionalProperties", json_false());
+		if (json_array_size(req))
+			bad |= json_object_set(s, "required", req);
+		bad |= json_object_set(s, "properties", props);
+	}
+	json_decref(props);
+	json_decref(req);
+	if (bad) {
+		json_decref(s);
+		s = NULL;
+	}
+	return s;
+}
+
+json_t *api_params_schema(const api_param *rows)
+{
+	json_t *body = schema_object(rows);
+	json_t *s = body ? json_pack("{s:s}", "$schema", "https://json-schema.org/draft/2020-12/schema") : NULL;
+	if (!s || json_object_update(s, body) != 0) {
+		json_decref(s);
+		s = NULL;
+	}
+	json_decref(body);
+	return s;
+}
