@@ -6,6 +6,7 @@
 #include <unistd.h>
 
 #include "kinds.h"
+#include "upload.h"
 
 /* Enters every cache key: bump API_REVISION whenever the canonical form or any result
  * changes meaning, so that stored results of the old form are not served. */
@@ -333,12 +334,7 @@ int api_job_check_uploads(const api_job_spec *spec, const char *uploads_dir, api
 	if (id) {
 		/* normalise has checked the id's characters: it names a file, never a path */
 		char path[4096];
-		int n = snprintf(path, sizeof path, "%s/%s", uploads_dir, id);
-		if (n < 0 || (size_t)n >= sizeof path || access(path, R_OK) != 0) {
-			api_error_set(err, 422, "invalid_value", "params.upload",
-				      "params.upload: no uploaded log has the id \"%s\" (POST the log to "
-				      "/api/v1/uploads and use the id it answers)",
-				      id);
+		if (api_upload_file(uploads_dir, id, path, sizeof path, err) != 0) {
 			result = -1;
 			goto out;
 		}

@@ -3,9 +3,8 @@
  * or contact sensors (sec. 7.4), over the whole log and in windows along it.
  *
  * No drillstring model: everything comes from the log and params. The log is read by the
- * streaming column reader (logfile.h) from the uploads directory, which the kind table's
- * run signature does not carry: the framework calls api_identify_whirl_run_upload with it
- * (api_identify_whirl_run, the table's plain run, can only refuse).
+ * streaming column reader (logfile.h) from the uploads folder of its api_run_ctx (the row
+ * says API_KIND_UPLOADS); the upload id and its file are upload.h's.
  *
  * Canonical params: SI numbers (frequencies in Hz, angles in rad), defaults filled, channel
  * units kept as the unit strings the user gave (re-normalising them is the identity). */
@@ -13,11 +12,11 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "filter.h"
 #include "kinds.h"
 #include "params.h"
+#include "upload.h"
 #include "logfile.h"
 #include "units.h"
 #include "whirlid.h"
@@ -205,19 +204,9 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 		return -1;
 	}
 	if (api_check_object(params, keys, &p, err) != 0 ||
-	    api_get_string(params, "upload", NULL, API_MAX_UPLOAD_ID_CHARS, &p, &upload, err) != 0 ||
+	    api_upload_id_read(params, &p, &upload, err) != 0 ||
 	    api_get_string(params, "method", NULL, API_MAX_STRING_CHARS, &p, &method, err) != 0)
 		return -1;
-	/* The id names a file in the uploads directory: no separators, no leading dot. */
-	int id_ok = upload[0] != '\0' && upload[0] != '.';
-	for (const char *q = upload; *q && id_ok; q++)
-		id_ok = (*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9') ||
-			*q == '-' || *q == '_' || *q == '.';
-	if (!id_ok) {
-		api_error_set(err, 422, "invalid_value", "params.upload",
-			      "params.upload must be an upload id (letters, digits, '-', '_', '.')");
-		return -1;
-	}
 	int contact = strcmp(method, "contact_sensors") == 0;
 	if (!contact && strcmp(method, "accelerometers") != 0) {
 		api_error_set(err, 422, "invalid_value", "params.method",
@@ -582,8 +571,9 @@ static int job_columns_of(const json_t *canon, const char *uploads_dir, job_colu
 	jc->contact = strcmp(json_string_value(json_object_get(canon, "method")), "contact_sensors") == 0;
 	jc->has_acc = json_object_get(ch, "ax1") != NULL;
 	jc->nsensors = (int)json_array_size(sensors);
-	snprintf(jc->file, sizeof jc->file, "%s/%s", uploads_dir,
-		 json_string_value(json_object_get(canon, "upload")));
+	if (api_upload_file(uploads_dir, json_string_value(json_object_get(canon, "upload")), jc->file,
+			    sizeof jc->file, err) != 0)
+		return -1;
 	roles[n] = "time";
 	jc->paths[n] = "params.channels.time";
 	jc->names[n++] = json_string_value(json_object_get(ch, "time"));
@@ -620,11 +610,9 @@ static int job_columns_of(const json_t *canon, const char *uploads_dir, job_colu
 	return n;
 }
 
-static int no_upload(api_error *err)
+static int no_upload(api_error *err, const json_t *canon)
 {
-	api_error_set(err, 422, "invalid_value", "params.upload",
-		      "params.upload: no such upload (or it cannot be read); POST the log to "
-		      "/api/v1/uploads and give the id it answers");
+	api_upload_missing(err, json_string_value(json_object_get(canon, "upload")));
 	return -1;
 }
 
@@ -639,19 +627,16 @@ int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, cons
 	job_columns jc;
 	double *data[API_LOG_MAX_READ_COLUMNS] = {0};
 	size_t nrows = 0;
-	struct stat st;
 	if (!uploads_dir) {
 		api_error_set(err, 500, "engine_error", "", "%s: no uploads directory", k->name);
 		return -1;
 	}
 	if (job_columns_of(canon, uploads_dir, &jc, err) < 0)
 		return -1;
-	if (stat(jc.file, &st) != 0 || !S_ISREG(st.st_mode))
-		return no_upload(err);
 	/* The header and two rows: every named column, and the sample step. */
 	if (api_log_read_head(jc.file, jc.ncols, jc.names, jc.paths, 2, data, &nrows, err) != 0) {
 		if (err->http_status == 500 && strcmp(err->code, "io_error") == 0)
-			return no_upload(err);
+			return no_upload(err, canon);
 		return -1;
 	}
 	double dt = nrows == 2 ? (data[0][1] - data[0][0]) * jc.scale[0] : 0;
@@ -723,7 +708,7 @@ int api_identify_whirl_run(const api_kind *k, const api_run_ctx *ctx, const json
 	const char *const file = jc.file;
 	if (api_log_read_columns(file, ncols, names, paths, 0, data, &nrows, NULL, err) != 0) {
 		if (err->http_status == 500 && strcmp(err->code, "io_error") == 0)
-			no_upload(err);
+			no_upload(err, canon);
 		return -1;
 	}
 	for (int i = 0; i < ncols; i++)

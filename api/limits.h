@@ -101,6 +101,18 @@
 #define API_MAX_LOWPASS_HZ 5000.0
 #define API_MAX_WHIRLID_TRACE_POINTS 20000 /* each trace point is 6 numbers of JSON */
 
+/* ---- response.*, shock_absorber, identify.surface (kind_bar.h and its kinds) ----------- */
+#define RSP_MAX_POINTS	       20000 /* frequency points: 20000 x 3 numbers ~ 1 MB of JSON */
+#define RSP_DEFAULT_POINTS     500 /* frequency points when not given */
+#define RSP_MAX_FREQUENCY_HZ   1000.0 /* as API_MAX_FREQUENCY_BAR_HZ: nothing above 1 kHz is measured */
+#define RSP_MAX_OUTPUT_SAMPLES 200000 /* time samples returned: ~4 MB of JSON */
+#define RSP_MAX_WINDOW_S       3600.0 /* one hour of simulated time */
+#define RSP_MAX_SERIES	       200000 /* samples of a given time series (the body cap binds first) */
+#define RSP_MIN_TOL	       1e-8   /* below this the doubling checks chase round-off */
+#define SHOCK_MAX_SUBS	       ENG_RSP_MAX_CANDIDATES /* the engine's own cap (response.h) */
+#define SHOCK_MAX_BAND_POINTS  5000 /* rpm points of the operating band: each is a response solve */
+
+
 /* Result JSON of one job: the shapes cap above keeps real results under 10 MB; this is the
  * backstop of the serialiser (and of the CSV tables). */
 #define API_MAX_RESULT_BYTES (64u * 1024u * 1024u)

@@ -1,0 +1,332 @@
+/* api/kind_identify_surface.c: kind identify.surface (thesis sec. 3.2.6, eq. 3.9-3.11): bit
+ * force and displacement (axial) or torque and angle (torsional) from a force and a motion
+ * measured at a sensor of the model, read from an uploaded log (upload.h). */
+#include <math.h>
+#include <stdio.h>
+#include <stdlib.h>
+#include <string.h>
+#include <strings.h>
+
+#include "kind_bar.h"
+#include "logfile.h"
+#include "params.h"
+#include "units.h"
+#include "upload.h"
+
+#define SURF_MAX_JITTER		 0.01 /* sample-interval spread accepted in the time column */
+
+const char api_identify_surface_schema[] =
+    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+    "\"additionalProperties\":false,\"required\":[\"upload\",\"channels\",\"sensor\"],\"properties\":{"
+    "\"upload\":{\"type\":\"string\",\"description\":\"id of an uploaded CSV or LAS log\"},"
+    "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\",\"description\":\"axial: "
+    "force (tension) and displacement; torsional: torque and angle\"},"
+    "\"sensor\":{\"type\":\"string\",\"description\":\"name of the model's sensor component where "
+    "the log was recorded\"},"
+    "\"channels\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"time\",\"force\"],"
+    "\"properties\":{\"time\":{\"type\":\"string\"},\"force\":{\"type\":\"string\",\"description\":"
+    "\"tension (axial) or transmitted torque (torsional) at the sensor\"},"
+    "\"displacement\":{\"type\":\"string\"},\"acceleration\":{\"type\":\"string\"},"
+    "\"units\":{\"type\":\"object\",\"additionalProperties\":{\"type\":\"string\"},\"description\":"
+    "\"unit per role when the log is not in SI and its header gives none\"}}}}}";
+
+const char api_identify_surface_example[] =
+    "{\"kind\":\"identify.surface\",\"model\":{"
+    "\"material\":{\"youngs_modulus\":\"210 GPa\",\"density\":\"7800 kg/m3\"},"
+    "\"sections\":[{\"name\":\"dp\",\"length\":\"400 m\",\"outer_diameter\":\"5 in\","
+    "\"inner_diameter\":\"2.8 in\"},{\"name\":\"dc\",\"length\":\"120 m\",\"outer_diameter\":\"8 in\","
+    "\"inner_diameter\":\"2.8 in\"}],"
+    "\"components\":[{\"type\":\"sensor\",\"name\":\"surface\",\"at\":\"10 m\"}],"
+    "\"top\":{\"axial\":{\"mass\":\"23765 kg\",\"stiffness\":\"1e7 N/m\",\"damping\":\"40000 N*s/m\"}},"
+    "\"damping\":{\"model\":\"viscous\",\"coefficient\":\"100 N*s/m2\"}},"
+    "\"params\":{\"upload\":\"0123abcd\",\"sensor\":\"surface\",\"channels\":{\"time\":\"t\","
+    "\"force\":\"hookload\",\"acceleration\":\"acc\",\"units\":{\"force\":\"kN\"}}}}";
+
+static const char *const SURF_ROLES[] = {"time", "force", "displacement", "acceleration", NULL};
+
+static api_dim surf_dim(eng_field f, int role)
+{
+	int ax = f == ENG_FIELD_AXIAL;
+	switch (role) {
+	case 0:
+		return API_DIM_TIME;
+	case 1:
+		return ax ? API_DIM_FORCE : API_DIM_TORQUE;
+	case 2:
+		return ax ? API_DIM_LENGTH : API_DIM_ANGLE;
+	default:
+		return ax ? API_DIM_ACCELERATION : API_NDIM; /* no angular acceleration unit: SI only */
+	}
+}
+
+/* factor of unit for role (NULL or "": 1); 0 with *factor, or -1 with err at path */
+static int surf_factor(eng_field f, int role, const char *unit, const char *path, double *factor,
+		       api_error *err)
+{
+	*factor = 1;
+	if (!unit || !*unit)
+		return 0;
+	api_dim d = surf_dim(f, role), found;
+	if (d == API_NDIM) {
+		if (strcmp(unit, "rad/s2") == 0)
+			return 0;
+		api_error_set(err, 422, "unknown_unit", path,
+			      "%s: an angular acceleration is read in rad/s2 only (got \"%s\")", path, unit);
+		return -1;
+	}
+	int rc = api_unit_lookup(unit, d, factor, &found);
+	if (rc == 0)
+		return 0;
+	api_error_set(err, 422, rc > 0 ? "wrong_dimension" : "unknown_unit", path,
+		      "%s: \"%s\" is not a unit of %s (%s)", path, unit, api_dim_name(d), api_dim_units(d));
+	return -1;
+}
+
+int api_identify_surface_normalise(const api_kind *k, const api_model *model, const json_t *params,
+				   json_t **canon, api_error *err)
+{
+	static const char *const keys[] = {"upload", "field", "sensor", "channels", NULL};
+	static const char *const ch_keys[] = {"time", "force", "displacement", "acceleration", "units", NULL};
+	api_path p;
+	eng_field f;
+	const char *upload, *sensor, *col;
+	json_t *c = NULL, *ch = NULL, *un = NULL;
+	*canon = NULL;
+	api_path_init(&p, "params");
+	if (!params) {
+		api_error_set(err, 422, "missing_field", "params.upload",
+			      "params.upload, params.sensor and params.channels are required");
+		return -1;
+	}
+	if (api_check_object(params, keys, &p, err) != 0 || api_bar_get_field(params, &p, k->name, &f, err) != 0 ||
+	    api_upload_id_read(params, &p, &upload, err) != 0 ||
+	    api_get_string(params, "sensor", NULL, API_MAX_NAME_CHARS, &p, &sensor, err) != 0)
+		return -1;
+	/* the sensor: a sensor component of the model with string below it */
+	int found = -1;
+	for (int i = 0; i < model->m.ncomponents; i++)
+		if (model->m.components[i].type == ENG_COMP_SENSOR &&
+		    strcmp(model->m.components[i].name, sensor) == 0)
+			found = i;
+	if (found < 0) {
+		api_error_set(err, 422, "invalid_value", "params.sensor",
+			      "params.sensor \"%s\" names no sensor component of the model (add {\"type\": "
+			      "\"sensor\", \"name\": \"%s\", \"at\": ...} to model.components)",
+			      sensor, sensor);
+		return -1;
+	}
+	if (!(model->m.components[found].at < eng_model_length(&model->m))) {
+		api_error_set(err, 422, "invalid_value", "params.sensor",
+			      "params.sensor \"%s\" is at the bit: there is no string between it and the bit",
+			      sensor);
+		return -1;
+	}
+	const json_t *chv = json_object_get(params, "channels");
+	size_t old = api_path_key(&p, "channels");
+	if (!chv) {
+		api_error_set(err, 422, "missing_field", p.s, "%s is required", p.s);
+		goto fail;
+	}
+	if (api_check_object(chv, ch_keys, &p, err) != 0)
+		goto fail;
+	int hd = json_object_get(chv, "displacement") != NULL,
+	    ha = json_object_get(chv, "acceleration") != NULL;
+	if (hd == ha) {
+		api_error_set(err, 422, hd ? "invalid_value" : "missing_field", p.s,
+			      "%s needs exactly one of displacement and acceleration", p.s);
+		goto fail;
+	}
+	if (!(c = json_pack("{s:s,s:s,s:s}", "upload", upload, "field", API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1],
+			    "sensor", sensor)) ||
+	    !(ch = json_object()) || json_object_set_new(c, "channels", ch) != 0)
+		goto oom;
+	for (int r = 0; r < 4; r++) {
+		if ((r == 2 && !hd) || (r == 3 && !ha))
+			continue;
+		if (api_get_string(chv, SURF_ROLES[r], NULL, API_LOG_MAX_NAME_CHARS, &p, &col, err) != 0)
+			goto fail;
+		if (json_object_set_new(ch, SURF_ROLES[r], json_string(col)) != 0)
+			goto oom;
+	}
+	const json_t *uv = json_object_get(chv, "units");
+	if (uv) {
+		const char *key;
+		json_t *val;
+		size_t o2 = api_path_key(&p, "units");
+		if (api_check_object(uv, SURF_ROLES, &p, err) != 0)
+			goto fail;
+		if (!(un = json_object()) || json_object_set_new(ch, "units", un) != 0)
+			goto oom;
+		json_object_foreach((json_t *)uv, key, val)
+		{
+			int r = 0;
+			while (SURF_ROLES[r] && strcmp(SURF_ROLES[r], key) != 0)
+				r++;
+			size_t o3 = api_path_key(&p, key);
+			double fac;
+			if (!json_is_string(val) || json_string_length(val) > API_MAX_STRING_CHARS) {
+				api_error_set(err, 422, "invalid_value", p.s, "%s must be a unit string",
+					      p.s);
+				goto fail;
+			}
+			if (surf_factor(f, r, json_string_value(val), p.s, &fac, err) != 0)
+				goto fail;
+			api_path_pop(&p, o3);
+			if (json_object_set_new(un, key, json_string(json_string_value(val))) != 0)
+				goto oom;
+		}
+		api_path_pop(&p, o2);
+	}
+	api_path_pop(&p, old);
+	*canon = c;
+	return 0;
+oom:
+	api_bar_oom(err, k->name);
+fail:
+	json_decref(c);
+	return -1;
+}
+
+/* Reading costs ~1 us per sample and column, the FFTs of twice the record ~0.2 us per
+ * sample, the 2x2 condensation ~1e-6 s per frequency and node; the record length is not known
+ * before the run, so the estimate takes the reader's row cap scaled as identify.whirl does. */
+double api_identify_surface_cost(const api_kind *k, const api_model *model, const json_t *canon)
+{
+	(void)k;
+	(void)canon;
+	double rows = (double)API_LOG_MAX_ROWS / 4.0;
+	return 1e-2 + rows * (3e-6 + 1e-6 * api_bar_model_nodes(model));
+}
+
+int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+			     api_error *err)
+{
+	const api_model *model = ctx->model;
+	const char *uploads_dir = ctx->uploads_dir;
+	const eng_control *ctl = ctx->ctl;
+	eng_field f = api_bar_canon_field(canon);
+	const json_t *ch = json_object_get(canon, "channels"), *units = json_object_get(ch, "units");
+	const char *sensor = json_string_value(json_object_get(canon, "sensor"));
+	const char *names[3], *paths[3];
+	static const char *const role_path[4] = {"params.channels.time", "params.channels.force",
+						 "params.channels.displacement",
+						 "params.channels.acceleration"};
+	int roles[3] = {0, 1, json_object_get(ch, "displacement") ? 2 : 3};
+	double *data[3] = {NULL, NULL, NULL};
+	char file[1024];
+	size_t nrows = 0;
+	api_log_info info;
+	eng_chain *below = NULL;
+	eng_surface_result *r = NULL;
+	json_t *res = NULL;
+	int rc = -1, st;
+	*result = NULL;
+	memset(&info, 0, sizeof info);
+	if (api_upload_file(uploads_dir, json_string_value(json_object_get(canon, "upload")), file, sizeof file,
+			    err) != 0)
+		goto out;
+	for (int i = 0; i < 3; i++) {
+		names[i] = json_string_value(json_object_get(ch, SURF_ROLES[roles[i]]));
+		paths[i] = role_path[roles[i]];
+	}
+	if (api_log_read_columns(file, 3, names, paths, 0, data, &nrows, &info, err) != 0)
+		goto out;
+	if (nrows < 4) {
+		api_error_set(err, 422, "invalid_log", "params.upload",
+			      "%s: the log has %zu rows; at least 4 are needed", k->name, nrows);
+		goto out;
+	}
+	/* units: the request's per role, else the log header's, else SI */
+	for (int i = 0; i < 3; i++) {
+		const char *u = json_string_value(json_object_get(units, SURF_ROLES[roles[i]]));
+		if (!u)
+			for (int j = 0; j < info.ncolumns; j++)
+				if (strcasecmp(info.columns[j].name, names[i]) == 0)
+					u = info.columns[j].unit;
+		double fac;
+		if (surf_factor(f, roles[i], u, paths[i], &fac, err) != 0)
+			goto out;
+		for (size_t j = 0; j < nrows; j++)
+			data[i][j] *= fac;
+	}
+	/* uniform sampling, within SURF_MAX_JITTER of the mean step */
+	double t0 = data[0][0], dt = (data[0][nrows - 1] - t0) / (double)(nrows - 1);
+	if (!(dt > 0)) {
+		api_error_set(err, 422, "invalid_log", "params.channels.time",
+			      "%s: the time column must increase", k->name);
+		goto out;
+	}
+	for (size_t j = 1; j < nrows; j++) {
+		double h = data[0][j] - data[0][j - 1];
+		if (fabs(h - dt) > SURF_MAX_JITTER * dt) {
+			api_error_set(
+			    err, 422, "invalid_log", "params.channels.time",
+			    "%s: the log must be uniformly sampled (row %zu: step %.6g s, mean %.6g s)",
+			    k->name, j + 1, h, dt);
+			goto out;
+		}
+	}
+	double at = 0;
+	for (int i = 0; i < model->m.ncomponents; i++)
+		if (model->m.components[i].type == ENG_COMP_SENSOR &&
+		    strcmp(model->m.components[i].name, sensor) == 0)
+			at = model->m.components[i].at;
+	if ((st = eng_surface_bar_chain_alloc(&model->m, f, at, &below))) {
+		api_error_engine(err, st, k->name);
+		goto out;
+	}
+	eng_surface_signals sg = {(int)nrows, dt, data[1], data[2],
+				  roles[2] == 2 ? ENG_QTY_DISPLACEMENT : ENG_QTY_ACCELERATION};
+	if (nrows > (size_t)RSP_MAX_OUTPUT_SAMPLES * 20) {
+		api_error_set(err, 422, "limit_exceeded", "params.upload",
+			      "%s: at most %d rows are identified", k->name, RSP_MAX_OUTPUT_SAMPLES * 20);
+		goto out;
+	}
+	if ((st = eng_surface_identify(below, f, &sg, ctl, &r))) {
+		api_error_engine(err, st, k->name);
+		goto out;
+	}
+	for (int i = 0; i < r->n; i++)
+		r->time_s[i] += t0;
+	/* the wave travel time from the sensor to the bit: the last one before the record's end
+	 * needs data after it (zero-padded), so it is flagged */
+	double travel = 0, x = 0;
+	for (int i = 0; i < model->m.nsections; i++) {
+		const eng_section *s = &model->m.sections[i];
+		double top = x, bot = x + s->length;
+		x = bot;
+		if (bot <= at)
+			continue;
+		double len = bot - fmax(top, at);
+		double mod = f == ENG_FIELD_AXIAL ? s->material.youngs_modulus : s->material.shear_modulus;
+		travel += len / sqrt(mod / s->material.density);
+	}
+	res = json_pack(
+	    "{s:s,s:s,s:f,s:o,s:o,s:o,s:f,s:f,s:I,s:f,s:{s:s,s:s,s:s}}", "field",
+	    API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "sensor", sensor, "sensor_at_m", at, "time_s",
+	    api_json_doubles(r->time_s, r->n, 1.0), "bit_force", api_json_doubles(r->bit_force, r->n, 1.0), "bit_displacement",
+	    api_json_doubles(r->bit_displacement, r->n, 1.0), "dt_s", dt, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft,
+	    "reliable_until_s", t0 + dt * (double)(nrows - 1) - travel, "units", "time_s", "s", "bit_force",
+	    f == ENG_FIELD_AXIAL ? "N, external force on the bit, positive down"
+				 : "N*m, external torque on the bit, positive in the sense of rotation",
+	    "bit_displacement", f == ENG_FIELD_AXIAL ? "m, positive down" : "rad");
+	if (!res) {
+		api_bar_oom(err, k->name);
+		goto out;
+	}
+	*result = res;
+	rc = 0;
+out:
+	for (int i = 0; i < 3; i++)
+		free(data[i]);
+	api_log_info_free(&info);
+	eng_chain_free(below);
+	eng_surface_result_free(r);
+	return rc;
+}
+
+int api_identify_surface_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err)
+{
+	static const char *const cols[] = {"time_s", "bit_force", "bit_displacement"};
+	return api_bar_arrays_csv(result, 3, cols, b, k->name, err);
+}
