@@ -21,54 +21,71 @@ static const double TWO_PI = 2.0 * M_PI;
 
 /* ==== schema and example ============================================================ */
 
-#define Q "[\"number\",\"string\"]"
-const char api_whirl_fem_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"rotation_speed\",\"contact\",\"duration\"],"
-    "\"properties\":{"
-    "\"rotation_speed\":{\"type\":" Q ",\"description\":\"constant rotation speed omega of "
-    "the BHA, > 0, at most 50 Hz\"},"
-    "\"contact\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"clearance\","
-    "\"wall_stiffness\",\"friction\",\"disk_radius\"],\"properties\":{"
-    "\"at\":{\"type\":" Q ",\"default\":\"bit\",\"description\":\"position of the contact disk "
-    "from the top of the string, or \\\"bit\\\"\"},"
-    "\"clearance\":{\"type\":" Q ",\"description\":\"Delta R = R_h - R_d (eq. 6.10), > 0\"},"
-    "\"wall_stiffness\":{\"type\":" Q ",\"description\":\"k_e of eq. 6.12 (N/m for the linear "
-    "law)\"},"
-    "\"wall_damping\":{\"type\":" Q ",\"default\":0,\"description\":\"c of eq. 6.15 (N*s/m)\"},"
-    "\"exponent\":{\"type\":\"number\",\"exclusiveMinimum\":0,\"maximum\":4,\"default\":1,"
-    "\"description\":\"m of eq. 6.13: 1 linear, 1.5 hard, 2/3 soft; k_e is then in N/m^m\"},"
-    "\"friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"description\":\"mu_t, "
-    "transverse (eq. 6.18)\"},"
-    "\"axial_friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"default\":0,"
-    "\"description\":\"mu_l, longitudinal (eq. 6.25)\"},"
-    "\"disk_radius\":{\"type\":" Q ",\"description\":\"R_d (the bit radius at the bit)\"},"
-    "\"slip_velocity\":{\"type\":" Q ",\"default\":0.001,\"description\":\"epsilon of eq. "
-    "6.23 and 6.29 (m/s)\"}}},"
-    "\"side_force\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
-    "\"amplitude\":{\"type\":" Q ",\"default\":0,\"description\":\"F_0 of eq. 6.53, at the "
-    "contact point\"},"
-    "\"frequency\":{\"type\":" Q ",\"description\":\"omega_ext of eq. 6.53, signed (> 0 turns "
-    "with the rotation); default the rotation speed\"}}},"
-    "\"structural_damping\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
-    "\"mass\":{\"type\":\"number\",\"minimum\":0,\"default\":0,\"description\":\"Rayleigh a of "
-    "C = a M + b K, 1/s\"},"
-    "\"stiffness\":{\"type\":\"number\",\"minimum\":0,\"default\":0.0003,\"description\":"
-    "\"Rayleigh b, s\"}}},"
-    "\"mesh\":{\"type\":\"object\",\"additionalProperties\":false,\"properties\":{"
-    "\"max_element_length\":{\"type\":" Q ",\"default\":0.5,\"description\":\"largest beam "
-    "element (mesh density)\"}}},"
-    "\"duration\":{\"type\":" Q ",\"description\":\"simulated time from rest (s); zero initial "
-    "conditions, no gravity\"},"
-    "\"hht_alpha\":{\"type\":\"number\",\"minimum\":0,\"maximum\":0.3333333333333333,"
-    "\"default\":0.1,\"description\":\"numerical damping of eq. 6.5: spectral radius at "
-    "infinity (1 - alpha)/(1 + alpha)\"},"
-    "\"tolerance\":{\"type\":\"number\",\"minimum\":1e-8,\"maximum\":0.05,\"default\":0.001,"
-    "\"description\":\"relative local error per time step\"},"
-    "\"settle_fraction\":{\"type\":\"number\",\"minimum\":0.05,\"maximum\":0.9,\"default\":0.25,"
-    "\"description\":\"last part of the run analysed for the steady state\"},"
-    "\"output_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200001,\"default\":2001,"
-    "\"description\":\"stored samples of the time series\"}}}";
+static const api_param wf_contact[] = {
+    {"at", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_BIT, 0, INFINITY, 0, NULL,
+     NULL, API_P_NOWHERE, "position of the contact disk from the top of the string, or \"bit\""},
+    {"clearance", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
+     API_MAX_DIAMETER_M, 0, NULL, NULL, API_P_NOWHERE, "Delta R = R_h - R_d (eq. 6.10)"},
+    {"exponent", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 4.0, 1, NULL, NULL,
+     API_P_NOWHERE, "m of eq. 6.13: 1 linear, 1.5 hard, 2/3 soft; k_e is then in N/m^m"},
+    /* a stiffness for the linear law; with another exponent a number in SI (see normalise) */
+    {"wall_stiffness", API_P_QUANTITY, API_DIM_STIFFNESS, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
+     API_MAX_MAGNITUDE, 0, NULL, NULL, API_P_NOWHERE,
+     "k_e of eq. 6.12 (N/m for the linear law; a number in N/m^m for another exponent)"},
+    {"wall_damping", API_P_QUANTITY, API_DIM_DAMPING, API_P_NULL_ABSENT, 0, API_MAX_MAGNITUDE, 0, NULL, NULL,
+     API_P_NOWHERE, "c of eq. 6.15"},
+    {"friction", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 2.0, 0, NULL, NULL,
+     API_P_NOWHERE, "mu_t, transverse (eq. 6.18)"},
+    {"axial_friction", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 2.0, 0, NULL, NULL, API_P_NOWHERE,
+     "mu_l, longitudinal (eq. 6.25)"},
+    {"disk_radius", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
+     API_MAX_DIAMETER_M / 2, 0, NULL, NULL, API_P_NOWHERE, "R_d (the bit radius at the bit)"},
+    {"slip_velocity", API_P_QUANTITY, API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 10.0, 1e-3, NULL,
+     NULL, API_P_NOWHERE, "epsilon of eq. 6.23 and 6.29"},
+    API_PARAM_END};
+
+static const api_param wf_side_force[] = {
+    {"amplitude", API_P_QUANTITY, API_DIM_FORCE, API_P_NULL_ABSENT, 0, API_MAX_MAGNITUDE, 0, NULL, NULL,
+     API_P_NOWHERE, "F_0 of eq. 6.53, at the contact point"},
+    {"frequency", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_DEFAULT, -API_MAX_WHIRL_FEM_ROTATION_HZ,
+     API_MAX_WHIRL_FEM_ROTATION_HZ, 0, NULL, NULL, API_P_NOWHERE,
+     "omega_ext of eq. 6.53, signed (> 0 turns with the rotation); default the rotation speed"},
+    API_PARAM_END};
+
+static const api_param wf_damping[] = {
+    {"mass", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1e4, 0, NULL, NULL, API_P_NOWHERE,
+     "Rayleigh a of C = a M + b K, 1/s"},
+    {"stiffness", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0, 3e-4, NULL, NULL, API_P_NOWHERE,
+     "Rayleigh b, s"},
+    API_PARAM_END};
+
+static const api_param wf_mesh[] = {
+    {"max_element_length", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT, API_MIN_WHIRL_FEM_ELEMENT_M,
+     API_MAX_STRING_LENGTH_M, 0.5, NULL, NULL, API_P_NOWHERE, "largest beam element (mesh density)"},
+    API_PARAM_END};
+
+const api_param api_whirl_fem_params[] = {
+    {"rotation_speed", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
+     API_MAX_WHIRL_FEM_ROTATION_HZ, 0, NULL, NULL, API_P_NOWHERE, "constant rotation speed omega of the BHA"},
+    {"duration", API_P_QUANTITY, API_DIM_TIME, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
+     API_MAX_WHIRL_FEM_DURATION_S, 0, NULL, NULL, API_P_NOWHERE,
+     "simulated time from rest; zero initial conditions, no gravity"},
+    {"hht_alpha", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0 / 3.0, 0.1, NULL, NULL, API_P_NOWHERE,
+     "numerical damping of eq. 6.5: spectral radius at infinity (1 - alpha)/(1 + alpha)"},
+    {"tolerance", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 1e-8, 0.05, 1e-3, NULL, NULL, API_P_NOWHERE,
+     "relative local error per time step"},
+    {"settle_fraction", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0.05, 0.9, 0.25, NULL, NULL,
+     API_P_NOWHERE, "last part of the run analysed for the steady state"},
+    {"output_points", API_P_INT, API_DIM_NONE, 0, 2, ENG_WHIRL_MAX_SAMPLES, API_DEFAULT_WHIRL_FEM_SAMPLES, NULL,
+     NULL, API_P_NOWHERE, "stored samples of the time series"},
+    {"contact", API_P_OBJECT, API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 0, 0, NULL, wf_contact,
+     API_P_NOWHERE, "the disk-holewall contact element (sec. 6.3)"},
+    {"side_force", API_P_OBJECT, API_DIM_NONE, API_P_NULL_ABSENT, 0, 0, 0, NULL, wf_side_force, API_P_NOWHERE,
+     "a rotating side force at the contact point (eq. 6.53)"},
+    {"structural_damping", API_P_OBJECT, API_DIM_NONE, API_P_NULL_ABSENT, 0, 0, 0, NULL, wf_damping,
+     API_P_NOWHERE, "Rayleigh damping"},
+    {"mesh", API_P_OBJECT, API_DIM_NONE, API_P_NULL_ABSENT, 0, 0, 0, NULL, wf_mesh, API_P_NOWHERE, NULL},
+    API_PARAM_END};
 
 const char api_whirl_fem_example[] =
     "{\"kind\":\"whirl.fem\",\"model\":{\"material\":{\"youngs_modulus\":\"210 GPa\","
@@ -80,32 +97,9 @@ const char api_whirl_fem_example[] =
     "\"contact\":{\"clearance\":\"1 mm\",\"wall_stiffness\":\"5e7 N/m\",\"friction\":0.6,"
     "\"disk_radius\":\"100 mm\"},\"side_force\":{\"amplitude\":\"3000 N\",\"frequency\":\"3 Hz\"},"
     "\"duration\":\"4 s\"}}";
-#undef Q
 
 /* ==== readers ======================================================================= */
 
-
-/* An optional sub-object of params: NULL when absent or null, else checked for its keys. */
-static int get_obj(const json_t *params, const char *key, const char *const *keys, int required, api_path *p,
-		   const json_t **out, api_error *err)
-{
-	const json_t *v = json_object_get(params, key);
-	*out = NULL;
-	size_t old = api_path_key(p, key);
-	int rc = 0;
-	if (!v || json_is_null(v)) {
-		if (required) {
-			api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
-			rc = -1;
-		}
-	} else if (api_check_object(v, keys, p, err) != 0) {
-		rc = -1;
-	} else {
-		*out = v;
-	}
-	api_path_pop(p, old);
-	return rc;
-}
 
 static double num(const json_t *o, const char *key)
 {
@@ -149,22 +143,36 @@ static double wf_nodes(const api_model *model, double hmax)
 	return ceil(L / hmax) + model->m.nsections + model->m.ncomponents + 3;
 }
 
+/* contact.at below the bit, and wall_stiffness with a unit for a law that is not linear */
+static int wf_contact_check(const json_t *params, const json_t *c, double L, api_error *err)
+{
+	const json_t *ct = json_object_get(c, "contact"), *atv = json_object_get(ct, "at");
+	if (json_is_number(atv) && json_number_value(atv) > L) {
+		/* not a cap: a point below the bit is not on the string */
+		api_error_set(err, 422, "invalid_value", "params.contact.at",
+			      "params.contact.at (%g m) lies below the bit: the string is %g m long (use "
+			      "\"bit\" or a distance from the top up to %g m)",
+			      json_number_value(atv), L, L);
+		return -1;
+	}
+	if (json_number_value(json_object_get(ct, "exponent")) != 1.0) {
+		/* k_e is in N/m^m: a number in SI, read again without units */
+		api_path p;
+		double ke;
+		api_path_init(&p, "params.contact");
+		return api_get_quantity(json_object_get(params, "contact"), "wall_stiffness", API_DIM_NONE,
+					API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p,
+					&ke, NULL, err);
+	}
+	return 0;
+}
+
 int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			    api_error *err)
 {
-	static const char *const keys[] = {
-	    "rotation_speed", "contact",   "side_force",      "structural_damping", "mesh", "duration",
-	    "hht_alpha",      "tolerance", "settle_fraction", "output_points",	    NULL};
-	static const char *const ckeys[] = {
-	    "at",	"clearance",	  "wall_stiffness", "wall_damping",  "exponent",
-	    "friction", "axial_friction", "disk_radius",    "slip_velocity", NULL};
-	static const char *const skeys[] = {"amplitude", "frequency", NULL};
-	static const char *const dkeys[] = {"mass", "stiffness", NULL};
-	static const char *const mkeys[] = {"max_element_length", NULL};
 	api_path p;
 	json_t *c = NULL;
-	const json_t *ct, *sf, *sd, *me;
-	int rc = -1, points;
+	int rc = -1;
 	*canon = NULL;
 	api_path_init(&p, "params");
 	if (!model) {
@@ -177,100 +185,25 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 			      "params are required (rotation_speed, contact, duration)");
 		return -1;
 	}
-	if (api_check_object(params, keys, &p, err) != 0)
-		return -1;
 	double L = eng_model_length(&model->m);
-	double w, dur, alpha, tol, settle;
-	if (api_get_quantity(params, "rotation_speed", API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_WHIRL_FEM_ROTATION_HZ, 0, &p, &w, NULL, err) != 0 ||
-	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_WHIRL_FEM_DURATION_S, 0, &p, &dur, NULL, err) != 0 ||
-	    api_get_quantity(params, "hht_alpha", API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0 / 3.0, 0.1, &p, &alpha, NULL, err) != 0 ||
-	    api_get_quantity(params, "tolerance", API_DIM_NONE, API_P_NULL_ABSENT, 1e-8, 0.05, 1e-3, &p, &tol, NULL, err) != 0 ||
-	    api_get_quantity(params, "settle_fraction", API_DIM_NONE, API_P_NULL_ABSENT, 0.05, 0.9, 0.25, &p, &settle, NULL, err) !=
-		0 ||
-	    api_get_int(params, "output_points", API_DEFAULT_WHIRL_FEM_SAMPLES, 2, ENG_WHIRL_MAX_SAMPLES, &p,
-			&points, err) != 0)
-		return -1;
-	/* contact */
-	double at = NAN, cl, ke, cw, ex, mu, mul, rd, eps;
-	if (get_obj(params, "contact", ckeys, 1, &p, &ct, err) != 0)
-		return -1;
-	size_t old = api_path_key(&p, "contact");
-	const json_t *atv = json_object_get(ct, "at");
-	int bad = 0;
-	if (atv && !json_is_null(atv) &&
-	    !(json_is_string(atv) && strcmp(json_string_value(atv), "bit") == 0)) {
-		bad = api_get_quantity(ct, "at", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED, 0, INFINITY, 0, &p, &at, NULL, err);
-		if (!bad && at > L) {
-			/* not a cap: a point below the bit is not on the string */
-			api_path_key(&p, "at");
-			api_error_set(err, 422, "invalid_value", p.s,
-				      "%s (%g m) lies below the bit: the string is %g m long (use \"bit\" "
-				      "or a distance from the top up to %g m)",
-				      p.s, at, L, L);
-			bad = 1;
-		}
+	if (api_params_read(k->params, params, &p, &c, NULL, err) != 0 || wf_contact_check(params, c, L, err) != 0)
+		goto out;
+	/* the side force turns with the rotation unless its frequency is given */
+	json_t *sf = json_object_get(c, "side_force");
+	if (json_is_null(json_object_get(sf, "frequency")) &&
+	    json_object_set(sf, "frequency", json_object_get(c, "rotation_speed")) != 0) {
+		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
+		goto out;
 	}
-	/* k_e is in N/m^m: a stiffness (any unit of N/m) for the linear law, else a number in SI */
-	bad = bad ||
-	      api_get_quantity(ct, "clearance", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0, &p, &cl, NULL, err) ||
-	      api_get_quantity(ct, "exponent", API_DIM_NONE, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 4.0, 1, &p, &ex, NULL, err) ||
-	      api_get_quantity(ct, "wall_stiffness", ex == 1.0 ? API_DIM_STIFFNESS : API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p, &ke, NULL, err) ||
-	      api_get_quantity(ct, "wall_damping", API_DIM_DAMPING, API_P_NULL_ABSENT, 0, API_MAX_MAGNITUDE, 0, &p, &cw, NULL, err) ||
-	      api_get_quantity(ct, "friction", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 2.0, 0, &p, &mu, NULL, err) ||
-	      api_get_quantity(ct, "axial_friction", API_DIM_NONE, API_P_NULL_ABSENT, 0, 2.0, 0, &p, &mul, NULL, err) ||
-	      api_get_quantity(ct, "disk_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M / 2, 0, &p, &rd, NULL, err) ||
-	      api_get_quantity(ct, "slip_velocity", API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 10.0, 1e-3, &p, &eps, NULL, err);
-	api_path_pop(&p, old);
-	if (bad)
-		return -1;
-	/* side force, damping, mesh */
-	double F0 = 0, wext = w, ra = 0, rb = 3e-4, hmax = 0.5;
-	if (get_obj(params, "side_force", skeys, 0, &p, &sf, err) != 0 ||
-	    get_obj(params, "structural_damping", dkeys, 0, &p, &sd, err) != 0 ||
-	    get_obj(params, "mesh", mkeys, 0, &p, &me, err) != 0)
-		return -1;
-	if (sf) {
-		old = api_path_key(&p, "side_force");
-		bad = api_get_quantity(sf, "amplitude", API_DIM_FORCE, API_P_NULL_ABSENT, 0, API_MAX_MAGNITUDE, 0, &p, &F0, NULL, err) ||
-		      api_get_quantity(sf, "frequency", API_DIM_FREQUENCY, API_P_NULL_ABSENT, -API_MAX_WHIRL_FEM_ROTATION_HZ, API_MAX_WHIRL_FEM_ROTATION_HZ, w, &p, &wext, NULL, err);
-		api_path_pop(&p, old);
-		if (bad)
-			return -1;
-	}
-	if (sd) {
-		old = api_path_key(&p, "structural_damping");
-		bad = api_get_quantity(sd, "mass", API_DIM_NONE, API_P_NULL_ABSENT, 0, 1e4, 0, &p, &ra, NULL, err) ||
-		      api_get_quantity(sd, "stiffness", API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0, 3e-4, &p, &rb, NULL, err);
-		api_path_pop(&p, old);
-		if (bad)
-			return -1;
-	}
-	if (me) {
-		old = api_path_key(&p, "mesh");
-		bad = api_get_quantity(me, "max_element_length", API_DIM_LENGTH, API_P_NULL_ABSENT, API_MIN_WHIRL_FEM_ELEMENT_M, API_MAX_STRING_LENGTH_M, 0.5, &p, &hmax, NULL, err);
-		api_path_pop(&p, old);
-		if (bad)
-			return -1;
-	}
+	double hmax = num(json_object_get(c, "mesh"), "max_element_length");
 	if (wf_nodes(model, hmax) > ENG_FEM3D_MAX_NODES) {
 		api_error_set(err, 422, "limit_exceeded", "params.mesh.max_element_length",
 			      "params.mesh.max_element_length: %g m elements on a %g m string need more "
 			      "than %d nodes; use longer elements or model only the BHA",
 			      hmax, L, ENG_FEM3D_MAX_NODES);
-		return -1;
-	}
-	c = json_pack("{s:f,s:{s:o,s:f,s:f,s:f,s:f,s:f,s:f,s:f,s:f},s:{s:f,s:f},s:{s:f,s:f},"
-		      "s:{s:f},s:f,s:f,s:f,s:f,s:i}",
-		      "rotation_speed", w, "contact", "at", isnan(at) ? json_string("bit") : json_real(at),
-		      "clearance", cl, "wall_stiffness", ke, "wall_damping", cw, "exponent", ex, "friction",
-		      mu, "axial_friction", mul, "disk_radius", rd, "slip_velocity", eps, "side_force",
-		      "amplitude", F0, "frequency", wext, "structural_damping", "mass", ra, "stiffness", rb,
-		      "mesh", "max_element_length", hmax, "duration", dur, "hht_alpha", alpha, "tolerance",
-		      tol, "settle_fraction", settle, "output_points", points);
-	if (!c) {
-		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
 		goto out;
 	}
+	double dur = num(c, "duration");
 	/* the engine's own checks, and what the beam model cannot honour, before queueing */
 	eng_whirl_fem_params ep;
 	wf_params(c, model, &ep);

@@ -75,7 +75,8 @@ int api_identify_whirl_csv(const api_kind *k, const json_t *result, api_buf *b, 
 double api_identify_whirl_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
 /* kind_whirl_fem.c: whirl.fem (the model's BHA as 3D beams with the contact element). */
-extern const char api_whirl_fem_schema[], api_whirl_fem_example[];
+extern const struct api_param api_whirl_fem_params[];
+extern const char api_whirl_fem_example[];
 int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const json_t *params,
 			    json_t **canon, api_error *err);
 int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,

@@ -247,6 +247,16 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 	case API_P_QUANTITY:
 	case API_P_NUMBER: {
 		double x = 0;
+		const json_t *v = row_value(obj, row);
+		if ((row->flags & API_P_BIT) && ((!v && !(row->flags & API_P_REQUIRED)) ||
+						 (json_is_string(v) && strcmp(json_string_value(v), "bit") == 0))) {
+			x = NAN;
+			*cv = json_string("bit");
+			if (at)
+				memcpy(at, &x, sizeof x);
+			rc = 0;
+			break;
+		}
 		if (api_param_quantity(obj, row, p, &x, &present, err) != 0)
 			break;
 		/* absent with NULL_DEFAULT: null in the canonical form, row->def in dst */
@@ -394,7 +404,9 @@ void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
 		if (!at)
 			continue;
 		if (r->type == API_P_QUANTITY || r->type == API_P_NUMBER) {
+			int bit = json_is_string(v) && strcmp(json_string_value(v), "bit") == 0;
 			double x = json_is_number(v)   ? json_number_value(v)
+				   : bit	       ? NAN
 				   : json_is_string(v) ? INFINITY /* "rigid" */
 						       : r->def; /* null or absent */
 			memcpy(at, &x, sizeof x);

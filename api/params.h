@@ -50,7 +50,9 @@ enum {
 	API_P_RIGID = 1u << 4,	      /* the string "rigid" is +INFINITY (a rigid spring) */
 	API_P_NULL_DEFAULT = 1u << 5, /* absent (or null) is null in the canonical form; the engine
 					 struct gets def (the engine's "not given": 0, NAN) */
-	API_P_NO_LO = 1u << 6	      /* no lower bound (lo is ignored) */
+	API_P_NO_LO = 1u << 6,	      /* no lower bound (lo is ignored) */
+	API_P_BIT = 1u << 7	      /* the string "bit" is allowed (a point at the bit), and is the
+					 default: canonical "bit", NAN in the engine struct */
 };
 
 /* Where a row's value goes in the engine struct (offset), or nowhere. */
