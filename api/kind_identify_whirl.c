@@ -178,6 +178,231 @@ static int cal_turns(const json_t *oa, const json_t *da, size_t i)
 	return !(a * so > 0) ? 1 : !(b * sd > 0) ? 2 : 0;
 }
 
+/* channels.sensors of contact_sensors: 3 to ENG_WHIRLID_MAX_SENSORS {"column", "angle"} at
+ * distinct angles, into ch. */
+static int iw_sensors(const json_t *sv, api_path *p, json_t *ch, api_error *err)
+{
+	static const char *const s_keys[] = {"column", "angle", NULL};
+	const char *name;
+	size_t o2 = api_path_key(p, "sensors");
+	size_t ns = json_array_size(sv);
+	if (!json_is_array(sv) || ns < 3 || ns > ENG_WHIRLID_MAX_SENSORS) {
+		api_error_set(err, 422, sv ? "invalid_value" : "missing_field", p->s,
+			      "%s must list between 3 and %d contact sensors {\"column\", "
+			      "\"angle\"} (three fix the hole circle, eq. 7.24)",
+			      p->s, ENG_WHIRLID_MAX_SENSORS);
+		return -1;
+	}
+	json_t *arr = json_array();
+	if (!arr || json_object_set_new(ch, "sensors", arr))
+		return oom(err, "identify.whirl");
+	for (size_t i = 0; i < ns; i++) {
+		const json_t *e = json_array_get(sv, i);
+		size_t o3 = api_path_index(p, i);
+		double ang;
+		if (api_check_object(e, s_keys, p, err) || column_name(e, "column", p, &name, err))
+			return -1;
+		size_t o4 = api_path_key(p, "angle");
+		const json_t *av = json_object_get(e, "angle");
+		if (!av) {
+			api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
+			return -1;
+		}
+		if (api_quantity(av, API_DIM_ANGLE, 0, p->s, &ang, err))
+			return -1;
+		/* Distinct angles modulo 2 pi (as the engine requires, checked here so that
+		 * the request is refused before it is queued): two sensors at one angle add
+		 * no geometry to the circle of eq. 7.28. */
+		for (size_t j = 0; j < i; j++) {
+			const json_t *prev = json_object_get(json_array_get(arr, j), "angle");
+			if (fabs(remainder(ang - json_number_value(prev), 2 * M_PI)) < 1e-6) {
+				api_error_set(err, 422, "invalid_value", p->s,
+					      "%s: the sensor is at the angle of sensors[%zu] "
+					      "(%.6g deg); the angles must be distinct",
+					      p->s, j, ang * 180 / M_PI);
+				return -1;
+			}
+		}
+		api_path_pop(p, o4);
+		json_t *row = json_pack("{s:s,s:f}", "column", name, "angle", ang);
+		if (!row || json_array_append_new(arr, row))
+			return oom(err, "identify.whirl");
+		api_path_pop(p, o3);
+	}
+	api_path_pop(p, o2);
+	return 0;
+}
+
+/* params.channels into ch: the time column, the accelerometers (ax1, ax2, ay: all three or
+ * none with contact_sensors), the contact sensors, the per-role units. */
+static int iw_channels(const json_t *params, int contact, int calibrated, api_path *p, json_t *ch,
+		       api_error *err)
+{
+	static const char *const ch_keys[] = {"time", "ax1", "ax2", "ay", "sensors", "units", NULL};
+	const char *name;
+	json_t *units = NULL;
+	const json_t *chv = json_object_get(params, "channels");
+	size_t old = api_path_key(p, "channels");
+	if (!chv) {
+		api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
+		return -1;
+	}
+	if (api_check_object(chv, ch_keys, p, err) != 0 || column_name(chv, "time", p, &name, err))
+		return -1;
+	if (json_object_set_new(ch, "time", json_string(name)))
+		return oom(err, "identify.whirl");
+	int naccel = 0;
+	for (int r = 0; r < 3; r++)
+		if (json_object_get(chv, accel_roles[r]))
+			naccel++;
+	if (!contact || naccel) {
+		if (naccel != 3) {
+			for (int r = 0; r < 3; r++)
+				if (!json_object_get(chv, accel_roles[r])) {
+					size_t o2 = api_path_key(p, accel_roles[r]);
+					api_error_set(err, 422, "missing_field", p->s, "%s is required%s", p->s,
+						      contact ? " with the other accelerometer channels"
+							      : " by the accelerometer method");
+					api_path_pop(p, o2);
+					return -1;
+				}
+		}
+		for (int r = 0; r < 3; r++) {
+			if (column_name(chv, accel_roles[r], p, &name, err))
+				return -1;
+			if (json_object_set_new(ch, accel_roles[r], json_string(name)))
+				return oom(err, "identify.whirl");
+		}
+	}
+	const json_t *sv = json_object_get(chv, "sensors");
+	if (contact) {
+		if (iw_sensors(sv, p, ch, err) != 0)
+			return -1;
+	} else if (sv) {
+		size_t o2 = api_path_key(p, "sensors");
+		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors", p->s);
+		api_path_pop(p, o2);
+		return -1;
+	}
+	if (check_units(json_object_get(chv, "units"), contact, calibrated, p, &units, err)) {
+		json_decref(units);
+		return -1;
+	}
+	if (json_object_set_new(ch, "units", units))
+		return oom(err, "identify.whirl");
+	api_path_pop(p, old);
+	return 0;
+}
+
+/* The numbers of params (iw_numbers, and the integers) into the canonical c; which are
+ * required depends on the method and the channels ch. */
+static int iw_numbers_read(const json_t *params, int contact, const json_t *ch, api_path *p, json_t *c,
+			   api_error *err)
+{
+	int order, trace;
+	double num_v[IW_NNUM];
+	int num_has[IW_NNUM];
+	for (int i = 0; i < IW_NNUM; i++)
+		if (api_param_quantity(params, &iw_numbers[i], p, &num_v[i], &num_has[i], err) != 0)
+			return -1;
+	double R1 = num_v[IW_R1], lp = num_v[IW_LOWPASS], Rb = num_v[IW_RB], rot = num_v[IW_ROT];
+	double win = num_v[IW_WINDOW], minr = num_v[IW_MINR], res = num_v[IW_RES], tol = num_v[IW_TOL];
+	double coh = num_v[IW_COH];
+	if (!num_has[IW_R1] && json_object_get(ch, "ax1")) {
+		api_error_set(err, 422, "missing_field", "params.accelerometer_radius",
+			      "params.accelerometer_radius (R1 of eq. 7.8) is required with ax1 and ax2");
+		return -1;
+	}
+	if (contact && !num_has[IW_RB]) {
+		api_error_set(err, 422, "missing_field", "params.bit_radius",
+			      "params.bit_radius (R_b of eq. 7.23) is required by contact_sensors");
+		return -1;
+	}
+	if (contact && !num_has[IW_ROT] && !json_object_get(ch, "ax1")) {
+		api_error_set(err, 422, "missing_field", "params.rotation_speed",
+			      "params.rotation_speed is required unless channels ax1, ax2 and ay "
+			      "give it (eq. 7.9)");
+		return -1;
+	}
+	if (api_get_int(params, "filter_order", 4, 1, ENG_BUTTER_MAX_ORDER, p, &order, err) ||
+	    api_get_int(params, "trace_points", 2000, 2, API_MAX_WHIRLID_TRACE_POINTS, p, &trace, err))
+		return -1;
+	json_t *o = json_pack(
+	    "{s:o,s:f,s:i,s:o,s:o,s:o,s:f,s:f,s:f,s:f,s:i}", "accelerometer_radius",
+	    R1 > 0 ? json_real(R1) : json_null(), "lowpass", lp, "filter_order", order, "bit_radius",
+	    Rb > 0 ? json_real(Rb) : json_null(), "rotation_speed", rot > 0 ? json_real(rot) : json_null(),
+	    "window", win > 0 ? json_real(win) : json_null(), "sync_tolerance", tol, "min_whirl_radius", minr,
+	    "min_coherence", coh, "spectrum_resolution", res, "trace_points", trace);
+	int bad = !o || json_object_update(c, o) != 0;
+	json_decref(o);
+	return bad ? oom(err, "identify.whirl") : 0;
+}
+
+/* params.calibration of contact_sensors (Fig. 7.1): output[] and distance[], strictly
+ * monotonic in both; *cal a new canonical object (freed by the caller, also on error). */
+static int iw_calibration(const json_t *calv, int contact, api_path *p, json_t **cal, api_error *err)
+{
+	size_t o2 = api_path_key(p, "calibration");
+	static const char *const cal_keys[] = {"output", "distance", NULL};
+	const json_t *ov = json_object_get(calv, "output"), *dv = json_object_get(calv, "distance");
+	if (!contact) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors",
+			      p->s);
+		return -1;
+	}
+	if (api_check_object(calv, cal_keys, p, err))
+		return -1;
+	size_t m = json_array_size(ov);
+	if (!json_is_array(ov) || !json_is_array(dv) || m < 2 || m > ENG_WHIRLID_MAX_CALIBRATION ||
+	    json_array_size(dv) != m) {
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s needs output[] and distance[] of the same length, 2 to %d points",
+			      p->s, ENG_WHIRLID_MAX_CALIBRATION);
+		return -1;
+	}
+	json_t *oa = json_array(), *da = json_array();
+	*cal = json_pack("{s:o,s:o}", "output", oa, "distance", da);
+	if (!oa || !da || !*cal)
+		return oom(err, "identify.whirl");
+	for (size_t i = 0; i < m; i++) {
+		double d;
+		const json_t *o = json_array_get(ov, i);
+		size_t o3 = api_path_key(p, "output");
+		api_path_index(p, i);
+		if (!json_is_number(o) || !isfinite(json_number_value(o))) {
+			api_error_set(err, 422, "invalid_value", p->s, "%s must be a number", p->s);
+			return -1;
+		}
+		api_path_pop(p, o3);
+		o3 = api_path_key(p, "distance");
+		api_path_index(p, i);
+		if (api_quantity(json_array_get(dv, i), API_DIM_LENGTH, 0, p->s, &d, err)) {
+			return -1;
+		}
+		api_path_pop(p, o3);
+		if (json_array_append_new(oa, json_real(api_round_sig(json_number_value(o)))) ||
+		    json_array_append_new(da, json_real(d))) {
+			return oom(err, "identify.whirl");
+		}
+		/* Strictly monotonic in both columns (Fig. 7.1: an output maps to one distance),
+		 * as the engine requires; refused here, before the job is queued. */
+		if (i >= 1 && cal_turns(oa, da, i)) {
+			o3 = api_path_key(p, cal_turns(oa, da, i) == 1 ? "output" : "distance");
+			api_path_index(p, i);
+			api_error_set(err, 422, "invalid_value", p->s,
+				      "%s: the calibration must be strictly monotonic in output and "
+				      "in distance (one output, one distance, Fig. 7.1); it turns "
+				      "back or repeats at point %zu",
+				      p->s, i);
+			return -1;
+		}
+	}
+	api_path_pop(p, o2);
+	return 0;
+}
+
+/* One piece per part of params (iw_channels, iw_numbers_read, iw_calibration); the
+ * canonical form keeps every default, the channel units as written. */
 int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				 json_t **canon, api_error *err)
 {
@@ -189,12 +414,10 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 					   "sync_tolerance", "min_whirl_radius",
 					   "min_coherence",  "spectrum_resolution",
 					   "trace_points",   NULL};
-	static const char *const ch_keys[] = {"time", "ax1", "ax2", "ay", "sensors", "units", NULL};
-	static const char *const s_keys[] = {"column", "angle", NULL};
 	api_path p;
-	json_t *c = NULL, *ch = NULL, *units = NULL;
-	const char *upload, *method, *name;
-	int rc = -1, order, trace;
+	json_t *c = NULL, *ch = NULL, *cal = NULL;
+	const char *upload, *method;
+	int rc = -1;
 	(void)model;
 	*canon = NULL;
 	api_path_init(&p, "params");
@@ -220,222 +443,31 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 	if (json_object_set_new(c, "upload", json_string(upload)) ||
 	    json_object_set_new(c, "method", json_string(method)))
 		goto nomem;
-
-	/* channels */
-	const json_t *chv = json_object_get(params, "channels");
-	size_t old = api_path_key(&p, "channels");
-	if (!chv) {
-		api_error_set(err, 422, "missing_field", p.s, "%s is required", p.s);
-		goto out;
-	}
-	if (api_check_object(chv, ch_keys, &p, err) != 0 || column_name(chv, "time", &p, &name, err))
-		goto out;
-	if (json_object_set_new(ch, "time", json_string(name)))
-		goto nomem;
-	int naccel = 0;
-	for (int r = 0; r < 3; r++)
-		if (json_object_get(chv, accel_roles[r]))
-			naccel++;
-	if (!contact || naccel) {
-		if (naccel != 3) {
-			for (int r = 0; r < 3; r++)
-				if (!json_object_get(chv, accel_roles[r])) {
-					size_t o2 = api_path_key(&p, accel_roles[r]);
-					api_error_set(err, 422, "missing_field", p.s, "%s is required%s", p.s,
-						      contact ? " with the other accelerometer channels"
-							      : " by the accelerometer method");
-					api_path_pop(&p, o2);
-					goto out;
-				}
-		}
-		for (int r = 0; r < 3; r++) {
-			if (column_name(chv, accel_roles[r], &p, &name, err))
-				goto out;
-			if (json_object_set_new(ch, accel_roles[r], json_string(name)))
-				goto nomem;
-		}
-	}
-	const json_t *sv = json_object_get(chv, "sensors");
-	if (contact) {
-		size_t o2 = api_path_key(&p, "sensors");
-		size_t ns = json_array_size(sv);
-		if (!json_is_array(sv) || ns < 3 || ns > ENG_WHIRLID_MAX_SENSORS) {
-			api_error_set(err, 422, sv ? "invalid_value" : "missing_field", p.s,
-				      "%s must list between 3 and %d contact sensors {\"column\", "
-				      "\"angle\"} (three fix the hole circle, eq. 7.24)",
-				      p.s, ENG_WHIRLID_MAX_SENSORS);
-			goto out;
-		}
-		json_t *arr = json_array();
-		if (!arr || json_object_set_new(ch, "sensors", arr))
-			goto nomem;
-		for (size_t i = 0; i < ns; i++) {
-			const json_t *e = json_array_get(sv, i);
-			size_t o3 = api_path_index(&p, i);
-			double ang;
-			if (api_check_object(e, s_keys, &p, err) || column_name(e, "column", &p, &name, err))
-				goto out;
-			size_t o4 = api_path_key(&p, "angle");
-			const json_t *av = json_object_get(e, "angle");
-			if (!av) {
-				api_error_set(err, 422, "missing_field", p.s, "%s is required", p.s);
-				goto out;
-			}
-			if (api_quantity(av, API_DIM_ANGLE, 0, p.s, &ang, err))
-				goto out;
-			/* Distinct angles modulo 2 pi (as the engine requires, checked here so that
-			 * the request is refused before it is queued): two sensors at one angle add
-			 * no geometry to the circle of eq. 7.28. */
-			for (size_t j = 0; j < i; j++) {
-				const json_t *prev = json_object_get(json_array_get(arr, j), "angle");
-				if (fabs(remainder(ang - json_number_value(prev), 2 * M_PI)) < 1e-6) {
-					api_error_set(err, 422, "invalid_value", p.s,
-						      "%s: the sensor is at the angle of sensors[%zu] "
-						      "(%.6g deg); the angles must be distinct",
-						      p.s, j, ang * 180 / M_PI);
-					goto out;
-				}
-			}
-			api_path_pop(&p, o4);
-			json_t *row = json_pack("{s:s,s:f}", "column", name, "angle", ang);
-			if (!row || json_array_append_new(arr, row))
-				goto nomem;
-			api_path_pop(&p, o3);
-		}
-		api_path_pop(&p, o2);
-	} else if (sv) {
-		size_t o2 = api_path_key(&p, "sensors");
-		api_error_set(err, 422, "invalid_value", p.s, "%s is for method contact_sensors", p.s);
-		api_path_pop(&p, o2);
-		goto out;
-	}
 	const json_t *calv = json_object_get(params, "calibration");
 	int calibrated = calv && !json_is_null(calv);
-	if (check_units(json_object_get(chv, "units"), contact, calibrated, &p, &units, err))
+	if (iw_channels(params, contact, calibrated, &p, ch, err) != 0)
 		goto out;
-	if (json_object_set_new(ch, "units", units))
-		goto nomem;
-	units = NULL;
-	api_path_pop(&p, old);
 	if (json_object_set(c, "channels", ch))
 		goto nomem;
-
-	/* numbers */
-	double num_v[IW_NNUM];
-	int num_has[IW_NNUM];
-	for (int i = 0; i < IW_NNUM; i++)
-		if (api_param_quantity(params, &iw_numbers[i], &p, &num_v[i], &num_has[i], err) != 0)
-			goto out;
-	double R1 = num_v[IW_R1], lp = num_v[IW_LOWPASS], Rb = num_v[IW_RB], rot = num_v[IW_ROT];
-	double win = num_v[IW_WINDOW], minr = num_v[IW_MINR], res = num_v[IW_RES], tol = num_v[IW_TOL];
-	double coh = num_v[IW_COH];
-	if (!num_has[IW_R1] && json_object_get(ch, "ax1")) {
-		api_error_set(err, 422, "missing_field", "params.accelerometer_radius",
-			      "params.accelerometer_radius (R1 of eq. 7.8) is required with ax1 and ax2");
+	if (iw_numbers_read(params, contact, ch, &p, c, err) != 0)
 		goto out;
-	}
-	if (contact && !num_has[IW_RB]) {
-		api_error_set(err, 422, "missing_field", "params.bit_radius",
-			      "params.bit_radius (R_b of eq. 7.23) is required by contact_sensors");
+	if (calibrated && iw_calibration(calv, contact, &p, &cal, err) != 0)
 		goto out;
-	}
-	if (contact && !num_has[IW_ROT] && !json_object_get(ch, "ax1")) {
-		api_error_set(err, 422, "missing_field", "params.rotation_speed",
-			      "params.rotation_speed is required unless channels ax1, ax2 and ay "
-			      "give it (eq. 7.9)");
-		goto out;
-	}
-	if (api_get_int(params, "filter_order", 4, 1, ENG_BUTTER_MAX_ORDER, &p, &order, err) ||
-	    api_get_int(params, "trace_points", 2000, 2, API_MAX_WHIRLID_TRACE_POINTS, &p, &trace, err))
-		goto out;
-
-	/* calibration */
-	json_t *cal = json_null();
-	if (calibrated) {
-		size_t o2 = api_path_key(&p, "calibration");
-		static const char *const cal_keys[] = {"output", "distance", NULL};
-		const json_t *ov = json_object_get(calv, "output"), *dv = json_object_get(calv, "distance");
-		if (!contact) {
-			api_error_set(err, 422, "invalid_value", p.s, "%s is for method contact_sensors",
-				      p.s);
-			goto out;
-		}
-		if (api_check_object(calv, cal_keys, &p, err))
-			goto out;
-		size_t m = json_array_size(ov);
-		if (!json_is_array(ov) || !json_is_array(dv) || m < 2 || m > ENG_WHIRLID_MAX_CALIBRATION ||
-		    json_array_size(dv) != m) {
-			api_error_set(err, 422, "invalid_value", p.s,
-				      "%s needs output[] and distance[] of the same length, 2 to %d points",
-				      p.s, ENG_WHIRLID_MAX_CALIBRATION);
-			goto out;
-		}
-		json_t *oa = json_array(), *da = json_array();
-		cal = json_pack("{s:o,s:o}", "output", oa, "distance", da);
-		if (!oa || !da || !cal)
-			goto nomem;
-		for (size_t i = 0; i < m; i++) {
-			double d;
-			const json_t *o = json_array_get(ov, i);
-			size_t o3 = api_path_key(&p, "output");
-			api_path_index(&p, i);
-			if (!json_is_number(o) || !isfinite(json_number_value(o))) {
-				api_error_set(err, 422, "invalid_value", p.s, "%s must be a number", p.s);
-				json_decref(cal);
-				goto out;
-			}
-			api_path_pop(&p, o3);
-			o3 = api_path_key(&p, "distance");
-			api_path_index(&p, i);
-			if (api_quantity(json_array_get(dv, i), API_DIM_LENGTH, 0, p.s, &d, err)) {
-				json_decref(cal);
-				goto out;
-			}
-			api_path_pop(&p, o3);
-			if (json_array_append_new(oa, json_real(api_round_sig(json_number_value(o)))) ||
-			    json_array_append_new(da, json_real(d))) {
-				json_decref(cal);
-				goto nomem;
-			}
-			/* Strictly monotonic in both columns (Fig. 7.1: an output maps to one distance),
-			 * as the engine requires; refused here, before the job is queued. */
-			if (i >= 1 && cal_turns(oa, da, i)) {
-				o3 = api_path_key(&p, cal_turns(oa, da, i) == 1 ? "output" : "distance");
-				api_path_index(&p, i);
-				api_error_set(err, 422, "invalid_value", p.s,
-					      "%s: the calibration must be strictly monotonic in output and "
-					      "in distance (one output, one distance, Fig. 7.1); it turns "
-					      "back or repeats at point %zu",
-					      p.s, i);
-				json_decref(cal);
-				goto out;
-			}
-		}
-		api_path_pop(&p, o2);
-	}
-	if (json_object_set_new(c, "calibration", cal))
-		goto nomem;
-	json_t *o = json_pack(
-	    "{s:o,s:f,s:i,s:o,s:o,s:o,s:f,s:f,s:f,s:f,s:i}", "accelerometer_radius",
-	    R1 > 0 ? json_real(R1) : json_null(), "lowpass", lp, "filter_order", order, "bit_radius",
-	    Rb > 0 ? json_real(Rb) : json_null(), "rotation_speed", rot > 0 ? json_real(rot) : json_null(),
-	    "window", win > 0 ? json_real(win) : json_null(), "sync_tolerance", tol, "min_whirl_radius", minr,
-	    "min_coherence", coh, "spectrum_resolution", res, "trace_points", trace);
-	if (!o || json_object_update(c, o)) {
-		json_decref(o);
-		goto nomem;
-	}
-	json_decref(o);
+	if (json_object_set_new(c, "calibration", cal ? cal : json_null()))
+		goto nomem_cal;
+	cal = NULL;
 	*canon = c;
 	c = NULL;
 	rc = 0;
 	goto out;
+nomem_cal:
+	cal = NULL; /* json_object_set_new released it */
 nomem:
 	rc = oom(err, k->name);
 out:
 	json_decref(c);
 	json_decref(ch);
-	json_decref(units);
+	json_decref(cal);
 	return rc;
 }
 
