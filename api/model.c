@@ -592,27 +592,15 @@ void api_model_free(api_model *m)
 	memset(m, 0, sizeof *m);
 }
 
-int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err)
+/* model.sections (required, 1 to API_MAX_SECTIONS) into r and its canonical form; *length
+ * the string's length. 0, or -1 with err. */
+static int parse_sections(const json_t *v, const eng_material *base, api_path *p, api_model *r, double *length,
+			  api_error *err)
 {
-	static const char *const keys[] = {"material", "sections", "components", "top", "bit",
-					   "mud",      "damping",  "curvature",	 NULL};
-	api_model r;
-	eng_material base = steel;
-	const json_t *secs, *comps, *mat;
+	const json_t *secs;
 	json_t *part = NULL, *arr = NULL;
 	int result = -1, oom = 0;
 	size_t i, n;
-	double length = 0;
-
-	memset(&r, 0, sizeof r);
-	memset(out, 0, sizeof *out);
-	if (api_check_object(v, keys, p, err) != 0)
-		goto out;
-	if (!(r.canonical = json_object()))
-		goto oom;
-	if ((mat = json_object_get(v, "material")))
-		WITH_KEY(p, "material", parse_material(mat, &steel, p, &base, err));
-
 	/* sections */
 	secs = json_object_get(v, "sections");
 	{
@@ -637,14 +625,14 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 			goto out;
 	}
 	n = json_array_size(secs);
-	if (!(r.sections = api_calloc(n, sizeof *r.sections)) || !(arr = json_array()))
+	if (!(r->sections = api_calloc(n, sizeof *r->sections)) || !(arr = json_array()))
 		goto oom;
 	for (i = 0; i < n; i++) {
 		size_t o1 = api_path_key(p, "sections"), o2 = api_path_index(p, i);
-		int rc = parse_section(json_array_get(secs, i), &base, p, &r.sections[i], &part, err);
+		int rc = parse_section(json_array_get(secs, i), base, p, &r->sections[i], &part, err);
 		if (rc == 0) {
-			length += r.sections[i].length;
-			if (length > API_MAX_STRING_LENGTH_M) {
+			*length += r->sections[i].length;
+			if (*length > API_MAX_STRING_LENGTH_M) {
 				api_error_set(err, 422, "limit_exceeded", p->s,
 					      "the string is longer than %g m at %s", API_MAX_STRING_LENGTH_M,
 					      p->s);
@@ -659,11 +647,34 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 			goto oom_part;
 		part = NULL;
 	}
-	r.m.nsections = (int)n;
-	r.m.sections = r.sections;
-	put(r.canonical, "sections", arr, &oom);
+	r->m.nsections = (int)n;
+	r->m.sections = r->sections;
+	put(r->canonical, "sections", arr, &oom);
 	arr = NULL;
 
+	if (oom)
+		goto oom;
+	result = 0;
+	goto out;
+oom_part:
+	json_decref(part);
+	part = NULL;
+oom:
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s", p->n ? p->s : "the model");
+out:
+	json_decref(part);
+	json_decref(arr);
+	return result;
+}
+
+/* model.components (optional, at most API_MAX_COMPONENTS, each above the bit of a string
+ * of the given length) into r and its canonical form. 0, or -1 with err. */
+static int parse_components(const json_t *v, double length, api_path *p, api_model *r, api_error *err)
+{
+	const json_t *comps;
+	json_t *part = NULL, *arr = NULL;
+	int result = -1, oom = 0;
+	size_t i, n;
 	/* components */
 	comps = json_object_get(v, "components");
 	if (comps && (!json_is_array(comps) || json_array_size(comps) > API_MAX_COMPONENTS)) {
@@ -678,11 +689,11 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 		goto out;
 	}
 	n = json_array_size(comps);
-	if ((n && !(r.components = api_calloc(n, sizeof *r.components))) || !(arr = json_array()))
+	if ((n && !(r->components = api_calloc(n, sizeof *r->components))) || !(arr = json_array()))
 		goto oom;
 	for (i = 0; i < n; i++) {
 		size_t o1 = api_path_key(p, "components"), o2 = api_path_index(p, i);
-		int rc = parse_component(json_array_get(comps, i), length, p, &r.components[i], &part, err);
+		int rc = parse_component(json_array_get(comps, i), length, p, &r->components[i], &part, err);
 		api_path_pop(p, o2);
 		api_path_pop(p, o1);
 		if (rc != 0)
@@ -691,10 +702,48 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 			goto oom_part;
 		part = NULL;
 	}
-	r.m.ncomponents = (int)n;
-	r.m.components = r.components;
-	put(r.canonical, "components", arr, &oom);
+	r->m.ncomponents = (int)n;
+	r->m.components = r->components;
+	put(r->canonical, "components", arr, &oom);
 	arr = NULL;
+
+	if (oom)
+		goto oom;
+	result = 0;
+	goto out;
+oom_part:
+	json_decref(part);
+	part = NULL;
+oom:
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s", p->n ? p->s : "the model");
+out:
+	json_decref(part);
+	json_decref(arr);
+	return result;
+}
+
+int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err)
+{
+	static const char *const keys[] = {"material", "sections", "components", "top", "bit",
+					   "mud",      "damping",  "curvature",	 NULL};
+	api_model r;
+	eng_material base = steel;
+	const json_t *mat;
+	json_t *part = NULL;
+	int result = -1, oom = 0;
+	double length = 0;
+
+	memset(&r, 0, sizeof r);
+	memset(out, 0, sizeof *out);
+	if (api_check_object(v, keys, p, err) != 0)
+		goto out;
+	if (!(r.canonical = json_object()))
+		goto oom;
+	if ((mat = json_object_get(v, "material")))
+		WITH_KEY(p, "material", parse_material(mat, &steel, p, &base, err));
+
+	if (parse_sections(v, &base, p, &r, &length, err) != 0 || parse_components(v, length, p, &r, err) != 0)
+		goto out;
 
 	/* ends, mud, damping, curvature */
 	WITH_KEY(p, "top", parse_top(json_object_get(v, "top"), p, &r.m.top, &part, err));
@@ -723,15 +772,11 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 	goto out;
 fail:
 	goto out;
-oom_part:
-	json_decref(part);
-	part = NULL;
 oom:
 	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s",
 		      p->n ? p->s : "the model");
 out:
 	json_decref(part);
-	json_decref(arr);
 	api_model_free(&r);
 	return result;
 }
