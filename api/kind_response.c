@@ -205,6 +205,112 @@ static const char *const TIME_KEYS[] = {"field",    "input", "output",	  "quanti
 					"duration", "dt",    "tolerance", NULL};
 static const char *const EXC_TYPES[] = {"sine", "triangle", "pulse", "harmonics", "series", NULL};
 
+/* The harmonics of an excitation ({"rpm", "harmonics": [{"order", "amplitude", "phase"}]})
+ * into e and the canonical c. 0, -1 with err, or -2 out of memory. */
+static int exc_harmonics(const json_t *v, api_dim adim, api_path *p, eng_excitation *e, json_t *c,
+			 api_error *err)
+{
+	static const char *const k_h[] = {"order", "amplitude", "phase", NULL};
+	if (api_get_quantity(v, "rpm", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
+		return -1;
+	const json_t *h = json_object_get(v, "harmonics");
+	size_t o2 = api_path_key(p, "harmonics");
+	if (!json_is_array(h) || json_array_size(h) < 1 ||
+	    json_array_size(h) > ENG_RSP_MAX_HARMONICS) {
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s must be an array of 1 to %d harmonics", p->s,
+			      ENG_RSP_MAX_HARMONICS);
+		api_path_pop(p, o2);
+		return -1;
+	}
+	json_t *ha = json_array();
+	if (!ha || json_object_set_new(c, "harmonics", ha) != 0 ||
+	    json_object_set_new(c, "rpm", json_real(e->frequency)) != 0) {
+		api_path_pop(p, o2);
+		return -2;
+	}
+	e->nharmonics = (int)json_array_size(h);
+	for (int j = 0; j < e->nharmonics; j++) {
+		const json_t *hj = json_array_get(h, (size_t)j);
+		size_t o3 = api_path_index(p, (size_t)j);
+		int bad =
+		    api_check_object(hj, k_h, p, err) != 0 ||
+		    api_get_quantity(hj, "order", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1000, 0, p, &e->order[j], NULL, err) != 0 ||
+		    api_get_quantity(hj, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, 0, p, &e->harmonic_amplitude[j], NULL, err) != 0 ||
+		    api_get_quantity(hj, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->harmonic_phase[j], NULL, err) != 0;
+		if (!bad && e->order[j] * e->frequency > RSP_MAX_FREQUENCY_HZ) {
+			api_error_set(err, 422, "limit_exceeded", p->s,
+				      "%s: order x rpm must be at most %g Hz", p->s,
+				      RSP_MAX_FREQUENCY_HZ);
+			bad = 1;
+		}
+		api_path_pop(p, o3);
+		if (bad) {
+			api_path_pop(p, o2);
+			return -1;
+		}
+		if (json_array_append_new(ha, json_pack("{s:f,s:f,s:f}", "order", e->order[j],
+							"amplitude", e->harmonic_amplitude[j],
+							"phase", e->harmonic_phase[j]))) {
+			api_path_pop(p, o2);
+			return -2;
+		}
+	}
+	api_path_pop(p, o2);
+	return 0;
+}
+
+/* A given series ({"samples": [SI numbers], "sample_dt"}) into e (e->nsamples) and c. 0, -1
+ * with err, or -2 out of memory. */
+static int exc_series(const json_t *v, api_path *p, eng_excitation *e, json_t *c, api_error *err)
+{
+	if (api_get_quantity(v, "sample_dt", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, 0, p, &e->sample_dt, NULL, err) !=
+	    0)
+		return -1;
+	const json_t *sa = json_object_get(v, "samples");
+	size_t o2 = api_path_key(p, "samples");
+	if (!json_is_array(sa) || json_array_size(sa) < 1 || json_array_size(sa) > RSP_MAX_SERIES) {
+		api_error_set(
+		    err, 422,
+		    json_array_size(sa) > RSP_MAX_SERIES ? "limit_exceeded" : "invalid_value", p->s,
+		    "%s must be an array of 1 to %d numbers (SI)", p->s, RSP_MAX_SERIES);
+		api_path_pop(p, o2);
+		return -1;
+	}
+	size_t ns = json_array_size(sa);
+	double *xs = malloc(sizeof(double) * ns);
+	json_t *ca = json_array();
+	if (!xs || !ca || json_object_set_new(c, "samples", ca) != 0 ||
+	    json_object_set_new(c, "sample_dt", json_real(e->sample_dt)) != 0) {
+		free(xs);
+		api_path_pop(p, o2);
+		return -2;
+	}
+	for (size_t j = 0; j < ns; j++) {
+		const json_t *x = json_array_get(sa, j);
+		if (!json_is_number(x) || !isfinite(json_number_value(x)) ||
+		    fabs(json_number_value(x)) > API_MAX_MAGNITUDE) {
+			size_t o3 = api_path_index(p, j);
+			api_error_set(err, 422, "invalid_value", p->s,
+				      "%s must be a finite number (SI)", p->s);
+			api_path_pop(p, o3);
+			api_path_pop(p, o2);
+			free(xs);
+			return -1;
+		}
+		xs[j] = api_round_sig(json_number_value(x));
+		if (json_array_append_new(ca, json_real(xs[j])) != 0) {
+			free(xs);
+			api_path_pop(p, o2);
+			return -2;
+		}
+	}
+	free(xs);
+	e->nsamples = (int)ns;
+	api_path_pop(p, o2);
+	return 0;
+}
+
 /* Parses params.excitation into e (series samples borrowed from the JSON) and its canonical
  * JSON. dims: force or torque amplitudes. */
 static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_excitation *e, json_t **cj,
@@ -216,7 +322,6 @@ static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_e
 	static const char *const k_pulse[] = {"type", "amplitude", "start", "duration", NULL};
 	static const char *const k_harm[] = {"type", "rpm", "harmonics", "start", "duration", NULL};
 	static const char *const k_series[] = {"type", "samples", "sample_dt", "start", NULL};
-	static const char *const k_h[] = {"order", "amplitude", "phase", NULL};
 	static const char *const *const keys[] = {k_sine, k_tri, k_pulse, k_harm, k_series};
 	const json_t *v = json_object_get(params, "excitation");
 	size_t old = api_path_key(p, "excitation");
@@ -258,100 +363,13 @@ static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_e
 		goto oom;
 	if (t == ENG_EXC_SINE && json_object_set_new(c, "phase", json_real(e->phase)) != 0)
 		goto oom;
-	if (t == ENG_EXC_HARMONICS) {
-		if (api_get_quantity(v, "rpm", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
-			goto out;
-		const json_t *h = json_object_get(v, "harmonics");
-		size_t o2 = api_path_key(p, "harmonics");
-		if (!json_is_array(h) || json_array_size(h) < 1 ||
-		    json_array_size(h) > ENG_RSP_MAX_HARMONICS) {
-			api_error_set(err, 422, "invalid_value", p->s,
-				      "%s must be an array of 1 to %d harmonics", p->s,
-				      ENG_RSP_MAX_HARMONICS);
-			api_path_pop(p, o2);
-			goto out;
-		}
-		json_t *ha = json_array();
-		if (!ha || json_object_set_new(c, "harmonics", ha) != 0 ||
-		    json_object_set_new(c, "rpm", json_real(e->frequency)) != 0) {
-			api_path_pop(p, o2);
-			goto oom;
-		}
-		e->nharmonics = (int)json_array_size(h);
-		for (int j = 0; j < e->nharmonics; j++) {
-			const json_t *hj = json_array_get(h, (size_t)j);
-			size_t o3 = api_path_index(p, (size_t)j);
-			int bad =
-			    api_check_object(hj, k_h, p, err) != 0 ||
-			    api_get_quantity(hj, "order", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1000, 0, p, &e->order[j], NULL, err) != 0 ||
-			    api_get_quantity(hj, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, 0, p, &e->harmonic_amplitude[j], NULL, err) != 0 ||
-			    api_get_quantity(hj, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->harmonic_phase[j], NULL, err) != 0;
-			if (!bad && e->order[j] * e->frequency > RSP_MAX_FREQUENCY_HZ) {
-				api_error_set(err, 422, "limit_exceeded", p->s,
-					      "%s: order x rpm must be at most %g Hz", p->s,
-					      RSP_MAX_FREQUENCY_HZ);
-				bad = 1;
-			}
-			api_path_pop(p, o3);
-			if (bad) {
-				api_path_pop(p, o2);
-				goto out;
-			}
-			if (json_array_append_new(ha, json_pack("{s:f,s:f,s:f}", "order", e->order[j],
-								"amplitude", e->harmonic_amplitude[j],
-								"phase", e->harmonic_phase[j]))) {
-				api_path_pop(p, o2);
-				goto oom;
-			}
-		}
-		api_path_pop(p, o2);
-	}
-	if (t == ENG_EXC_SERIES) {
-		if (api_get_quantity(v, "sample_dt", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, 0, p, &e->sample_dt, NULL, err) !=
-		    0)
-			goto out;
-		const json_t *sa = json_object_get(v, "samples");
-		size_t o2 = api_path_key(p, "samples");
-		if (!json_is_array(sa) || json_array_size(sa) < 1 || json_array_size(sa) > RSP_MAX_SERIES) {
-			api_error_set(
-			    err, 422,
-			    json_array_size(sa) > RSP_MAX_SERIES ? "limit_exceeded" : "invalid_value", p->s,
-			    "%s must be an array of 1 to %d numbers (SI)", p->s, RSP_MAX_SERIES);
-			api_path_pop(p, o2);
-			goto out;
-		}
-		size_t ns = json_array_size(sa);
-		double *xs = malloc(sizeof(double) * ns);
-		json_t *ca = json_array();
-		if (!xs || !ca || json_object_set_new(c, "samples", ca) != 0 ||
-		    json_object_set_new(c, "sample_dt", json_real(e->sample_dt)) != 0) {
-			free(xs);
-			api_path_pop(p, o2);
-			goto oom;
-		}
-		for (size_t j = 0; j < ns; j++) {
-			const json_t *x = json_array_get(sa, j);
-			if (!json_is_number(x) || !isfinite(json_number_value(x)) ||
-			    fabs(json_number_value(x)) > API_MAX_MAGNITUDE) {
-				size_t o3 = api_path_index(p, j);
-				api_error_set(err, 422, "invalid_value", p->s,
-					      "%s must be a finite number (SI)", p->s);
-				api_path_pop(p, o3);
-				api_path_pop(p, o2);
-				free(xs);
-				goto out;
-			}
-			xs[j] = api_round_sig(json_number_value(x));
-			if (json_array_append_new(ca, json_real(xs[j])) != 0) {
-				free(xs);
-				api_path_pop(p, o2);
-				goto oom;
-			}
-		}
-		free(xs);
-		e->nsamples = (int)ns;
-		api_path_pop(p, o2);
-	}
+	int r = t == ENG_EXC_HARMONICS ? exc_harmonics(v, adim, p, e, c, err)
+		: t == ENG_EXC_SERIES  ? exc_series(v, p, e, c, err)
+				       : 0;
+	if (r == -2)
+		goto oom;
+	if (r != 0)
+		goto out;
 	rc = 0;
 	goto out;
 oom:
