@@ -198,6 +198,45 @@ double api_identify_surface_cost(const api_kind *k, const api_model *model, cons
 	return 1e-2 + rows * (3e-6 + 1e-6 * api_bar_model_nodes(model));
 }
 
+/* The wave travel time (s) from a sensor at `at` down to the bit: the last stretch of the
+ * identified record before its end needs data after it (zero-padded), so it is flagged. */
+static double surf_travel_time(const eng_model *m, eng_field f, double at)
+{
+	double travel = 0, x = 0;
+	for (int i = 0; i < m->nsections; i++) {
+		const eng_section *s = &m->sections[i];
+		double top = x, bot = x + s->length;
+		x = bot;
+		if (bot <= at)
+			continue;
+		double len = bot - fmax(top, at);
+		double mod = f == ENG_FIELD_AXIAL ? s->material.youngs_modulus : s->material.shear_modulus;
+		travel += len / sqrt(mod / s->material.density);
+	}
+	return travel;
+}
+
+/* The time column t[0..n) is uniformly sampled within SURF_MAX_JITTER of its mean step *dt. */
+static int surf_uniform(const api_kind *k, const double *t, size_t n, double *dt, api_error *err)
+{
+	*dt = (t[n - 1] - t[0]) / (double)(n - 1);
+	if (!(*dt > 0)) {
+		api_error_set(err, 422, "invalid_log", "params.channels.time", "%s: the time column must increase",
+			      k->name);
+		return -1;
+	}
+	for (size_t j = 1; j < n; j++) {
+		double h = t[j] - t[j - 1];
+		if (fabs(h - *dt) > SURF_MAX_JITTER * *dt) {
+			api_error_set(err, 422, "invalid_log", "params.channels.time",
+				      "%s: the log must be uniformly sampled (row %zu: step %.6g s, mean %.6g s)",
+				      k->name, j + 1, h, *dt);
+			return -1;
+		}
+	}
+	return 0;
+}
+
 int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
 			     api_error *err)
 {
@@ -250,22 +289,9 @@ int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const js
 			data[i][j] *= fac;
 	}
 	/* uniform sampling, within SURF_MAX_JITTER of the mean step */
-	double t0 = data[0][0], dt = (data[0][nrows - 1] - t0) / (double)(nrows - 1);
-	if (!(dt > 0)) {
-		api_error_set(err, 422, "invalid_log", "params.channels.time",
-			      "%s: the time column must increase", k->name);
+	double t0 = data[0][0], dt;
+	if (surf_uniform(k, data[0], nrows, &dt, err) != 0)
 		goto out;
-	}
-	for (size_t j = 1; j < nrows; j++) {
-		double h = data[0][j] - data[0][j - 1];
-		if (fabs(h - dt) > SURF_MAX_JITTER * dt) {
-			api_error_set(
-			    err, 422, "invalid_log", "params.channels.time",
-			    "%s: the log must be uniformly sampled (row %zu: step %.6g s, mean %.6g s)",
-			    k->name, j + 1, h, dt);
-			goto out;
-		}
-	}
 	double at = 0;
 	for (int i = 0; i < model->m.ncomponents; i++)
 		if (model->m.components[i].type == ENG_COMP_SENSOR &&
@@ -290,17 +316,7 @@ int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const js
 		r->time_s[i] += t0;
 	/* the wave travel time from the sensor to the bit: the last one before the record's end
 	 * needs data after it (zero-padded), so it is flagged */
-	double travel = 0, x = 0;
-	for (int i = 0; i < model->m.nsections; i++) {
-		const eng_section *s = &model->m.sections[i];
-		double top = x, bot = x + s->length;
-		x = bot;
-		if (bot <= at)
-			continue;
-		double len = bot - fmax(top, at);
-		double mod = f == ENG_FIELD_AXIAL ? s->material.youngs_modulus : s->material.shear_modulus;
-		travel += len / sqrt(mod / s->material.density);
-	}
+	double travel = surf_travel_time(&model->m, f, at);
 	res = json_pack(
 	    "{s:s,s:s,s:f,s:o,s:o,s:o,s:f,s:f,s:I,s:f,s:{s:s,s:s,s:s}}", "field",
 	    API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "sensor", sensor, "sensor_at_m", at, "time_s",

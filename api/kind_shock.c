@@ -56,11 +56,11 @@ static int get_at(const json_t *obj, double L, api_path *p, double *at, api_erro
 	return api_get_quantity(obj, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, L, 0, p, at, NULL, err);
 }
 
-int api_shock_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
-			api_error *err)
+/* params.design (needs params.operating): the stiffness (and damping) range searched and
+ * the amplification limit, into c. 0, -1 with err, or -2 out of memory. */
+static int shock_design(const json_t *dv, const json_t *ov, api_dim ks, api_dim cs, double L, api_path *p,
+			json_t *c, api_error *err)
 {
-	static const char *const k_sub[] = {"name", "stiffness", "damping", "at", NULL};
-	static const char *const k_op[] = {"rpm_min", "rpm_max", "order", "band_points", NULL};
 	static const char *const k_des[] = {"stiffness_min",
 					    "stiffness_max",
 					    "damping_min",
@@ -68,6 +68,45 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 					    "max_displacement_amplification",
 					    "at",
 					    NULL};
+	size_t old = api_path_key(p, "design");
+	double kmin, kmax, cmin, cmax, lim, at;
+	if (!ov) {
+		api_error_set(
+		    err, 422, "missing_field", "params.operating",
+		    "params.operating is required with params.design (the band to optimise over)");
+		return -1;
+	}
+	if (api_check_object(dv, k_des, p, err) != 0 ||
+	    api_get_quantity(dv, "stiffness_min", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &kmin, NULL, err) != 0 ||
+	    api_get_quantity(dv, "stiffness_max", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &kmax, NULL, err) != 0 ||
+	    api_get_quantity(dv, "damping_min", cs, 0, 0, API_MAX_MAGNITUDE, 0, p, &cmin, NULL, err) != 0 ||
+	    api_get_quantity(dv, "damping_max", cs, 0, 0, API_MAX_MAGNITUDE, cmin, p, &cmax, NULL, err) != 0 ||
+	    api_get_quantity(dv, "max_displacement_amplification", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1e6, 0, p, &lim, NULL, err) != 0 ||
+	    get_at(dv, L, p, &at, err) != 0)
+		return -1;
+	if (!(kmax > kmin) || cmax < cmin || (cmax > cmin && !(cmin > 0))) {
+		api_error_set(
+		    err, 422, "invalid_value", p->s,
+		    "%s: stiffness_min < stiffness_max is required, and a damping range needs "
+		    "0 < damping_min <= damping_max",
+		    p->s);
+		return -1;
+	}
+	api_path_pop(p, old);
+	if (json_object_set_new(c, "design",
+				json_pack("{s:f,s:f,s:f,s:f,s:f,s:o}", "stiffness_min", kmin,
+					  "stiffness_max", kmax, "damping_min", cmin, "damping_max",
+					  cmax, "max_displacement_amplification", lim, "at",
+					  at < 0 ? json_string("bit") : json_real(at))) != 0)
+		return -2;
+	return 0;
+}
+
+int api_shock_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			api_error *err)
+{
+	static const char *const k_sub[] = {"name", "stiffness", "damping", "at", NULL};
+	static const char *const k_op[] = {"rpm_min", "rpm_max", "order", "band_points", NULL};
 	api_path p;
 	eng_field f;
 	double lo, hi, L = eng_model_length(&model->m);
@@ -145,39 +184,11 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 			goto oom;
 	}
 	const json_t *dv = json_object_get(params, "design");
-	if (dv) {
-		size_t old = api_path_key(&p, "design");
-		double kmin, kmax, cmin, cmax, lim, at;
-		if (!ov) {
-			api_error_set(
-			    err, 422, "missing_field", "params.operating",
-			    "params.operating is required with params.design (the band to optimise over)");
-			goto fail;
-		}
-		if (api_check_object(dv, k_des, &p, err) != 0 ||
-		    api_get_quantity(dv, "stiffness_min", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p, &kmin, NULL, err) != 0 ||
-		    api_get_quantity(dv, "stiffness_max", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p, &kmax, NULL, err) != 0 ||
-		    api_get_quantity(dv, "damping_min", cs, 0, 0, API_MAX_MAGNITUDE, 0, &p, &cmin, NULL, err) != 0 ||
-		    api_get_quantity(dv, "damping_max", cs, 0, 0, API_MAX_MAGNITUDE, cmin, &p, &cmax, NULL, err) != 0 ||
-		    api_get_quantity(dv, "max_displacement_amplification", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1e6, 0, &p, &lim, NULL, err) != 0 ||
-		    get_at(dv, L, &p, &at, err) != 0)
-			goto fail;
-		if (!(kmax > kmin) || cmax < cmin || (cmax > cmin && !(cmin > 0))) {
-			api_error_set(
-			    err, 422, "invalid_value", p.s,
-			    "%s: stiffness_min < stiffness_max is required, and a damping range needs "
-			    "0 < damping_min <= damping_max",
-			    p.s);
-			goto fail;
-		}
-		api_path_pop(&p, old);
-		if (json_object_set_new(c, "design",
-					json_pack("{s:f,s:f,s:f,s:f,s:f,s:o}", "stiffness_min", kmin,
-						  "stiffness_max", kmax, "damping_min", cmin, "damping_max",
-						  cmax, "max_displacement_amplification", lim, "at",
-						  at < 0 ? json_string("bit") : json_real(at))) != 0)
-			goto oom;
-	}
+	int dr = dv ? shock_design(dv, ov, ks, cs, L, &p, c, err) : 0;
+	if (dr == -2)
+		goto oom;
+	if (dr != 0)
+		goto fail;
 	*canon = c;
 	return 0;
 oom:

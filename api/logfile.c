@@ -563,13 +563,57 @@ static int mnem_is(const las_line *l, const char *m)
 /* Called once the columns are known (CSV header, LAS ~A): the reader maps its names. */
 typedef int (*columns_known_fn)(log_ctx *c, void *arg, api_error *err);
 
+/* One line [s, e) of a LAS ~V, ~W or ~C section: VERS 2.x, WRAP NO, the NULL value, a
+ * curve. 0, or the bad_log status with err. */
+static int las_header_line(log_ctx *c, char section, char *s, char *e, size_t lineno, int *vers, int *wrap,
+			   api_error *err)
+{
+	char txt[64];
+	las_line l;
+	int rc;
+	*e = '\0';
+	if ((rc = las_split(s, (size_t)(e - s), lineno, &l, err)) != 0)
+		return rc;
+	if (section == 'V' && mnem_is(&l, "VERS")) {
+		double v;
+		if (parse_number(l.ds, l.de, &v) != 0 || v < 2.0 || v >= 3.0) {
+			echo(l.ds, l.de, txt, sizeof txt);
+			rc = bad_log(err, "line %zu: LAS version \"%s\" is not supported (2.0 only)",
+				     lineno, txt);
+			return rc;
+		}
+		*vers = 1;
+	} else if (section == 'V' && mnem_is(&l, "WRAP")) {
+		if ((size_t)(l.de - l.ds) != 2 || strncasecmp(l.ds, "NO", 2) != 0) {
+			rc = bad_log(err, "line %zu: wrapped LAS (WRAP YES) is not supported",
+				     lineno);
+			return rc;
+		}
+		*wrap = 1;
+	} else if (section == 'W' && mnem_is(&l, "NULL")) {
+		double v;
+		if (parse_number(l.ds, l.de, &v) != 0) {
+			echo(l.ds, l.de, txt, sizeof txt);
+			rc = bad_log(err, "line %zu: the NULL value \"%s\" is not a number", lineno,
+				     txt);
+			return rc;
+		}
+		c->info.has_null = 1;
+		c->info.null_value = v;
+	} else if (section == 'C') {
+		if ((rc = add_column(c, l.ms, l.me, l.us, l.ue, lineno, 1, err)) != 0)
+			return rc;
+	}
+	return 0;
+}
+
 static int log_pass(const char *path, log_ctx *c, columns_known_fn known, void *arg, api_error *err)
 {
 	log_reader r;
 	char *line;
 	size_t len;
 	int rc, format = -1, have_header = 0;
-	char section = 0, txt[64];
+	char section = 0;
 	int vers = 0, wrap = 0, in_data = 0;
 	if (lr_open(&r, path, err) != 0)
 		return -1;
@@ -650,40 +694,8 @@ static int log_pass(const char *path, log_ctx *c, columns_known_fn known, void *
 		}
 		if (section != 'V' && section != 'W' && section != 'C')
 			continue; /* ~P, ~O and others: nothing the logs need */
-		las_line l;
-		*e = '\0';
-		if ((rc = las_split(s, (size_t)(e - s), r.lineno, &l, err)) != 0)
+		if ((rc = las_header_line(c, section, s, e, r.lineno, &vers, &wrap, err)) != 0)
 			goto out;
-		if (section == 'V' && mnem_is(&l, "VERS")) {
-			double v;
-			if (parse_number(l.ds, l.de, &v) != 0 || v < 2.0 || v >= 3.0) {
-				echo(l.ds, l.de, txt, sizeof txt);
-				rc = bad_log(err, "line %zu: LAS version \"%s\" is not supported (2.0 only)",
-					     r.lineno, txt);
-				goto out;
-			}
-			vers = 1;
-		} else if (section == 'V' && mnem_is(&l, "WRAP")) {
-			if ((size_t)(l.de - l.ds) != 2 || strncasecmp(l.ds, "NO", 2) != 0) {
-				rc = bad_log(err, "line %zu: wrapped LAS (WRAP YES) is not supported",
-					     r.lineno);
-				goto out;
-			}
-			wrap = 1;
-		} else if (section == 'W' && mnem_is(&l, "NULL")) {
-			double v;
-			if (parse_number(l.ds, l.de, &v) != 0) {
-				echo(l.ds, l.de, txt, sizeof txt);
-				rc = bad_log(err, "line %zu: the NULL value \"%s\" is not a number", r.lineno,
-					     txt);
-				goto out;
-			}
-			c->info.has_null = 1;
-			c->info.null_value = v;
-		} else if (section == 'C') {
-			if ((rc = add_column(c, l.ms, l.me, l.us, l.ue, r.lineno, 1, err)) != 0)
-				goto out;
-		}
 	}
 	if (rc < 0)
 		goto out;
