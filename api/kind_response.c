@@ -23,18 +23,28 @@
 
 /* ---- response.frequency ---------------------------------------------------------------- */
 
+/* A point on the string and a frequency grid, as kind_bar.c reads them. */
+#define RSP_POINT_SCHEMA(extra)                                                                         \
+	"{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"at\"],\"properties\":{"              \
+	"\"at\":{\"type\":[\"number\",\"string\"],\"description\":\"length from the top, or \\\"bit\\\"\"}" extra \
+	"}}"
+#define RSP_QUANTITY_SCHEMA                                                                             \
+	"{\"enum\":[\"displacement\",\"velocity\",\"acceleration\",\"force\"],\"default\":\"displacement\","   \
+	"\"description\":\"at the output; force is the internal force (tension) or transmitted torque\"}"
+#define RSP_GRID_SCHEMA                                                                                 \
+	"{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"max\"],\"properties\":{"             \
+	"\"min\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"frequency\",\"default\":0},"                \
+	"\"max\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"frequency\"},"                             \
+	"\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":20000,\"default\":500}}}"
+
 const char api_response_frequency_schema[] =
     "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
     "\"additionalProperties\":false,\"required\":[\"input\",\"output\",\"frequency\"],\"properties\":{"
     "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"input\":{\"type\":\"object\",\"properties\":{\"at\":{\"description\":\"length from the top, or "
-    "\\\"bit\\\"\"}},\"description\":\"where the unit harmonic force (torque) acts\"},"
-    "\"output\":{\"type\":\"object\",\"properties\":{\"at\":{},\"quantity\":{}}},"
-    "\"quantity\":{\"enum\":[\"displacement\",\"velocity\",\"acceleration\",\"force\"],"
-    "\"default\":\"displacement\",\"description\":\"at the output; force is the internal force "
-    "(tension) or transmitted torque\"},"
-    "\"frequency\":{\"type\":\"object\",\"properties\":{\"min\":{\"default\":0},\"max\":{},"
-    "\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":20000,\"default\":500}}}}}";
+    "\"input\":" RSP_POINT_SCHEMA("") ","
+    "\"output\":" RSP_POINT_SCHEMA(",\"quantity\":" RSP_QUANTITY_SCHEMA) ","
+    "\"quantity\":" RSP_QUANTITY_SCHEMA ","
+    "\"frequency\":" RSP_GRID_SCHEMA "}}";
 
 const char api_response_frequency_example[] =
     "{\"kind\":\"response.frequency\",\"model\":{"
@@ -176,15 +186,24 @@ const char api_response_time_schema[] =
     "\"additionalProperties\":false,\"required\":[\"input\",\"output\",\"excitation\",\"duration\"],"
     "\"properties\":{"
     "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"input\":{\"type\":\"object\"},\"output\":{\"type\":\"object\"},"
-    "\"quantity\":{\"enum\":[\"displacement\",\"velocity\",\"acceleration\",\"force\"],\"default\":"
-    "\"displacement\"},"
-    "\"excitation\":{\"type\":\"object\",\"description\":\"type sine (amplitude, frequency, phase), "
+    "\"input\":" RSP_POINT_SCHEMA("") ","
+    "\"output\":" RSP_POINT_SCHEMA(",\"quantity\":" RSP_QUANTITY_SCHEMA) ","
+    "\"quantity\":" RSP_QUANTITY_SCHEMA ","
+    "\"excitation\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"type\"],"
+    "\"properties\":{\"type\":{\"enum\":[\"sine\",\"triangle\",\"pulse\",\"harmonics\",\"series\"]},"
+    "\"amplitude\":{\"type\":[\"number\",\"string\"]},\"frequency\":{\"type\":[\"number\",\"string\"]},"
+    "\"phase\":{\"type\":[\"number\",\"string\"],\"default\":0},\"start\":{\"type\":[\"number\",\"string\"],"
+    "\"default\":0},\"duration\":{\"type\":[\"number\",\"string\"]},\"rpm\":{\"type\":[\"number\",\"string\"]},"
+    "\"harmonics\":{\"type\":\"array\",\"minItems\":1,\"items\":{\"type\":\"object\",\"additionalProperties\":false,"
+    "\"required\":[\"order\",\"amplitude\"],\"properties\":{\"order\":{\"type\":[\"number\",\"string\"]},"
+    "\"amplitude\":{\"type\":[\"number\",\"string\"]},\"phase\":{\"type\":[\"number\",\"string\"],\"default\":0}}}},"
+    "\"samples\":{\"type\":\"array\",\"minItems\":1,\"items\":{\"type\":\"number\"}},"
+    "\"sample_dt\":{\"type\":[\"number\",\"string\"]}},\"description\":\"type sine (amplitude, frequency, phase), "
     "triangle (amplitude, frequency), pulse (amplitude, duration), harmonics (rpm: the rotation "
     "speed, harmonics[]: order, amplitude, phase), series (samples[] in N or N*m, sample_dt); all "
     "take start, and sine/triangle/harmonics an optional duration\"},"
-    "\"duration\":{\"description\":\"output window from t = 0 (a time, at most 3600 s)\"},"
-    "\"dt\":{\"description\":\"output step; default min(duration/1000, 1/(20 x the excitation's "
+    "\"duration\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"time\",\"description\":\"output window from t = 0 (a time, at most 3600 s)\"},"
+    "\"dt\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"time\",\"description\":\"output step; default min(duration/1000, 1/(20 x the excitation's "
     "bandwidth))\"},"
     "\"tolerance\":{\"type\":\"number\",\"default\":0.001,\"description\":\"relative RMS change allowed "
     "when the FFT period is doubled and its step halved\"}}}";

@@ -10,23 +10,31 @@
 #include "params.h"
 #include "units.h"
 
+#define SHOCK_Q "\"type\":[\"number\",\"string\"]"
 const char api_shock_schema[] =
     "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
     "\"additionalProperties\":false,\"required\":[\"frequency\"],\"properties\":{"
     "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"subs\":{\"type\":\"array\",\"maxItems\":64,\"items\":{\"type\":\"object\",\"properties\":{"
-    "\"name\":{\"type\":\"string\"},\"stiffness\":{},\"damping\":{\"default\":0},"
-    "\"at\":{\"default\":\"bit\",\"description\":\"a length from the top, or \\\"bit\\\": directly "
+    "\"subs\":{\"type\":\"array\",\"maxItems\":64,\"items\":{\"type\":\"object\",\"additionalProperties\":false,"
+    "\"required\":[\"stiffness\"],\"properties\":{"
+    "\"name\":{\"type\":\"string\"},\"stiffness\":{" SHOCK_Q "},\"damping\":{" SHOCK_Q ",\"default\":0},"
+    "\"at\":{" SHOCK_Q ",\"default\":\"bit\",\"description\":\"a length from the top, or \\\"bit\\\": directly "
     "above the bit\"}}}},"
-    "\"frequency\":{\"type\":\"object\",\"properties\":{\"min\":{},\"max\":{},\"points\":{}}},"
-    "\"operating\":{\"type\":\"object\",\"description\":\"the band order x rpm for the summaries\","
-    "\"properties\":{\"rpm_min\":{},\"rpm_max\":{},\"order\":{\"default\":1},"
-    "\"band_points\":{\"type\":\"integer\",\"default\":200}}},"
-    "\"design\":{\"type\":\"object\",\"description\":\"search the stiffness (and damping) minimising the "
-    "band-averaged bit force with the peak bit displacement amplification under a limit; needs "
-    "operating\",\"properties\":{\"stiffness_min\":{},\"stiffness_max\":{},\"damping_min\":{\"default\":0},"
-    "\"damping_max\":{\"description\":\"default damping_min: damping fixed\"},"
-    "\"max_displacement_amplification\":{\"type\":\"number\"},\"at\":{\"default\":\"bit\"}}}}}";
+    "\"frequency\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"max\"],\"properties\":{"
+    "\"min\":{" SHOCK_Q ",\"default\":0},\"max\":{" SHOCK_Q "},\"points\":{\"type\":\"integer\",\"minimum\":2,"
+    "\"maximum\":20000,\"default\":500}}},"
+    "\"operating\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"rpm_min\",\"rpm_max\"],"
+    "\"description\":\"the band order x rpm for the summaries\","
+    "\"properties\":{\"rpm_min\":{" SHOCK_Q "},\"rpm_max\":{" SHOCK_Q "},\"order\":{" SHOCK_Q ",\"default\":1},"
+    "\"band_points\":{\"type\":\"integer\",\"minimum\":3,\"maximum\":5000,\"default\":200}}},"
+    "\"design\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"stiffness_min\","
+    "\"stiffness_max\",\"max_displacement_amplification\"],\"description\":\"search the stiffness (and damping) "
+    "minimising the band-averaged bit force with the peak bit displacement amplification under a limit; needs "
+    "operating\",\"properties\":{\"stiffness_min\":{" SHOCK_Q "},\"stiffness_max\":{" SHOCK_Q "},"
+    "\"damping_min\":{" SHOCK_Q ",\"default\":0},"
+    "\"damping_max\":{" SHOCK_Q ",\"description\":\"default damping_min: damping fixed\"},"
+    "\"max_displacement_amplification\":{" SHOCK_Q "},\"at\":{" SHOCK_Q ",\"default\":\"bit\"}}}}}";
+#undef SHOCK_Q
 
 const char api_shock_example[] =
     "{\"kind\":\"shock_absorber\",\"model\":{"
