@@ -14,10 +14,9 @@ void api_bar_oom(api_error *err, const char *what)
 	api_error_set(err, 500, "out_of_memory", "", "%s: out of memory", what);
 }
 
-
 /* obj[key] as one of words (NULL-terminated); def when absent (def < 0: required). */
 int api_bar_get_word(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
-		    int *out, api_error *err)
+		     int *out, api_error *err)
 {
 	const json_t *v = json_object_get(obj, key);
 	size_t old = api_path_key(p, key);
@@ -68,7 +67,7 @@ int api_bar_get_field(const json_t *params, api_path *p, const char *kind, eng_f
 
 /* A point {"at": length | "bit"}; *at = -1 for the bit. */
 int api_bar_get_point(const json_t *params, const char *key, const char *const *extra, double L, api_path *p,
-		     double *at, api_error *err)
+		      double *at, api_error *err)
 {
 	static const char *const base_keys[] = {"at", NULL};
 	const json_t *v = json_object_get(params, key);
@@ -108,7 +107,7 @@ double api_bar_point_value(const json_t *canon, const char *key)
 
 /* A frequency grid {"min", "max", "points"}. */
 int api_bar_get_grid(const json_t *params, const char *key, api_path *p, double *lo, double *hi, int *n,
-		    api_error *err)
+		     api_error *err)
 {
 	static const char *const keys[] = {"min", "max", "points", NULL};
 	const json_t *v = json_object_get(params, key);
@@ -120,8 +119,10 @@ int api_bar_get_grid(const json_t *params, const char *key, api_path *p, double 
 		goto out;
 	}
 	if (api_check_object(v, keys, p, err) != 0 ||
-	    api_get_quantity(v, "min", API_DIM_FREQUENCY, 0, 0, RSP_MAX_FREQUENCY_HZ, 0, p, lo, NULL, err) != 0 ||
-	    api_get_quantity(v, "max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, p, hi, NULL, err) != 0 ||
+	    api_get_quantity(v, "min", API_DIM_FREQUENCY, 0, 0, RSP_MAX_FREQUENCY_HZ, 0, p, lo, NULL, err) !=
+		0 ||
+	    api_get_quantity(v, "max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     RSP_MAX_FREQUENCY_HZ, 0, p, hi, NULL, err) != 0 ||
 	    api_get_int(v, "points", RSP_DEFAULT_POINTS, 2, RSP_MAX_POINTS, p, n, err) != 0)
 		goto out;
 	if (!(*hi > *lo)) {
@@ -207,7 +208,7 @@ const char *api_bar_unit_of(eng_field f, eng_quantity q)
 
 /* The chain with the input and output points as masters. */
 int api_bar_build(const eng_model *m, eng_field f, double in_at, double out_at, eng_chain **c,
-		 eng_rsp_point *in, eng_rsp_point *out)
+		  eng_rsp_point *in, eng_rsp_point *out)
 {
 	double at[2];
 	int node[2] = {-1, -1}, n = 0;
@@ -230,11 +231,9 @@ double api_bar_model_nodes(const api_model *model)
 	return model->m.nsections + model->m.ncomponents + 4.0;
 }
 
-
-
 /* Rows of the parallel arrays names[0..ncol-1] of result. */
 int api_bar_arrays_csv(const json_t *result, int ncol, const char *const *names, api_buf *b, const char *kind,
-		      api_error *err)
+		       api_error *err)
 {
 	const json_t *a[8];
 	size_t n = 0;

@@ -16,13 +16,13 @@ void api_bar_oom(api_error *err, const char *what);
 
 /* obj[key] as one of words (NULL-terminated); def when absent (def < 0: required). */
 int api_bar_get_word(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
-		    int *out, api_error *err);
+		     int *out, api_error *err);
 
 int api_bar_get_field(const json_t *params, api_path *p, const char *kind, eng_field *f, api_error *err);
 
 /* A point {"at": length | "bit"}; *at = -1 for the bit. */
 int api_bar_get_point(const json_t *params, const char *key, const char *const *extra, double L, api_path *p,
-		     double *at, api_error *err);
+		      double *at, api_error *err);
 
 json_t *api_bar_point_json(double at);
 
@@ -30,7 +30,7 @@ double api_bar_point_value(const json_t *canon, const char *key);
 
 /* A frequency grid {"min", "max", "points"}. */
 int api_bar_get_grid(const json_t *params, const char *key, api_path *p, double *lo, double *hi, int *n,
-		    api_error *err);
+		     api_error *err);
 
 json_t *api_bar_grid_json(double lo, double hi, int n);
 
@@ -47,12 +47,12 @@ const char *api_bar_unit_of(eng_field f, eng_quantity q);
 
 /* The chain with the input and output points as masters. */
 int api_bar_build(const eng_model *m, eng_field f, double in_at, double out_at, eng_chain **c,
-		 eng_rsp_point *in, eng_rsp_point *out);
+		  eng_rsp_point *in, eng_rsp_point *out);
 
 double api_bar_model_nodes(const api_model *model);
 
 /* Rows of the parallel arrays names[0..ncol-1] of result. */
 int api_bar_arrays_csv(const json_t *result, int ncol, const char *const *names, api_buf *b, const char *kind,
-		      api_error *err);
+		       api_error *err);
 
 #endif

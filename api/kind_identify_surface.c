@@ -13,7 +13,7 @@
 #include "units.h"
 #include "upload.h"
 
-#define SURF_MAX_JITTER		 0.01 /* sample-interval spread accepted in the time column */
+#define SURF_MAX_JITTER 0.01 /* sample-interval spread accepted in the time column */
 
 const char api_identify_surface_schema[] =
     "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
@@ -98,7 +98,8 @@ int api_identify_surface_normalise(const api_kind *k, const api_model *model, co
 			      "params.upload, params.sensor and params.channels are required");
 		return -1;
 	}
-	if (api_check_object(params, keys, &p, err) != 0 || api_bar_get_field(params, &p, k->name, &f, err) != 0 ||
+	if (api_check_object(params, keys, &p, err) != 0 ||
+	    api_bar_get_field(params, &p, k->name, &f, err) != 0 ||
 	    api_upload_id_read(params, &p, &upload, err) != 0 ||
 	    api_get_string(params, "sensor", NULL, API_MAX_NAME_CHARS, &p, &sensor, err) != 0)
 		return -1;
@@ -136,8 +137,8 @@ int api_identify_surface_normalise(const api_kind *k, const api_model *model, co
 			      "%s needs exactly one of displacement and acceleration", p.s);
 		goto fail;
 	}
-	if (!(c = json_pack("{s:s,s:s,s:s}", "upload", upload, "field", API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1],
-			    "sensor", sensor)) ||
+	if (!(c = json_pack("{s:s,s:s,s:s}", "upload", upload, "field",
+			    API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "sensor", sensor)) ||
 	    !(ch = json_object()) || json_object_set_new(c, "channels", ch) != 0)
 		goto oom;
 	for (int r = 0; r < 4; r++) {
@@ -221,16 +222,17 @@ static int surf_uniform(const api_kind *k, const double *t, size_t n, double *dt
 {
 	*dt = (t[n - 1] - t[0]) / (double)(n - 1);
 	if (!(*dt > 0)) {
-		api_error_set(err, 422, "invalid_log", "params.channels.time", "%s: the time column must increase",
-			      k->name);
+		api_error_set(err, 422, "invalid_log", "params.channels.time",
+			      "%s: the time column must increase", k->name);
 		return -1;
 	}
 	for (size_t j = 1; j < n; j++) {
 		double h = t[j] - t[j - 1];
 		if (fabs(h - *dt) > SURF_MAX_JITTER * *dt) {
-			api_error_set(err, 422, "invalid_log", "params.channels.time",
-				      "%s: the log must be uniformly sampled (row %zu: step %.6g s, mean %.6g s)",
-				      k->name, j + 1, h, *dt);
+			api_error_set(
+			    err, 422, "invalid_log", "params.channels.time",
+			    "%s: the log must be uniformly sampled (row %zu: step %.6g s, mean %.6g s)",
+			    k->name, j + 1, h, *dt);
 			return -1;
 		}
 	}
@@ -261,8 +263,8 @@ int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const js
 	int rc = -1, st;
 	*result = NULL;
 	memset(&info, 0, sizeof info);
-	if (api_upload_file(uploads_dir, json_string_value(json_object_get(canon, "upload")), file, sizeof file,
-			    err) != 0)
+	if (api_upload_file(uploads_dir, json_string_value(json_object_get(canon, "upload")), file,
+			    sizeof file, err) != 0)
 		goto out;
 	for (int i = 0; i < 3; i++) {
 		names[i] = json_string_value(json_object_get(ch, SURF_ROLES[roles[i]]));
@@ -320,9 +322,10 @@ int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const js
 	res = json_pack(
 	    "{s:s,s:s,s:f,s:o,s:o,s:o,s:f,s:f,s:I,s:f,s:{s:s,s:s,s:s}}", "field",
 	    API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "sensor", sensor, "sensor_at_m", at, "time_s",
-	    api_json_doubles(r->time_s, r->n, 1.0), "bit_force", api_json_doubles(r->bit_force, r->n, 1.0), "bit_displacement",
-	    api_json_doubles(r->bit_displacement, r->n, 1.0), "dt_s", dt, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft,
-	    "reliable_until_s", t0 + dt * (double)(nrows - 1) - travel, "units", "time_s", "s", "bit_force",
+	    api_json_doubles(r->time_s, r->n, 1.0), "bit_force", api_json_doubles(r->bit_force, r->n, 1.0),
+	    "bit_displacement", api_json_doubles(r->bit_displacement, r->n, 1.0), "dt_s", dt, "df_hz",
+	    r->df_hz, "nfft", (json_int_t)r->nfft, "reliable_until_s", t0 + dt * (double)(nrows - 1) - travel,
+	    "units", "time_s", "s", "bit_force",
 	    f == ENG_FIELD_AXIAL ? "N, external force on the bit, positive down"
 				 : "N*m, external torque on the bit, positive in the sense of rotation",
 	    "bit_displacement", f == ENG_FIELD_AXIAL ? "m, positive down" : "rad");

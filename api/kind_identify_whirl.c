@@ -15,17 +15,16 @@
 
 #include "filter.h"
 #include "kinds.h"
-#include "params.h"
-#include "upload.h"
 #include "logfile.h"
+#include "params.h"
 #include "units.h"
+#include "upload.h"
 #include "whirlid.h"
 
 /* Caps of this kind (they belong with the others in api/limits.h, and defer to it). */
 #ifndef API_MAX_COLUMN_NAME_CHARS
 #define API_MAX_COLUMN_NAME_CHARS API_LOG_MAX_NAME_CHARS /* as long as the log's own names */
 #endif
-
 
 #define Q  "[\"number\",\"string\"]"
 #define QN "[\"number\",\"string\",\"null\"]"
@@ -85,8 +84,11 @@ static int oom(api_error *err, const char *what)
 
 /* The numbers of params (absent or null: the default). */
 enum { IW_R1, IW_LOWPASS, IW_RB, IW_ROT, IW_WINDOW, IW_MINR, IW_RES, IW_TOL, IW_COH, IW_NNUM };
-#define IW_Q(key, dim, def) \
-	{key, API_P_QUANTITY, dim, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, INFINITY, def, NULL, NULL, API_P_NOWHERE, NULL}
+#define IW_Q(key, dim, def)                                                                                  \
+	{                                                                                                    \
+		key, API_P_QUANTITY, dim, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, INFINITY, def, NULL, NULL,   \
+		    API_P_NOWHERE, NULL                                                                      \
+	}
 static const api_param iw_numbers[IW_NNUM] = {
     [IW_R1] = IW_Q("accelerometer_radius", API_DIM_LENGTH, 0),
     [IW_LOWPASS] = {"lowpass", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
@@ -97,9 +99,11 @@ static const api_param iw_numbers[IW_NNUM] = {
     [IW_MINR] = IW_Q("min_whirl_radius", API_DIM_LENGTH, 1e-4),
     [IW_RES] = IW_Q("spectrum_resolution", API_DIM_FREQUENCY, 0.1),
     [IW_TOL] = {"sync_tolerance", API_P_NUMBER, API_DIM_NONE,
-		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 0.5, 0.05, NULL, NULL, API_P_NOWHERE, NULL},
+		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 0.5, 0.05, NULL, NULL, API_P_NOWHERE,
+		NULL},
     [IW_COH] = {"min_coherence", API_P_NUMBER, API_DIM_NONE,
-		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 1, 0.5, NULL, NULL, API_P_NOWHERE, NULL},
+		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 1, 0.5, NULL, NULL, API_P_NOWHERE,
+		NULL},
 };
 #undef IW_Q
 
@@ -260,7 +264,8 @@ static int iw_channels(const json_t *params, int contact, int calibrated, api_pa
 			for (int r = 0; r < 3; r++)
 				if (!json_object_get(chv, accel_roles[r])) {
 					size_t o2 = api_path_key(p, accel_roles[r]);
-					api_error_set(err, 422, "missing_field", p->s, "%s is required%s", p->s,
+					api_error_set(err, 422, "missing_field", p->s, "%s is required%s",
+						      p->s,
 						      contact ? " with the other accelerometer channels"
 							      : " by the accelerometer method");
 					api_path_pop(p, o2);
@@ -346,8 +351,7 @@ static int iw_calibration(const json_t *calv, int contact, api_path *p, json_t *
 	static const char *const cal_keys[] = {"output", "distance", NULL};
 	const json_t *ov = json_object_get(calv, "output"), *dv = json_object_get(calv, "distance");
 	if (!contact) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors",
-			      p->s);
+		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors", p->s);
 		return -1;
 	}
 	if (api_check_object(calv, cal_keys, p, err))
@@ -356,8 +360,8 @@ static int iw_calibration(const json_t *calv, int contact, api_path *p, json_t *
 	if (!json_is_array(ov) || !json_is_array(dv) || m < 2 || m > ENG_WHIRLID_MAX_CALIBRATION ||
 	    json_array_size(dv) != m) {
 		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s needs output[] and distance[] of the same length, 2 to %d points",
-			      p->s, ENG_WHIRLID_MAX_CALIBRATION);
+			      "%s needs output[] and distance[] of the same length, 2 to %d points", p->s,
+			      ENG_WHIRLID_MAX_CALIBRATION);
 		return -1;
 	}
 	json_t *oa = json_array(), *da = json_array();
@@ -527,29 +531,34 @@ static json_t *result_json(const eng_whirlid_result *r, int contact, double bit_
 				 contact ? "hitting_frequency_hz" : "peak_hz", num(r->spectrum_peak_hz),
 				 "frequency_difference_hz", num(r->spectrum_frequency_difference_hz),
 				 "whirl_speed_hz", num(r->spectrum_whirl_speed_hz));
-	json_t *trace = json_pack("{s:o,s:o,s:o,s:o}", "time_s", api_json_doubles(r->trace_t, r->ntrace, 1.0), "phase_rad",
-				  api_json_doubles(r->trace_phase, r->ntrace, 1.0), contact ? "x_m" : "a_xb_m_s2",
-				  api_json_doubles(r->trace_x, r->ntrace, 1.0), contact ? "y_m" : "a_yb_m_s2",
-				  api_json_doubles(r->trace_y, r->ntrace, 1.0));
+	json_t *trace =
+	    json_pack("{s:o,s:o,s:o,s:o}", "time_s", api_json_doubles(r->trace_t, r->ntrace, 1.0),
+		      "phase_rad", api_json_doubles(r->trace_phase, r->ntrace, 1.0),
+		      contact ? "x_m" : "a_xb_m_s2", api_json_doubles(r->trace_x, r->ntrace, 1.0),
+		      contact ? "y_m" : "a_yb_m_s2", api_json_doubles(r->trace_y, r->ntrace, 1.0));
 	if (!spec || !trace || json_object_set_new(res, "spectrum", spec) ||
 	    json_object_set_new(res, contact ? "hole_centre" : "bit_acceleration", trace))
 		goto fail;
 	if (r->ntrace && !isnan(r->trace_rotation_hz[0])) {
-		if (json_object_set_new(trace, "rotation_speed_hz", api_json_doubles(r->trace_rotation_hz, r->ntrace, 1.0)))
+		if (json_object_set_new(trace, "rotation_speed_hz",
+					api_json_doubles(r->trace_rotation_hz, r->ntrace, 1.0)))
 			goto fail;
 	}
-	if (contact && json_object_set_new(trace, "hole_radius_m", api_json_doubles(r->trace_hole_radius, r->ntrace, 1.0)))
+	if (contact && json_object_set_new(trace, "hole_radius_m",
+					   api_json_doubles(r->trace_hole_radius, r->ntrace, 1.0)))
 		goto fail;
 	json_t *avg = json_null();
 	if (r->nperiod_bins > 0) {
-		avg = json_pack("{s:f,s:i,s:o,s:o}", "period_s", r->period_s, "periods", r->periods_averaged,
-				contact ? "x_m" : "a_xb_m_s2", api_json_doubles(r->avg_x, (size_t)r->nperiod_bins, 1.0),
-				contact ? "y_m" : "a_yb_m_s2", api_json_doubles(r->avg_y, (size_t)r->nperiod_bins, 1.0));
+		avg = json_pack(
+		    "{s:f,s:i,s:o,s:o}", "period_s", r->period_s, "periods", r->periods_averaged,
+		    contact ? "x_m" : "a_xb_m_s2", api_json_doubles(r->avg_x, (size_t)r->nperiod_bins, 1.0),
+		    contact ? "y_m" : "a_yb_m_s2", api_json_doubles(r->avg_y, (size_t)r->nperiod_bins, 1.0));
 		if (avg && !contact &&
-		    json_object_set_new(avg, "pseudo_trajectory",
-					json_pack("{s:o,s:o}", "x_m",
-						  api_json_doubles(r->pseudo_x, (size_t)r->nperiod_bins, 1.0), "y_m",
-						  api_json_doubles(r->pseudo_y, (size_t)r->nperiod_bins, 1.0)))) {
+		    json_object_set_new(
+			avg, "pseudo_trajectory",
+			json_pack("{s:o,s:o}", "x_m",
+				  api_json_doubles(r->pseudo_x, (size_t)r->nperiod_bins, 1.0), "y_m",
+				  api_json_doubles(r->pseudo_y, (size_t)r->nperiod_bins, 1.0)))) {
 			json_decref(avg);
 			avg = NULL;
 		}

@@ -150,7 +150,6 @@ const char api_buckling_example[] =
 
 /* ---- readers --------------------------------------------------------------------------- */
 
-
 /* rpm: a plain number is rev/min, a string a frequency with its unit. */
 static int get_rpm(const json_t *obj, const char *key, double def, api_path *p, double *out, api_error *err)
 {
@@ -295,13 +294,14 @@ int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const
 	    api_get_int(params, "shape_points", API_DEFAULT_SHAPE_POINTS, API_MIN_SHAPE_POINTS,
 			API_MAX_SHAPE_POINTS, &p, &points, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) !=
-		0 ||
+	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
+			     LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) != 0 ||
 	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
 		return -1;
 	const json_t *fv = json_object_get(params, "max_frequency");
 	if (fv && !json_is_null(fv) &&
-	    api_get_quantity(params, "max_frequency", API_DIM_FREQUENCY, API_P_HI_INVALID, 1e-6, LAT_MAX_FREQUENCY_HZ, 0, &p, &fmax, NULL, err) != 0)
+	    api_get_quantity(params, "max_frequency", API_DIM_FREQUENCY, API_P_HI_INVALID, 1e-6,
+			     LAT_MAX_FREQUENCY_HZ, 0, &p, &fmax, NULL, err) != 0)
 		return -1;
 	if ((long)modes * points > API_MAX_SHAPE_VALUES) {
 		size_t old = api_path_key(&p, "shape_points");
@@ -354,7 +354,7 @@ static const char *whirl_name(int w)
 }
 
 int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+			  api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
@@ -373,8 +373,8 @@ int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_
 		goto oom;
 	for (int i = 0; i < r->nmodes; i++) {
 		const eng_mode *m = &r->modes[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0), "value",
-					  api_json_doubles(m->value, m->npoints, 1.0));
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0),
+					  "value", api_json_doubles(m->value, m->npoints, 1.0));
 		json_t *row = json_pack("{s:i,s:f,s:f,s:f,s:s,s:o}", "index", m->index, "frequency_hz",
 					m->frequency_hz, "modal_mass", m->modal_mass, "modal_stiffness",
 					m->modal_stiffness, "whirl", whirl_name(wh[i]), "shape", shape);
@@ -466,16 +466,18 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 	    api_get_int(params, "shape_points", LAT_DEFAULT_CAMPBELL_SHAPE, 5, LAT_MAX_CAMPBELL_SHAPE, &p,
 			&spts, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) !=
-		0 ||
+	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
+			     LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) != 0 ||
 	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
 		return -1;
 	if (sweep == 0) {
 		if (get_rpm(params, "from", 0, &p, &from, err) != 0 ||
 		    get_rpm(params, "to", 0, &p, &to, err) != 0)
 			return -1;
-	} else if (api_get_quantity(params, "from", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, &p, &from, NULL, err) != 0 ||
-		   api_get_quantity(params, "to", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, &p, &to, NULL, err) != 0) {
+	} else if (api_get_quantity(params, "from", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
+				    LAT_MAX_FORCE_N, 0, &p, &from, NULL, err) != 0 ||
+		   api_get_quantity(params, "to", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
+				    LAT_MAX_FORCE_N, 0, &p, &to, NULL, err) != 0) {
 		return -1;
 	}
 	if (check_curvature(k, model, err) != 0)
@@ -498,7 +500,7 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 }
 
 int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+			     api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
@@ -534,10 +536,10 @@ int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const js
 		goto oom;
 	for (int i = 0; i < c->ncurves; i++) {
 		const eng_campbell_curve *cv = &c->curves[i];
-		json_t *row =
-		    json_pack("{s:i,s:s,s:o,s:o}", "mode", cv->mode, "whirl",
-			      rpm_sweep ? whirl_name(cv->whirl) : "planar", rpm_sweep ? "rpm" : "wob_n",
-			      api_json_doubles(c->sweep, n, 1.0), "frequency_hz", api_json_doubles(cv->frequency_hz, n, 1.0));
+		json_t *row = json_pack("{s:i,s:s,s:o,s:o}", "mode", cv->mode, "whirl",
+					rpm_sweep ? whirl_name(cv->whirl) : "planar",
+					rpm_sweep ? "rpm" : "wob_n", api_json_doubles(c->sweep, n, 1.0),
+					"frequency_hz", api_json_doubles(cv->frequency_hz, n, 1.0));
 		if (!row || json_array_append_new(curves, row) != 0)
 			goto oom;
 	}
@@ -644,7 +646,8 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 		return -1;
 	const json_t *mv = json_object_get(params, "max_load");
 	if (mv && !json_is_null(mv) &&
-	    api_get_quantity(params, "max_load", API_DIM_FORCE, API_P_HI_INVALID, 1e-6, LAT_MAX_FORCE_N, 0, &p, &maxl, NULL, err) != 0)
+	    api_get_quantity(params, "max_load", API_DIM_FORCE, API_P_HI_INVALID, 1e-6, LAT_MAX_FORCE_N, 0,
+			     &p, &maxl, NULL, err) != 0)
 		return -1;
 	const json_t *fv = json_object_get(params, "top_follows_wob");
 	if (fv) {
@@ -693,7 +696,7 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 }
 
 int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+		     api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
@@ -720,8 +723,8 @@ int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *ca
 		goto oom;
 	for (int i = 0; i < r->nloads; i++) {
 		const eng_buckling_mode *b = &r->loads[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(b->at_m, b->npoints, 1.0), "value",
-					  api_json_doubles(b->value, b->npoints, 1.0));
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(b->at_m, b->npoints, 1.0),
+					  "value", api_json_doubles(b->value, b->npoints, 1.0));
 		json_t *row = json_pack("{s:i,s:f,s:f,s:o}", "index", b->index, "load_n", b->load_n,
 					"top_length_m", b->top_length_m, "shape", shape);
 		if (!row || json_array_append_new(loads, row) != 0)

@@ -115,12 +115,12 @@ static json_t *ignored_parts(const eng_model *m, eng_field f, int *oom)
 		return NULL;
 	}
 	api_ignore_path(l, ax ? api_end1_set(&m->top.torsional) : api_end1_set(&m->top.axial),
-	       ax ? "model.top.torsional" : "model.top.axial", -1, oom);
+			ax ? "model.top.torsional" : "model.top.axial", -1, oom);
 	api_ignore_path(l, m->top.lateral.kind != ENG_LAT_FREE, "model.top.lateral", -1, oom);
 	api_ignore_path(l, ax ? api_end1_set(&m->bit.torsional) : api_end1_set(&m->bit.axial),
-	       ax ? "model.bit.torsional" : "model.bit.axial", -1, oom);
-	api_ignore_path(l, ax ? m->bit.inertia != 0 : m->bit.mass != 0, ax ? "model.bit.inertia" : "model.bit.mass",
-	       -1, oom);
+			ax ? "model.bit.torsional" : "model.bit.axial", -1, oom);
+	api_ignore_path(l, ax ? m->bit.inertia != 0 : m->bit.mass != 0,
+			ax ? "model.bit.inertia" : "model.bit.mass", -1, oom);
 	api_ignore_path(l, m->bit.lateral.kind != ENG_LAT_FREE, "model.bit.lateral", -1, oom);
 	api_ignore_path(l, m->mud.present, "model.mud", -1, oom);
 	api_ignore_path(l, m->curvature.present, "model.curvature", -1, oom);
@@ -137,13 +137,14 @@ static json_t *ignored_parts(const eng_model *m, eng_field f, int *oom)
 			api_ignore_path(l, c->damping != 0, ".damping", i, oom);
 		}
 		if (c->type == ENG_COMP_MASS)
-			api_ignore_path(l, ax ? c->inertia != 0 : c->mass != 0, ax ? ".inertia" : ".mass", i, oom);
+			api_ignore_path(l, ax ? c->inertia != 0 : c->mass != 0, ax ? ".inertia" : ".mass", i,
+					oom);
 	}
 	return l;
 }
 
 int api_modal_bar_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+		      api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
@@ -167,8 +168,8 @@ int api_modal_bar_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 		goto oom;
 	for (int i = 0; i < r->nmodes; i++) {
 		const eng_mode *m = &r->modes[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0), "value",
-					  api_json_doubles(m->value, m->npoints, 1.0));
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0),
+					  "value", api_json_doubles(m->value, m->npoints, 1.0));
 		json_t *row = json_pack("{s:i,s:f,s:f,s:f,s:o}", "index", m->index, "frequency_hz",
 					m->frequency_hz, "modal_mass", m->modal_mass, "modal_stiffness",
 					m->modal_stiffness, "shape", shape);
@@ -220,8 +221,9 @@ int api_modal_csv(const api_kind *k, const json_t *result, api_buf *b, api_error
 		const char *w = json_string_value(json_object_get(m, "whirl"));
 		api_buf_printf(b, "%lld,%.12g,%s%s%.12g,%.12g\n",
 			       (long long)json_integer_value(json_object_get(m, "index")),
-			       json_number_value(json_object_get(m, "frequency_hz")), whirl ? (w ? w : "") : "",
-			       whirl ? "," : "", json_number_value(json_object_get(m, "modal_mass")),
+			       json_number_value(json_object_get(m, "frequency_hz")),
+			       whirl ? (w ? w : "") : "", whirl ? "," : "",
+			       json_number_value(json_object_get(m, "modal_mass")),
 			       json_number_value(json_object_get(m, "modal_stiffness")));
 	}
 	if (b->failed) {

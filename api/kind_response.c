@@ -24,27 +24,29 @@
 /* ---- response.frequency ---------------------------------------------------------------- */
 
 /* A point on the string and a frequency grid, as kind_bar.c reads them. */
-#define RSP_POINT_SCHEMA(extra)                                                                         \
-	"{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"at\"],\"properties\":{"              \
-	"\"at\":{\"type\":[\"number\",\"string\"],\"description\":\"length from the top, or \\\"bit\\\"\"}" extra \
-	"}}"
-#define RSP_QUANTITY_SCHEMA                                                                             \
-	"{\"enum\":[\"displacement\",\"velocity\",\"acceleration\",\"force\"],\"default\":\"displacement\","   \
+#define RSP_POINT_SCHEMA(extra)                                                                              \
+	"{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"at\"],\"properties\":{"         \
+	"\"at\":{\"type\":[\"number\",\"string\"],\"description\":\"length from the top, or "                \
+	"\\\"bit\\\"\"}" extra "}}"
+#define RSP_QUANTITY_SCHEMA                                                                                  \
+	"{\"enum\":[\"displacement\",\"velocity\",\"acceleration\",\"force\"],\"default\":\"displacement\"," \
 	"\"description\":\"at the output; force is the internal force (tension) or transmitted torque\"}"
-#define RSP_GRID_SCHEMA                                                                                 \
-	"{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"max\"],\"properties\":{"             \
-	"\"min\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"frequency\",\"default\":0},"                \
-	"\"max\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"frequency\"},"                             \
+#define RSP_GRID_SCHEMA                                                                                      \
+	"{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"max\"],\"properties\":{"        \
+	"\"min\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"frequency\",\"default\":0},"            \
+	"\"max\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"frequency\"},"                          \
 	"\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":20000,\"default\":500}}}"
 
 const char api_response_frequency_schema[] =
     "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
     "\"additionalProperties\":false,\"required\":[\"input\",\"output\",\"frequency\"],\"properties\":{"
     "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"input\":" RSP_POINT_SCHEMA("") ","
-    "\"output\":" RSP_POINT_SCHEMA(",\"quantity\":" RSP_QUANTITY_SCHEMA) ","
-    "\"quantity\":" RSP_QUANTITY_SCHEMA ","
-    "\"frequency\":" RSP_GRID_SCHEMA "}}";
+    "\"input\":" RSP_POINT_SCHEMA(
+	"") ","
+	    "\"output\":" RSP_POINT_SCHEMA(
+		",\"quantity\":" RSP_QUANTITY_SCHEMA) ","
+						      "\"quantity\":" RSP_QUANTITY_SCHEMA ","
+						      "\"frequency\":" RSP_GRID_SCHEMA "}}";
 
 const char api_response_frequency_example[] =
     "{\"kind\":\"response.frequency\",\"model\":{"
@@ -82,9 +84,9 @@ int api_response_frequency_normalise(const api_kind *k, const api_model *model, 
 	    api_bar_get_quantity(params, &p, &q, err) != 0 ||
 	    api_bar_get_grid(params, "frequency", &p, &lo, &hi, &n, err) != 0)
 		return -1;
-	*canon = json_pack("{s:s,s:o,s:o,s:s,s:o}", "field", API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "input",
-			   api_bar_point_json(in_at), "output", api_bar_point_json(out_at), "quantity", API_BAR_QUANTITIES[q],
-			   "frequency", api_bar_grid_json(lo, hi, n));
+	*canon = json_pack("{s:s,s:o,s:o,s:s,s:o}", "field", API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1],
+			   "input", api_bar_point_json(in_at), "output", api_bar_point_json(out_at),
+			   "quantity", API_BAR_QUANTITIES[q], "frequency", api_bar_grid_json(lo, hi, n));
 	if (!*canon) {
 		api_bar_oom(err, k->name);
 		return -1;
@@ -103,14 +105,15 @@ double api_response_frequency_cost(const api_kind *k, const api_model *model, co
 	return 1e-3 + 6e-6 * n * api_bar_model_nodes(model);
 }
 
-int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon,
+			       json_t **result, api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
 	eng_field f = api_bar_canon_field(canon);
 	eng_quantity q = api_bar_canon_quantity(canon);
-	double lo, hi, in_at = api_bar_point_value(canon, "input"), out_at = api_bar_point_value(canon, "output");
+	double lo, hi, in_at = api_bar_point_value(canon, "input"),
+		       out_at = api_bar_point_value(canon, "output");
 	int n, rc = -1, st;
 	eng_chain *c = NULL;
 	eng_rsp_point in, out;
@@ -153,10 +156,11 @@ int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const 
 	char unit[48];
 	snprintf(unit, sizeof unit, "%s per %s", api_bar_unit_of(f, q), f == ENG_FIELD_AXIAL ? "N" : "N*m");
 	res = json_pack("{s:s,s:s,s:O,s:O,s:o,s:o,s:o,s:{s:s,s:s,s:s}}", "field",
-			API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "quantity", API_BAR_QUANTITIES[q], "input",
-			json_object_get(canon, "input"), "output", json_object_get(canon, "output"),
-			"frequency_hz", api_json_doubles(fr, n, 1.0), "magnitude", api_json_doubles(mag, n, 1.0), "phase_rad",
-			api_json_doubles(ph, n, 1.0), "units", "frequency_hz", "Hz", "magnitude", unit, "phase_rad",
+			API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "quantity", API_BAR_QUANTITIES[q],
+			"input", json_object_get(canon, "input"), "output", json_object_get(canon, "output"),
+			"frequency_hz", api_json_doubles(fr, n, 1.0), "magnitude",
+			api_json_doubles(mag, n, 1.0), "phase_rad", api_json_doubles(ph, n, 1.0), "units",
+			"frequency_hz", "Hz", "magnitude", unit, "phase_rad",
 			"rad, of the response relative to the force (e^{i w t})");
 	if (!res) {
 		api_bar_oom(err, k->name);
@@ -186,27 +190,54 @@ const char api_response_time_schema[] =
     "\"additionalProperties\":false,\"required\":[\"input\",\"output\",\"excitation\",\"duration\"],"
     "\"properties\":{"
     "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"input\":" RSP_POINT_SCHEMA("") ","
-    "\"output\":" RSP_POINT_SCHEMA(",\"quantity\":" RSP_QUANTITY_SCHEMA) ","
-    "\"quantity\":" RSP_QUANTITY_SCHEMA ","
-    "\"excitation\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"type\"],"
-    "\"properties\":{\"type\":{\"enum\":[\"sine\",\"triangle\",\"pulse\",\"harmonics\",\"series\"]},"
-    "\"amplitude\":{\"type\":[\"number\",\"string\"]},\"frequency\":{\"type\":[\"number\",\"string\"]},"
-    "\"phase\":{\"type\":[\"number\",\"string\"],\"default\":0},\"start\":{\"type\":[\"number\",\"string\"],"
-    "\"default\":0},\"duration\":{\"type\":[\"number\",\"string\"]},\"rpm\":{\"type\":[\"number\",\"string\"]},"
-    "\"harmonics\":{\"type\":\"array\",\"minItems\":1,\"items\":{\"type\":\"object\",\"additionalProperties\":false,"
-    "\"required\":[\"order\",\"amplitude\"],\"properties\":{\"order\":{\"type\":[\"number\",\"string\"]},"
-    "\"amplitude\":{\"type\":[\"number\",\"string\"]},\"phase\":{\"type\":[\"number\",\"string\"],\"default\":0}}}},"
-    "\"samples\":{\"type\":\"array\",\"minItems\":1,\"items\":{\"type\":\"number\"}},"
-    "\"sample_dt\":{\"type\":[\"number\",\"string\"]}},\"description\":\"type sine (amplitude, frequency, phase), "
-    "triangle (amplitude, frequency), pulse (amplitude, duration), harmonics (rpm: the rotation "
-    "speed, harmonics[]: order, amplitude, phase), series (samples[] in N or N*m, sample_dt); all "
-    "take start, and sine/triangle/harmonics an optional duration\"},"
-    "\"duration\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"time\",\"description\":\"output window from t = 0 (a time, at most 3600 s)\"},"
-    "\"dt\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"time\",\"description\":\"output step; default min(duration/1000, 1/(20 x the excitation's "
-    "bandwidth))\"},"
-    "\"tolerance\":{\"type\":\"number\",\"default\":0.001,\"description\":\"relative RMS change allowed "
-    "when the FFT period is doubled and its step halved\"}}}";
+    "\"input\":" RSP_POINT_SCHEMA(
+	"") ","
+	    "\"output\":" RSP_POINT_SCHEMA(
+		",\"quantity\":" RSP_QUANTITY_SCHEMA) ","
+						      "\"quantity\":" RSP_QUANTITY_SCHEMA ","
+						      "\"excitation\":{\"type\":\"object\","
+						      "\"additionalProperties\":false,\"required\":[\"type\"]"
+						      ","
+						      "\"properties\":{\"type\":{\"enum\":[\"sine\","
+						      "\"triangle\",\"pulse\",\"harmonics\",\"series\"]},"
+						      "\"amplitude\":{\"type\":[\"number\",\"string\"]},"
+						      "\"frequency\":{\"type\":[\"number\",\"string\"]},"
+						      "\"phase\":{\"type\":[\"number\",\"string\"],"
+						      "\"default\":0},\"start\":{\"type\":[\"number\","
+						      "\"string\"],"
+						      "\"default\":0},\"duration\":{\"type\":[\"number\","
+						      "\"string\"]},\"rpm\":{\"type\":[\"number\",\"string\"]"
+						      "},"
+						      "\"harmonics\":{\"type\":\"array\",\"minItems\":1,"
+						      "\"items\":{\"type\":\"object\","
+						      "\"additionalProperties\":false,"
+						      "\"required\":[\"order\",\"amplitude\"],\"properties\":"
+						      "{\"order\":{\"type\":[\"number\",\"string\"]},"
+						      "\"amplitude\":{\"type\":[\"number\",\"string\"]},"
+						      "\"phase\":{\"type\":[\"number\",\"string\"],"
+						      "\"default\":0}}}},"
+						      "\"samples\":{\"type\":\"array\",\"minItems\":1,"
+						      "\"items\":{\"type\":\"number\"}},"
+						      "\"sample_dt\":{\"type\":[\"number\",\"string\"]}},"
+						      "\"description\":\"type sine (amplitude, frequency, "
+						      "phase), "
+						      "triangle (amplitude, frequency), pulse (amplitude, "
+						      "duration), harmonics (rpm: the rotation "
+						      "speed, harmonics[]: order, amplitude, phase), series "
+						      "(samples[] in N or N*m, sample_dt); all "
+						      "take start, and sine/triangle/harmonics an optional "
+						      "duration\"},"
+						      "\"duration\":{\"type\":[\"number\",\"string\"],\"x-"
+						      "dimension\":\"time\",\"description\":\"output window "
+						      "from t = 0 (a time, at most 3600 s)\"},"
+						      "\"dt\":{\"type\":[\"number\",\"string\"],\"x-"
+						      "dimension\":\"time\",\"description\":\"output step; "
+						      "default min(duration/1000, 1/(20 x the excitation's "
+						      "bandwidth))\"},"
+						      "\"tolerance\":{\"type\":\"number\",\"default\":0.001,"
+						      "\"description\":\"relative RMS change allowed "
+						      "when the FFT period is doubled and its step "
+						      "halved\"}}}";
 
 const char api_response_time_example[] =
     "{\"kind\":\"response.time\",\"model\":{"
@@ -230,15 +261,14 @@ static int exc_harmonics(const json_t *v, api_dim adim, api_path *p, eng_excitat
 			 api_error *err)
 {
 	static const char *const k_h[] = {"order", "amplitude", "phase", NULL};
-	if (api_get_quantity(v, "rpm", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
+	if (api_get_quantity(v, "rpm", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
 		return -1;
 	const json_t *h = json_object_get(v, "harmonics");
 	size_t o2 = api_path_key(p, "harmonics");
-	if (!json_is_array(h) || json_array_size(h) < 1 ||
-	    json_array_size(h) > ENG_RSP_MAX_HARMONICS) {
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s must be an array of 1 to %d harmonics", p->s,
-			      ENG_RSP_MAX_HARMONICS);
+	if (!json_is_array(h) || json_array_size(h) < 1 || json_array_size(h) > ENG_RSP_MAX_HARMONICS) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be an array of 1 to %d harmonics",
+			      p->s, ENG_RSP_MAX_HARMONICS);
 		api_path_pop(p, o2);
 		return -1;
 	}
@@ -254,13 +284,15 @@ static int exc_harmonics(const json_t *v, api_dim adim, api_path *p, eng_excitat
 		size_t o3 = api_path_index(p, (size_t)j);
 		int bad =
 		    api_check_object(hj, k_h, p, err) != 0 ||
-		    api_get_quantity(hj, "order", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1000, 0, p, &e->order[j], NULL, err) != 0 ||
-		    api_get_quantity(hj, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, 0, p, &e->harmonic_amplitude[j], NULL, err) != 0 ||
-		    api_get_quantity(hj, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->harmonic_phase[j], NULL, err) != 0;
+		    api_get_quantity(hj, "order", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1000, 0, p,
+				     &e->order[j], NULL, err) != 0 ||
+		    api_get_quantity(hj, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE,
+				     API_MAX_MAGNITUDE, 0, p, &e->harmonic_amplitude[j], NULL, err) != 0 ||
+		    api_get_quantity(hj, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->harmonic_phase[j],
+				     NULL, err) != 0;
 		if (!bad && e->order[j] * e->frequency > RSP_MAX_FREQUENCY_HZ) {
 			api_error_set(err, 422, "limit_exceeded", p->s,
-				      "%s: order x rpm must be at most %g Hz", p->s,
-				      RSP_MAX_FREQUENCY_HZ);
+				      "%s: order x rpm must be at most %g Hz", p->s, RSP_MAX_FREQUENCY_HZ);
 			bad = 1;
 		}
 		api_path_pop(p, o3);
@@ -268,9 +300,9 @@ static int exc_harmonics(const json_t *v, api_dim adim, api_path *p, eng_excitat
 			api_path_pop(p, o2);
 			return -1;
 		}
-		if (json_array_append_new(ha, json_pack("{s:f,s:f,s:f}", "order", e->order[j],
-							"amplitude", e->harmonic_amplitude[j],
-							"phase", e->harmonic_phase[j]))) {
+		if (json_array_append_new(ha, json_pack("{s:f,s:f,s:f}", "order", e->order[j], "amplitude",
+							e->harmonic_amplitude[j], "phase",
+							e->harmonic_phase[j]))) {
 			api_path_pop(p, o2);
 			return -2;
 		}
@@ -283,16 +315,15 @@ static int exc_harmonics(const json_t *v, api_dim adim, api_path *p, eng_excitat
  * with err, or -2 out of memory. */
 static int exc_series(const json_t *v, api_path *p, eng_excitation *e, json_t *c, api_error *err)
 {
-	if (api_get_quantity(v, "sample_dt", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, 0, p, &e->sample_dt, NULL, err) !=
-	    0)
+	if (api_get_quantity(v, "sample_dt", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     RSP_MAX_WINDOW_S, 0, p, &e->sample_dt, NULL, err) != 0)
 		return -1;
 	const json_t *sa = json_object_get(v, "samples");
 	size_t o2 = api_path_key(p, "samples");
 	if (!json_is_array(sa) || json_array_size(sa) < 1 || json_array_size(sa) > RSP_MAX_SERIES) {
-		api_error_set(
-		    err, 422,
-		    json_array_size(sa) > RSP_MAX_SERIES ? "limit_exceeded" : "invalid_value", p->s,
-		    "%s must be an array of 1 to %d numbers (SI)", p->s, RSP_MAX_SERIES);
+		api_error_set(err, 422,
+			      json_array_size(sa) > RSP_MAX_SERIES ? "limit_exceeded" : "invalid_value", p->s,
+			      "%s must be an array of 1 to %d numbers (SI)", p->s, RSP_MAX_SERIES);
 		api_path_pop(p, o2);
 		return -1;
 	}
@@ -310,8 +341,8 @@ static int exc_series(const json_t *v, api_path *p, eng_excitation *e, json_t *c
 		if (!json_is_number(x) || !isfinite(json_number_value(x)) ||
 		    fabs(json_number_value(x)) > API_MAX_MAGNITUDE) {
 			size_t o3 = api_path_index(p, j);
-			api_error_set(err, 422, "invalid_value", p->s,
-				      "%s must be a finite number (SI)", p->s);
+			api_error_set(err, 422, "invalid_value", p->s, "%s must be a finite number (SI)",
+				      p->s);
 			api_path_pop(p, o3);
 			api_path_pop(p, o2);
 			free(xs);
@@ -355,19 +386,27 @@ static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_e
 		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->s);
 		goto out;
 	}
-	if (api_bar_get_word(v, "type", EXC_TYPES, -1, p, &t, err) != 0 || api_check_object(v, keys[t], p, err) != 0)
+	if (api_bar_get_word(v, "type", EXC_TYPES, -1, p, &t, err) != 0 ||
+	    api_check_object(v, keys[t], p, err) != 0)
 		goto out;
 	e->kind = (eng_exc_kind)t;
-	if (api_get_quantity(v, "start", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, p, &e->start, NULL, err) != 0)
+	if (api_get_quantity(v, "start", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, p, &e->start, NULL, err) !=
+	    0)
 		goto out;
-	if (t != ENG_EXC_SERIES && api_get_quantity(v, "duration", API_DIM_TIME, (t == ENG_EXC_PULSE ? API_P_LO_OPEN : 0) | (t == ENG_EXC_PULSE ? API_P_REQUIRED : 0), 0, RSP_MAX_WINDOW_S, 0, p, &e->duration, NULL, err) != 0)
+	if (t != ENG_EXC_SERIES && api_get_quantity(v, "duration", API_DIM_TIME,
+						    (t == ENG_EXC_PULSE ? API_P_LO_OPEN : 0) |
+							(t == ENG_EXC_PULSE ? API_P_REQUIRED : 0),
+						    0, RSP_MAX_WINDOW_S, 0, p, &e->duration, NULL, err) != 0)
 		goto out;
-	if (t <= ENG_EXC_PULSE && api_get_quantity(v, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, 0, p, &e->amplitude, NULL, err) != 0)
+	if (t <= ENG_EXC_PULSE && api_get_quantity(v, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE,
+						   API_MAX_MAGNITUDE, 0, p, &e->amplitude, NULL, err) != 0)
 		goto out;
 	if ((t == ENG_EXC_SINE || t == ENG_EXC_TRIANGLE) &&
-	    api_get_quantity(v, "frequency", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
+	    api_get_quantity(v, "frequency", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
 		goto out;
-	if (t == ENG_EXC_SINE && api_get_quantity(v, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->phase, NULL, err) != 0)
+	if (t == ENG_EXC_SINE &&
+	    api_get_quantity(v, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->phase, NULL, err) != 0)
 		goto out;
 	json_t *c = json_pack("{s:s,s:f}", "type", EXC_TYPES[t], "start", e->start);
 	if (!c)
@@ -462,9 +501,12 @@ int api_response_time_normalise(const api_kind *k, const api_model *model, const
 	    api_bar_get_point(params, "input", NULL, L, &p, &in_at, err) != 0 ||
 	    api_bar_get_point(params, "output", OUT_KEYS, L, &p, &out_at, err) != 0 ||
 	    api_bar_get_quantity(params, &p, &q, err) != 0 ||
-	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, 0, &p, &t_end, NULL, err) != 0 ||
-	    api_get_quantity(params, "dt", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, &p, &dt, NULL, err) != 0 ||
-	    api_get_quantity(params, "tolerance", API_DIM_NONE, 0, RSP_MIN_TOL, 0.1, 1e-3, &p, &tol, NULL, err) != 0 ||
+	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     RSP_MAX_WINDOW_S, 0, &p, &t_end, NULL, err) != 0 ||
+	    api_get_quantity(params, "dt", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, &p, &dt, NULL, err) !=
+		0 ||
+	    api_get_quantity(params, "tolerance", API_DIM_NONE, 0, RSP_MIN_TOL, 0.1, 1e-3, &p, &tol, NULL,
+			     err) != 0 ||
 	    get_excitation(params, f == ENG_FIELD_AXIAL ? API_DIM_FORCE : API_DIM_TORQUE, &p, &e, &ej, err) !=
 		0)
 		return -1;
@@ -480,9 +522,10 @@ int api_response_time_normalise(const api_kind *k, const api_model *model, const
 		json_decref(ej);
 		return -1;
 	}
-	*canon = json_pack("{s:s,s:o,s:o,s:s,s:o,s:f,s:f,s:f}", "field", API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1],
-			   "input", api_bar_point_json(in_at), "output", api_bar_point_json(out_at), "quantity",
-			   API_BAR_QUANTITIES[q], "excitation", ej, "duration", t_end, "dt", dt, "tolerance", tol);
+	*canon = json_pack("{s:s,s:o,s:o,s:s,s:o,s:f,s:f,s:f}", "field",
+			   API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "input", api_bar_point_json(in_at),
+			   "output", api_bar_point_json(out_at), "quantity", API_BAR_QUANTITIES[q],
+			   "excitation", ej, "duration", t_end, "dt", dt, "tolerance", tol);
 	if (!*canon) {
 		api_bar_oom(err, k->name);
 		return -1;
@@ -514,7 +557,7 @@ double api_response_time_cost(const api_kind *k, const api_model *model, const j
 }
 
 int api_response_time_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+			  api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
@@ -561,14 +604,15 @@ int api_response_time_run(const api_kind *k, const api_run_ctx *ctx, const json_
 		api_error_engine(err, st, k->name);
 		goto out;
 	}
-	res = json_pack("{s:s,s:s,s:O,s:O,s:O,s:o,s:o,s:{s:f,s:f,s:f,s:f,s:I,s:f,s:f,s:f,s:f},s:{s:s,s:s}}",
-			"field", API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "quantity", API_BAR_QUANTITIES[q], "input",
-			json_object_get(canon, "input"), "output", json_object_get(canon, "output"),
-			"excitation", json_object_get(canon, "excitation"), "time_s",
-			api_json_doubles(r->time_s, r->n, 1.0), "value", api_json_doubles(r->value, r->n, 1.0), "steps", "dt_s", r->dt,
-			"dt_force_s", r->dt_force, "dt_fft_s", r->dt_fft, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft, "period_s",
-			r->period, "decay_time_s", r->decay_time, "change_period_doubled", r->err_period,
-			"change_step_halved", r->err_step, "units", "time_s", "s", "value", api_bar_unit_of(f, q));
+	res = json_pack(
+	    "{s:s,s:s,s:O,s:O,s:O,s:o,s:o,s:{s:f,s:f,s:f,s:f,s:I,s:f,s:f,s:f,s:f},s:{s:s,s:s}}", "field",
+	    API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "quantity", API_BAR_QUANTITIES[q], "input",
+	    json_object_get(canon, "input"), "output", json_object_get(canon, "output"), "excitation",
+	    json_object_get(canon, "excitation"), "time_s", api_json_doubles(r->time_s, r->n, 1.0), "value",
+	    api_json_doubles(r->value, r->n, 1.0), "steps", "dt_s", r->dt, "dt_force_s", r->dt_force,
+	    "dt_fft_s", r->dt_fft, "df_hz", r->df_hz, "nfft", (json_int_t)r->nfft, "period_s", r->period,
+	    "decay_time_s", r->decay_time, "change_period_doubled", r->err_period, "change_step_halved",
+	    r->err_step, "units", "time_s", "s", "value", api_bar_unit_of(f, q));
 	if (!res) {
 		api_bar_oom(err, k->name);
 		goto out;

@@ -15,21 +15,29 @@ const char api_shock_schema[] =
     "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
     "\"additionalProperties\":false,\"required\":[\"frequency\"],\"properties\":{"
     "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"subs\":{\"type\":\"array\",\"maxItems\":64,\"items\":{\"type\":\"object\",\"additionalProperties\":false,"
+    "\"subs\":{\"type\":\"array\",\"maxItems\":64,\"items\":{\"type\":\"object\",\"additionalProperties\":"
+    "false,"
     "\"required\":[\"stiffness\"],\"properties\":{"
     "\"name\":{\"type\":\"string\"},\"stiffness\":{" SHOCK_Q "},\"damping\":{" SHOCK_Q ",\"default\":0},"
-    "\"at\":{" SHOCK_Q ",\"default\":\"bit\",\"description\":\"a length from the top, or \\\"bit\\\": directly "
+    "\"at\":{" SHOCK_Q
+    ",\"default\":\"bit\",\"description\":\"a length from the top, or \\\"bit\\\": directly "
     "above the bit\"}}}},"
-    "\"frequency\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"max\"],\"properties\":{"
-    "\"min\":{" SHOCK_Q ",\"default\":0},\"max\":{" SHOCK_Q "},\"points\":{\"type\":\"integer\",\"minimum\":2,"
+    "\"frequency\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"max\"],\"properties\":"
+    "{"
+    "\"min\":{" SHOCK_Q ",\"default\":0},\"max\":{" SHOCK_Q
+    "},\"points\":{\"type\":\"integer\",\"minimum\":2,"
     "\"maximum\":20000,\"default\":500}}},"
-    "\"operating\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"rpm_min\",\"rpm_max\"],"
+    "\"operating\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"rpm_min\",\"rpm_max\"]"
+    ","
     "\"description\":\"the band order x rpm for the summaries\","
-    "\"properties\":{\"rpm_min\":{" SHOCK_Q "},\"rpm_max\":{" SHOCK_Q "},\"order\":{" SHOCK_Q ",\"default\":1},"
+    "\"properties\":{\"rpm_min\":{" SHOCK_Q "},\"rpm_max\":{" SHOCK_Q "},\"order\":{" SHOCK_Q
+    ",\"default\":1},"
     "\"band_points\":{\"type\":\"integer\",\"minimum\":3,\"maximum\":5000,\"default\":200}}},"
     "\"design\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"stiffness_min\","
-    "\"stiffness_max\",\"max_displacement_amplification\"],\"description\":\"search the stiffness (and damping) "
-    "minimising the band-averaged bit force with the peak bit displacement amplification under a limit; needs "
+    "\"stiffness_max\",\"max_displacement_amplification\"],\"description\":\"search the stiffness (and "
+    "damping) "
+    "minimising the band-averaged bit force with the peak bit displacement amplification under a limit; "
+    "needs "
     "operating\",\"properties\":{\"stiffness_min\":{" SHOCK_Q "},\"stiffness_max\":{" SHOCK_Q "},"
     "\"damping_min\":{" SHOCK_Q ",\"default\":0},"
     "\"damping_max\":{" SHOCK_Q ",\"description\":\"default damping_min: damping fixed\"},"
@@ -79,32 +87,34 @@ static int shock_design(const json_t *dv, const json_t *ov, api_dim ks, api_dim 
 	size_t old = api_path_key(p, "design");
 	double kmin, kmax, cmin, cmax, lim, at;
 	if (!ov) {
-		api_error_set(
-		    err, 422, "missing_field", "params.operating",
-		    "params.operating is required with params.design (the band to optimise over)");
+		api_error_set(err, 422, "missing_field", "params.operating",
+			      "params.operating is required with params.design (the band to optimise over)");
 		return -1;
 	}
 	if (api_check_object(dv, k_des, p, err) != 0 ||
-	    api_get_quantity(dv, "stiffness_min", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &kmin, NULL, err) != 0 ||
-	    api_get_quantity(dv, "stiffness_max", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &kmax, NULL, err) != 0 ||
+	    api_get_quantity(dv, "stiffness_min", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0,
+			     p, &kmin, NULL, err) != 0 ||
+	    api_get_quantity(dv, "stiffness_max", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0,
+			     p, &kmax, NULL, err) != 0 ||
 	    api_get_quantity(dv, "damping_min", cs, 0, 0, API_MAX_MAGNITUDE, 0, p, &cmin, NULL, err) != 0 ||
-	    api_get_quantity(dv, "damping_max", cs, 0, 0, API_MAX_MAGNITUDE, cmin, p, &cmax, NULL, err) != 0 ||
-	    api_get_quantity(dv, "max_displacement_amplification", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1e6, 0, p, &lim, NULL, err) != 0 ||
+	    api_get_quantity(dv, "damping_max", cs, 0, 0, API_MAX_MAGNITUDE, cmin, p, &cmax, NULL, err) !=
+		0 ||
+	    api_get_quantity(dv, "max_displacement_amplification", API_DIM_NONE,
+			     API_P_REQUIRED | API_P_LO_OPEN, 0, 1e6, 0, p, &lim, NULL, err) != 0 ||
 	    get_at(dv, L, p, &at, err) != 0)
 		return -1;
 	if (!(kmax > kmin) || cmax < cmin || (cmax > cmin && !(cmin > 0))) {
-		api_error_set(
-		    err, 422, "invalid_value", p->s,
-		    "%s: stiffness_min < stiffness_max is required, and a damping range needs "
-		    "0 < damping_min <= damping_max",
-		    p->s);
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s: stiffness_min < stiffness_max is required, and a damping range needs "
+			      "0 < damping_min <= damping_max",
+			      p->s);
 		return -1;
 	}
 	api_path_pop(p, old);
 	if (json_object_set_new(c, "design",
-				json_pack("{s:f,s:f,s:f,s:f,s:f,s:o}", "stiffness_min", kmin,
-					  "stiffness_max", kmax, "damping_min", cmin, "damping_max",
-					  cmax, "max_displacement_amplification", lim, "at",
+				json_pack("{s:f,s:f,s:f,s:f,s:f,s:o}", "stiffness_min", kmin, "stiffness_max",
+					  kmax, "damping_min", cmin, "damping_max", cmax,
+					  "max_displacement_amplification", lim, "at",
 					  at < 0 ? json_string("bit") : json_real(at))) != 0)
 		return -2;
 	return 0;
@@ -154,8 +164,10 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 			snprintf(defname, sizeof defname, "sub%zu", i + 1);
 			if (api_check_object(s, k_sub, &p, err) != 0 ||
 			    api_get_string(s, "name", defname, API_MAX_NAME_CHARS, &p, &name, err) != 0 ||
-			    api_get_quantity(s, "stiffness", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p, &kk, NULL, err) != 0 ||
-			    api_get_quantity(s, "damping", cs, 0, 0, API_MAX_MAGNITUDE, 0, &p, &cc, NULL, err) != 0 ||
+			    api_get_quantity(s, "stiffness", ks, API_P_REQUIRED | API_P_LO_OPEN, 0,
+					     API_MAX_MAGNITUDE, 0, &p, &kk, NULL, err) != 0 ||
+			    api_get_quantity(s, "damping", cs, 0, 0, API_MAX_MAGNITUDE, 0, &p, &cc, NULL,
+					     err) != 0 ||
 			    get_at(s, L, &p, &at, err) != 0)
 				goto fail;
 			api_path_pop(&p, o2);
@@ -172,9 +184,12 @@ int api_shock_normalise(const api_kind *k, const api_model *model, const json_t 
 	if (ov) {
 		size_t old = api_path_key(&p, "operating");
 		if (api_check_object(ov, k_op, &p, err) != 0 ||
-		    api_get_quantity(ov, "rpm_min", API_DIM_FREQUENCY, API_P_REQUIRED, 0, RSP_MAX_FREQUENCY_HZ, 0, &p, &rmin, NULL, err) != 0 ||
-		    api_get_quantity(ov, "rpm_max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, &p, &rmax, NULL, err) != 0 ||
-		    api_get_quantity(ov, "order", API_DIM_NONE, API_P_LO_OPEN, 0, 100, 1, &p, &order, NULL, err) != 0 ||
+		    api_get_quantity(ov, "rpm_min", API_DIM_FREQUENCY, API_P_REQUIRED, 0,
+				     RSP_MAX_FREQUENCY_HZ, 0, &p, &rmin, NULL, err) != 0 ||
+		    api_get_quantity(ov, "rpm_max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
+				     RSP_MAX_FREQUENCY_HZ, 0, &p, &rmax, NULL, err) != 0 ||
+		    api_get_quantity(ov, "order", API_DIM_NONE, API_P_LO_OPEN, 0, 100, 1, &p, &order, NULL,
+				     err) != 0 ||
 		    api_get_int(ov, "band_points", 200, 3, SHOCK_MAX_BAND_POINTS, &p, &bp, err) != 0)
 			goto fail;
 		if (rmax < rmin) {
@@ -244,7 +259,7 @@ static json_t *summary_json(const eng_shock_summary *s)
 }
 
 int api_shock_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+		  api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
@@ -290,8 +305,9 @@ int api_shock_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon
 		goto oom;
 	for (int i = 0; i < r->ncases; i++) {
 		const eng_shock_case *cs = &r->cases[i];
-		json_t *row = json_pack("{s:s,s:o,s:o,s:o}", "name", cs->name, "frequency_hz", api_json_doubles(fr, n, 1.0),
-					"bit_displacement", api_json_doubles(cs->bit_displacement, n, 1.0), "bit_force",
+		json_t *row = json_pack("{s:s,s:o,s:o,s:o}", "name", cs->name, "frequency_hz",
+					api_json_doubles(fr, n, 1.0), "bit_displacement",
+					api_json_doubles(cs->bit_displacement, n, 1.0), "bit_force",
 					api_json_doubles(cs->bit_force, n, 1.0));
 		if (!row || json_array_append_new(cases, row) != 0)
 			goto oom;

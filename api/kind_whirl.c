@@ -28,92 +28,86 @@ static const double TWO_PI = 2.0 * M_PI;
 
 #define Q "[\"number\",\"string\"]"
 const char api_whirl_kin_schema[] =
-	"{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-	"\"additionalProperties\":false,\"required\":[\"rotation_speed\",\"whirl_speed\","
-	"\"cutters\"],"
-	"\"properties\":{"
-	"\"rotation_speed\":{\"type\":" Q ",\"description\":\"bit rotation speed omega, > 0 "
-	"(Hz, rpm, rad/s; a number is Hz)\"},"
-	"\"whirl_speed\":{\"type\":" Q ",\"description\":\"whirl speed Omega of the bit centre "
-	"about the hole centre, signed: negative is backward whirl\"},"
-	"\"whirl_radius\":{\"type\":" Q ",\"description\":\"whirl radius Delta R (eq. 5.1), >= 0; "
-	"or give hole_radius and bit_radius (Delta R = R_h - R_b)\"},"
-	"\"hole_radius\":{\"type\":" Q ",\"description\":\"hole radius R_h, with bit_radius, "
-	"instead of whirl_radius\"},"
-	"\"bit_radius\":{\"type\":" Q ",\"description\":\"bit radius R_b: enables the rolling "
-	"factor and sliding velocity (eq. 5.14-5.17)\"},"
-	"\"blades\":{\"type\":\"integer\",\"minimum\":0,\"maximum\":64,\"default\":0,"
-	"\"description\":\"cutter edges Z for the overlap condition eq. 5.7 (0: none)\"},"
-	"\"cutters\":{\"type\":\"array\",\"minItems\":1,\"maxItems\":256,\"items\":{"
-	"\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"radius\"],"
-	"\"properties\":{\"radius\":{\"type\":" Q ",\"description\":\"r_c, >= 0\"},"
-	"\"phase\":{\"type\":" Q ",\"default\":0,\"description\":\"theta_c (rad, deg)\"}}}},"
-	"\"duration\":{\"type\":" Q ",\"description\":\"time span of the paths (default: one bit "
-	"revolution)\"},"
-	"\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":50000,\"default\":721,"
-	"\"description\":\"samples per path; cutters x points <= 50000\"}}}";
+    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+    "\"additionalProperties\":false,\"required\":[\"rotation_speed\",\"whirl_speed\","
+    "\"cutters\"],"
+    "\"properties\":{"
+    "\"rotation_speed\":{\"type\":" Q ",\"description\":\"bit rotation speed omega, > 0 "
+    "(Hz, rpm, rad/s; a number is Hz)\"},"
+    "\"whirl_speed\":{\"type\":" Q ",\"description\":\"whirl speed Omega of the bit centre "
+    "about the hole centre, signed: negative is backward whirl\"},"
+    "\"whirl_radius\":{\"type\":" Q ",\"description\":\"whirl radius Delta R (eq. 5.1), >= 0; "
+    "or give hole_radius and bit_radius (Delta R = R_h - R_b)\"},"
+    "\"hole_radius\":{\"type\":" Q ",\"description\":\"hole radius R_h, with bit_radius, "
+    "instead of whirl_radius\"},"
+    "\"bit_radius\":{\"type\":" Q ",\"description\":\"bit radius R_b: enables the rolling "
+    "factor and sliding velocity (eq. 5.14-5.17)\"},"
+    "\"blades\":{\"type\":\"integer\",\"minimum\":0,\"maximum\":64,\"default\":0,"
+    "\"description\":\"cutter edges Z for the overlap condition eq. 5.7 (0: none)\"},"
+    "\"cutters\":{\"type\":\"array\",\"minItems\":1,\"maxItems\":256,\"items\":{"
+    "\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"radius\"],"
+    "\"properties\":{\"radius\":{\"type\":" Q ",\"description\":\"r_c, >= 0\"},"
+    "\"phase\":{\"type\":" Q ",\"default\":0,\"description\":\"theta_c (rad, deg)\"}}}},"
+    "\"duration\":{\"type\":" Q ",\"description\":\"time span of the paths (default: one bit "
+    "revolution)\"},"
+    "\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":50000,\"default\":721,"
+    "\"description\":\"samples per path; cutters x points <= 50000\"}}}";
 
 const char api_whirl_kin_example[] =
-	"{\"kind\":\"whirl.kinematics\",\"params\":{\"rotation_speed\":\"1 Hz\","
-	"\"whirl_speed\":\"-4 Hz\",\"whirl_radius\":\"5 mm\",\"bit_radius\":\"120 mm\","
-	"\"blades\":4,\"cutters\":[{\"radius\":\"115 mm\"},{\"radius\":\"80 mm\",\"phase\":\"90 "
-	"deg\"},"
-	"{\"radius\":\"40 mm\",\"phase\":\"180 deg\"}],\"points\":361}}";
+    "{\"kind\":\"whirl.kinematics\",\"params\":{\"rotation_speed\":\"1 Hz\","
+    "\"whirl_speed\":\"-4 Hz\",\"whirl_radius\":\"5 mm\",\"bit_radius\":\"120 mm\","
+    "\"blades\":4,\"cutters\":[{\"radius\":\"115 mm\"},{\"radius\":\"80 mm\",\"phase\":\"90 "
+    "deg\"},"
+    "{\"radius\":\"40 mm\",\"phase\":\"180 deg\"}],\"points\":361}}";
 
 const char api_whirl_lumped_schema[] =
-	"{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-	"\"additionalProperties\":false,\"required\":[\"mass\",\"stiffness\",\"contact_stiffness\","
-	"\"clearance\",\"bit_radius\",\"friction\",\"rotation_speed\",\"unbalance_force\"],"
-	"\"properties\":{"
-	"\"mass\":{\"type\":" Q
-	",\"description\":\"modal mass M of the first lateral mode, referred "
-	"to the bit displacement (eq. 5.23)\"},"
-	"\"stiffness\":{\"type\":" Q ",\"description\":\"modal stiffness K\"},"
-	"\"damping_ratio\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"default\":0.05,"
-	"\"description\":\"modal damping ratio: C = 2 zeta sqrt(K M)\"},"
-	"\"contact_stiffness\":{\"type\":" Q
-	",\"description\":\"hole wall stiffness K_c (eq. 5.24)\"},"
-	"\"clearance\":{\"type\":" Q
-	",\"description\":\"deadband Delta r between bit gauge and wall\"},"
-	"\"bit_radius\":{\"type\":" Q ",\"description\":\"R_b (eq. 5.28)\"},"
-	"\"friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,"
-	"\"description\":\"Coulomb friction coefficient mu_c (eq. 5.27)\"},"
-	"\"rotation_speed\":{\"type\":" Q ",\"description\":\"omega, > 0, at most 50 Hz\"},"
-	"\"unbalance_force\":{\"type\":" Q ",\"description\":\"m_b e omega^2 (eq. 5.30), along the "
-	"bit's x axis\"},"
-	"\"duration\":{\"type\":" Q
-	",\"default\":20,\"description\":\"simulated time from rest (s)\"},"
-	"\"output_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200001,\"default\":4001,"
-	"\"description\":\"stored samples of time_s, x_m, y_m\"},"
-	"\"rtol\":{\"type\":\"number\",\"minimum\":1e-10,\"maximum\":0.001,\"default\":1e-6,"
-	"\"description\":\"RKF45 relative tolerance\"},"
-	"\"settle_fraction\":{\"type\":\"number\",\"minimum\":0.05,\"maximum\":0.9,\"default\":0."
-	"25,"
-	"\"description\":\"last part of the run analysed for the steady state\"},"
-	"\"slip_velocity\":{\"type\":" Q ",\"description\":\"regularisation of the friction sign "
-	"(eq. 5.28), S = tanh(v/slip_velocity); default 1e-3 R_b omega\"},"
-	"\"sweep\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"parameter\","
-	"\"values\"],\"properties\":{\"parameter\":{\"enum\":[\"friction\",\"rotation_speed\"]},"
-	"\"values\":{\"type\":\"array\",\"minItems\":1,\"maxItems\":200}},"
-	"\"description\":\"steady state for each value over these params (Fig. 5.11-5.14); the CSV "
-	"of the result is then the sweep table\"},"
-	"\"critical_friction\":{\"type\":\"object\",\"additionalProperties\":false,"
-	"\"required\":[\"min\",\"max\"],\"properties\":{\"min\":{\"type\":\"number\"},"
-	"\"max\":{\"type\":\"number\"},\"tolerance\":{\"type\":\"number\",\"default\":0.005}},"
-	"\"description\":\"bisect for the friction above which backward whirl sets in: min must "
-	"not give backward whirl, max must\"}}}";
+    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
+    "\"additionalProperties\":false,\"required\":[\"mass\",\"stiffness\",\"contact_stiffness\","
+    "\"clearance\",\"bit_radius\",\"friction\",\"rotation_speed\",\"unbalance_force\"],"
+    "\"properties\":{"
+    "\"mass\":{\"type\":" Q ",\"description\":\"modal mass M of the first lateral mode, referred "
+    "to the bit displacement (eq. 5.23)\"},"
+    "\"stiffness\":{\"type\":" Q ",\"description\":\"modal stiffness K\"},"
+    "\"damping_ratio\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"default\":0.05,"
+    "\"description\":\"modal damping ratio: C = 2 zeta sqrt(K M)\"},"
+    "\"contact_stiffness\":{\"type\":" Q ",\"description\":\"hole wall stiffness K_c (eq. 5.24)\"},"
+    "\"clearance\":{\"type\":" Q ",\"description\":\"deadband Delta r between bit gauge and wall\"},"
+    "\"bit_radius\":{\"type\":" Q ",\"description\":\"R_b (eq. 5.28)\"},"
+    "\"friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,"
+    "\"description\":\"Coulomb friction coefficient mu_c (eq. 5.27)\"},"
+    "\"rotation_speed\":{\"type\":" Q ",\"description\":\"omega, > 0, at most 50 Hz\"},"
+    "\"unbalance_force\":{\"type\":" Q ",\"description\":\"m_b e omega^2 (eq. 5.30), along the "
+    "bit's x axis\"},"
+    "\"duration\":{\"type\":" Q ",\"default\":20,\"description\":\"simulated time from rest (s)\"},"
+    "\"output_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200001,\"default\":4001,"
+    "\"description\":\"stored samples of time_s, x_m, y_m\"},"
+    "\"rtol\":{\"type\":\"number\",\"minimum\":1e-10,\"maximum\":0.001,\"default\":1e-6,"
+    "\"description\":\"RKF45 relative tolerance\"},"
+    "\"settle_fraction\":{\"type\":\"number\",\"minimum\":0.05,\"maximum\":0.9,\"default\":0."
+    "25,"
+    "\"description\":\"last part of the run analysed for the steady state\"},"
+    "\"slip_velocity\":{\"type\":" Q ",\"description\":\"regularisation of the friction sign "
+    "(eq. 5.28), S = tanh(v/slip_velocity); default 1e-3 R_b omega\"},"
+    "\"sweep\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"parameter\","
+    "\"values\"],\"properties\":{\"parameter\":{\"enum\":[\"friction\",\"rotation_speed\"]},"
+    "\"values\":{\"type\":\"array\",\"minItems\":1,\"maxItems\":200}},"
+    "\"description\":\"steady state for each value over these params (Fig. 5.11-5.14); the CSV "
+    "of the result is then the sweep table\"},"
+    "\"critical_friction\":{\"type\":\"object\",\"additionalProperties\":false,"
+    "\"required\":[\"min\",\"max\"],\"properties\":{\"min\":{\"type\":\"number\"},"
+    "\"max\":{\"type\":\"number\"},\"tolerance\":{\"type\":\"number\",\"default\":0.005}},"
+    "\"description\":\"bisect for the friction above which backward whirl sets in: min must "
+    "not give backward whirl, max must\"}}}";
 
 const char api_whirl_lumped_example[] =
-	"{\"kind\":\"whirl.lumped\",\"params\":{\"mass\":\"1095 kg\",\"stiffness\":\"213124.5 "
-	"N/m\","
-	"\"damping_ratio\":0.05,\"contact_stiffness\":\"1e7 N/m\",\"clearance\":\"5 mm\","
-	"\"bit_radius\":\"100 mm\",\"friction\":0.3,\"rotation_speed\":\"0.4 Hz\","
-	"\"unbalance_force\":\"1000 N\",\"duration\":\"20 s\"}}";
+    "{\"kind\":\"whirl.lumped\",\"params\":{\"mass\":\"1095 kg\",\"stiffness\":\"213124.5 "
+    "N/m\","
+    "\"damping_ratio\":0.05,\"contact_stiffness\":\"1e7 N/m\",\"clearance\":\"5 mm\","
+    "\"bit_radius\":\"100 mm\",\"friction\":0.3,\"rotation_speed\":\"0.4 Hz\","
+    "\"unbalance_force\":\"1000 N\",\"duration\":\"20 s\"}}";
 #undef Q
 
 /* ==== shared readers ================================================================ */
-
-
 
 static const char *str_or(const char *s)
 {
@@ -146,8 +140,7 @@ static void put(json_t *o, const char *key, json_t *v, int *bad)
 
 static void oom_error(api_error *err, const api_kind *k)
 {
-	api_error_set(err, 500, "engine_error", "", "%s: out of memory building the result",
-		      k->name);
+	api_error_set(err, 500, "engine_error", "", "%s: out of memory building the result", k->name);
 }
 
 static const char *kin_regime(double W, double w)
@@ -162,12 +155,12 @@ static const char *kin_regime(double W, double w)
 
 /* ==== whirl.kinematics ============================================================== */
 
-int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const json_t *params,
-			    json_t **canon, api_error *err)
+int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			    api_error *err)
 {
-	static const char *const keys[] = {
-		"rotation_speed", "whirl_speed", "whirl_radius", "hole_radius", "bit_radius",
-		"blades",         "cutters",     "duration",     "points",      NULL};
+	static const char *const keys[] = {"rotation_speed", "whirl_speed", "whirl_radius", "hole_radius",
+					   "bit_radius",     "blades",	    "cutters",	    "duration",
+					   "points",	     NULL};
 	static const char *const ckeys[] = {"radius", "phase", NULL};
 	api_path p;
 	double f, W, dR, Rh, Rb, dur;
@@ -186,15 +179,22 @@ int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const jso
 	}
 	if (api_check_object(params, keys, &p, err) != 0)
 		return -1;
-	if (api_get_quantity(params, "rotation_speed", API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_WHIRL_ROTATION_HZ, 0, &p, &f, NULL, err) != 0 ||
-	    api_get_quantity(params, "whirl_speed", API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED, -1e4, 1e4, 0, &p, &W, NULL, err) != 0 ||
-	    api_get_quantity(params, "whirl_radius", API_DIM_LENGTH, API_P_NULL_ABSENT, 0, API_MAX_DIAMETER_M, 0, &p, &dR, &has_dR, err) != 0 ||
-	    api_get_quantity(params, "hole_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0, &p, &Rh, &has_Rh, err) != 0 ||
-	    api_get_quantity(params, "bit_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0, &p, &Rb, &has_Rb, err) != 0 ||
+	if (api_get_quantity(params, "rotation_speed", API_DIM_FREQUENCY,
+			     API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_WHIRL_ROTATION_HZ,
+			     0, &p, &f, NULL, err) != 0 ||
+	    api_get_quantity(params, "whirl_speed", API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED,
+			     -1e4, 1e4, 0, &p, &W, NULL, err) != 0 ||
+	    api_get_quantity(params, "whirl_radius", API_DIM_LENGTH, API_P_NULL_ABSENT, 0, API_MAX_DIAMETER_M,
+			     0, &p, &dR, &has_dR, err) != 0 ||
+	    api_get_quantity(params, "hole_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
+			     API_MAX_DIAMETER_M, 0, &p, &Rh, &has_Rh, err) != 0 ||
+	    api_get_quantity(params, "bit_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
+			     API_MAX_DIAMETER_M, 0, &p, &Rb, &has_Rb, err) != 0 ||
 	    api_get_int(params, "blades", 0, 0, 64, &p, &blades, err) != 0 ||
-	    api_get_int(params, "points", API_DEFAULT_WHIRL_PATH_POINTS, 2,
-			API_MAX_WHIRL_PATH_VALUES, &p, &points, err) != 0 ||
-	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 1e6, 0, &p, &dur, &has_dur, err) != 0)
+	    api_get_int(params, "points", API_DEFAULT_WHIRL_PATH_POINTS, 2, API_MAX_WHIRL_PATH_VALUES, &p,
+			&points, err) != 0 ||
+	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 1e6, 0,
+			     &p, &dur, &has_dur, err) != 0)
 		return -1;
 	if (has_dR && has_Rh) {
 		api_error_set(err, 422, "invalid_value", "params.hole_radius",
@@ -204,18 +204,16 @@ int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const jso
 	}
 	if (has_Rh) {
 		if (!has_Rb) {
-			api_error_set(
-				err, 422, "missing_field", "params.bit_radius",
-				"params.hole_radius needs params.bit_radius (the whirl radius "
-				"is their difference)");
+			api_error_set(err, 422, "missing_field", "params.bit_radius",
+				      "params.hole_radius needs params.bit_radius (the whirl radius "
+				      "is their difference)");
 			return -1;
 		}
 		if (!(Rh >= Rb)) {
-			api_error_set(
-				err, 422, "invalid_value", "params.hole_radius",
-				"params.hole_radius (%g m) must be at least params.bit_radius "
-				"(%g m)",
-				Rh, Rb);
+			api_error_set(err, 422, "invalid_value", "params.hole_radius",
+				      "params.hole_radius (%g m) must be at least params.bit_radius "
+				      "(%g m)",
+				      Rh, Rb);
 			return -1;
 		}
 		dR = api_round_sig(Rh - Rb);
@@ -236,17 +234,15 @@ int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const jso
 		goto out;
 	}
 	if (json_array_size(cv) > ENG_WHIRL_MAX_CUTTERS) {
-		api_error_set(err, 422, "limit_exceeded", p.s,
-			      "%s holds at most %d cutters (got %zu)", p.s, ENG_WHIRL_MAX_CUTTERS,
-			      json_array_size(cv));
+		api_error_set(err, 422, "limit_exceeded", p.s, "%s holds at most %d cutters (got %zu)", p.s,
+			      ENG_WHIRL_MAX_CUTTERS, json_array_size(cv));
 		goto out;
 	}
 	if ((long)json_array_size(cv) * points > API_MAX_WHIRL_PATH_VALUES) {
-		api_error_set(
-			err, 422, "limit_exceeded", "params.points",
-			"cutters x points is %ld; at most %d path samples are returned (lower "
-			"params.points)",
-			(long)json_array_size(cv) * points, API_MAX_WHIRL_PATH_VALUES);
+		api_error_set(err, 422, "limit_exceeded", "params.points",
+			      "cutters x points is %ld; at most %d path samples are returned (lower "
+			      "params.points)",
+			      (long)json_array_size(cv) * points, API_MAX_WHIRL_PATH_VALUES);
 		goto out;
 	}
 	if (!(cut = json_array()))
@@ -256,8 +252,10 @@ int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const jso
 		size_t o2 = api_path_index(&p, i);
 		double r, ph;
 		int bad = api_check_object(ci, ckeys, &p, err) != 0 ||
-			  api_get_quantity(ci, "radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED, 0, API_MAX_DIAMETER_M, 0, &p, &r, NULL, err) != 0 ||
-			  api_get_quantity(ci, "phase", API_DIM_ANGLE, API_P_NULL_ABSENT, -1e3, 1e3, 0, &p, &ph, NULL, err) != 0;
+			  api_get_quantity(ci, "radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED,
+					   0, API_MAX_DIAMETER_M, 0, &p, &r, NULL, err) != 0 ||
+			  api_get_quantity(ci, "phase", API_DIM_ANGLE, API_P_NULL_ABSENT, -1e3, 1e3, 0, &p,
+					   &ph, NULL, err) != 0;
 		api_path_pop(&p, o2);
 		if (bad)
 			goto out;
@@ -267,8 +265,8 @@ int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const jso
 	}
 	api_path_pop(&p, old);
 	c = json_pack("{s:f,s:f,s:f,s:o,s:i,s:O,s:f,s:i}", "rotation_speed", f, "whirl_speed", W,
-		      "whirl_radius", dR, "bit_radius", has_Rb ? json_real(Rb) : json_null(),
-		      "blades", blades, "cutters", cut, "duration", dur, "points", points);
+		      "whirl_radius", dR, "bit_radius", has_Rb ? json_real(Rb) : json_null(), "blades",
+		      blades, "cutters", cut, "duration", dur, "points", points);
 	if (!c)
 		goto oom;
 	*canon = c;
@@ -318,7 +316,7 @@ static json_t *kin_path_json(const eng_whirl_path *q, int n)
 }
 
 int api_whirl_kin_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+		      api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
@@ -332,8 +330,7 @@ int api_whirl_kin_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 	*result = NULL;
 	memset(&r, 0, sizeof r);
 	if (nc < 1 || nc > ENG_WHIRL_MAX_CUTTERS) {
-		api_error_set(err, 422, "invalid_value", "params.cutters",
-			      "params.cutters is empty");
+		api_error_set(err, 422, "invalid_value", "params.cutters", "params.cutters is empty");
 		goto out;
 	}
 	for (size_t i = 0; i < nc; i++) {
@@ -343,13 +340,13 @@ int api_whirl_kin_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 	const json_t *rb = json_object_get(canon, "bit_radius");
 	double w = TWO_PI * num(canon, "rotation_speed"), W = TWO_PI * num(canon, "whirl_speed");
 	eng_whirl_kin_params kp = {
-		.motion = {w, W, num(canon, "whirl_radius")},
-		.bit_radius = json_is_number(rb) ? json_number_value(rb) : 0.0,
-		.blades = (int)json_integer_value(json_object_get(canon, "blades")),
-		.ncutters = (int)nc,
-		.cutters = cut,
-		.duration = num(canon, "duration"),
-		.npoints = (int)json_integer_value(json_object_get(canon, "points")),
+	    .motion = {w, W, num(canon, "whirl_radius")},
+	    .bit_radius = json_is_number(rb) ? json_number_value(rb) : 0.0,
+	    .blades = (int)json_integer_value(json_object_get(canon, "blades")),
+	    .ncutters = (int)nc,
+	    .cutters = cut,
+	    .duration = num(canon, "duration"),
+	    .npoints = (int)json_integer_value(json_object_get(canon, "points")),
 	};
 	if ((st = eng_whirl_kinematics(&kp, ctl, &r)) != ENG_OK) {
 		api_error_engine(err, st, k->name);
@@ -398,10 +395,9 @@ out:
 
 int api_whirl_kin_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err)
 {
-	static const char *const cols[] = {"x_m",       "y_m",     "vx_m_s",  "vy_m_s",
+	static const char *const cols[] = {"x_m",	"y_m",	   "vx_m_s",  "vy_m_s",
 					   "speed_m_s", "ax_m_s2", "ay_m_s2", "acceleration_m_s2"};
-	const json_t *paths = json_object_get(result, "paths"),
-		     *t = json_object_get(result, "time_s");
+	const json_t *paths = json_object_get(result, "paths"), *t = json_object_get(result, "time_s");
 	size_t i;
 	json_t *q;
 	if (!json_is_array(paths) || !json_is_array(t)) {
@@ -416,12 +412,11 @@ int api_whirl_kin_csv(const api_kind *k, const json_t *result, api_buf *b, api_e
 	{
 		double rc = json_number_value(json_object_get(q, "cutter_radius_m"));
 		for (size_t s = 0; s < json_array_size(t) && !b->failed; s++) {
-			api_buf_printf(b, "%zu,%.12g,%.12g", i, rc,
-				       json_number_value(json_array_get(t, s)));
+			api_buf_printf(b, "%zu,%.12g,%.12g", i, rc, json_number_value(json_array_get(t, s)));
 			for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
-				api_buf_printf(b, ",%.12g",
-					       nz(json_number_value(json_array_get(
-						       json_object_get(q, cols[c]), s))));
+				api_buf_printf(
+				    b, ",%.12g",
+				    nz(json_number_value(json_array_get(json_object_get(q, cols[c]), s))));
 			api_buf_printf(b, "\n");
 		}
 	}
@@ -447,18 +442,18 @@ typedef struct {
 enum { LP_MASS, LP_STIFFNESS }; /* the two fields a drillstring model may give instead */
 
 static const lp_field lp_fields[] = {
-	{"mass", API_DIM_MASS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
-	{"stiffness", API_DIM_STIFFNESS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
-	{"damping_ratio", API_DIM_NONE, 0, 0.05, 0, 0, 2.0},
-	{"contact_stiffness", API_DIM_STIFFNESS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
-	{"clearance", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M},
-	{"bit_radius", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M / 2},
-	{"friction", API_DIM_NONE, 1, 0, 0, 0, 2.0},
-	{"rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1, API_MAX_WHIRL_ROTATION_HZ},
-	{"unbalance_force", API_DIM_FORCE, 1, 0, 0, 0, API_MAX_MAGNITUDE},
-	{"duration", API_DIM_TIME, 0, 20.0, 0, 1, API_MAX_WHIRL_DURATION_S},
-	{"rtol", API_DIM_NONE, 0, 1e-6, 1e-10, 0, 1e-3},
-	{"settle_fraction", API_DIM_NONE, 0, 0.25, 0.05, 0, 0.9},
+    {"mass", API_DIM_MASS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
+    {"stiffness", API_DIM_STIFFNESS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
+    {"damping_ratio", API_DIM_NONE, 0, 0.05, 0, 0, 2.0},
+    {"contact_stiffness", API_DIM_STIFFNESS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
+    {"clearance", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M},
+    {"bit_radius", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M / 2},
+    {"friction", API_DIM_NONE, 1, 0, 0, 0, 2.0},
+    {"rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1, API_MAX_WHIRL_ROTATION_HZ},
+    {"unbalance_force", API_DIM_FORCE, 1, 0, 0, 0, API_MAX_MAGNITUDE},
+    {"duration", API_DIM_TIME, 0, 20.0, 0, 1, API_MAX_WHIRL_DURATION_S},
+    {"rtol", API_DIM_NONE, 0, 1e-6, 1e-10, 0, 1e-3},
+    {"settle_fraction", API_DIM_NONE, 0, 0.25, 0.05, 0, 0.9},
 };
 #define LP_NFIELDS (sizeof lp_fields / sizeof lp_fields[0])
 
@@ -498,8 +493,7 @@ static int lp_sweep_read(const json_t *sv, api_path *p, json_t **out, api_error 
 	if (!fr && strcmp(par, "rotation_speed") != 0) {
 		api_path_key(p, "parameter");
 		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s must be \"friction\" or \"rotation_speed\" (got \"%s\")", p->s,
-			      par);
+			      "%s must be \"friction\" or \"rotation_speed\" (got \"%s\")", p->s, par);
 		goto out;
 	}
 	const json_t *va = json_object_get(sv, "values");
@@ -510,9 +504,8 @@ static int lp_sweep_read(const json_t *sv, api_path *p, json_t **out, api_error 
 		goto out;
 	}
 	if (json_array_size(va) > API_MAX_WHIRL_SWEEP) {
-		api_error_set(err, 422, "limit_exceeded", p->s,
-			      "%s holds at most %d values (got %zu)", p->s, API_MAX_WHIRL_SWEEP,
-			      json_array_size(va));
+		api_error_set(err, 422, "limit_exceeded", p->s, "%s holds at most %d values (got %zu)", p->s,
+			      API_MAX_WHIRL_SWEEP, json_array_size(va));
 		goto out;
 	}
 	if (!(vals = json_array()))
@@ -521,16 +514,16 @@ static int lp_sweep_read(const json_t *sv, api_path *p, json_t **out, api_error 
 		double x;
 		size_t o2 = api_path_index(p, i);
 		int bad =
-			fr ? api_check_quantity(json_array_get(va, i), API_DIM_NONE, 0, 0, 2.0, p->s, &x, err)
-			   : api_check_quantity(json_array_get(va, i), API_DIM_FREQUENCY, API_P_LO_OPEN, 0, API_MAX_WHIRL_ROTATION_HZ, p->s, &x, err);
+		    fr ? api_check_quantity(json_array_get(va, i), API_DIM_NONE, 0, 0, 2.0, p->s, &x, err)
+		       : api_check_quantity(json_array_get(va, i), API_DIM_FREQUENCY, API_P_LO_OPEN, 0,
+					    API_MAX_WHIRL_ROTATION_HZ, p->s, &x, err);
 		api_path_pop(p, o2);
 		if (bad)
 			goto out;
 		if (json_array_append_new(vals, json_real(x)) != 0)
 			goto oom;
 	}
-	if (!(*out = json_pack("{s:s,s:O}", "parameter", fr ? "friction" : "rotation_speed",
-			       "values", vals)))
+	if (!(*out = json_pack("{s:s,s:O}", "parameter", fr ? "friction" : "rotation_speed", "values", vals)))
 		goto oom;
 	rc = 0;
 	goto out;
@@ -550,14 +543,17 @@ static int lp_critical_read(const json_t *cv, api_path *p, json_t **out, api_err
 	*out = NULL;
 	size_t old = api_path_key(p, "critical_friction");
 	if (api_check_object(cv, keys, p, err) != 0 ||
-	    api_get_quantity(cv, "min", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 2.0, 0, p, &lo, NULL, err) != 0 ||
-	    api_get_quantity(cv, "max", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, 2.0, 0, p, &hi, NULL, err) != 0 ||
-	    api_get_quantity(cv, "tolerance", API_DIM_NONE, API_P_NULL_ABSENT, 1e-6, 1.0, 0.005, p, &tol, NULL, err) != 0)
+	    api_get_quantity(cv, "min", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 2.0, 0, p, &lo,
+			     NULL, err) != 0 ||
+	    api_get_quantity(cv, "max", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     2.0, 0, p, &hi, NULL, err) != 0 ||
+	    api_get_quantity(cv, "tolerance", API_DIM_NONE, API_P_NULL_ABSENT, 1e-6, 1.0, 0.005, p, &tol,
+			     NULL, err) != 0)
 		goto out;
 	if (!(hi > lo)) {
 		api_path_key(p, "max");
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s (%g) must be greater than min (%g)", p->s, hi, lo);
+		api_error_set(err, 422, "invalid_value", p->s, "%s (%g) must be greater than min (%g)", p->s,
+			      hi, lo);
 		goto out;
 	}
 	if (!(*out = json_pack("{s:f,s:f,s:f}", "min", lo, "max", hi, "tolerance", tol))) {
@@ -609,7 +605,10 @@ int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const 
 		const lp_field *f = &lp_fields[i];
 		/* with a drillstring model the first lateral mode gives mass and stiffness */
 		int req = f->required && !(model && (i == LP_MASS || i == LP_STIFFNESS));
-		if (api_get_quantity(params, f->key, f->dim, API_P_NULL_ABSENT | (req ? API_P_REQUIRED : 0) | (f->lo_open ? API_P_LO_OPEN : 0), f->lo, f->hi, f->def, &p, &v[i], &present[i], err) != 0)
+		if (api_get_quantity(params, f->key, f->dim,
+				     API_P_NULL_ABSENT | (req ? API_P_REQUIRED : 0) |
+					 (f->lo_open ? API_P_LO_OPEN : 0),
+				     f->lo, f->hi, f->def, &p, &v[i], &present[i], err) != 0)
 			return -1;
 	}
 	if (model && (present[LP_MASS] || present[LP_STIFFNESS])) {
@@ -619,14 +618,15 @@ int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const 
 			      "lateral mode: leave params.mass and params.stiffness out");
 		return -1;
 	}
-	if (api_get_int(params, "output_points", API_DEFAULT_WHIRL_SAMPLES, 2,
-			ENG_WHIRL_MAX_SAMPLES, &p, &points, err) != 0)
+	if (api_get_int(params, "output_points", API_DEFAULT_WHIRL_SAMPLES, 2, ENG_WHIRL_MAX_SAMPLES, &p,
+			&points, err) != 0)
 		return -1;
 	/* absent: null in the canonical form, the engine's 1e-3 R_b omega (which follows omega
 	 * through a rotation sweep) */
 	double slip;
 	int has_slip;
-	if (api_get_quantity(params, "slip_velocity", API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 10.0, 0.0, &p, &slip, &has_slip, err) != 0)
+	if (api_get_quantity(params, "slip_velocity", API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
+			     10.0, 0.0, &p, &slip, &has_slip, err) != 0)
 		return -1;
 	const json_t *sv = json_object_get(params, "sweep");
 	if (sv && !json_is_null(sv) && lp_sweep_read(sv, &p, &sweep, err) != 0)
@@ -652,12 +652,11 @@ int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const 
 	lp_params(c, &ep);
 	int st = model ? ENG_OK : eng_whirl_lumped_check(&ep);
 	if (st == ENG_ERANGE) {
-		api_error_set(
-			err, 422, "too_costly", "params.duration",
-			"params.duration: %g s of simulation at the contact frequency %.3g Hz "
-			"needs more than %ld integration steps",
-			ep.duration, sqrt((ep.stiffness + ep.contact_stiffness) / ep.mass) / TWO_PI,
-			(long)ENG_WHIRL_MAX_STEPS);
+		api_error_set(err, 422, "too_costly", "params.duration",
+			      "params.duration: %g s of simulation at the contact frequency %.3g Hz "
+			      "needs more than %ld integration steps",
+			      ep.duration, sqrt((ep.stiffness + ep.contact_stiffness) / ep.mass) / TWO_PI,
+			      (long)ENG_WHIRL_MAX_STEPS);
 		goto out;
 	} else if (st != ENG_OK) {
 		api_error_set(err, 422, "invalid_value", "params", "params: %s", eng_strerror(st));
@@ -686,8 +685,7 @@ static double lp_sim_cost(const eng_whirl_lumped_params *p)
 	double w2 = sqrt((p->stiffness + p->contact_stiffness) / p->mass), N = p->unbalance_force;
 	if (eng_whirl_closed_form_solve(p, &cf) == ENG_OK && cf.contact_force > N)
 		N = cf.contact_force;
-	double v =
-		p->slip_velocity > 0 ? p->slip_velocity : 1e-3 * p->bit_radius * p->rotation_speed;
+	double v = p->slip_velocity > 0 ? p->slip_velocity : 1e-3 * p->bit_radius * p->rotation_speed;
 	double lf = p->friction * N / (p->mass * v);
 	return p->duration * fmax(w2, lf) / 2.5 * 1e-6;
 }
@@ -695,8 +693,7 @@ static double lp_sim_cost(const eng_whirl_lumped_params *p)
 double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const json_t *canon)
 {
 	eng_whirl_lumped_params p;
-	const json_t *sw = json_object_get(canon, "sweep"),
-		     *cr = json_object_get(canon, "critical_friction");
+	const json_t *sw = json_object_get(canon, "sweep"), *cr = json_object_get(canon, "critical_friction");
 	(void)k;
 	lp_params(canon, &p);
 	double cost = 1e-3;
@@ -710,8 +707,7 @@ double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const js
 	cost += lp_sim_cost(&p);
 	const json_t *vals = json_object_get(sw, "values");
 	int fr = json_is_object(sw) &&
-		 strcmp(str_or(json_string_value(json_object_get(sw, "parameter"))), "friction") ==
-			 0;
+		 strcmp(str_or(json_string_value(json_object_get(sw, "parameter"))), "friction") == 0;
 	for (size_t i = 0; i < json_array_size(vals); i++) {
 		eng_whirl_lumped_params q = p;
 		double x = json_number_value(json_array_get(vals, i));
@@ -740,7 +736,7 @@ static int lp_from_model(const api_kind *k, const api_model *model, const eng_co
 	memset(&lp, 0, sizeof lp);
 	lp.modes = 1;
 	lp.shape_points = 2; /* the two ends: the bit is the last point */
-	lp.rpm = 0.0;        /* the planar mode, as the thesis' FE modal analysis (sec. 5.3.3) */
+	lp.rpm = 0.0;	     /* the planar mode, as the thesis' FE modal analysis (sec. 5.3.3) */
 	lp.wob = 0.0;
 	lp.axial_load = ENG_LOAD_UNIFORM;
 	st = eng_modal_lateral(&model->m, &lp, ctl, &mr, NULL);
@@ -826,9 +822,7 @@ static json_t *lp_sweep_json(const eng_whirl_sweep_result *r)
 	put(o, "closed_form_whirl_radius_m", api_json_doubles(r->closed_form_radius, r->n, 1.0), &bad);
 	if (r->critical_index > 0)
 		put(o, "critical_friction_between",
-		    json_pack("[f,f]", r->values[r->critical_index - 1],
-			      r->values[r->critical_index]),
-		    &bad);
+		    json_pack("[f,f]", r->values[r->critical_index - 1], r->values[r->critical_index]), &bad);
 	else
 		put(o, "critical_friction_between", json_null(), &bad);
 	if (bad) {
@@ -839,7 +833,7 @@ static json_t *lp_sweep_json(const eng_whirl_sweep_result *r)
 }
 
 int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+			 api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
@@ -880,8 +874,7 @@ int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t
 		for (int i = 0; i < n && i < API_MAX_WHIRL_SWEEP; i++)
 			x[i] = json_number_value(json_array_get(vals, i)) * (rot ? TWO_PI : 1.0);
 		st = eng_whirl_lumped_sweep(
-			&p, rot ? ENG_WHIRL_SWEEP_ROTATION_SPEED : ENG_WHIRL_SWEEP_FRICTION, x, n,
-			ctl, &sr);
+		    &p, rot ? ENG_WHIRL_SWEEP_ROTATION_SPEED : ENG_WHIRL_SWEEP_FRICTION, x, n, ctl, &sr);
 		if (st != ENG_OK) {
 			api_error_engine(err, st, k->name);
 			goto out;
@@ -890,16 +883,14 @@ int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t
 	}
 	const json_t *cr = json_object_get(canon, "critical_friction");
 	if (json_is_object(cr)) {
-		double mc = NAN, lo = num(cr, "min"), hi = num(cr, "max"),
-		       tol = num(cr, "tolerance");
+		double mc = NAN, lo = num(cr, "min"), hi = num(cr, "max"), tol = num(cr, "tolerance");
 		st = eng_whirl_critical_friction(&p, lo, hi, tol, ctl, &mc);
 		if (st == ENG_EINVAL) {
-			api_error_set(
-				err, 422, "invalid_value", "params.critical_friction",
-				"params.critical_friction: the simulation with friction %g (min) "
-				"must not end in backward whirl and with %g (max) must; widen the "
-				"bracket or lengthen params.duration",
-				lo, hi);
+			api_error_set(err, 422, "invalid_value", "params.critical_friction",
+				      "params.critical_friction: the simulation with friction %g (min) "
+				      "must not end in backward whirl and with %g (max) must; widen the "
+				      "bracket or lengthen params.duration",
+				      lo, hi);
 			goto out;
 		}
 		if (st != ENG_OK) {
@@ -907,8 +898,7 @@ int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t
 			goto out;
 		}
 		put(res, "critical_friction",
-		    json_pack("{s:f,s:f,s:f,s:f}", "value", mc, "min", lo, "max", hi, "tolerance",
-			      tol),
+		    json_pack("{s:f,s:f,s:f,s:f}", "value", mc, "min", lo, "max", hi, "tolerance", tol),
 		    &bad);
 	}
 	put(res, "units",
@@ -949,15 +939,14 @@ int api_whirl_lumped_csv(const api_kind *k, const json_t *result, api_buf *b, ap
 		api_buf_printf(b, "\n");
 		for (size_t i = 0; i < json_array_size(vals) && !b->failed; i++) {
 			api_buf_printf(
-				b, "%.12g,%s,%d,%d", json_number_value(json_array_get(vals, i)),
-				str_or(json_string_value(
-					json_array_get(json_object_get(sw, "regime"), i))),
-				json_is_true(json_array_get(json_object_get(sw, "steady"), i)),
-				json_is_true(json_array_get(json_object_get(sw, "contact"), i)));
+			    b, "%.12g,%s,%d,%d", json_number_value(json_array_get(vals, i)),
+			    str_or(json_string_value(json_array_get(json_object_get(sw, "regime"), i))),
+			    json_is_true(json_array_get(json_object_get(sw, "steady"), i)),
+			    json_is_true(json_array_get(json_object_get(sw, "contact"), i)));
 			for (size_t c = 0; c < sizeof cols / sizeof cols[0]; c++)
-				api_buf_printf(b, ",%.12g",
-					       json_number_value(json_array_get(
-						       json_object_get(sw, cols[c]), i)));
+				api_buf_printf(
+				    b, ",%.12g",
+				    json_number_value(json_array_get(json_object_get(sw, cols[c]), i)));
 			api_buf_printf(b, "\n");
 		}
 	} else {

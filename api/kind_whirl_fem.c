@@ -22,15 +22,15 @@ static const double TWO_PI = 2.0 * M_PI;
 /* ==== schema and example ============================================================ */
 
 static const api_param wf_contact[] = {
-    {"at", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_BIT, 0, INFINITY, 0, NULL,
-     NULL, API_P_NOWHERE, "position of the contact disk from the top of the string, or \"bit\""},
+    {"at", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_BIT, 0, INFINITY, 0, NULL, NULL,
+     API_P_NOWHERE, "position of the contact disk from the top of the string, or \"bit\""},
     {"clearance", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
      API_MAX_DIAMETER_M, 0, NULL, NULL, API_P_NOWHERE, "Delta R = R_h - R_d (eq. 6.10)"},
     {"exponent", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 4.0, 1, NULL, NULL,
      API_P_NOWHERE, "m of eq. 6.13: 1 linear, 1.5 hard, 2/3 soft; k_e is then in N/m^m"},
     /* a stiffness for the linear law; with another exponent a number in SI (see normalise) */
-    {"wall_stiffness", API_P_QUANTITY, API_DIM_STIFFNESS, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
-     API_MAX_MAGNITUDE, 0, NULL, NULL, API_P_NOWHERE,
+    {"wall_stiffness", API_P_QUANTITY, API_DIM_STIFFNESS, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN,
+     0, API_MAX_MAGNITUDE, 0, NULL, NULL, API_P_NOWHERE,
      "k_e of eq. 6.12 (N/m for the linear law; a number in N/m^m for another exponent)"},
     {"wall_damping", API_P_QUANTITY, API_DIM_DAMPING, API_P_NULL_ABSENT, 0, API_MAX_MAGNITUDE, 0, NULL, NULL,
      API_P_NOWHERE, "c of eq. 6.15"},
@@ -40,8 +40,8 @@ static const api_param wf_contact[] = {
      "mu_l, longitudinal (eq. 6.25)"},
     {"disk_radius", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
      API_MAX_DIAMETER_M / 2, 0, NULL, NULL, API_P_NOWHERE, "R_d (the bit radius at the bit)"},
-    {"slip_velocity", API_P_QUANTITY, API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 10.0, 1e-3, NULL,
-     NULL, API_P_NOWHERE, "epsilon of eq. 6.23 and 6.29"},
+    {"slip_velocity", API_P_QUANTITY, API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 10.0, 1e-3,
+     NULL, NULL, API_P_NOWHERE, "epsilon of eq. 6.23 and 6.29"},
     API_PARAM_END};
 
 static const api_param wf_side_force[] = {
@@ -52,32 +52,32 @@ static const api_param wf_side_force[] = {
      "omega_ext of eq. 6.53, signed (> 0 turns with the rotation); default the rotation speed"},
     API_PARAM_END};
 
-static const api_param wf_damping[] = {
-    {"mass", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1e4, 0, NULL, NULL, API_P_NOWHERE,
-     "Rayleigh a of C = a M + b K, 1/s"},
-    {"stiffness", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0, 3e-4, NULL, NULL, API_P_NOWHERE,
-     "Rayleigh b, s"},
-    API_PARAM_END};
+static const api_param wf_damping[] = {{"mass", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1e4, 0,
+					NULL, NULL, API_P_NOWHERE, "Rayleigh a of C = a M + b K, 1/s"},
+				       {"stiffness", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0,
+					3e-4, NULL, NULL, API_P_NOWHERE, "Rayleigh b, s"},
+				       API_PARAM_END};
 
-static const api_param wf_mesh[] = {
-    {"max_element_length", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT, API_MIN_WHIRL_FEM_ELEMENT_M,
-     API_MAX_STRING_LENGTH_M, 0.5, NULL, NULL, API_P_NOWHERE, "largest beam element (mesh density)"},
-    API_PARAM_END};
+static const api_param wf_mesh[] = {{"max_element_length", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_ABSENT,
+				     API_MIN_WHIRL_FEM_ELEMENT_M, API_MAX_STRING_LENGTH_M, 0.5, NULL, NULL,
+				     API_P_NOWHERE, "largest beam element (mesh density)"},
+				    API_PARAM_END};
 
 const api_param api_whirl_fem_params[] = {
-    {"rotation_speed", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
-     API_MAX_WHIRL_FEM_ROTATION_HZ, 0, NULL, NULL, API_P_NOWHERE, "constant rotation speed omega of the BHA"},
+    {"rotation_speed", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN,
+     0, API_MAX_WHIRL_FEM_ROTATION_HZ, 0, NULL, NULL, API_P_NOWHERE,
+     "constant rotation speed omega of the BHA"},
     {"duration", API_P_QUANTITY, API_DIM_TIME, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
      API_MAX_WHIRL_FEM_DURATION_S, 0, NULL, NULL, API_P_NOWHERE,
      "simulated time from rest; zero initial conditions, no gravity"},
-    {"hht_alpha", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0 / 3.0, 0.1, NULL, NULL, API_P_NOWHERE,
-     "numerical damping of eq. 6.5: spectral radius at infinity (1 - alpha)/(1 + alpha)"},
-    {"tolerance", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 1e-8, 0.05, 1e-3, NULL, NULL, API_P_NOWHERE,
-     "relative local error per time step"},
+    {"hht_alpha", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0, 1.0 / 3.0, 0.1, NULL, NULL,
+     API_P_NOWHERE, "numerical damping of eq. 6.5: spectral radius at infinity (1 - alpha)/(1 + alpha)"},
+    {"tolerance", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 1e-8, 0.05, 1e-3, NULL, NULL,
+     API_P_NOWHERE, "relative local error per time step"},
     {"settle_fraction", API_P_QUANTITY, API_DIM_NONE, API_P_NULL_ABSENT, 0.05, 0.9, 0.25, NULL, NULL,
      API_P_NOWHERE, "last part of the run analysed for the steady state"},
-    {"output_points", API_P_INT, API_DIM_NONE, 0, 2, ENG_WHIRL_MAX_SAMPLES, API_DEFAULT_WHIRL_FEM_SAMPLES, NULL,
-     NULL, API_P_NOWHERE, "stored samples of the time series"},
+    {"output_points", API_P_INT, API_DIM_NONE, 0, 2, ENG_WHIRL_MAX_SAMPLES, API_DEFAULT_WHIRL_FEM_SAMPLES,
+     NULL, NULL, API_P_NOWHERE, "stored samples of the time series"},
     {"contact", API_P_OBJECT, API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 0, 0, NULL, wf_contact,
      API_P_NOWHERE, "the disk-holewall contact element (sec. 6.3)"},
     {"side_force", API_P_OBJECT, API_DIM_NONE, API_P_NULL_ABSENT, 0, 0, 0, NULL, wf_side_force, API_P_NOWHERE,
@@ -99,7 +99,6 @@ const char api_whirl_fem_example[] =
     "\"duration\":\"4 s\"}}";
 
 /* ==== readers ======================================================================= */
-
 
 static double num(const json_t *o, const char *key)
 {
@@ -161,8 +160,8 @@ static int wf_contact_check(const json_t *params, const json_t *c, double L, api
 		double ke;
 		api_path_init(&p, "params.contact");
 		return api_get_quantity(json_object_get(params, "contact"), "wall_stiffness", API_DIM_NONE,
-					API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, &p,
-					&ke, NULL, err);
+					API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
+					API_MAX_MAGNITUDE, 0, &p, &ke, NULL, err);
 	}
 	return 0;
 }
@@ -186,7 +185,8 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 		return -1;
 	}
 	double L = eng_model_length(&model->m);
-	if (api_params_read(k->params, params, &p, &c, NULL, err) != 0 || wf_contact_check(params, c, L, err) != 0)
+	if (api_params_read(k->params, params, &p, &c, NULL, err) != 0 ||
+	    wf_contact_check(params, c, L, err) != 0)
 		goto out;
 	/* the side force turns with the rotation unless its frequency is given */
 	json_t *sf = json_object_get(c, "side_force");
@@ -212,13 +212,14 @@ int api_whirl_fem_normalise(const api_kind *k, const api_model *model, const jso
 	if (st == ENG_OK && nsteps > (double)ENG_WHIRL_FEM_MAX_STEPS) {
 		/* the step follows the fastest motion: the first bending mode in contact with a
 		 * stiff wall can be far faster than the rotation */
-		api_error_set(err, 422, "too_costly", "params.duration",
-			      "params.duration: %g s at a largest time step of %.3g s (1/%d of the "
-			      "period of the fastest motion, %.4g Hz, among the rotation, the side force "
-			      "and the first bending mode in contact) needs at least %.3g steps, more than "
-			      "the limit of %ld; shorten the duration or soften params.contact.wall_stiffness",
-			      dur, hstep, ENG_WHIRL_FEM_STEPS_PER_PERIOD,
-			      1.0 / (ENG_WHIRL_FEM_STEPS_PER_PERIOD * hstep), nsteps, (long)ENG_WHIRL_FEM_MAX_STEPS);
+		api_error_set(
+		    err, 422, "too_costly", "params.duration",
+		    "params.duration: %g s at a largest time step of %.3g s (1/%d of the "
+		    "period of the fastest motion, %.4g Hz, among the rotation, the side force "
+		    "and the first bending mode in contact) needs at least %.3g steps, more than "
+		    "the limit of %ld; shorten the duration or soften params.contact.wall_stiffness",
+		    dur, hstep, ENG_WHIRL_FEM_STEPS_PER_PERIOD,
+		    1.0 / (ENG_WHIRL_FEM_STEPS_PER_PERIOD * hstep), nsteps, (long)ENG_WHIRL_FEM_MAX_STEPS);
 		goto out;
 	}
 	if (st == ENG_EUNSUPPORTED) {
@@ -266,7 +267,7 @@ static void put(json_t *o, const char *key, json_t *v, int *bad)
 }
 
 int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err)
+		      api_error *err)
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;

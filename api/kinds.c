@@ -1,5 +1,30 @@
 /* api/kinds.c: THE table of job kinds (Redis' command table): one row per kind naming its
- * schema, example and functions. A new kind is one row here plus its own file. */
+ * params, example, functions and batch headlines. A new kind is one row here plus its file.
+ *
+ * How to add a kind "family.name":
+ *   1. api/kind_family.c (two-line header, equations cited) with
+ *        - its params as a table of api_param rows (params.h; nested objects and arrays are
+ *          sub-tables) and an example request text;
+ *        - normalise: api_params_read(k->params, params, &p, canon, &engine_params, err),
+ *          then only the checks between parameters or against the model (paths under
+ *          "params"); canonical SI values, every default filled;
+ *        - run(k, ctx, canon, &result, err): api_params_copy(k->params, canon, &ep), the
+ *          engine call with ctx->ctl, the result JSON (api_json_doubles for arrays, "units"
+ *          and "ignored" as the other kinds have them). ctx->model is the parsed model (NULL
+ *          for API_KIND_NO_MODEL), ctx->uploads_dir the uploads folder for API_KIND_UPLOADS
+ *          (read them through upload.h);
+ *        - cost (seconds on one core, measured, with the margin said), and csv when the
+ *          result has a table (NULL otherwise).
+ *   2. Their declarations in kinds.h.
+ *   3. One row below (the summary as an S_ macro) with its flags (API_KIND_NO_MODEL,
+ *      API_KIND_MODEL_OPTIONAL, API_KIND_UPLOADS), and its headlines: the few numbers of a
+ *      result a batch's CSV summary shows (api.h api_headline). The /api/v1/kinds document,
+ *      the JSON Schema of its params, batch summaries and api_job_prepare/run pick it up
+ *      from the row; server/ needs no edit.
+ *   4. Caps in limits.h with their reasons; cases in tests/api/cases (accepted and refused,
+ *      with code and path); a test of its results against a closed form or a thesis table.
+ * A kind whose params are still read by hand (params NULL) gives its schema as text in
+ * params_schema; tests/api/test_params checks every schema's shape either way. */
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -114,7 +114,6 @@ out:
 	return rc;
 }
 
-
 /* One of the words in `words` (NULL-terminated); its index in *out. */
 static int get_word(const json_t *v, const char *const *words, api_path *p, int *out, api_error *err)
 {
@@ -153,11 +152,16 @@ static int parse_material(const json_t *v, const eng_material *base, api_path *p
 					   "poisson_ratio",  "shear_coefficient", NULL};
 	if (api_check_object(v, keys, p, err) != 0)
 		return -1;
-	if (api_get_quantity(v, "youngs_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA, base->youngs_modulus, p, &m->youngs_modulus, NULL, err) != 0 ||
-	    api_get_quantity(v, "shear_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA, base->shear_modulus, p, &m->shear_modulus, NULL, err) != 0 ||
-	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3, base->density, p, &m->density, NULL, err) != 0 ||
-	    api_get_quantity(v, "poisson_ratio", API_DIM_NONE, 0, 0, API_MAX_MAGNITUDE, base->poisson_ratio, p, &m->poisson_ratio, NULL, err) != 0 ||
-	    api_get_quantity(v, "shear_coefficient", API_DIM_NONE, API_P_LO_OPEN | API_P_HI_INVALID, 0, 1.0, base->shear_coefficient, p, &m->shear_coefficient, NULL, err) != 0)
+	if (api_get_quantity(v, "youngs_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA,
+			     base->youngs_modulus, p, &m->youngs_modulus, NULL, err) != 0 ||
+	    api_get_quantity(v, "shear_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA,
+			     base->shear_modulus, p, &m->shear_modulus, NULL, err) != 0 ||
+	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3,
+			     base->density, p, &m->density, NULL, err) != 0 ||
+	    api_get_quantity(v, "poisson_ratio", API_DIM_NONE, 0, 0, API_MAX_MAGNITUDE, base->poisson_ratio,
+			     p, &m->poisson_ratio, NULL, err) != 0 ||
+	    api_get_quantity(v, "shear_coefficient", API_DIM_NONE, API_P_LO_OPEN | API_P_HI_INVALID, 0, 1.0,
+			     base->shear_coefficient, p, &m->shear_coefficient, NULL, err) != 0)
 		return -1;
 	if (m->poisson_ratio >= 0.5) {
 		size_t old = api_path_key(p, "poisson_ratio");
@@ -186,10 +190,12 @@ static int parse_section(const json_t *v, const eng_material *base, api_path *p,
 	char echo[96];
 	if (api_check_object(v, keys, p, err) != 0 ||
 	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
-	    api_get_quantity(v, "length", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_STRING_LENGTH_M, 0, p, &s->length, NULL, err) !=
-		0 ||
-	    api_get_quantity(v, "outer_diameter", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0, p, &s->outer_diameter, NULL, err) != 0 ||
-	    api_get_quantity(v, "inner_diameter", API_DIM_LENGTH, 0, 0, API_MAX_DIAMETER_M, 0.0, p, &s->inner_diameter, NULL, err) != 0)
+	    api_get_quantity(v, "length", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     API_MAX_STRING_LENGTH_M, 0, p, &s->length, NULL, err) != 0 ||
+	    api_get_quantity(v, "outer_diameter", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     API_MAX_DIAMETER_M, 0, p, &s->outer_diameter, NULL, err) != 0 ||
+	    api_get_quantity(v, "inner_diameter", API_DIM_LENGTH, 0, 0, API_MAX_DIAMETER_M, 0.0, p,
+			     &s->inner_diameter, NULL, err) != 0)
 		return -1;
 	snprintf(s->name, sizeof s->name, "%s", name);
 	if (s->inner_diameter >= s->outer_diameter) {
@@ -246,7 +252,8 @@ static int parse_component(const json_t *v, double length, api_path *p, eng_comp
 	api_path_pop(p, old);
 	if (rc != 0 || api_check_object(v, keys[type], p, err) != 0 ||
 	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
-	    api_get_quantity(v, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, API_MAX_STRING_LENGTH_M, 0, p, &c->at, NULL, err) != 0)
+	    api_get_quantity(v, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, API_MAX_STRING_LENGTH_M, 0, p,
+			     &c->at, NULL, err) != 0)
 		return -1;
 	snprintf(c->name, sizeof c->name, "%s", name);
 	if (c->at > length) {
@@ -263,18 +270,26 @@ static int parse_component(const json_t *v, double length, api_path *p, eng_comp
 	switch (type) {
 	case 0: /* stabilizer: lateral spring to the hole wall */
 		c->type = ENG_COMP_STABILIZER;
-		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS, API_P_REQUIRED | API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &c->stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->damping, NULL, err) != 0)
+		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS,
+				     API_P_REQUIRED | API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p,
+				     &c->stiffness, NULL, err) != 0 ||
+		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
+				     &c->damping, NULL, err) != 0)
 			goto fail;
 		put(*canon, "stiffness", api_json_quantity(c->stiffness), &oom);
 		put(*canon, "damping", json_real(c->damping), &oom);
 		break;
 	case 1: /* shock sub: series axial (and torsional) spring-damper */
 		c->type = ENG_COMP_SHOCK_SUB;
-		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &c->stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->damping, NULL, err) != 0 ||
-		    api_get_quantity(v, "torsional_stiffness", API_DIM_ROT_STIFFNESS, API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, INFINITY, p, &c->torsional_stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "torsional_damping", API_DIM_ROT_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->torsional_damping, NULL, err) != 0)
+		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS, API_P_REQUIRED | API_P_LO_OPEN, 0,
+				     API_MAX_MAGNITUDE, 0, p, &c->stiffness, NULL, err) != 0 ||
+		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
+				     &c->damping, NULL, err) != 0 ||
+		    api_get_quantity(v, "torsional_stiffness", API_DIM_ROT_STIFFNESS,
+				     API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, INFINITY, p,
+				     &c->torsional_stiffness, NULL, err) != 0 ||
+		    api_get_quantity(v, "torsional_damping", API_DIM_ROT_DAMPING, 0, 0, API_MAX_MAGNITUDE,
+				     0.0, p, &c->torsional_damping, NULL, err) != 0)
 			goto fail;
 		put(*canon, "stiffness", json_real(c->stiffness), &oom);
 		put(*canon, "damping", json_real(c->damping), &oom);
@@ -285,8 +300,10 @@ static int parse_component(const json_t *v, double length, api_path *p, eng_comp
 		c->type = ENG_COMP_MASS;
 		c->stiffness = 0;
 		c->torsional_stiffness = 0;
-		if (api_get_quantity(v, "mass", API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->mass, NULL, err) != 0 ||
-		    api_get_quantity(v, "inertia", API_DIM_INERTIA, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->inertia, NULL, err) != 0)
+		if (api_get_quantity(v, "mass", API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->mass, NULL,
+				     err) != 0 ||
+		    api_get_quantity(v, "inertia", API_DIM_INERTIA, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
+				     &c->inertia, NULL, err) != 0)
 			goto fail;
 		put(*canon, "mass", json_real(c->mass), &oom);
 		put(*canon, "inertia", json_real(c->inertia), &oom);
@@ -334,10 +351,13 @@ static int parse_end1(const json_t *v, int top, int torsional, api_path *p, eng_
 		}
 		if (api_check_object(v, top ? (torsional ? k_top_to : k_top_ax) : k_bit, p, err) != 0)
 			return -1;
-		if (top && api_get_quantity(v, mk, torsional ? API_DIM_INERTIA : API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->mass, NULL, err) != 0)
+		if (top && api_get_quantity(v, mk, torsional ? API_DIM_INERTIA : API_DIM_MASS, 0, 0,
+					    API_MAX_MAGNITUDE, 0.0, p, &e->mass, NULL, err) != 0)
 			return -1;
-		if (api_get_quantity(v, "stiffness", kd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "damping", cd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->damping, NULL, err) != 0)
+		if (api_get_quantity(v, "stiffness", kd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->stiffness, NULL,
+				     err) != 0 ||
+		    api_get_quantity(v, "damping", cd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->damping, NULL,
+				     err) != 0)
 			return -1;
 	}
 	if (e->fixed)
@@ -376,8 +396,10 @@ static int parse_lateral(const json_t *v, int top, api_path *p, eng_end_lateral 
 		return -1;
 	}
 	if (api_check_object(v, top ? k_top : k_bit, p, err) != 0 ||
-	    api_get_quantity(v, "lateral_stiffness", API_DIM_STIFFNESS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->lateral_stiffness, NULL, err) != 0 ||
-	    (top && api_get_quantity(v, "rotational_stiffness", API_DIM_ROT_STIFFNESS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->rotational_stiffness, NULL, err) != 0))
+	    api_get_quantity(v, "lateral_stiffness", API_DIM_STIFFNESS, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
+			     &e->lateral_stiffness, NULL, err) != 0 ||
+	    (top && api_get_quantity(v, "rotational_stiffness", API_DIM_ROT_STIFFNESS, 0, 0,
+				     API_MAX_MAGNITUDE, 0.0, p, &e->rotational_stiffness, NULL, err) != 0))
 		return -1;
 	e->kind = ENG_LAT_SPRING;
 	if (top)
@@ -451,8 +473,10 @@ static int parse_bit(const json_t *v, api_path *p, eng_bit *b, json_t **canon, a
 	*canon = NULL;
 	if (v && api_check_object(v, keys, p, err) != 0)
 		return -1;
-	if (api_get_quantity(v, "mass", API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &b->mass, NULL, err) != 0 ||
-	    api_get_quantity(v, "inertia", API_DIM_INERTIA, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &b->inertia, NULL, err) != 0)
+	if (api_get_quantity(v, "mass", API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &b->mass, NULL, err) !=
+		0 ||
+	    api_get_quantity(v, "inertia", API_DIM_INERTIA, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &b->inertia,
+			     NULL, err) != 0)
 		return -1;
 	WITH_KEY(p, "axial", parse_end1(json_object_get(v, "axial"), 0, 0, p, &b->axial, &ax, err));
 	WITH_KEY(p, "torsional",
@@ -485,10 +509,12 @@ static int parse_mud(const json_t *v, api_path *p, eng_mud *m, json_t **canon, a
 		return 0;
 	}
 	if (api_check_object(v, keys, p, err) != 0 ||
-	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3, 0, p, &m->density, NULL, err) !=
-		0 ||
-	    api_get_quantity(v, "viscosity", API_DIM_VISCOSITY, 0, 0, 1e6, 0.0, p, &m->viscosity, NULL, err) != 0 ||
-	    api_get_quantity(v, "added_mass_coefficient", API_DIM_NONE, 0, 0, 100.0, 1.0, p, &m->added_mass_coefficient, NULL, err) != 0)
+	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_REQUIRED | API_P_LO_OPEN, 0,
+			     API_MAX_DENSITY_KG_M3, 0, p, &m->density, NULL, err) != 0 ||
+	    api_get_quantity(v, "viscosity", API_DIM_VISCOSITY, 0, 0, 1e6, 0.0, p, &m->viscosity, NULL,
+			     err) != 0 ||
+	    api_get_quantity(v, "added_mass_coefficient", API_DIM_NONE, 0, 0, 100.0, 1.0, p,
+			     &m->added_mass_coefficient, NULL, err) != 0)
 		return -1;
 	m->present = 1;
 	*canon = json_pack("{s:f,s:f,s:f}", "density", m->density, "viscosity", m->viscosity,
@@ -524,13 +550,15 @@ static int parse_damping(const json_t *v, const eng_mud *mud, api_path *p, eng_d
 	switch (w) {
 	case 1:
 		d->model = ENG_DAMP_VISCOUS;
-		if (api_get_quantity(v, "coefficient", API_DIM_DIST_DAMPING, API_P_REQUIRED, 0, API_MAX_MAGNITUDE, 0, p, &d->coefficient, NULL, err) != 0)
+		if (api_get_quantity(v, "coefficient", API_DIM_DIST_DAMPING, API_P_REQUIRED, 0,
+				     API_MAX_MAGNITUDE, 0, p, &d->coefficient, NULL, err) != 0)
 			return -1;
 		*canon = json_pack("{s:s,s:f}", "model", "viscous", "coefficient", d->coefficient);
 		break;
 	case 2:
 		d->model = ENG_DAMP_SQUIRE_WHITEHOUSE;
-		if (api_get_quantity(v, "k_gamma", API_DIM_NONE, API_P_REQUIRED, 0, 3.0, 0, p, &d->k_gamma, NULL, err) != 0)
+		if (api_get_quantity(v, "k_gamma", API_DIM_NONE, API_P_REQUIRED, 0, 3.0, 0, p, &d->k_gamma,
+				     NULL, err) != 0)
 			return -1;
 		if (!mud->present) {
 			size_t old = api_path_key(p, "model");
@@ -568,11 +596,13 @@ static int parse_curvature(const json_t *v, api_path *p, eng_curvature *c, json_
 		return -1;
 	}
 	if (has_ratio) {
-		if (api_get_quantity(v, "ratio", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &c->ratio, NULL, err) != 0)
+		if (api_get_quantity(v, "ratio", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0,
+				     API_MAX_MAGNITUDE, 0, p, &c->ratio, NULL, err) != 0)
 			return -1;
 		*canon = json_pack("{s:f}", "ratio", c->ratio);
 	} else {
-		if (api_get_quantity(v, "radius", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p, &c->radius, NULL, err) != 0)
+		if (api_get_quantity(v, "radius", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
+				     API_MAX_MAGNITUDE, 0, p, &c->radius, NULL, err) != 0)
 			return -1;
 		*canon = json_pack("{s:f}", "radius", c->radius);
 	}
@@ -594,8 +624,8 @@ void api_model_free(api_model *m)
 
 /* model.sections (required, 1 to API_MAX_SECTIONS) into r and its canonical form; *length
  * the string's length. 0, or -1 with err. */
-static int parse_sections(const json_t *v, const eng_material *base, api_path *p, api_model *r, double *length,
-			  api_error *err)
+static int parse_sections(const json_t *v, const eng_material *base, api_path *p, api_model *r,
+			  double *length, api_error *err)
 {
 	const json_t *secs;
 	json_t *part = NULL, *arr = NULL;
@@ -660,7 +690,8 @@ oom_part:
 	json_decref(part);
 	part = NULL;
 oom:
-	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s", p->n ? p->s : "the model");
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s",
+		      p->n ? p->s : "the model");
 out:
 	json_decref(part);
 	json_decref(arr);
@@ -715,7 +746,8 @@ oom_part:
 	json_decref(part);
 	part = NULL;
 oom:
-	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s", p->n ? p->s : "the model");
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s",
+		      p->n ? p->s : "the model");
 out:
 	json_decref(part);
 	json_decref(arr);
@@ -742,7 +774,8 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 	if ((mat = json_object_get(v, "material")))
 		WITH_KEY(p, "material", parse_material(mat, &steel, p, &base, err));
 
-	if (parse_sections(v, &base, p, &r, &length, err) != 0 || parse_components(v, length, p, &r, err) != 0)
+	if (parse_sections(v, &base, p, &r, &length, err) != 0 ||
+	    parse_components(v, length, p, &r, err) != 0)
 		goto out;
 
 	/* ends, mud, damping, curvature */

@@ -64,7 +64,8 @@ int api_param_value(const json_t *v, const api_param *row, const char *path, dou
 			return -1;
 		}
 		x = api_round_sig(json_number_value(v));
-	} else if (api_quantity(v, row->dim, (row->flags & API_P_RIGID) ? API_Q_RIGID : 0, path, &x, err) != 0) {
+	} else if (api_quantity(v, row->dim, (row->flags & API_P_RIGID) ? API_Q_RIGID : 0, path, &x, err) !=
+		   0) {
 		return -1;
 	}
 	if (check_bounds(row, v, x, path, err) != 0)
@@ -198,9 +199,10 @@ static int param_string(const json_t *obj, const api_param *row, api_path *p, co
 		api_error_set(err, 422, "invalid_value", p->s, "%s must be a string", p->s);
 		goto out;
 	}
-	if (json_string_length(v) > (size_t)row->hi || strlen(json_string_value(v)) != json_string_length(v)) {
-		api_error_set(err, 422, "limit_exceeded", p->s, "%s must be at most %.0f characters, without NUL bytes",
-			      p->s, row->hi);
+	if (json_string_length(v) > (size_t)row->hi ||
+	    strlen(json_string_value(v)) != json_string_length(v)) {
+		api_error_set(err, 422, "limit_exceeded", p->s,
+			      "%s must be at most %.0f characters, without NUL bytes", p->s, row->hi);
 		goto out;
 	}
 	*out = json_string_value(v);
@@ -216,7 +218,8 @@ static int check_keys(const api_param *rows, const json_t *v, api_path *p, api_e
 	const char *key;
 	json_t *val;
 	if (!json_is_object(v)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->n ? p->s : "the request");
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object",
+			      p->n ? p->s : "the request");
 		return -1;
 	}
 	json_object_foreach((json_t *)v, key, val)
@@ -248,8 +251,9 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 	case API_P_NUMBER: {
 		double x = 0;
 		const json_t *v = row_value(obj, row);
-		if ((row->flags & API_P_BIT) && ((!v && !(row->flags & API_P_REQUIRED)) ||
-						 (json_is_string(v) && strcmp(json_string_value(v), "bit") == 0))) {
+		if ((row->flags & API_P_BIT) &&
+		    ((!v && !(row->flags & API_P_REQUIRED)) ||
+		     (json_is_string(v) && strcmp(json_string_value(v), "bit") == 0))) {
 			x = NAN;
 			*cv = json_string("bit");
 			if (at)
@@ -306,7 +310,8 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 		break;
 	}
 	if (rc == 0 && !*cv) {
-		api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->n ? p->s : "params");
+		api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s",
+			      p->n ? p->s : "params");
 		rc = -1;
 	}
 	return rc;
@@ -326,7 +331,8 @@ static int read_array(const api_param *row, const json_t *obj, api_path *p, json
 	}
 	if (!json_is_array(v) || (double)n < row->lo) {
 		api_error_set(err, 422, v ? "invalid_value" : "missing_field", p->s,
-			      "%s must be an array of at least %.0f item%s", p->s, row->lo, row->lo == 1 ? "" : "s");
+			      "%s must be an array of at least %.0f item%s", p->s, row->lo,
+			      row->lo == 1 ? "" : "s");
 		goto out;
 	}
 	if ((double)n > row->hi) {
@@ -408,7 +414,7 @@ void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
 			double x = json_is_number(v)   ? json_number_value(v)
 				   : bit	       ? NAN
 				   : json_is_string(v) ? INFINITY /* "rigid" */
-						       : r->def; /* null or absent */
+						       : r->def;  /* null or absent */
 			memcpy(at, &x, sizeof x);
 		} else if (r->type == API_P_INT) {
 			int i = v ? (int)json_integer_value(v) : (int)r->def;
@@ -483,7 +489,8 @@ static json_t *schema_row(const api_param *r)
 			bad |= json_array_append_new(e, json_string(r->words[i]));
 		bad |= json_object_set_new(s, "enum", e);
 		if (!req)
-			bad |= json_object_set_new(s, "default", nulldef ? json_null() : json_string(r->words[(int)r->def]));
+			bad |= json_object_set_new(
+			    s, "default", nulldef ? json_null() : json_string(r->words[(int)r->def]));
 		break;
 	}
 	case API_P_STRING:
@@ -539,7 +546,8 @@ static json_t *schema_object(const api_param *rows)
 json_t *api_params_schema(const api_param *rows)
 {
 	json_t *body = schema_object(rows);
-	json_t *s = body ? json_pack("{s:s}", "$schema", "https://json-schema.org/draft/2020-12/schema") : NULL;
+	json_t *s =
+	    body ? json_pack("{s:s}", "$schema", "https://json-schema.org/draft/2020-12/schema") : NULL;
 	if (!s || json_object_update(s, body) != 0) {
 		json_decref(s);
 		s = NULL;

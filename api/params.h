@@ -60,9 +60,9 @@ enum {
 #define API_P_NOWHERE	       ((ptrdiff_t)-1)
 
 typedef struct api_param {
-	const char *key;	     /* NULL ends a table */
+	const char *key; /* NULL ends a table */
 	api_param_type type;
-	api_dim dim;		     /* API_P_QUANTITY; API_DIM_NONE otherwise */
+	api_dim dim; /* API_P_QUANTITY; API_DIM_NONE otherwise */
 	unsigned flags;
 	double lo, hi;		     /* bounds in SI (INT: integers; STRING: hi is the length cap;
 					ARRAY: item counts) */
@@ -74,7 +74,10 @@ typedef struct api_param {
 	const char *doc;	     /* the schema's description */
 } api_param;
 
-#define API_PARAM_END {NULL, API_P_QUANTITY, API_DIM_NONE, 0, 0, 0, 0, NULL, NULL, API_P_NOWHERE, NULL}
+#define API_PARAM_END                                                                                        \
+	{                                                                                                    \
+		NULL, API_P_QUANTITY, API_DIM_NONE, 0, 0, 0, 0, NULL, NULL, API_P_NOWHERE, NULL              \
+	}
 
 /* The one quantity reader: obj[row->key] (obj may be NULL: every key absent) as a
  * QUANTITY or NUMBER row says. Absent (or null with API_P_NULL_ABSENT): row->def and

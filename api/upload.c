@@ -14,8 +14,8 @@ int api_upload_id_read(const json_t *params, api_path *p, const char **id, api_e
 	const char *s = *id;
 	int ok = s[0] != '\0' && s[0] != '.';
 	for (const char *q = s; *q && ok; q++)
-		ok = (*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9') || *q == '-' ||
-		     *q == '_' || *q == '.';
+		ok = (*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9') ||
+		     *q == '-' || *q == '_' || *q == '.';
 	if (!ok) {
 		api_error_set(err, 422, "invalid_value", "params.upload",
 			      "params.upload must be an upload id (letters, digits, '-', '_', '.')");
@@ -37,7 +37,8 @@ int api_upload_file(const char *uploads_dir, const char *id, char *file, size_t 
 	struct stat sb;
 	int w = snprintf(file, n, "%s/%s", uploads_dir ? uploads_dir : "", id ? id : "");
 	if (!uploads_dir || !id || w < 0 || (size_t)w >= n) {
-		api_error_set(err, 500, "engine_error", "", "the uploads folder's path is too long (or not given)");
+		api_error_set(err, 500, "engine_error", "",
+			      "the uploads folder's path is too long (or not given)");
 		return -1;
 	}
 	if (stat(file, &sb) != 0 || !S_ISREG(sb.st_mode)) {

@@ -62,7 +62,8 @@ static void expect_error(const char *text, const char *code, const char *path, c
 	api_error err;
 	memset(&err, 0, sizeof err);
 	int rc = toy_read(text, &c, &t, &err);
-	CHECK(rc == -1 && !c && err.http_status == 422 && strcmp(err.code, code) == 0 && strcmp(err.path, path) == 0,
+	CHECK(rc == -1 && !c && err.http_status == 422 && strcmp(err.code, code) == 0 &&
+		  strcmp(err.path, path) == 0,
 	      "%s: %s at %s (got %d %s at %s: %s)", name, code, path, rc, err.code, err.path, err.message);
 	json_decref(c);
 }
@@ -78,11 +79,12 @@ static void test_rows(void)
 	char *s = c ? api_canonical_dump(c) : NULL;
 	CHECK(rc == 0 && s &&
 		  strcmp(s, "{\"band\":null,\"count\":7,\"inner\":{\"depth\":2.5,\"n\":3},\"items\":null,"
-			    "\"length\":0.30480000000000002,\"mode\":\"fixed\",\"name\":\"\",\"ratio\":0.29999999999999999,"
+			    "\"length\":0.30480000000000002,\"mode\":\"fixed\",\"name\":\"\",\"ratio\":0."
+			    "29999999999999999,"
 			    "\"stiffness\":5000000.0}") == 0,
 	      "defaults filled, units converted, keys sorted (%s)", s ? s : err.message);
-	CHECK(rc == 0 && t.length == 0.3048 && t.stiffness == 5e6 && t.band == 0 && t.ratio == 0.3 && t.count == 7 &&
-		  t.mode == 1 && t.inner == 2.5 && t.inner_n == 3,
+	CHECK(rc == 0 && t.length == 0.3048 && t.stiffness == 5e6 && t.band == 0 && t.ratio == 0.3 &&
+		  t.count == 7 && t.mode == 1 && t.inner == 2.5 && t.inner_n == 3,
 	      "the engine struct gets every value (band absent: its def 0)");
 	/* the copy from the canonical form gives the same struct */
 	toy t2;
@@ -103,16 +105,18 @@ static void test_rows(void)
 	c = NULL;
 
 	/* values given: units, rigid, enum, nested, array */
-	rc = toy_read("{\"length\": \"3 ft\", \"stiffness\": \"rigid\", \"band\": \"600 rpm\", \"ratio\": 0.25,"
-		      " \"count\": 50, \"mode\": \"pinned\", \"name\": \"bha\", \"inner\": {\"depth\": \"10 cm\"},"
-		      " \"items\": [{\"radius\": \"4 in\"}, {\"radius\": 0.05}]}",
-		      &c, &t, &err);
-	CHECK(rc == 0 && fabs(t.length - 0.9144) < 1e-15 && isinf(t.stiffness) && t.band == 10.0 && t.count == 50 &&
-		  t.mode == 2 && t.inner == 0.1 && t.inner_n == 3,
+	rc = toy_read(
+	    "{\"length\": \"3 ft\", \"stiffness\": \"rigid\", \"band\": \"600 rpm\", \"ratio\": 0.25,"
+	    " \"count\": 50, \"mode\": \"pinned\", \"name\": \"bha\", \"inner\": {\"depth\": \"10 cm\"},"
+	    " \"items\": [{\"radius\": \"4 in\"}, {\"radius\": 0.05}]}",
+	    &c, &t, &err);
+	CHECK(rc == 0 && fabs(t.length - 0.9144) < 1e-15 && isinf(t.stiffness) && t.band == 10.0 &&
+		  t.count == 50 && t.mode == 2 && t.inner == 0.1 && t.inner_n == 3,
 	      "given values: 3 ft, rigid, 600 rpm = 10 Hz, 50, pinned, 10 cm (%s)", rc ? err.message : "ok");
 	CHECK(rc == 0 && json_is_string(json_object_get(c, "stiffness")) &&
 		  json_array_size(json_object_get(c, "items")) == 2 &&
-		  json_number_value(json_object_get(json_array_get(json_object_get(c, "items"), 0), "radius")) == 0.1016,
+		  json_number_value(
+		      json_object_get(json_array_get(json_object_get(c, "items"), 0), "radius")) == 0.1016,
 	      "canonical: \"rigid\", the array of items in SI");
 	toy t4;
 	memset(&t4, 0, sizeof t4);
@@ -131,27 +135,34 @@ static void test_rows(void)
 	expect_error("{\"length\": \"5 furlong\"}", "unknown_unit", "params.length", "an unknown unit");
 	expect_error("{\"length\": 1, \"ratio\": 0.6}", "invalid_value", "params.ratio",
 		     "past a bound of physics (HI_INVALID)");
-	expect_error("{\"length\": 1, \"ratio\": \"0.2\"}", "invalid_value", "params.ratio", "a NUMBER row takes no string");
-	expect_error("{\"length\": 1, \"stiffness\": \"rigid\", \"band\": \"rigid\"}", "invalid_value", "params.band",
-		     "rigid only where the row allows it");
+	expect_error("{\"length\": 1, \"ratio\": \"0.2\"}", "invalid_value", "params.ratio",
+		     "a NUMBER row takes no string");
+	expect_error("{\"length\": 1, \"stiffness\": \"rigid\", \"band\": \"rigid\"}", "invalid_value",
+		     "params.band", "rigid only where the row allows it");
 	expect_error("{\"length\": 1, \"count\": 2.5}", "invalid_value", "params.count", "an integer row");
-	expect_error("{\"length\": 1, \"count\": 51}", "limit_exceeded", "params.count", "an integer past its cap");
-	expect_error("{\"length\": 1, \"count\": 0}", "invalid_value", "params.count", "an integer below its minimum");
-	expect_error("{\"length\": 1, \"mode\": \"clamped\"}", "invalid_value", "params.mode", "a word not in the enum");
-	expect_error("{\"length\": 1, \"name\": \"much too long\"}", "limit_exceeded", "params.name", "a long string");
+	expect_error("{\"length\": 1, \"count\": 51}", "limit_exceeded", "params.count",
+		     "an integer past its cap");
+	expect_error("{\"length\": 1, \"count\": 0}", "invalid_value", "params.count",
+		     "an integer below its minimum");
+	expect_error("{\"length\": 1, \"mode\": \"clamped\"}", "invalid_value", "params.mode",
+		     "a word not in the enum");
+	expect_error("{\"length\": 1, \"name\": \"much too long\"}", "limit_exceeded", "params.name",
+		     "a long string");
 	expect_error("{\"length\": 1, \"colour\": 1}", "unknown_field", "params.colour", "an unknown key");
 	expect_error("{\"length\": 1, \"inner\": {\"deep\": 1}}", "unknown_field", "params.inner.deep",
 		     "an unknown key in a nested object");
-	expect_error("{\"length\": 1, \"inner\": {\"depth\": \"-1 m\"}}", "invalid_value", "params.inner.depth",
-		     "a nested value below its bound");
-	expect_error("{\"length\": 1, \"inner\": 3}", "invalid_value", "params.inner", "a nested object that is not one");
-	expect_error("{\"length\": 1, \"items\": []}", "invalid_value", "params.items", "an array below its minimum");
+	expect_error("{\"length\": 1, \"inner\": {\"depth\": \"-1 m\"}}", "invalid_value",
+		     "params.inner.depth", "a nested value below its bound");
+	expect_error("{\"length\": 1, \"inner\": 3}", "invalid_value", "params.inner",
+		     "a nested object that is not one");
+	expect_error("{\"length\": 1, \"items\": []}", "invalid_value", "params.items",
+		     "an array below its minimum");
 	expect_error("{\"length\": 1, \"items\": [{}, {}, {}, {}]}", "limit_exceeded", "params.items",
 		     "an array past its cap");
-	expect_error("{\"length\": 1, \"items\": [{\"radius\": 0.1}, {}]}", "missing_field", "params.items[1].radius",
-		     "a required key of an array item");
-	expect_error("{\"length\": 1, \"items\": [{\"radius\": 0.1, \"x\": 1}]}", "unknown_field", "params.items[0].x",
-		     "an unknown key of an array item");
+	expect_error("{\"length\": 1, \"items\": [{\"radius\": 0.1}, {}]}", "missing_field",
+		     "params.items[1].radius", "a required key of an array item");
+	expect_error("{\"length\": 1, \"items\": [{\"radius\": 0.1, \"x\": 1}]}", "unknown_field",
+		     "params.items[0].x", "an unknown key of an array item");
 
 	/* the single quantity reader on its own */
 	double x = 0;
@@ -196,7 +207,8 @@ static int schema_faults(const json_t *s, const char *where)
 	}
 	for (size_t i = 0; i < json_array_size(req); i++)
 		if (!json_object_get(props, json_string_value(json_array_get(req, i)) ?: "")) {
-			printf("# %s: required %s is no property\n", where, json_string_value(json_array_get(req, i)));
+			printf("# %s: required %s is no property\n", where,
+			       json_string_value(json_array_get(req, i)));
 			bad++;
 		}
 	json_object_foreach((json_t *)props, key, prop)
@@ -209,7 +221,8 @@ static int schema_faults(const json_t *s, const char *where)
 			bad++;
 			continue;
 		}
-		const json_t *lo = json_object_get(prop, "minimum") ?: json_object_get(prop, "exclusiveMinimum");
+		const json_t *lo =
+		    json_object_get(prop, "minimum") ?: json_object_get(prop, "exclusiveMinimum");
 		const json_t *hi = json_object_get(prop, "maximum"), *def = json_object_get(prop, "default");
 		if (lo && hi && !(json_number_value(lo) <= json_number_value(hi))) {
 			printf("# %s: minimum past maximum\n", w);
@@ -242,7 +255,8 @@ static void test_kinds(void)
 	/* the toy table's schema */
 	json_t *s = api_params_schema(toy_rows);
 	CHECK(s && schema_faults(s, "toy") == 0 &&
-		  strcmp(json_string_value(json_object_get(s, "$schema")) ?: "", "https://json-schema.org/draft/2020-12/schema") == 0,
+		  strcmp(json_string_value(json_object_get(s, "$schema")) ?: "",
+			 "https://json-schema.org/draft/2020-12/schema") == 0,
 	      "toy schema: a closed 2020-12 object schema");
 	const json_t *len = json_object_get(json_object_get(s, "properties"), "length");
 	CHECK(json_number_value(json_object_get(len, "exclusiveMinimum")) == 0 &&
@@ -266,7 +280,8 @@ static void test_kinds(void)
 		const char *name = json_string_value(json_object_get(k, "kind"));
 		const api_kind *row = api_kind_find(name ? name : "");
 		int faults = schema_faults(json_object_get(k, "params_schema"), name ? name : "?");
-		CHECK(row && faults == 0, "%s: its params schema is a closed object schema (maps typed), bounds ordered", name);
+		CHECK(row && faults == 0,
+		      "%s: its params schema is a closed object schema (maps typed), bounds ordered", name);
 		char *body = json_dumps(json_object_get(k, "example"), JSON_COMPACT);
 		api_job_spec a, b;
 		api_error err;
@@ -279,7 +294,8 @@ static void test_kinds(void)
 			json_t *canon = json_loads(a.canonical, 0, NULL), *again = NULL;
 			api_path p;
 			api_path_init(&p, "params");
-			int r3 = api_params_read(row->params, json_object_get(canon, "params"), &p, &again, NULL, &err);
+			int r3 = api_params_read(row->params, json_object_get(canon, "params"), &p, &again,
+						 NULL, &err);
 			CHECK(r3 == 0 && json_equal(again, json_object_get(canon, "params")),
 			      "%s: its rows read its canonical params to themselves", name);
 			nrows++;
