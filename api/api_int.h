@@ -72,7 +72,7 @@ char *api_canonical_dump(const json_t *request);
 /* Lowercase hex SHA-256 of canonical + "\n" + api_version() into hex[65]. */
 void api_cache_key(const char *canonical, char hex[65]);
 
-/* ---- Small JSON readers shared by the parsers (model.c) ----------------------------- */
+/* ---- Small JSON readers shared by the parsers (params.c, model.c) ------------------- */
 /* 0 when v is an object whose keys are all in keys (NULL-terminated); else -1 with 422
  * "invalid_value" (not an object) or "unknown_field" (path of the key). */
 int api_check_object(const json_t *v, const char *const *keys, api_path *p, api_error *err);

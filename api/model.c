@@ -30,31 +30,6 @@ static const eng_material steel = {210e9, 81e9, 7850.0, 0.3, 0.5};
 
 /* ---- shared small readers ---------------------------------------------------------- */
 
-int api_check_object(const json_t *v, const char *const *keys, api_path *p, api_error *err)
-{
-	const char *key;
-	json_t *val;
-	if (!json_is_object(v)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object",
-			      p->n ? p->s : "the request");
-		return -1;
-	}
-	json_object_foreach((json_t *)v, key, val)
-	{
-		int known = 0;
-		for (const char *const *k = keys; *k; k++)
-			if (strcmp(*k, key) == 0)
-				known = 1;
-		if (!known) {
-			size_t old = api_path_key(p, key);
-			api_error_set(err, 422, "unknown_field", p->s, "%s is not a known field", p->s);
-			api_path_pop(p, old);
-			return -1;
-		}
-	}
-	return 0;
-}
-
 int api_get_int(const json_t *obj, const char *key, int def, int lo, int hi, api_path *p, int *out,
 		api_error *err)
 {
@@ -622,6 +597,14 @@ void api_model_free(api_model *m)
 	memset(m, 0, sizeof *m);
 }
 
+/* The 500 of a memory failure while reading the model at p; returns -1. */
+static int model_oom(api_path *p, api_error *err)
+{
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s",
+		      p->n ? p->s : "the model");
+	return -1;
+}
+
 /* model.sections (required, 1 to API_MAX_SECTIONS) into r and its canonical form; *length
  * the string's length. 0, or -1 with err. */
 static int parse_sections(const json_t *v, const eng_material *base, api_path *p, api_model *r,
@@ -673,25 +656,20 @@ static int parse_sections(const json_t *v, const eng_material *base, api_path *p
 		api_path_pop(p, o1);
 		if (rc != 0)
 			goto out;
-		if (!part || json_array_append_new(arr, part) != 0)
-			goto oom_part;
-		part = NULL;
+		int lost = !part || json_array_append_new(arr, part) != 0;
+		part = NULL; /* json_array_append_new stole it, also on failure */
+		if (lost)
+			goto oom;
 	}
 	r->m.nsections = (int)n;
 	r->m.sections = r->sections;
 	put(r->canonical, "sections", arr, &oom);
 	arr = NULL;
 
-	if (oom)
-		goto oom;
-	result = 0;
+	result = oom ? model_oom(p, err) : 0;
 	goto out;
-oom_part:
-	json_decref(part);
-	part = NULL;
 oom:
-	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s",
-		      p->n ? p->s : "the model");
+	result = model_oom(p, err);
 out:
 	json_decref(part);
 	json_decref(arr);
@@ -729,25 +707,20 @@ static int parse_components(const json_t *v, double length, api_path *p, api_mod
 		api_path_pop(p, o1);
 		if (rc != 0)
 			goto out;
-		if (json_array_append_new(arr, part) != 0)
-			goto oom_part;
-		part = NULL;
+		int lost = json_array_append_new(arr, part) != 0;
+		part = NULL; /* json_array_append_new stole it, also on failure */
+		if (lost)
+			goto oom;
 	}
 	r->m.ncomponents = (int)n;
 	r->m.components = r->components;
 	put(r->canonical, "components", arr, &oom);
 	arr = NULL;
 
-	if (oom)
-		goto oom;
-	result = 0;
+	result = oom ? model_oom(p, err) : 0;
 	goto out;
-oom_part:
-	json_decref(part);
-	part = NULL;
 oom:
-	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s",
-		      p->n ? p->s : "the model");
+	result = model_oom(p, err);
 out:
 	json_decref(part);
 	json_decref(arr);
@@ -806,8 +779,7 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 fail:
 	goto out;
 oom:
-	api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s",
-		      p->n ? p->s : "the model");
+	result = model_oom(p, err);
 out:
 	json_decref(part);
 	api_model_free(&r);

@@ -212,8 +212,10 @@ out:
 	return rc;
 }
 
-/* Refuses the keys of v that are no row's: "unknown_field" at the key. */
-static int check_keys(const api_param *rows, const json_t *v, api_path *p, api_error *err)
+/* v is an object whose every key is known(key, arg); else 422 "invalid_value" (not an
+ * object) or "unknown_field" at the key. */
+static int check_object_by(const json_t *v, int (*known)(const char *key, const void *arg), const void *arg,
+			   api_path *p, api_error *err)
 {
 	const char *key;
 	json_t *val;
@@ -224,10 +226,7 @@ static int check_keys(const api_param *rows, const json_t *v, api_path *p, api_e
 	}
 	json_object_foreach((json_t *)v, key, val)
 	{
-		const api_param *r = rows;
-		while (r->key && strcmp(r->key, key) != 0)
-			r++;
-		if (!r->key) {
+		if (!known(key, arg)) {
 			size_t old = api_path_key(p, key);
 			api_error_set(err, 422, "unknown_field", p->s, "%s is not a known field", p->s);
 			api_path_pop(p, old);
@@ -235,6 +234,33 @@ static int check_keys(const api_param *rows, const json_t *v, api_path *p, api_e
 		}
 	}
 	return 0;
+}
+
+static int key_in_list(const char *key, const void *arg)
+{
+	for (const char *const *k = arg; *k; k++)
+		if (strcmp(*k, key) == 0)
+			return 1;
+	return 0;
+}
+
+static int key_in_rows(const char *key, const void *arg)
+{
+	for (const api_param *r = arg; r->key; r++)
+		if (strcmp(r->key, key) == 0)
+			return 1;
+	return 0;
+}
+
+int api_check_object(const json_t *v, const char *const *keys, api_path *p, api_error *err)
+{
+	return check_object_by(v, key_in_list, keys, p, err);
+}
+
+/* Refuses the keys of v that are no row's: "unknown_field" at the key. */
+static int check_keys(const api_param *rows, const json_t *v, api_path *p, api_error *err)
+{
+	return check_object_by(v, key_in_rows, rows, p, err);
 }
 
 static int read_array(const api_param *row, const json_t *obj, api_path *p, json_t **canon, api_error *err);
