@@ -12,46 +12,62 @@
 extern const char *const API_BAR_FIELDS[];
 extern const char *const API_BAR_QUANTITIES[];
 
+/* Fills err with a 500 "out_of_memory" for what (the kind's name). */
 void api_bar_oom(api_error *err, const char *what);
 
-/* obj[key] as one of words (NULL-terminated); def when absent (def < 0: required). */
+/* obj[key] as one of words (NULL-terminated), its index in *out; def when absent (def < 0:
+ * required). 0, or -1 with a 422 at p + key. */
 int api_bar_get_word(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
 		     int *out, api_error *err);
 
+/* params.field: "axial" (default) or "torsional"; "lateral" is refused for kind (not yet on
+ * the response engine). 0, or -1 with a 422 at params.field. */
 int api_bar_get_field(const json_t *params, api_path *p, const char *kind, eng_field *f, api_error *err);
 
-/* A point {"at": length | "bit"}; *at = -1 for the bit. */
+/* params[key], a point {"at": length in [0, L] | "bit"} with the keys extra (NULL: only
+ * "at"); *at = -1 for the bit. 0, or -1 with a 422 at the point's path. */
 int api_bar_get_point(const json_t *params, const char *key, const char *const *extra, double L, api_path *p,
 		      double *at, api_error *err);
 
+/* The canonical point {"at": at} ("bit" when at < 0): new reference, NULL on memory failure. */
 json_t *api_bar_point_json(double at);
 
+/* The "at" of canonical point canon[key]: metres, or -1 for the bit. */
 double api_bar_point_value(const json_t *canon, const char *key);
 
-/* A frequency grid {"min", "max", "points"}. */
+/* params[key], a frequency grid {"min" (0), "max", "points" (RSP_DEFAULT_POINTS)} with
+ * max > min, in Hz. 0, or -1 with a 422 at the grid's path. */
 int api_bar_get_grid(const json_t *params, const char *key, api_path *p, double *lo, double *hi, int *n,
 		     api_error *err);
 
+/* The canonical grid: new reference, NULL on memory failure. */
 json_t *api_bar_grid_json(double lo, double hi, int n);
 
+/* The grid canon[key] back into lo, hi (Hz) and n. */
 void api_bar_grid_of(const json_t *canon, const char *key, double *lo, double *hi, int *n);
 
+/* The field and the quantity of canonical params. */
 eng_field api_bar_canon_field(const json_t *canon);
 
 eng_quantity api_bar_canon_quantity(const json_t *canon);
 
-/* quantity at params.quantity or params.output.quantity */
+/* The quantity word at params.quantity or params.output.quantity (they must agree), its
+ * index in *q (displacement when neither). 0, or -1 with a 422. */
 int api_bar_get_quantity(const json_t *params, api_path *p, int *q, api_error *err);
 
+/* The SI unit of quantity q of field f ("m/s", "rad/s2", "N*m"): static string. */
 const char *api_bar_unit_of(eng_field f, eng_quantity q);
 
-/* The chain with the input and output points as masters. */
+/* The chain of the model's field f with the input and output points (-1: the bit) as
+ * masters, in *c (caller frees with eng_chain_free); an engine status. */
 int api_bar_build(const eng_model *m, eng_field f, double in_at, double out_at, eng_chain **c,
 		  eng_rsp_point *in, eng_rsp_point *out);
 
+/* Nodes of the model's chain, for the cost estimates (an upper bound). */
 double api_bar_model_nodes(const api_model *model);
 
-/* Rows of the parallel arrays names[0..ncol-1] of result. */
+/* The parallel arrays names[0..ncol-1] (ncol <= 8) of result as CSV rows into b (a header line first).
+ * 0, or -1 with err (422 when an array is missing, 500 when the table is too large). */
 int api_bar_arrays_csv(const json_t *result, int ncol, const char *const *names, api_buf *b, const char *kind,
 		       api_error *err);
 

@@ -27,31 +27,39 @@ static const double TWO_PI = 2.0 * M_PI;
 /* ==== schemas and examples ========================================================= */
 
 #define Q "[\"number\",\"string\"]"
-const char api_whirl_kin_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"rotation_speed\",\"whirl_speed\","
-    "\"cutters\"],"
-    "\"properties\":{"
-    "\"rotation_speed\":{\"type\":" Q ",\"description\":\"bit rotation speed omega, > 0 "
-    "(Hz, rpm, rad/s; a number is Hz)\"},"
-    "\"whirl_speed\":{\"type\":" Q ",\"description\":\"whirl speed Omega of the bit centre "
-    "about the hole centre, signed: negative is backward whirl\"},"
-    "\"whirl_radius\":{\"type\":" Q ",\"description\":\"whirl radius Delta R (eq. 5.1), >= 0; "
-    "or give hole_radius and bit_radius (Delta R = R_h - R_b)\"},"
-    "\"hole_radius\":{\"type\":" Q ",\"description\":\"hole radius R_h, with bit_radius, "
-    "instead of whirl_radius\"},"
-    "\"bit_radius\":{\"type\":" Q ",\"description\":\"bit radius R_b: enables the rolling "
-    "factor and sliding velocity (eq. 5.14-5.17)\"},"
-    "\"blades\":{\"type\":\"integer\",\"minimum\":0,\"maximum\":64,\"default\":0,"
-    "\"description\":\"cutter edges Z for the overlap condition eq. 5.7 (0: none)\"},"
-    "\"cutters\":{\"type\":\"array\",\"minItems\":1,\"maxItems\":256,\"items\":{"
-    "\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"radius\"],"
-    "\"properties\":{\"radius\":{\"type\":" Q ",\"description\":\"r_c, >= 0\"},"
-    "\"phase\":{\"type\":" Q ",\"default\":0,\"description\":\"theta_c (rad, deg)\"}}}},"
-    "\"duration\":{\"type\":" Q ",\"description\":\"time span of the paths (default: one bit "
-    "revolution)\"},"
-    "\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":50000,\"default\":721,"
-    "\"description\":\"samples per path; cutters x points <= 50000\"}}}";
+static const api_param kin_cutter[] = {{"radius", API_P_QUANTITY, API_DIM_LENGTH,
+					API_P_NULL_ABSENT | API_P_REQUIRED, 0, API_MAX_DIAMETER_M, 0, NULL,
+					NULL, API_P_NOWHERE, "r_c, the cutter's distance from the bit axis"},
+				       {"phase", API_P_QUANTITY, API_DIM_ANGLE, API_P_NULL_ABSENT, -1e3, 1e3,
+					0, NULL, NULL, API_P_NOWHERE, "theta_c"},
+				       API_PARAM_END};
+
+/* whirl_radius, hole_radius and duration are null in the rows' form: normalise fills them
+ * (Delta R from the radii, one bit revolution) and drops hole_radius. */
+const api_param api_whirl_kin_params[] = {
+    {"rotation_speed", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN,
+     0, API_MAX_WHIRL_ROTATION_HZ, 0, NULL, NULL, API_P_NOWHERE, "bit rotation speed omega"},
+    {"whirl_speed", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED, -1e4, 1e4, 0, NULL,
+     NULL, API_P_NOWHERE,
+     "whirl speed Omega of the bit centre about the hole centre, signed: negative is "
+     "backward whirl"},
+    {"whirl_radius", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_DEFAULT, 0, API_MAX_DIAMETER_M, 0, NULL, NULL,
+     API_P_NOWHERE, "whirl radius Delta R (eq. 5.1); or give hole_radius and bit_radius"},
+    {"hole_radius", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_DEFAULT | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M,
+     0, NULL, NULL, API_P_NOWHERE, "hole radius R_h, with bit_radius, instead of whirl_radius"},
+    {"bit_radius", API_P_QUANTITY, API_DIM_LENGTH, API_P_NULL_DEFAULT | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M,
+     0, NULL, NULL, API_P_NOWHERE,
+     "bit radius R_b: enables the rolling factor and sliding velocity (eq. "
+     "5.14-5.17)"},
+    {"blades", API_P_INT, API_DIM_NONE, 0, 0, 64, 0, NULL, NULL, API_P_NOWHERE,
+     "cutter edges Z for the overlap condition eq. 5.7 (0: none)"},
+    {"points", API_P_INT, API_DIM_NONE, 0, 2, API_MAX_WHIRL_PATH_VALUES, API_DEFAULT_WHIRL_PATH_POINTS, NULL,
+     NULL, API_P_NOWHERE, "samples per path; cutters x points <= 50000"},
+    {"duration", API_P_QUANTITY, API_DIM_TIME, API_P_NULL_DEFAULT | API_P_LO_OPEN, 0, 1e6, 0, NULL, NULL,
+     API_P_NOWHERE, "time span of the paths (default: one bit revolution)"},
+    {"cutters", API_P_ARRAY, API_DIM_NONE, API_P_REQUIRED, 1, ENG_WHIRL_MAX_CUTTERS, 0, NULL, kin_cutter,
+     API_P_NOWHERE, "the cutters whose paths are traced"},
+    API_PARAM_END};
 
 const char api_whirl_kin_example[] =
     "{\"kind\":\"whirl.kinematics\",\"params\":{\"rotation_speed\":\"1 Hz\","
@@ -155,19 +163,53 @@ static const char *kin_regime(double W, double w)
 
 /* ==== whirl.kinematics ============================================================== */
 
+/* The whirl radius of the rows' canonical form c: given, or hole_radius - bit_radius (both
+ * needed, R_h >= R_b). 0 with *dR, or -1 with a 422. */
+static int kin_whirl_radius(const json_t *c, double *dR, api_error *err)
+{
+	const json_t *wr = json_object_get(c, "whirl_radius"), *rh = json_object_get(c, "hole_radius"),
+		     *rb = json_object_get(c, "bit_radius");
+	if (json_is_number(wr) && json_is_number(rh)) {
+		api_error_set(err, 422, "invalid_value", "params.hole_radius",
+			      "give either params.whirl_radius or params.hole_radius (with "
+			      "bit_radius), not both");
+		return -1;
+	}
+	if (json_is_number(wr)) {
+		*dR = json_number_value(wr);
+		return 0;
+	}
+	if (!json_is_number(rh)) {
+		api_error_set(err, 422, "missing_field", "params.whirl_radius",
+			      "params.whirl_radius is required (or params.hole_radius and "
+			      "params.bit_radius)");
+		return -1;
+	}
+	if (!json_is_number(rb)) {
+		api_error_set(err, 422, "missing_field", "params.bit_radius",
+			      "params.hole_radius needs params.bit_radius (the whirl radius "
+			      "is their difference)");
+		return -1;
+	}
+	double Rh = json_number_value(rh), Rb = json_number_value(rb);
+	if (!(Rh >= Rb)) {
+		api_error_set(err, 422, "invalid_value", "params.hole_radius",
+			      "params.hole_radius (%g m) must be at least params.bit_radius "
+			      "(%g m)",
+			      Rh, Rb);
+		return -1;
+	}
+	*dR = api_round_sig(Rh - Rb);
+	return 0;
+}
+
 int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			    api_error *err)
 {
-	static const char *const keys[] = {"rotation_speed", "whirl_speed", "whirl_radius", "hole_radius",
-					   "bit_radius",     "blades",	    "cutters",	    "duration",
-					   "points",	     NULL};
-	static const char *const ckeys[] = {"radius", "phase", NULL};
 	api_path p;
-	double f, W, dR, Rh, Rb, dur;
-	int has_dR, has_Rh, has_Rb, has_dur, blades, points;
-	json_t *c = NULL, *cut = NULL;
+	json_t *c = NULL;
+	double dR;
 	int rc = -1;
-	(void)k;
 	(void)model;
 	*canon = NULL;
 	api_path_init(&p, "params");
@@ -177,105 +219,32 @@ int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const jso
 			      "whirl radius");
 		return -1;
 	}
-	if (api_check_object(params, keys, &p, err) != 0)
-		return -1;
-	if (api_get_quantity(params, "rotation_speed", API_DIM_FREQUENCY,
-			     API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_WHIRL_ROTATION_HZ,
-			     0, &p, &f, NULL, err) != 0 ||
-	    api_get_quantity(params, "whirl_speed", API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_REQUIRED,
-			     -1e4, 1e4, 0, &p, &W, NULL, err) != 0 ||
-	    api_get_quantity(params, "whirl_radius", API_DIM_LENGTH, API_P_NULL_ABSENT, 0, API_MAX_DIAMETER_M,
-			     0, &p, &dR, &has_dR, err) != 0 ||
-	    api_get_quantity(params, "hole_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
-			     API_MAX_DIAMETER_M, 0, &p, &Rh, &has_Rh, err) != 0 ||
-	    api_get_quantity(params, "bit_radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
-			     API_MAX_DIAMETER_M, 0, &p, &Rb, &has_Rb, err) != 0 ||
-	    api_get_int(params, "blades", 0, 0, 64, &p, &blades, err) != 0 ||
-	    api_get_int(params, "points", API_DEFAULT_WHIRL_PATH_POINTS, 2, API_MAX_WHIRL_PATH_VALUES, &p,
-			&points, err) != 0 ||
-	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, 1e6, 0,
-			     &p, &dur, &has_dur, err) != 0)
-		return -1;
-	if (has_dR && has_Rh) {
-		api_error_set(err, 422, "invalid_value", "params.hole_radius",
-			      "give either params.whirl_radius or params.hole_radius (with "
-			      "bit_radius), not both");
-		return -1;
-	}
-	if (has_Rh) {
-		if (!has_Rb) {
-			api_error_set(err, 422, "missing_field", "params.bit_radius",
-				      "params.hole_radius needs params.bit_radius (the whirl radius "
-				      "is their difference)");
-			return -1;
-		}
-		if (!(Rh >= Rb)) {
-			api_error_set(err, 422, "invalid_value", "params.hole_radius",
-				      "params.hole_radius (%g m) must be at least params.bit_radius "
-				      "(%g m)",
-				      Rh, Rb);
-			return -1;
-		}
-		dR = api_round_sig(Rh - Rb);
-	} else if (!has_dR) {
-		api_error_set(err, 422, "missing_field", "params.whirl_radius",
-			      "params.whirl_radius is required (or params.hole_radius and "
-			      "params.bit_radius)");
-		return -1;
-	}
-	if (!has_dur)
-		dur = api_round_sig(1.0 / f); /* one bit revolution */
-
-	const json_t *cv = json_object_get(params, "cutters");
-	size_t old = api_path_key(&p, "cutters");
-	if (!json_is_array(cv) || json_array_size(cv) < 1) {
-		api_error_set(err, 422, cv ? "invalid_value" : "missing_field", p.s,
-			      "%s must be a non-empty array of {\"radius\", \"phase\"}", p.s);
+	if (api_params_read(k->params, params, &p, &c, NULL, err) != 0 || kin_whirl_radius(c, &dR, err) != 0)
 		goto out;
-	}
-	if (json_array_size(cv) > ENG_WHIRL_MAX_CUTTERS) {
-		api_error_set(err, 422, "limit_exceeded", p.s, "%s holds at most %d cutters (got %zu)", p.s,
-			      ENG_WHIRL_MAX_CUTTERS, json_array_size(cv));
-		goto out;
-	}
-	if ((long)json_array_size(cv) * points > API_MAX_WHIRL_PATH_VALUES) {
+	long n = (long)json_array_size(json_object_get(c, "cutters")) *
+		 (long)json_integer_value(json_object_get(c, "points"));
+	if (n > API_MAX_WHIRL_PATH_VALUES) {
 		api_error_set(err, 422, "limit_exceeded", "params.points",
 			      "cutters x points is %ld; at most %d path samples are returned (lower "
 			      "params.points)",
-			      (long)json_array_size(cv) * points, API_MAX_WHIRL_PATH_VALUES);
+			      n, API_MAX_WHIRL_PATH_VALUES);
 		goto out;
 	}
-	if (!(cut = json_array()))
-		goto oom;
-	for (size_t i = 0; i < json_array_size(cv); i++) {
-		const json_t *ci = json_array_get(cv, i);
-		size_t o2 = api_path_index(&p, i);
-		double r, ph;
-		int bad = api_check_object(ci, ckeys, &p, err) != 0 ||
-			  api_get_quantity(ci, "radius", API_DIM_LENGTH, API_P_NULL_ABSENT | API_P_REQUIRED,
-					   0, API_MAX_DIAMETER_M, 0, &p, &r, NULL, err) != 0 ||
-			  api_get_quantity(ci, "phase", API_DIM_ANGLE, API_P_NULL_ABSENT, -1e3, 1e3, 0, &p,
-					   &ph, NULL, err) != 0;
-		api_path_pop(&p, o2);
-		if (bad)
-			goto out;
-		json_t *row = json_pack("{s:f,s:f}", "radius", r, "phase", ph);
-		if (!row || json_array_append_new(cut, row) != 0)
-			goto oom;
+	/* one bit revolution unless given; the canonical form has the radius, not the radii */
+	double f = json_number_value(json_object_get(c, "rotation_speed"));
+	json_t *dur = json_object_get(c, "duration");
+	if (json_object_set_new(c, "whirl_radius", json_real(dR)) != 0 ||
+	    (json_is_null(dur) &&
+	     json_object_set_new(c, "duration", json_real(api_round_sig(1.0 / f))) != 0) ||
+	    json_object_del(c, "hole_radius") != 0) {
+		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
+		goto out;
 	}
-	api_path_pop(&p, old);
-	c = json_pack("{s:f,s:f,s:f,s:o,s:i,s:O,s:f,s:i}", "rotation_speed", f, "whirl_speed", W,
-		      "whirl_radius", dR, "bit_radius", has_Rb ? json_real(Rb) : json_null(), "blades",
-		      blades, "cutters", cut, "duration", dur, "points", points);
-	if (!c)
-		goto oom;
 	*canon = c;
+	c = NULL;
 	rc = 0;
-	goto out;
-oom:
-	api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
 out:
-	json_decref(cut);
+	json_decref(c);
 	return rc;
 }
 

@@ -27,8 +27,8 @@ int api_upload_id_read(const json_t *params, api_path *p, const char **id, api_e
 void api_upload_missing(api_error *err, const char *id)
 {
 	api_error_set(err, 422, "invalid_value", "params.upload",
-		      "params.upload: no such upload \"%s\" (or it cannot be read); POST the log to "
-		      "/api/v1/uploads and give the id it answers",
+		      "params.upload: no uploaded log has the id \"%s\" (no such upload, or it cannot be "
+		      "read); POST the log to /api/v1/uploads and give the id it answers",
 		      id ? id : "");
 }
 

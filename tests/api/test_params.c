@@ -294,10 +294,22 @@ static void test_kinds(void)
 			json_t *canon = json_loads(a.canonical, 0, NULL), *again = NULL;
 			api_path p;
 			api_path_init(&p, "params");
-			int r3 = api_params_read(row->params, json_object_get(canon, "params"), &p, &again,
-						 NULL, &err);
-			CHECK(r3 == 0 && json_equal(again, json_object_get(canon, "params")),
-			      "%s: its rows read its canonical params to themselves", name);
+			const json_t *cp = json_object_get(canon, "params");
+			int r3 = api_params_read(row->params, cp, &p, &again, NULL, &err);
+			/* every canonical value comes back; a key the rows add (what normalise
+			 * folds into another, as whirl.kinematics' hole_radius) is null */
+			int same = r3 == 0;
+			const char *key;
+			json_t *val;
+			json_object_foreach(again, key, val)
+			{
+				const json_t *want = json_object_get(cp, key);
+				same &= want ? json_equal(want, val) : json_is_null(val);
+			}
+			json_object_foreach((json_t *)cp, key, val)
+				same &= json_object_get(again, key) != NULL;
+			CHECK(same, "%s: its rows read its canonical params back to the same values (%s)", name,
+			      r3 ? err.message : "ok");
 			nrows++;
 			json_decref(again);
 			json_decref(canon);
