@@ -2,8 +2,9 @@
  * paths, unknown-key refusal, defaults, the canonical JSON, the JSON Schema of /api/v1/kinds
  * and the copy into the engine's parameter struct. Private to api/.
  *
- * How to add a parameter to a kind whose params are a table (kind_modal.c, kind_whirl.c,
- * kind_whirl_fem.c ...):
+ * How to add a parameter to a kind whose params are a table (modal.axial and .torsional in
+ * kind_modal.c, whirl.kinematics in kind_whirl.c, whirl.fem in kind_whirl_fem.c; the other
+ * kinds still read theirs by hand, through the same quantity reader):
  *   1. Add one row to the kind's `api_param` table (ended by API_PARAM_END):
  *        {"max_frequency", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_LO_OPEN | API_P_NULL_DEFAULT,
  *         0, API_MAX_FREQUENCY_BAR_HZ, 0, NULL, NULL, API_P_AT(eng_modal_params, max_frequency),
@@ -16,14 +17,17 @@
  *   2. That is all for validation, defaults, canonical form, schema and copy: the kind's
  *      normalise calls api_params_read and its run api_params_copy. Only a check between
  *      parameters (modes x shape_points) is code, in the kind's normalise after the read.
- *   3. A parameter added with a default leaves every existing canonical request (and so
- *      every cache key) unchanged only if the kind drops it from the canonical form when it
- *      equals the default; otherwise bump API_REVISION (api/job.c): the canonical form of
- *      old requests gains the key and their stored results are no longer hit.
+ *   3. The rows put every key in the canonical form, defaults filled: a new row changes the
+ *      canonical form (so the cache key) of every stored request of the kind, whose results
+ *      are then computed once more. That is correct (the new parameter enters the result),
+ *      but say it in the commit; bump API_REVISION (api/job.c) only when a result's meaning
+ *      changes.
  *   4. Add a case to tests/api/cases (accepted, and one refused at the new path).
  *
- * Every quantity of every request (models included) goes through api_param_quantity: one
- * reader, one set of messages. */
+ * The quantity fields of every request (models included) go through api_param_quantity or
+ * its row-less forms api_get_quantity / api_check_quantity: one reader, one set of messages
+ * (left: lateral's rpm, whose bare number is rev/min, and a few unbounded array elements,
+ * which call the grammar, api_quantity, themselves). */
 #ifndef API_PARAMS_H
 #define API_PARAMS_H
 
