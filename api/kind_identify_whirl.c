@@ -3,9 +3,8 @@
  * or contact sensors (sec. 7.4), over the whole log and in windows along it.
  *
  * No drillstring model: everything comes from the log and params. The log is read by the
- * streaming column reader (logfile.h) from the uploads directory, which the kind table's
- * run signature does not carry: the framework calls api_identify_whirl_run_upload with it
- * (api_identify_whirl_run, the table's plain run, can only refuse).
+ * streaming column reader (logfile.h) from the uploads folder of its api_run_ctx (the row
+ * says API_KIND_UPLOADS); the upload id and its file are upload.h's.
  *
  * Canonical params: SI numbers (frequencies in Hz, angles in rad), defaults filled, channel
  * units kept as the unit strings the user gave (re-normalising them is the identity). */
@@ -13,19 +12,19 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
-#include <sys/stat.h>
 
 #include "filter.h"
 #include "kinds.h"
 #include "logfile.h"
+#include "params.h"
 #include "units.h"
+#include "upload.h"
 #include "whirlid.h"
 
 /* Caps of this kind (they belong with the others in api/limits.h, and defer to it). */
 #ifndef API_MAX_COLUMN_NAME_CHARS
 #define API_MAX_COLUMN_NAME_CHARS API_LOG_MAX_NAME_CHARS /* as long as the log's own names */
 #endif
-
 
 #define Q  "[\"number\",\"string\"]"
 #define QN "[\"number\",\"string\",\"null\"]"
@@ -83,47 +82,30 @@ static int oom(api_error *err, const char *what)
 	return -1;
 }
 
-/* An optional quantity: 1 and *v when present (not null), 0 when absent, -1 on error. A
- * present value must be > 0 (positive) or >= 0. */
-static int opt_quantity(const json_t *obj, const char *key, api_dim dim, int positive, api_path *p, double *v,
-			api_error *err)
-{
-	const json_t *x = json_object_get(obj, key);
-	if (!x || json_is_null(x))
-		return 0;
-	size_t old = api_path_key(p, key);
-	char echo[96];
-	int rc = api_quantity(x, dim, 0, p->s, v, err);
-	if (rc == 0 && (positive ? !(*v > 0) : !(*v >= 0))) {
-		api_quantity_echo(x, dim, echo, sizeof echo);
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be %s (got %s)", p->s,
-			      positive ? "positive" : "zero or more", echo);
-		rc = -1;
+/* The numbers of params (absent or null: the default). */
+enum { IW_R1, IW_LOWPASS, IW_RB, IW_ROT, IW_WINDOW, IW_MINR, IW_RES, IW_TOL, IW_COH, IW_NNUM };
+#define IW_Q(key, dim, def)                                                                                  \
+	{                                                                                                    \
+		key, API_P_QUANTITY, dim, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, INFINITY, def, NULL, NULL,   \
+		    API_P_NOWHERE, NULL                                                                      \
 	}
-	api_path_pop(p, old);
-	return rc == 0 ? 1 : -1;
-}
-
-static int opt_number(const json_t *obj, const char *key, double def, double lo_excl, double hi, api_path *p,
-		      double *v, api_error *err)
-{
-	const json_t *x = json_object_get(obj, key);
-	*v = def;
-	if (!x || json_is_null(x))
-		return 0;
-	size_t old = api_path_key(p, key);
-	int rc = 0;
-	if (!json_is_number(x) || !isfinite(json_number_value(x)) || !(json_number_value(x) > lo_excl) ||
-	    json_number_value(x) > hi) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be a number in (%g, %g]", p->s,
-			      lo_excl, hi);
-		rc = -1;
-	} else {
-		*v = api_round_sig(json_number_value(x));
-	}
-	api_path_pop(p, old);
-	return rc;
-}
+static const api_param iw_numbers[IW_NNUM] = {
+    [IW_R1] = IW_Q("accelerometer_radius", API_DIM_LENGTH, 0),
+    [IW_LOWPASS] = {"lowpass", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
+		    API_MAX_LOWPASS_HZ, 50, NULL, NULL, API_P_NOWHERE, NULL},
+    [IW_RB] = IW_Q("bit_radius", API_DIM_LENGTH, 0),
+    [IW_ROT] = IW_Q("rotation_speed", API_DIM_FREQUENCY, 0),
+    [IW_WINDOW] = IW_Q("window", API_DIM_TIME, 0),
+    [IW_MINR] = IW_Q("min_whirl_radius", API_DIM_LENGTH, 1e-4),
+    [IW_RES] = IW_Q("spectrum_resolution", API_DIM_FREQUENCY, 0.1),
+    [IW_TOL] = {"sync_tolerance", API_P_NUMBER, API_DIM_NONE,
+		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 0.5, 0.05, NULL, NULL, API_P_NOWHERE,
+		NULL},
+    [IW_COH] = {"min_coherence", API_P_NUMBER, API_DIM_NONE,
+		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 1, 0.5, NULL, NULL, API_P_NOWHERE,
+		NULL},
+};
+#undef IW_Q
 
 /* A column name (required). */
 static int column_name(const json_t *obj, const char *key, api_path *p, const char **out, api_error *err)
@@ -200,6 +182,231 @@ static int cal_turns(const json_t *oa, const json_t *da, size_t i)
 	return !(a * so > 0) ? 1 : !(b * sd > 0) ? 2 : 0;
 }
 
+/* channels.sensors of contact_sensors: 3 to ENG_WHIRLID_MAX_SENSORS {"column", "angle"} at
+ * distinct angles, into ch. */
+static int iw_sensors(const json_t *sv, api_path *p, json_t *ch, api_error *err)
+{
+	static const char *const s_keys[] = {"column", "angle", NULL};
+	const char *name;
+	size_t o2 = api_path_key(p, "sensors");
+	size_t ns = json_array_size(sv);
+	if (!json_is_array(sv) || ns < 3 || ns > ENG_WHIRLID_MAX_SENSORS) {
+		api_error_set(err, 422, sv ? "invalid_value" : "missing_field", p->s,
+			      "%s must list between 3 and %d contact sensors {\"column\", "
+			      "\"angle\"} (three fix the hole circle, eq. 7.24)",
+			      p->s, ENG_WHIRLID_MAX_SENSORS);
+		return -1;
+	}
+	json_t *arr = json_array();
+	if (!arr || json_object_set_new(ch, "sensors", arr))
+		return oom(err, "identify.whirl");
+	for (size_t i = 0; i < ns; i++) {
+		const json_t *e = json_array_get(sv, i);
+		size_t o3 = api_path_index(p, i);
+		double ang;
+		if (api_check_object(e, s_keys, p, err) || column_name(e, "column", p, &name, err))
+			return -1;
+		size_t o4 = api_path_key(p, "angle");
+		const json_t *av = json_object_get(e, "angle");
+		if (!av) {
+			api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
+			return -1;
+		}
+		if (api_quantity(av, API_DIM_ANGLE, 0, p->s, &ang, err))
+			return -1;
+		/* Distinct angles modulo 2 pi (as the engine requires, checked here so that
+		 * the request is refused before it is queued): two sensors at one angle add
+		 * no geometry to the circle of eq. 7.28. */
+		for (size_t j = 0; j < i; j++) {
+			const json_t *prev = json_object_get(json_array_get(arr, j), "angle");
+			if (fabs(remainder(ang - json_number_value(prev), 2 * M_PI)) < 1e-6) {
+				api_error_set(err, 422, "invalid_value", p->s,
+					      "%s: the sensor is at the angle of sensors[%zu] "
+					      "(%.6g deg); the angles must be distinct",
+					      p->s, j, ang * 180 / M_PI);
+				return -1;
+			}
+		}
+		api_path_pop(p, o4);
+		json_t *row = json_pack("{s:s,s:f}", "column", name, "angle", ang);
+		if (!row || json_array_append_new(arr, row))
+			return oom(err, "identify.whirl");
+		api_path_pop(p, o3);
+	}
+	api_path_pop(p, o2);
+	return 0;
+}
+
+/* params.channels into ch: the time column, the accelerometers (ax1, ax2, ay: all three or
+ * none with contact_sensors), the contact sensors, the per-role units. */
+static int iw_channels(const json_t *params, int contact, int calibrated, api_path *p, json_t *ch,
+		       api_error *err)
+{
+	static const char *const ch_keys[] = {"time", "ax1", "ax2", "ay", "sensors", "units", NULL};
+	const char *name;
+	json_t *units = NULL;
+	const json_t *chv = json_object_get(params, "channels");
+	size_t old = api_path_key(p, "channels");
+	if (!chv) {
+		api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
+		return -1;
+	}
+	if (api_check_object(chv, ch_keys, p, err) != 0 || column_name(chv, "time", p, &name, err))
+		return -1;
+	if (json_object_set_new(ch, "time", json_string(name)))
+		return oom(err, "identify.whirl");
+	int naccel = 0;
+	for (int r = 0; r < 3; r++)
+		if (json_object_get(chv, accel_roles[r]))
+			naccel++;
+	if (!contact || naccel) {
+		if (naccel != 3) {
+			for (int r = 0; r < 3; r++)
+				if (!json_object_get(chv, accel_roles[r])) {
+					size_t o2 = api_path_key(p, accel_roles[r]);
+					api_error_set(err, 422, "missing_field", p->s, "%s is required%s",
+						      p->s,
+						      contact ? " with the other accelerometer channels"
+							      : " by the accelerometer method");
+					api_path_pop(p, o2);
+					return -1;
+				}
+		}
+		for (int r = 0; r < 3; r++) {
+			if (column_name(chv, accel_roles[r], p, &name, err))
+				return -1;
+			if (json_object_set_new(ch, accel_roles[r], json_string(name)))
+				return oom(err, "identify.whirl");
+		}
+	}
+	const json_t *sv = json_object_get(chv, "sensors");
+	if (contact) {
+		if (iw_sensors(sv, p, ch, err) != 0)
+			return -1;
+	} else if (sv) {
+		size_t o2 = api_path_key(p, "sensors");
+		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors", p->s);
+		api_path_pop(p, o2);
+		return -1;
+	}
+	if (check_units(json_object_get(chv, "units"), contact, calibrated, p, &units, err)) {
+		json_decref(units);
+		return -1;
+	}
+	if (json_object_set_new(ch, "units", units))
+		return oom(err, "identify.whirl");
+	api_path_pop(p, old);
+	return 0;
+}
+
+/* The numbers of params (iw_numbers, and the integers) into the canonical c; which are
+ * required depends on the method and the channels ch. */
+static int iw_numbers_read(const json_t *params, int contact, const json_t *ch, api_path *p, json_t *c,
+			   api_error *err)
+{
+	int order, trace;
+	double num_v[IW_NNUM];
+	int num_has[IW_NNUM];
+	for (int i = 0; i < IW_NNUM; i++)
+		if (api_param_quantity(params, &iw_numbers[i], p, &num_v[i], &num_has[i], err) != 0)
+			return -1;
+	double R1 = num_v[IW_R1], lp = num_v[IW_LOWPASS], Rb = num_v[IW_RB], rot = num_v[IW_ROT];
+	double win = num_v[IW_WINDOW], minr = num_v[IW_MINR], res = num_v[IW_RES], tol = num_v[IW_TOL];
+	double coh = num_v[IW_COH];
+	if (!num_has[IW_R1] && json_object_get(ch, "ax1")) {
+		api_error_set(err, 422, "missing_field", "params.accelerometer_radius",
+			      "params.accelerometer_radius (R1 of eq. 7.8) is required with ax1 and ax2");
+		return -1;
+	}
+	if (contact && !num_has[IW_RB]) {
+		api_error_set(err, 422, "missing_field", "params.bit_radius",
+			      "params.bit_radius (R_b of eq. 7.23) is required by contact_sensors");
+		return -1;
+	}
+	if (contact && !num_has[IW_ROT] && !json_object_get(ch, "ax1")) {
+		api_error_set(err, 422, "missing_field", "params.rotation_speed",
+			      "params.rotation_speed is required unless channels ax1, ax2 and ay "
+			      "give it (eq. 7.9)");
+		return -1;
+	}
+	if (api_get_int(params, "filter_order", 4, 1, ENG_BUTTER_MAX_ORDER, p, &order, err) ||
+	    api_get_int(params, "trace_points", 2000, 2, API_MAX_WHIRLID_TRACE_POINTS, p, &trace, err))
+		return -1;
+	json_t *o = json_pack(
+	    "{s:o,s:f,s:i,s:o,s:o,s:o,s:f,s:f,s:f,s:f,s:i}", "accelerometer_radius",
+	    R1 > 0 ? json_real(R1) : json_null(), "lowpass", lp, "filter_order", order, "bit_radius",
+	    Rb > 0 ? json_real(Rb) : json_null(), "rotation_speed", rot > 0 ? json_real(rot) : json_null(),
+	    "window", win > 0 ? json_real(win) : json_null(), "sync_tolerance", tol, "min_whirl_radius", minr,
+	    "min_coherence", coh, "spectrum_resolution", res, "trace_points", trace);
+	int bad = !o || json_object_update(c, o) != 0;
+	json_decref(o);
+	return bad ? oom(err, "identify.whirl") : 0;
+}
+
+/* params.calibration of contact_sensors (Fig. 7.1): output[] and distance[], strictly
+ * monotonic in both; *cal a new canonical object (freed by the caller, also on error). */
+static int iw_calibration(const json_t *calv, int contact, api_path *p, json_t **cal, api_error *err)
+{
+	size_t o2 = api_path_key(p, "calibration");
+	static const char *const cal_keys[] = {"output", "distance", NULL};
+	const json_t *ov = json_object_get(calv, "output"), *dv = json_object_get(calv, "distance");
+	if (!contact) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors", p->s);
+		return -1;
+	}
+	if (api_check_object(calv, cal_keys, p, err))
+		return -1;
+	size_t m = json_array_size(ov);
+	if (!json_is_array(ov) || !json_is_array(dv) || m < 2 || m > ENG_WHIRLID_MAX_CALIBRATION ||
+	    json_array_size(dv) != m) {
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s needs output[] and distance[] of the same length, 2 to %d points", p->s,
+			      ENG_WHIRLID_MAX_CALIBRATION);
+		return -1;
+	}
+	json_t *oa = json_array(), *da = json_array();
+	*cal = json_pack("{s:o,s:o}", "output", oa, "distance", da);
+	if (!oa || !da || !*cal)
+		return oom(err, "identify.whirl");
+	for (size_t i = 0; i < m; i++) {
+		double d;
+		const json_t *o = json_array_get(ov, i);
+		size_t o3 = api_path_key(p, "output");
+		api_path_index(p, i);
+		if (!json_is_number(o) || !isfinite(json_number_value(o))) {
+			api_error_set(err, 422, "invalid_value", p->s, "%s must be a number", p->s);
+			return -1;
+		}
+		api_path_pop(p, o3);
+		o3 = api_path_key(p, "distance");
+		api_path_index(p, i);
+		if (api_quantity(json_array_get(dv, i), API_DIM_LENGTH, 0, p->s, &d, err)) {
+			return -1;
+		}
+		api_path_pop(p, o3);
+		if (json_array_append_new(oa, json_real(api_round_sig(json_number_value(o)))) ||
+		    json_array_append_new(da, json_real(d))) {
+			return oom(err, "identify.whirl");
+		}
+		/* Strictly monotonic in both columns (Fig. 7.1: an output maps to one distance),
+		 * as the engine requires; refused here, before the job is queued. */
+		if (i >= 1 && cal_turns(oa, da, i)) {
+			o3 = api_path_key(p, cal_turns(oa, da, i) == 1 ? "output" : "distance");
+			api_path_index(p, i);
+			api_error_set(err, 422, "invalid_value", p->s,
+				      "%s: the calibration must be strictly monotonic in output and "
+				      "in distance (one output, one distance, Fig. 7.1); it turns "
+				      "back or repeats at point %zu",
+				      p->s, i);
+			return -1;
+		}
+	}
+	api_path_pop(p, o2);
+	return 0;
+}
+
+/* One piece per part of params (iw_channels, iw_numbers_read, iw_calibration); the
+ * canonical form keeps every default, the channel units as written. */
 int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				 json_t **canon, api_error *err)
 {
@@ -211,12 +418,10 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 					   "sync_tolerance", "min_whirl_radius",
 					   "min_coherence",  "spectrum_resolution",
 					   "trace_points",   NULL};
-	static const char *const ch_keys[] = {"time", "ax1", "ax2", "ay", "sensors", "units", NULL};
-	static const char *const s_keys[] = {"column", "angle", NULL};
 	api_path p;
-	json_t *c = NULL, *ch = NULL, *units = NULL;
-	const char *upload, *method, *name;
-	int rc = -1, order, trace;
+	json_t *c = NULL, *ch = NULL, *cal = NULL;
+	const char *upload, *method;
+	int rc = -1;
 	(void)model;
 	*canon = NULL;
 	api_path_init(&p, "params");
@@ -226,19 +431,9 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 		return -1;
 	}
 	if (api_check_object(params, keys, &p, err) != 0 ||
-	    api_get_string(params, "upload", NULL, API_MAX_UPLOAD_ID_CHARS, &p, &upload, err) != 0 ||
+	    api_upload_id_read(params, &p, &upload, err) != 0 ||
 	    api_get_string(params, "method", NULL, API_MAX_STRING_CHARS, &p, &method, err) != 0)
 		return -1;
-	/* The id names a file in the uploads directory: no separators, no leading dot. */
-	int id_ok = upload[0] != '\0' && upload[0] != '.';
-	for (const char *q = upload; *q && id_ok; q++)
-		id_ok = (*q >= 'a' && *q <= 'z') || (*q >= 'A' && *q <= 'Z') || (*q >= '0' && *q <= '9') ||
-			*q == '-' || *q == '_' || *q == '.';
-	if (!id_ok) {
-		api_error_set(err, 422, "invalid_value", "params.upload",
-			      "params.upload must be an upload id (letters, digits, '-', '_', '.')");
-		return -1;
-	}
 	int contact = strcmp(method, "contact_sensors") == 0;
 	if (!contact && strcmp(method, "accelerometers") != 0) {
 		api_error_set(err, 422, "invalid_value", "params.method",
@@ -252,234 +447,31 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 	if (json_object_set_new(c, "upload", json_string(upload)) ||
 	    json_object_set_new(c, "method", json_string(method)))
 		goto nomem;
-
-	/* channels */
-	const json_t *chv = json_object_get(params, "channels");
-	size_t old = api_path_key(&p, "channels");
-	if (!chv) {
-		api_error_set(err, 422, "missing_field", p.s, "%s is required", p.s);
-		goto out;
-	}
-	if (api_check_object(chv, ch_keys, &p, err) != 0 || column_name(chv, "time", &p, &name, err))
-		goto out;
-	if (json_object_set_new(ch, "time", json_string(name)))
-		goto nomem;
-	int naccel = 0;
-	for (int r = 0; r < 3; r++)
-		if (json_object_get(chv, accel_roles[r]))
-			naccel++;
-	if (!contact || naccel) {
-		if (naccel != 3) {
-			for (int r = 0; r < 3; r++)
-				if (!json_object_get(chv, accel_roles[r])) {
-					size_t o2 = api_path_key(&p, accel_roles[r]);
-					api_error_set(err, 422, "missing_field", p.s, "%s is required%s", p.s,
-						      contact ? " with the other accelerometer channels"
-							      : " by the accelerometer method");
-					api_path_pop(&p, o2);
-					goto out;
-				}
-		}
-		for (int r = 0; r < 3; r++) {
-			if (column_name(chv, accel_roles[r], &p, &name, err))
-				goto out;
-			if (json_object_set_new(ch, accel_roles[r], json_string(name)))
-				goto nomem;
-		}
-	}
-	const json_t *sv = json_object_get(chv, "sensors");
-	if (contact) {
-		size_t o2 = api_path_key(&p, "sensors");
-		size_t ns = json_array_size(sv);
-		if (!json_is_array(sv) || ns < 3 || ns > ENG_WHIRLID_MAX_SENSORS) {
-			api_error_set(err, 422, sv ? "invalid_value" : "missing_field", p.s,
-				      "%s must list between 3 and %d contact sensors {\"column\", "
-				      "\"angle\"} (three fix the hole circle, eq. 7.24)",
-				      p.s, ENG_WHIRLID_MAX_SENSORS);
-			goto out;
-		}
-		json_t *arr = json_array();
-		if (!arr || json_object_set_new(ch, "sensors", arr))
-			goto nomem;
-		for (size_t i = 0; i < ns; i++) {
-			const json_t *e = json_array_get(sv, i);
-			size_t o3 = api_path_index(&p, i);
-			double ang;
-			if (api_check_object(e, s_keys, &p, err) || column_name(e, "column", &p, &name, err))
-				goto out;
-			size_t o4 = api_path_key(&p, "angle");
-			const json_t *av = json_object_get(e, "angle");
-			if (!av) {
-				api_error_set(err, 422, "missing_field", p.s, "%s is required", p.s);
-				goto out;
-			}
-			if (api_quantity(av, API_DIM_ANGLE, 0, p.s, &ang, err))
-				goto out;
-			/* Distinct angles modulo 2 pi (as the engine requires, checked here so that
-			 * the request is refused before it is queued): two sensors at one angle add
-			 * no geometry to the circle of eq. 7.28. */
-			for (size_t j = 0; j < i; j++) {
-				const json_t *prev = json_object_get(json_array_get(arr, j), "angle");
-				if (fabs(remainder(ang - json_number_value(prev), 2 * M_PI)) < 1e-6) {
-					api_error_set(err, 422, "invalid_value", p.s,
-						      "%s: the sensor is at the angle of sensors[%zu] "
-						      "(%.6g deg); the angles must be distinct",
-						      p.s, j, ang * 180 / M_PI);
-					goto out;
-				}
-			}
-			api_path_pop(&p, o4);
-			json_t *row = json_pack("{s:s,s:f}", "column", name, "angle", ang);
-			if (!row || json_array_append_new(arr, row))
-				goto nomem;
-			api_path_pop(&p, o3);
-		}
-		api_path_pop(&p, o2);
-	} else if (sv) {
-		size_t o2 = api_path_key(&p, "sensors");
-		api_error_set(err, 422, "invalid_value", p.s, "%s is for method contact_sensors", p.s);
-		api_path_pop(&p, o2);
-		goto out;
-	}
 	const json_t *calv = json_object_get(params, "calibration");
 	int calibrated = calv && !json_is_null(calv);
-	if (check_units(json_object_get(chv, "units"), contact, calibrated, &p, &units, err))
+	if (iw_channels(params, contact, calibrated, &p, ch, err) != 0)
 		goto out;
-	if (json_object_set_new(ch, "units", units))
-		goto nomem;
-	units = NULL;
-	api_path_pop(&p, old);
 	if (json_object_set(c, "channels", ch))
 		goto nomem;
-
-	/* numbers */
-	double R1 = 0, lp = 50, Rb = 0, rot = 0, win = 0, minr = 1e-4, res = 0.1, tol, coh;
-	int has;
-	if ((has = opt_quantity(params, "accelerometer_radius", API_DIM_LENGTH, 1, &p, &R1, err)) < 0)
+	if (iw_numbers_read(params, contact, ch, &p, c, err) != 0)
 		goto out;
-	if (!has && json_object_get(ch, "ax1")) {
-		api_error_set(err, 422, "missing_field", "params.accelerometer_radius",
-			      "params.accelerometer_radius (R1 of eq. 7.8) is required with ax1 and ax2");
+	if (calibrated && iw_calibration(calv, contact, &p, &cal, err) != 0)
 		goto out;
-	}
-	if (opt_quantity(params, "lowpass", API_DIM_FREQUENCY, 1, &p, &lp, err) < 0)
-		goto out;
-	if (lp > API_MAX_LOWPASS_HZ) {
-		api_error_set(err, 422, "limit_exceeded", "params.lowpass",
-			      "params.lowpass must be at most %g Hz", API_MAX_LOWPASS_HZ);
-		goto out;
-	}
-	if ((has = opt_quantity(params, "bit_radius", API_DIM_LENGTH, 1, &p, &Rb, err)) < 0)
-		goto out;
-	if (contact && !has) {
-		api_error_set(err, 422, "missing_field", "params.bit_radius",
-			      "params.bit_radius (R_b of eq. 7.23) is required by contact_sensors");
-		goto out;
-	}
-	if ((has = opt_quantity(params, "rotation_speed", API_DIM_FREQUENCY, 1, &p, &rot, err)) < 0)
-		goto out;
-	if (contact && !has && !json_object_get(ch, "ax1")) {
-		api_error_set(err, 422, "missing_field", "params.rotation_speed",
-			      "params.rotation_speed is required unless channels ax1, ax2 and ay "
-			      "give it (eq. 7.9)");
-		goto out;
-	}
-	if (opt_quantity(params, "window", API_DIM_TIME, 1, &p, &win, err) < 0 ||
-	    opt_quantity(params, "min_whirl_radius", API_DIM_LENGTH, 1, &p, &minr, err) < 0 ||
-	    opt_quantity(params, "spectrum_resolution", API_DIM_FREQUENCY, 1, &p, &res, err) < 0 ||
-	    opt_number(params, "sync_tolerance", 0.05, 0, 0.5, &p, &tol, err) < 0 ||
-	    opt_number(params, "min_coherence", 0.5, 0, 1, &p, &coh, err) < 0 ||
-	    api_get_int(params, "filter_order", 4, 1, ENG_BUTTER_MAX_ORDER, &p, &order, err) ||
-	    api_get_int(params, "trace_points", 2000, 2, API_MAX_WHIRLID_TRACE_POINTS, &p, &trace, err))
-		goto out;
-
-	/* calibration */
-	json_t *cal = json_null();
-	if (calibrated) {
-		size_t o2 = api_path_key(&p, "calibration");
-		static const char *const cal_keys[] = {"output", "distance", NULL};
-		const json_t *ov = json_object_get(calv, "output"), *dv = json_object_get(calv, "distance");
-		if (!contact) {
-			api_error_set(err, 422, "invalid_value", p.s, "%s is for method contact_sensors",
-				      p.s);
-			goto out;
-		}
-		if (api_check_object(calv, cal_keys, &p, err))
-			goto out;
-		size_t m = json_array_size(ov);
-		if (!json_is_array(ov) || !json_is_array(dv) || m < 2 || m > ENG_WHIRLID_MAX_CALIBRATION ||
-		    json_array_size(dv) != m) {
-			api_error_set(err, 422, "invalid_value", p.s,
-				      "%s needs output[] and distance[] of the same length, 2 to %d points",
-				      p.s, ENG_WHIRLID_MAX_CALIBRATION);
-			goto out;
-		}
-		json_t *oa = json_array(), *da = json_array();
-		cal = json_pack("{s:o,s:o}", "output", oa, "distance", da);
-		if (!oa || !da || !cal)
-			goto nomem;
-		for (size_t i = 0; i < m; i++) {
-			double d;
-			const json_t *o = json_array_get(ov, i);
-			size_t o3 = api_path_key(&p, "output");
-			api_path_index(&p, i);
-			if (!json_is_number(o) || !isfinite(json_number_value(o))) {
-				api_error_set(err, 422, "invalid_value", p.s, "%s must be a number", p.s);
-				json_decref(cal);
-				goto out;
-			}
-			api_path_pop(&p, o3);
-			o3 = api_path_key(&p, "distance");
-			api_path_index(&p, i);
-			if (api_quantity(json_array_get(dv, i), API_DIM_LENGTH, 0, p.s, &d, err)) {
-				json_decref(cal);
-				goto out;
-			}
-			api_path_pop(&p, o3);
-			if (json_array_append_new(oa, json_real(api_round_sig(json_number_value(o)))) ||
-			    json_array_append_new(da, json_real(d))) {
-				json_decref(cal);
-				goto nomem;
-			}
-			/* Strictly monotonic in both columns (Fig. 7.1: an output maps to one distance),
-			 * as the engine requires; refused here, before the job is queued. */
-			if (i >= 1 && cal_turns(oa, da, i)) {
-				o3 = api_path_key(&p, cal_turns(oa, da, i) == 1 ? "output" : "distance");
-				api_path_index(&p, i);
-				api_error_set(err, 422, "invalid_value", p.s,
-					      "%s: the calibration must be strictly monotonic in output and "
-					      "in distance (one output, one distance, Fig. 7.1); it turns "
-					      "back or repeats at point %zu",
-					      p.s, i);
-				json_decref(cal);
-				goto out;
-			}
-		}
-		api_path_pop(&p, o2);
-	}
-	if (json_object_set_new(c, "calibration", cal))
-		goto nomem;
-	json_t *o = json_pack(
-	    "{s:o,s:f,s:i,s:o,s:o,s:o,s:f,s:f,s:f,s:f,s:i}", "accelerometer_radius",
-	    R1 > 0 ? json_real(R1) : json_null(), "lowpass", lp, "filter_order", order, "bit_radius",
-	    Rb > 0 ? json_real(Rb) : json_null(), "rotation_speed", rot > 0 ? json_real(rot) : json_null(),
-	    "window", win > 0 ? json_real(win) : json_null(), "sync_tolerance", tol, "min_whirl_radius", minr,
-	    "min_coherence", coh, "spectrum_resolution", res, "trace_points", trace);
-	if (!o || json_object_update(c, o)) {
-		json_decref(o);
-		goto nomem;
-	}
-	json_decref(o);
+	if (json_object_set_new(c, "calibration", cal ? cal : json_null()))
+		goto nomem_cal;
+	cal = NULL;
 	*canon = c;
 	c = NULL;
 	rc = 0;
 	goto out;
+nomem_cal:
+	cal = NULL; /* json_object_set_new released it */
 nomem:
 	rc = oom(err, k->name);
 out:
 	json_decref(c);
 	json_decref(ch);
-	json_decref(units);
+	json_decref(cal);
 	return rc;
 }
 
@@ -495,20 +487,6 @@ double api_identify_whirl_cost(const api_kind *k, const api_model *model, const 
 	(void)k;
 	(void)model;
 	return 1e-6 * cols * (double)API_LOG_MAX_ROWS / 4.0;
-}
-
-int api_identify_whirl_run(const api_kind *k, const api_model *model, const json_t *canon,
-			   const eng_control *ctl, json_t **result, api_error *err)
-{
-	(void)model;
-	(void)canon;
-	(void)ctl;
-	*result = NULL;
-	api_error_set(err, 500, "engine_error", "",
-		      "%s needs the uploads directory: the job runner must call "
-		      "api_identify_whirl_run_upload",
-		      k->name);
-	return -1;
 }
 
 /* ---- the result ------------------------------------------------------------------------ */
@@ -559,29 +537,34 @@ static json_t *result_json(const eng_whirlid_result *r, int contact, double bit_
 				 contact ? "hitting_frequency_hz" : "peak_hz", num(r->spectrum_peak_hz),
 				 "frequency_difference_hz", num(r->spectrum_frequency_difference_hz),
 				 "whirl_speed_hz", num(r->spectrum_whirl_speed_hz));
-	json_t *trace = json_pack("{s:o,s:o,s:o,s:o}", "time_s", api_json_doubles(r->trace_t, r->ntrace, 1.0), "phase_rad",
-				  api_json_doubles(r->trace_phase, r->ntrace, 1.0), contact ? "x_m" : "a_xb_m_s2",
-				  api_json_doubles(r->trace_x, r->ntrace, 1.0), contact ? "y_m" : "a_yb_m_s2",
-				  api_json_doubles(r->trace_y, r->ntrace, 1.0));
+	json_t *trace =
+	    json_pack("{s:o,s:o,s:o,s:o}", "time_s", api_json_doubles(r->trace_t, r->ntrace, 1.0),
+		      "phase_rad", api_json_doubles(r->trace_phase, r->ntrace, 1.0),
+		      contact ? "x_m" : "a_xb_m_s2", api_json_doubles(r->trace_x, r->ntrace, 1.0),
+		      contact ? "y_m" : "a_yb_m_s2", api_json_doubles(r->trace_y, r->ntrace, 1.0));
 	if (!spec || !trace || json_object_set_new(res, "spectrum", spec) ||
 	    json_object_set_new(res, contact ? "hole_centre" : "bit_acceleration", trace))
 		goto fail;
 	if (r->ntrace && !isnan(r->trace_rotation_hz[0])) {
-		if (json_object_set_new(trace, "rotation_speed_hz", api_json_doubles(r->trace_rotation_hz, r->ntrace, 1.0)))
+		if (json_object_set_new(trace, "rotation_speed_hz",
+					api_json_doubles(r->trace_rotation_hz, r->ntrace, 1.0)))
 			goto fail;
 	}
-	if (contact && json_object_set_new(trace, "hole_radius_m", api_json_doubles(r->trace_hole_radius, r->ntrace, 1.0)))
+	if (contact && json_object_set_new(trace, "hole_radius_m",
+					   api_json_doubles(r->trace_hole_radius, r->ntrace, 1.0)))
 		goto fail;
 	json_t *avg = json_null();
 	if (r->nperiod_bins > 0) {
-		avg = json_pack("{s:f,s:i,s:o,s:o}", "period_s", r->period_s, "periods", r->periods_averaged,
-				contact ? "x_m" : "a_xb_m_s2", api_json_doubles(r->avg_x, (size_t)r->nperiod_bins, 1.0),
-				contact ? "y_m" : "a_yb_m_s2", api_json_doubles(r->avg_y, (size_t)r->nperiod_bins, 1.0));
+		avg = json_pack(
+		    "{s:f,s:i,s:o,s:o}", "period_s", r->period_s, "periods", r->periods_averaged,
+		    contact ? "x_m" : "a_xb_m_s2", api_json_doubles(r->avg_x, (size_t)r->nperiod_bins, 1.0),
+		    contact ? "y_m" : "a_yb_m_s2", api_json_doubles(r->avg_y, (size_t)r->nperiod_bins, 1.0));
 		if (avg && !contact &&
-		    json_object_set_new(avg, "pseudo_trajectory",
-					json_pack("{s:o,s:o}", "x_m",
-						  api_json_doubles(r->pseudo_x, (size_t)r->nperiod_bins, 1.0), "y_m",
-						  api_json_doubles(r->pseudo_y, (size_t)r->nperiod_bins, 1.0)))) {
+		    json_object_set_new(
+			avg, "pseudo_trajectory",
+			json_pack("{s:o,s:o}", "x_m",
+				  api_json_doubles(r->pseudo_x, (size_t)r->nperiod_bins, 1.0), "y_m",
+				  api_json_doubles(r->pseudo_y, (size_t)r->nperiod_bins, 1.0)))) {
 			json_decref(avg);
 			avg = NULL;
 		}
@@ -638,8 +621,9 @@ static int job_columns_of(const json_t *canon, const char *uploads_dir, job_colu
 	jc->contact = strcmp(json_string_value(json_object_get(canon, "method")), "contact_sensors") == 0;
 	jc->has_acc = json_object_get(ch, "ax1") != NULL;
 	jc->nsensors = (int)json_array_size(sensors);
-	snprintf(jc->file, sizeof jc->file, "%s/%s", uploads_dir,
-		 json_string_value(json_object_get(canon, "upload")));
+	if (api_upload_file(uploads_dir, json_string_value(json_object_get(canon, "upload")), jc->file,
+			    sizeof jc->file, err) != 0)
+		return -1;
 	roles[n] = "time";
 	jc->paths[n] = "params.channels.time";
 	jc->names[n++] = json_string_value(json_object_get(ch, "time"));
@@ -676,11 +660,9 @@ static int job_columns_of(const json_t *canon, const char *uploads_dir, job_colu
 	return n;
 }
 
-static int no_upload(api_error *err)
+static int no_upload(api_error *err, const json_t *canon)
 {
-	api_error_set(err, 422, "invalid_value", "params.upload",
-		      "params.upload: no such upload (or it cannot be read); POST the log to "
-		      "/api/v1/uploads and give the id it answers");
+	api_upload_missing(err, json_string_value(json_object_get(canon, "upload")));
 	return -1;
 }
 
@@ -695,19 +677,16 @@ int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, cons
 	job_columns jc;
 	double *data[API_LOG_MAX_READ_COLUMNS] = {0};
 	size_t nrows = 0;
-	struct stat st;
 	if (!uploads_dir) {
 		api_error_set(err, 500, "engine_error", "", "%s: no uploads directory", k->name);
 		return -1;
 	}
 	if (job_columns_of(canon, uploads_dir, &jc, err) < 0)
 		return -1;
-	if (stat(jc.file, &st) != 0 || !S_ISREG(st.st_mode))
-		return no_upload(err);
 	/* The header and two rows: every named column, and the sample step. */
 	if (api_log_read_head(jc.file, jc.ncols, jc.names, jc.paths, 2, data, &nrows, err) != 0) {
 		if (err->http_status == 500 && strcmp(err->code, "io_error") == 0)
-			return no_upload(err);
+			return no_upload(err, canon);
 		return -1;
 	}
 	double dt = nrows == 2 ? (data[0][1] - data[0][0]) * jc.scale[0] : 0;
@@ -752,9 +731,11 @@ int api_identify_whirl_check_upload(const api_kind *k, const json_t *canon, cons
 	return 0;
 }
 
-int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const char *uploads_dir,
-				  const eng_control *ctl, json_t **result, api_error *err)
+int api_identify_whirl_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+			   api_error *err)
 {
+	const char *uploads_dir = ctx->uploads_dir;
+	const eng_control *ctl = ctx->ctl;
 	job_columns jc;
 	const char *const *names = jc.names;
 	const char *const *paths = jc.paths;
@@ -777,7 +758,7 @@ int api_identify_whirl_run_upload(const api_kind *k, const json_t *canon, const 
 	const char *const file = jc.file;
 	if (api_log_read_columns(file, ncols, names, paths, 0, data, &nrows, NULL, err) != 0) {
 		if (err->http_status == 500 && strcmp(err->code, "io_error") == 0)
-			no_upload(err);
+			no_upload(err, canon);
 		return -1;
 	}
 	for (int i = 0; i < ncols; i++)

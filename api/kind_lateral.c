@@ -19,6 +19,7 @@
 #include "kind_lateral.h"
 #include "kinds.h"
 #include "lateral.h"
+#include "params.h"
 #include "units.h"
 
 /* ---- Limits of the lateral kinds ---------------------------------------------------------
@@ -148,27 +149,6 @@ const char api_buckling_example[] =
     "\"params\":{\"loads\":4,\"top_follows_wob\":true}}";
 
 /* ---- readers --------------------------------------------------------------------------- */
-
-/* A quantity field in [lo, hi] (def when absent). */
-static int get_quantity(const json_t *obj, const char *key, api_dim dim, double def, double lo, double hi,
-			api_path *p, double *out, api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	*out = def;
-	if (!v)
-		return 0;
-	size_t old = api_path_key(p, key);
-	char echo[96];
-	int rc = api_quantity(v, dim, 0, p->s, out, err);
-	if (rc == 0 && !(*out >= lo && *out <= hi)) {
-		api_quantity_echo(v, dim, echo, sizeof echo);
-		api_error_set(err, 422, "invalid_value", p->s, "%s must lie in [%g, %g] %s (got %s)", p->s,
-			      lo, hi, api_dim_si(dim), echo);
-		rc = -1;
-	}
-	api_path_pop(p, old);
-	return rc;
-}
 
 /* rpm: a plain number is rev/min, a string a frequency with its unit. */
 static int get_rpm(const json_t *obj, const char *key, double def, api_path *p, double *out, api_error *err)
@@ -314,14 +294,14 @@ int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const
 	    api_get_int(params, "shape_points", API_DEFAULT_SHAPE_POINTS, API_MIN_SHAPE_POINTS,
 			API_MAX_SHAPE_POINTS, &p, &points, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob, err) !=
-		0 ||
+	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
+			     LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) != 0 ||
 	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
 		return -1;
 	const json_t *fv = json_object_get(params, "max_frequency");
 	if (fv && !json_is_null(fv) &&
-	    get_quantity(params, "max_frequency", API_DIM_FREQUENCY, 0, 1e-6, LAT_MAX_FREQUENCY_HZ, &p, &fmax,
-			 err) != 0)
+	    api_get_quantity(params, "max_frequency", API_DIM_FREQUENCY, API_P_HI_INVALID, 1e-6,
+			     LAT_MAX_FREQUENCY_HZ, 0, &p, &fmax, NULL, err) != 0)
 		return -1;
 	if ((long)modes * points > API_MAX_SHAPE_VALUES) {
 		size_t old = api_path_key(&p, "shape_points");
@@ -373,9 +353,11 @@ static const char *whirl_name(int w)
 	return w > 0 ? "forward" : (w < 0 ? "backward" : "planar");
 }
 
-int api_modal_lateral_run(const api_kind *k, const api_model *model, const json_t *canon,
-			  const eng_control *ctl, json_t **result, api_error *err)
+int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+			  api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	eng_lateral_params lp;
 	eng_modal_result *r = NULL;
 	int *wh = NULL, rc = -1, oom = 0, st;
@@ -391,8 +373,8 @@ int api_modal_lateral_run(const api_kind *k, const api_model *model, const json_
 		goto oom;
 	for (int i = 0; i < r->nmodes; i++) {
 		const eng_mode *m = &r->modes[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0), "value",
-					  api_json_doubles(m->value, m->npoints, 1.0));
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0),
+					  "value", api_json_doubles(m->value, m->npoints, 1.0));
 		json_t *row = json_pack("{s:i,s:f,s:f,s:f,s:s,s:o}", "index", m->index, "frequency_hz",
 					m->frequency_hz, "modal_mass", m->modal_mass, "modal_stiffness",
 					m->modal_stiffness, "whirl", whirl_name(wh[i]), "shape", shape);
@@ -484,18 +466,18 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 	    api_get_int(params, "shape_points", LAT_DEFAULT_CAMPBELL_SHAPE, 5, LAT_MAX_CAMPBELL_SHAPE, &p,
 			&spts, err) != 0 ||
 	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    get_quantity(params, "wob", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &wob, err) !=
-		0 ||
+	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
+			     LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) != 0 ||
 	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
 		return -1;
 	if (sweep == 0) {
 		if (get_rpm(params, "from", 0, &p, &from, err) != 0 ||
 		    get_rpm(params, "to", 0, &p, &to, err) != 0)
 			return -1;
-	} else if (get_quantity(params, "from", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p,
-				&from, err) != 0 ||
-		   get_quantity(params, "to", API_DIM_FORCE, 0, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, &p, &to,
-				err) != 0) {
+	} else if (api_get_quantity(params, "from", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
+				    LAT_MAX_FORCE_N, 0, &p, &from, NULL, err) != 0 ||
+		   api_get_quantity(params, "to", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
+				    LAT_MAX_FORCE_N, 0, &p, &to, NULL, err) != 0) {
 		return -1;
 	}
 	if (check_curvature(k, model, err) != 0)
@@ -517,9 +499,11 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 	return 0;
 }
 
-int api_campbell_lateral_run(const api_kind *k, const api_model *model, const json_t *canon,
-			     const eng_control *ctl, json_t **result, api_error *err)
+int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+			     api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	int rpm_sweep = strcmp(json_string_value(json_object_get(canon, "sweep")), "rpm") == 0;
 	int n = (int)json_integer_value(json_object_get(canon, "points"));
 	double from = json_number_value(json_object_get(canon, "from"));
@@ -552,10 +536,10 @@ int api_campbell_lateral_run(const api_kind *k, const api_model *model, const js
 		goto oom;
 	for (int i = 0; i < c->ncurves; i++) {
 		const eng_campbell_curve *cv = &c->curves[i];
-		json_t *row =
-		    json_pack("{s:i,s:s,s:o,s:o}", "mode", cv->mode, "whirl",
-			      rpm_sweep ? whirl_name(cv->whirl) : "planar", rpm_sweep ? "rpm" : "wob_n",
-			      api_json_doubles(c->sweep, n, 1.0), "frequency_hz", api_json_doubles(cv->frequency_hz, n, 1.0));
+		json_t *row = json_pack("{s:i,s:s,s:o,s:o}", "mode", cv->mode, "whirl",
+					rpm_sweep ? whirl_name(cv->whirl) : "planar",
+					rpm_sweep ? "rpm" : "wob_n", api_json_doubles(c->sweep, n, 1.0),
+					"frequency_hz", api_json_doubles(cv->frequency_hz, n, 1.0));
 		if (!row || json_array_append_new(curves, row) != 0)
 			goto oom;
 	}
@@ -662,7 +646,8 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 		return -1;
 	const json_t *mv = json_object_get(params, "max_load");
 	if (mv && !json_is_null(mv) &&
-	    get_quantity(params, "max_load", API_DIM_FORCE, 0, 1e-6, LAT_MAX_FORCE_N, &p, &maxl, err) != 0)
+	    api_get_quantity(params, "max_load", API_DIM_FORCE, API_P_HI_INVALID, 1e-6, LAT_MAX_FORCE_N, 0,
+			     &p, &maxl, NULL, err) != 0)
 		return -1;
 	const json_t *fv = json_object_get(params, "top_follows_wob");
 	if (fv) {
@@ -710,9 +695,11 @@ int api_buckling_normalise(const api_kind *k, const api_model *model, const json
 	return 0;
 }
 
-int api_buckling_run(const api_kind *k, const api_model *model, const json_t *canon, const eng_control *ctl,
-		     json_t **result, api_error *err)
+int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		     api_error *err)
 {
+	const api_model *model = ctx->model;
+	const eng_control *ctl = ctx->ctl;
 	const json_t *mv = json_object_get(canon, "max_load");
 	eng_buckling_params bp = {
 	    .loads = (int)json_integer_value(json_object_get(canon, "loads")),
@@ -736,8 +723,8 @@ int api_buckling_run(const api_kind *k, const api_model *model, const json_t *ca
 		goto oom;
 	for (int i = 0; i < r->nloads; i++) {
 		const eng_buckling_mode *b = &r->loads[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(b->at_m, b->npoints, 1.0), "value",
-					  api_json_doubles(b->value, b->npoints, 1.0));
+		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(b->at_m, b->npoints, 1.0),
+					  "value", api_json_doubles(b->value, b->npoints, 1.0));
 		json_t *row = json_pack("{s:i,s:f,s:f,s:o}", "index", b->index, "load_n", b->load_n,
 					"top_length_m", b->top_length_m, "shape", shape);
 		if (!row || json_array_append_new(loads, row) != 0)
