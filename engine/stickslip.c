@@ -876,11 +876,14 @@ int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, c
 				double Vn = rg.V + dt * (bl->wob - W) / bl->axial_mass;
 				Un = Uo + 0.5 * dt * (rg.V + Vn);
 				rg.V = Vn;
-			} else
-				Un = bl->rop * t;
+			} else /* the imposed rate of penetration, held while the bit does not turn */
+				Un = Uo + (wb > 0 ? bl->rop * dt : 0);
 			rg.th[n % rg.H] = rg.theta;
 			rg.U[n % rg.H] = Un;
 			double dn = rgd_depth(&rg, bl, td->speed, n, dt, &rg.jd);
+			if (!bl->coupled) /* the WOB bounds the cut: zeta eps a d + sigma a l <= W */
+				dn = fmin(dn, fmax(0, bl->wob - bl->sigma * bl->radius * bl->contact_length) /
+						      (bl->zeta * bl->epsilon * bl->radius * bl->blades));
 			rgd_fd = 0.5 * bl->epsilon * bl->radius * bl->radius * bl->blades * dn + rgd_friction(bl);
 		}
 		if (t >= t_settle - 1e-12) {

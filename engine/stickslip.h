@@ -62,7 +62,10 @@ typedef struct {
 	double mu;             /* -, wear-flat friction coefficient (0: only cutting) */
 	double gamma;          /* -, bit geometry number (> 0; 1 for a flat bit) */
 	int blades;            /* n >= 1 */
-	double rop;            /* m/s, the imposed axial speed (uncoupled) / the start (coupled) */
+	double rop;            /* m/s, the imposed axial speed (uncoupled; the bit does not advance */
+			       /* while it does not turn: an imposed advance of a stuck bit would grow */
+			       /* the depth of cut without bound; and the cut is at most what the WOB */
+			       /* can press, zeta eps a d + sigma a l <= wob) / the initial speed (coupled) */
 	int coupled;           /* 1: the axial motion of the bit, M U'' = wob - W_c - W_f */
 	double axial_mass;     /* kg, M of the coupled model (> 0 when coupled) */
 } eng_ss_bit;

@@ -92,6 +92,7 @@ static void test_ring(void)
 	p.top_drive.speed = 0.1;
 	p.duration = 40;
 	p.output_interval = 0.004;
+	p.tolerance = 2e-3; /* travel times within 0.2 %: the frequencies to well within 0.5 % */
 	eng_stickslip_result *r = NULL;
 	st = eng_stickslip_run_alloc(&m, &p, NULL, &r);
 	CHECK(st == ENG_OK && r, "ring: run (%s)", eng_strerror(st));
@@ -175,6 +176,7 @@ static void test_stribeck_stability(void)
 		q.top_drive.speed = w + stribeck_torque(&p.bit, w) / kp;
 		q.top_drive.ramp = 0.5;
 		q.duration = 40;
+		q.tolerance = 4e-3; /* one uniform section: the transport is exact at any cell size */
 		eng_stickslip_result *r = NULL;
 		rc = eng_stickslip_run_alloc(&m, &q, NULL, &r);
 		CHECK(rc == ENG_OK, "stribeck run (%s)", eng_strerror(rc));
@@ -193,9 +195,303 @@ static void test_stribeck_stability(void)
 	}
 }
 
+/* static analytics against closed forms */
+static void test_statics(void)
+{
+	eng_ss_summary o;
+	int st;
+	/* (a) gravity, a straight hole at 60 deg, two sections, viscous damping, a Stribeck bit:
+	 * N = w sin i, T_s = sum mu_s w_i sin i r_i L_i, twist = int T_f / GJ, rotating =
+	 * mu_d sum w_i sin i r_i L_i + Omega sum c_t,i L_i + W a mu(Omega) */
+	{
+		eng_section s[2] = {sec(2000, 5 * IN, 4.276 * IN), sec(250, 6.5 * IN, 2.8125 * IN)};
+		eng_model m = {.nsections = 2, .sections = s};
+		m.mud.present = 1;
+		m.mud.density = 1300;
+		m.damping.model = ENG_DAMP_VISCOUS;
+		m.damping.coefficient = 20;
+		double md[2] = {0, 2250}, inc[2] = {60 * DEG, 60 * DEG};
+		eng_survey sv = {2, md, inc, NULL};
+		eng_stickslip_params p = base_params();
+		p.survey = &sv;
+		p.normal_force = ENG_NORMAL_GRAVITY;
+		p.mu_static = 0.3;
+		p.mu_dynamic = 0.2;
+		p.top_drive.speed = 12;
+		p.bit.law = ENG_SS_BIT_STRIBECK;
+		p.bit.wob = 1e5;
+		p.bit.radius = 0.108;
+		p.bit.mu_static = 0.7;
+		p.bit.mu_dynamic = 0.4;
+		p.bit.decay_speed = 5;
+		st = eng_stickslip_statics(&m, &p, &o);
+		CHECK(st == ENG_OK, "statics (a) (%s)", eng_strerror(st));
+		double q[2], GJ[2], ct[2], L1 = 2000, L2 = 250;
+		for (int i = 0; i < 2; i++) {
+			double w = ENG_GRAVITY * area(&s[i]) * (steel.density - 1300);
+			q[i] = w * sin(60 * DEG) * s[i].outer_diameter / 2; /* per unit mu */
+			GJ[i] = steel.shear_modulus * polar(&s[i]);
+			ct[i] = 20 * polar(&s[i]) / area(&s[i]);
+		}
+		double Ts = 0.3 * (q[0] * L1 + q[1] * L2);
+		double tw = 0.3 * ((q[1] * L2 * L1 + q[0] * L1 * L1 / 2) / GJ[0] + q[1] * L2 * L2 / (2 * GJ[1]));
+		double rot = 0.2 * (q[0] * L1 + q[1] * L2) + 12 * (ct[0] * L1 + ct[1] * L2) + 1e5 * 0.108 * (0.4 + 0.3 * exp(-12.0 / 5));
+		CHECK_REL(o.static_friction_torque, Ts, 1e-6, "statics (a): static friction torque (closed form)");
+		CHECK_REL(o.twist_at_breakover, tw, 1e-6, "statics (a): twist at breakover (closed form)");
+		CHECK_REL(o.rotating_friction_torque, rot, 1e-6, "statics (a): rotating friction torque (closed form)");
+	}
+	/* (b) soft string in a build from 60 to 90 deg at k rad/m, off bottom: T(s) = w (sin i_L -
+	 * sin i(s)) / k, N = w |2 sin i(s) - sin i_L| (tension lifts the string to the high side) */
+	{
+		double L = 1500, i0 = 60 * DEG, iL = 90 * DEG, k = (iL - i0) / L;
+		eng_section s[1] = {sec(L, 5 * IN, 4.276 * IN)};
+		eng_model m = {.nsections = 1, .sections = s};
+		double md[2] = {0, L}, inc[2] = {i0, iL};
+		eng_survey sv = {2, md, inc, NULL};
+		eng_stickslip_params p = base_params();
+		p.survey = &sv;
+		p.mu_static = 0.25;
+		p.mu_dynamic = 0.2;
+		st = eng_stickslip_statics(&m, &p, &o);
+		CHECK(st == ENG_OK, "statics (b) (%s)", eng_strerror(st));
+		double w = ENG_GRAVITY * area(&s[0]) * steel.density, r = s[0].outer_diameter / 2;
+		double GJ = steel.shear_modulus * polar(&s[0]);
+		double Ts = 0.25 * r * w * (2 * (cos(i0) - cos(iL)) / k - sin(iL) * L);
+		double tw = 0.25 * r * w / GJ * (2 / k * ((sin(iL) - sin(i0)) / k - L * cos(iL)) - sin(iL) * L * L / 2);
+		CHECK_REL(o.static_friction_torque, Ts, 1e-6, "statics (b) soft string: static friction torque (closed form)");
+		CHECK_REL(o.twist_at_breakover, tw, 1e-6, "statics (b) soft string: twist at breakover (closed form)");
+		CHECK_REL(o.rotating_friction_torque, Ts * 0.2 / 0.25, 1e-6, "statics (b): rotating friction torque");
+	}
+	/* (c) a horizontal turn at phi' rad/m, weightless string (mud as dense as steel), on bottom:
+	 * N = WOB phi', rotating = mu_d WOB phi' r L + the bit torque */
+	{
+		double L = 800, dphi = 0.5 * DEG / 30;
+		eng_section s[1] = {sec(L, 5 * IN, 4.276 * IN)};
+		eng_model m = {.nsections = 1, .sections = s};
+		m.mud.present = 1;
+		m.mud.density = steel.density;
+		double md[2] = {0, L}, inc[2] = {90 * DEG, 90 * DEG}, azi[2] = {0, dphi * L};
+		eng_survey sv = {2, md, inc, azi};
+		eng_stickslip_params p = base_params();
+		p.survey = &sv;
+		p.mu_static = 0.3;
+		p.mu_dynamic = 0.2;
+		p.top_drive.speed = 10;
+		p.bit.law = ENG_SS_BIT_STRIBECK;
+		p.bit.wob = 8e4;
+		p.bit.radius = 0.1;
+		p.bit.mu_static = 0.6;
+		p.bit.mu_dynamic = 0.6;
+		p.bit.decay_speed = 1;
+		st = eng_stickslip_statics(&m, &p, &o);
+		CHECK(st == ENG_OK, "statics (c) (%s)", eng_strerror(st));
+		double rot = 0.2 * 8e4 * dphi * s[0].outer_diameter / 2 * L + 8e4 * 0.1 * 0.6;
+		CHECK_ABS(o.static_friction_torque, 0, 1e-9, "statics (c): no static friction off bottom without weight");
+		CHECK_REL(o.rotating_friction_torque, rot, 1e-6, "statics (c) soft string azimuth term: rotating torque");
+	}
+}
+
+/* the MOC's convergence in the time step (= the cell size) and as the Karnopp band -> 0 */
+static void test_convergence(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Z, wc;
+	stribeck_setup(&s, &m, &p, &Z, &wc);
+	double w = 0.8 * wc;
+	p.top_drive.speed = w + stribeck_torque(&p.bit, w) / p.top_drive.kp;
+	p.top_drive.ramp = 0.5;
+	p.duration = 20;
+	double tols[4] = {8e-3, 4e-3, 2e-3, 1e-3}, per[4], bmax[4];
+	for (int i = 0; i < 4; i++) {
+		p.tolerance = tols[i];
+		eng_stickslip_result *r = NULL;
+		int st = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+		per[i] = st ? NAN : r->summary.period;
+		bmax[i] = st ? NAN : r->summary.bit_speed_max;
+		printf("# convergence: tol %.0e cells %ld period %.6f bit max %.6f\n", tols[i], st ? 0 : r->cells, per[i], bmax[i]);
+		eng_stickslip_result_free(r);
+	}
+	double d1 = fabs(bmax[1] - bmax[0]), d2 = fabs(bmax[2] - bmax[1]), d3 = fabs(bmax[3] - bmax[2]);
+	CHECK(d3 < d1 && d3 <= 0.01 * bmax[3], "convergence in dt: bit speed max differences %.2e %.2e %.2e shrink, last < 1 %%", d1, d2, d3);
+	CHECK(fabs(per[3] - per[2]) <= 0.01 * per[3], "convergence in dt: period %.6f vs %.6f within 1 %%", per[3], per[2]);
+	double bands[4] = {1e-1, 1e-2, 1e-3, 0}, sf[4], bm[4];
+	p.tolerance = 2e-3;
+	for (int i = 0; i < 4; i++) {
+		p.stick_band = bands[i];
+		eng_stickslip_result *r = NULL;
+		int st = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+		sf[i] = st ? NAN : r->summary.stuck_fraction;
+		bm[i] = st ? NAN : r->summary.bit_speed_max;
+		printf("# regularisation: band %.0e stuck %.6f bit max %.6f\n", bands[i], sf[i], bm[i]);
+		eng_stickslip_result_free(r);
+	}
+	double e0 = fabs(sf[0] - sf[3]), e1 = fabs(sf[1] - sf[3]), e2 = fabs(sf[2] - sf[3]);
+	CHECK(e2 < e1 && e1 < e0 && e2 <= 1e-3 && fabs(bm[2] - bm[3]) <= 1e-3 * bm[3],
+	      "regularisation: as the Karnopp band -> 0 the stuck fraction converges to the set-valued "
+	      "law's (differences %.2e %.2e %.2e)", e0, e1, e2);
+}
+
+static void test_bad_input(void)
+{
+	eng_section s[1] = {sec(1000, 5 * IN, 4.276 * IN)};
+	eng_model m = {.nsections = 1, .sections = s};
+	const char *f = NULL;
+	double md[3] = {0, 500, 400}, inc[3] = {0, 0.1, 0.2};
+	eng_survey sv = {3, md, inc, NULL};
+	eng_stickslip_params p = base_params();
+	p.survey = &sv;
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "well.survey"), "bad: md not increasing");
+	md[2] = 600;
+	inc[1] = 3.5;
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "well.survey"), "bad: inclination > 180 deg");
+	inc[1] = 0.1;
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_OK && !f, "good survey accepted");
+	p.mu_static = -0.1;
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "friction.static"), "bad: negative static friction");
+	p.mu_static = 0.2;
+	p.mu_dynamic = 0.3;
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "friction.dynamic"), "bad: dynamic above static");
+	p.mu_dynamic = 0.1;
+	p.top_drive.type = ENG_SS_TD_PI;
+	p.top_drive.kp = 0;
+	p.top_drive.ki = 100;
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "top_drive.controller"), "bad: PI unstable on the rigid string");
+}
+
+/* Aarsnes & Shor 2018 in spirit: off bottom in a deviated well (vertical to 500 m, build to
+ * 60 deg at 1100 m, tangent), the bit stops and slips while the surface torque oscillates
+ * within [tau_max (1 - 2 (1 - mu_d / mu_s)), the static friction torque]. */
+static void as_setup(eng_section *s, eng_model *m, eng_survey *sv, eng_stickslip_params *p)
+{
+	static double md[3] = {500, 1100, 2700}, inc[3] = {0, 60 * DEG, 60 * DEG};
+	s[0] = sec(2500, 5 * IN, 4.276 * IN);
+	s[1] = sec(200, 6.75 * IN, 2.8125 * IN);
+	memset(m, 0, sizeof *m);
+	m->nsections = 2;
+	m->sections = s;
+	m->mud.present = 1;
+	m->mud.density = 1200;
+	m->bit.inertia = 50;
+	*sv = (eng_survey){3, md, inc, NULL};
+	*p = base_params();
+	p->survey = sv;
+	p->mu_static = 0.3;
+	p->mu_dynamic = 0.195;
+	p->top_drive = (eng_ss_top_drive){ENG_SS_TD_PI, 2900, 10 * M_PI / 30, 38000, 100000, 1};
+	p->duration = 40;
+}
+
+static void test_aarsnes_shor(void)
+{
+	eng_section s[2];
+	eng_model m;
+	eng_survey sv;
+	eng_stickslip_params p;
+	as_setup(s, &m, &sv, &p);
+	double per[3], tols[3] = {4e-3, 2e-3, 1e-3};
+	for (int i = 0; i < 3; i++) {
+		eng_stickslip_result *r = NULL;
+		p.tolerance = tols[i];
+		p.duration = 30;
+		int st = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+		CHECK(st == ENG_OK, "aarsnes-shor run at tolerance %.0e (%s)", tols[i], eng_strerror(st));
+		if (st)
+			return;
+		const eng_ss_summary *o = &r->summary;
+		double tmin = o->surface_torque_max * (1 - 2 * (1 - p.mu_dynamic / p.mu_static));
+		per[i] = o->period;
+		printf("# aarsnes-shor tol %.0e: regime %d severity %.3f stuck %.3f period %.4f s; surface torque "
+		       "%.0f..%.0f N m, static %.0f, AS minimum %.0f, rotating %.0f\n",
+		       tols[i], o->regime, o->severity, o->stuck_fraction, o->period, o->surface_torque_min,
+		       o->surface_torque_max, o->static_friction_torque, tmin, o->rotating_friction_torque);
+		if (i == 1) {
+			CHECK(o->regime != ENG_SS_SMOOTH && o->severity > 0.5,
+			      "aarsnes-shor: the lower string stops and slips (severity %.3f)", o->severity);
+			CHECK(o->surface_torque_max <= o->static_friction_torque && o->surface_torque_min >= tmin &&
+				      o->surface_torque_min < o->rotating_friction_torque &&
+				      o->surface_torque_max > o->rotating_friction_torque,
+			      "aarsnes-shor: the surface torque oscillates about the rotating torque within "
+			      "[tau_max (1 - 2 (1 - mu_d/mu_s)), static friction torque]");
+		}
+		eng_stickslip_result_free(r);
+	}
+	/* observed: about first order (stick and slip events fall on the dt grid), so the halving
+	 * differences shrink and the last is within 1.5 % */
+	CHECK(fabs(per[2] - per[1]) < fabs(per[1] - per[0]) && fabs(per[2] - per[1]) <= 1.5e-2 * per[2],
+	      "convergence in dt (deviated well): stick-slip period %.4f %.4f %.4f s", per[0], per[1], per[2]);
+}
+
+/* The uncoupled RGD bit (imposed rate of penetration V): its s -> 0 slope -pi eps a^2 V / Omega^2
+ * (closed form of d/dOmega of eps a^2 (2 pi V / Omega) / 2), the critical speed of the delayed
+ * law on the damper-topped string, and the time simulation on both sides of it. */
+static void test_detournay(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Z, wc;
+	stribeck_setup(&s, &m, &p, &Z, &wc);
+	eng_ss_bit *b = &p.bit;
+	b->law = ENG_SS_BIT_DETOURNAY;
+	b->radius = 0.108;
+	b->epsilon = 5e7;
+	b->zeta = 0.6;
+	b->sigma = 6e7;
+	b->contact_length = 1.2e-3;
+	b->mu = 0.6;
+	b->gamma = 1;
+	b->blades = 4;
+	b->rop = 20.0 / 3600;
+	b->wob = 5e4;
+	p.top_drive.speed = 10;
+	eng_ss_stability *st = NULL;
+	int rc = eng_stickslip_stability_alloc(&m, &p, 3, 40, NULL, &st);
+	CHECK(rc == ENG_OK && st, "rgd: stability (%s)", eng_strerror(rc));
+	if (rc)
+		return;
+	CHECK_REL(st->bit_slope, -M_PI * b->epsilon * b->radius * b->radius * b->rop / 100, 1e-12,
+		  "rgd: slope of the cutting torque at the setpoint (closed form)");
+	double wcr = st->critical_speed;
+	printf("# rgd: critical bit speed %.6g rad/s (mode %d), growth at 10 rad/s %.4g 1/s\n", wcr, st->critical_mode,
+	       creal(st->s[0]));
+	CHECK(wcr > 0 && wcr < 40, "rgd: a critical speed inside the searched range");
+	eng_ss_stability_free(st);
+	if (!(wcr > 0 && wcr < 40))
+		return;
+	for (int side = 0; side < 2; side++) {
+		double w = side ? 1.6 * wcr : 0.6 * wcr, T = 0.5 * b->epsilon * b->radius * b->radius * 2 * M_PI * b->rop / w +
+								  0.5 * b->mu * b->gamma * b->radius * b->radius * b->sigma * b->contact_length;
+		eng_stickslip_params q = p;
+		q.top_drive.speed = w + T / p.top_drive.kp;
+		q.top_drive.ramp = 0.5;
+		q.duration = 40;
+		q.tolerance = 4e-3;
+		eng_stickslip_result *r = NULL;
+		rc = eng_stickslip_run_alloc(&m, &q, NULL, &r);
+		CHECK(rc == ENG_OK, "rgd run (%s)", eng_strerror(rc));
+		if (rc)
+			continue;
+		printf("# rgd %s critical: regime %d severity %.3g stuck %.3g mean %.4g (operating %.4g)\n",
+		       side ? "above" : "below", r->summary.regime, r->summary.severity, r->summary.stuck_fraction,
+		       r->summary.bit_speed_mean, w);
+		if (side)
+			CHECK(r->summary.regime == ENG_SS_SMOOTH, "rgd above the critical speed: smooth");
+		else
+			CHECK(r->summary.regime != ENG_SS_SMOOTH, "rgd below the critical speed: oscillation grows");
+		eng_stickslip_result_free(r);
+	}
+}
+
 int main(void)
 {
 	test_ring();
 	test_stribeck_stability();
+	test_statics();
+	test_convergence();
+	test_aarsnes_shor();
+	test_detournay();
+	test_bad_input();
 	return check_done();
 }
