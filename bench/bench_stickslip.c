@@ -70,7 +70,7 @@ int main(void)
 	printf("bench_stickslip: 2500 m string, %.0f s simulated\n", p.duration);
 	printf("  characteristics: %ld cells, dt %.3g s: %.1f simulated s per CPU s, max bit speed error %.2e rad/s\n",
 	       a->cells, a->dt, p.duration / tm, ea);
-	double tu_tol = tol;
+	double tu_tol = tol, eprev = NAN;
 	eng_stickslip_result *u = NULL;
 	for (int k = 0; k < 4; k++, tu_tol /= 2) {
 		eng_stickslip_result_free(u);
@@ -83,9 +83,13 @@ int main(void)
 			printf("  same accuracy: characteristics %.0fx faster\n", tu / tm);
 			break;
 		}
-		if (k == 3)
-			printf("  upwind did not reach the characteristics' accuracy at %ld cells (>= %.0fx slower)\n",
-			       u->cells, tu / tm);
+		if (k == 3) { /* extrapolate: error ~ cells^-q, cost ~ cells^2 */
+			double q = log(eprev / eu) / log(2), need = u->cells * pow(eu / ea, 1 / q);
+			printf("  upwind did not reach the characteristics' accuracy at %ld cells (%.0fx slower); "
+			       "observed order %.2f: about %.0f cells needed, about %.0fx slower than the characteristics\n",
+			       u->cells, tu / tm, q, need, tu / tm * pow(need / u->cells, 2));
+		}
+		eprev = eu;
 	}
 	eng_stickslip_result_free(u);
 	eng_stickslip_result_free(a);

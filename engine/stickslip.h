@@ -149,8 +149,12 @@ int eng_stickslip_statics(const eng_model *m, const eng_stickslip_params *p, eng
  * The top drive is the impedance J_td s + kp + ki / s (stiff: a fixed end). The characteristic
  * function, exact per uniform section (transfer matrix at complex s, gamma^2 = (rho J s^2 +
  * c_t s) / GJ), F(s) = tau(L) + (J_b s^2 + c_b s) theta(L), has roots s = growth + i omega_d.
- * They are found by Newton continuation from the undamped modes (all damping scaled 0 -> 1).
- * The critical speed: the setpoint below which some tracked mode grows (bisection). */
+ * They are found by Newton continuation from the undamped modes (all damping scaled 0 -> 1,
+ * on a complex detour round an end of exactly matched impedance). The linearisation point is
+ * p->top_drive.speed: the bit's steady speed when the drive is stiff or has integral action
+ * (ki > 0); with ki = 0 the caller passes the operating bit speed. Only oscillatory modes
+ * (omega_d > 0) are tracked. The critical speed: the speed below which some tracked mode grows
+ * (a log-spaced scan down from speed_max, then bisection). */
 typedef struct {
 	int nmodes;
 	eng_cplx *s;            /* 1/s: growth rate (real part) + i damped angular frequency */

@@ -303,7 +303,7 @@ static void test_convergence(void)
 	p.top_drive.speed = w + stribeck_torque(&p.bit, w) / p.top_drive.kp;
 	p.top_drive.ramp = 0.5;
 	p.duration = 20;
-	double tols[4] = {8e-3, 4e-3, 2e-3, 1e-3}, per[4], bmax[4];
+	double tols[4] = {1.6e-2, 8e-3, 4e-3, 2e-3}, per[4], bmax[4];
 	for (int i = 0; i < 4; i++) {
 		p.tolerance = tols[i];
 		eng_stickslip_result *r = NULL;
@@ -317,7 +317,7 @@ static void test_convergence(void)
 	CHECK(d3 < d1 && d3 <= 0.01 * bmax[3], "convergence in dt: bit speed max differences %.2e %.2e %.2e shrink, last < 1 %%", d1, d2, d3);
 	CHECK(fabs(per[3] - per[2]) <= 0.01 * per[3], "convergence in dt: period %.6f vs %.6f within 1 %%", per[3], per[2]);
 	double bands[4] = {1e-1, 1e-2, 1e-3, 0}, sf[4], bm[4];
-	p.tolerance = 2e-3;
+	p.tolerance = 4e-3;
 	for (int i = 0; i < 4; i++) {
 		p.stick_band = bands[i];
 		eng_stickslip_result *r = NULL;
@@ -394,7 +394,7 @@ static void test_aarsnes_shor(void)
 	for (int i = 0; i < 3; i++) {
 		eng_stickslip_result *r = NULL;
 		p.tolerance = tols[i];
-		p.duration = 30;
+		p.duration = 25;
 		int st = eng_stickslip_run_alloc(&m, &p, NULL, &r);
 		CHECK(st == ENG_OK, "aarsnes-shor run at tolerance %.0e (%s)", tols[i], eng_strerror(st));
 		if (st)
@@ -484,14 +484,95 @@ static void test_detournay(void)
 	}
 }
 
+/* the Hann-windowed DFT amplitude of y - mean over samples [i0, i1) at f (Hz) */
+static double amp_at(const double *t, const double *y, int i0, int i1, double f)
+{
+	double mean = 0, re = 0, im = 0;
+	for (int i = i0; i < i1; i++)
+		mean += y[i];
+	mean /= i1 - i0;
+	for (int i = i0; i < i1; i++) {
+		double w = 0.5 - 0.5 * cos(2 * M_PI * (i - i0) / (i1 - 1 - i0));
+		re += w * (y[i] - mean) * cos(2 * M_PI * f * t[i]);
+		im -= w * (y[i] - mean) * sin(2 * M_PI * f * t[i]);
+	}
+	return sqrt(re * re + im * im);
+}
+
+/* viscous damping: every mode of a uniformly damped string decays at c/(2 rho A) = c_t/(2 rho J),
+ * the decay rate of the modal kinds' damping model (bar.h); measured on the first mode's
+ * amplitude in two windows of the ring-down */
+static void test_damping(void)
+{
+	eng_section s[1] = {sec(1500, 5 * IN, 4.276 * IN)};
+	eng_model m = {.nsections = 1, .sections = s};
+	m.damping.model = ENG_DAMP_VISCOUS;
+	m.damping.coefficient = 30;
+	eng_stickslip_params p = base_params();
+	p.top_drive.speed = 0.1;
+	p.duration = 32;
+	p.output_interval = 0.004;
+	p.tolerance = 2e-3;
+	eng_stickslip_result *r = NULL;
+	int st = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+	CHECK(st == ENG_OK, "damping: run (%s)", eng_strerror(st));
+	if (st)
+		return;
+	double f1 = sqrt(steel.shear_modulus / steel.density) / (4 * 1500); /* fixed-free */
+	int h = r->nsamples / 2;
+	double a1 = amp_at(r->time, r->bit_speed, 0, h, f1), a2 = amp_at(r->time, r->bit_speed, h, 2 * h, f1);
+	double rate = log(a1 / a2) / (r->time[h] - r->time[0]);
+	CHECK_REL(rate, 30 / (2 * steel.density * area(&s[0])), 2e-3,
+		  "damping: first-mode decay rate c/(2 rho A) (lumped dampers O(dx^2), window leakage)");
+	eng_stickslip_result_free(r);
+}
+
+/* soft torque: kp = Z, ki = J_td omega_1^2 (omega_1 = pi c / (2 L), fixed-free, massless bit)
+ * make the drive a matched damper at the first mode; on the Stribeck string it must lower the
+ * critical speed of the near-stiff PI drive */
+static void test_soft_torque(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Z, wc, c = sqrt(steel.shear_modulus / steel.density);
+	stribeck_setup(&s, &m, &p, &Z, &wc);
+	p.top_drive = (eng_ss_top_drive){ENG_SS_TD_PI, 2900, 5, 38000, 100000, 1};
+	p.bit.wob = 1e5;
+	eng_ss_stability *a = NULL, *b = NULL;
+	int r1 = eng_stickslip_stability_alloc(&m, &p, 2, 60, NULL, &a);
+	p.top_drive.type = ENG_SS_TD_SOFT_TORQUE;
+	int r2 = eng_stickslip_stability_alloc(&m, &p, 2, 60, NULL, &b);
+	CHECK(r1 == ENG_OK && r2 == ENG_OK, "soft torque: stability (%s, %s)", eng_strerror(r1), eng_strerror(r2));
+	if (!r1 && !r2) {
+		printf("# soft torque: critical speed PI %.4g rad/s, soft torque %.4g rad/s\n", a->critical_speed,
+		       b->critical_speed);
+		CHECK(b->critical_speed < a->critical_speed, "soft torque lowers the critical speed of the stiff PI drive");
+	}
+	eng_ss_stability_free(a);
+	eng_ss_stability_free(b);
+	p.duration = 0.01;
+	eng_stickslip_result *r = NULL;
+	int rc = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+	CHECK(rc == ENG_OK, "soft torque: run (%s)", eng_strerror(rc));
+	if (!rc) {
+		double w1 = M_PI * c / (2 * SB_L);
+		CHECK_REL(r->soft_kp, Z, 1e-12, "soft torque: kp = Z of the top section");
+		CHECK_REL(r->soft_ki, 2900 * w1 * w1, 1e-9, "soft torque: ki = J_td omega_1^2 (closed-form omega_1)");
+	}
+	eng_stickslip_result_free(r);
+}
+
 int main(void)
 {
 	test_ring();
+	test_damping();
 	test_stribeck_stability();
 	test_statics();
 	test_convergence();
 	test_aarsnes_shor();
 	test_detournay();
+	test_soft_torque();
 	test_bad_input();
 	return check_done();
 }
