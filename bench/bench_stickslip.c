@@ -47,8 +47,9 @@ static double err(const eng_stickslip_result *a, const eng_stickslip_result *ref
 int main(void)
 {
 	setvbuf(stdout, NULL, _IOLBF, 0);
-	eng_section s[2] = {{.length = 2300, .outer_diameter = 5 * IN, .inner_diameter = 4.276 * IN, .material = steel},
-			    {.length = 200, .outer_diameter = 6.75 * IN, .inner_diameter = 2.8125 * IN, .material = steel}};
+	eng_section s[2] = {
+	    {.length = 2300, .outer_diameter = 5 * IN, .inner_diameter = 4.276 * IN, .material = steel},
+	    {.length = 200, .outer_diameter = 6.75 * IN, .inner_diameter = 2.8125 * IN, .material = steel}};
 	eng_model m = {.nsections = 2, .sections = s};
 	m.bit.inertia = 50;
 	m.damping.model = ENG_DAMP_VISCOUS;
@@ -68,7 +69,8 @@ int main(void)
 		return 1;
 	double ea = err(a, ref);
 	printf("bench_stickslip: 2500 m string, %.0f s simulated\n", p.duration);
-	printf("  characteristics: %ld cells, dt %.3g s: %.1f simulated s per CPU s, max bit speed error %.2e rad/s\n",
+	printf("  characteristics: %ld cells, dt %.3g s: %.1f simulated s per CPU s, max bit speed error "
+	       "%.2e rad/s\n",
 	       a->cells, a->dt, p.duration / tm, ea);
 	double tu_tol = tol, eprev = NAN;
 	eng_stickslip_result *u = NULL;
@@ -78,15 +80,18 @@ int main(void)
 		if (!u)
 			return 1;
 		double eu = err(u, ref);
-		printf("  upwind (CFL 0.5): %ld cells: %.2f simulated s per CPU s, error %.2e\n", u->cells, p.duration / tu, eu);
+		printf("  upwind (CFL 0.5): %ld cells: %.2f simulated s per CPU s, error %.2e\n", u->cells,
+		       p.duration / tu, eu);
 		if (eu <= ea) {
 			printf("  same accuracy: characteristics %.0fx faster\n", tu / tm);
 			break;
 		}
 		if (k == 3) { /* extrapolate: error ~ cells^-q, cost ~ cells^2 */
 			double q = log(eprev / eu) / log(2), need = u->cells * pow(eu / ea, 1 / q);
-			printf("  upwind did not reach the characteristics' accuracy at %ld cells (%.0fx slower); "
-			       "observed order %.2f: about %.0f cells needed, about %.0fx slower than the characteristics\n",
+			printf("  upwind did not reach the characteristics' accuracy at %ld cells (%.0fx "
+			       "slower); "
+			       "observed order %.2f: about %.0f cells needed, about %.0fx slower than the "
+			       "characteristics\n",
 			       u->cells, tu / tm, q, need, tu / tm * pow(need / u->cells, 2));
 		}
 		eprev = eu;

@@ -31,14 +31,14 @@
 
 #include "bar.h"
 
-#define OSC_SEVERITY 0.05  /* severity above which a non-sticking run is an oscillation: 5 % */
-#define CHECK_EVERY 4096   /* steps between cancel/deadline checks and progress reports */
-#define STATIC_H 1.0       /* m, the largest quadrature interval of the static analytics */
-#define NEWTON_MAX 60      /* Newton iterations of a scalar or complex root */
+#define OSC_SEVERITY  0.05 /* severity above which a non-sticking run is an oscillation: 5 % */
+#define CHECK_EVERY   4096 /* steps between cancel/deadline checks and progress reports */
+#define STATIC_H      1.0  /* m, the largest quadrature interval of the static analytics */
+#define NEWTON_MAX    60   /* Newton iterations of a scalar or complex root */
 #define SCAN_PER_MODE 64   /* scan points per half mode spacing pi/tau of the undamped roots */
-#define CONT_STEPS 40      /* continuation steps of the damping scale 0 -> 1 */
-#define CRIT_GRID 48       /* log-spaced speeds scanned for the critical speed */
-#define CRIT_BISECT 50     /* bisections of the critical speed */
+#define CONT_STEPS    40   /* continuation steps of the damping scale 0 -> 1 */
+#define CRIT_GRID     48   /* log-spaced speeds scanned for the critical speed */
+#define CRIT_BISECT   50   /* bisections of the critical speed */
 
 typedef struct {
 	double L, x0, G, rho, J, GJ, Z, c, ct, r, w;
@@ -49,9 +49,9 @@ typedef struct {
 	sec_prop *sp;
 	int ncomp;
 	double *comp_at, *comp_J; /* mass components: position, inertia */
-	double tau;               /* travel time of the string */
-	double Jb, Cb;            /* bit inertia and damper to ground */
-	double omega1;            /* first natural angular frequency, top fixed, undamped */
+	double tau;		  /* travel time of the string */
+	double Jb, Cb;		  /* bit inertia and damper to ground */
+	double omega1;		  /* first natural angular frequency, top fixed, undamped */
 } string_t;
 
 static void string_free(string_t *s)
@@ -68,8 +68,8 @@ typedef struct {
 	const string_t *st;
 	int top_fixed;
 	double Jtd, kp, ki;
-	int bitlaw;  /* 0 none, 1 damper cb, 2 RGD delay */
-	double cb;   /* Stribeck slope */
+	int bitlaw;   /* 0 none, 1 damper cb, 2 RGD delay */
+	double cb;    /* Stribeck slope */
 	double K, t0; /* RGD: B(s) = -K (1 - e^{-s t0}) */
 	eng_cplx lam; /* damping scale: 0 undamped, 1 the model; complex on a detour path */
 } charf;
@@ -154,19 +154,21 @@ static int undamped_roots(const charf *c0, int n, double *w)
 static int newton_c(const charf *c, eng_cplx *s)
 {
 	eng_cplx z = *s;
+	int st = ENG_EMAXITER;
 	for (int it = 0; it < NEWTON_MAX; it++) {
 		double h = 1e-7 * fmax(cabs(z), 1e-6);
 		eng_cplx f = char_F(c, z), d = (char_F(c, z + h) - char_F(c, z - h)) / (2 * h);
 		if (d == 0 || !isfinite(creal(d)) || !isfinite(cimag(d)))
-			return ENG_EMAXITER;
+			break;
 		eng_cplx dz = f / d;
 		z -= dz;
 		if (cabs(dz) <= 1e-13 * cabs(z)) {
 			*s = z;
-			return ENG_OK;
+			st = ENG_OK;
+			break;
 		}
 	}
-	return ENG_EMAXITER;
+	return st;
 }
 
 /* the n modes at full damping by continuation from the undamped roots */
@@ -305,7 +307,8 @@ static void soft_gains(const string_t *s, const eng_ss_top_drive *td, double *kp
 
 static double stribeck(const eng_ss_bit *b, double u)
 {
-	return b->wob * b->radius * (b->mu_dynamic + (b->mu_static - b->mu_dynamic) * exp(-u / b->decay_speed));
+	return b->wob * b->radius *
+	       (b->mu_dynamic + (b->mu_static - b->mu_dynamic) * exp(-u / b->decay_speed));
 }
 
 static double rgd_friction(const eng_ss_bit *b)
@@ -377,7 +380,8 @@ int eng_stickslip_check(const eng_model *m, const eng_stickslip_params *p, const
 		else if (b->law == ENG_SS_BIT_STRIBECK) {
 			if (!isfinite(b->mu_static) || b->mu_static < 0)
 				f = "bit.mu_static";
-			else if (!isfinite(b->mu_dynamic) || b->mu_dynamic < 0 || b->mu_dynamic > b->mu_static)
+			else if (!isfinite(b->mu_dynamic) || b->mu_dynamic < 0 ||
+				 b->mu_dynamic > b->mu_static)
 				f = "bit.mu_dynamic";
 			else if (!(b->decay_speed > 0) || !isfinite(b->decay_speed))
 				f = "bit.decay_speed";
@@ -437,7 +441,8 @@ static int statics(const eng_model *m, const string_t *s, const eng_stickslip_pa
 		for (long j = 0; j < n; j++)
 			x[j] = q->x0 + (j + 0.5) * h;
 		if ((st = eng_survey_normal_force(m, p->survey, p->normal_force, 0, (int)n, x, NULL, N)) ||
-		    (st = eng_survey_normal_force(m, p->survey, p->normal_force, bit_tension(p), (int)n, x, NULL, Nr)))
+		    (st = eng_survey_normal_force(m, p->survey, p->normal_force, bit_tension(p), (int)n, x,
+						  NULL, Nr)))
 			goto out;
 		for (long j = n - 1; j >= 0; j--) { /* midpoint rule, bottom up */
 			double dq = p->mu_static * N[j] * q->r * h;
@@ -452,8 +457,9 @@ static int statics(const eng_model *m, const string_t *s, const eng_stickslip_pa
 	}
 	o->static_friction_torque = Ts;
 	o->twist_at_breakover = twist;
-	o->rotating_friction_torque = rot + s->Cb * p->top_drive.speed +
-				      (p->top_drive.speed > 0 ? bit_torque_steady(&p->bit, p->top_drive.speed) : 0);
+	o->rotating_friction_torque =
+	    rot + s->Cb * p->top_drive.speed +
+	    (p->top_drive.speed > 0 ? bit_torque_steady(&p->bit, p->top_drive.speed) : 0);
 out:
 	free(x);
 	free(N);
@@ -464,21 +470,20 @@ out:
 int eng_stickslip_statics(const eng_model *m, const eng_stickslip_params *p, eng_ss_summary *o)
 {
 	string_t s;
-	int st;
-	if (!o || eng_stickslip_check(m, p, NULL))
-		return ENG_EINVAL;
-	if ((st = string_setup(m, &s)))
-		return st;
+	int st = ENG_EINVAL;
+	if (!o || eng_stickslip_check(m, p, NULL) || (st = string_setup(m, &s)))
+		goto out;
 	st = statics(m, &s, p, o);
 	string_free(&s);
+out:
 	return st;
 }
 
 /* ---- the node solve -------------------------------------------------------------------- */
 /* The friction law of a node: static capacity fs, dynamic capacity fd0 + the bit law's. */
 typedef struct {
-	double fs, fd;          /* string (Coulomb) capacities plus any constant bit part */
-	const eng_ss_bit *bit;  /* Stribeck part, or NULL */
+	double fs, fd;	       /* string (Coulomb) capacities plus any constant bit part */
+	const eng_ss_bit *bit; /* Stribeck part, or NULL */
 } fric;
 
 static double fric_fd(const fric *f, double u, double *dfd)
@@ -503,10 +508,10 @@ static double fric_fs(const fric *f)
 /* A omega' = B + wt F', F' in the friction set: the new speed; *F the friction torque. */
 static double node_solve(double A, double B, int stuck, const fric *f, double wt, double band, double *F)
 {
-	double fs = wt * fric_fs(f), aB = fabs(B), u;
+	double fs = wt * fric_fs(f), aB = fabs(B), u = 0;
 	if ((stuck && aB <= fs) || aB <= wt * fric_fd(f, 0, NULL)) {
 		*F = -B / wt;
-		return 0;
+		goto out;
 	}
 	if (!f->bit) {
 		u = (aB - wt * f->fd) / A;
@@ -531,17 +536,20 @@ static double node_solve(double A, double B, int stuck, const fric *f, double wt
 	}
 	if (band > 0 && u < band && aB <= fs) {
 		*F = -B / wt;
-		return 0;
+		u = 0;
+		goto out;
 	}
 	*F = -copysign(fric_fd(f, u, NULL), B);
-	return copysign(u, B);
+	u = copysign(u, B);
+out:
+	return u;
 }
 
 /* ---- the time simulation ---------------------------------------------------------------- */
 typedef struct {
-	long K;                          /* cells; nodes 0..K */
-	double dt, dtc, nu;              /* time step, cell travel time, Courant number */
-	double *a, *b, *Zc;              /* per cell: alpha arriving at its bottom, beta at its top, Z */
+	long K;		    /* cells; nodes 0..K */
+	double dt, dtc, nu; /* time step, cell travel time, Courant number */
+	double *a, *b, *Zc; /* per cell: alpha arriving at its bottom, beta at its top, Z */
 	double *Zs, *Fs, *Fd, *Jn, *w, *Sp, *Fp; /* per node */
 	double terr;
 } mesh;
@@ -621,7 +629,8 @@ static int mesh_setup(const eng_model *m, const string_t *s, const eng_stickslip
 			xm[2 * e + 1] = s->sp[i].x0 + (j + 0.75) * dx;
 		}
 	}
-	if ((st = eng_survey_normal_force(m, p->survey, p->normal_force, bit_tension(p), (int)(2 * K), xm, NULL, N)))
+	if ((st = eng_survey_normal_force(m, p->survey, p->normal_force, bit_tension(p), (int)(2 * K), xm,
+					  NULL, N)))
 		goto out;
 	e = 0;
 	int ic = 0;
@@ -659,12 +668,13 @@ typedef struct { /* the RGD bit's history */
 	long H;
 	double *th, *U;
 	long jd;
-	double U0, V;  /* axial position and speed (coupled); uncoupled U = rop t */
-	double theta;  /* bit angle now */
+	double U0, V; /* axial position and speed (coupled); uncoupled U = rop t */
+	double theta; /* bit angle now */
 } rgd_state;
 
 /* depth of cut per blade at step n (the bit angle and U of steps <= n in the history) */
-static double rgd_depth(const rgd_state *r, const eng_ss_bit *b, double omega_set, long n, double dt, long *jd)
+static double rgd_depth(const rgd_state *r, const eng_ss_bit *b, double omega_set, long n, double dt,
+			long *jd)
 {
 	double thn = r->th[n % r->H], Un = r->U[n % r->H], target = thn - 2 * M_PI / b->blades, Us;
 	if (target < 0) { /* before t = 0: steady cutting at the setpoint and rop */
@@ -694,7 +704,7 @@ static double mean_period(const double *t, const double *y, int i0, int n, doubl
 	double first = 0, last = 0;
 	int count = 0, armed = 0;
 	if (!(amp > 1e-9 * fmax(fabs(mean), 1e-300)))
-		return 0;
+		n = 0; /* a flat signal: no period */
 	for (int i = i0 + 1; i < n; i++) {
 		if (y[i - 1] < mean - 0.25 * amp)
 			armed = 1;
@@ -795,7 +805,7 @@ int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, c
 	double wmin = INFINITY, wmax = -INFINITY, wsum = 0, Tmin = INFINITY, Tmax = -INFINITY;
 	long nset = 0, nstuck = 0, isamp = 1, i_settle = -1;
 	double rgd_fd = rgd ? 0.5 * bl->epsilon * bl->radius * bl->radius * 2 * M_PI * bl->rop / td->speed +
-				      rgd_friction(bl)
+				  rgd_friction(bl)
 			    : 0;
 	r->time[0] = r->surface_speed[0] = r->bit_speed[0] = r->surface_torque[0] = r->bit_torque[0] = 0;
 	for (long n = 1; n <= nsteps; n++) {
@@ -871,7 +881,7 @@ int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, c
 			if (bl->coupled) {
 				double dn = rgd_depth(&rg, bl, td->speed, n - 1, dt, &rg.jd);
 				W = dn > 0 ? bl->blades * bl->zeta * bl->epsilon * bl->radius * dn +
-						     bl->sigma * bl->radius * bl->contact_length
+						 bl->sigma * bl->radius * bl->contact_length
 					   : 0;
 				double Vn = rg.V + dt * (bl->wob - W) / bl->axial_mass;
 				Un = Uo + 0.5 * dt * (rg.V + Vn);
@@ -883,8 +893,9 @@ int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, c
 			double dn = rgd_depth(&rg, bl, td->speed, n, dt, &rg.jd);
 			if (!bl->coupled) /* the WOB bounds the cut: zeta eps a d + sigma a l <= W */
 				dn = fmin(dn, fmax(0, bl->wob - bl->sigma * bl->radius * bl->contact_length) /
-						      (bl->zeta * bl->epsilon * bl->radius * bl->blades));
-			rgd_fd = 0.5 * bl->epsilon * bl->radius * bl->radius * bl->blades * dn + rgd_friction(bl);
+						  (bl->zeta * bl->epsilon * bl->radius * bl->blades));
+			rgd_fd =
+			    0.5 * bl->epsilon * bl->radius * bl->radius * bl->blades * dn + rgd_friction(bl);
 		}
 		if (t >= t_settle - 1e-12) {
 			double wb = g.w[K];
@@ -922,9 +933,9 @@ int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, c
 	o->surface_torque_max = nset ? Tmax : 0;
 	o->stuck_fraction = nset ? (double)nstuck / (double)nset : 0;
 	o->period = i_settle >= 0 ? mean_period(r->time, r->bit_speed, (int)i_settle, r->nsamples, mean,
-						  0.5 * (wmax - wmin))
+						0.5 * (wmax - wmin))
 				  : 0;
-	o->regime = o->stuck_fraction > 0		 ? ENG_SS_STICK_SLIP
+	o->regime = o->stuck_fraction > 0	 ? ENG_SS_STICK_SLIP
 		    : o->severity > OSC_SEVERITY ? ENG_SS_TORSIONAL_OSCILLATION
 						 : ENG_SS_SMOOTH;
 	eng_control_progress(ctl, 1);
@@ -956,15 +967,13 @@ static int charf_setup(const string_t *s, const eng_stickslip_params *p, double 
 		c->bitlaw = 1;
 		c->cb = -b->wob * b->radius * (b->mu_static - b->mu_dynamic) * exp(-speed / b->decay_speed) /
 			b->decay_speed;
-	} else if (b->law == ENG_SS_BIT_DETOURNAY) {
-		if (b->coupled)
-			return ENG_EUNSUPPORTED;
+	} else if (b->law == ENG_SS_BIT_DETOURNAY && !b->coupled) {
 		c->bitlaw = 2;
 		c->K = b->epsilon * b->radius * b->radius * b->blades * b->rop / (2 * speed);
 		c->t0 = 2 * M_PI / (b->blades * speed);
 		c->cb = -c->K * c->t0;
 	}
-	return ENG_OK;
+	return b->law == ENG_SS_BIT_DETOURNAY && b->coupled ? ENG_EUNSUPPORTED : ENG_OK;
 }
 
 static int growth(const string_t *s, const eng_stickslip_params *p, double speed, int nmodes, eng_cplx *z,
@@ -973,14 +982,15 @@ static int growth(const string_t *s, const eng_stickslip_params *p, double speed
 	charf c;
 	int st = charf_setup(s, p, speed, &c);
 	if (st || (st = damped_roots(&c, nmodes, z)))
-		return st;
+		goto out;
 	*gmax = -INFINITY;
 	for (int j = 0; j < nmodes; j++)
 		if (creal(z[j]) > *gmax) {
 			*gmax = creal(z[j]);
 			*imax = j + 1;
 		}
-	return ENG_OK;
+out:
+	return st;
 }
 
 void eng_ss_stability_free(eng_ss_stability *s)

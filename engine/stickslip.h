@@ -23,13 +23,13 @@
 #include "survey.h"
 
 /* Engine caps (to move to engine/limits.h), each with its reason. */
-#define ENG_SS_MAX_CELLS 2000000L   /* cells along the string: 2 doubles + 6 node values each, */
-				    /* ~130 MB at the cap; far beyond any accuracy a survey supports */
-#define ENG_SS_MAX_STEPS 2000000000L /* time steps of one run: a deadline guard, ~hours of CPU */
-#define ENG_SS_MAX_SAMPLES 1000000L  /* output samples: 5 series x 8 MB of JSON-bound doubles */
-#define ENG_SS_MAX_HISTORY (1L << 21) /* bit-angle history steps for the RGD delay (16 MB each for */
-				      /* angle and axial position); a longer stall clips the depth of cut */
-#define ENG_SS_MAX_MODES 32          /* stability: modes tracked by Newton continuation */
+#define ENG_SS_MAX_CELLS 2000000L /* cells along the string: 2 doubles + 6 node values each, */
+/* ~130 MB at the cap; far beyond any accuracy a survey supports */
+#define ENG_SS_MAX_STEPS   2000000000L /* time steps of one run: a deadline guard, ~hours of CPU */
+#define ENG_SS_MAX_SAMPLES 1000000L    /* output samples: 5 series x 8 MB of JSON-bound doubles */
+#define ENG_SS_MAX_HISTORY (1L << 21)  /* bit-angle history steps for the RGD delay (16 MB each for */
+				       /* angle and axial position); a longer stall clips the depth of cut */
+#define ENG_SS_MAX_MODES 32	       /* stability: modes tracked by Newton continuation */
 
 typedef enum { ENG_SS_TD_PI, ENG_SS_TD_STIFF, ENG_SS_TD_SOFT_TORQUE } eng_ss_top_drive_type;
 typedef enum { ENG_SS_BIT_OFF_BOTTOM, ENG_SS_BIT_STRIBECK, ENG_SS_BIT_DETOURNAY } eng_ss_bit_law;
@@ -40,38 +40,38 @@ typedef enum { ENG_SS_SMOOTH, ENG_SS_TORSIONAL_OSCILLATION, ENG_SS_STICK_SLIP } 
 typedef struct {
 	eng_ss_top_drive_type type;
 	double inertia; /* kg m2, >= 0 (PI, soft torque) */
-	double speed;   /* rad/s, the setpoint, >= 0 */
-	double kp;      /* N m s/rad, PI proportional gain (soft torque: computed, see below) */
-	double ki;      /* N m/rad, PI integral gain (soft torque: computed) */
-	double ramp;    /* s, first-order time constant of the setpoint from rest; 0: a step */
+	double speed;	/* rad/s, the setpoint, >= 0 */
+	double kp;	/* N m s/rad, PI proportional gain (soft torque: computed, see below) */
+	double ki;	/* N m/rad, PI integral gain (soft torque: computed) */
+	double ramp;	/* s, first-order time constant of the setpoint from rest; 0: a step */
 } eng_ss_top_drive;
 
 typedef struct {
 	eng_ss_bit_law law;
-	double wob;         /* N, >= 0 (on bottom) */
+	double wob; /* N, >= 0 (on bottom) */
 	/* stribeck: torque = wob r_bit mu(omega), mu = mu_d + (mu_s - mu_d) exp(-|omega| / v) */
-	double radius;      /* m, bit radius a (both laws) */
+	double radius;				   /* m, bit radius a (both laws) */
 	double mu_static, mu_dynamic, decay_speed; /* -, -, rad/s > 0 */
 	/* detournay (Richard, Germay & Detournay, J. Sound Vib. 305, 2007, eq. 1-4):
 	 * cutting W_c = zeta epsilon a d, T_c = epsilon a^2 d / 2; friction W_f = sigma a l,
 	 * T_f = mu gamma a W_f / 2; d = n (U(t) - U(t - t_n)), t_n the time of the last 1/n turn. */
-	double epsilon;        /* Pa, intrinsic specific energy */
-	double zeta;           /* -, ratio of the vertical to the horizontal cutting force */
-	double sigma;          /* Pa, contact stress */
+	double epsilon;	       /* Pa, intrinsic specific energy */
+	double zeta;	       /* -, ratio of the vertical to the horizontal cutting force */
+	double sigma;	       /* Pa, contact stress */
 	double contact_length; /* m, total wear-flat length l */
-	double mu;             /* -, wear-flat friction coefficient (0: only cutting) */
-	double gamma;          /* -, bit geometry number (> 0; 1 for a flat bit) */
-	int blades;            /* n >= 1 */
-	double rop;            /* m/s, the imposed axial speed (uncoupled; the bit does not advance */
+	double mu;	       /* -, wear-flat friction coefficient (0: only cutting) */
+	double gamma;	       /* -, bit geometry number (> 0; 1 for a flat bit) */
+	int blades;	       /* n >= 1 */
+	double rop;	       /* m/s, the imposed axial speed (uncoupled; the bit does not advance */
 			       /* while it does not turn: an imposed advance of a stuck bit would grow */
 			       /* the depth of cut without bound; and the cut is at most what the WOB */
 			       /* can press, zeta eps a d + sigma a l <= wob) / the initial speed (coupled) */
-	int coupled;           /* 1: the axial motion of the bit, M U'' = wob - W_c - W_f */
+	int coupled;	       /* 1: the axial motion of the bit, M U'' = wob - W_c - W_f */
 	double axial_mass;     /* kg, M of the coupled model (> 0 when coupled) */
 } eng_ss_bit;
 
 typedef struct {
-	const eng_survey *survey;  /* may be NULL: vertical */
+	const eng_survey *survey; /* may be NULL: vertical */
 	eng_normal_model normal_force;
 	double mu_static, mu_dynamic; /* string-wall friction, 0 <= mu_d <= mu_s */
 	/* Karnopp band (rad/s) for the study of regularisation: a node whose new speed is below it
@@ -80,7 +80,7 @@ typedef struct {
 	double stick_band;
 	eng_ss_top_drive top_drive;
 	eng_ss_bit bit;
-	double duration;        /* s, > 0 */
+	double duration;	/* s, > 0 */
 	double output_interval; /* s, > 0 */
 	/* Error control: the cell travel time dt is at most tolerance x the string's travel time
 	 * (>= 1/tolerance cells), and the sum over sections of the rounding of each section's travel
@@ -89,20 +89,20 @@ typedef struct {
 	double tolerance;
 	double settle_fraction; /* the summary uses t >= (1 - settle_fraction) duration; 0: 0.5 */
 	eng_ss_scheme scheme;
-	double cfl;             /* upwind only: Courant number in (0, 1]; 1 is exact transport */
+	double cfl; /* upwind only: Courant number in (0, 1]; 1 is exact transport */
 } eng_stickslip_params;
 
 typedef struct {
 	eng_ss_regime regime;
-	double severity;        /* (max - min) / (2 mean) of the bit speed, settled part */
-	double period;          /* s, mean period of the bit speed (upward mean crossings); 0: none */
-	double bit_speed_max;   /* rad/s, settled part */
-	double bit_speed_mean;  /* rad/s, settled part */
+	double severity;       /* (max - min) / (2 mean) of the bit speed, settled part */
+	double period;	       /* s, mean period of the bit speed (upward mean crossings); 0: none */
+	double bit_speed_max;  /* rad/s, settled part */
+	double bit_speed_mean; /* rad/s, settled part */
 	double surface_torque_min, surface_torque_max; /* N m, settled part */
-	double stuck_fraction;  /* fraction of the settled time the bit is at rest */
+	double stuck_fraction;			       /* fraction of the settled time the bit is at rest */
 	/* static analytics (off bottom): */
-	double static_friction_torque;   /* N m: integral of mu_s N r ds */
-	double twist_at_breakover;       /* rad: integral of T_f(s) / GJ(s) ds, T_f(s) the static */
+	double static_friction_torque;	 /* N m: integral of mu_s N r ds */
+	double twist_at_breakover;	 /* rad: integral of T_f(s) / GJ(s) ds, T_f(s) the static */
 					 /* friction below s */
 	double rotating_friction_torque; /* N m: integral of (mu_d N r + c_t speed) ds + the bit's */
 					 /* torque at the setpoint (on bottom) */
@@ -114,11 +114,11 @@ typedef struct {
 	/* surface_torque: the torque in the string at its top (a torque sub); bit_torque: the
 	 * torque the string delivers to the bit node (positive driving the bit forward) */
 	eng_ss_summary summary;
-	double dt;                 /* s, the time step */
-	long cells;                /* cells along the string */
-	double travel_time_error;  /* relative: sum |tau_i - n_i dt| / tau_total */
-	double first_mode_hz;      /* the string's first torsional frequency used by damping/soft torque */
-	double soft_kp, soft_ki;   /* the tuned soft-torque gains when the top drive is soft torque */
+	double dt;		  /* s, the time step */
+	long cells;		  /* cells along the string */
+	double travel_time_error; /* relative: sum |tau_i - n_i dt| / tau_total */
+	double first_mode_hz;	  /* the string's first torsional frequency used by damping/soft torque */
+	double soft_kp, soft_ki;  /* the tuned soft-torque gains when the top drive is soft torque */
 } eng_stickslip_result;
 
 /* Validates params against the model. ENG_OK, or ENG_EINVAL with *field (may be NULL) a
@@ -157,10 +157,10 @@ int eng_stickslip_statics(const eng_model *m, const eng_stickslip_params *p, eng
  * (a log-spaced scan down from speed_max, then bisection). */
 typedef struct {
 	int nmodes;
-	eng_cplx *s;            /* 1/s: growth rate (real part) + i damped angular frequency */
-	double bit_slope;       /* N m s/rad at the setpoint (Stribeck), or the s -> 0 limit (RGD) */
-	double critical_speed;  /* rad/s; 0: stable at every speed searched; NAN: not searched */
-	int critical_mode;      /* 1-based index of the mode that crosses at critical_speed */
+	eng_cplx *s;	       /* 1/s: growth rate (real part) + i damped angular frequency */
+	double bit_slope;      /* N m s/rad at the setpoint (Stribeck), or the s -> 0 limit (RGD) */
+	double critical_speed; /* rad/s; 0: stable at every speed searched; NAN: not searched */
+	int critical_mode;     /* 1-based index of the mode that crosses at critical_speed */
 } eng_ss_stability;
 
 /* nmodes (1..ENG_SS_MAX_MODES) lowest modes with omega_d > 0 at p->top_drive.speed, and the

@@ -11,7 +11,7 @@
 #include "stickslip.h"
 
 static const eng_material steel = {210e9, 81e9, 7850, 0.3, 0.5};
-#define IN 0.0254
+#define IN  0.0254
 #define DEG (M_PI / 180)
 
 static eng_section sec(double L, double od, double id)
@@ -98,17 +98,18 @@ static void test_ring(void)
 	CHECK(st == ENG_OK && r, "ring: run (%s)", eng_strerror(st));
 	if (!st) {
 		for (int k = 0; k < 3; k++) {
-			double f = peak_freq(r->time, r->bit_speed, 0, r->nsamples, mr->modes[k].frequency_hz);
+			double f =
+			    peak_freq(r->time, r->bit_speed, 0, r->nsamples, mr->modes[k].frequency_hz);
 			char name[64];
 			snprintf(name, sizeof name, "ring: bit speed peak at torsional mode %d (Hz)", k + 1);
 			CHECK_REL(f, mr->modes[k].frequency_hz, 5e-3, name);
 		}
-		printf("# ring: %ld cells, dt %.3g s, travel-time error %.2e\n", r->cells, r->dt, r->travel_time_error);
+		printf("# ring: %ld cells, dt %.3g s, travel-time error %.2e\n", r->cells, r->dt,
+		       r->travel_time_error);
 	}
 	eng_stickslip_result_free(r);
 	eng_modal_result_free(mr);
 }
-
 
 /* A uniform vertical string, the top drive a pure damper kp (no inertia, no integral) and a
  * massless Stribeck bit: each end reflects a torsional wave by (c_end - Z)/(c_end + Z), so every
@@ -135,12 +136,14 @@ static void stribeck_setup(eng_section *s, eng_model *m, eng_stickslip_params *p
 	p->bit.decay_speed = 4;
 	p->bit.wob = 28830;
 	double v = p->bit.decay_speed, kp = p->top_drive.kp;
-	*wc = v * log(p->bit.wob * p->bit.radius * (p->bit.mu_static - p->bit.mu_dynamic) * kp / (v * *Z * *Z));
+	*wc =
+	    v * log(p->bit.wob * p->bit.radius * (p->bit.mu_static - p->bit.mu_dynamic) * kp / (v * *Z * *Z));
 }
 
 static double stribeck_torque(const eng_ss_bit *b, double w)
 {
-	return b->wob * b->radius * (b->mu_dynamic + (b->mu_static - b->mu_dynamic) * exp(-w / b->decay_speed));
+	return b->wob * b->radius *
+	       (b->mu_dynamic + (b->mu_static - b->mu_dynamic) * exp(-w / b->decay_speed));
 }
 
 static void test_stribeck_stability(void)
@@ -159,17 +162,22 @@ static void test_stribeck_stability(void)
 		CHECK(rc == ENG_OK && st, "stability at %.3g rad/s (%s)", w, eng_strerror(rc));
 		if (rc)
 			continue;
-		double kp = p.top_drive.kp, cb = -(p.bit.wob * p.bit.radius * (p.bit.mu_static - p.bit.mu_dynamic) /
-						     p.bit.decay_speed * exp(-w / p.bit.decay_speed));
-		double rt = (kp - Z) / (kp + Z), rb = (cb - Z) / (cb + Z), g = c / (2 * SB_L) * log(fabs(rt * rb));
+		double kp = p.top_drive.kp,
+		       cb = -(p.bit.wob * p.bit.radius * (p.bit.mu_static - p.bit.mu_dynamic) /
+			      p.bit.decay_speed * exp(-w / p.bit.decay_speed));
+		double rt = (kp - Z) / (kp + Z), rb = (cb - Z) / (cb + Z),
+		       g = c / (2 * SB_L) * log(fabs(rt * rb));
 		CHECK_REL(st->bit_slope, cb, 1e-12, "stability: Stribeck slope at the bit");
 		for (int k = 0; k < 3; k++) {
 			double wd = c / (2 * SB_L) * (M_PI + 2 * M_PI * k); /* r < 0: arg pi */
-			CHECK_ABS(creal(st->s[k]), g, 1e-7 * fabs(g) + 1e-9, "stability: growth rate of mode (closed form)");
-			CHECK_REL(cimag(st->s[k]), wd, 1e-8, "stability: damped frequency of mode (closed form)");
+			CHECK_ABS(creal(st->s[k]), g, 1e-7 * fabs(g) + 1e-9,
+				  "stability: growth rate of mode (closed form)");
+			CHECK_REL(cimag(st->s[k]), wd, 1e-8,
+				  "stability: damped frequency of mode (closed form)");
 		}
 		if (side)
-			CHECK_REL(st->critical_speed, wc, 1e-6, "stability: critical bit speed (closed form)");
+			CHECK_REL(st->critical_speed, wc, 1e-6,
+				  "stability: critical bit speed (closed form)");
 		eng_ss_stability_free(st);
 		/* the time simulation at that operating point: the setpoint that runs the bit at w */
 		eng_stickslip_params q = p;
@@ -182,15 +190,20 @@ static void test_stribeck_stability(void)
 		CHECK(rc == ENG_OK, "stribeck run (%s)", eng_strerror(rc));
 		if (rc)
 			continue;
-		printf("# stribeck %s critical: regime %d severity %.3g stuck %.3g mean %.4g max %.4g period %.4g\n",
-		       side ? "above" : "below", r->summary.regime, r->summary.severity, r->summary.stuck_fraction,
-		       r->summary.bit_speed_mean, r->summary.bit_speed_max, r->summary.period);
+		printf("# stribeck %s critical: regime %d severity %.3g stuck %.3g mean %.4g max %.4g period "
+		       "%.4g\n",
+		       side ? "above" : "below", r->summary.regime, r->summary.severity,
+		       r->summary.stuck_fraction, r->summary.bit_speed_mean, r->summary.bit_speed_max,
+		       r->summary.period);
 		if (side)
-			CHECK(r->summary.regime == ENG_SS_SMOOTH && fabs(r->summary.bit_speed_mean - w) < 1e-3 * w,
-			      "stribeck above the critical speed: smooth at the operating point (mean %.6g want %.6g)",
+			CHECK(r->summary.regime == ENG_SS_SMOOTH &&
+				  fabs(r->summary.bit_speed_mean - w) < 1e-3 * w,
+			      "stribeck above the critical speed: smooth at the operating point (mean %.6g "
+			      "want %.6g)",
 			      r->summary.bit_speed_mean, w);
 		else
-			CHECK(r->summary.regime == ENG_SS_STICK_SLIP, "stribeck below the critical speed: stick-slip");
+			CHECK(r->summary.regime == ENG_SS_STICK_SLIP,
+			      "stribeck below the critical speed: stick-slip");
 		eng_stickslip_result_free(r);
 	}
 }
@@ -234,11 +247,15 @@ static void test_statics(void)
 			ct[i] = 20 * polar(&s[i]) / area(&s[i]);
 		}
 		double Ts = 0.3 * (q[0] * L1 + q[1] * L2);
-		double tw = 0.3 * ((q[1] * L2 * L1 + q[0] * L1 * L1 / 2) / GJ[0] + q[1] * L2 * L2 / (2 * GJ[1]));
-		double rot = 0.2 * (q[0] * L1 + q[1] * L2) + 12 * (ct[0] * L1 + ct[1] * L2) + 1e5 * 0.108 * (0.4 + 0.3 * exp(-12.0 / 5));
-		CHECK_REL(o.static_friction_torque, Ts, 1e-6, "statics (a): static friction torque (closed form)");
+		double tw =
+		    0.3 * ((q[1] * L2 * L1 + q[0] * L1 * L1 / 2) / GJ[0] + q[1] * L2 * L2 / (2 * GJ[1]));
+		double rot = 0.2 * (q[0] * L1 + q[1] * L2) + 12 * (ct[0] * L1 + ct[1] * L2) +
+			     1e5 * 0.108 * (0.4 + 0.3 * exp(-12.0 / 5));
+		CHECK_REL(o.static_friction_torque, Ts, 1e-6,
+			  "statics (a): static friction torque (closed form)");
 		CHECK_REL(o.twist_at_breakover, tw, 1e-6, "statics (a): twist at breakover (closed form)");
-		CHECK_REL(o.rotating_friction_torque, rot, 1e-6, "statics (a): rotating friction torque (closed form)");
+		CHECK_REL(o.rotating_friction_torque, rot, 1e-6,
+			  "statics (a): rotating friction torque (closed form)");
 	}
 	/* (b) soft string in a build from 60 to 90 deg at k rad/m, off bottom: T(s) = w (sin i_L -
 	 * sin i(s)) / k, N = w |2 sin i(s) - sin i_L| (tension lifts the string to the high side) */
@@ -257,10 +274,14 @@ static void test_statics(void)
 		double w = ENG_GRAVITY * area(&s[0]) * steel.density, r = s[0].outer_diameter / 2;
 		double GJ = steel.shear_modulus * polar(&s[0]);
 		double Ts = 0.25 * r * w * (2 * (cos(i0) - cos(iL)) / k - sin(iL) * L);
-		double tw = 0.25 * r * w / GJ * (2 / k * ((sin(iL) - sin(i0)) / k - L * cos(iL)) - sin(iL) * L * L / 2);
-		CHECK_REL(o.static_friction_torque, Ts, 1e-6, "statics (b) soft string: static friction torque (closed form)");
-		CHECK_REL(o.twist_at_breakover, tw, 1e-6, "statics (b) soft string: twist at breakover (closed form)");
-		CHECK_REL(o.rotating_friction_torque, Ts * 0.2 / 0.25, 1e-6, "statics (b): rotating friction torque");
+		double tw = 0.25 * r * w / GJ *
+			    (2 / k * ((sin(iL) - sin(i0)) / k - L * cos(iL)) - sin(iL) * L * L / 2);
+		CHECK_REL(o.static_friction_torque, Ts, 1e-6,
+			  "statics (b) soft string: static friction torque (closed form)");
+		CHECK_REL(o.twist_at_breakover, tw, 1e-6,
+			  "statics (b) soft string: twist at breakover (closed form)");
+		CHECK_REL(o.rotating_friction_torque, Ts * 0.2 / 0.25, 1e-6,
+			  "statics (b): rotating friction torque");
 	}
 	/* (c) a horizontal turn at phi' rad/m, weightless string (mud as dense as steel), on bottom:
 	 * N = WOB phi', rotating = mu_d WOB phi' r L + the bit torque */
@@ -286,8 +307,10 @@ static void test_statics(void)
 		st = eng_stickslip_statics(&m, &p, &o);
 		CHECK(st == ENG_OK, "statics (c) (%s)", eng_strerror(st));
 		double rot = 0.2 * 8e4 * dphi * s[0].outer_diameter / 2 * L + 8e4 * 0.1 * 0.6;
-		CHECK_ABS(o.static_friction_torque, 0, 1e-9, "statics (c): no static friction off bottom without weight");
-		CHECK_REL(o.rotating_friction_torque, rot, 1e-6, "statics (c) soft string azimuth term: rotating torque");
+		CHECK_ABS(o.static_friction_torque, 0, 1e-9,
+			  "statics (c): no static friction off bottom without weight");
+		CHECK_REL(o.rotating_friction_torque, rot, 1e-6,
+			  "statics (c) soft string azimuth term: rotating torque");
 	}
 }
 
@@ -310,12 +333,15 @@ static void test_convergence(void)
 		int st = eng_stickslip_run_alloc(&m, &p, NULL, &r);
 		per[i] = st ? NAN : r->summary.period;
 		bmax[i] = st ? NAN : r->summary.bit_speed_max;
-		printf("# convergence: tol %.0e cells %ld period %.6f bit max %.6f\n", tols[i], st ? 0 : r->cells, per[i], bmax[i]);
+		printf("# convergence: tol %.0e cells %ld period %.6f bit max %.6f\n", tols[i],
+		       st ? 0 : r->cells, per[i], bmax[i]);
 		eng_stickslip_result_free(r);
 	}
 	double d1 = fabs(bmax[1] - bmax[0]), d2 = fabs(bmax[2] - bmax[1]), d3 = fabs(bmax[3] - bmax[2]);
-	CHECK(d3 < d1 && d3 <= 0.01 * bmax[3], "convergence in dt: bit speed max differences %.2e %.2e %.2e shrink, last < 1 %%", d1, d2, d3);
-	CHECK(fabs(per[3] - per[2]) <= 0.01 * per[3], "convergence in dt: period %.6f vs %.6f within 1 %%", per[3], per[2]);
+	CHECK(d3 < d1 && d3 <= 0.01 * bmax[3],
+	      "convergence in dt: bit speed max differences %.2e %.2e %.2e shrink, last < 1 %%", d1, d2, d3);
+	CHECK(fabs(per[3] - per[2]) <= 0.01 * per[3], "convergence in dt: period %.6f vs %.6f within 1 %%",
+	      per[3], per[2]);
 	double bands[4] = {1e-1, 1e-2, 1e-3, 0}, sf[4], bm[4];
 	p.tolerance = 4e-3;
 	for (int i = 0; i < 4; i++) {
@@ -330,7 +356,8 @@ static void test_convergence(void)
 	double e0 = fabs(sf[0] - sf[3]), e1 = fabs(sf[1] - sf[3]), e2 = fabs(sf[2] - sf[3]);
 	CHECK(e2 < e1 && e1 < e0 && e2 <= 1e-3 && fabs(bm[2] - bm[3]) <= 1e-3 * bm[3],
 	      "regularisation: as the Karnopp band -> 0 the stuck fraction converges to the set-valued "
-	      "law's (differences %.2e %.2e %.2e)", e0, e1, e2);
+	      "law's (differences %.2e %.2e %.2e)",
+	      e0, e1, e2);
 }
 
 static void test_bad_input(void)
@@ -342,22 +369,27 @@ static void test_bad_input(void)
 	eng_survey sv = {3, md, inc, NULL};
 	eng_stickslip_params p = base_params();
 	p.survey = &sv;
-	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "well.survey"), "bad: md not increasing");
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "well.survey"),
+	      "bad: md not increasing");
 	md[2] = 600;
 	inc[1] = 3.5;
-	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "well.survey"), "bad: inclination > 180 deg");
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "well.survey"),
+	      "bad: inclination > 180 deg");
 	inc[1] = 0.1;
 	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_OK && !f, "good survey accepted");
 	p.mu_static = -0.1;
-	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "friction.static"), "bad: negative static friction");
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "friction.static"),
+	      "bad: negative static friction");
 	p.mu_static = 0.2;
 	p.mu_dynamic = 0.3;
-	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "friction.dynamic"), "bad: dynamic above static");
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "friction.dynamic"),
+	      "bad: dynamic above static");
 	p.mu_dynamic = 0.1;
 	p.top_drive.type = ENG_SS_TD_PI;
 	p.top_drive.kp = 0;
 	p.top_drive.ki = 100;
-	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "top_drive.controller"), "bad: PI unstable on the rigid string");
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "top_drive.controller"),
+	      "bad: PI unstable on the rigid string");
 }
 
 /* Aarsnes & Shor 2018 in spirit: off bottom in a deviated well (vertical to 500 m, build to
@@ -402,16 +434,18 @@ static void test_aarsnes_shor(void)
 		const eng_ss_summary *o = &r->summary;
 		double tmin = o->surface_torque_max * (1 - 2 * (1 - p.mu_dynamic / p.mu_static));
 		per[i] = o->period;
-		printf("# aarsnes-shor tol %.0e: regime %d severity %.3f stuck %.3f period %.4f s; surface torque "
+		printf("# aarsnes-shor tol %.0e: regime %d severity %.3f stuck %.3f period %.4f s; surface "
+		       "torque "
 		       "%.0f..%.0f N m, static %.0f, AS minimum %.0f, rotating %.0f\n",
 		       tols[i], o->regime, o->severity, o->stuck_fraction, o->period, o->surface_torque_min,
 		       o->surface_torque_max, o->static_friction_torque, tmin, o->rotating_friction_torque);
 		if (i == 1) {
 			CHECK(o->regime != ENG_SS_SMOOTH && o->severity > 0.5,
 			      "aarsnes-shor: the lower string stops and slips (severity %.3f)", o->severity);
-			CHECK(o->surface_torque_max <= o->static_friction_torque && o->surface_torque_min >= tmin &&
-				      o->surface_torque_min < o->rotating_friction_torque &&
-				      o->surface_torque_max > o->rotating_friction_torque,
+			CHECK(o->surface_torque_max <= o->static_friction_torque &&
+				  o->surface_torque_min >= tmin &&
+				  o->surface_torque_min < o->rotating_friction_torque &&
+				  o->surface_torque_max > o->rotating_friction_torque,
 			      "aarsnes-shor: the surface torque oscillates about the rotating torque within "
 			      "[tau_max (1 - 2 (1 - mu_d/mu_s)), static friction torque]");
 		}
@@ -420,7 +454,8 @@ static void test_aarsnes_shor(void)
 	/* observed: about first order (stick and slip events fall on the dt grid), so the halving
 	 * differences shrink and the last is within 1.5 % */
 	CHECK(fabs(per[2] - per[1]) < fabs(per[1] - per[0]) && fabs(per[2] - per[1]) <= 1.5e-2 * per[2],
-	      "convergence in dt (deviated well): stick-slip period %.4f %.4f %.4f s", per[0], per[1], per[2]);
+	      "convergence in dt (deviated well): stick-slip period %.4f %.4f %.4f s", per[0], per[1],
+	      per[2]);
 }
 
 /* The uncoupled RGD bit (imposed rate of penetration V): its s -> 0 slope -pi eps a^2 V / Omega^2
@@ -454,15 +489,16 @@ static void test_detournay(void)
 	CHECK_REL(st->bit_slope, -M_PI * b->epsilon * b->radius * b->radius * b->rop / 100, 1e-12,
 		  "rgd: slope of the cutting torque at the setpoint (closed form)");
 	double wcr = st->critical_speed;
-	printf("# rgd: critical bit speed %.6g rad/s (mode %d), growth at 10 rad/s %.4g 1/s\n", wcr, st->critical_mode,
-	       creal(st->s[0]));
+	printf("# rgd: critical bit speed %.6g rad/s (mode %d), growth at 10 rad/s %.4g 1/s\n", wcr,
+	       st->critical_mode, creal(st->s[0]));
 	CHECK(wcr > 0 && wcr < 40, "rgd: a critical speed inside the searched range");
 	eng_ss_stability_free(st);
 	if (!(wcr > 0 && wcr < 40))
 		return;
 	for (int side = 0; side < 2; side++) {
-		double w = side ? 1.6 * wcr : 0.6 * wcr, T = 0.5 * b->epsilon * b->radius * b->radius * 2 * M_PI * b->rop / w +
-								  0.5 * b->mu * b->gamma * b->radius * b->radius * b->sigma * b->contact_length;
+		double w = side ? 1.6 * wcr : 0.6 * wcr,
+		       T = 0.5 * b->epsilon * b->radius * b->radius * 2 * M_PI * b->rop / w +
+			   0.5 * b->mu * b->gamma * b->radius * b->radius * b->sigma * b->contact_length;
 		eng_stickslip_params q = p;
 		q.top_drive.speed = w + T / p.top_drive.kp;
 		q.top_drive.ramp = 0.5;
@@ -474,12 +510,13 @@ static void test_detournay(void)
 		if (rc)
 			continue;
 		printf("# rgd %s critical: regime %d severity %.3g stuck %.3g mean %.4g (operating %.4g)\n",
-		       side ? "above" : "below", r->summary.regime, r->summary.severity, r->summary.stuck_fraction,
-		       r->summary.bit_speed_mean, w);
+		       side ? "above" : "below", r->summary.regime, r->summary.severity,
+		       r->summary.stuck_fraction, r->summary.bit_speed_mean, w);
 		if (side)
 			CHECK(r->summary.regime == ENG_SS_SMOOTH, "rgd above the critical speed: smooth");
 		else
-			CHECK(r->summary.regime != ENG_SS_SMOOTH, "rgd below the critical speed: oscillation grows");
+			CHECK(r->summary.regime != ENG_SS_SMOOTH,
+			      "rgd below the critical speed: oscillation grows");
 		eng_stickslip_result_free(r);
 	}
 }
@@ -543,11 +580,13 @@ static void test_soft_torque(void)
 	int r1 = eng_stickslip_stability_alloc(&m, &p, 2, 60, NULL, &a);
 	p.top_drive.type = ENG_SS_TD_SOFT_TORQUE;
 	int r2 = eng_stickslip_stability_alloc(&m, &p, 2, 60, NULL, &b);
-	CHECK(r1 == ENG_OK && r2 == ENG_OK, "soft torque: stability (%s, %s)", eng_strerror(r1), eng_strerror(r2));
+	CHECK(r1 == ENG_OK && r2 == ENG_OK, "soft torque: stability (%s, %s)", eng_strerror(r1),
+	      eng_strerror(r2));
 	if (!r1 && !r2) {
-		printf("# soft torque: critical speed PI %.4g rad/s, soft torque %.4g rad/s\n", a->critical_speed,
-		       b->critical_speed);
-		CHECK(b->critical_speed < a->critical_speed, "soft torque lowers the critical speed of the stiff PI drive");
+		printf("# soft torque: critical speed PI %.4g rad/s, soft torque %.4g rad/s\n",
+		       a->critical_speed, b->critical_speed);
+		CHECK(b->critical_speed < a->critical_speed,
+		      "soft torque lowers the critical speed of the stiff PI drive");
 	}
 	eng_ss_stability_free(a);
 	eng_ss_stability_free(b);
@@ -558,7 +597,8 @@ static void test_soft_torque(void)
 	if (!rc) {
 		double w1 = M_PI * c / (2 * SB_L);
 		CHECK_REL(r->soft_kp, Z, 1e-12, "soft torque: kp = Z of the top section");
-		CHECK_REL(r->soft_ki, 2900 * w1 * w1, 1e-9, "soft torque: ki = J_td omega_1^2 (closed-form omega_1)");
+		CHECK_REL(r->soft_ki, 2900 * w1 * w1, 1e-9,
+			  "soft torque: ki = J_td omega_1^2 (closed-form omega_1)");
 	}
 	eng_stickslip_result_free(r);
 }
