@@ -49,12 +49,55 @@ char *api_error_json(const api_error *err)
 	return api_buf_steal(&b);
 }
 
+/* What a user can change when the engine gives up with a status (issue 13: every engine
+ * failure names the input that causes it and what to change): the request part it points
+ * at, and the advice. The engine's own sentence (eng_strerror) comes first. */
+static const struct {
+	int status;
+	const char *path;
+	const char *advice;
+} api_engine_advice[] = {
+	{ENG_EINVAL, "model",
+	 "an input is outside the engine's domain: every length, diameter, stiffness, mass and "
+	 "inertia of the model must be finite and positive"},
+	{ENG_ENOMEM, "params",
+	 "the job needs more memory than a worker may use: ask for fewer modes or points, a "
+	 "shorter duration or a coarser mesh"},
+	{ENG_ESING, "model",
+	 "the model is degenerate for this analysis at one frequency or load: change a section "
+	 "length or a stiffness by a small amount and submit again (and report the request: "
+	 "the engine should handle it exactly)"},
+	{ENG_EMAXITER, "params",
+	 "loosen params.tolerance where the kind has one, or ask for fewer modes or a lower "
+	 "max_frequency"},
+	{ENG_ELAPACK, "model",
+	 "a linear-algebra routine refused the model's matrices: check for extreme ratios of "
+	 "stiffness or length between neighbouring parts of the model"},
+	{ENG_ERANGE, "params",
+	 "ask for fewer modes, points or samples, or a shorter duration"},
+	{ENG_EUNSUPPORTED, "model",
+	 "remove the part of the model or params this kind cannot use (see GET /api/v1/kinds)"},
+};
+
 void api_error_engine(api_error *err, int status, const char *what)
 {
-	if (status == ENG_ECANCEL)
+	if (status == ENG_ECANCEL) {
 		api_error_set(err, 500, "cancelled", "", "%s: the job was cancelled", what);
-	else if (status == ENG_ETIME)
-		api_error_set(err, 500, "timeout", "", "%s: the job ran past its deadline", what);
-	else /* engine_error is 500 in server/status.c, the table of HTTP statuses */
-		api_error_set(err, 500, "engine_error", "", "%s: %s", what, eng_strerror(status));
+		return;
+	}
+	if (status == ENG_ETIME) {
+		api_error_set(err, 500, "timeout", "params",
+			      "%s: the job ran past its deadline: ask for less work (fewer modes or "
+			      "points, a shorter duration, a looser tolerance), or split it into a batch",
+			      what);
+		return;
+	}
+	/* engine_error is 500 in server/status.c, the table of HTTP statuses */
+	for (size_t i = 0; i < sizeof api_engine_advice / sizeof api_engine_advice[0]; i++)
+		if (api_engine_advice[i].status == status) {
+			api_error_set(err, 500, "engine_error", api_engine_advice[i].path, "%s: %s: %s",
+				      what, eng_strerror(status), api_engine_advice[i].advice);
+			return;
+		}
+	api_error_set(err, 500, "engine_error", "", "%s: %s", what, eng_strerror(status));
 }
