@@ -112,6 +112,12 @@ int store_job_claim(store *st, const char *owner, int lease_s, store_job *out)
 	return st->ops->job_claim(st, owner, lease_s, out);
 }
 
+int store_job_claim_many(store *st, const char *owner, int lease_s, int max, store_job *out,
+			 int *n)
+{
+	return st->ops->job_claim_many(st, owner, lease_s, max, out, n);
+}
+
 int store_job_renew(store *st, const char *id, const char *owner, int lease_s)
 {
 	return st->ops->job_renew(st, id, owner, lease_s);
@@ -128,6 +134,16 @@ int store_job_finish(store *st, const char *id, const char *owner, int state,
 {
 	return st->ops->job_finish(st, id, owner, state, result_json, headline_json, error_code,
 				   error_message);
+}
+
+int store_job_finish_many(store *st, const char *owner, store_finish *f, int n)
+{
+	return st->ops->job_finish_many(st, owner, f, n);
+}
+
+int store_job_set_error_path(store *st, const char *job_id, const char *path)
+{
+	return st->ops->job_set_error_path(st, job_id, path);
 }
 
 int store_job_requeue(store *st, const char *id, const char *owner, int count_attempt)

@@ -17,9 +17,12 @@
 #define store_job_get store_sqlite_job_get
 #define store_job_list store_sqlite_job_list
 #define store_job_claim store_sqlite_job_claim
+#define store_job_claim_many store_sqlite_job_claim_many
 #define store_job_renew store_sqlite_job_renew
 #define store_job_progress store_sqlite_job_progress
 #define store_job_finish store_sqlite_job_finish
+#define store_job_finish_many store_sqlite_job_finish_many
+#define store_job_set_error_path store_sqlite_job_set_error_path
 #define store_job_requeue store_sqlite_job_requeue
 #define store_job_cancel store_sqlite_job_cancel
 #define store_requeue_expired store_sqlite_requeue_expired
@@ -54,11 +57,15 @@ typedef struct store_ops {
 	int (*job_list)(store *st, const char *kind, int state, const char *before, int limit,
 			store_job **jobs, int *n);
 	int (*job_claim)(store *st, const char *owner, int lease_s, store_job *out);
+	int (*job_claim_many)(store *st, const char *owner, int lease_s, int max, store_job *out,
+			      int *n);
 	int (*job_renew)(store *st, const char *id, const char *owner, int lease_s);
 	int (*job_progress)(store *st, const char *id, const char *owner, double progress);
 	int (*job_finish)(store *st, const char *id, const char *owner, int state,
 			  const char *result_json, const char *headline_json,
 			  const char *error_code, const char *error_message);
+	int (*job_finish_many)(store *st, const char *owner, store_finish *f, int n);
+	int (*job_set_error_path)(store *st, const char *job_id, const char *path);
 	int (*job_requeue)(store *st, const char *id, const char *owner, int count_attempt);
 	int (*job_cancel)(store *st, const char *id, int *prev_state);
 	int (*requeue_expired)(store *st, int max_attempts, int *requeued, int *failed);

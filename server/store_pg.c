@@ -54,13 +54,15 @@ int store_pg_available(void)
 #define LIVE "('queued','running','succeeded')"
 #define JOB_COLS                                                                             \
 	"id, kind, cache_key, canonical, label, status, progress, attempts, created_at,"    \
-	" started_at, finished_at, error_code, error_message"
+	" started_at, finished_at, error_code, error_message, error_path"
 #define JOB_COLS_LIST                                                                        \
 	"id, kind, cache_key, NULL, label, status, progress, attempts, created_at,"         \
-	" started_at, finished_at, error_code, error_message"
+	" started_at, finished_at, error_code, error_message, error_path"
 #define JOB_COLS_J                                                                           \
 	"j.id, j.kind, j.cache_key, j.canonical, j.label, j.status, j.progress, j.attempts,"\
-	" j.created_at, j.started_at, j.finished_at, j.error_code, j.error_message"
+	" j.created_at, j.started_at, j.finished_at, j.error_code, j.error_message, j.error_path"
+/* The column after JOB_COLS_J in a claim's row: the job's batch. */
+#define PG_COL_BATCH 14
 
 /* Migration i takes the schema from version i to i + 1 (table drilldyn_schema). The tables
  * mirror store_sqlite.c's, so the two backends answer alike. */
@@ -134,6 +136,9 @@ static const char *const pg_migrations[] = {
 	" key_id text PRIMARY KEY,"
 	" tokens double precision NOT NULL,"
 	" t_ms bigint NOT NULL);",
+	/* 3: the request field a failed job's error names (error.path), NULL when none (the
+	 * SQLite backend's migration 4) */
+	"ALTER TABLE jobs ADD COLUMN error_path text;",
 };
 #define PG_NMIGRATIONS ((int)(sizeof pg_migrations / sizeof pg_migrations[0]))
 
@@ -143,8 +148,7 @@ enum {
 	Q_COUNT_QUEUED_BATCH,
 	Q_PROMOTE,
 	Q_INSERT,
-	Q_CLAIM_INTERACTIVE,
-	Q_CLAIM_BATCH,
+	Q_CLAIM,
 	Q_GET,
 	Q_LIST,
 	Q_SEQ_OF,
@@ -171,6 +175,7 @@ enum {
 	Q_KEY_LIST,
 	Q_COUNT_ACTIVE_BY,
 	Q_SET_SUBMITTER,
+	Q_SET_ERROR_PATH,
 	Q_UPLOAD_EXISTS,
 	Q_RATE_INIT,
 	Q_RATE_GET,
@@ -191,22 +196,26 @@ static const char *const pg_sql[Q_N] = {
 		     " attempts, created_at, batch_seq) VALUES ($1, $2, $3, $4, $5, 'queued', 0, 0,"
 		     " " PG_NOW ", $6) ON CONFLICT (cache_key) WHERE status IN " LIVE
 		     " DO NOTHING RETURNING " JOB_COLS,
-	/* the claim: lock the oldest queued row nobody else is locking, in the same statement
-	 * that leases it (another node's claim skips it instead of waiting) */
-	[Q_CLAIM_INTERACTIVE] =
-		"WITH c AS (SELECT seq FROM jobs WHERE status = 'queued' AND batch_seq = 0"
-		" ORDER BY seq LIMIT 1 FOR UPDATE SKIP LOCKED)"
-		" UPDATE jobs j SET status = 'running', lease_owner = $1,"
+	/* The claim of up to $3 jobs in the fair order of $3 successive single claims (store.h),
+	 * as one statement: interactive jobs (rank i, oldest first) and batch jobs (rank k in
+	 * round-robin order: each batch's r-th case before any (r+1)-th, the batches after $5,
+	 * the one this node served last, first) take turns, so a job's place in the order is
+	 * 2i - (1 - $4) or 2k - $4 ($4 = 1: the batch side's turn first). Only the first $3 of
+	 * each side can be claimed; the rows are locked FOR UPDATE SKIP LOCKED (another node's
+	 * claim skips them instead of waiting) and leased in the same statement. */
+	[Q_CLAIM] =
+		"WITH q AS (SELECT seq, batch_seq, row_number() OVER (PARTITION BY batch_seq"
+		" ORDER BY seq) AS r FROM jobs WHERE status = 'queued'),"
+		" o AS (SELECT seq, CASE WHEN batch_seq = 0 THEN 2 * r - (1 - $4::int) ELSE 2 *"
+		" row_number() OVER (PARTITION BY batch_seq = 0 ORDER BY r, batch_seq <= $5::bigint,"
+		" batch_seq) - $4::int END AS k FROM q WHERE r <= $3::int),"
+		" c AS (SELECT j.seq, o.k FROM jobs j JOIN o ON o.seq = j.seq"
+		" WHERE j.status = 'queued' ORDER BY o.k LIMIT $3::int FOR UPDATE OF j SKIP LOCKED),"
+		" u AS (UPDATE jobs j SET status = 'running', lease_owner = $1,"
 		" lease_expires = " PG_NOW " + $2::bigint * 1000, attempts = j.attempts + 1,"
 		" started_at = " PG_NOW ", progress = 0 FROM c WHERE j.seq = c.seq"
-		" RETURNING " JOB_COLS_J ", j.batch_seq",
-	[Q_CLAIM_BATCH] =
-		"WITH c AS (SELECT seq FROM jobs WHERE status = 'queued' AND batch_seq > $3"
-		" ORDER BY batch_seq, seq LIMIT 1 FOR UPDATE SKIP LOCKED)"
-		" UPDATE jobs j SET status = 'running', lease_owner = $1,"
-		" lease_expires = " PG_NOW " + $2::bigint * 1000, attempts = j.attempts + 1,"
-		" started_at = " PG_NOW ", progress = 0 FROM c WHERE j.seq = c.seq"
-		" RETURNING " JOB_COLS_J ", j.batch_seq",
+		" RETURNING " JOB_COLS_J ", j.batch_seq, c.k)"
+		" SELECT * FROM u ORDER BY k",
 	[Q_GET] = "SELECT " JOB_COLS " FROM jobs WHERE id = $1",
 	[Q_LIST] = "SELECT " JOB_COLS_LIST " FROM jobs WHERE ($1::text IS NULL OR kind = $1)"
 		   " AND ($2::text IS NULL OR status = $2) AND ($3::bigint IS NULL OR seq < $3)"
@@ -271,6 +280,7 @@ static const char *const pg_sql[Q_N] = {
 	[Q_COUNT_ACTIVE_BY] = "SELECT count(*) FROM jobs WHERE submitted_by = $1 AND"
 			      " status IN ('queued','running')",
 	[Q_SET_SUBMITTER] = "UPDATE jobs SET submitted_by = $2 WHERE id = $1 AND submitted_by IS NULL",
+	[Q_SET_ERROR_PATH] = "UPDATE jobs SET error_path = $2 WHERE id = $1",
 	[Q_UPLOAD_EXISTS] = "SELECT 1 FROM uploads WHERE id = $1",
 	/* a key's bucket starts full; the row lock serialises one key's requests on all nodes */
 	[Q_RATE_INIT] = "INSERT INTO rate_buckets (key_id, tokens, t_ms) VALUES ($1, $2, " PG_NOW ")"
@@ -380,6 +390,7 @@ static int pg_row_job(const PGresult *r, int row, store_job *j)
 	j->finished_ms = pg_ll(r, row, 10);
 	pg_copy(r, row, 11, j->error_code, sizeof j->error_code);
 	j->error_message = pg_dup(r, row, 12, &oom);
+	pg_copy(r, row, 13, j->error_path, sizeof j->error_path);
 	if (oom) {
 		store_job_clear(j);
 		return STORE_ENOMEM;
@@ -807,65 +818,56 @@ out:
 	return result;
 }
 
-/* One claim statement: STORE_OK with the job and its batch, STORE_ENOTFOUND when none. */
-static int pg_claim_one(store *st, int q, const char *owner, int lease_s, long long after,
-			store_job *out, long long *batch_seq)
-{
-	PGresult *r = NULL;
-	pg_args a = {0};
-	pa_s(&a, owner);
-	pa_ll(&a, lease_s);
-	if (q == Q_CLAIM_BATCH)
-		pa_ll(&a, after);
-	int result = pg_exec(st, q, &a, &r);
-	if (result == STORE_OK && PQntuples(r) == 0)
-		result = STORE_ENOTFOUND;
-	if (result == STORE_OK) {
-		result = pg_row_job(r, 0, out);
-		*batch_seq = pg_ll(r, 0, 13);
-	}
-	PQclear(r);
-	return result;
-}
-
-/* The next batch job round-robin: the first batch after the one served last, wrapping. */
-static int pg_claim_batch(store *st, const char *owner, int lease_s, store_job *out,
-			  long long *batch_seq)
-{
-	int result = pg_claim_one(st, Q_CLAIM_BATCH, owner, lease_s, st->last_batch, out,
-				  batch_seq);
-	if (result == STORE_ENOTFOUND && st->last_batch > 0)
-		result = pg_claim_one(st, Q_CLAIM_BATCH, owner, lease_s, 0, out, batch_seq);
-	return result;
-}
-
 /* Interactive jobs and batches take turns, and batches among themselves, as in the SQLite
- * backend; the turn is this node's, and SKIP LOCKED keeps nodes off each other's rows. */
-static int pg_job_claim(store *st, const char *owner, int lease_s, store_job *out)
+ * backend (Q_CLAIM orders them); the turn is this node's, and SKIP LOCKED keeps nodes off
+ * each other's rows. One statement, so atomic; a lost claim costs nothing (store.h). */
+static int pg_job_claim_many(store *st, const char *owner, int lease_s, int max,
+			     store_job *out, int *n)
 {
 	int result;
-	long long batch_seq = 0;
-	memset(out, 0, sizeof *out);
+	PGresult *r = NULL;
+	pg_args a = {0};
+	*n = 0;
+	if (max < 1)
+		max = 1;
 	pthread_mutex_lock(&st->lock);
-	if (st->turn_batch) {
-		result = pg_claim_batch(st, owner, lease_s, out, &batch_seq);
-		if (result == STORE_ENOTFOUND)
-			result = pg_claim_one(st, Q_CLAIM_INTERACTIVE, owner, lease_s, 0, out,
-					      &batch_seq);
-	} else {
-		result = pg_claim_one(st, Q_CLAIM_INTERACTIVE, owner, lease_s, 0, out, &batch_seq);
-		if (result == STORE_ENOTFOUND)
-			result = pg_claim_batch(st, owner, lease_s, out, &batch_seq);
+	pa_s(&a, owner);
+	pa_ll(&a, lease_s);
+	pa_ll(&a, max);
+	pa_ll(&a, st->turn_batch ? 1 : 0);
+	pa_ll(&a, st->last_batch);
+	if ((result = pg_exec(st, Q_CLAIM, &a, &r)) != STORE_OK)
+		goto out;
+	if (PQntuples(r) == 0) {
+		result = STORE_ENOTFOUND;
+		goto out;
 	}
-	if (result == STORE_OK) {
+	for (int i = 0; i < PQntuples(r) && i < max; i++) {
+		if ((result = pg_row_job(r, i, &out[i])) != STORE_OK)
+			goto out; /* out of memory: the leases expire and recovery re-queues */
+		(*n)++;
+		long long batch_seq = pg_ll(r, i, PG_COL_BATCH);
+		/* the other side's turn next */
 		st->turn_batch = batch_seq == 0;
 		if (batch_seq > 0)
 			st->last_batch = batch_seq;
 	}
+out:
+	PQclear(r);
 	pthread_mutex_unlock(&st->lock);
-	if (result != STORE_OK)
-		store_job_clear(out);
+	if (result != STORE_OK) {
+		for (int i = 0; i < *n; i++)
+			store_job_clear(&out[i]);
+		*n = 0;
+	}
 	return result;
+}
+
+static int pg_job_claim(store *st, const char *owner, int lease_s, store_job *out)
+{
+	int n = 0;
+	memset(out, 0, sizeof *out);
+	return pg_job_claim_many(st, owner, lease_s, 1, out, &n);
 }
 
 /* An UPDATE on one leased job: STORE_ECONFLICT when it changed nothing (lease lost). */
@@ -917,37 +919,77 @@ static int pg_job_requeue(store *st, const char *id, const char *owner, int coun
 	return result;
 }
 
-static int pg_job_finish(store *st, const char *id, const char *owner, int state,
-			 const char *result_json, const char *headline_json,
-			 const char *error_code, const char *error_message)
+/* Ends one job inside the caller's transaction: STORE_ECONFLICT when the lease was lost
+ * (nothing written for it). Under st->lock. */
+static int pg_finish_one(store *st, const char *owner, const store_finish *f)
 {
 	int result;
 	long long changed = 0;
 	pg_args a = {0}, r = {0};
-	pa_s(&a, id);
+	pa_s(&a, f->id);
 	pa_s(&a, owner);
-	pa_s(&a, store_state_name(state));
-	pa_s(&a, state == JOB_SUCCEEDED ? NULL : error_code);
-	pa_s(&a, state == JOB_SUCCEEDED ? NULL : error_message);
-	pthread_mutex_lock(&st->lock);
-	if ((result = pg_begin(st)) != STORE_OK)
-		goto out;
+	pa_s(&a, store_state_name(f->state));
+	pa_s(&a, f->state == JOB_SUCCEEDED ? NULL : f->error_code);
+	pa_s(&a, f->state == JOB_SUCCEEDED ? NULL : f->error_message);
 	if ((result = pg_count(st, Q_FINISH, &a, &changed, 1)) != STORE_OK)
 		goto out;
 	if (changed == 0) {
 		result = STORE_ECONFLICT;
 		goto out;
 	}
-	if (state == JOB_SUCCEEDED) {
-		pa_s(&r, id);
-		pa_s(&r, result_json ? result_json : "{}");
-		pa_s(&r, headline_json);
+	if (f->state == JOB_SUCCEEDED) {
+		pa_s(&r, f->id);
+		pa_s(&r, f->result_json ? f->result_json : "{}");
+		pa_s(&r, f->headline_json);
 		if ((result = pg_exec(st, Q_RESULT_INSERT, &r, NULL)) != STORE_OK)
 			goto out;
 	}
-	result = pg_notify(st, 'E', id);
+	result = pg_notify(st, 'E', f->id);
+out:
+	return result;
+}
+
+/* Group commit: one transaction, so one WAL flush (synchronous_commit) for the group. */
+static int pg_job_finish_many(store *st, const char *owner, store_finish *f, int n)
+{
+	int result = STORE_OK;
+	if (n <= 0)
+		return STORE_OK;
+	pthread_mutex_lock(&st->lock);
+	if ((result = pg_begin(st)) != STORE_OK)
+		goto out;
+	for (int i = 0; i < n; i++) {
+		f[i].status = pg_finish_one(st, owner, &f[i]);
+		if (f[i].status != STORE_OK && f[i].status != STORE_ECONFLICT) {
+			result = f[i].status;
+			goto out;
+		}
+	}
 out:
 	result = pg_end(st, result);
+	if (result != STORE_OK)
+		for (int i = 0; i < n; i++)
+			f[i].status = result;
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+static int pg_job_finish(store *st, const char *id, const char *owner, int state,
+			 const char *result_json, const char *headline_json,
+			 const char *error_code, const char *error_message)
+{
+	store_finish f = {id, state, result_json, headline_json, error_code, error_message, 0};
+	int result = pg_job_finish_many(st, owner, &f, 1);
+	return result == STORE_OK ? f.status : result;
+}
+
+static int pg_job_set_error_path(store *st, const char *job_id, const char *path)
+{
+	pg_args a = {0};
+	pa_s(&a, job_id);
+	pa_s(&a, path && path[0] ? path : NULL);
+	pthread_mutex_lock(&st->lock);
+	int result = pg_exec(st, Q_SET_ERROR_PATH, &a, NULL);
 	pthread_mutex_unlock(&st->lock);
 	return result;
 }
@@ -1626,9 +1668,12 @@ static const store_ops store_pg_ops = {
 	.job_get = pg_job_get,
 	.job_list = pg_job_list,
 	.job_claim = pg_job_claim,
+	.job_claim_many = pg_job_claim_many,
 	.job_renew = pg_job_renew,
 	.job_progress = pg_job_progress,
 	.job_finish = pg_job_finish,
+	.job_finish_many = pg_job_finish_many,
+	.job_set_error_path = pg_job_set_error_path,
 	.job_requeue = pg_job_requeue,
 	.job_cancel = pg_job_cancel,
 	.requeue_expired = pg_requeue_expired,

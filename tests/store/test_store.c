@@ -301,6 +301,165 @@ static void test_batches(store *st)
 	store_job_clear(&done);
 }
 
+/* ---- Claim groups, group commit, error path -------------------------------------------- */
+
+/* The labels of the jobs claimed into out[0..n), space-separated, appended to buf. */
+static void claimed_labels(const store_job *out, int n, char *buf, size_t cap)
+{
+	for (int i = 0; i < n; i++) {
+		size_t len = strlen(buf);
+		snprintf(buf + len, cap - len, "%s%s", len ? " " : "", out[i].label ? out[i].label : "?");
+	}
+}
+
+static void test_groups(store *st)
+{
+	store *h1 = NULL, *h2 = NULL;
+	store_job out[8], j;
+	int ex, n = -1;
+	char id[40];
+	int n_new, n_cached;
+	drain(st);
+	CHECK(store_job_claim_many(st, "grp", 30, 4, out, &n) == STORE_ENOTFOUND && n == 0,
+	      "%s: claim_many with nothing queued: ENOTFOUND, n 0", be);
+	/* batch A (3 cases), batch B (2), then two interactive jobs */
+	store_batch_case a[3] = {{"modal.axial", "key-grp-a1", "{}", "a1", NULL},
+				 {"modal.axial", "key-grp-a2", "{}", "a2", NULL},
+				 {"modal.axial", "key-grp-a3", "{}", "a3", NULL}};
+	store_batch_case b[2] = {{"modal.axial", "key-grp-b1", "{}", "b1", NULL},
+				 {"modal.axial", "key-grp-b2", "{}", "b2", NULL}};
+	store_batch_submit(st, NULL, NULL, a, 3, 100, id, &n_new, &n_cached);
+	store_batch_submit(st, NULL, NULL, b, 2, 100, id, &n_new, &n_cached);
+	store_job_submit(st, "modal.axial", "key-grp-i1", "{}", "i1", 10, &j, &ex);
+	store_job_clear(&j);
+	store_job_submit(st, "modal.axial", "key-grp-i2", "{}", "i2", 10, &j, &ex);
+	store_job_clear(&j);
+	if (open_store(&h1) != STORE_OK || open_store(&h2) != STORE_OK) {
+		CHECK(0, "%s: two fresh handles open", be);
+		goto out;
+	}
+	/* fresh handles start at the interactive turn; worked by hand from store.h's rule:
+	 * interactive, batch A, interactive, batch B, then the batches round-robin */
+	const char *want = "i1 a1 i2 b1 a2 b2 a3";
+	char got_many[128] = "", got_single[128] = "";
+	int n1 = 0, n2 = 0, total = 0;
+	int rc1 = store_job_claim_many(h1, "grp", 30, 3, out, &n1);
+	claimed_labels(out, n1, got_many, sizeof got_many);
+	int attempts_ok = 1, state_ok = 1;
+	for (int i = 0; i < n1; i++) {
+		attempts_ok &= out[i].attempts == 1;
+		state_ok &= out[i].state == JOB_RUNNING && out[i].started_ms > 0;
+		store_job_requeue(h1, out[i].id, "grp", 0);
+		store_job_clear(&out[i]);
+	}
+	int rc2 = store_job_claim_many(h1, "grp", 30, 8, out, &n2);
+	claimed_labels(out, n2, got_many, sizeof got_many);
+	total = n1 + n2;
+	for (int i = 0; i < n2; i++) {
+		store_job_requeue(h1, out[i].id, "grp", 0);
+		store_job_clear(&out[i]);
+	}
+	CHECK(rc1 == STORE_OK && n1 == 3 && attempts_ok && state_ok,
+	      "%s: claim_many(3) claims 3 jobs, running, attempt 1 (rc %d n %d)", be, rc1, n1);
+	/* a group of 3 then one of 8 (the requeued three are oldest again: claimed anew) */
+	CHECK(rc2 == STORE_OK && n2 == 7 && total == 10,
+	      "%s: a second group takes every queued job, at most max (n %d)", be, n2);
+	int ns = 0;
+	while (ns < 7 && store_job_claim(h2, "grp", 30, &out[ns]) == STORE_OK)
+		ns++;
+	claimed_labels(out, ns, got_single, sizeof got_single);
+	for (int i = 0; i < ns; i++)
+		store_job_clear(&out[i]);
+	CHECK(strcmp(got_single, want) == 0, "%s: single claims in fair order: %s (want %s)", be,
+	      got_single, want);
+	/* h1's first group: i1 a1 i2; its second continues the turn (batch B next, then the
+	 * requeued three in their places): b1 i1 a1 i2 b2 a2 a3 */
+	char want_many[128];
+	snprintf(want_many, sizeof want_many, "i1 a1 i2 b1 i1 a1 i2 b2 a2 a3");
+	CHECK(strcmp(got_many, want_many) == 0,
+	      "%s: claim_many keeps the fair order across groups: %s (want %s)", be, got_many,
+	      want_many);
+	drain(st);
+
+	/* group commit: three claimed, one of them cancelled meanwhile */
+	store_job_submit(st, "modal.axial", "key-gc-1", "{}", "gc1", 10, &j, &ex);
+	store_job_clear(&j);
+	store_job_submit(st, "modal.axial", "key-gc-2", "{}", "gc2", 10, &j, &ex);
+	store_job_clear(&j);
+	store_job_submit(st, "modal.axial", "key-gc-3", "{}", "gc3", 10, &j, &ex);
+	store_job_clear(&j);
+	n = 0;
+	int rc = store_job_claim_many(st, "gc", 30, 3, out, &n);
+	CHECK(rc == STORE_OK && n == 3, "%s: three claimed in one group (n %d)", be, n);
+	if (n == 3) {
+		int prev;
+		store_job_cancel(st, out[1].id, &prev);
+		store_finish f[3] = {
+			{out[0].id, JOB_SUCCEEDED, "{\"r\":0}", "{\"h\":0}", NULL, NULL, -1},
+			{out[1].id, JOB_SUCCEEDED, "{\"r\":1}", NULL, NULL, NULL, -1},
+			{out[2].id, JOB_FAILED, NULL, NULL, "solver_failed", "no convergence", -1},
+		};
+		rc = store_job_finish_many(st, "gc", f, 3);
+		CHECK(rc == STORE_OK && f[0].status == STORE_OK && f[1].status == STORE_ECONFLICT &&
+			      f[2].status == STORE_OK,
+		      "%s: finish_many commits the group; the cancelled job alone is ECONFLICT "
+		      "(%d: %d %d %d)", be, rc, f[0].status, f[1].status, f[2].status);
+		char *json = NULL;
+		store_job g0, g1, g2;
+		store_job_get(st, out[0].id, &g0);
+		store_job_get(st, out[1].id, &g1);
+		store_job_get(st, out[2].id, &g2);
+		int r0 = store_result_get(st, out[0].id, &json);
+		CHECK(r0 == STORE_OK && json && strcmp(json, "{\"r\":0}") == 0 &&
+			      g0.state == JOB_SUCCEEDED && g1.state == JOB_CANCELLED &&
+			      store_result_get(st, out[1].id, &json) == STORE_ENOTFOUND &&
+			      g2.state == JOB_FAILED && strcmp(g2.error_code, "solver_failed") == 0 &&
+			      g2.error_message && strcmp(g2.error_message, "no convergence") == 0,
+		      "%s: finish_many stored each job's result or error; the cancelled one untouched",
+		      be);
+		free(json);
+		store_finish again = {out[0].id, JOB_SUCCEEDED, "{}", NULL, NULL, NULL, -1};
+		CHECK(store_job_finish_many(st, "gc", &again, 1) == STORE_OK &&
+			      again.status == STORE_ECONFLICT,
+		      "%s: finishing a finished job again: ECONFLICT for it", be);
+		store_job_clear(&g0);
+		store_job_clear(&g1);
+		store_job_clear(&g2);
+	}
+	for (int i = 0; i < n; i++)
+		store_job_clear(&out[i]);
+	CHECK(store_job_finish_many(st, "gc", NULL, 0) == STORE_OK, "%s: finish_many of none", be);
+
+	/* the error path of a failing job */
+	store_job k, g;
+	store_job_submit(st, "modal.axial", "key-epath", "{}", NULL, 10, &k, &ex);
+	store_job_claim(st, "ep", 30, &j);
+	CHECK(strcmp(j.id, k.id) == 0 && j.error_path[0] == '\0', "%s: no error path before", be);
+	rc = store_job_set_error_path(st, j.id, "model.sections[2].length");
+	store_job_finish(st, j.id, "ep", JOB_FAILED, NULL, NULL, "bad_input", "too short");
+	store_job_get(st, k.id, &g);
+	CHECK(rc == STORE_OK && g.state == JOB_FAILED &&
+		      strcmp(g.error_path, "model.sections[2].length") == 0,
+	      "%s: set_error_path: the failed job names its field (%s)", be, g.error_path);
+	store_job_clear(&g);
+	store_job *list = NULL;
+	int nl = 0;
+	store_job_list(st, NULL, JOB_FAILED, NULL, 1, &list, &nl);
+	CHECK(nl == 1 && strcmp(list[0].id, k.id) == 0 &&
+		      strcmp(list[0].error_path, "model.sections[2].length") == 0,
+	      "%s: the listing carries the error path", be);
+	store_job_list_free(list, nl);
+	store_job_set_error_path(st, k.id, "");
+	store_job_get(st, k.id, &g);
+	CHECK(g.error_path[0] == '\0', "%s: set_error_path \"\" stores none", be);
+	store_job_clear(&g);
+	store_job_clear(&j);
+	store_job_clear(&k);
+out:
+	store_close(h1);
+	store_close(h2);
+}
+
 /* ---- API keys ---------------------------------------------------------------------------- */
 static int key_count;
 static void count_key(void *ctx, const store_key *k, const char *label, long long created)
@@ -544,6 +703,7 @@ int main(int argc, char **argv)
 	test_claim_finish(st);
 	test_leases(st);
 	test_batches(st);
+	test_groups(st);
 	test_keys(st);
 	test_uploads(st);
 	test_two_nodes(st);
