@@ -58,6 +58,11 @@ enum MHD_Result http_metrics(struct MHD_Connection *c, req *q)
 		fprintf(f, "# HELP drilldyn_queue_depth Jobs waiting for a worker.\n"
 			   "# TYPE drilldyn_queue_depth gauge\ndrilldyn_queue_depth %lld\n", n[JOB_QUEUED]);
 	}
+	long long bytes = 0;
+	if (store_size(h->st, &bytes) == STORE_OK)
+		fprintf(f, "# HELP drilldyn_store_bytes Bytes the job store takes on disk (SQLite: "
+			   "the database file and its WAL; PostgreSQL: the database).\n"
+			   "# TYPE drilldyn_store_bytes gauge\ndrilldyn_store_bytes %lld\n", bytes);
 	fprintf(f, "# HELP drilldyn_workers_busy Worker processes running a job now.\n"
 		   "# TYPE drilldyn_workers_busy gauge\ndrilldyn_workers_busy %d\n"
 		   "# HELP drilldyn_workers Worker slots.\n# TYPE drilldyn_workers gauge\n"

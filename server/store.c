@@ -236,6 +236,12 @@ int store_integrity(store *st, char *msg, size_t cap)
 	return st->ops->integrity(st, msg, cap);
 }
 
+int store_size(store *st, long long *bytes)
+{
+	*bytes = 0;
+	return st->ops->size(st, bytes);
+}
+
 int store_rate_take(store *st, const char *key_id, int per_min, int *wait_s)
 {
 	*wait_s = 0;

@@ -239,6 +239,9 @@ int store_job_set_submitter(store *st, const char *job_id, const char *key_id);
 int store_backup(store *st, const char *path, char *err, size_t errlen);
 /* PRAGMA integrity_check: STORE_OK when "ok"; msg receives its first line. */
 int store_integrity(store *st, char *msg, size_t cap);
+/* Bytes the store takes on disk (*bytes): SQLite the database file's pages and its WAL,
+ * PostgreSQL the whole database (pg_database_size). For the /metrics gauge. */
+int store_size(store *st, long long *bytes);
 /* The schema version this build migrates to (PRAGMA user_version). */
 int store_schema_version(void);
 

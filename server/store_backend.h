@@ -40,6 +40,7 @@
 #define store_job_set_submitter store_sqlite_job_set_submitter
 #define store_backup store_sqlite_backup
 #define store_integrity store_sqlite_integrity
+#define store_size store_sqlite_size
 #endif
 
 #include "store.h"
@@ -90,6 +91,7 @@ typedef struct store_ops {
 	int (*job_set_submitter)(store *st, const char *job_id, const char *key_id);
 	int (*backup)(store *st, const char *path, char *err, size_t errlen);
 	int (*integrity)(store *st, char *msg, size_t cap);
+	int (*size)(store *st, long long *bytes);
 	/* Shared-store calls; NULL in the embedded backend (uploads are files in --data,
 	 * rates are counted per process, a finished job is announced in-process only). */
 	int (*upload_put)(store *st, const char *id, FILE *f, unsigned long long size);

@@ -182,6 +182,7 @@ enum {
 	Q_RATE_SET,
 	Q_CHECK_RESULTS,
 	Q_CHECK_UPLOADS,
+	Q_SIZE,
 	Q_N
 };
 
@@ -293,6 +294,7 @@ static const char *const pg_sql[Q_N] = {
 	[Q_CHECK_UPLOADS] = "SELECT count(*) FROM uploads u WHERE u.size <> (SELECT"
 			    " coalesce(sum(length(c.data)), 0) FROM upload_chunks c"
 			    " WHERE c.upload_id = u.id)",
+	[Q_SIZE] = "SELECT pg_database_size(current_database())",
 };
 
 struct store {
@@ -1660,6 +1662,14 @@ static int pg_integrity(store *st, char *msg, size_t cap)
 	return result == STORE_OK && (no_result || short_uploads) ? STORE_EDB : result;
 }
 
+static int pg_size(store *st, long long *bytes)
+{
+	pthread_mutex_lock(&st->lock);
+	int result = pg_count(st, Q_SIZE, NULL, bytes, 0);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
 static const store_ops store_pg_ops = {
 	.name = "postgresql",
 	.close = pg_close,
@@ -1691,6 +1701,7 @@ static const store_ops store_pg_ops = {
 	.job_set_submitter = pg_job_set_submitter,
 	.backup = pg_backup,
 	.integrity = pg_integrity,
+	.size = pg_size,
 	.upload_put = pg_upload_put,
 	.upload_get = pg_upload_get,
 	.upload_exists = pg_upload_exists,

@@ -10,10 +10,18 @@
 #include <stdlib.h>
 #include <string.h>
 #include <sys/random.h>
+#include <sys/stat.h>
 #include <time.h>
 
 /* Milliseconds SQLite retries a locked database before reporting busy. */
 #define STORE_BUSY_TIMEOUT_MS 5000
+/* A group commit with more result bytes than this checkpoints the WAL before and after
+ * (an fsync of the database file and one copy of the pages, which the automatic checkpoint
+ * would make anyway, against a result of MBs). So committed frames never wait in the WAL
+ * for a disk that has filled meanwhile (they could not be copied into a database file that
+ * must grow), and on a full disk a failed group's frames are all the WAL holds: a TRUNCATE
+ * checkpoint then frees them without writing. */
+#define STORE_LARGE_TX_BYTES (1u << 20)
 
 /* Schema migrations: migration i takes user_version i to i + 1. The SQL is portable to
  * PostgreSQL except for the INTEGER PRIMARY KEY (bigserial there). */
@@ -96,6 +104,7 @@ enum {
 	Q_ROLLBACK,
 	Q_SYNC_FULL,
 	Q_SYNC_NORMAL,
+	Q_CHECKPOINT,
 	Q_FIND_KEY,
 	Q_COUNT_QUEUED,
 	Q_COUNT_QUEUED_BATCH,
@@ -131,6 +140,7 @@ enum {
 	Q_ORPHANS,
 	Q_RESULT_GET,
 	Q_COUNTS,
+	Q_SIZE,
 	Q_N
 };
 
@@ -140,6 +150,10 @@ static const char *const store_sql[Q_N] = {
 	[Q_ROLLBACK] = "ROLLBACK",
 	[Q_SYNC_FULL] = "PRAGMA synchronous=FULL",
 	[Q_SYNC_NORMAL] = "PRAGMA synchronous=NORMAL",
+	/* after a write that failed on a full disk: the WAL keeps the frames it had grown to
+	 * (the failed transaction's included); copying it back and truncating it to 0 bytes
+	 * gives that space back to the small writes (a job failed insufficient_storage) */
+	[Q_CHECKPOINT] = "PRAGMA wal_checkpoint(TRUNCATE)",
 	[Q_FIND_KEY] = "SELECT " JOB_COLS " FROM jobs WHERE cache_key = ?1 AND status IN " LIVE
 		       " ORDER BY seq DESC LIMIT 1",
 	/* queue_max counts interactive jobs, batch_queue_max batch jobs: a 10 000-case batch
@@ -224,6 +238,8 @@ static const char *const store_sql[Q_N] = {
 		      " WHERE status = 'running' AND (lease_owner IS NULL OR lease_owner <> ?1)",
 	[Q_RESULT_GET] = "SELECT body FROM results WHERE job_id = ?1",
 	[Q_COUNTS] = "SELECT status, count(*) FROM jobs GROUP BY status",
+	[Q_SIZE] = "SELECT c.page_count * s.page_size FROM pragma_page_count() c,"
+		   " pragma_page_size() s",
 };
 
 struct store {
@@ -437,6 +453,8 @@ int store_open(const char *path, store **out, char *err, size_t errlen)
 	}
 	if (store_migrate(st->db, err, errlen) != STORE_OK)
 		goto out;
+	/* a WAL left large by the last run (a crash, a full disk) is folded back at start */
+	sqlite3_exec(st->db, "PRAGMA wal_checkpoint(TRUNCATE)", NULL, NULL, NULL);
 	for (int i = 0; i < Q_N; i++) {
 		if (sqlite3_prepare_v3(st->db, store_sql[i], -1, SQLITE_PREPARE_PERSISTENT,
 				       &st->q[i], NULL) != SQLITE_OK) {
@@ -843,9 +861,16 @@ int store_job_finish_many(store *st, const char *owner, store_finish *f, int n)
 	int result = STORE_OK;
 	int in_tx = 0;
 	long long now = store_now_ms();
+	size_t bytes = 0;
 	if (n <= 0)
 		return STORE_OK;
+	for (int i = 0; i < n; i++)
+		bytes += f[i].result_json ? strlen(f[i].result_json) : 0;
 	pthread_mutex_lock(&st->lock);
+	/* a large group starts on an empty WAL: should it not fit on the disk, the WAL then
+	 * holds only its uncommitted frames, which the checkpoint below drops without writing */
+	if (bytes > STORE_LARGE_TX_BYTES)
+		store_exec(st, Q_CHECKPOINT);
 	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
 		goto out;
 	in_tx = 1;
@@ -862,6 +887,10 @@ int store_job_finish_many(store *st, const char *owner, store_finish *f, int n)
 out:
 	if (in_tx)
 		store_exec(st, Q_ROLLBACK);
+	/* and ends on one: a large result moves into the database file while there is room,
+	 * and a failed group's frames are dropped */
+	if (bytes > STORE_LARGE_TX_BYTES || result == STORE_ENOSPACE)
+		store_exec(st, Q_CHECKPOINT);
 	if (result != STORE_OK)
 		for (int i = 0; i < n; i++)
 			f[i].status = result;
@@ -1101,6 +1130,8 @@ int store_batch_submit(store *st, const char *label, const char *columns,
 out:
 	if (in_tx)
 		store_exec(st, Q_ROLLBACK);
+	if (result == STORE_ENOSPACE)
+		store_exec(st, Q_CHECKPOINT); /* a large batch that did not fit */
 	if (result != STORE_OK) {
 		id[0] = '\0';
 		*n_new = *n_cached = 0;
@@ -1374,6 +1405,26 @@ int store_integrity(store *st, char *msg, size_t cap)
 	return result;
 }
 
+int store_size(store *st, long long *bytes)
+{
+	int result = STORE_EDB;
+	char wal[4096];
+	struct stat sb;
+	*bytes = 0;
+	pthread_mutex_lock(&st->lock);
+	if (sqlite3_step(st->q[Q_SIZE]) == SQLITE_ROW) {
+		*bytes = sqlite3_column_int64(st->q[Q_SIZE], 0);
+		result = STORE_OK;
+	}
+	store_done(st, Q_SIZE);
+	const char *path = sqlite3_db_filename(st->db, "main");
+	int n = path ? snprintf(wal, sizeof wal, "%s-wal", path) : -1;
+	if (result == STORE_OK && n > 0 && (size_t)n < sizeof wal && stat(wal, &sb) == 0)
+		*bytes += (long long)sb.st_size;
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
 int store_schema_version(void)
 {
 	return STORE_NMIGRATIONS;
@@ -1411,4 +1462,5 @@ const store_ops store_sqlite_ops = {
 	.job_set_submitter = store_job_set_submitter,
 	.backup = store_backup,
 	.integrity = store_integrity,
+	.size = store_size,
 };

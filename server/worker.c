@@ -620,13 +620,49 @@ static void commit_free(commit_item *c)
 
 /* Stores a group of finished jobs in one transaction, logs them and wakes their waiters
  * (only after the commit: an answered ?wait is never lost). Frees the list. */
-static void commit_group(srv_workers *ws, commit_item *list, int n)
+/* One store_job_finish_many of the list's n jobs into f: its status. */
+static int commit_try(srv_workers *ws, commit_item *list, store_finish *f, int n)
 {
-	store_finish f[SRV_MAX_COMMIT_GROUP];
 	commit_item *c = list;
 	for (int i = 0; i < n; i++, c = c->next)
 		f[i] = (store_finish){c->id, c->state, c->result, c->headline, c->code, c->message, 0};
-	int rc = store_job_finish_many(ws->st, ws->owner, f, n);
+	return store_job_finish_many(ws->st, ws->owner, f, n);
+}
+
+/* The disk is full: a result that cannot be stored fails its job at once (issue 19), with
+ * a row small enough to fit where the result did not, instead of leaving it running until
+ * its lease expires and another worker computes it again for nothing. */
+static void commit_fail_results(commit_item *list)
+{
+	for (commit_item *c = list; c; c = c->next) {
+		if (c->state != JOB_SUCCEEDED)
+			continue;
+		char msg[160];
+		snprintf(msg, sizeof msg,
+			 "the result (%zu bytes) could not be stored: the server's disk is full",
+			 c->result ? strlen(c->result) : 0);
+		free(c->result);
+		free(c->headline);
+		free(c->code);
+		free(c->message);
+		c->result = c->headline = NULL;
+		c->state = JOB_FAILED;
+		c->code = strdup("insufficient_storage");
+		c->message = strdup(msg);
+	}
+}
+
+static void commit_group(srv_workers *ws, commit_item *list, int n)
+{
+	store_finish f[SRV_MAX_COMMIT_GROUP];
+	commit_item *c;
+	int rc = commit_try(ws, list, f, n);
+	if (rc == STORE_ENOSPACE) {
+		srv_log("server", "group_commit_failed=\"%s\" jobs=%d action=fail_results",
+			store_strerror(rc), n);
+		commit_fail_results(list);
+		rc = commit_try(ws, list, f, n);
+	}
 	if (rc != STORE_OK)
 		srv_log("server", "group_commit_failed=\"%s\" jobs=%d", store_strerror(rc), n);
 	c = list;
@@ -683,7 +719,7 @@ typedef struct {
 	int wst;
 } job_run;
 
-/* A crash or timeout: retry once, then fail with the reason. */
+/* A crash: retry once, then fail with the reason. */
 static void worker_retry_or_fail(worker_slot *w, const store_job *job, const char *code,
 				 const char *reason, double secs)
 {
@@ -811,9 +847,11 @@ static void worker_judge_failure(worker_slot *w, const store_job *job, const job
 			    r->run_secs);
 	} else if (jr->timed_out || timeout_e ||
 		   (jr->dead && WIFSIGNALED(wst) && WTERMSIG(wst) == SIGXCPU)) {
+		/* not retried: the same request would use its whole time limit again (issue 19,
+		 * cost control) */
 		snprintf(reason, sizeof reason, "job exceeded its time limit of %d s",
 			 w->ws->cfg->job_time_limit_s);
-		worker_retry_or_fail(w, job, "timeout", reason, secs);
+		commit_push(w->ws, job, JOB_FAILED, NULL, NULL, "timeout", reason, secs, r->run_secs);
 	} else if (jr->dead && WIFSIGNALED(wst)) {
 		snprintf(reason, sizeof reason, "worker crashed (signal %d)", WTERMSIG(wst));
 		worker_retry_or_fail(w, job, "worker_crashed", reason, secs);

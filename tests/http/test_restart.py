@@ -158,8 +158,8 @@ d.stop()
 e = Server(data_dir=data, workers=1, config="job_time_limit = 1\n").start()
 st, slow, _ = e.submit(heavy(40))
 f = e.wait_job(slow["id"], timeout=40)
-check("a job past its 1 s time limit is retried once, then fails",
-      f["status"] == "failed" and f["attempts"] == 2, f)
+check("a job past its 1 s time limit fails at once, not retried (it would use its limit again)",
+      f["status"] == "failed" and f["attempts"] == 1 and f.get("error", {}).get("code") == "timeout", f)
 check("with the reason 'job exceeded its time limit of 1 s'",
       f.get("error", {}).get("message") == "job exceeded its time limit of 1 s", f.get("error"))
 check("the time-limited job left no worker behind", wait_until(lambda: not e.children(), 5), e.children())

@@ -430,6 +430,33 @@ static void test_groups(store *st)
 		store_job_clear(&out[i]);
 	CHECK(store_job_finish_many(st, "gc", NULL, 0) == STORE_OK, "%s: finish_many of none", be);
 
+	/* the store's size grows by a stored result: 256 kB of random hex digits, which no
+	 * compression (PostgreSQL TOAST) takes below half (4 bits of entropy per 8-bit char) */
+	long long size0 = -1, size1 = -1;
+	int src = store_size(st, &size0);
+	CHECK(src == STORE_OK && size0 > 0, "%s: store_size (%lld bytes)", be, size0);
+	enum { BIG = 256 << 10 };
+	char *bigres = malloc(BIG + 3);
+	if (bigres) {
+		unsigned x = 12345u;
+		bigres[0] = '"';
+		for (int i = 1; i <= BIG; i++) {
+			x = x * 1103515245u + 12345u;
+			bigres[i] = "0123456789abcdef"[(x >> 16) & 15];
+		}
+		bigres[BIG + 1] = '"';
+		bigres[BIG + 2] = '\0';
+		store_job_submit(st, "modal.axial", "key-size", "{}", NULL, 10, &j, &ex);
+		store_job_clear(&j);
+		store_job_claim(st, "sz", 30, &j);
+		store_job_finish(st, j.id, "sz", JOB_SUCCEEDED, bigres, NULL, NULL, NULL);
+		store_job_clear(&j);
+		free(bigres);
+	}
+	src = store_size(st, &size1);
+	CHECK(src == STORE_OK && size1 - size0 >= BIG / 2,
+	      "%s: store_size grows by a 256 kB result (%lld -> %lld bytes)", be, size0, size1);
+
 	/* the error path of a failing job */
 	store_job k, g;
 	store_job_submit(st, "modal.axial", "key-epath", "{}", NULL, 10, &k, &ex);
