@@ -50,23 +50,30 @@
 
 static const char *const AXIAL_LOADS[] = {"uniform", "distributed", NULL};
 
-const char api_modal_lateral_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"properties\":{"
-    "\"modes\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":200,\"default\":10,"
-    "\"description\":\"how many natural frequencies, lowest first (forward and backward whirl "
-    "counted separately when rotating)\"},"
-    "\"max_frequency\":{\"type\":[\"number\",\"string\",\"null\"],\"default\":null,"
-    "\"description\":\"upper end of the band (Hz, or a frequency with its unit; at most 500 Hz)\"},"
-    "\"shape_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":5001,\"default\":201},"
-    "\"rpm\":{\"type\":[\"number\",\"string\"],\"default\":0,"
-    "\"description\":\"rotation speed: rev/min, or a frequency (\\\"2 Hz\\\"); > 0 gives "
-    "forward and backward whirl (gyroscopic terms)\"},"
-    "\"wob\":{\"type\":[\"number\",\"string\"],\"default\":0,"
-    "\"description\":\"weight on bit: axial compression at the bit (N, or a force)\"},"
-    "\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"uniform\","
-    "\"description\":\"uniform: the WOB all along; distributed: relieved upward by the "
-    "buoyed weight of the string below\"}}}";
+_Static_assert(sizeof(eng_axial_load) == sizeof(int), "an ENUM row writes an int");
+
+/* Rows in the order the checks run (the first error found is the one reported). */
+const api_param api_modal_lateral_params[] = {
+    {"modes", API_P_INT, API_DIM_NONE, 0, 1, API_MAX_MODES, API_DEFAULT_MODES, NULL, NULL,
+     API_P_AT(eng_lateral_params, modes),
+     "how many natural frequencies, lowest first (forward and backward whirl counted separately when "
+     "rotating)"},
+    {"shape_points", API_P_INT, API_DIM_NONE, 0, API_MIN_SHAPE_POINTS, API_MAX_SHAPE_POINTS,
+     API_DEFAULT_SHAPE_POINTS, NULL, NULL, API_P_AT(eng_lateral_params, shape_points),
+     "samples of each mode shape along the BHA"},
+    {"rpm", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, LAT_MAX_RPM, 0, NULL, NULL,
+     API_P_AT(eng_lateral_params, rpm),
+     "rotation speed: rev/min, or a frequency (\"2 Hz\"); > 0 gives forward and backward whirl "
+     "(gyroscopic terms)"},
+    {"wob", API_P_QUANTITY, API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, NULL, NULL,
+     API_P_AT(eng_lateral_params, wob), "weight on bit: axial compression at the bit"},
+    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, AXIAL_LOADS, NULL,
+     API_P_AT(eng_lateral_params, axial_load),
+     "uniform: the WOB all along; distributed: relieved upward by the buoyed weight of the string below"},
+    {"max_frequency", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_DEFAULT | API_P_HI_INVALID, 1e-6,
+     LAT_MAX_FREQUENCY_HZ, 0, NULL, NULL, API_P_AT(eng_lateral_params, max_frequency),
+     "upper end of the band; null: the first `modes`"},
+    API_PARAM_END};
 
 const char api_modal_lateral_example[] =
     "{\"kind\":\"modal.lateral\",\"model\":{"
@@ -91,21 +98,41 @@ const char api_modal_lateral_example[] =
     "\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"mass\":\"0 kg\",\"lateral\":\"free\"}},"
     "\"params\":{\"modes\":6,\"rpm\":0,\"wob\":\"20000 kgf\"}}";
 
-const char api_campbell_lateral_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"sweep\",\"from\",\"to\"],\"properties\":{"
-    "\"sweep\":{\"enum\":[\"rpm\",\"wob\"],\"description\":\"what varies along the diagram\"},"
-    "\"from\":{\"type\":[\"number\",\"string\"],\"description\":\"first value (rpm: rev/min "
-    "or a frequency; wob: N or a force)\"},"
-    "\"to\":{\"type\":[\"number\",\"string\"],\"description\":\"last value\"},"
-    "\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200,\"default\":21},"
-    "\"modes\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":40,\"default\":6,"
-    "\"description\":\"frequencies per point (forward and backward counted separately)\"},"
-    "\"rpm\":{\"type\":[\"number\",\"string\"],\"default\":0,\"description\":\"fixed rpm of a WOB sweep\"},"
-    "\"wob\":{\"type\":[\"number\",\"string\"],\"default\":0,\"description\":\"fixed WOB of an rpm sweep\"},"
-    "\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"uniform\"},"
-    "\"shape_points\":{\"type\":\"integer\",\"minimum\":5,\"maximum\":501,\"default\":41,"
-    "\"description\":\"mode-shape samples used to track the modes (MAC)\"}}}";
+static const char *const SWEEPS[] = {"rpm", "wob", NULL};
+
+/* campbell.lateral: from and to are rotation speeds (rpm sweep) or forces (wob sweep), so
+ * there are two tables, equal but for those two rows; the rpm one is the kind's (its
+ * schema). Rows in the order the checks run. */
+#define CAMPBELL_ROWS(from_to_rows)                                                                         \
+	{"sweep", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, SWEEPS, NULL, API_P_NOWHERE,                        \
+	 "what varies along the diagram (required)"},                                                       \
+	    {"points", API_P_INT, API_DIM_NONE, 0, 2, LAT_MAX_SWEEP_POINTS, 21, NULL, NULL, API_P_NOWHERE,   \
+	     "points of the sweep, from to to"},                                                             \
+	    {"modes", API_P_INT, API_DIM_NONE, 0, 1, LAT_MAX_CAMPBELL_MODES, 6, NULL, NULL,                  \
+	     API_P_AT(eng_lateral_params, modes),                                                           \
+	     "frequencies per point (forward and backward counted separately)"},                            \
+	    {"shape_points", API_P_INT, API_DIM_NONE, 0, 5, LAT_MAX_CAMPBELL_SHAPE, LAT_DEFAULT_CAMPBELL_SHAPE, \
+	     NULL, NULL, API_P_AT(eng_lateral_params, shape_points),                                        \
+	     "mode-shape samples used to track the modes (MAC)"},                                           \
+	    {"rpm", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, LAT_MAX_RPM, 0, NULL, \
+	     NULL, API_P_AT(eng_lateral_params, rpm), "fixed rpm of a WOB sweep"},                          \
+	    {"wob", API_P_QUANTITY, API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0,   \
+	     NULL, NULL, API_P_AT(eng_lateral_params, wob), "fixed WOB of an rpm sweep"},                   \
+	    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, AXIAL_LOADS, NULL,                          \
+	     API_P_AT(eng_lateral_params, axial_load), "uniform or distributed (see modal.lateral)"},      \
+	    from_to_rows, API_PARAM_END
+
+#define CAMPBELL_FROM_TO(dim, flags, lo, hi)                                                                \
+	{"from", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE,                          \
+	 "first value (required; rpm sweep: rev/min or a frequency; wob sweep: N or a force)"},            \
+	{                                                                                                   \
+		"to", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE, "last value (required)" \
+	}
+
+const api_param api_campbell_lateral_params[] = {
+    CAMPBELL_ROWS(CAMPBELL_FROM_TO(API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, LAT_MAX_RPM))};
+static const api_param campbell_wob_params[] = {
+    CAMPBELL_ROWS(CAMPBELL_FROM_TO(API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N))};
 
 const char api_campbell_lateral_example[] =
     "{\"kind\":\"campbell.lateral\",\"model\":{"
@@ -120,20 +147,25 @@ const char api_campbell_lateral_example[] =
     "\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"lateral\":\"free\"}},"
     "\"params\":{\"sweep\":\"rpm\",\"from\":0,\"to\":\"400 rpm\",\"points\":9,\"modes\":6}}";
 
-const char api_buckling_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"properties\":{"
-    "\"loads\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":50,\"default\":4,"
-    "\"description\":\"how many critical loads (WOB at the bit), lowest first\"},"
-    "\"max_load\":{\"type\":[\"number\",\"string\",\"null\"],\"default\":null,"
-    "\"description\":\"upper end of the searched loads (N or a force)\"},"
-    "\"axial_load\":{\"enum\":[\"uniform\",\"distributed\"],\"default\":\"distributed\","
-    "\"description\":\"distributed: the compression is relieved upward by the buoyed weight "
-    "of the string below (sec. 4.3.1)\"},"
-    "\"top_follows_wob\":{\"type\":\"boolean\",\"default\":false,"
-    "\"description\":\"eq. 4.21: the first (top) section is as long as makes the string's "
-    "buoyed weight equal the WOB; components keep their distance from the bit\"},"
-    "\"shape_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":5001,\"default\":201}}}";
+/* Rows in the order the checks run (the first error found is the one reported). */
+const api_param api_buckling_params[] = {
+    {"loads", API_P_INT, API_DIM_NONE, 0, 1, LAT_MAX_LOADS, 4, NULL, NULL, API_P_AT(eng_buckling_params, loads),
+     "how many critical loads (WOB at the bit), lowest first"},
+    {"shape_points", API_P_INT, API_DIM_NONE, 0, API_MIN_SHAPE_POINTS, API_MAX_SHAPE_POINTS,
+     API_DEFAULT_SHAPE_POINTS, NULL, NULL, API_P_AT(eng_buckling_params, shape_points),
+     "samples of each buckling shape along the BHA"},
+    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 1, AXIAL_LOADS, NULL,
+     API_P_AT(eng_buckling_params, axial_load),
+     "distributed: the compression is relieved upward by the buoyed weight of the string below "
+     "(sec. 4.3.1)"},
+    {"max_load", API_P_QUANTITY, API_DIM_FORCE, API_P_NULL_DEFAULT | API_P_HI_INVALID, 1e-6, LAT_MAX_FORCE_N, 0,
+     NULL, NULL, API_P_AT(eng_buckling_params, max_load),
+     "upper end of the searched loads; null: the first `loads`"},
+    {"top_follows_wob", API_P_BOOL, API_DIM_NONE, 0, 0, 0, 0, NULL, NULL,
+     API_P_AT(eng_buckling_params, top_follows_wob),
+     "eq. 4.21: the first (top) section is as long as makes the string's buoyed weight equal the WOB; "
+     "components keep their distance from the bit"},
+    API_PARAM_END};
 
 const char api_buckling_example[] =
     "{\"kind\":\"buckling\",\"model\":{"
@@ -147,58 +179,6 @@ const char api_buckling_example[] =
     "{\"type\":\"stabilizer\",\"at\":\"48.7 m\",\"stiffness\":\"1e6 N/m\"}],"
     "\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"lateral\":\"pinned\"}},"
     "\"params\":{\"loads\":4,\"top_follows_wob\":true}}";
-
-/* ---- readers --------------------------------------------------------------------------- */
-
-/* rpm: a plain number is rev/min, a string a frequency with its unit. */
-static int get_rpm(const json_t *obj, const char *key, double def, api_path *p, double *out, api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	*out = def;
-	if (!v)
-		return 0;
-	size_t old = api_path_key(p, key);
-	int rc = 0;
-	if (json_is_number(v)) {
-		*out = json_number_value(v);
-		if (!isfinite(*out))
-			rc = -1;
-	} else {
-		double hz = 0;
-		rc = api_quantity(v, API_DIM_FREQUENCY, 0, p->s, &hz, err);
-		*out = api_round_sig(hz * 60.0);
-	}
-	if (rc == 0 && !(*out >= 0 && *out <= LAT_MAX_RPM)) {
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s must lie in [0, %g] rev/min (got %g rev/min)", p->s, LAT_MAX_RPM, *out);
-		rc = -1;
-	} else if (rc != 0 && json_is_number(v)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be a finite number", p->s);
-	}
-	api_path_pop(p, old);
-	return rc;
-}
-
-static int get_enum(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
-		    int *out, api_error *err)
-{
-	const char *s = NULL;
-	*out = def;
-	if (!json_object_get(obj, key))
-		return 0;
-	if (api_get_string(obj, key, NULL, 32, p, &s, err) != 0)
-		return -1;
-	for (int i = 0; words[i]; i++)
-		if (strcmp(words[i], s) == 0) {
-			*out = i;
-			return 0;
-		}
-	size_t old = api_path_key(p, key);
-	api_error_set(err, 422, "invalid_value", p->s, "%s must be one of %s%s%s (got \"%s\")", p->s,
-		      words[0], words[1] ? ", " : "", words[1] ? words[1] : "", s);
-	api_path_pop(p, old);
-	return -1;
-}
 
 /* The model parts the lateral kinds do not use (see the file comment). */
 static json_t *ignored_parts(const eng_model *m, int buckling, int *oom)
@@ -281,70 +261,46 @@ static double model_nodes(const api_model *model, int distributed)
 int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {
-	    "modes", "max_frequency", "shape_points", "rpm", "wob", "axial_load", NULL};
 	api_path p;
-	int modes, points, al;
-	double fmax = 0, rpm, wob;
-	*canon = NULL;
+	eng_lateral_params lp;
+	int rc = -1;
+	memset(&lp, 0, sizeof lp);
 	api_path_init(&p, "params");
-	if (params && api_check_object(params, keys, &p, err) != 0)
-		return -1;
-	if (api_get_int(params, "modes", API_DEFAULT_MODES, 1, API_MAX_MODES, &p, &modes, err) != 0 ||
-	    api_get_int(params, "shape_points", API_DEFAULT_SHAPE_POINTS, API_MIN_SHAPE_POINTS,
-			API_MAX_SHAPE_POINTS, &p, &points, err) != 0 ||
-	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
-			     LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) != 0 ||
-	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
-		return -1;
-	const json_t *fv = json_object_get(params, "max_frequency");
-	if (fv && !json_is_null(fv) &&
-	    api_get_quantity(params, "max_frequency", API_DIM_FREQUENCY, API_P_HI_INVALID, 1e-6,
-			     LAT_MAX_FREQUENCY_HZ, 0, &p, &fmax, NULL, err) != 0)
-		return -1;
-	if ((long)modes * points > API_MAX_SHAPE_VALUES) {
+	if (api_params_read(k->params, params, &p, canon, &lp, err) != 0)
+		goto out;
+	if ((long)lp.modes * lp.shape_points > API_MAX_SHAPE_VALUES) {
 		size_t old = api_path_key(&p, "shape_points");
 		api_error_set(err, 422, "limit_exceeded", p.s,
 			      "modes x shape_points is %ld; at most %d shape values are returned "
 			      "(lower shape_points)",
-			      (long)modes * points, API_MAX_SHAPE_VALUES);
+			      (long)lp.modes * lp.shape_points, API_MAX_SHAPE_VALUES);
 		api_path_pop(&p, old);
-		return -1;
+		goto out;
 	}
 	if (check_curvature(k, model, err) != 0)
-		return -1;
-	if (model->m.curvature.present && rpm != 0) {
+		goto out;
+	if (model->m.curvature.present && lp.rpm != 0) {
 		size_t old = api_path_key(&p, "rpm");
 		api_error_set(err, 422, "invalid_value", p.s,
 			      "%s: the curved BHA (model.curvature) is analysed in its plane without "
 			      "rotation (thesis sec. 4.2.7 c): set params.rpm to 0 or drop the curvature",
 			      k->name);
 		api_path_pop(&p, old);
-		return -1;
+		goto out;
 	}
-	*canon = json_pack("{s:i,s:i,s:o,s:f,s:f,s:s}", "modes", modes, "shape_points", points,
-			   "max_frequency", fmax > 0 ? json_real(fmax) : json_null(), "rpm", rpm, "wob", wob,
-			   "axial_load", AXIAL_LOADS[al]);
-	if (!*canon) {
-		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
-		return -1;
+	rc = 0;
+out:
+	if (rc != 0) {
+		json_decref(*canon);
+		*canon = NULL;
 	}
-	return 0;
+	return rc;
 }
 
 static void lateral_params_from(const json_t *canon, const api_model *model, eng_lateral_params *lp)
 {
-	const json_t *fv = json_object_get(canon, "max_frequency");
 	memset(lp, 0, sizeof *lp);
-	lp->modes = (int)json_integer_value(json_object_get(canon, "modes"));
-	lp->shape_points = (int)json_integer_value(json_object_get(canon, "shape_points"));
-	lp->max_frequency = json_is_number(fv) ? json_number_value(fv) : 0.0;
-	lp->rpm = json_number_value(json_object_get(canon, "rpm"));
-	lp->wob = json_number_value(json_object_get(canon, "wob"));
-	lp->axial_load = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0
-			     ? ENG_LOAD_DISTRIBUTED
-			     : ENG_LOAD_UNIFORM;
+	api_params_copy(api_modal_lateral_params, canon, lp);
 	lp->use_curvature = model->m.curvature.present;
 }
 
@@ -435,68 +391,53 @@ double api_modal_lateral_cost(const api_kind *k, const api_model *model, const j
 int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				   json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"sweep", "from", "to",	  "points",	  "modes",
-					   "rpm",   "wob",  "axial_load", "shape_points", NULL};
-	static const char *const sweeps[] = {"rpm", "wob", NULL};
 	api_path p;
-	int sweep, points, modes, al, spts;
-	double from, to, rpm, wob;
+	eng_lateral_params lp;
+	int sweep = 0, rc = -1;
+	double from = 0, to = 0;
+	memset(&lp, 0, sizeof lp);
 	*canon = NULL;
 	api_path_init(&p, "params");
 	if (!params) {
 		api_error_set(err, 422, "invalid_value", "params",
 			      "params is required: sweep (\"rpm\" or \"wob\"), from and to");
-		return -1;
+		goto out;
 	}
-	if (api_check_object(params, keys, &p, err) != 0)
-		return -1;
-	if (!json_object_get(params, "sweep") || !json_object_get(params, "from") ||
-	    !json_object_get(params, "to")) {
-		const char *miss = !json_object_get(params, "sweep")  ? "sweep"
-				   : !json_object_get(params, "from") ? "from"
-								      : "to";
+	if (api_params_check_keys(k->params, params, &p, err) != 0)
+		goto out;
+	/* sweep, from and to are required; refused as "invalid_value" (the code stored jobs and
+	 * clients know), before any value is read */
+	const char *miss = !json_object_get(params, "sweep") ? "sweep"
+			   : !json_object_get(params, "from") ? "from"
+			   : !json_object_get(params, "to")   ? "to"
+							      : NULL;
+	if (miss) {
 		size_t old = api_path_key(&p, miss);
 		api_error_set(err, 422, "invalid_value", p.s, "%s is required", p.s);
 		api_path_pop(&p, old);
-		return -1;
+		goto out;
 	}
-	if (get_enum(params, "sweep", sweeps, 0, &p, &sweep, err) != 0 ||
-	    api_get_int(params, "points", 21, 2, LAT_MAX_SWEEP_POINTS, &p, &points, err) != 0 ||
-	    api_get_int(params, "modes", 6, 1, LAT_MAX_CAMPBELL_MODES, &p, &modes, err) != 0 ||
-	    api_get_int(params, "shape_points", LAT_DEFAULT_CAMPBELL_SHAPE, 5, LAT_MAX_CAMPBELL_SHAPE, &p,
-			&spts, err) != 0 ||
-	    get_rpm(params, "rpm", 0, &p, &rpm, err) != 0 ||
-	    api_get_quantity(params, "wob", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
-			     LAT_MAX_FORCE_N, 0, &p, &wob, NULL, err) != 0 ||
-	    get_enum(params, "axial_load", AXIAL_LOADS, 0, &p, &al, err) != 0)
-		return -1;
-	if (sweep == 0) {
-		if (get_rpm(params, "from", 0, &p, &from, err) != 0 ||
-		    get_rpm(params, "to", 0, &p, &to, err) != 0)
-			return -1;
-	} else if (api_get_quantity(params, "from", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
-				    LAT_MAX_FORCE_N, 0, &p, &from, NULL, err) != 0 ||
-		   api_get_quantity(params, "to", API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N,
-				    LAT_MAX_FORCE_N, 0, &p, &to, NULL, err) != 0) {
-		return -1;
-	}
+	if (api_param_enum(params, &k->params[0], &p, &sweep, NULL, err) != 0 ||
+	    api_params_read(sweep == 0 ? k->params : campbell_wob_params, params, &p, canon, &lp, err) != 0)
+		goto out;
+	from = json_number_value(json_object_get(*canon, "from"));
+	to = json_number_value(json_object_get(*canon, "to"));
 	if (check_curvature(k, model, err) != 0)
-		return -1;
-	if (model->m.curvature.present && (sweep == 0 ? (from != 0 || to != 0) : rpm != 0)) {
+		goto out;
+	if (model->m.curvature.present && (sweep == 0 ? (from != 0 || to != 0) : lp.rpm != 0)) {
 		api_error_set(err, 422, "invalid_value", "model.curvature",
 			      "%s: the curved BHA is analysed in its plane without rotation (thesis "
 			      "sec. 4.2.7 c): sweep the WOB at 0 rpm, or drop model.curvature",
 			      k->name);
-		return -1;
+		goto out;
 	}
-	*canon = json_pack("{s:s,s:f,s:f,s:i,s:i,s:f,s:f,s:s,s:i}", "sweep", sweeps[sweep], "from", from,
-			   "to", to, "points", points, "modes", modes, "rpm", rpm, "wob", wob, "axial_load",
-			   AXIAL_LOADS[al], "shape_points", spts);
-	if (!*canon) {
-		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
-		return -1;
+	rc = 0;
+out:
+	if (rc != 0) {
+		json_decref(*canon);
+		*canon = NULL;
 	}
-	return 0;
+	return rc;
 }
 
 int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
@@ -518,13 +459,7 @@ int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const js
 		goto oom;
 	for (int i = 0; i < n; i++)
 		vals[i] = from + (to - from) * i / (n - 1);
-	lp.modes = (int)json_integer_value(json_object_get(canon, "modes"));
-	lp.shape_points = (int)json_integer_value(json_object_get(canon, "shape_points"));
-	lp.rpm = json_number_value(json_object_get(canon, "rpm"));
-	lp.wob = json_number_value(json_object_get(canon, "wob"));
-	lp.axial_load = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0
-			    ? ENG_LOAD_DISTRIBUTED
-			    : ENG_LOAD_UNIFORM;
+	api_params_copy(k->params, canon, &lp);
 	lp.use_curvature = model->m.curvature.present;
 	int st =
 	    eng_campbell_lateral(&model->m, &lp, rpm_sweep ? ENG_SWEEP_RPM : ENG_SWEEP_WOB, vals, n, ctl, &c);
@@ -629,70 +564,45 @@ double api_campbell_lateral_cost(const api_kind *k, const api_model *model, cons
 int api_buckling_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			   api_error *err)
 {
-	static const char *const keys[] = {"loads",	      "max_load",     "axial_load",
-					   "top_follows_wob", "shape_points", NULL};
 	api_path p;
-	int loads, points, al;
-	double maxl = 0;
-	int follows = 0;
-	*canon = NULL;
+	eng_buckling_params bp;
+	int rc = -1;
+	memset(&bp, 0, sizeof bp);
 	api_path_init(&p, "params");
-	if (params && api_check_object(params, keys, &p, err) != 0)
-		return -1;
-	if (api_get_int(params, "loads", 4, 1, LAT_MAX_LOADS, &p, &loads, err) != 0 ||
-	    api_get_int(params, "shape_points", API_DEFAULT_SHAPE_POINTS, API_MIN_SHAPE_POINTS,
-			API_MAX_SHAPE_POINTS, &p, &points, err) != 0 ||
-	    get_enum(params, "axial_load", AXIAL_LOADS, 1, &p, &al, err) != 0)
-		return -1;
-	const json_t *mv = json_object_get(params, "max_load");
-	if (mv && !json_is_null(mv) &&
-	    api_get_quantity(params, "max_load", API_DIM_FORCE, API_P_HI_INVALID, 1e-6, LAT_MAX_FORCE_N, 0,
-			     &p, &maxl, NULL, err) != 0)
-		return -1;
-	const json_t *fv = json_object_get(params, "top_follows_wob");
-	if (fv) {
-		size_t old = api_path_key(&p, "top_follows_wob");
-		if (!json_is_boolean(fv)) {
-			api_error_set(err, 422, "invalid_value", p.s, "%s must be true or false", p.s);
-			api_path_pop(&p, old);
-			return -1;
-		}
-		follows = json_is_true(fv);
-		api_path_pop(&p, old);
-	}
-	if (follows && al != 1) {
+	if (api_params_read(k->params, params, &p, canon, &bp, err) != 0)
+		goto out;
+	if (bp.top_follows_wob && bp.axial_load != ENG_LOAD_DISTRIBUTED) {
 		size_t old = api_path_key(&p, "axial_load");
 		api_error_set(err, 422, "invalid_value", p.s,
 			      "%s must be \"distributed\" with top_follows_wob (eq. 4.21: the string's "
 			      "weight is the WOB)",
 			      p.s);
 		api_path_pop(&p, old);
-		return -1;
+		goto out;
 	}
 	eng_lateral_bc top = model->m.top.lateral.kind;
-	if (follows && top != ENG_LAT_CLAMPED && top != ENG_LAT_FREE && top != ENG_LAT_GUIDED) {
+	if (bp.top_follows_wob && top != ENG_LAT_CLAMPED && top != ENG_LAT_FREE && top != ENG_LAT_GUIDED) {
 		api_error_set(err, 422, "invalid_value", "model.top.lateral",
 			      "%s: top_follows_wob (eq. 4.21) needs a clamped, free or guided top "
 			      "(the thesis clamps it); a pinned or spring top is not supported",
 			      k->name);
-		return -1;
+		goto out;
 	}
-	if ((long)loads * points > API_MAX_SHAPE_VALUES) {
+	if ((long)bp.loads * bp.shape_points > API_MAX_SHAPE_VALUES) {
 		size_t old = api_path_key(&p, "shape_points");
 		api_error_set(err, 422, "limit_exceeded", p.s,
 			      "loads x shape_points is %ld; at most %d shape values are returned",
-			      (long)loads * points, API_MAX_SHAPE_VALUES);
+			      (long)bp.loads * bp.shape_points, API_MAX_SHAPE_VALUES);
 		api_path_pop(&p, old);
-		return -1;
+		goto out;
 	}
-	*canon = json_pack("{s:i,s:o,s:s,s:b,s:i}", "loads", loads, "max_load",
-			   maxl > 0 ? json_real(maxl) : json_null(), "axial_load", AXIAL_LOADS[al],
-			   "top_follows_wob", follows, "shape_points", points);
-	if (!*canon) {
-		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
-		return -1;
+	rc = 0;
+out:
+	if (rc != 0) {
+		json_decref(*canon);
+		*canon = NULL;
 	}
-	return 0;
+	return rc;
 }
 
 int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
@@ -700,16 +610,9 @@ int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *ca
 {
 	const api_model *model = ctx->model;
 	const eng_control *ctl = ctx->ctl;
-	const json_t *mv = json_object_get(canon, "max_load");
-	eng_buckling_params bp = {
-	    .loads = (int)json_integer_value(json_object_get(canon, "loads")),
-	    .max_load = json_is_number(mv) ? json_number_value(mv) : 0.0,
-	    .axial_load = strcmp(json_string_value(json_object_get(canon, "axial_load")), "distributed") == 0
-			      ? ENG_LOAD_DISTRIBUTED
-			      : ENG_LOAD_UNIFORM,
-	    .top_follows_wob = json_is_true(json_object_get(canon, "top_follows_wob")),
-	    .shape_points = (int)json_integer_value(json_object_get(canon, "shape_points")),
-	};
+	eng_buckling_params bp;
+	memset(&bp, 0, sizeof bp);
+	api_params_copy(k->params, canon, &bp);
 	eng_buckling_result *r = NULL;
 	json_t *res = NULL, *loads = NULL;
 	int rc = -1, oom = 0;

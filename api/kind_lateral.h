@@ -4,8 +4,10 @@
 #define API_KIND_LATERAL_H
 
 #include "api_int.h"
+#include "params.h"
 
-extern const char api_modal_lateral_schema[], api_modal_lateral_example[];
+extern const struct api_param api_modal_lateral_params[];
+extern const char api_modal_lateral_example[];
 int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				json_t **canon, api_error *err);
 int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
@@ -13,7 +15,8 @@ int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_
 int api_modal_lateral_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_modal_lateral_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
-extern const char api_campbell_lateral_schema[], api_campbell_lateral_example[];
+extern const struct api_param api_campbell_lateral_params[];
+extern const char api_campbell_lateral_example[];
 int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				   json_t **canon, api_error *err);
 int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
@@ -21,7 +24,8 @@ int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const js
 int api_campbell_lateral_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_campbell_lateral_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
-extern const char api_buckling_schema[], api_buckling_example[];
+extern const struct api_param api_buckling_params[];
+extern const char api_buckling_example[];
 int api_buckling_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			   api_error *err);
 int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,

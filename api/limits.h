@@ -10,6 +10,9 @@
 /* Nesting of objects and arrays: a model is 5 levels deep; 32 leaves room for future
  * kinds while keeping the parser's recursion (and a hostile "[[[[..." body) shallow. */
 #define API_MAX_JSON_DEPTH 32
+/* A word of an enumerated parameter: the longest ("distributed", "accelerometers") is 14
+ * bytes; a longer string cannot be one and is refused as too long before it is compared. */
+#define API_ENUM_MAX_LEN 32
 
 /* Sections in a string: a 20 km string of 9.5 m joints is about 2100 joints, and no
  * analysis needs every joint; 2000 uniform sections is far past any real model. */

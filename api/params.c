@@ -6,10 +6,14 @@
 #include <stdio.h>
 #include <string.h>
 
-/* How the user wrote v, for messages (the string, or the number with its SI unit). */
-static void echo_of(const json_t *v, api_dim dim, char *buf, size_t n)
+/* How the user wrote v, for messages (the string, or the number with the unit a bare
+ * number means: the SI unit, rev/min for an API_P_RPM row). */
+static void echo_of(const json_t *v, const api_param *row, char *buf, size_t n)
 {
-	api_quantity_echo(v, dim, buf, n);
+	if ((row->flags & API_P_RPM) && json_is_number(v))
+		snprintf(buf, n, "%g rev/min", json_number_value(v));
+	else
+		api_quantity_echo(v, row->dim, buf, n);
 }
 
 /* v of obj[key], NULL when absent (or null and the row says null is absent). */
@@ -25,16 +29,16 @@ static const json_t *row_value(const json_t *obj, const api_param *row)
 static int check_bounds(const api_param *row, const json_t *v, double x, const char *path, api_error *err)
 {
 	char echo[96];
-	const char *u = api_dim_si(row->dim), *sp = *u ? " " : "";
+	const char *u = (row->flags & API_P_RPM) ? "rev/min" : api_dim_si(row->dim), *sp = *u ? " " : "";
 	int open = (row->flags & API_P_LO_OPEN) != 0;
 	if (!(row->flags & API_P_NO_LO) && (open ? !(x > row->lo) : !(x >= row->lo))) {
-		echo_of(v, row->dim, echo, sizeof echo);
+		echo_of(v, row, echo, sizeof echo);
 		api_error_set(err, 422, "invalid_value", path, "%s must be %s %g%s%s (got %s)", path,
 			      open ? "greater than" : "at least", row->lo, sp, u, echo);
 		return -1;
 	}
 	if (x > row->hi && !(isinf(x) && (row->flags & API_P_RIGID))) {
-		echo_of(v, row->dim, echo, sizeof echo);
+		echo_of(v, row, echo, sizeof echo);
 		api_error_set(err, 422, (row->flags & API_P_HI_INVALID) ? "invalid_value" : "limit_exceeded",
 			      path, "%s must be at most %g%s%s (got %s)", path, row->hi, sp, u, echo);
 		return -1;
@@ -64,6 +68,13 @@ int api_param_value(const json_t *v, const api_param *row, const char *path, dou
 			return -1;
 		}
 		x = api_round_sig(json_number_value(v));
+	} else if ((row->flags & API_P_RPM) && json_is_number(v)) {
+		x = json_number_value(v); /* rev/min as written (the canonical form keeps it) */
+	} else if ((row->flags & API_P_RPM)) {
+		double hz = 0;
+		if (api_quantity(v, API_DIM_FREQUENCY, 0, path, &hz, err) != 0)
+			return -1;
+		x = api_round_sig(hz * 60.0);
 	} else if (api_quantity(v, row->dim, (row->flags & API_P_RIGID) ? API_Q_RIGID : 0, path, &x, err) !=
 		   0) {
 		return -1;
@@ -167,6 +178,12 @@ int api_param_enum(const json_t *obj, const api_param *row, api_path *p, int *ou
 		api_error_set(err, 422, "missing_field", p->s, "%s is required (one of %s)", p->s, list);
 		goto out;
 	}
+	if (json_is_string(v) &&
+	    (json_string_length(v) > API_ENUM_MAX_LEN || strlen(json_string_value(v)) != json_string_length(v))) {
+		api_error_set(err, 422, "limit_exceeded", p->s,
+			      "%s must be at most %d characters, without NUL bytes", p->s, API_ENUM_MAX_LEN);
+		goto out;
+	}
 	if (json_is_string(v))
 		for (int i = 0; row->words[i]; i++)
 			if (strcmp(json_string_value(v), row->words[i]) == 0) {
@@ -179,6 +196,25 @@ int api_param_enum(const json_t *obj, const api_param *row, api_path *p, int *ou
 	word_list(row->words, list, sizeof list);
 	api_error_set(err, 422, "invalid_value", p->s, "%s must be one of %s", p->s, list);
 out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+/* A BOOL row: true or false (def when absent). */
+static int param_bool(const json_t *obj, const api_param *row, api_path *p, int *out, api_error *err)
+{
+	const json_t *v = row_value(obj, row);
+	size_t old = api_path_key(p, row->key);
+	int rc = -1;
+	if (!v) {
+		if ((rc = absent(row, p->s, err)) == 0)
+			*out = row->def != 0;
+	} else if (!json_is_boolean(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be true or false", p->s);
+	} else {
+		*out = json_is_true(v);
+		rc = 0;
+	}
 	api_path_pop(p, old);
 	return rc;
 }
@@ -257,8 +293,7 @@ int api_check_object(const json_t *v, const char *const *keys, api_path *p, api_
 	return check_object_by(v, key_in_list, keys, p, err);
 }
 
-/* Refuses the keys of v that are no row's: "unknown_field" at the key. */
-static int check_keys(const api_param *rows, const json_t *v, api_path *p, api_error *err)
+int api_params_check_keys(const api_param *rows, const json_t *v, api_path *p, api_error *err)
 {
 	return check_object_by(v, key_in_rows, rows, p, err);
 }
@@ -290,7 +325,9 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 		if (api_param_quantity(obj, row, p, &x, &present, err) != 0)
 			break;
 		/* absent with NULL_DEFAULT: null in the canonical form, row->def in dst */
-		*cv = !present && (row->flags & API_P_NULL_DEFAULT) ? json_null() : api_json_quantity(x);
+		*cv = !present && (row->flags & API_P_NULL_DEFAULT) ? json_null()
+		      : (row->flags & API_P_RPM)		     ? json_real(x) /* rounded when converted */
+								     : api_json_quantity(x);
 		if (at)
 			memcpy(at, &x, sizeof x);
 		rc = 0;
@@ -308,6 +345,16 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 			*cv = row->type == API_P_INT ? json_integer(i) : json_string(row->words[i]);
 		if (at)
 			memcpy(at, &i, sizeof i);
+		rc = 0;
+		break;
+	}
+	case API_P_BOOL: {
+		int b = 0;
+		if (param_bool(obj, row, p, &b, err) != 0)
+			break;
+		*cv = json_boolean(b);
+		if (at)
+			memcpy(at, &b, sizeof b);
 		rc = 0;
 		break;
 	}
@@ -400,7 +447,7 @@ int api_params_read(const api_param *rows, const json_t *v, api_path *p, json_t 
 	json_t *c = NULL, *cv = NULL;
 	int rc = -1;
 	*canon = NULL;
-	if (v && check_keys(rows, v, p, err) != 0)
+	if (v && api_params_check_keys(rows, v, p, err) != 0)
 		goto out;
 	if (!(c = json_object()))
 		goto oom;
@@ -445,6 +492,9 @@ void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
 		} else if (r->type == API_P_INT) {
 			int i = v ? (int)json_integer_value(v) : (int)r->def;
 			memcpy(at, &i, sizeof i);
+		} else if (r->type == API_P_BOOL) {
+			int b = v ? json_is_true(v) : r->def != 0;
+			memcpy(at, &b, sizeof b);
 		} else if (r->type == API_P_ENUM) {
 			int i = (int)r->def;
 			for (int w = 0; json_is_string(v) && r->words[w]; w++)
@@ -490,7 +540,8 @@ static json_t *schema_row(const api_param *r)
 		if (r->type == API_P_QUANTITY) {
 			bad |= json_object_set_new(s, "type", schema_types(r, "number", "string"));
 			bad |= json_object_set_new(s, "x-dimension", json_string(api_dim_key(r->dim)));
-			bad |= json_object_set_new(s, "x-unit", json_string(api_dim_si(r->dim)));
+			bad |= json_object_set_new(
+			    s, "x-unit", json_string((r->flags & API_P_RPM) ? "rev/min" : api_dim_si(r->dim)));
 		} else {
 			bad |= json_object_set_new(s, "type", schema_types(r, "number", NULL));
 		}
@@ -519,6 +570,11 @@ static json_t *schema_row(const api_param *r)
 			    s, "default", nulldef ? json_null() : json_string(r->words[(int)r->def]));
 		break;
 	}
+	case API_P_BOOL:
+		bad |= json_object_set_new(s, "type", json_string("boolean"));
+		if (!req)
+			bad |= json_object_set_new(s, "default", json_boolean(r->def != 0));
+		break;
 	case API_P_STRING:
 		bad |= json_object_set_new(s, "type", json_string("string"));
 		bad |= json_object_set_new(s, "maxLength", json_integer((json_int_t)r->hi));

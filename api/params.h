@@ -41,6 +41,7 @@ typedef enum {
 	API_P_NUMBER,	/* a plain JSON number (no unit, no string): double */
 	API_P_INT,	/* an integral JSON number: int */
 	API_P_ENUM,	/* one of the row's words: int (its index); canonical: the word */
+	API_P_BOOL,	/* true or false: int (0, 1); canonical: the boolean */
 	API_P_STRING,	/* a string of at most hi bytes without NUL; canonical: the string */
 	API_P_OBJECT,	/* an object read by the row's sub-table */
 	API_P_ARRAY	/* an array of lo..hi objects, each read by the row's sub-table */
@@ -55,8 +56,11 @@ enum {
 	API_P_NULL_DEFAULT = 1u << 5, /* absent (or null) is null in the canonical form; the engine
 					 struct gets def (the engine's "not given": 0, NAN) */
 	API_P_NO_LO = 1u << 6,	      /* no lower bound (lo is ignored) */
-	API_P_BIT = 1u << 7	      /* the string "bit" is allowed (a point at the bit), and is the
+	API_P_BIT = 1u << 7,	      /* the string "bit" is allowed (a point at the bit), and is the
 					 default: canonical "bit", NAN in the engine struct */
+	API_P_RPM = 1u << 8	      /* a rotation speed in rev/min (lo, hi, def too): a bare number
+					 is rev/min, kept as written; a string is a frequency with
+					 its unit, converted (API_DIM_FREQUENCY rows) */
 };
 
 /* Where a row's value goes in the engine struct (offset), or nowhere. */
@@ -107,7 +111,8 @@ int api_check_quantity(const json_t *v, api_dim dim, unsigned flags, double lo, 
 int api_param_int(const json_t *obj, const api_param *row, api_path *p, int *out, int *present,
 		  api_error *err);
 
-/* An ENUM row: one of row->words, its index in *out; def when absent. */
+/* An ENUM row: one of row->words, its index in *out; def when absent. A string longer than
+ * API_ENUM_MAX_LEN is "limit_exceeded", any other non-word "invalid_value". */
 int api_param_enum(const json_t *obj, const api_param *row, api_path *p, int *out, int *present,
 		   api_error *err);
 
@@ -118,6 +123,11 @@ int api_param_enum(const json_t *obj, const api_param *row, api_path *p, int *ou
  * (*canon NULL). */
 int api_params_read(const api_param *rows, const json_t *v, api_path *p, json_t **canon, void *dst,
 		    api_error *err);
+
+/* v is an object whose every key is a row's: else 422 "invalid_value" (not an object) or
+ * "unknown_field" at the key (the first check of api_params_read, alone: for a kind that
+ * must refuse unknown keys before it picks the table its values are read by). */
+int api_params_check_keys(const api_param *rows, const json_t *v, api_path *p, api_error *err);
 
 /* The canonical object (as api_params_read made it) into dst by the rows' offsets:
  * numbers as doubles (null: the row's def), integers as int, words as their index. */
