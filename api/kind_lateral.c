@@ -103,36 +103,36 @@ static const char *const SWEEPS[] = {"rpm", "wob", NULL};
 /* campbell.lateral: from and to are rotation speeds (rpm sweep) or forces (wob sweep), so
  * there are two tables, equal but for those two rows; the rpm one is the kind's (its
  * schema). Rows in the order the checks run. */
-#define CAMPBELL_ROWS(from_to_rows)                                                                         \
-	{"sweep", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, SWEEPS, NULL, API_P_NOWHERE,                        \
-	 "what varies along the diagram (required)"},                                                       \
-	    {"points", API_P_INT, API_DIM_NONE, 0, 2, LAT_MAX_SWEEP_POINTS, 21, NULL, NULL, API_P_NOWHERE,   \
-	     "points of the sweep, from to to"},                                                             \
-	    {"modes", API_P_INT, API_DIM_NONE, 0, 1, LAT_MAX_CAMPBELL_MODES, 6, NULL, NULL,                  \
-	     API_P_AT(eng_lateral_params, modes),                                                           \
-	     "frequencies per point (forward and backward counted separately)"},                            \
-	    {"shape_points", API_P_INT, API_DIM_NONE, 0, 5, LAT_MAX_CAMPBELL_SHAPE, LAT_DEFAULT_CAMPBELL_SHAPE, \
-	     NULL, NULL, API_P_AT(eng_lateral_params, shape_points),                                        \
-	     "mode-shape samples used to track the modes (MAC)"},                                           \
-	    {"rpm", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, LAT_MAX_RPM, 0, NULL, \
-	     NULL, API_P_AT(eng_lateral_params, rpm), "fixed rpm of a WOB sweep"},                          \
-	    {"wob", API_P_QUANTITY, API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0,   \
-	     NULL, NULL, API_P_AT(eng_lateral_params, wob), "fixed WOB of an rpm sweep"},                   \
-	    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, AXIAL_LOADS, NULL,                          \
-	     API_P_AT(eng_lateral_params, axial_load), "uniform or distributed (see modal.lateral)"},      \
-	    from_to_rows, API_PARAM_END
+/* clang-format off */
+#define CAMPBELL_ROWS(from_to_rows)                                                                     \
+	{"sweep", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, SWEEPS, NULL, API_P_NOWHERE,                     \
+	 "what varies along the diagram (required)"},                                                    \
+	{"points", API_P_INT, API_DIM_NONE, 0, 2, LAT_MAX_SWEEP_POINTS, 21, NULL, NULL, API_P_NOWHERE,   \
+	 "points of the sweep, from to to"},                                                             \
+	{"modes", API_P_INT, API_DIM_NONE, 0, 1, LAT_MAX_CAMPBELL_MODES, 6, NULL, NULL,                  \
+	 API_P_AT(eng_lateral_params, modes),                                                            \
+	 "frequencies per point (forward and backward counted separately)"},                             \
+	{"shape_points", API_P_INT, API_DIM_NONE, 0, 5, LAT_MAX_CAMPBELL_SHAPE,                          \
+	 LAT_DEFAULT_CAMPBELL_SHAPE, NULL, NULL, API_P_AT(eng_lateral_params, shape_points),             \
+	 "mode-shape samples used to track the modes (MAC)"},                                            \
+	{"rpm", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, LAT_MAX_RPM, 0,      \
+	 NULL, NULL, API_P_AT(eng_lateral_params, rpm), "fixed rpm of a WOB sweep"},                     \
+	{"wob", API_P_QUANTITY, API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0,   \
+	 NULL, NULL, API_P_AT(eng_lateral_params, wob), "fixed WOB of an rpm sweep"},                    \
+	{"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, AXIAL_LOADS, NULL,                          \
+	 API_P_AT(eng_lateral_params, axial_load), "uniform or distributed (see modal.lateral)"},        \
+	from_to_rows, API_PARAM_END
 
-#define CAMPBELL_FROM_TO(dim, flags, lo, hi)                                                                \
-	{"from", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE,                          \
-	 "first value (required; rpm sweep: rev/min or a frequency; wob sweep: N or a force)"},            \
-	{                                                                                                   \
-		"to", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE, "last value (required)" \
-	}
+#define CAMPBELL_FROM_TO(dim, flags, lo, hi)                                                            \
+	{"from", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE,                       \
+	 "first value (required; rpm sweep: rev/min or a frequency; wob sweep: N or a force)"},         \
+	{"to", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE, "last value (required)"}
 
 const api_param api_campbell_lateral_params[] = {
-    CAMPBELL_ROWS(CAMPBELL_FROM_TO(API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, LAT_MAX_RPM))};
+	CAMPBELL_ROWS(CAMPBELL_FROM_TO(API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, LAT_MAX_RPM))};
 static const api_param campbell_wob_params[] = {
-    CAMPBELL_ROWS(CAMPBELL_FROM_TO(API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N))};
+	CAMPBELL_ROWS(CAMPBELL_FROM_TO(API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N))};
+/* clang-format on */
 
 const char api_campbell_lateral_example[] =
     "{\"kind\":\"campbell.lateral\",\"model\":{"
@@ -149,8 +149,8 @@ const char api_campbell_lateral_example[] =
 
 /* Rows in the order the checks run (the first error found is the one reported). */
 const api_param api_buckling_params[] = {
-    {"loads", API_P_INT, API_DIM_NONE, 0, 1, LAT_MAX_LOADS, 4, NULL, NULL, API_P_AT(eng_buckling_params, loads),
-     "how many critical loads (WOB at the bit), lowest first"},
+    {"loads", API_P_INT, API_DIM_NONE, 0, 1, LAT_MAX_LOADS, 4, NULL, NULL,
+     API_P_AT(eng_buckling_params, loads), "how many critical loads (WOB at the bit), lowest first"},
     {"shape_points", API_P_INT, API_DIM_NONE, 0, API_MIN_SHAPE_POINTS, API_MAX_SHAPE_POINTS,
      API_DEFAULT_SHAPE_POINTS, NULL, NULL, API_P_AT(eng_buckling_params, shape_points),
      "samples of each buckling shape along the BHA"},
@@ -158,8 +158,8 @@ const api_param api_buckling_params[] = {
      API_P_AT(eng_buckling_params, axial_load),
      "distributed: the compression is relieved upward by the buoyed weight of the string below "
      "(sec. 4.3.1)"},
-    {"max_load", API_P_QUANTITY, API_DIM_FORCE, API_P_NULL_DEFAULT | API_P_HI_INVALID, 1e-6, LAT_MAX_FORCE_N, 0,
-     NULL, NULL, API_P_AT(eng_buckling_params, max_load),
+    {"max_load", API_P_QUANTITY, API_DIM_FORCE, API_P_NULL_DEFAULT | API_P_HI_INVALID, 1e-6, LAT_MAX_FORCE_N,
+     0, NULL, NULL, API_P_AT(eng_buckling_params, max_load),
      "upper end of the searched loads; null: the first `loads`"},
     {"top_follows_wob", API_P_BOOL, API_DIM_NONE, 0, 0, 0, 0, NULL, NULL,
      API_P_AT(eng_buckling_params, top_follows_wob),
@@ -407,7 +407,7 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 		goto out;
 	/* sweep, from and to are required; refused as "invalid_value" (the code stored jobs and
 	 * clients know), before any value is read */
-	const char *miss = !json_object_get(params, "sweep") ? "sweep"
+	const char *miss = !json_object_get(params, "sweep")  ? "sweep"
 			   : !json_object_get(params, "from") ? "from"
 			   : !json_object_get(params, "to")   ? "to"
 							      : NULL;

@@ -11,7 +11,7 @@ extern const char api_modal_lateral_example[];
 int api_modal_lateral_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				json_t **canon, api_error *err);
 int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err);
+			  api_error *err);
 int api_modal_lateral_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_modal_lateral_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
@@ -20,7 +20,7 @@ extern const char api_campbell_lateral_example[];
 int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				   json_t **canon, api_error *err);
 int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err);
+			     api_error *err);
 int api_campbell_lateral_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_campbell_lateral_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
@@ -29,7 +29,7 @@ extern const char api_buckling_example[];
 int api_buckling_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			   api_error *err);
 int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
-		api_error *err);
+		     api_error *err);
 int api_buckling_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_buckling_cost(const api_kind *k, const api_model *model, const json_t *canon);
 

@@ -178,8 +178,8 @@ int api_param_enum(const json_t *obj, const api_param *row, api_path *p, int *ou
 		api_error_set(err, 422, "missing_field", p->s, "%s is required (one of %s)", p->s, list);
 		goto out;
 	}
-	if (json_is_string(v) &&
-	    (json_string_length(v) > API_ENUM_MAX_LEN || strlen(json_string_value(v)) != json_string_length(v))) {
+	if (json_is_string(v) && (json_string_length(v) > API_ENUM_MAX_LEN ||
+				  strlen(json_string_value(v)) != json_string_length(v))) {
 		api_error_set(err, 422, "limit_exceeded", p->s,
 			      "%s must be at most %d characters, without NUL bytes", p->s, API_ENUM_MAX_LEN);
 		goto out;
@@ -326,8 +326,8 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 			break;
 		/* absent with NULL_DEFAULT: null in the canonical form, row->def in dst */
 		*cv = !present && (row->flags & API_P_NULL_DEFAULT) ? json_null()
-		      : (row->flags & API_P_RPM)		     ? json_real(x) /* rounded when converted */
-								     : api_json_quantity(x);
+		      : (row->flags & API_P_RPM) ? json_real(x) /* rounded when converted */
+						 : api_json_quantity(x);
 		if (at)
 			memcpy(at, &x, sizeof x);
 		rc = 0;
@@ -541,7 +541,8 @@ static json_t *schema_row(const api_param *r)
 			bad |= json_object_set_new(s, "type", schema_types(r, "number", "string"));
 			bad |= json_object_set_new(s, "x-dimension", json_string(api_dim_key(r->dim)));
 			bad |= json_object_set_new(
-			    s, "x-unit", json_string((r->flags & API_P_RPM) ? "rev/min" : api_dim_si(r->dim)));
+			    s, "x-unit",
+			    json_string((r->flags & API_P_RPM) ? "rev/min" : api_dim_si(r->dim)));
 		} else {
 			bad |= json_object_set_new(s, "type", schema_types(r, "number", NULL));
 		}

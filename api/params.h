@@ -3,8 +3,9 @@
  * and the copy into the engine's parameter struct. Private to api/.
  *
  * How to add a parameter to a kind whose params are a table (modal.axial and .torsional in
- * kind_modal.c, whirl.kinematics in kind_whirl.c, whirl.fem in kind_whirl_fem.c; the other
- * kinds still read theirs by hand, through the same quantity reader):
+ * kind_modal.c; modal.lateral, campbell.lateral and buckling in kind_lateral.c;
+ * whirl.kinematics in kind_whirl.c; whirl.fem in kind_whirl_fem.c; the other kinds still
+ * read theirs by hand, through the same quantity reader):
  *   1. Add one row to the kind's `api_param` table (ended by API_PARAM_END):
  *        {"max_frequency", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_LO_OPEN | API_P_NULL_DEFAULT,
  *         0, API_MAX_FREQUENCY_BAR_HZ, 0, NULL, NULL, API_P_AT(eng_modal_params, max_frequency),
@@ -26,8 +27,8 @@
  *
  * The quantity fields of every request (models included) go through api_param_quantity or
  * its row-less forms api_get_quantity / api_check_quantity: one reader, one set of messages
- * (left: lateral's rpm, whose bare number is rev/min, and a few unbounded array elements,
- * which call the grammar, api_quantity, themselves). */
+ * (left: a few unbounded array elements, which call the grammar, api_quantity, themselves;
+ * lateral's rpm, whose bare number is rev/min, is an API_P_RPM row). */
 #ifndef API_PARAMS_H
 #define API_PARAMS_H
 

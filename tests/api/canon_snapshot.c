@@ -39,9 +39,20 @@ static void run_root(const char *tag, json_t *root)
  * and the first element of arrays likewise, to depth 3. */
 static void mutate_at(const char *kind, json_t *root, json_t *obj, const char *where, int depth)
 {
-	static const char *bad[] = {"null", "\"x\"",	 "-1",	 "0",	  "1e30",	"\"5 kg\"", "2.5",
-				    "[]",   "{}",	 "true", "\"12 in\"", "\"300 rpm\"",
-				    "\"a-string-longer-than-any-word-of-an-enum-row\"", NULL};
+	static const char *bad[] = {"null",
+				    "\"x\"",
+				    "-1",
+				    "0",
+				    "1e30",
+				    "\"5 kg\"",
+				    "2.5",
+				    "[]",
+				    "{}",
+				    "true",
+				    "\"12 in\"",
+				    "\"300 rpm\"",
+				    "\"a-string-longer-than-any-word-of-an-enum-row\"",
+				    NULL};
 	char tag[512];
 	if (json_is_object(obj)) {
 		const char *key, *keys[64];

@@ -42,16 +42,24 @@ static const api_param toy_rows[] = {
     {"items", API_P_ARRAY, API_DIM_NONE, API_P_NULL_DEFAULT, 1, 3, 0, NULL, toy_item, API_P_NOWHERE, NULL},
     API_PARAM_END};
 
-/* Reads text by the toy rows: 0 with *canon and *t, or -1 with err. */
-static int toy_read(const char *text, json_t **canon, toy *t, api_error *err)
+/* Reads text by rows into dst (n bytes, zeroed first): 0 with *canon, or -1 with err. */
+static int rows_read(const api_param *rows, const char *text, json_t **canon, void *dst, size_t n,
+		     api_error *err)
 {
 	json_t *v = json_loads(text, 0, NULL);
 	api_path p;
 	api_path_init(&p, "params");
-	memset(t, 0, sizeof *t);
-	int rc = v ? api_params_read(toy_rows, v, &p, canon, t, err) : -2;
+	memset(dst, 0, n);
+	memset(err, 0, sizeof *err);
+	int rc = v ? api_params_read(rows, v, &p, canon, dst, err) : -2;
 	json_decref(v);
 	return rc;
+}
+
+/* Reads text by the toy rows: 0 with *canon and *t, or -1 with err. */
+static int toy_read(const char *text, json_t **canon, toy *t, api_error *err)
+{
+	return rows_read(toy_rows, text, canon, t, sizeof *t, err);
 }
 
 /* The request must be refused with code at path. */
@@ -306,10 +314,10 @@ static void test_kinds(void)
 				const json_t *want = json_object_get(cp, key);
 				same &= want ? json_equal(want, val) : json_is_null(val);
 			}
-			json_object_foreach((json_t *)cp, key, val)
-				same &= json_object_get(again, key) != NULL;
-			CHECK(same, "%s: its rows read its canonical params back to the same values (%s)", name,
-			      r3 ? err.message : "ok");
+			json_object_foreach((json_t *)cp, key, val) same &=
+			    json_object_get(again, key) != NULL;
+			CHECK(same, "%s: its rows read its canonical params back to the same values (%s)",
+			      name, r3 ? err.message : "ok");
 			nrows++;
 			json_decref(again);
 			json_decref(canon);
@@ -324,9 +332,90 @@ static void test_kinds(void)
 	json_decref(doc);
 }
 
+/* The rev/min row (a bare number is rev/min as written, a string a frequency converted), the
+ * boolean row, and the enum word cap. */
+typedef struct {
+	double rpm;
+	int on, mode;
+} toy2;
+
+static const api_param toy2_rows[] = {
+    {"rpm", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, 3000, 0, NULL, NULL,
+     API_P_AT(toy2, rpm), NULL},
+    {"on", API_P_BOOL, API_DIM_NONE, 0, 0, 0, 1, NULL, NULL, API_P_AT(toy2, on), NULL},
+    {"mode", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, MODES, NULL, API_P_AT(toy2, mode), NULL},
+    API_PARAM_END};
+
+static int toy2_read(const char *text, json_t **canon, toy2 *t, api_error *err)
+{
+	return rows_read(toy2_rows, text, canon, t, sizeof *t, err);
+}
+
+static void test_rpm_bool(void)
+{
+	json_t *c = NULL;
+	toy2 t, t2;
+	api_error err;
+	/* 120.123456789012345 has more digits than the canonical 12: a bare rev/min is kept */
+	int rc = toy2_read("{\"rpm\": 120.123456789012345, \"on\": false}", &c, &t, &err);
+	CHECK(rc == 0 && t.rpm == 120.123456789012345 && t.on == 0 &&
+		  json_real_value(json_object_get(c, "rpm")) == 120.123456789012345 &&
+		  json_is_false(json_object_get(c, "on")) &&
+		  strcmp(json_string_value(json_object_get(c, "mode")), "free") == 0,
+	      "a bare rpm is rev/min as written; a boolean row reads false; the enum default");
+	memset(&t2, 0, sizeof t2);
+	api_params_copy(toy2_rows, c, &t2);
+	CHECK(memcmp(&t, &t2, sizeof t) == 0, "api_params_copy of rpm, boolean and enum rows");
+	json_decref(c);
+	c = NULL;
+	/* 2 Hz = 120 rev/min exactly */
+	rc = toy2_read("{\"rpm\": \"2 Hz\"}", &c, &t, &err);
+	CHECK(rc == 0 && t.rpm == 120.0 && t.on == 1, "\"2 Hz\" is 120 rev/min; the boolean default true");
+	json_decref(c);
+	c = NULL;
+	rc = toy2_read("{\"rpm\": \"300 rpm\"}", &c, &t, &err);
+	CHECK(rc == 0 && t.rpm == 300.0, "\"300 rpm\" is 300 rev/min");
+	json_decref(c);
+	c = NULL;
+	const struct {
+		const char *text, *code, *path;
+	} bad[] = {
+	    {"{\"rpm\": 3001}", "invalid_value", "params.rpm"},
+	    {"{\"rpm\": \"51 Hz\"}", "invalid_value", "params.rpm"},
+	    {"{\"rpm\": -1}", "invalid_value", "params.rpm"},
+	    {"{\"rpm\": \"5 kg\"}", "wrong_dimension", "params.rpm"},
+	    {"{\"on\": 1}", "invalid_value", "params.on"},
+	    {"{\"on\": null}", "invalid_value", "params.on"},
+	    {"{\"mode\": \"a-string-longer-than-any-word-of-an-enum-row\"}", "limit_exceeded", "params.mode"},
+	    {"{\"mode\": \"hinged\"}", "invalid_value", "params.mode"},
+	};
+	for (size_t i = 0; i < sizeof bad / sizeof bad[0]; i++) {
+		rc = toy2_read(bad[i].text, &c, &t, &err);
+		CHECK(rc == -1 && !c && strcmp(err.code, bad[i].code) == 0 &&
+			  strcmp(err.path, bad[i].path) == 0,
+		      "%s: %s at %s (got %s at %s: %s)", bad[i].text, bad[i].code, bad[i].path, err.code,
+		      err.path, err.message);
+		json_decref(c);
+		c = NULL;
+	}
+	rc = toy2_read("{\"rpm\": 6000}", &c, &t, &err);
+	CHECK(rc == -1 && strstr(err.message, "6000 rev/min"),
+	      "the message echoes a bare rpm in rev/min (%s)", err.message);
+	json_t *s = api_params_schema(toy2_rows);
+	json_t *props = json_object_get(s, "properties");
+	CHECK(strcmp(json_string_value(json_object_get(json_object_get(props, "rpm"), "x-unit")),
+		     "rev/min") == 0 &&
+		  strcmp(json_string_value(json_object_get(json_object_get(props, "on"), "type")),
+			 "boolean") == 0 &&
+		  json_is_true(json_object_get(json_object_get(props, "on"), "default")),
+	      "schema: rpm in rev/min, a boolean with its default");
+	json_decref(s);
+}
+
 int main(void)
 {
 	test_rows();
+	test_rpm_bool();
 	test_kinds();
 	return check_done();
 }
