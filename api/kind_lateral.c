@@ -105,8 +105,8 @@ static const char *const SWEEPS[] = {"rpm", "wob", NULL};
  * schema). Rows in the order the checks run. */
 /* clang-format off */
 #define CAMPBELL_ROWS(from_to_rows)                                                                     \
-	{"sweep", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, SWEEPS, NULL, API_P_NOWHERE,                     \
-	 "what varies along the diagram (required)"},                                                    \
+	{"sweep", API_P_ENUM, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, SWEEPS, NULL, API_P_NOWHERE,        \
+	 "what varies along the diagram"},                                                               \
 	{"points", API_P_INT, API_DIM_NONE, 0, 2, LAT_MAX_SWEEP_POINTS, 21, NULL, NULL, API_P_NOWHERE,   \
 	 "points of the sweep, from to to"},                                                             \
 	{"modes", API_P_INT, API_DIM_NONE, 0, 1, LAT_MAX_CAMPBELL_MODES, 6, NULL, NULL,                  \
@@ -124,9 +124,10 @@ static const char *const SWEEPS[] = {"rpm", "wob", NULL};
 	from_to_rows, API_PARAM_END
 
 #define CAMPBELL_FROM_TO(dim, flags, lo, hi)                                                            \
-	{"from", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE,                       \
-	 "first value (required; rpm sweep: rev/min or a frequency; wob sweep: N or a force)"},         \
-	{"to", API_P_QUANTITY, dim, flags, lo, hi, 0, NULL, NULL, API_P_NOWHERE, "last value (required)"}
+	{"from", API_P_QUANTITY, dim, (flags) | API_P_REQUIRED, lo, hi, 0, NULL, NULL, API_P_NOWHERE,    \
+	 "first value (rpm sweep: rev/min or a frequency; wob sweep: N or a force)"},                    \
+	{"to", API_P_QUANTITY, dim, (flags) | API_P_REQUIRED, lo, hi, 0, NULL, NULL, API_P_NOWHERE,      \
+	 "last value"}
 
 const api_param api_campbell_lateral_params[] = {
 	CAMPBELL_ROWS(CAMPBELL_FROM_TO(API_DIM_FREQUENCY, API_P_RPM | API_P_HI_INVALID, 0, LAT_MAX_RPM))};
@@ -405,8 +406,8 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 	}
 	if (api_params_check_keys(k->params, params, &p, err) != 0)
 		goto out;
-	/* sweep, from and to are required; refused as "invalid_value" (the code stored jobs and
-	 * clients know), before any value is read */
+	/* sweep, from and to are required (REQUIRED rows, for the schema); their absence is
+	 * refused here as "invalid_value" (the code clients know), before any value is read */
 	const char *miss = !json_object_get(params, "sweep")  ? "sweep"
 			   : !json_object_get(params, "from") ? "from"
 			   : !json_object_get(params, "to")   ? "to"
