@@ -15,7 +15,6 @@
 #include <string.h>
 
 #define SERIES_Z 1e-3   /* below |z| the Taylor series of z cot z, z csc z is exact to 1e-18 */
-#define MAX_POLE_SPLITS 8 /* retries of a mode recovery at an element pole (see eng_modal_bar) */
 
 typedef struct {
 	double L;  /* m */
@@ -371,12 +370,12 @@ static int bar_build(void *ctx, const double *extra, int nextra, eng_chain **out
 static int bar_mode(const eng_model *m, eng_field field, double omega, int npts, eng_mode *mode)
 {
 	int st;
-	double extra[MAX_POLE_SPLITS];
+	double extra[ENG_BAR_MAX_POLE_SPLITS];
 	eng_chain *ch = NULL;
 	eng_cplx *u = NULL;
 	double mass = 0;
 	bar_build_ctx bc = {m, field};
-	st = eng_chain_mode_rebuild(bar_build, &bc, extra, 0, MAX_POLE_SPLITS, omega, 0, &ch, &u, &mass);
+	st = eng_chain_mode_rebuild(bar_build, &bc, extra, 0, ENG_BAR_MAX_POLE_SPLITS, omega, 0, &ch, &u, &mass);
 	if (st)
 		goto out;
 	double L = eng_model_length(m);

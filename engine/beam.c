@@ -12,7 +12,6 @@
 #define CMPLX(x, y) __builtin_complex((double)(x), (double)(y))
 #endif
 
-#define BEAM_MAX_DOUBLINGS 40	/* 2^40 pieces: beyond any physical element (lateral.h) */
 #define BEAM_TAYLOR_TERMS  18	/* Taylor terms of exp(X) for ||X||_1 <= 1/2: 2^-19/19! ~ 2e-23 */
 #define BEAM_PD_MARGIN	   0.98 /* pieces keep 2 % clear of the positive-definiteness bound */
 
@@ -442,7 +441,7 @@ static int doublings(const eng_beam *b, double len, double omega, int *kdoub)
 	if (isfinite(b->ks) && !(creal(p.P) < b->ks))
 		return ENG_EINVAL;
 	double rho = exponent_bound(b, &p);
-	for (int k = 0; k <= BEAM_MAX_DOUBLINGS; k++) {
+	for (int k = 0; k <= ENG_BEAM_MAX_DOUBLINGS; k++) {
 		double h = ldexp(len, -k);
 		if (rho * h <= 1.0 && piece_is_definite(b, &p, h)) {
 			*kdoub = k;
@@ -527,7 +526,7 @@ int eng_beam_transfer(const eng_beam *b, double omega, double len, eng_cplx *T)
 		return ENG_EINVAL;
 	double rho = exponent_bound(b, &p);
 	int k = 0;
-	while (k < BEAM_MAX_DOUBLINGS && rho * ldexp(len, -k) > 1.0)
+	while (k < ENG_BEAM_MAX_DOUBLINGS && rho * ldexp(len, -k) > 1.0)
 		k++;
 	eng_cplx tmp[16];
 	piece_transfer(b, &p, ldexp(len, -k), T);

@@ -14,6 +14,8 @@
  * with the element clamped-clamped counts J0 gives the Wittrick-Williams count. */
 #include "idsm.h"
 
+#include "band.h"
+
 #include <float.h>
 #include <lapacke.h>
 #include <math.h>
@@ -21,10 +23,7 @@
 #include <string.h>
 
 #define ND ENG_MAX_ND
-#define MAX_ROOT_ITER 200  /* bisection/secant steps per root: 2^-200 would be far past need */
-#define MAX_BRACKET_DOUBLINGS 80 /* upper bound search: 1 rad/s * 2^80 is past any physics */
-#define OMEGA_CEILING 1e9
-#define RIGID_FRACTION 1e-7 /* roots below this fraction of the band are rigid-body (0) */  /* rad/s: no drillstring analysis asks above this */
+#define RIGID_FRACTION 1e-7 /* roots below this fraction of the band are rigid-body (0) */
 #define GOLDEN_T 0.3819660112501051 /* split fraction: its pieces' poles are irrational
 				       multiples of the whole element's, never a coincidence */
 #define POLE_FILTER 100.0  /* |D| below this times its static |D(0)|: no pole near */
@@ -818,7 +817,7 @@ static int refine_root(eng_chain *c, int k, double lo, double hi, double rtol, c
 	double a = lo, b = hi;
 	if ((st = count_split(c, &a, &plo, &slo)) || (st = count_split(c, &b, &phi, &shi)))
 		return st;
-	for (int it = 0; it < MAX_ROOT_ITER; it++) {
+	for (int it = 0; it < ENG_IDSM_MAX_ROOT_ITER; it++) {
 		if ((st = eng_control_check(ctl)))
 			return st;
 		if (b - a <= rtol * b) {
@@ -834,7 +833,7 @@ static int refine_root(eng_chain *c, int k, double lo, double hi, double rtol, c
 			if (!(fa > 0 && fb <= 0))
 				goto bisect;
 			int side = 0;
-			for (int s = 0; s < MAX_ROOT_ITER; s++) {
+			for (int s = 0; s < ENG_IDSM_MAX_ROOT_ITER; s++) {
 				if ((st = eng_control_check(ctl)))
 					return st;
 				if (b - a <= rtol * b || fb == 0) {
@@ -915,7 +914,7 @@ int eng_chain_roots(eng_chain *c, double omega_max, int nmax, double rtol, const
 				return st;
 			if (J >= nmax)
 				break;
-			if (i == MAX_BRACKET_DOUBLINGS || top > OMEGA_CEILING)
+			if (i == ENG_IDSM_MAX_BRACKET_DOUBLINGS || top > ENG_IDSM_OMEGA_CEILING)
 				return ENG_ERANGE;
 			top *= 2;
 		}
@@ -986,18 +985,19 @@ out:
 
 /* ---- full nodal system: banded assembly, solve, mode recovery ------------------------ */
 
+/* The free dofs of the nodal system in a complex band matrix (band.h); map takes a chain dof
+ * (node * nd + d) to its row, -1 for a held one. */
 typedef struct {
-	int n, kl, ku, ldab;
+	int n;
 	int *map; /* nn*nd: free dof index or -1 */
-	eng_cplx *ab;
-	lapack_int *ipiv;
+	eng_zband z;
 } band;
 
 static void band_free(band *b)
 {
 	free(b->map);
-	free(b->ab);
-	free(b->ipiv);
+	b->map = NULL;
+	eng_zband_free(&b->z);
 }
 
 static int band_alloc(const eng_chain *c, band *b)
@@ -1012,23 +1012,20 @@ static int band_alloc(const eng_chain *c, band *b)
 		for (int d = 0; d < nd; d++)
 			b->map[j * nd + d] = (c->fixed[j] & (1u << d)) ? -1 : n++;
 	b->n = n;
-	b->kl = b->ku = 2 * nd - 1;
-	b->ldab = 2 * b->kl + b->ku + 1;
-	b->ab = calloc((size_t)b->ldab * (size_t)(n ? n : 1), sizeof(eng_cplx));
-	b->ipiv = malloc(sizeof(lapack_int) * (size_t)(n ? n : 1));
-	if (!b->ab || !b->ipiv) {
+	int st = eng_zband_alloc(&b->z, n, 2 * nd - 1, 2 * nd - 1);
+	if (st)
 		band_free(b);
-		return ENG_ENOMEM;
-	}
-	return ENG_OK;
+	return st;
 }
 
+/* Adds v at chain dofs (gi, gj); nothing for a held dof. Two dofs of one element lie within
+ * 2 nd - 1 of each other, inside the band: eng_zband_add cannot refuse. */
 static void band_add(band *b, int gi, int gj, eng_cplx v)
 {
 	int i = b->map[gi], j = b->map[gj];
 	if (i < 0 || j < 0)
 		return;
-	b->ab[(size_t)(b->kl + b->ku + i - j) + (size_t)j * b->ldab] += v;
+	(void)eng_zband_add(&b->z, i, j, v);
 }
 
 /* Assembles the full nodal dynamic stiffness (and, when mass != NULL, -dD/d(omega) summed
@@ -1078,15 +1075,8 @@ int eng_chain_solve(eng_chain *c, double omega, unsigned flags, const eng_cplx *
 	for (int g = 0; g < tot; g++)
 		if (b.map[g] >= 0)
 			rhs[b.map[g]] = f[g];
-	lapack_int info = LAPACKE_zgbsv(LAPACK_COL_MAJOR, b.n, b.kl, b.ku, 1, b.ab, b.ldab, b.ipiv, rhs, b.n);
-	if (info > 0) {
-		st = ENG_ESING;
+	if ((st = eng_zband_solve(&b.z, rhs)))
 		goto out;
-	}
-	if (info < 0) {
-		st = ENG_ELAPACK;
-		goto out;
-	}
 	for (int g = 0; g < tot; g++)
 		u[g] = b.map[g] >= 0 ? rhs[b.map[g]] : 0;
 out:
@@ -1162,45 +1152,40 @@ int eng_chain_mode(eng_chain *c, double omega, int dof_norm, eng_cplx *u, double
 	/* Inverse iteration at the root: the LU of a nearly singular banded matrix; an exactly
 	 * zero pivot is moved off by a relative shift of the frequency. */
 	double w = omega;
-	lapack_int info = 0;
 	for (int k = 0; k < 6; k++) {
-		memset(b.ab, 0, sizeof(eng_cplx) * (size_t)b.ldab * b.n);
+		eng_zband_zero(&b.z);
 		if ((st = band_assemble(c, &b, w, ENG_UNDAMPED)))
 			goto out;
-		info = LAPACKE_zgbtrf(LAPACK_COL_MAJOR, b.n, b.n, b.kl, b.ku, b.ab, b.ldab, b.ipiv);
-		if (info <= 0)
+		st = eng_zband_lu(&b.z);
+		if (st != ENG_ESING)
 			break;
 		/* a zero (rigid-body) root has no relative scale: grow an absolute shift; the
 		 * shape error is of order w^2 M / K, far below what is reported */
 		w = omega > 0 ? omega * (1 + 1e-13 * (double)(1 << (2 * k))) : 1e-9 * pow(100.0, k);
 	}
-	if (info > 0) {
+	if (st == ENG_ESING) {
 		/* still an exact zero pivot (a root whose last pivot cancels to 0.0, a soft
 		 * spring against stiff pipe): inverse iteration's classical remedy, the zero
 		 * pivot of U replaced by eps times the matrix scale; the solve then returns the
 		 * null vector amplified */
+		const eng_zband *z = &b.z;
 		double sc = 0;
-		for (size_t q = 0; q < (size_t)b.ldab * (size_t)b.n; q++)
-			sc = fmax(sc, cabs(b.ab[q]));
-		for (int i = 0; i < b.n; i++) {
-			eng_cplx *d = &b.ab[(size_t)(b.kl + b.ku) + (size_t)i * b.ldab];
+		for (size_t q = 0; q < (size_t)z->ldab * (size_t)z->n; q++)
+			sc = fmax(sc, cabs(z->ab[q]));
+		for (int i = 0; i < z->n; i++) {
+			eng_cplx *d = &z->ab[(size_t)(z->kl + z->ku) + (size_t)i * z->ldab];
 			if (*d == 0)
 				*d = DBL_EPSILON * (sc > 0 ? sc : 1.0);
 		}
-		info = 0;
+		st = ENG_OK;
 	}
-	if (info != 0) {
-		st = ENG_ELAPACK;
+	if (st)
 		goto out;
-	}
 	for (int i = 0; i < b.n; i++)
 		x[i] = 1.0 + 0.5 * cos(1.2345 * i + 0.3);
 	for (int it = 0; it < 3; it++) {
-		info = LAPACKE_zgbtrs(LAPACK_COL_MAJOR, 'N', b.n, b.kl, b.ku, 1, b.ab, b.ldab, b.ipiv, x, b.n);
-		if (info) {
-			st = ENG_ELAPACK;
+		if ((st = eng_zband_lu_solve(&b.z, x)))
 			goto out;
-		}
 		double nrm = 0;
 		for (int i = 0; i < b.n; i++)
 			nrm = fmax(nrm, cabs(x[i]));

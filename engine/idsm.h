@@ -17,8 +17,8 @@
 #define ENG_IDSM_H
 
 #include "eng.h"
+#include "limits.h" /* ENG_MAX_ND and the root-search caps */
 
-#define ENG_MAX_ND 8 /* largest dofs per node (8x8 state of eq. 4.7 has 4 dofs per node) */
 
 /* Flags passed to element and nodal functions. */
 enum {

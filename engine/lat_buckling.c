@@ -7,10 +7,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define BUCK_MAX_LOADS	   64	/* critical loads per request: beyond any design use */
-#define BUCK_MAX_BISECT	   200	/* bisection steps per load: 2^-200 is far past any rtol */
-#define BUCK_MAX_DOUBLINGS 60	/* bracket growth from the lightest feasible WOB */
-#define BUCK_LOAD_CEILING  1e10 /* N: no drill collar carries this */
 
 void eng_buckling_result_free(eng_buckling_result *r)
 {
@@ -143,7 +139,7 @@ static int follow_roots(const eng_model *m, const eng_buckling_params *p, const 
 				goto out;
 			if (chi - c0 >= want)
 				break;
-			if (i == BUCK_MAX_DOUBLINGS || hi > BUCK_LOAD_CEILING) {
+			if (i == ENG_BUCK_MAX_DOUBLINGS || hi > ENG_BUCK_LOAD_CEILING) {
 				st = ENG_ERANGE;
 				goto out;
 			}
@@ -156,7 +152,7 @@ static int follow_roots(const eng_model *m, const eng_buckling_params *p, const 
 	for (int k = 0; k < want; k++) {
 		double l = a, h = hi;
 		int it = 0;
-		for (; it < BUCK_MAX_BISECT && h - l > rtol * h; it++) {
+		for (; it < ENG_BUCK_MAX_BISECT && h - l > rtol * h; it++) {
 			if ((st = eng_control_check(ctl)))
 				goto out;
 			double mid = 0.5 * (l + h);
@@ -168,7 +164,7 @@ static int follow_roots(const eng_model *m, const eng_buckling_params *p, const 
 			else
 				l = mid;
 		}
-		if (it == BUCK_MAX_BISECT) {
+		if (it == ENG_BUCK_MAX_BISECT) {
 			st = ENG_EMAXITER;
 			goto out;
 		}
@@ -202,8 +198,8 @@ int eng_buckling(const eng_model *m, const eng_buckling_params *p, const eng_con
 	eng_buckling_result *r = NULL;
 	follow_model f = {0};
 	*out = NULL;
-	if (!p || p->loads < 1 || p->loads > BUCK_MAX_LOADS || p->shape_points < 2 || !isfinite(p->max_load))
-		return p && p->loads > BUCK_MAX_LOADS ? ENG_ERANGE : ENG_EINVAL;
+	if (!p || p->loads < 1 || p->loads > ENG_BUCK_MAX_LOADS || p->shape_points < 2 || !isfinite(p->max_load))
+		return p && p->loads > ENG_BUCK_MAX_LOADS ? ENG_ERANGE : ENG_EINVAL;
 	if ((st = eng_model_check(m)))
 		return st;
 	eng_lateral_bc top = m->top.lateral.kind;

@@ -6,10 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define LAT_MAX_SUB                                                                                          \
-	400			 /* sub-elements per segment for a distributed load: tol 0.005               \
-				    needs at most 200 over the whole string */
-#define LAT_MAX_POLE_SPLITS 8	 /* retries of a mode recovery at an element pole */
 #define LAT_BUCKLED_OMEGA   1e-6 /* rad/s: a negative count this low means a buckled string */
 
 double eng_lateral_radius(const eng_model *m)
@@ -114,7 +110,7 @@ int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const
 		for (int i = 0; i + 1 < nu; i++) {
 			double dw = weight_below(m, g, pos[i]) - weight_below(m, g, pos[i + 1]);
 			int nsub = (int)ceil(fabs(dw) / (ltol * pscale));
-			if (nsub > LAT_MAX_SUB) {
+			if (nsub > ENG_LAT_MAX_SUB) {
 				st = ENG_ERANGE;
 				goto out;
 			}
@@ -296,13 +292,13 @@ int eng_lateral_mode_shape(const eng_model *m, const eng_lateral_opts *o, double
 		return ENG_EINVAL;
 	/* The sample points are nodes: a mode confined between fixed nodes (a clamped-clamped
 	 * span) then has nodal dofs, and the shape is read off the nodes directly. */
-	extra = malloc(sizeof(double) * (size_t)(npts + LAT_MAX_POLE_SPLITS));
+	extra = malloc(sizeof(double) * (size_t)(npts + ENG_LAT_MAX_POLE_SPLITS));
 	if (!extra)
 		return ENG_ENOMEM;
 	for (int i = 0; i < npts; i++)
 		extra[nextra++] = L * (double)i / (double)(npts - 1);
 	lat_build_ctx bc = {m, o};
-	st = eng_chain_mode_rebuild(lat_build, &bc, extra, nextra, LAT_MAX_POLE_SPLITS, omega, 0, &ch, &u,
+	st = eng_chain_mode_rebuild(lat_build, &bc, extra, nextra, ENG_LAT_MAX_POLE_SPLITS, omega, 0, &ch, &u,
 				    modal_mass ? &mass : NULL);
 	if (st)
 		goto out;

@@ -78,49 +78,69 @@
 /* Butterworth order: beyond it the bilinear sections lose digits at low cutoffs. */
 #define ENG_BUTTER_MAX_ORDER 12
 
-/* ==== Caps whose local copies are still in other files ===============================
- * Same names and values as the copies in idsm.h, idsm.c, bar.c, beam.c, lateral.c,
- * lat_buckling.c, whirlid.h and whirlid.c, which are to be removed in favour of these (an
- * identical redefinition is legal C, so both may coexist until then). */
+/* ==== Chains of exact elements and their mode recovery (idsm.c, bar.c, beam.c, lateral.c) */
 
-/* Dofs per node of a chain: the 8x8 state of eq. 4.7 has 4 dofs per node (idsm.h). */
+/* Dofs per node of a chain: the 8x8 state of eq. 4.7 has 4 dofs per node; sizes the
+ * fixed per-node arrays of idsm.c. */
 #define ENG_MAX_ND 8
 /* Bisection/secant steps per root: 2^-200 would be far past need (idsm.c). */
-#define MAX_ROOT_ITER 200
+#define ENG_IDSM_MAX_ROOT_ITER 200
 /* Upper bound search for a root: 1 rad/s * 2^80 is past any physics (idsm.c). */
-#define MAX_BRACKET_DOUBLINGS 80
+#define ENG_IDSM_MAX_BRACKET_DOUBLINGS 80
 /* rad/s: no drillstring analysis asks above this (idsm.c). */
-#define OMEGA_CEILING 1e9
-/* Retries of an axial/torsional mode recovery at an element pole (bar.c). */
-#define MAX_POLE_SPLITS 8
-/* 2^40 pieces of a beam element: beyond any physical element (beam.c). */
-#define BEAM_MAX_DOUBLINGS 40
+#define ENG_IDSM_OMEGA_CEILING 1e9
+/* Retries of an axial/torsional mode recovery at an element pole (bar.c, eng_modal_bar). */
+#define ENG_BAR_MAX_POLE_SPLITS 8
+/* 2^40 pieces of a beam element: beyond any physical element (beam.c, lateral.h). */
+#define ENG_BEAM_MAX_DOUBLINGS 40
 /* Sub-elements per segment for a distributed load: tol 0.005 needs at most 200 over the
  * whole string (lateral.c). */
-#define LAT_MAX_SUB 400
+#define ENG_LAT_MAX_SUB 400
 /* Retries of a lateral mode recovery at an element pole (lateral.c). */
-#define LAT_MAX_POLE_SPLITS 8
-/* Critical loads per buckling request: beyond any design use (lat_buckling.c). */
-#define BUCK_MAX_LOADS 64
-/* Bisection steps per critical load: 2^-200 is far past any rtol (lat_buckling.c). */
-#define BUCK_MAX_BISECT 200
-/* Bracket growth from the lightest feasible WOB (lat_buckling.c). */
-#define BUCK_MAX_DOUBLINGS 60
-/* N: no drill collar carries this (lat_buckling.c). */
-#define BUCK_LOAD_CEILING 1e10
-/* Contact sensors around a bit gauge; 8 in sec. 7.5 (whirlid.h). */
+#define ENG_LAT_MAX_POLE_SPLITS 8
+
+/* ==== Lateral buckling (lat_buckling.c) ============================================== */
+
+/* Critical loads per buckling request: beyond any design use. */
+#define ENG_BUCK_MAX_LOADS 64
+/* Bisection steps per critical load: 2^-200 is far past any rtol. */
+#define ENG_BUCK_MAX_BISECT 200
+/* Bracket growth from the lightest feasible WOB. */
+#define ENG_BUCK_MAX_DOUBLINGS 60
+/* N: no drill collar carries this. */
+#define ENG_BUCK_LOAD_CEILING 1e10
+
+/* ==== Whirl identification from logs (whirlid.c, stats.c) =========================== */
+
+/* Contact sensors around a bit gauge; 8 in sec. 7.5. */
 #define ENG_WHIRLID_MAX_SENSORS 64
-/* Points of a calibration table (Fig. 7.1) (whirlid.h). */
+/* Points of a calibration table (Fig. 7.1). */
 #define ENG_WHIRLID_MAX_CALIBRATION 1024
-/* Windows along one log (whirlid.h). */
+/* Windows along one log. */
 #define ENG_WHIRLID_MAX_WINDOWS 1000
-/* Points of a returned time series (whirlid.h). */
+/* Points of a returned time series. */
 #define ENG_WHIRLID_MAX_TRACE 100000
-/* A shorter log holds no whirl cycle worth fitting (a floor, whirlid.h). */
+/* A shorter log holds no whirl cycle worth fitting (a floor, not a cap). */
 #define ENG_WHIRLID_MIN_SAMPLES 64
-/* Size of the caller's reason buffer that suffices (whirlid.h). */
+/* Size of the caller's reason buffer that suffices. */
 #define ENG_WHIRLID_REASON 256
-/* Values sampled to bracket the median of a long array (whirlid.c). */
-#define MEDIAN_SAMPLE 4096
+/* Values sampled to bracket the median of a long array: the bracket then holds ~1/64 of it
+ * (stats.c). */
+#define ENG_MEDIAN_SAMPLE 4096
+
+/* ==== Torsional stick-slip (stickslip.c) ============================================= */
+
+/* Cells along the string: 2 doubles + 6 node values each, ~130 MB at the cap; far beyond any
+ * accuracy a survey supports. */
+#define ENG_SS_MAX_CELLS 2000000L
+/* Time steps of one run: a deadline guard, ~hours of CPU. */
+#define ENG_SS_MAX_STEPS 2000000000L
+/* Output samples: 5 series x 8 MB of JSON-bound doubles. */
+#define ENG_SS_MAX_SAMPLES 1000000L
+/* Bit-angle history steps for the RGD delay (16 MB each for angle and axial position); a
+ * longer stall clips the depth of cut. */
+#define ENG_SS_MAX_HISTORY (1L << 21)
+/* Stability: modes tracked by Newton continuation. */
+#define ENG_SS_MAX_MODES 32
 
 #endif

@@ -20,16 +20,10 @@
 #define ENG_STICKSLIP_H
 
 #include "eng.h"
+#include "limits.h"
 #include "survey.h"
 
-/* Engine caps (to move to engine/limits.h), each with its reason. */
-#define ENG_SS_MAX_CELLS 2000000L /* cells along the string: 2 doubles + 6 node values each, */
-/* ~130 MB at the cap; far beyond any accuracy a survey supports */
-#define ENG_SS_MAX_STEPS   2000000000L /* time steps of one run: a deadline guard, ~hours of CPU */
-#define ENG_SS_MAX_SAMPLES 1000000L    /* output samples: 5 series x 8 MB of JSON-bound doubles */
-#define ENG_SS_MAX_HISTORY (1L << 21)  /* bit-angle history steps for the RGD delay (16 MB each for */
-				       /* angle and axial position); a longer stall clips the depth of cut */
-#define ENG_SS_MAX_MODES 32	       /* stability: modes tracked by Newton continuation */
+/* Its caps (ENG_SS_MAX_*) are in limits.h. */
 
 typedef enum { ENG_SS_TD_PI, ENG_SS_TD_STIFF, ENG_SS_TD_SOFT_TORQUE } eng_ss_top_drive_type;
 typedef enum { ENG_SS_BIT_OFF_BOTTOM, ENG_SS_BIT_STRIBECK, ENG_SS_BIT_DETOURNAY } eng_ss_bit_law;

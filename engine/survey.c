@@ -75,7 +75,7 @@ double eng_survey_buoyed_weight(const eng_model *m, const eng_section *sec)
 	double ro = sec->outer_diameter / 2, ri = sec->inner_diameter / 2;
 	double A = M_PI * (ro * ro - ri * ri);
 	double rf = m->mud.present ? m->mud.density : 0;
-	return ENG_GRAVITY * A * (sec->material.density - rf);
+	return ENG_STANDARD_GRAVITY * A * (sec->material.density - rf);
 }
 
 /* the next breakpoint (section junction or station) strictly above x, capped at b */

@@ -6,8 +6,6 @@
 
 #include "eng.h"
 
-#define ENG_GRAVITY 9.80665 /* m/s2, standard gravity */
-
 /* Stations top to bottom. n == 0: a vertical well. md ascending strictly (m); inc in [0, pi]
  * (rad); azi (rad) may be NULL (a planar well). Positions on the string are measured depths
  * (the string's top at md 0); below the last station the last inclination (and azimuth)

@@ -182,9 +182,8 @@ static int cmp_double(const void *a, const void *b)
 	return (x > y) - (x < y);
 }
 
-#define MEDIAN_SAMPLE 4096 /* values sampled to bracket the median of a long array */
 
-/* Brackets the order statistics k - 1 and k of v[0..n-1] (n >= 4 MEDIAN_SAMPLE, 1 <= k < n)
+/* Brackets the order statistics k - 1 and k of v[0..n-1] (n >= 4 ENG_MEDIAN_SAMPLE, 1 <= k < n)
  * between two values of a sorted regular sample of it (Floyd and Rivest's idea), counts the
  * values below and in [lo, hi] in one branch-free pass, and when both statistics fall in
  * the band moves it to v[0..nb) (v is reordered): *below values lie under lo. Returns nb,
@@ -193,16 +192,16 @@ static int cmp_double(const void *a, const void *b)
  * mispredicts a branch at every other comparison. */
 static size_t median_band(double *v, size_t n, size_t k, size_t *below)
 {
-	double smp[MEDIAN_SAMPLE];
-	size_t stride = n / MEDIAN_SAMPLE;
-	for (size_t j = 0; j < MEDIAN_SAMPLE; j++)
+	double smp[ENG_MEDIAN_SAMPLE];
+	size_t stride = n / ENG_MEDIAN_SAMPLE;
+	for (size_t j = 0; j < ENG_MEDIAN_SAMPLE; j++)
 		smp[j] = v[j * stride + stride / 2];
-	qsort(smp, MEDIAN_SAMPLE, sizeof *smp, cmp_double);
-	/* The sample rank of k is k / stride, within sqrt(MEDIAN_SAMPLE) / 2 = 32 of it (one
+	qsort(smp, ENG_MEDIAN_SAMPLE, sizeof *smp, cmp_double);
+	/* The sample rank of k is k / stride, within sqrt(ENG_MEDIAN_SAMPLE) / 2 = 32 of it (one
 	 * standard deviation) for values in random order: 128 either side is 4 of them. */
 	long ks = (long)(k / stride), d = 128;
 	double lo = smp[ks - d < 0 ? 0 : ks - d];
-	double hi = smp[ks + d > MEDIAN_SAMPLE - 1 ? MEDIAN_SAMPLE - 1 : ks + d];
+	double hi = smp[ks + d > ENG_MEDIAN_SAMPLE - 1 ? ENG_MEDIAN_SAMPLE - 1 : ks + d];
 	size_t nlo = 0, nin = 0;
 	for (size_t i = 0; i < n; i++) {
 		nlo += v[i] < lo;
@@ -226,7 +225,7 @@ static double median(double *v, size_t n)
 	if (n == 0)
 		return NAN;
 	const int even = n % 2 == 0;
-	size_t k = n / 2, below = 0, nb = n >= 4 * MEDIAN_SAMPLE ? median_band(v, n, k, &below) : 0;
+	size_t k = n / 2, below = 0, nb = n >= 4 * ENG_MEDIAN_SAMPLE ? median_band(v, n, k, &below) : 0;
 	if (nb) {
 		/* k - 1 and k both in the band: the same order statistics, from the band. */
 		n = nb;

@@ -17,14 +17,10 @@
 #include <stddef.h>
 
 #include "eng.h"
+#include "limits.h"
 #include "whirl.h"
 
-#define ENG_WHIRLID_MAX_SENSORS	    64	   /* contact sensors around a bit gauge; 8 in sec. 7.5 */
-#define ENG_WHIRLID_MAX_CALIBRATION 1024   /* points of a calibration table (Fig. 7.1) */
-#define ENG_WHIRLID_MAX_WINDOWS	    1000   /* windows along one log */
-#define ENG_WHIRLID_MAX_TRACE	    100000 /* points of a returned time series */
-#define ENG_WHIRLID_MIN_SAMPLES	    64	   /* a shorter log holds no whirl cycle worth fitting */
-#define ENG_WHIRLID_REASON	    256	   /* size of the caller's reason buffer that suffices */
+/* Its caps (ENG_WHIRLID_MAX_*, _MIN_SAMPLES, _REASON) are in limits.h. */
 
 /* The regimes (eng_whirl_regime, eng_whirl_regime_name) are those of whirl.h, shared with
  * the lumped and finite element simulations: ENG_WHIRL_NONE (no whirl: radius below

@@ -241,7 +241,7 @@ static void test_statics(void)
 		CHECK(st == ENG_OK, "statics (a) (%s)", eng_strerror(st));
 		double q[2], GJ[2], ct[2], L1 = 2000, L2 = 250;
 		for (int i = 0; i < 2; i++) {
-			double w = ENG_GRAVITY * area(&s[i]) * (steel.density - 1300);
+			double w = ENG_STANDARD_GRAVITY * area(&s[i]) * (steel.density - 1300);
 			q[i] = w * sin(60 * DEG) * s[i].outer_diameter / 2; /* per unit mu */
 			GJ[i] = steel.shear_modulus * polar(&s[i]);
 			ct[i] = 20 * polar(&s[i]) / area(&s[i]);
@@ -271,7 +271,7 @@ static void test_statics(void)
 		p.mu_dynamic = 0.2;
 		st = eng_stickslip_statics(&m, &p, &o);
 		CHECK(st == ENG_OK, "statics (b) (%s)", eng_strerror(st));
-		double w = ENG_GRAVITY * area(&s[0]) * steel.density, r = s[0].outer_diameter / 2;
+		double w = ENG_STANDARD_GRAVITY * area(&s[0]) * steel.density, r = s[0].outer_diameter / 2;
 		double GJ = steel.shear_modulus * polar(&s[0]);
 		double Ts = 0.25 * r * w * (2 * (cos(i0) - cos(iL)) / k - sin(iL) * L);
 		double tw = 0.25 * r * w / GJ *
