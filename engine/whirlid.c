@@ -13,6 +13,8 @@
 
 #include "fft.h"
 #include "filter.h"
+#include "interp.h"
+#include "stats.h"
 
 #define TWO_PI	      (2.0 * M_PI)
 #define TIME_STEP_TOL 0.05 /* a log's time step may wander by 5 % (rounded CSV times) */
@@ -142,106 +144,6 @@ static int time_base(const double *t, size_t n, double *fs, char *reason, size_t
 	return ENG_OK;
 }
 
-/* ---- Small statistics --------------------------------------------------------------- */
-
-/* k-th smallest of v[0..n-1] (v is reordered): Hoare's selection, expected O(n). */
-static double select_kth(double *v, size_t n, size_t k)
-{
-	size_t lo = 0, hi = n - 1;
-	while (lo < hi) {
-		double p = v[lo + (hi - lo) / 2];
-		size_t i = lo, j = hi;
-		while (i <= j) {
-			while (v[i] < p)
-				i++;
-			while (v[j] > p)
-				j--;
-			if (i <= j) {
-				double t = v[i];
-				v[i] = v[j];
-				v[j] = t;
-				i++;
-				if (j == 0)
-					break;
-				j--;
-			}
-		}
-		if (k <= j)
-			hi = j;
-		else if (k >= i)
-			lo = i;
-		else
-			break;
-	}
-	return v[k];
-}
-
-static int cmp_double(const void *a, const void *b)
-{
-	double x = *(const double *)a, y = *(const double *)b;
-	return (x > y) - (x < y);
-}
-
-
-/* Brackets the order statistics k - 1 and k of v[0..n-1] (n >= 4 ENG_MEDIAN_SAMPLE, 1 <= k < n)
- * between two values of a sorted regular sample of it (Floyd and Rivest's idea), counts the
- * values below and in [lo, hi] in one branch-free pass, and when both statistics fall in
- * the band moves it to v[0..nb) (v is reordered): *below values lie under lo. Returns nb,
- * or 0 when the sample missed (v untouched; the caller selects from the whole). One pass
- * and a selection among a sixteenth of the values, where Hoare's selection over all of them
- * mispredicts a branch at every other comparison. */
-static size_t median_band(double *v, size_t n, size_t k, size_t *below)
-{
-	double smp[ENG_MEDIAN_SAMPLE];
-	size_t stride = n / ENG_MEDIAN_SAMPLE;
-	for (size_t j = 0; j < ENG_MEDIAN_SAMPLE; j++)
-		smp[j] = v[j * stride + stride / 2];
-	qsort(smp, ENG_MEDIAN_SAMPLE, sizeof *smp, cmp_double);
-	/* The sample rank of k is k / stride, within sqrt(ENG_MEDIAN_SAMPLE) / 2 = 32 of it (one
-	 * standard deviation) for values in random order: 128 either side is 4 of them. */
-	long ks = (long)(k / stride), d = 128;
-	double lo = smp[ks - d < 0 ? 0 : ks - d];
-	double hi = smp[ks + d > ENG_MEDIAN_SAMPLE - 1 ? ENG_MEDIAN_SAMPLE - 1 : ks + d];
-	size_t nlo = 0, nin = 0;
-	for (size_t i = 0; i < n; i++) {
-		nlo += v[i] < lo;
-		nin += (v[i] >= lo) & (v[i] <= hi);
-	}
-	if (!(k >= nlo + 1 && k < nlo + nin))
-		return 0;
-	size_t nb = 0;
-	for (size_t i = 0; i < n; i++) {
-		double x = v[i];
-		v[nb] = x;
-		nb += (x >= lo) & (x <= hi);
-	}
-	*below = nlo;
-	return nb;
-}
-
-/* Median of v[0..n-1] (v is reordered). */
-static double median(double *v, size_t n)
-{
-	if (n == 0)
-		return NAN;
-	const int even = n % 2 == 0;
-	size_t k = n / 2, below = 0, nb = n >= 4 * ENG_MEDIAN_SAMPLE ? median_band(v, n, k, &below) : 0;
-	if (nb) {
-		/* k - 1 and k both in the band: the same order statistics, from the band. */
-		n = nb;
-		k -= below;
-	}
-	double m = select_kth(v, n, k);
-	if (even) {
-		double lo = v[0];
-		for (size_t i = 1; i < k; i++)
-			if (v[i] > lo)
-				lo = v[i];
-		m = 0.5 * (m + lo);
-	}
-	return m;
-}
-
 /* Unwrapped phase of (x[i] - mx, y[i] - my), i = 0..n-1 (sec. 7.3.2 method 2, eq. 7.27).
  * bad (may be NULL): samples a shock spoiled; across a run of them the phase advances by the
  * rate of the good samples before it (an exponential mean of their steps), and only the
@@ -259,7 +161,7 @@ static void unwrap_phase_mask(const double *x, const double *y, const unsigned c
 				ph[k++] = d - TWO_PI * floor(d / TWO_PI + 0.5);
 			}
 		if (k)
-			rate = median(ph, k);
+			rate = eng_median(ph, k);
 	}
 	double prev = atan2(y[0] - my, x[0] - mx), acc = prev;
 	size_t last = 0;
@@ -450,20 +352,6 @@ void eng_whirlid_result_free(eng_whirlid_result *r)
 	free(r);
 }
 
-/* The regime from omega, omega - Omega (rad/s) and the radius (sec. 5.2.1). */
-static eng_whirl_regime classify(double omega, double diff, double radius, double coherence,
-				 const eng_whirlid_options *o)
-{
-	double big_omega = omega - diff;
-	if (!(radius >= o->min_whirl_radius_m) || !(coherence >= o->min_coherence))
-		return ENG_WHIRL_NONE;
-	if (fabs(diff) <= o->sync_tolerance * omega)
-		return ENG_WHIRL_FORWARD_SYNCHRONOUS;
-	if (fabs(big_omega) <= o->sync_tolerance * omega)
-		return ENG_WHIRL_NONE; /* an off-centre bit that does not whirl */
-	return big_omega > 0 ? ENG_WHIRL_FORWARD : ENG_WHIRL_BACKWARD;
-}
-
 /* What both methods share once the log is reduced to a bit-frame vector (vx, vy) with its
  * unwrapped phase: per-sample squared rotation speed w2 (rad^2/s^2; NULL when omega_given > 0),
  * per-sample hole radius rh (contact; NULL for accelerometers). */
@@ -482,7 +370,7 @@ typedef struct {
 static int good(const wid_core *c, size_t i) { return !c->bad || !c->bad[i]; }
 
 /* Coherence of the vector (vx - mx, vy - my) over [i0, i1) against the phase line
- * pm + slope (t - tm): |median(v e^{-i phi_fit})| / median |v| over the good samples (each
+ * pm + slope (t - tm): |eng_median(v e^{-i phi_fit})| / median |v| over the good samples (each
  * component's median), 1 for a clean whirl, near 0 for noise alone. */
 static double coherence(const wid_core *c, size_t i0, size_t i1, double mx, double my, double tm, double pm,
 			double slope)
@@ -506,9 +394,9 @@ static double coherence(const wid_core *c, size_t i0, size_t i1, double mx, doub
 		if (cnt == 0)
 			return 0.0;
 		if (part < 2)
-			num[part] = median(s, cnt);
+			num[part] = eng_median(s, cnt);
 		else {
-			double den = median(s, cnt);
+			double den = eng_median(s, cnt);
 			return den > 0 ? fmin(1.0, hypot(num[0], num[1]) / den) : 0.0;
 		}
 	}
@@ -525,7 +413,7 @@ static double median_magnitude(const wid_core *c, size_t i0, size_t i1, double m
 		double dx = c->vx[i] - mx, dy = c->vy[i] - my;
 		c->scratch[k++] = sqrt(dx * dx + dy * dy);
 	}
-	return median(c->scratch, k);
+	return eng_median(c->scratch, k);
 }
 
 /* Median of v over the good samples of [i0, i1). */
@@ -535,7 +423,7 @@ static double median_good(const wid_core *c, const double *v, size_t i0, size_t 
 	for (size_t i = i0; i < i1; i++)
 		if (good(c, i))
 			c->scratch[k++] = v[i];
-	return median(c->scratch, k);
+	return eng_median(c->scratch, k);
 }
 
 /* The whirl parameters over samples [i0, i1). */
@@ -607,7 +495,10 @@ static void analyse_range(const wid_core *c, size_t i0, size_t i1, eng_whirlid_w
 	w->frequency_difference_hz = diff / TWO_PI;
 	w->whirl_speed_hz = (omega - diff) / TWO_PI;
 	w->whirl_radius_m = radius;
-	w->regime = classify(omega, diff, radius, w->coherence, &c->o);
+	/* sec. 5.2.1 by the one rule (whirl_regime.h): an off-centre bit that does not go round
+	 * (|Omega| within the synchronous tolerance of 0) is no whirl */
+	eng_whirl_regime_rule rule = {c->o.min_whirl_radius_m, c->o.sync_tolerance, c->o.sync_tolerance};
+	w->regime = eng_whirl_regime_classify(&rule, w->coherence >= c->o.min_coherence, omega, omega - diff, radius);
 }
 
 /* Windows along the log, the whole-log values, the traces and the time-domain average. */
@@ -821,10 +712,10 @@ static void shock_flags(const double *raw, const double *filt, size_t n, size_t 
 {
 	for (size_t i = 0; i < n; i++)
 		work[i] = raw[i] - filt[i];
-	double med = median(work, n);
+	double med = eng_median(work, n);
 	for (size_t i = 0; i < n; i++)
 		work[i] = fabs(raw[i] - filt[i] - med);
-	double mad = median(work, n);
+	double mad = eng_median(work, n);
 	double thr = SHOCK_Z * 1.4826 * mad;
 	size_t last = (size_t)-1;
 	for (size_t i = 0; i < n; i++) {
@@ -1053,111 +944,6 @@ out:
 	return rc;
 }
 
-/* ---- Monotone piecewise-cubic interpolation (Fritsch-Carlson) ------------------------ */
-
-void eng_pchip_slopes(int n, const double *x, const double *y, double *d)
-{
-	if (n == 2) {
-		d[0] = d[1] = (y[1] - y[0]) / (x[1] - x[0]);
-		return;
-	}
-	for (int i = 1; i < n - 1; i++) {
-		double h0 = x[i] - x[i - 1], h1 = x[i + 1] - x[i];
-		double s0 = (y[i] - y[i - 1]) / h0, s1 = (y[i + 1] - y[i]) / h1;
-		if (s0 * s1 <= 0) {
-			d[i] = 0;
-		} else { /* weighted harmonic mean (Fritsch-Butland): never overshoots */
-			double w1 = 2 * h1 + h0, w2 = h1 + 2 * h0;
-			d[i] = (w1 + w2) / (w1 / s0 + w2 / s1);
-		}
-	}
-	/* Ends: the three-point formula, limited to keep monotonicity. */
-	for (int e = 0; e < 2; e++) {
-		int i0 = e ? n - 1 : 0, i1 = e ? n - 2 : 1, i2 = e ? n - 3 : 2;
-		double h0 = fabs(x[i1] - x[i0]), h1 = fabs(x[i2] - x[i1]);
-		double s0 = (y[i1] - y[i0]) / (x[i1] - x[i0]), s1 = (y[i2] - y[i1]) / (x[i2] - x[i1]);
-		double de = ((2 * h0 + h1) * s0 - h0 * s1) / (h0 + h1);
-		if (de * s0 <= 0)
-			de = 0;
-		else if (s0 * s1 <= 0 && fabs(de) > 3 * fabs(s0))
-			de = 3 * s0;
-		d[i0] = de;
-	}
-}
-
-double eng_pchip_eval(int n, const double *x, const double *y, const double *d, double xq, size_t *clamped)
-{
-	if (!(xq > x[0] && xq < x[n - 1])) {
-		if (clamped && (xq < x[0] || xq > x[n - 1]))
-			(*clamped)++;
-		return xq <= x[0] ? y[0] : y[n - 1];
-	}
-	int lo = 0, hi = n - 1;
-	while (hi - lo > 1) {
-		int mid = (lo + hi) / 2;
-		if (x[mid] <= xq)
-			lo = mid;
-		else
-			hi = mid;
-	}
-	double h = x[hi] - x[lo], u = (xq - x[lo]) / h;
-	double h00 = (1 + 2 * u) * (1 - u) * (1 - u), h10 = u * (1 - u) * (1 - u);
-	double h01 = u * u * (3 - 2 * u), h11 = u * u * (u - 1);
-	return h00 * y[lo] + h10 * h * d[lo] + h01 * y[hi] + h11 * h * d[hi];
-}
-
-/* The same interpolant in power form per interval, for the millions of evaluations of a
- * log: p(u) = c0 + c1 u + c2 u^2 + c3 u^3 with u = (x - x_i) / h_i, and a search that walks
- * from the previous interval (a sensor's output moves by about one interval per sample). */
-typedef struct {
-	int n;
-	const double *x;
-	double y0, yn; /* the end values (clamping) */
-	double *c;     /* 5 per interval: 1/h, c0, c1, c2, c3 */
-} pchip_table;
-
-static int pchip_table_init(pchip_table *t, int n, const double *x, const double *y, const double *d)
-{
-	t->n = n;
-	t->x = x;
-	t->y0 = y[0];
-	t->yn = y[n - 1];
-	t->c = malloc((size_t)(n - 1) * 5 * sizeof(double));
-	if (!t->c)
-		return ENG_ENOMEM;
-	for (int i = 0; i < n - 1; i++) {
-		double h = x[i + 1] - x[i], *c = t->c + 5 * i;
-		c[0] = 1.0 / h;
-		c[1] = y[i];
-		c[2] = h * d[i];
-		c[3] = 3 * (y[i + 1] - y[i]) - h * (2 * d[i] + d[i + 1]);
-		c[4] = 2 * (y[i] - y[i + 1]) + h * (d[i] + d[i + 1]);
-	}
-	return ENG_OK;
-}
-
-static double pchip_table_eval(const pchip_table *t, double xq, size_t *clamped, int *at)
-{
-	const double *x = t->x;
-	int n = t->n;
-	if (!(xq > x[0] && xq < x[n - 1])) {
-		if (clamped && (xq < x[0] || xq > x[n - 1]))
-			(*clamped)++;
-		return xq <= x[0] ? t->y0 : t->yn;
-	}
-	int i = *at;
-	if (i < 0 || i > n - 2)
-		i = (n - 1) / 2;
-	while (xq < x[i])
-		i--;
-	while (xq >= x[i + 1])
-		i++;
-	*at = i;
-	const double *c = t->c + 5 * i;
-	double u = (xq - x[i]) * c[0];
-	return c[1] + u * (c[2] + u * (c[3] + u * c[4]));
-}
-
 /* ---- Contact sensors (sec. 7.4) ------------------------------------------------------ */
 
 static int contact_check(const eng_whirlid_contact *in, char *reason, size_t rlen)
@@ -1297,7 +1083,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 	eng_whirlid_result *r = NULL;
 	double *xo = NULL, *yo = NULL, *rh = NULL, *ph = NULL, *scratch = NULL;
 	double *calx = NULL, *caly = NULL, *cald = NULL, *rseg = NULL, *win = NULL, *lin = NULL, *ring = NULL;
-	pchip_table tab = {0};
+	eng_pchip_table tab = {0};
 	eng_cplx *spec = NULL;
 	eng_whirlid_options o = opt_fill(opt);
 	why(reason, reason_len, "%s", "");
@@ -1346,7 +1132,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 			caly[i] = in->cal_distance[rev ? m - 1 - i : i];
 		}
 		eng_pchip_slopes(m, calx, caly, cald);
-		if ((rc = pchip_table_init(&tab, m, calx, caly, cald)))
+		if ((rc = eng_pchip_table_init(&tab, m, calx, caly, cald)))
 			goto out;
 	}
 	if ((rc = eng_control_check(ctl)))
@@ -1387,7 +1173,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 		for (int s = 0; s < ns; s++) {
 			double d = in->sensor[s][i];
 			if (m)
-				d = pchip_table_eval(&tab, d, &r->calibration_clamped, &at[s]);
+				d = eng_pchip_table_eval(&tab, d, &r->calibration_clamped, &at[s]);
 			ring[(size_t)s * L + pos] = d;
 			double rr = in->bit_radius + d;
 			px[s] = rr * ca[s];
@@ -1467,7 +1253,7 @@ out:
 	free(calx);
 	free(caly);
 	free(cald);
-	free(tab.c);
+	eng_pchip_table_free(&tab);
 	free(rseg);
 	free(win);
 	free(lin);

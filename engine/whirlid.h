@@ -156,12 +156,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 
 void eng_whirlid_result_free(eng_whirlid_result *r);
 
-/* Monotone piecewise-cubic Hermite interpolation (Fritsch-Carlson, with the weighted
- * harmonic-mean slopes of Fritsch-Butland that PCHIP uses) of the table (x[i], y[i]), x strictly
- * increasing, n >= 2; y monotone gives a monotone interpolant. d: caller's n slopes, filled by
- * eng_pchip_slopes. Outside [x0, x_{n-1}] the end value is returned and *clamped incremented
- * (clamped may be NULL). */
-void eng_pchip_slopes(int n, const double *x, const double *y, double *d);
-double eng_pchip_eval(int n, const double *x, const double *y, const double *d, double xq, size_t *clamped);
+/* The calibration tables are interpolated by PCHIP (interp.h: eng_pchip_slopes, _eval). */
+#include "interp.h"
 
 #endif
