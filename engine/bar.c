@@ -226,6 +226,42 @@ static int add_end(eng_chain *ch, int node, const eng_end1 *end, double extra_ma
 	return eng_chain_add_nodal(ch, node, lumped_fn, &l, sizeof l);
 }
 
+/* The bar element of the section spanning [x0, x1] between node and node + 1 (eq. 3.3;
+ * damping eq. 3.1, 3.4-3.5). ENG_EINVAL when the Squire-Whitehouse damping has no mud. */
+static int add_section(eng_chain *ch, const eng_model *m, eng_field field, int node, double x0, double x1)
+{
+	int st = ENG_OK;
+	int si = eng_model_section_at(m, 0.5 * (x0 + x1));
+	const eng_section *sec = &m->sections[si < 0 ? m->nsections - 1 : si];
+	double ro = sec->outer_diameter / 2, ri = sec->inner_diameter / 2;
+	double A = M_PI * (ro * ro - ri * ri);
+	double J = M_PI / 2 * (ro * ro * ro * ro - ri * ri * ri * ri);
+	double scale = field == ENG_FIELD_AXIAL ? 1.0 : J / A;
+	bar_elem e = {
+	    .L = x1 - x0,
+	    .S = field == ENG_FIELD_AXIAL ? sec->material.youngs_modulus * A : sec->material.shear_modulus * J,
+	    .mu = sec->material.density * (field == ENG_FIELD_AXIAL ? A : J),
+	    .damp = m->damping.model,
+	    .c = m->damping.model == ENG_DAMP_VISCOUS ? m->damping.coefficient * scale : 0,
+	    .scale = scale,
+	    .ro = ro,
+	    .ri = ri,
+	    .nu = sec->material.poisson_ratio,
+	    .rho_f = m->mud.density,
+	    .eta = m->mud.viscosity,
+	    .k_gamma = m->damping.k_gamma,
+	};
+	if (e.damp == ENG_DAMP_SQUIRE_WHITEHOUSE && !m->mud.present) {
+		st = ENG_EINVAL; /* eq. 3.4-3.5 need the mud's density and viscosity */
+		goto out;
+	}
+	if ((st = eng_chain_set_element(ch, node, bar_dsm, bar_shape, &e, sizeof e)))
+		goto out;
+	st = eng_chain_set_element_split(ch, node, bar_split);
+out:
+	return st;
+}
+
 int eng_bar_chain_alloc(const eng_model *m, eng_field field, const double *master_at, int nmasters,
 			const double *extra_at, int nextra, eng_chain **out, int *master_node)
 {
@@ -283,33 +319,7 @@ int eng_bar_chain_alloc(const eng_model *m, eng_field field, const double *maste
 		}
 		if (i + 1 == nu)
 			break;
-		/* the section spanning [pos[i], pos[i+1]] */
-		int si = eng_model_section_at(m, 0.5 * (pos[i] + pos[i + 1]));
-		const eng_section *sec = &m->sections[si < 0 ? m->nsections - 1 : si];
-		double ro = sec->outer_diameter / 2, ri = sec->inner_diameter / 2;
-		double A = M_PI * (ro * ro - ri * ri);
-		double J = M_PI / 2 * (ro * ro * ro * ro - ri * ri * ri * ri);
-		double scale = field == ENG_FIELD_AXIAL ? 1.0 : J / A;
-		bar_elem e = {
-		    .L = pos[i + 1] - pos[i],
-		    .S = field == ENG_FIELD_AXIAL ? sec->material.youngs_modulus * A : sec->material.shear_modulus * J,
-		    .mu = sec->material.density * (field == ENG_FIELD_AXIAL ? A : J),
-		    .damp = m->damping.model,
-		    .c = m->damping.model == ENG_DAMP_VISCOUS ? m->damping.coefficient * scale : 0,
-		    .scale = scale,
-		    .ro = ro,
-		    .ri = ri,
-		    .nu = sec->material.poisson_ratio,
-		    .rho_f = m->mud.density,
-		    .eta = m->mud.viscosity,
-		    .k_gamma = m->damping.k_gamma,
-		};
-		if (e.damp == ENG_DAMP_SQUIRE_WHITEHOUSE && !m->mud.present) {
-			st = ENG_EINVAL; /* eq. 3.4-3.5 need the mud's density and viscosity */
-			goto out;
-		}
-		if ((st = eng_chain_set_element(ch, lower[i], bar_dsm, bar_shape, &e, sizeof e)) ||
-		    (st = eng_chain_set_element_split(ch, lower[i], bar_split)))
+		if ((st = add_section(ch, m, field, lower[i], pos[i], pos[i + 1])))
 			goto out;
 	}
 	/* lumped masses (inertias) at the upper node of their position */

@@ -77,6 +77,43 @@ static int find_node(const double *pos, int n, double x, double tol)
 	return fabs(pos[best] - x) <= tol ? best : -1;
 }
 
+/* The stabilisers (a lateral spring and damper, or a pin for an infinite stiffness) and the
+ * lumped masses of the model at their nodes of fine[0..nf). ENG_EINVAL for a component off
+ * every node or with a negative or non-finite spring. */
+static int add_components(eng_chain *ch, const eng_model *m, const eng_lateral_opts *o, const double *fine,
+			  int nf, double tol)
+{
+	int st = ENG_OK;
+	for (int k = 0; k < m->ncomponents; k++) {
+		const eng_component *c = &m->components[k];
+		int node = find_node(fine, nf, c->at, tol);
+		if (node < 0) {
+			st = ENG_EINVAL;
+			goto out;
+		}
+		if (c->type == ENG_COMP_STABILIZER) {
+			if (isinf(c->stiffness)) {
+				st = eng_chain_fix(ch, node, 1u);
+			} else {
+				if (!(c->stiffness >= 0) || !(c->damping >= 0) || !isfinite(c->damping)) {
+					st = ENG_EINVAL;
+					goto out;
+				}
+				eng_lateral_node n = {
+				    .k = c->stiffness, .c = c->damping, .whirl = o->whirl, .param = o->param};
+				st = add_node_term(ch, node, &n);
+			}
+		} else if (c->type == ENG_COMP_MASS && c->mass > 0) {
+			eng_lateral_node n = {.mass = c->mass, .whirl = o->whirl, .param = o->param};
+			st = add_node_term(ch, node, &n);
+		}
+		if (st)
+			goto out;
+	}
+out:
+	return st;
+}
+
 int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const double *master_at,
 			    int nmasters, const double *extra_at, int nextra, eng_chain **out,
 			    int *master_node)
@@ -165,32 +202,8 @@ int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const
 		    (st = eng_chain_set_element_split(ch, i, eng_beam_split)))
 			goto out;
 	}
-	for (int k = 0; k < m->ncomponents; k++) {
-		const eng_component *c = &m->components[k];
-		int node = find_node(fine, nf, c->at, tol);
-		if (node < 0) {
-			st = ENG_EINVAL;
-			goto out;
-		}
-		if (c->type == ENG_COMP_STABILIZER) {
-			if (isinf(c->stiffness)) {
-				st = eng_chain_fix(ch, node, 1u);
-			} else {
-				if (!(c->stiffness >= 0) || !(c->damping >= 0) || !isfinite(c->damping)) {
-					st = ENG_EINVAL;
-					goto out;
-				}
-				eng_lateral_node n = {
-				    .k = c->stiffness, .c = c->damping, .whirl = o->whirl, .param = o->param};
-				st = add_node_term(ch, node, &n);
-			}
-		} else if (c->type == ENG_COMP_MASS && c->mass > 0) {
-			eng_lateral_node n = {.mass = c->mass, .whirl = o->whirl, .param = o->param};
-			st = add_node_term(ch, node, &n);
-		}
-		if (st)
-			goto out;
-	}
+	if ((st = add_components(ch, m, o, fine, nf, tol)))
+		goto out;
 	if ((st = apply_end(ch, 0, &m->top.lateral, o)))
 		goto out;
 	eng_end_lateral bit = m->bit.lateral;
