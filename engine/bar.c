@@ -15,7 +15,6 @@
 #include <string.h>
 
 #define SERIES_Z 1e-3   /* below |z| the Taylor series of z cot z, z csc z is exact to 1e-18 */
-#define MAX_POLE_SPLITS 8 /* retries of a mode recovery at an element pole (see eng_modal_bar) */
 
 typedef struct {
 	double L;  /* m */
@@ -227,6 +226,42 @@ static int add_end(eng_chain *ch, int node, const eng_end1 *end, double extra_ma
 	return eng_chain_add_nodal(ch, node, lumped_fn, &l, sizeof l);
 }
 
+/* The bar element of the section spanning [x0, x1] between node and node + 1 (eq. 3.3;
+ * damping eq. 3.1, 3.4-3.5). ENG_EINVAL when the Squire-Whitehouse damping has no mud. */
+static int add_section(eng_chain *ch, const eng_model *m, eng_field field, int node, double x0, double x1)
+{
+	int st = ENG_OK;
+	int si = eng_model_section_at(m, 0.5 * (x0 + x1));
+	const eng_section *sec = &m->sections[si < 0 ? m->nsections - 1 : si];
+	double ro = sec->outer_diameter / 2, ri = sec->inner_diameter / 2;
+	double A = M_PI * (ro * ro - ri * ri);
+	double J = M_PI / 2 * (ro * ro * ro * ro - ri * ri * ri * ri);
+	double scale = field == ENG_FIELD_AXIAL ? 1.0 : J / A;
+	bar_elem e = {
+	    .L = x1 - x0,
+	    .S = field == ENG_FIELD_AXIAL ? sec->material.youngs_modulus * A : sec->material.shear_modulus * J,
+	    .mu = sec->material.density * (field == ENG_FIELD_AXIAL ? A : J),
+	    .damp = m->damping.model,
+	    .c = m->damping.model == ENG_DAMP_VISCOUS ? m->damping.coefficient * scale : 0,
+	    .scale = scale,
+	    .ro = ro,
+	    .ri = ri,
+	    .nu = sec->material.poisson_ratio,
+	    .rho_f = m->mud.density,
+	    .eta = m->mud.viscosity,
+	    .k_gamma = m->damping.k_gamma,
+	};
+	if (e.damp == ENG_DAMP_SQUIRE_WHITEHOUSE && !m->mud.present) {
+		st = ENG_EINVAL; /* eq. 3.4-3.5 need the mud's density and viscosity */
+		goto out;
+	}
+	if ((st = eng_chain_set_element(ch, node, bar_dsm, bar_shape, &e, sizeof e)))
+		goto out;
+	st = eng_chain_set_element_split(ch, node, bar_split);
+out:
+	return st;
+}
+
 int eng_bar_chain_alloc(const eng_model *m, eng_field field, const double *master_at, int nmasters,
 			const double *extra_at, int nextra, eng_chain **out, int *master_node)
 {
@@ -284,33 +319,7 @@ int eng_bar_chain_alloc(const eng_model *m, eng_field field, const double *maste
 		}
 		if (i + 1 == nu)
 			break;
-		/* the section spanning [pos[i], pos[i+1]] */
-		int si = eng_model_section_at(m, 0.5 * (pos[i] + pos[i + 1]));
-		const eng_section *sec = &m->sections[si < 0 ? m->nsections - 1 : si];
-		double ro = sec->outer_diameter / 2, ri = sec->inner_diameter / 2;
-		double A = M_PI * (ro * ro - ri * ri);
-		double J = M_PI / 2 * (ro * ro * ro * ro - ri * ri * ri * ri);
-		double scale = field == ENG_FIELD_AXIAL ? 1.0 : J / A;
-		bar_elem e = {
-		    .L = pos[i + 1] - pos[i],
-		    .S = field == ENG_FIELD_AXIAL ? sec->material.youngs_modulus * A : sec->material.shear_modulus * J,
-		    .mu = sec->material.density * (field == ENG_FIELD_AXIAL ? A : J),
-		    .damp = m->damping.model,
-		    .c = m->damping.model == ENG_DAMP_VISCOUS ? m->damping.coefficient * scale : 0,
-		    .scale = scale,
-		    .ro = ro,
-		    .ri = ri,
-		    .nu = sec->material.poisson_ratio,
-		    .rho_f = m->mud.density,
-		    .eta = m->mud.viscosity,
-		    .k_gamma = m->damping.k_gamma,
-		};
-		if (e.damp == ENG_DAMP_SQUIRE_WHITEHOUSE && !m->mud.present) {
-			st = ENG_EINVAL; /* eq. 3.4-3.5 need the mud's density and viscosity */
-			goto out;
-		}
-		if ((st = eng_chain_set_element(ch, lower[i], bar_dsm, bar_shape, &e, sizeof e)) ||
-		    (st = eng_chain_set_element_split(ch, lower[i], bar_split)))
+		if ((st = add_section(ch, m, field, lower[i], pos[i], pos[i + 1])))
 			goto out;
 	}
 	/* lumped masses (inertias) at the upper node of their position */
@@ -371,12 +380,12 @@ static int bar_build(void *ctx, const double *extra, int nextra, eng_chain **out
 static int bar_mode(const eng_model *m, eng_field field, double omega, int npts, eng_mode *mode)
 {
 	int st;
-	double extra[MAX_POLE_SPLITS];
+	double extra[ENG_BAR_MAX_POLE_SPLITS];
 	eng_chain *ch = NULL;
 	eng_cplx *u = NULL;
 	double mass = 0;
 	bar_build_ctx bc = {m, field};
-	st = eng_chain_mode_rebuild(bar_build, &bc, extra, 0, MAX_POLE_SPLITS, omega, 0, &ch, &u, &mass);
+	st = eng_chain_mode_rebuild(bar_build, &bc, extra, 0, ENG_BAR_MAX_POLE_SPLITS, omega, 0, &ch, &u, &mass);
 	if (st)
 		goto out;
 	double L = eng_model_length(m);

@@ -6,10 +6,6 @@
 #include <stdlib.h>
 #include <string.h>
 
-#define LAT_MAX_SUB                                                                                          \
-	400			 /* sub-elements per segment for a distributed load: tol 0.005               \
-				    needs at most 200 over the whole string */
-#define LAT_MAX_POLE_SPLITS 8	 /* retries of a mode recovery at an element pole */
 #define LAT_BUCKLED_OMEGA   1e-6 /* rad/s: a negative count this low means a buckled string */
 
 double eng_lateral_radius(const eng_model *m)
@@ -81,6 +77,43 @@ static int find_node(const double *pos, int n, double x, double tol)
 	return fabs(pos[best] - x) <= tol ? best : -1;
 }
 
+/* The stabilisers (a lateral spring and damper, or a pin for an infinite stiffness) and the
+ * lumped masses of the model at their nodes of fine[0..nf). ENG_EINVAL for a component off
+ * every node or with a negative or non-finite spring. */
+static int add_components(eng_chain *ch, const eng_model *m, const eng_lateral_opts *o, const double *fine,
+			  int nf, double tol)
+{
+	int st = ENG_OK;
+	for (int k = 0; k < m->ncomponents; k++) {
+		const eng_component *c = &m->components[k];
+		int node = find_node(fine, nf, c->at, tol);
+		if (node < 0) {
+			st = ENG_EINVAL;
+			goto out;
+		}
+		if (c->type == ENG_COMP_STABILIZER) {
+			if (isinf(c->stiffness)) {
+				st = eng_chain_fix(ch, node, 1u);
+			} else {
+				if (!(c->stiffness >= 0) || !(c->damping >= 0) || !isfinite(c->damping)) {
+					st = ENG_EINVAL;
+					goto out;
+				}
+				eng_lateral_node n = {
+				    .k = c->stiffness, .c = c->damping, .whirl = o->whirl, .param = o->param};
+				st = add_node_term(ch, node, &n);
+			}
+		} else if (c->type == ENG_COMP_MASS && c->mass > 0) {
+			eng_lateral_node n = {.mass = c->mass, .whirl = o->whirl, .param = o->param};
+			st = add_node_term(ch, node, &n);
+		}
+		if (st)
+			goto out;
+	}
+out:
+	return st;
+}
+
 int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const double *master_at,
 			    int nmasters, const double *extra_at, int nextra, eng_chain **out,
 			    int *master_node)
@@ -114,7 +147,7 @@ int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const
 		for (int i = 0; i + 1 < nu; i++) {
 			double dw = weight_below(m, g, pos[i]) - weight_below(m, g, pos[i + 1]);
 			int nsub = (int)ceil(fabs(dw) / (ltol * pscale));
-			if (nsub > LAT_MAX_SUB) {
+			if (nsub > ENG_LAT_MAX_SUB) {
 				st = ENG_ERANGE;
 				goto out;
 			}
@@ -169,32 +202,8 @@ int eng_lateral_chain_alloc(const eng_model *m, const eng_lateral_opts *o, const
 		    (st = eng_chain_set_element_split(ch, i, eng_beam_split)))
 			goto out;
 	}
-	for (int k = 0; k < m->ncomponents; k++) {
-		const eng_component *c = &m->components[k];
-		int node = find_node(fine, nf, c->at, tol);
-		if (node < 0) {
-			st = ENG_EINVAL;
-			goto out;
-		}
-		if (c->type == ENG_COMP_STABILIZER) {
-			if (isinf(c->stiffness)) {
-				st = eng_chain_fix(ch, node, 1u);
-			} else {
-				if (!(c->stiffness >= 0) || !(c->damping >= 0) || !isfinite(c->damping)) {
-					st = ENG_EINVAL;
-					goto out;
-				}
-				eng_lateral_node n = {
-				    .k = c->stiffness, .c = c->damping, .whirl = o->whirl, .param = o->param};
-				st = add_node_term(ch, node, &n);
-			}
-		} else if (c->type == ENG_COMP_MASS && c->mass > 0) {
-			eng_lateral_node n = {.mass = c->mass, .whirl = o->whirl, .param = o->param};
-			st = add_node_term(ch, node, &n);
-		}
-		if (st)
-			goto out;
-	}
+	if ((st = add_components(ch, m, o, fine, nf, tol)))
+		goto out;
 	if ((st = apply_end(ch, 0, &m->top.lateral, o)))
 		goto out;
 	eng_end_lateral bit = m->bit.lateral;
@@ -296,13 +305,13 @@ int eng_lateral_mode_shape(const eng_model *m, const eng_lateral_opts *o, double
 		return ENG_EINVAL;
 	/* The sample points are nodes: a mode confined between fixed nodes (a clamped-clamped
 	 * span) then has nodal dofs, and the shape is read off the nodes directly. */
-	extra = malloc(sizeof(double) * (size_t)(npts + LAT_MAX_POLE_SPLITS));
+	extra = malloc(sizeof(double) * (size_t)(npts + ENG_LAT_MAX_POLE_SPLITS));
 	if (!extra)
 		return ENG_ENOMEM;
 	for (int i = 0; i < npts; i++)
 		extra[nextra++] = L * (double)i / (double)(npts - 1);
 	lat_build_ctx bc = {m, o};
-	st = eng_chain_mode_rebuild(lat_build, &bc, extra, nextra, LAT_MAX_POLE_SPLITS, omega, 0, &ch, &u,
+	st = eng_chain_mode_rebuild(lat_build, &bc, extra, nextra, ENG_LAT_MAX_POLE_SPLITS, omega, 0, &ch, &u,
 				    modal_mass ? &mass : NULL);
 	if (st)
 		goto out;

@@ -17,14 +17,10 @@
 #include <stddef.h>
 
 #include "eng.h"
+#include "limits.h"
 #include "whirl.h"
 
-#define ENG_WHIRLID_MAX_SENSORS	    64	   /* contact sensors around a bit gauge; 8 in sec. 7.5 */
-#define ENG_WHIRLID_MAX_CALIBRATION 1024   /* points of a calibration table (Fig. 7.1) */
-#define ENG_WHIRLID_MAX_WINDOWS	    1000   /* windows along one log */
-#define ENG_WHIRLID_MAX_TRACE	    100000 /* points of a returned time series */
-#define ENG_WHIRLID_MIN_SAMPLES	    64	   /* a shorter log holds no whirl cycle worth fitting */
-#define ENG_WHIRLID_REASON	    256	   /* size of the caller's reason buffer that suffices */
+/* Its caps (ENG_WHIRLID_MAX_*, _MIN_SAMPLES, _REASON) are in limits.h. */
 
 /* The regimes (eng_whirl_regime, eng_whirl_regime_name) are those of whirl.h, shared with
  * the lumped and finite element simulations: ENG_WHIRL_NONE (no whirl: radius below
@@ -160,12 +156,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 
 void eng_whirlid_result_free(eng_whirlid_result *r);
 
-/* Monotone piecewise-cubic Hermite interpolation (Fritsch-Carlson, with the weighted
- * harmonic-mean slopes of Fritsch-Butland that PCHIP uses) of the table (x[i], y[i]), x strictly
- * increasing, n >= 2; y monotone gives a monotone interpolant. d: caller's n slopes, filled by
- * eng_pchip_slopes. Outside [x0, x_{n-1}] the end value is returned and *clamped incremented
- * (clamped may be NULL). */
-void eng_pchip_slopes(int n, const double *x, const double *y, double *d);
-double eng_pchip_eval(int n, const double *x, const double *y, const double *d, double xq, size_t *clamped);
+/* The calibration tables are interpolated by PCHIP (interp.h: eng_pchip_slopes, _eval). */
+#include "interp.h"
 
 #endif
