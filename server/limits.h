@@ -183,6 +183,12 @@
 /* ---- Files --------------------------------------------------------------------------- */
 /* A static file of the dashboard (they are loaded at start). */
 #define SRV_MAX_STATIC_FILE (2u << 20)
+/* The dashboard's folder is read whole at start (server/static.c): its pages, ES modules and
+ * vendored chart library are a few dozen files two folders deep (static/js/, static/vendor/);
+ * the caps keep a mistaken static = / from loading a disk into memory. */
+#define SRV_MAX_STATIC_FILES 128
+#define SRV_MAX_STATIC_DEPTH 2
+#define SRV_MAX_STATIC_NAME 128
 /* A config file line and the whole file. */
 #define SRV_MAX_CONFIG_LINE 1024
 #define SRV_MAX_CONFIG_LINES 1000

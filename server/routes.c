@@ -29,6 +29,7 @@
 
 static enum MHD_Result http_kinds(struct MHD_Connection *c, req *q);
 static enum MHD_Result http_health(struct MHD_Connection *c, req *q);
+static enum MHD_Result http_units(struct MHD_Connection *c, req *q);
 static enum MHD_Result http_static(struct MHD_Connection *c, req *q);
 
 #define NONE HTTP_BODY_NONE, 0, NULL
@@ -47,6 +48,7 @@ const http_route http_routes[] = {
 	{"DELETE", "/api/v1/batches/{id}", HTTP_ROLE_SUBMIT, NONE, http_batch_cancel},
 	{"GET, HEAD", "/api/v1/kinds", HTTP_ROLE_NONE, NONE, http_kinds},
 	{"GET, HEAD", "/api/v1/health", HTTP_ROLE_NONE, NONE, http_health},
+	{"GET, HEAD", "/api/v1/units", HTTP_ROLE_NONE, NONE, http_units},
 	{"GET, HEAD", "/metrics", HTTP_ROLE_READ, NONE, http_metrics},
 	{"GET, HEAD", "/api/v1/keys", HTTP_ROLE_ADMIN, NONE, http_keys_list},
 	{"POST", "/api/v1/keys", HTTP_ROLE_ADMIN, HTTP_BODY_JSON, SRV_MAX_JSON_BODY, "the request",
@@ -127,6 +129,16 @@ static enum MHD_Result http_kinds(struct MHD_Connection *c, req *q)
 	const char *k = api_kinds_json();
 	return http_send(c, q, 200, "application/json", (char *)k, strlen(k), MHD_RESPMEM_PERSISTENT,
 			 NULL);
+}
+
+/* The unit table of api/units.c: {"units": [{dimension, name, factor, offset?}],
+ * "dimensions": [{dimension, description, si}]}; the dashboard converts with it. */
+static enum MHD_Result http_units(struct MHD_Connection *c, req *q)
+{
+	json_t *t = api_units_table();
+	if (!t)
+		return http_fail(c, q, "out_of_memory", NULL, "out of memory");
+	return http_jsonv(c, q, 200, t);
 }
 
 static enum MHD_Result http_health(struct MHD_Connection *c, req *q)

@@ -163,19 +163,20 @@ int srv_upload_ensure(store *st, const char *canonical, const char *uploads_dir)
 
 /* ---- Static files (static.c) ---------------------------------------------------------- */
 typedef struct {
-	const char *url;          /* "/", "/app.js" */
-	const char *file;         /* "index.html" */
+	const char *url;          /* "/", "/app.js", "/js/units.js" */
+	const char *file;         /* "index.html", "js/units.js" */
 	const char *content_type; /* "text/html; charset=utf-8" */
 	char *data;               /* loaded at start; NULL when missing */
 	size_t len;
 } srv_static_file;
-/* Loads the fixed list of dashboard files from dir. Missing files are logged and served
- * as 404; if any is missing, one warning line says the dashboard is incomplete. */
+/* Loads every dashboard file of dir and its subfolders (static.c: known types, plain names,
+ * capped in limits.h). Missing files are 404; if one the dashboard needs is missing, one
+ * warning line says the dashboard is incomplete. */
 void srv_static_load(const char *dir);
 /* 1 when every dashboard file (pages and the vendored chart library) was loaded, else 0:
  * /api/v1/health reports it as "static": "ok" | "incomplete". */
 int srv_static_complete(void);
-/* The file for an exact URL path, or NULL: nothing outside the compiled-in list. */
+/* The file for an exact URL path, or NULL: nothing outside the files loaded at start. */
 const srv_static_file *srv_static_find(const char *url);
 
 /* The job process (build/drilldyn --job-worker UPLOADS LIMIT), exec'd once per worker: runs

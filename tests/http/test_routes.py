@@ -31,12 +31,14 @@ ROUTES = {
     "/api/v1/batches/" + ID: {"GET": ("read", None, 0, None), "DELETE": ("submit", None, 0, None)},
     "/api/v1/kinds": {"GET": (None, None, 0, None)},
     "/api/v1/health": {"GET": (None, None, 0, None)},
+    "/api/v1/units": {"GET": (None, None, 0, None)},
     "/metrics": {"GET": ("read", None, 0, None)},
     "/api/v1/keys": {"GET": ("admin", None, 0, None),
                      "POST": ("admin", "json", JSON_CAP, "the request")},
     "/api/v1/keys/" + ID: {"DELETE": ("admin", None, 0, None)},
     "/": {"GET": (None, None, 0, None)},
     "/app.js": {"GET": (None, None, 0, None)},
+    "/js/units.js": {"GET": (None, None, 0, None)},
 }
 ORDER = ["GET", "HEAD", "POST", "DELETE"]
 BELOW = {"read": None, "submit": "read", "admin": "submit"}
