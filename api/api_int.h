@@ -54,6 +54,11 @@ void api_utf8_trim(char *s);
 /* A new JSON array of x[0..n) times scale for a result (a non-finite value becomes null,
  * since JSON has no NaN). NULL on memory failure. */
 json_t *api_json_doubles(const double *x, size_t n, double scale);
+/* The two-sided spectrum of a simulated whirl orbit (time t, centre x + i y, n samples
+ * uniform in time) over t >= t_start, by the engine (eng_whirlid_orbit_spectrum): {"of",
+ * "frequency_hz", "psd_m2_hz"}, or NULL when the window is too short (fewer than 16 samples)
+ * or memory runs out. */
+json_t *api_orbit_spectrum_json(const double *t, const double *x, const double *y, int n, double t_start);
 
 /* The "ignored" list of a result: appends the request path `what` (i < 0) or
  * "model.components[i]" + what to list when cond; sets *oom on memory failure. */

@@ -755,6 +755,9 @@ static json_t *lp_simulation_json(const eng_whirl_simulation *s)
 	put(o, "time_s", api_json_doubles(s->time, s->nsamples, 1.0), &bad);
 	put(o, "x_m", api_json_doubles(s->x, s->nsamples, 1.0), &bad);
 	put(o, "y_m", api_json_doubles(s->y, s->nsamples, 1.0), &bad);
+	json_t *sp = api_orbit_spectrum_json(s->time, s->x, s->y, s->nsamples, s->window_start);
+	if (sp)
+		put(o, "spectrum", sp, &bad);
 	if (bad) {
 		json_decref(o);
 		return NULL;

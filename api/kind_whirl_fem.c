@@ -304,6 +304,9 @@ int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 	put(sim, "time_s", api_json_doubles(s->time, s->nsamples, 1.0), &bad);
 	put(sim, "x_m", api_json_doubles(s->x, s->nsamples, 1.0), &bad);
 	put(sim, "y_m", api_json_doubles(s->y, s->nsamples, 1.0), &bad);
+	json_t *sp = api_orbit_spectrum_json(s->time, s->x, s->y, s->nsamples, s->window_start);
+	if (sp)
+		put(sim, "spectrum", sp, &bad);
 	put(sim, "contact_force_n", api_json_doubles(r.normal_force, s->nsamples, 1.0), &bad);
 	put(sim, "friction_force_n", api_json_doubles(r.friction_force, s->nsamples, 1.0), &bad);
 	put(sim, "contact_force_x_n", api_json_doubles(r.force_x, s->nsamples, 1.0), &bad);

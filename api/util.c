@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "api_int.h"
+#include "whirlid.h"
 
 void api_path_init(api_path *p, const char *root)
 {
@@ -206,6 +207,28 @@ json_t *api_json_doubles(const double *x, size_t n, double scale)
 		}
 	}
 	return a;
+}
+
+json_t *api_orbit_spectrum_json(const double *t, const double *x, const double *y, int n, double t_start)
+{
+	json_t *o = NULL;
+	double *f = NULL, *p = NULL;
+	size_t nf = 0;
+	int i0 = 0;
+	while (i0 < n && t[i0] < t_start)
+		i0++;
+	int m = n - i0;
+	double span = m > 1 ? t[n - 1] - t[i0] : 0;
+	/* segments of half the window: three of them with the overlap */
+	if (m < 16 || !(span > 0) ||
+	    eng_whirlid_orbit_spectrum(x + i0, y + i0, (size_t)m, (m - 1) / span, 2.0 / span, &f, &p, &nf) != ENG_OK)
+		goto out;
+	o = json_pack("{s:s,s:o,s:o}", "of", "x + i y from window_start_s (Welch, Hann): forward > 0, backward < 0",
+		      "frequency_hz", api_json_doubles(f, nf, 1.0), "psd_m2_hz", api_json_doubles(p, nf, 1.0));
+out:
+	free(f);
+	free(p);
+	return o;
 }
 
 void api_ignore_path(json_t *list, int cond, const char *what, int i, int *oom)

@@ -403,6 +403,51 @@ static int welch(const double *x, const double *y, size_t n, size_t L, double fs
 	return rc;
 }
 
+int eng_whirlid_orbit_spectrum(const double *x, const double *y, size_t n, double fs, double resolution_hz,
+			       double **frequency_hz, double **psd, size_t *nout)
+{
+	int rc = ENG_EINVAL;
+	double *f = NULL, *p = NULL, *one = NULL, *p2 = NULL;
+	eng_cplx *seg = NULL, *spec = NULL;
+	*frequency_hz = *psd = NULL;
+	*nout = 0;
+	if (!x || !y || n < 16 || !(fs > 0) || !isfinite(fs) || !(resolution_hz > 0) || !isfinite(resolution_hz))
+		goto out;
+	for (size_t i = 0; i < n; i++)
+		if (!isfinite(x[i]) || !isfinite(y[i]))
+			goto out;
+	size_t L = welch_length(n, fs, resolution_hz);
+	rc = ENG_ENOMEM;
+	f = malloc(L * sizeof *f);
+	p = malloc(L * sizeof *p);
+	one = calloc(L / 2 + 1, sizeof *one);
+	p2 = calloc(L, sizeof *p2);
+	seg = malloc(L * sizeof *seg);
+	spec = malloc(L * sizeof *spec);
+	if (!f || !p || !one || !p2 || !seg || !spec)
+		goto out;
+	if ((rc = welch(x, y, n, L, fs, one, p2, seg, spec, NULL)))
+		goto out;
+	/* ascending frequency: bins L/2 + 1 .. L - 1 are the negative ones */
+	for (size_t j = 0; j < L; j++) {
+		size_t k = (j + L / 2 + 1) % L;
+		f[j] = (k <= L / 2 ? (double)k : (double)k - (double)L) * fs / (double)L;
+		p[j] = p2[k];
+	}
+	*frequency_hz = f;
+	*psd = p;
+	*nout = L;
+	f = p = NULL;
+out:
+	free(f);
+	free(p);
+	free(one);
+	free(p2);
+	free(seg);
+	free(spec);
+	return rc;
+}
+
 /* Frequency (in bins, fractional) of the largest value of p over bins [k0, k1] by a parabola
  * through the logarithms of the peak and its neighbours; p has np entries, periodic when wrap. */
 static double peak_bin(const double *p, size_t np, long k0, long k1, int wrap)

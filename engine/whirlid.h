@@ -160,6 +160,16 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 
 void eng_whirlid_result_free(eng_whirlid_result *r);
 
+/* Two-sided spectrum (Welch: Hann windows, 50 % overlap, means removed) of the complex
+ * signal x + i y of n samples uniform at fs Hz, for the orbit of a whirling centre: positive
+ * frequencies are forward whirl, negative backward. Segments of about fs / resolution_hz
+ * points (a fast FFT size, at most n). On ENG_OK *frequency_hz (ascending over
+ * (-fs/2, fs/2]) and *psd (units^2/Hz) are new arrays of *nout points (caller frees both).
+ * Errors: ENG_EINVAL (n < 16, fs or resolution_hz not finite and positive, a non-finite
+ * sample), ENG_ENOMEM. */
+int eng_whirlid_orbit_spectrum(const double *x, const double *y, size_t n, double fs, double resolution_hz,
+			       double **frequency_hz, double **psd, size_t *nout);
+
 /* Monotone piecewise-cubic Hermite interpolation (Fritsch-Carlson, with the weighted
  * harmonic-mean slopes of Fritsch-Butland that PCHIP uses) of the table (x[i], y[i]), x strictly
  * increasing, n >= 2; y monotone gives a monotone interpolant. d: caller's n slopes, filled by
