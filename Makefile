@@ -65,13 +65,16 @@ PREFIX     ?= /usr/local
 SYSCONFDIR ?= /etc
 SYSTEMDDIR ?= /etc/systemd/system
 STATIC_FILES := static/index.html static/app.js static/style.css
+STATIC_MODULES := $(wildcard static/js/*.js)
 UNITS := deploy/drilldyn.service deploy/drilldyn-backup.service deploy/drilldyn-backup.timer
 install: all
 	install -d $(DESTDIR)$(PREFIX)/bin $(DESTDIR)$(PREFIX)/share/drilldyn/static/vendor \
+	  $(DESTDIR)$(PREFIX)/share/drilldyn/static/js \
 	  $(DESTDIR)$(PREFIX)/share/doc/drilldyn $(DESTDIR)$(SYSTEMDDIR) $(DESTDIR)$(SYSCONFDIR)/drilldyn
 	install -m 755 $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(DESTDIR)$(PREFIX)/bin/
 	install -m 644 $(STATIC_FILES) $(DESTDIR)$(PREFIX)/share/drilldyn/static/
 	install -m 644 $(VENDOR) $(DESTDIR)$(PREFIX)/share/drilldyn/static/vendor/
+	install -m 644 $(STATIC_MODULES) $(DESTDIR)$(PREFIX)/share/drilldyn/static/js/
 	install -m 644 README.md deploy/drilldyn.conf.example deploy/nginx.conf.example $(DESTDIR)$(PREFIX)/share/doc/drilldyn/
 	for u in $(UNITS); do sed -e 's|/usr/local|$(PREFIX)|g' -e 's|/etc/drilldyn|$(SYSCONFDIR)/drilldyn|g' $$u \
 	  >$(DESTDIR)$(SYSTEMDDIR)/$$(basename $$u) && chmod 644 $(DESTDIR)$(SYSTEMDDIR)/$$(basename $$u) || exit 1; done

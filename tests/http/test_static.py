@@ -16,9 +16,13 @@ ROOT = os.path.abspath(os.path.join(os.path.dirname(os.path.abspath(__file__)), 
 srv = Server(workers=1).start()
 st, h, _ = srv.json("GET", "/api/v1/health")
 check("after make the dashboard is complete: health says static ok", st == 200 and h.get("static") == "ok", h)
-for url in ("/", "/app.js", "/style.css", "/vendor/uPlot.iife.min.js", "/vendor/uPlot.min.css"):
-    st, _, body = srv.request("GET", url)
+for url in ("/", "/app.js", "/style.css", "/vendor/uPlot.iife.min.js", "/vendor/uPlot.min.css") + tuple(
+        "/js/" + f for f in sorted(os.listdir(os.path.join(ROOT, "static", "js"))) if f.endswith(".js")):
+    st, hd, body = srv.request("GET", url)
     check("GET %s is served" % url, st == 200 and len(body) > 100, (st, len(body or b"")))
+    if url.endswith(".js"):
+        check("%s as JavaScript (module scripts need it)" % url,
+              hd.get("content-type", "").startswith("text/javascript"), hd.get("content-type"))
 srv.stop()
 check("a complete dashboard logs no static warning", "static=incomplete" not in srv.log_text(), "")
 
@@ -28,6 +32,10 @@ try:
     os.mkdir(part)
     for f in ("index.html", "app.js", "style.css"):
         shutil.copy(os.path.join(ROOT, "static", f), part)
+    # what static.c leaves out: hidden files, unknown types, names a URL would have to escape
+    os.mkdir(os.path.join(part, "js"))
+    for f, text in ((".hidden.js", "x"), ("notes.md", "x"), ("js/a b.js", "x"), ("js/ok.js", "export const ok = 1;\n")):
+        open(os.path.join(part, f), "w").write(text)
     srv = Server(workers=1, config="static = %s\n" % part).start()
     st, h, _ = srv.json("GET", "/api/v1/health")
     check("without static/vendor health says static incomplete", st == 200 and h.get("static") == "incomplete", h)
@@ -37,6 +45,11 @@ try:
           st == 200 and b'id="static-banner"' in body, st)
     st, _, _ = srv.request("GET", "/vendor/uPlot.iife.min.js")
     check("the missing file is a 404", st == 404, st)
+    st, hd, body = srv.request("GET", "/js/ok.js")
+    check("a module of the folder's js/ is served as JavaScript",
+          st == 200 and body.startswith(b"export") and hd.get("content-type", "").startswith("text/javascript"), st)
+    got = [srv.request("GET", u)[0] for u in ("/.hidden.js", "/notes.md", "/js/a%20b.js", "/js/../app.js", "/js")]
+    check("hidden files, unknown types, odd names, dot segments and folders are 404", got == [404] * 5, got)
     srv.stop()
     log = srv.log_text()
     check("the server warned at start that the dashboard is incomplete",
@@ -53,6 +66,7 @@ try:
     check("make install PREFIX DESTDIR runs", mk.returncode == 0, mk.stderr[-500:])
     inst = dest + "/opt/dd"
     want = ["bin/drilldyn", "bin/drilldyn-submit", "share/drilldyn/static/index.html",
+            "share/drilldyn/static/js/main.js", "share/drilldyn/static/js/units.js",
             "share/drilldyn/static/vendor/uPlot.iife.min.js", "share/drilldyn/static/vendor/uPlot.min.css"]
     check("it installs the binaries and the dashboard with uPlot",
           all(os.path.isfile(os.path.join(inst, w)) for w in want),

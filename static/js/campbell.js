@@ -1,0 +1,78 @@
+// static/js/campbell.js: campbell.lateral: the Campbell diagram with the excitation
+// orders, the critical speeds and the safe rpm windows within a margin; frequencies against WOB.
+import { el, fmt, niceStep } from "./dom.js";
+import { dispUnit, toDisp, factorOf, unitSystem } from "./units.js";
+import { linePlot, orbitPlot, plotBox, pngButton, kvTable, scalarsOf, nestedTables, normShape, renderGeneric, COLORS, forceU, lenU, fDisp } from "./plots.js";
+
+export function renderCampbell(res, area) {
+  const curves = res.curves || [];
+  if (!curves.length) { renderGeneric(res, area); return; }
+  const byRpm = !!curves[0].rpm;
+  const x = byRpm ? curves[0].rpm : curves[0].wob_n.map(fDisp);
+  const series = curves.map((c) => ({ label: "mode " + c.mode, data: c.frequency_hz }));
+  if (!byRpm) { linePlot(area, "Lateral frequencies against WOB", x, series, { xlabel: "WOB (" + forceU() + ")", ylabel: "frequency (Hz)" }); return; }
+  const ctl = el("div", { class: "toolbar" });
+  const orders = el("input", { type: "text", value: "1, 3", size: 8, "aria-label": "excitation orders" });
+  const margin = el("input", { type: "text", value: "10", size: 4, "aria-label": "margin percent" });
+  ctl.append(el("label", {}, "excitation orders ", orders), el("label", {}, "margin ± ", margin, " %"));
+  area.append(ctl);
+  const out = el("div");
+  area.append(out);
+  const draw = () => {
+    out.replaceChildren();
+    const ords = orders.value.split(/[ ,]+/).map(Number).filter((v) => v > 0);
+    const mg = Math.max(0, Number(margin.value) || 0) / 100;
+    const crit = [];
+    for (const c of curves) for (const k of ords) {
+      for (let i = 0; i + 1 < x.length; i++) {
+        const g0 = c.frequency_hz[i] - k * x[i] / 60, g1 = c.frequency_hz[i + 1] - k * x[i + 1] / 60;
+        if (g0 === 0 || g0 * g1 < 0) {
+          const rc = x[i] + (x[i + 1] - x[i]) * (g0 / (g0 - g1));
+          crit.push({ rpm: rc, mode: c.mode, order: k });
+        }
+      }
+    }
+    // crossings of modes at the same rpm (a forward/backward pair at low speed) listed once
+    crit.sort((a, b) => a.rpm - b.rpm);
+    for (let i = crit.length - 1; i > 0; i--)
+      if (crit[i].order === crit[i - 1].order && Math.abs(crit[i].rpm - crit[i - 1].rpm) <= 2e-3 * Math.abs(crit[i].rpm)) {
+        crit[i - 1].mode = crit[i - 1].mode + "," + crit[i].mode;
+        crit.splice(i, 1);
+      }
+    const bands = crit.map((c) => [c.rpm * (1 - mg), c.rpm * (1 + mg)]);
+    const exc = ords.map((k) => ({ label: k + "× rpm", data: x.map((r) => k * r / 60), dash: [6, 4], color: "#888" }));
+    // the modes set the frequency range; the excitation lines are cut at its top
+    let fmax = 0;
+    for (const c of curves) for (const v of c.frequency_hz) if (isFinite(v)) fmax = Math.max(fmax, v);
+    linePlot(out, "Campbell diagram", x, [...series, ...exc], { xlabel: "rotation speed (rpm)", ylabel: "frequency (Hz)", bands, yrange: [0, 1.15 * fmax || 1] });
+    safeWindow(out, x[0], x[x.length - 1], bands, crit);
+  };
+  orders.addEventListener("change", draw);
+  margin.addEventListener("change", draw);
+  draw();
+}
+export function safeWindow(area, lo, hi, bands, crit) {
+  const { fig, cap } = plotBox(area, "Safe rpm windows");
+  const W = 760, H = 70, pad = 40;
+  const c = el("canvas", { width: W, height: H, role: "img", "aria-label": "safe rpm window chart" });
+  fig.append(c);
+  const ctx = c.getContext("2d");
+  const X = (r) => pad + (r - lo) / ((hi - lo) || 1) * (W - 2 * pad);
+  ctx.fillStyle = "#fff"; ctx.fillRect(0, 0, W, H);
+  ctx.fillStyle = "#cfe8d5"; ctx.fillRect(X(lo), 12, X(hi) - X(lo), 26);
+  ctx.fillStyle = "#e7a59d";
+  for (const [a, b] of bands) { const x0 = X(Math.max(lo, a)), x1 = X(Math.min(hi, b)); if (x1 > x0) ctx.fillRect(x0, 12, x1 - x0, 26); }
+  ctx.fillStyle = "#333"; ctx.font = "11px system-ui, sans-serif"; ctx.textAlign = "center";
+  const step = niceStep((hi - lo) / 8);
+  for (let r = Math.ceil(lo / step) * step; r <= hi + 1e-9; r += step) { ctx.fillRect(X(r), 38, 1, 4); ctx.fillText(fmt(r, 4), X(r), 54); }
+  ctx.fillText("rpm (green: safe, red: within the margin of a mode crossing)", W / 2, H - 2);
+  pngButton(cap, () => c, "safe rpm windows");
+  // safe intervals as text
+  const merged = bands.map((b) => [Math.max(lo, b[0]), Math.min(hi, b[1])]).filter((b) => b[1] > b[0]).sort((a, b) => a[0] - b[0]);
+  const safe = [];
+  let s = lo;
+  for (const [a, b] of merged) { if (a > s) safe.push([s, a]); s = Math.max(s, b); }
+  if (s < hi) safe.push([s, hi]);
+  area.append(el("p", { class: "safe-list", text: "Safe rpm: " + (safe.map(([a, b]) => fmt(a, 4) + "–" + fmt(b, 4)).join(", ") || "none") +
+    ". Critical: " + (crit.map((k) => fmt(k.rpm, 4) + " (mode" + (String(k.mode).includes(",") ? "s " : " ") + k.mode + ", " + k.order + "×)").join(", ") || "none") + "." }));
+}

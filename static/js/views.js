@@ -1,0 +1,14 @@
+// static/js/views.js: the four views (drillstring, analysis, logs, history) as WAI-ARIA tabs;
+// a module that must refresh when its view is shown registers with onView.
+import { $ } from "./dom.js";
+
+export const VIEWS = ["model", "analysis", "logs", "history"];
+const listeners = {};
+export function onView(name, fn) { (listeners[name] = listeners[name] || []).push(fn); }
+export function showView(name) {
+  for (const v of VIEWS) {
+    $("view-" + v).hidden = v !== name;
+    $("tab-" + v).setAttribute("aria-selected", String(v === name));
+  }
+  for (const fn of listeners[name] || []) fn();
+}
