@@ -249,6 +249,15 @@ async function main() {
     // the closed-form whirl radius (SI result field whirl_radius_m) shown in inches
     const kvIn = await page.$$eval("#result-area table.kv tr", (rs) => rs.map((r) => [r.cells[0].textContent, r.cells[1].textContent]).find((x) => x[0] === "whirl_radius (in)"));
     check(!!kvIn && close(Number(kvIn[1]), rOil.closed_form.whirl_radius_m / 0.0254, 1e-5), "result table converts whirl_radius_m to in", JSON.stringify(kvIn));
+    // the orbit spectrum is the result's (Welch, engine), not the page's: its peak is the whirl
+    // speed the simulation measured in the time domain (eq. 5.42), within two bins
+    const sp = (rOil.simulation || {}).spectrum || {}, f = sp.frequency_hz || [], p = sp.psd_m2_hz || [];
+    const kPeak = p.indexOf(Math.max(...p)), df = f.length > 1 ? f[1] - f[0] : NaN;
+    check(f.length > 16 && Math.abs(f[kPeak] - rOil.simulation.whirl_speed_hz) <= 2 * df, "whirl.lumped result carries the orbit spectrum, peak at the whirl speed",
+      f[kPeak] + " Hz vs " + rOil.simulation.whirl_speed_hz + " Hz, bin " + df);
+    const spFig = await page.$$eval("#result-area figure.plot figcaption span", (s) => s.findIndex((x) => /^Spectrum of the steady orbit/.test(x.textContent)));
+    const spPx = spFig >= 0 ? await curvePixels(page, spFig) : -1;
+    check(spPx > 100, "the result's orbit spectrum plotted", "figure " + spFig + ", curve pixels " + spPx);
     await page.selectOption("#units", "si");
     check(close(await pv("params.clearance"), 5, 1e-9), "clearance back to 5 mm in SI", await pv("params.clearance"));
     const rSi = await runResult();
