@@ -14,8 +14,9 @@ import { renderIdSurface } from "./surface.js";
 import { renderWhirlLumped, renderWhirlFem, renderKinematics } from "./whirl.js";
 import { renderIdWhirl } from "./whirlid.js";
 
-// The renderer registry: one line per kind (a new kind's module is imported above and gets
-// its line here).
+// The renderer registry: one line per kind. A new kind's module exports its renderer, is
+// imported above (import { renderStickSlip } from "./stickslip.js";) and gets its line here
+// ("torsional.stick_slip": renderStickSlip,).
 const RENDERERS = {
   "modal.axial": renderModes,
   "modal.torsional": renderModes,
