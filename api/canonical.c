@@ -8,6 +8,7 @@
 #include <string.h>
 
 #include "api_int.h"
+#include "fmt.h"
 
 double api_round_sig(double x)
 {
@@ -37,20 +38,29 @@ static int dump_cb(const char *buffer, size_t size, void *data)
 char *api_canonical_dump(const json_t *request)
 {
 	/* 17 digits print every double exactly, so reparsing the canonical text gives back
-	 * the very numbers that were validated. The text is read back and compared with the
-	 * tree: jansson 2.14's json_dumps can return a corrupted text (a key dropped) when one
-	 * of its allocations fails (found by tests/api/test_chaos.c), and a wrong canonical
-	 * text would be a wrong cache key. */
+	 * the very numbers that were validated. api_json_write gives jansson's bytes
+	 * (JSON_SORT_KEYS | JSON_COMPACT | JSON_REAL_PRECISION(17)) and reports every failed
+	 * allocation. Where it declines, jansson dumps and its text is read back and compared
+	 * with the tree: jansson 2.14's json_dumps can return a corrupted text (a key dropped)
+	 * when one of its allocations fails (found by tests/api/test_chaos.c), and a wrong
+	 * canonical text would be a wrong cache key. */
 	const size_t flags = JSON_SORT_KEYS | JSON_COMPACT | JSON_REAL_PRECISION(17);
 	api_buf b;
 	char *out = NULL;
 	json_t *back = NULL;
 	api_buf_init(&b, API_MAX_BODY_BYTES * 4);
-	if (json_dump_callback(request, dump_cb, &b, flags) != 0 || b.failed || !b.s)
+	api_json_status st = api_json_write(&b, request, 17, 1);
+	if (st == API_JSON_UNSUPPORTED) {
+		api_buf_free(&b);
+		api_buf_init(&b, API_MAX_BODY_BYTES * 4);
+		if (json_dump_callback(request, dump_cb, &b, flags) != 0 || b.failed || !b.s)
+			goto out;
+		back = json_loadb(b.s, b.len, JSON_REJECT_DUPLICATES, NULL);
+		if (!back || !json_equal(back, (json_t *)request))
+			goto out;
+	} else if (st != API_JSON_OK || b.failed || !b.s) {
 		goto out;
-	back = json_loadb(b.s, b.len, JSON_REJECT_DUPLICATES, NULL);
-	if (!back || !json_equal(back, (json_t *)request))
-		goto out;
+	}
 	if ((out = api_malloc(b.len + 1)))
 		memcpy(out, b.s, b.len + 1);
 out:

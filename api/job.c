@@ -5,6 +5,7 @@
 #include <string.h>
 #include <unistd.h>
 
+#include "fmt.h"
 #include "kinds.h"
 #include "upload.h"
 
@@ -237,11 +238,6 @@ out:
 	return result;
 }
 
-static int dump_cb(const char *buffer, size_t size, void *data)
-{
-	return api_buf_append(data, buffer, size);
-}
-
 int api_job_run(const char *canonical, const char *uploads_dir, const eng_control *ctl, char **result_json,
 		api_error *err)
 {
@@ -249,12 +245,10 @@ int api_job_run(const char *canonical, const char *uploads_dir, const eng_contro
 	api_model model;
 	const api_kind *k = NULL;
 	api_run_ctx ctx;
-	api_buf b;
 	int result = -1;
 
 	*result_json = NULL;
 	memset(&model, 0, sizeof model);
-	api_buf_init(&b, API_MAX_RESULT_BYTES);
 	if (load(canonical, strlen(canonical), &root, err) != 0 ||
 	    request_parse(root, &k, &model, &params, err) != 0)
 		goto out;
@@ -268,9 +262,9 @@ int api_job_run(const char *canonical, const char *uploads_dir, const eng_contro
 	ctx.ctl = ctl;
 	if (k->run(k, &ctx, params, &res, err) != 0)
 		goto out;
+	/* the same bytes as json_dumps(JSON_COMPACT | JSON_REAL_PRECISION(12)), without printf */
 	if (json_object_set_new(res, "kind", json_string(k->name)) != 0 ||
-	    json_dump_callback(res, dump_cb, &b, JSON_COMPACT | JSON_REAL_PRECISION(12)) != 0 ||
-	    !(*result_json = api_buf_steal(&b))) {
+	    !(*result_json = api_json_dump(res, 12, 0, API_MAX_RESULT_BYTES))) {
 		api_error_set(err, 500, "engine_error", "",
 			      "%s: the result could not be serialised (memory or over %u bytes)", k->name,
 			      API_MAX_RESULT_BYTES);
@@ -278,7 +272,6 @@ int api_job_run(const char *canonical, const char *uploads_dir, const eng_contro
 	}
 	result = 0;
 out:
-	api_buf_free(&b);
 	api_model_free(&model);
 	json_decref(res);
 	json_decref(params);
