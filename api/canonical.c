@@ -12,15 +12,12 @@
 
 double api_round_sig(double x)
 {
-	char buf[48];
 	if (x == 0.0)
 		return 0.0; /* also turns -0 into 0: one key for one value */
-	if (!isfinite(x))
-		return x;
-	/* %.11e prints 12 significant digits, correctly rounded by the C library; reading
-	 * them back gives the double nearest that decimal, which prints the same again. */
-	snprintf(buf, sizeof buf, "%.*e", API_CANONICAL_DIGITS - 1, x);
-	return strtod(buf, NULL);
+	/* 12 significant digits, correctly rounded; reading them back gives the double nearest
+	 * that decimal, which prints the same again (api_fmt_round_sig: as the C library's
+	 * "%.11e" and strtod, without them) */
+	return api_fmt_round_sig(x, API_CANONICAL_DIGITS);
 }
 
 json_t *api_json_quantity(double si)

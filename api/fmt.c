@@ -168,6 +168,28 @@ size_t api_fmt_real(double x, int precision, char out[API_FMT_REAL_MAX])
 	return len;
 }
 
+double api_fmt_round_sig(double x, int precision)
+{
+	char buf[API_FMT_REAL_MAX];
+	int P = precision <= 0 || precision > 17 ? 17 : precision;
+	uint64_t d;
+	int k;
+	double r;
+	if (x == 0.0 || !isfinite(x)) {
+		r = x;
+	} else if (isnormal(x) && digits_fast(fabs(x), P, &d, &k) && d <= (1ull << 53) &&
+		   k - (P - 1) >= -22 && k - (P - 1) <= 22) {
+		int e = k - (P - 1);
+		r = e < 0 ? (double)d / (double)pow10_exact[-e] : (double)d * (double)pow10_exact[e];
+		if (signbit(x))
+			r = -r;
+	} else {
+		snprintf(buf, sizeof buf, "%.*e", P - 1, x);
+		r = strtod(buf, NULL);
+	}
+	return r;
+}
+
 /* ---- The JSON writer ------------------------------------------------------------------- */
 
 /* Length of the valid UTF-8 sequence at s (jansson's rules: no overlong forms, no

@@ -19,6 +19,13 @@
  * length written (no NUL counted). */
 size_t api_fmt_real(double x, int precision, char out[API_FMT_REAL_MAX]);
 
+/* x rounded to `precision` (1..17) significant digits: the double nearest the correctly
+ * rounded decimal, exactly what strtod of snprintf("%.<P-1>e", x) gives (the decimal is
+ * exact below 2^53 and scaled by one exact power of ten at most 10^22, one IEEE rounding:
+ * Clinger's fast path; the C library otherwise). Zero, infinities and NaN come back as they
+ * are. */
+double api_fmt_round_sig(double x, int precision);
+
 /* Statuses of api_json_write. */
 typedef enum {
 	API_JSON_OK = 0,

@@ -318,7 +318,9 @@ int api_job_check_uploads(const api_job_spec *spec, const char *uploads_dir, api
 	json_t *root = NULL;
 	int result = 0;
 	const api_kind *k = api_kind_find(spec->kind);
-	if (!k || !uploads_dir)
+	/* only an uploads kind has params.upload (normalise refuses unknown fields): the
+	 * others need no reparse of the canonical text */
+	if (!k || !uploads_dir || (!(k->flags & API_KIND_UPLOADS) && !k->check_upload))
 		return 0;
 	if (load(spec->canonical, strlen(spec->canonical), &root, err) != 0)
 		return -1;

@@ -147,13 +147,178 @@ static json_t *headline_at(json_t *res, const char *path)
 	return n > 0 ? path_get(res, seg, n) : NULL;
 }
 
-char *srv_headline(const char *kind, const char *result_json)
+/* Depth of nesting the headline scanner follows (results nest a few levels); deeper texts
+ * are parsed whole. */
+#define BATCH_SCAN_DEPTH 64
+
+typedef enum { SCAN_FOUND, SCAN_ABSENT, SCAN_PARSE } scan_status;
+
+static const char *scan_ws(const char *p, const char *e)
 {
-	json_error_t je;
-	json_t *res = result_json ? json_loads(result_json, 0, &je) : NULL;
-	json_t *h = res ? json_object() : NULL;
-	const api_headline *hl = api_kind_headlines(kind);
-	char *out = NULL;
+	while (p < e && (*p == ' ' || *p == '\t' || *p == '\n' || *p == '\r'))
+		p++;
+	return p;
+}
+
+/* The end of the string token at p (a '"'), NULL when unterminated; *plain: no escapes. */
+static const char *scan_string(const char *p, const char *e, int *plain)
+{
+	*plain = 1;
+	for (p++; p < e;) {
+		const char *q = memchr(p, '"', (size_t)(e - p));
+		if (!q)
+			return NULL;
+		/* the quote ends the string unless an odd run of backslashes escapes it */
+		const char *b = q;
+		while (b > p && b[-1] == '\\')
+			b--;
+		if (b < q || (q > p && memchr(p, '\\', (size_t)(q - p))))
+			*plain = 0;
+		if ((q - b) % 2 == 0)
+			return q + 1;
+		p = q + 1;
+	}
+	return NULL;
+}
+
+/* The end of the JSON value at p, NULL when the text cannot be followed. */
+static const char *scan_value(const char *p, const char *e, int depth)
+{
+	int plain;
+	if (p >= e)
+		return NULL;
+	if (*p == '"')
+		return scan_string(p, e, &plain);
+	if (*p == '{' || *p == '[') {
+		char close = *p == '{' ? '}' : ']';
+		if (depth >= BATCH_SCAN_DEPTH)
+			return NULL;
+		p = scan_ws(p + 1, e);
+		if (p < e && *p == close)
+			return p + 1;
+		for (;;) {
+			if (close == '}') {
+				if (p >= e || *p != '"' || !(p = scan_string(p, e, &plain)))
+					return NULL;
+				p = scan_ws(p, e);
+				if (p >= e || *p != ':')
+					return NULL;
+				p = scan_ws(p + 1, e);
+			}
+			if (!(p = scan_value(p, e, depth + 1)))
+				return NULL;
+			p = scan_ws(p, e);
+			if (p < e && *p == ',')
+				p = scan_ws(p + 1, e);
+			else if (p < e && *p == close)
+				return p + 1;
+			else
+				return NULL;
+		}
+	}
+	/* a number or literal runs to the next structural character or white space */
+	static const unsigned char stop[256] = {[','] = 1, [']'] = 1, ['}'] = 1, [' '] = 1, ['\t'] = 1,
+						['\n'] = 1, ['\r'] = 1, ['"'] = 1, ['{'] = 1, ['['] = 1};
+	const char *s = p;
+	while (p < e && !stop[(unsigned char)*p])
+		p++;
+	return p > s ? p : NULL;
+}
+
+/* The span [*v, *vend) of the value at the path in the text [p, e), as json_object_get and
+ * json_array_get would find it in the parsed tree (a repeated key: the last one). SCAN_PARSE
+ * when the text is beyond the scanner (escaped keys, deep, malformed). */
+static scan_status scan_path(const char *p, const char *e, const path_seg *seg, int n, const char **v,
+			     const char **vend)
+{
+	int plain;
+	p = scan_ws(p, e);
+	for (int i = 0; i < n; i++) {
+		const char *found = NULL;
+		if (p >= e)
+			return SCAN_PARSE;
+		if (seg[i].key[0] ? *p != '{' : *p != '[')
+			return scan_value(p, e, 0) ? SCAN_ABSENT : SCAN_PARSE;
+		char close = *p == '{' ? '}' : ']';
+		size_t klen = strlen(seg[i].key);
+		long idx = 0;
+		p = scan_ws(p + 1, e);
+		if (p < e && *p == close)
+			return SCAN_ABSENT;
+		for (;;) {
+			if (close == '}') {
+				const char *k = p;
+				if (p >= e || *p != '"' || !(p = scan_string(p, e, &plain)) || !plain)
+					return SCAN_PARSE;
+				int match = (size_t)(p - k - 2) == klen && memcmp(k + 1, seg[i].key, klen) == 0;
+				p = scan_ws(p, e);
+				if (p >= e || *p != ':')
+					return SCAN_PARSE;
+				p = scan_ws(p + 1, e);
+				if (match)
+					found = p;
+			} else if (idx++ == seg[i].index) {
+				found = p;
+				break; /* an array has one entry per index */
+			}
+			if (!(p = scan_value(p, e, 1)))
+				return SCAN_PARSE;
+			p = scan_ws(p, e);
+			if (p < e && *p == ',')
+				p = scan_ws(p + 1, e);
+			else if (p < e && *p == close)
+				break;
+			else
+				return SCAN_PARSE;
+		}
+		if (!found)
+			return SCAN_ABSENT;
+		p = found;
+	}
+	if (!(*vend = scan_value(p, e, 0)))
+		return SCAN_PARSE;
+	*v = p;
+	return SCAN_FOUND;
+}
+
+/* The value at path in the result text: parsed alone (what the whole parse would hold
+ * there), or for API_HEADLINE_LEN an integer of its entries. *parse set when the text needs
+ * the whole parse. */
+static json_t *headline_scan(const char *text, const char *path, int count_only, int *parse)
+{
+	path_seg seg[BATCH_MAX_SEGS];
+	const char *v = NULL, *vend = NULL;
+	int n = path_parse(path, seg, BATCH_MAX_SEGS);
+	if (n <= 0)
+		return NULL;
+	scan_status st = scan_path(text, text + strlen(text), seg, n, &v, &vend);
+	if (st == SCAN_PARSE)
+		*parse = 1;
+	if (st != SCAN_FOUND)
+		return NULL;
+	if (count_only) {
+		const char *p = scan_ws(v + 1, vend);
+		json_int_t count = 0;
+		if (*v != '[')
+			return NULL;
+		while (p < vend && *p != ']') {
+			count++;
+			p = scan_ws(scan_value(p, vend, 1), vend);
+			if (p < vend && *p == ',')
+				p = scan_ws(p + 1, vend);
+		}
+		return json_integer(count);
+	}
+	json_t *value = json_loadb(v, (size_t)(vend - v), JSON_DECODE_ANY, NULL);
+	if (!value)
+		*parse = 1; /* not a value jansson takes (an integer out of range): it decides */
+	return value;
+}
+
+/* The headline from the whole parsed result (texts the scanner cannot follow). */
+static json_t *headline_parsed(json_t *res, const api_headline *hl)
+{
+	json_t *h = json_object();
 	for (int i = 0; h && hl && hl[i].column; i++) {
 		json_t *v = headline_at(res, hl[i].path), *nv = NULL;
 		if (hl[i].op == API_HEADLINE_VALUE && v) {
@@ -179,6 +344,44 @@ char *srv_headline(const char *kind, const char *result_json)
 		if (nv)
 			json_object_set_new(h, hl[i].column, nv);
 	}
+	return h;
+}
+
+/* The headline of the value-and-length columns (all but the array peaks) by scanning the
+ * text: the result of a modal job is tens of kB of mode shapes around a few numbers, and
+ * parsing all of it cost the job process as much as the job. NULL with *parse set when the
+ * columns need the whole parse. */
+static json_t *headline_scanned(const char *text, const api_headline *hl, int *parse)
+{
+	json_t *h = json_object();
+	for (int i = 0; h && hl && hl[i].column && !*parse; i++) {
+		json_t *nv = NULL;
+		if (hl[i].op == API_HEADLINE_VALUE || hl[i].op == API_HEADLINE_LEN)
+			nv = headline_scan(text, hl[i].path, hl[i].op == API_HEADLINE_LEN, parse);
+		else
+			*parse = 1;
+		if (nv)
+			json_object_set_new(h, hl[i].column, nv);
+	}
+	if (*parse) {
+		json_decref(h);
+		h = NULL;
+	}
+	return h;
+}
+
+char *srv_headline(const char *kind, const char *result_json)
+{
+	json_error_t je;
+	json_t *res = NULL, *h = NULL;
+	const api_headline *hl = api_kind_headlines(kind);
+	char *out = NULL;
+	int parse = 0;
+	/* the text is api/'s own output (valid JSON, plain keys); anything the scanner cannot
+	 * follow, and the array peaks, take the whole parse */
+	if (result_json && (h = headline_scanned(result_json, hl, &parse)) == NULL && parse &&
+	    (res = json_loads(result_json, 0, &je)))
+		h = headline_parsed(res, hl);
 	if (h)
 		out = json_dumps(h, JSON_COMPACT | JSON_REAL_PRECISION(12));
 	json_decref(h);

@@ -26,6 +26,7 @@
 #include <string.h>
 #include <sys/prctl.h>
 #include <sys/resource.h>
+#include <sys/uio.h>
 #include <sys/wait.h>
 #include <time.h>
 #include <unistd.h>
@@ -145,15 +146,35 @@ static int read_all(int fd, void *buf, size_t len)
 	return 1;
 }
 
+/* One message in one writev (header and both parts: one syscall, not three, per message);
+ * a partial write is finished piecewise. */
 static int msg_send(int fd, char type, const void *a, size_t alen, const void *b, size_t blen)
 {
 	unsigned char hdr[5];
 	uint32_t len = (uint32_t)(alen + blen);
 	hdr[0] = (unsigned char)type;
 	memcpy(hdr + 1, &len, 4);
-	if (write_all(fd, hdr, sizeof hdr) != 0 || (alen && write_all(fd, a, alen) != 0) ||
-	    (blen && write_all(fd, b, blen) != 0))
+	struct iovec v[3] = {{hdr, sizeof hdr}, {(void *)a, alen}, {(void *)b, blen}};
+	size_t total = sizeof hdr + alen + blen;
+	ssize_t n;
+	do
+		n = writev(fd, v, 3);
+	while (n < 0 && errno == EINTR);
+	if (n < 0)
 		return -1;
+	/* what is left after a short write, part by part */
+	size_t done = (size_t)n;
+	for (int i = 0; i < 3 && done < total; i++) {
+		if (done >= v[i].iov_len) {
+			done -= v[i].iov_len;
+			total -= v[i].iov_len;
+			continue;
+		}
+		if (write_all(fd, (const char *)v[i].iov_base + done, v[i].iov_len - done) != 0)
+			return -1;
+		total -= v[i].iov_len;
+		done = 0;
+	}
 	return 0;
 }
 

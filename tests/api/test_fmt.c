@@ -86,7 +86,7 @@ static double sample(int family)
 
 static void test_random(long n)
 {
-	long bad_trip = 0, finite = 0;
+	long bad_trip = 0, bad_round = 0, finite = 0;
 	mismatches = 0;
 	for (long i = 0; i < n; i++) {
 		double x = sample((int)(i % 4));
@@ -99,10 +99,17 @@ static void test_random(long n)
 		api_fmt_real(x, 17, s);
 		if (strtod(s, NULL) != x && bad_trip++ < 5)
 			printf("# %a does not round-trip: \"%s\"\n", x, s);
+		int p = 1 + (int)(i % 17);
+		snprintf(s, sizeof s, "%.*e", p - 1, x);
+		double want = strtod(s, NULL), got = api_fmt_round_sig(x, p);
+		if (memcmp(&want, &got, sizeof got) != 0 && bad_round++ < 5)
+			printf("# %a to %d digits: %a, strtod(\"%%.%de\") %a\n", x, p, got, p - 1, want);
 	}
 	CHECK(mismatches == 0, "%ld random finite doubles at 12 and 17 digits: %ld differ from jansson", finite,
 	      mismatches);
 	CHECK(bad_trip == 0, "17 digits read back to the same double (%ld failed)", bad_trip);
+	CHECK(bad_round == 0, "api_fmt_round_sig equals strtod of \"%%.<P-1>e\" at 1..17 digits (%ld differ)",
+	      bad_round);
 }
 
 static void test_special(void)
