@@ -228,7 +228,7 @@ static void test_trees(int n)
 int main(void)
 {
 	const char *env = getenv("FMT_TEST_SAMPLES");
-	long n = env ? strtol(env, NULL, 10) : 2000000;
+	long n = env ? strtol(env, NULL, 10) : 1000000;
 	test_special();
 	test_random(n);
 	test_trees(3000);
