@@ -9,6 +9,7 @@
 #include "api.h"
 #include "eng.h"
 #include "limits.h"
+#include "survey.h"
 
 /* ---- Field paths for error messages: "model.sections[2].inner_diameter" ------------- */
 typedef struct {
@@ -90,6 +91,10 @@ typedef struct {
 	eng_section *sections;	   /* owned */
 	eng_component *components; /* owned */
 	json_t *canonical;	   /* new reference: the model in canonical form */
+	/* model.well.survey (torsional.stick_slip): stations top to bottom, SI (m, rad);
+	 * survey.n == 0 when the model has no well. Arrays owned, borrowed by survey. */
+	eng_survey survey;
+	double *well_md, *well_inc, *well_azi; /* well_azi NULL: a planar survey */
 } api_model;
 
 /* Parses and validates the model object v (DESIGN 5.2) at path p ("model"). Values are SI,
@@ -104,8 +109,10 @@ struct api_param; /* params.h */
 enum {
 	API_KIND_NO_MODEL = 1u << 0,	   /* the kind takes no model ("model" is an unknown field) */
 	API_KIND_MODEL_OPTIONAL = 1u << 1, /* "model" may be absent or null (then NULL is passed) */
-	API_KIND_UPLOADS = 1u << 2	   /* the kind reads uploaded logs (params.upload): its run
+	API_KIND_UPLOADS = 1u << 2,	   /* the kind reads uploaded logs (params.upload): its run
 					      needs api_run_ctx.uploads_dir */
+	API_KIND_WELL = 1u << 3		   /* the kind honours model.well; for every other kind
+					      api_job_run lists "model.well" in the result's "ignored" */
 };
 
 /* What a kind's run is given besides its canonical params: one struct for every kind, so

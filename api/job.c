@@ -242,6 +242,20 @@ static int dump_cb(const char *buffer, size_t size, void *data)
 	return api_buf_append(data, buffer, size);
 }
 
+/* A kind that does not honour model.well says so in the result's "ignored" list (made when
+ * the kind has none), as the kinds list the other model parts they do not use. 0 or -1. */
+static int ignore_well(json_t *res)
+{
+	json_t *l = json_object_get(res, "ignored");
+	int oom = 0;
+	if (!json_is_array(l)) {
+		if (!(l = json_array()) || json_object_set_new(res, "ignored", l) != 0)
+			return -1;
+	}
+	api_ignore_path(l, 1, "model.well", -1, &oom);
+	return oom ? -1 : 0;
+}
+
 int api_job_run(const char *canonical, const char *uploads_dir, const eng_control *ctl, char **result_json,
 		api_error *err)
 {
@@ -268,6 +282,10 @@ int api_job_run(const char *canonical, const char *uploads_dir, const eng_contro
 	ctx.ctl = ctl;
 	if (k->run(k, &ctx, params, &res, err) != 0)
 		goto out;
+	if (model.survey.n > 0 && !(k->flags & API_KIND_WELL) && ignore_well(res) != 0) {
+		api_error_set(err, 500, "engine_error", "", "%s: out of memory building the result", k->name);
+		goto out;
+	}
 	if (json_object_set_new(res, "kind", json_string(k->name)) != 0 ||
 	    json_dump_callback(res, dump_cb, &b, JSON_COMPACT | JSON_REAL_PRECISION(12)) != 0 ||
 	    !(*result_json = api_buf_steal(&b))) {

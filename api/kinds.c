@@ -76,6 +76,11 @@ static const eng_field field_torsional = ENG_FIELD_TORSIONAL;
 	"Bit rotation speed, whirl speed, whirl radius and regime from a downhole log of "          \
 	"accelerometers or contact sensors (ch. 7), from an uploaded log"
 
+#define S_STICK_SLIP                                                                                \
+	"Torsional stick-slip in a surveyed well (issue 17): the torsional wave equation along its " \
+	"characteristics, soft-string Coulomb friction, a top drive (PI, stiff, soft torque), a bit " \
+	"law (Stribeck, Richard-Germay-Detournay), static analytics and linearised stability"
+
 /* Headlines of a batch's CSV summary, per kind (api.h api_headline). */
 #define HL_END {NULL, NULL, API_HEADLINE_VALUE, NULL}
 static const api_headline h_modal[] = {
@@ -109,9 +114,19 @@ static const api_headline h_identify_whirl[] = {
     {"whirl_radius_m", "whirl_radius_m", API_HEADLINE_VALUE, NULL},
     {"rotation_speed_hz", "rotation_speed_hz", API_HEADLINE_VALUE, NULL}, HL_END};
 
+static const api_headline h_stick_slip[] = {
+    {"regime", "regime", API_HEADLINE_VALUE, NULL},
+    {"stick_slip_severity", "stick_slip_severity", API_HEADLINE_VALUE, NULL},
+    {"bit_rpm_max", "bit_rpm_max", API_HEADLINE_VALUE, NULL},
+    {"period_s", "period_s", API_HEADLINE_VALUE, NULL},
+    {"stuck_fraction", "stuck_fraction", API_HEADLINE_VALUE, NULL},
+    {"surface_torque_max_n_m", "surface_torque_max_n_m", API_HEADLINE_VALUE, NULL},
+    {"critical_rpm", "stability.critical_rpm", API_HEADLINE_VALUE, NULL}, HL_END};
+
 #define NO_MODEL  API_KIND_NO_MODEL
 #define OPT_MODEL API_KIND_MODEL_OPTIONAL
 #define UPLOADS	  API_KIND_UPLOADS
+#define WELL	  API_KIND_WELL
 
 /* clang-format off */
 static const api_kind kinds[] = {
@@ -129,6 +144,7 @@ static const api_kind kinds[] = {
 	{"whirl.lumped",       S_WHIRL_LUMPED,       NULL,                       api_whirl_lumped_schema,       api_whirl_lumped_example,       OPT_MODEL,          api_whirl_lumped_normalise,       api_whirl_lumped_run,       NULL,                            api_whirl_lumped_csv,       api_whirl_lumped_cost,       h_whirl_lumped,   NULL},
 	{"whirl.fem",          S_WHIRL_FEM,          api_whirl_fem_params,       NULL,                          api_whirl_fem_example,          0,                  api_whirl_fem_normalise,          api_whirl_fem_run,          NULL,                            api_whirl_fem_csv,          api_whirl_fem_cost,          h_whirl_fem,      NULL},
 	{"identify.whirl",     S_IDENTIFY_WHIRL,     NULL,                       api_identify_whirl_schema,     api_identify_whirl_example,     NO_MODEL | UPLOADS, api_identify_whirl_normalise,     api_identify_whirl_run,     api_identify_whirl_check_upload, api_identify_whirl_csv,     api_identify_whirl_cost,     h_identify_whirl, NULL},
+	{"torsional.stick_slip", S_STICK_SLIP,       api_stickslip_params,       NULL,                          api_stickslip_example,          WELL,               api_stickslip_normalise,          api_stickslip_run,          NULL,                            api_stickslip_csv,          api_stickslip_cost,          h_stick_slip,     NULL},
 };
 /* clang-format on */
 

@@ -85,4 +85,14 @@ int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 int api_whirl_fem_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_whirl_fem_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
+/* kind_stickslip.c: torsional.stick_slip (the model's string in a surveyed well, API_KIND_WELL). */
+extern const struct api_param api_stickslip_params[];
+extern const char api_stickslip_example[];
+int api_stickslip_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
+			    api_error *err);
+int api_stickslip_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
+		      api_error *err);
+int api_stickslip_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
+double api_stickslip_cost(const api_kind *k, const api_model *model, const json_t *canon);
+
 #endif

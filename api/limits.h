@@ -121,4 +121,15 @@
  * physically different inputs, few enough that "12 in" and "304.8 mm" coincide. */
 #define API_CANONICAL_DIGITS 12
 
+/* torsional.stick_slip (kind_stickslip.c) and model.well */
+#define API_MAX_SURVEY_STATIONS 20000 /* a station per metre of the longest string */
+#define API_PI_CANONICAL 3.14159265359 /* pi at API_CANONICAL_DIGITS: "180 deg" as it is stored */
+#define SS_MAX_DURATION_S 3600.0 /* one hour of simulated time; the cost cap binds well before */
+#define SS_MAX_RPM 3000.0 /* 50 Hz: past any top drive */
+#define SS_MAX_SAMPLES 200000 /* output samples the engine keeps: 5 series x 1.6 MB in memory */
+#define SS_MAX_JSON_POINTS 20000 /* samples in the result JSON (decimated past it): ~2 MB */
+#define SS_DEFAULT_SAMPLES 4000 /* output_interval when not given: duration / 4000 */
+#define SS_MIN_TOLERANCE 1e-4 /* 10^4 cells per travel time: below it only the cost grows */
+#define SS_MAX_STABILITY_MODES 8 /* modes of the stability analysis (engine cap 32) */
+
 #endif

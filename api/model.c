@@ -17,7 +17,13 @@
  *   curvature, damping "none". Canonical "mud" and "curvature" are null when absent.
  * - Mud: density required; viscosity 0 and added_mass_coefficient 1 (eq. 4.12: "usually
  *   equal to 1") by default. squire_whitehouse damping needs mud (eq. 3.4, 3.5 use rho_f).
- * - Components keep the order given (error paths stay those of the request). */
+ * - Components keep the order given (error paths stay those of the request).
+ * - model.well (DESIGN 5.5): {"survey": [{"md", "inclination"[, "azimuth"]}...]}, stations
+ *   strictly increasing in measured depth, inclination in [0, 180] deg, azimuth at every
+ *   station or at none (unwrapped: 361 deg, not 1 deg, after 359 deg, since it is
+ *   interpolated linearly). Only in the canonical form when given: a model without a well
+ *   keeps the canonical form (and cache key) it had before wells existed. Kinds that do not
+ *   honour it (all but torsional.stick_slip) list "model.well" in the result's "ignored". */
 #include <math.h>
 #include <stdio.h>
 #include <string.h>
@@ -585,12 +591,96 @@ static int parse_curvature(const json_t *v, api_path *p, eng_curvature *c, json_
 	return 0;
 }
 
+/* ---- model.well ------------------------------------------------------------------- */
+
+static const api_param station_rows[] = {
+    {"md", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED, 0, API_MAX_STRING_LENGTH_M, 0, NULL, NULL,
+     API_P_NOWHERE, "measured depth of the station from the top of the string"},
+    {"inclination", API_P_QUANTITY, API_DIM_ANGLE, API_P_REQUIRED | API_P_HI_INVALID, 0, API_PI_CANONICAL, 0,
+     NULL, NULL, API_P_NOWHERE, "inclination from the vertical, 0 to 180 deg"},
+    {"azimuth", API_P_QUANTITY, API_DIM_ANGLE, API_P_NULL_DEFAULT | API_P_NO_LO, 0, 1e3, 0, NULL, NULL,
+     API_P_NOWHERE, "azimuth, unwrapped (at every station or at none)"},
+    API_PARAM_END};
+static const api_param well_rows[] = {
+    {"survey", API_P_ARRAY, API_DIM_NONE, API_P_REQUIRED, 1, API_MAX_SURVEY_STATIONS, 0, NULL, station_rows,
+     API_P_NOWHERE, "survey stations, top to bottom, linearly interpolated in measured depth"},
+    API_PARAM_END};
+
+/* model.well (v may be NULL: no well) into r->survey and *canon (NULL when absent). */
+static int parse_well(const json_t *v, api_path *p, api_model *r, json_t **canon, api_error *err)
+{
+	const json_t *st;
+	int rc = -1, nazi = 0;
+	size_t n;
+	*canon = NULL;
+	if (!v)
+		return 0;
+	if (api_params_read(well_rows, v, p, canon, NULL, err) != 0)
+		goto out;
+	st = json_object_get(*canon, "survey");
+	n = json_array_size(st);
+	r->well_md = api_calloc(n, sizeof(double));
+	r->well_inc = api_calloc(n, sizeof(double));
+	r->well_azi = api_calloc(n, sizeof(double));
+	if (!r->well_md || !r->well_inc || !r->well_azi) {
+		api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s", p->s);
+		goto out;
+	}
+	for (size_t i = 0; i < n; i++) {
+		const json_t *s = json_array_get(st, i), *az = json_object_get(s, "azimuth");
+		size_t o1 = api_path_key(p, "survey"), o2 = api_path_index(p, i), o3 = 0;
+		int bad = 0;
+		r->well_md[i] = json_number_value(json_object_get(s, "md"));
+		/* "180 deg" is stored as pi at canonical digits, a hair above M_PI */
+		r->well_inc[i] = fmin(json_number_value(json_object_get(s, "inclination")), M_PI);
+		r->well_azi[i] = json_number_value(az);
+		nazi += json_is_number(az);
+		if (i > 0 && !(r->well_md[i] > r->well_md[i - 1])) {
+			o3 = api_path_key(p, "md");
+			api_error_set(err, 422, "invalid_value", p->s,
+				      "%s (%.12g m) must be deeper than the station above it (%.12g m): "
+				      "survey stations increase in measured depth",
+				      p->s, r->well_md[i], r->well_md[i - 1]);
+			bad = 1;
+		} else if (nazi != 0 && nazi != (int)i + 1) {
+			o3 = api_path_key(p, "azimuth");
+			api_error_set(err, 422, json_is_number(az) ? "invalid_value" : "missing_field", p->s,
+				      "%s: give the azimuth at every survey station or at none", p->s);
+			bad = 1;
+		}
+		if (bad)
+			api_path_pop(p, o3);
+		api_path_pop(p, o2);
+		api_path_pop(p, o1);
+		if (bad)
+			goto out;
+	}
+	if (nazi == 0) {
+		api_free(r->well_azi);
+		r->well_azi = NULL;
+	}
+	r->survey.n = (int)n;
+	r->survey.md = r->well_md;
+	r->survey.inc = r->well_inc;
+	r->survey.azi = r->well_azi;
+	rc = 0;
+out:
+	if (rc != 0) {
+		json_decref(*canon);
+		*canon = NULL;
+	}
+	return rc;
+}
+
 /* ---- the model -------------------------------------------------------------------- */
 
 void api_model_free(api_model *m)
 {
 	if (!m)
 		return;
+	api_free(m->well_md);
+	api_free(m->well_inc);
+	api_free(m->well_azi);
 	api_free(m->sections);
 	api_free(m->components);
 	json_decref(m->canonical);
@@ -730,7 +820,7 @@ out:
 int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err)
 {
 	static const char *const keys[] = {"material", "sections", "components", "top", "bit",
-					   "mud",      "damping",  "curvature",	 NULL};
+					   "mud",      "damping",  "curvature",	 "well", NULL};
 	api_model r;
 	eng_material base = steel;
 	const json_t *mat;
@@ -768,6 +858,10 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 	WITH_KEY(p, "curvature",
 		 parse_curvature(json_object_get(v, "curvature"), p, &r.m.curvature, &part, err));
 	put(r.canonical, "curvature", part, &oom);
+	part = NULL;
+	WITH_KEY(p, "well", parse_well(json_object_get(v, "well"), p, &r, &part, err));
+	if (part)
+		put(r.canonical, "well", part, &oom);
 	part = NULL;
 	if (oom)
 		goto oom;

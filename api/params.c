@@ -265,6 +265,40 @@ static int check_keys(const api_param *rows, const json_t *v, api_path *p, api_e
 
 static int read_array(const api_param *row, const json_t *obj, api_path *p, json_t **canon, api_error *err);
 
+/* ---- API_P_BOOL (added for torsional.stick_slip's bit.coupled) ---------------------- */
+/* A BOOL row: true or false (absent: def, or missing_field when required) into *cv and at. */
+static int read_bool(const api_param *row, const json_t *obj, api_path *p, json_t **cv, char *at,
+		     api_error *err)
+{
+	const json_t *v = row_value(obj, row);
+	size_t old = api_path_key(p, row->key);
+	int rc = -1, b = row->def != 0;
+	if (!v && (row->flags & API_P_NULL_DEFAULT) && !(row->flags & API_P_REQUIRED)) {
+		*cv = json_null();
+		rc = 0;
+		if (at)
+			memcpy(at, &b, sizeof b);
+		goto out;
+	}
+	if (!v) {
+		rc = absent(row, p->s, err);
+	} else if (!json_is_boolean(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be true or false", p->s);
+	} else {
+		b = json_is_true(v);
+		rc = 0;
+	}
+	if (rc == 0) {
+		*cv = json_boolean(b);
+		if (at)
+			memcpy(at, &b, sizeof b);
+	}
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+/* ---- end of API_P_BOOL -------------------------------------------------------------- */
+
 /* One row of obj into *cv (new reference) and dst. */
 static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t **cv, void *dst,
 		    api_error *err)
@@ -333,6 +367,9 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 	}
 	case API_P_ARRAY:
 		rc = read_array(row, obj, p, cv, err);
+		break;
+	case API_P_BOOL:
+		rc = read_bool(row, obj, p, cv, at, err);
 		break;
 	}
 	if (rc == 0 && !*cv) {
@@ -445,6 +482,9 @@ void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
 		} else if (r->type == API_P_INT) {
 			int i = v ? (int)json_integer_value(v) : (int)r->def;
 			memcpy(at, &i, sizeof i);
+		} else if (r->type == API_P_BOOL) {
+			int b = json_is_boolean(v) ? json_is_true(v) : r->def != 0;
+			memcpy(at, &b, sizeof b);
 		} else if (r->type == API_P_ENUM) {
 			int i = (int)r->def;
 			for (int w = 0; json_is_string(v) && r->words[w]; w++)
@@ -519,6 +559,11 @@ static json_t *schema_row(const api_param *r)
 			    s, "default", nulldef ? json_null() : json_string(r->words[(int)r->def]));
 		break;
 	}
+	case API_P_BOOL:
+		bad |= json_object_set_new(s, "type", schema_types(r, "boolean", NULL));
+		if (!req)
+			bad |= json_object_set_new(s, "default", json_boolean(r->def != 0));
+		break;
 	case API_P_STRING:
 		bad |= json_object_set_new(s, "type", json_string("string"));
 		bad |= json_object_set_new(s, "maxLength", json_integer((json_int_t)r->hi));

@@ -43,7 +43,8 @@ typedef enum {
 	API_P_ENUM,	/* one of the row's words: int (its index); canonical: the word */
 	API_P_STRING,	/* a string of at most hi bytes without NUL; canonical: the string */
 	API_P_OBJECT,	/* an object read by the row's sub-table */
-	API_P_ARRAY	/* an array of lo..hi objects, each read by the row's sub-table */
+	API_P_ARRAY,	/* an array of lo..hi objects, each read by the row's sub-table */
+	API_P_BOOL	/* a JSON true/false: int (0, 1); def the default (0, 1) */
 } api_param_type;
 
 enum {

@@ -114,6 +114,8 @@ static const unit_row units[] = {
 
     {"m/s", API_DIM_VELOCITY, 1.0, 0},
     {"ft/s", API_DIM_VELOCITY, FT, 0},
+    {"m/h", API_DIM_VELOCITY, 1.0 / 3600.0, 0}, /* rate of penetration */
+    {"ft/h", API_DIM_VELOCITY, FT / 3600.0, 0},
 };
 
 typedef struct {
@@ -141,7 +143,7 @@ static const dim_row dims[API_NDIM] = {
     [API_DIM_ACCELERATION] = {"acceleration", "acceleration", "m/s2", "m/s2, g"},
     [API_DIM_ANGLE] = {"angle", "angle", "rad", "rad, deg"},
     [API_DIM_TORQUE] = {"torque", "torque", "N*m", "N*m, kN*m, lbf*ft, ft*lbf"},
-    [API_DIM_VELOCITY] = {"velocity", "velocity", "m/s", "m/s, ft/s"},
+    [API_DIM_VELOCITY] = {"velocity", "velocity", "m/s", "m/s, ft/s, m/h, ft/h"},
 };
 
 const char *api_dim_name(api_dim d)

@@ -28,6 +28,7 @@ static const struct {
     {"whirl.lumped", {"closed_form.whirl_speed_hz", "closed_form.whirl_radius_m", "simulation.regime", "simulation.whirl_speed_hz", "simulation.whirl_radius_m", "simulation.time_s", "simulation.x_m", "simulation.y_m"}},
     {"whirl.fem", {"simulation.regime", "simulation.whirl_speed_hz", "simulation.whirl_radius_m", "simulation.time_s", "simulation.x_m", "simulation.y_m"}},
     {"identify.whirl", {"rotation_speed_hz", "whirl_speed_hz", "whirl_radius_m", "regime"}},
+    {"torsional.stick_slip", {"time_s", "bit_rpm", "regime", "stick_slip_severity", "period_s", "static_friction_torque_n_m", "twist_at_breakover_rad", "rotating_friction_torque_n_m"}},
 };
 
 /* Does path exist under v ("a[].b.c": every element of array a has b.c)? */
