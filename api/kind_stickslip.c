@@ -407,9 +407,10 @@ static double cells_per_travel(const eng_model *m, double tol, double *tau)
 
 /* Work model (seconds, one core): the simulation is O(cells x steps), cells ~ M and steps =
  * duration / (tau / M); measured on the 2-core build machine (Dec 2026, see the commit) at
- * SS_SECONDS_PER_CELL_STEP with a factor 2 of margin, plus the stability analysis (a few
+ * 6e-8 s per cell and step under the load of 8 helpers building (5e-8 to 7e-8 over a 1200 m
+ * string at tolerance 5e-4 and a 2500 m one at 1e-3 and 2e-3), with a factor 2 of margin, plus the stability analysis (a few
  * hundred characteristic-function continuations, O(sections) each). */
-#define SS_SECONDS_PER_CELL_STEP 4e-8
+#define SS_SECONDS_PER_CELL_STEP 1.2e-7
 #define SS_SECONDS_STABILITY_PER_SECTION 2e-3
 double api_stickslip_cost(const api_kind *k, const api_model *model, const json_t *canon)
 {
@@ -483,7 +484,11 @@ static json_t *stability_json(const api_kind *k, const api_model *model, const S
 	if (!(modes = json_array()))
 		goto out;
 	for (int i = 0; i < s->nmodes; i++) {
-		json_t *row = json_pack("{s:i,s:f,s:f}", "mode", i + 1, "frequency_hz", cimag(s->s[i]) / TWO_PI,
+		/* a root the continuation left on the real axis (an overdamped mode) is not an
+		 * oscillation: DESIGN's modes are the oscillatory ones */
+		if (!(cimag(s->s[i]) > 1e-9 * cabs(s->s[i])))
+			continue;
+		json_t *row = json_pack("{s:i,s:f,s:f}", "mode", (int)json_array_size(modes) + 1, "frequency_hz", cimag(s->s[i]) / TWO_PI,
 					"growth_rate_per_s", creal(s->s[i]));
 		if (!row || json_array_append_new(modes, row) != 0)
 			goto out;
@@ -497,6 +502,9 @@ static json_t *stability_json(const api_kind *k, const api_model *model, const S
 	if (o && crit == 0)
 		json_object_set_new(o, "note", json_string("no mode grows at any speed up to 10 x the setpoint: "
 							   "critical_rpm 0 means none was found"));
+	if (o && isinf(crit))
+		json_object_set_new(o, "note", json_string("a mode grows at every speed up to 10 x the setpoint: "
+							   "the critical speed lies above it (critical_rpm null)"));
 out:
 	json_decref(modes);
 	eng_ss_stability_free(s);
