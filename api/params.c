@@ -300,6 +300,7 @@ int api_params_check_keys(const api_param *rows, const json_t *v, api_path *p, a
 
 static int read_array(const api_param *row, const json_t *obj, api_path *p, json_t **canon, api_error *err);
 
+
 /* One row of obj into *cv (new reference) and dst. */
 static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t **cv, void *dst,
 		    api_error *err)
@@ -352,7 +353,9 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 		int b = 0;
 		if (param_bool(obj, row, p, &b, err) != 0)
 			break;
-		*cv = json_boolean(b);
+		/* absent with NULL_DEFAULT: null in the canonical form, row->def in dst */
+		*cv = !row_value(obj, row) && (row->flags & API_P_NULL_DEFAULT) ? json_null()
+									     : json_boolean(b);
 		if (at)
 			memcpy(at, &b, sizeof b);
 		rc = 0;
@@ -493,7 +496,7 @@ void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
 			int i = v ? (int)json_integer_value(v) : (int)r->def;
 			memcpy(at, &i, sizeof i);
 		} else if (r->type == API_P_BOOL) {
-			int b = v ? json_is_true(v) : r->def != 0;
+			int b = json_is_boolean(v) ? json_is_true(v) : r->def != 0;
 			memcpy(at, &b, sizeof b);
 		} else if (r->type == API_P_ENUM) {
 			int i = (int)r->def;
@@ -572,7 +575,7 @@ static json_t *schema_row(const api_param *r)
 		break;
 	}
 	case API_P_BOOL:
-		bad |= json_object_set_new(s, "type", json_string("boolean"));
+		bad |= json_object_set_new(s, "type", schema_types(r, "boolean", NULL));
 		if (!req)
 			bad |= json_object_set_new(s, "default", json_boolean(r->def != 0));
 		break;

@@ -13,6 +13,7 @@ import { renderShock } from "./shock.js";
 import { renderIdSurface } from "./surface.js";
 import { renderWhirlLumped, renderWhirlFem, renderKinematics } from "./whirl.js";
 import { renderIdWhirl } from "./whirlid.js";
+import { renderStickSlip } from "./stickslip.js";
 
 // The renderer registry: one line per kind. A new kind's module exports its renderer, is
 // imported above (import { renderStickSlip } from "./stickslip.js";) and gets its line here
@@ -31,6 +32,7 @@ const RENDERERS = {
   "whirl.fem": renderWhirlFem,
   "whirl.kinematics": renderKinematics,
   "identify.whirl": renderIdWhirl,
+  "torsional.stick_slip": renderStickSlip,
 };
 
 export async function showResult(job) {
