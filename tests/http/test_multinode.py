@@ -64,7 +64,11 @@ try:
           st == 200 and r and abs(r["whirl_speed_hz"] - want) / abs(want) < 0.02, (st, r and r.get("whirl_speed_hz")))
 
     # ---- the 300-case batch on A, B killed mid-run ---------------------------------------------
-    reqs = [axial(length_m="%.4f m" % (4.0 + 0.0137 * i)) for i in range(N_CASES)]
+    # every 50th case is a heavy one (about a second): the pool runs a light case in a few
+    # ms, so without them the moment B holds a running job is too short to catch reliably
+    from drilldyn_http import heavy  # noqa: E402
+    reqs = [heavy(100 + i) if i % 50 == 25 else axial(length_m="%.4f m" % (4.0 + 0.0137 * i))
+            for i in range(N_CASES)]
     st, b, _ = A.json("POST", "/api/v1/batches", {"jobs": reqs, "label": "multinode"})
     check("a %d-case batch is accepted by node A (201)" % N_CASES,
           st == 201 and b and b["total"] == N_CASES and b["cached"] == 0, (st, b and b.get("cached")))
@@ -73,10 +77,16 @@ try:
     b_pid = B.proc.pid
     # B's lease owner is host:pid:random (server/main.c); its running jobs at the kill
     running_b = 0
+
+    def b_running():
+        return int(pg.psql("SELECT count(*) FROM jobs WHERE status = 'running' AND "
+                           "lease_owner LIKE '%%:%d:%%'" % b_pid))
+    end = time.time() + 60 * SLOW
+    while kids and time.time() < end and b_running() < 1:
+        time.sleep(0.01)
     if kids:
         B.kill9()
-        running_b = int(pg.psql("SELECT count(*) FROM jobs WHERE status = 'running' AND "
-                                "lease_owner LIKE '%%:%d:%%'" % b_pid))
+        running_b = b_running()
     check("node B is killed (SIGKILL) while it runs a job", kids and running_b >= 1, (kids, running_b))
     lost_ids = pg.psql("SELECT id FROM jobs WHERE status = 'running' AND lease_owner LIKE '%%:%d:%%'"
                        % b_pid).split()
