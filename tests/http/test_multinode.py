@@ -81,12 +81,18 @@ try:
     def b_running():
         return int(pg.psql("SELECT count(*) FROM jobs WHERE status = 'running' AND "
                            "lease_owner LIKE '%%:%d:%%'" % b_pid))
+    # A and C are held (SIGSTOP) until B runs a case, so B surely holds leases at its kill
+    # however fast the other nodes drain the batch; they go on (SIGCONT) right after it
+    for n in (A, C):
+        os.kill(n.proc.pid, signal.SIGSTOP)
     end = time.time() + 60 * SLOW
     while kids and time.time() < end and b_running() < 1:
         time.sleep(0.01)
     if kids:
         B.kill9()
         running_b = b_running()
+    for n in (A, C):
+        os.kill(n.proc.pid, signal.SIGCONT)
     check("node B is killed (SIGKILL) while it runs a job", kids and running_b >= 1, (kids, running_b))
     lost_ids = pg.psql("SELECT id FROM jobs WHERE status = 'running' AND lease_owner LIKE '%%:%d:%%'"
                        % b_pid).split()
