@@ -186,13 +186,14 @@ int main(int argc, char **argv)
 		fprintf(stderr, "drilldyn: %s\n", err);
 		goto out;
 	}
+	/* logged before the listening line: whoever reads that line finds the log complete */
+	srv_log("server", "status=started version=%s port=%d workers=%d data=\"%s\" store=%s "
+		"owner=%s requeued=%d", api_version(), port, cfg.workers, cfg.data_dir,
+		store_backend_name(st), owner, requeued);
 	int v6 = strchr(cfg.listen_host, ':') != NULL;
 	printf("listening on http://%s%s%s:%d\n", v6 ? "[" : "", cfg.listen_host, v6 ? "]" : "",
 	       port);
 	fflush(stdout);
-	srv_log("server", "status=started version=%s port=%d workers=%d data=\"%s\" store=%s "
-		"owner=%s requeued=%d", api_version(), port, cfg.workers, cfg.data_dir,
-		store_backend_name(st), owner, requeued);
 
 	while (sigwait(&stop_sigs, &sig) != 0)
 		;

@@ -78,22 +78,34 @@ try:
     # B's lease owner is host:pid:random (server/main.c); its running jobs at the kill
     running_b = 0
 
-    def b_running():
+    # the heavy cases' job ids: B is killed while it runs one of them, because a light case
+    # (a few ms) can be finished and committed between the check and the kill
+    st, listing, _ = A.json("GET", "/api/v1/batches/" + bid) if bid else (0, None, None)
+    heavy_ids = [c["id"] for i, c in enumerate((listing or {}).get("jobs", [])) if i % 50 == 25]
+    check("the batch lists its %d cases, heavy ones included" % N_CASES,
+          st == 200 and len(listing["jobs"]) == N_CASES and heavy_ids, (st, heavy_ids))
+
+    def b_running(only_heavy=False):
+        among = " AND id IN (%s)" % ",".join("'%s'" % i for i in heavy_ids) if only_heavy else ""
         return int(pg.psql("SELECT count(*) FROM jobs WHERE status = 'running' AND "
-                           "lease_owner LIKE '%%:%d:%%'" % b_pid))
-    # A and C are held (SIGSTOP) until B runs a case, so B surely holds leases at its kill
-    # however fast the other nodes drain the batch; they go on (SIGCONT) right after it
+                           "lease_owner LIKE '%%:%d:%%'%s" % (b_pid, among)))
+    # A and C are held (SIGSTOP) until B runs a heavy case, so B surely holds a lease at its
+    # kill however fast the other nodes drain the batch; they go on (SIGCONT) right after it
     for n in (A, C):
         os.kill(n.proc.pid, signal.SIGSTOP)
     end = time.time() + 60 * SLOW
-    while kids and time.time() < end and b_running() < 1:
+    while kids and heavy_ids and time.time() < end and b_running(True) < 1:
         time.sleep(0.01)
+    waited = time.time() - (end - 60 * SLOW)
     if kids:
         B.kill9()
         running_b = b_running()
+    by_owner = pg.psql("SELECT status, split_part(coalesce(lease_owner, '-'), ':', 2), count(*) "
+                       "FROM jobs GROUP BY 1, 2 ORDER BY 1, 2").replace("\n", "; ")
     for n in (A, C):
         os.kill(n.proc.pid, signal.SIGCONT)
-    check("node B is killed (SIGKILL) while it runs a job", kids and running_b >= 1, (kids, running_b))
+    check("node B is killed (SIGKILL) while it runs a job", kids and running_b >= 1,
+          (kids, running_b, "B pid %d, waited %.2f s" % (b_pid, waited), by_owner))
     lost_ids = pg.psql("SELECT id FROM jobs WHERE status = 'running' AND lease_owner LIKE '%%:%d:%%'"
                        % b_pid).split()
 
