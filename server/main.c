@@ -78,7 +78,11 @@ static void main_static_dir(srv_config *cfg)
 }
 
 /* What a shared store's listener wakes: waiters of a job another node ended, idle workers
- * when another node queued work. */
+ * when another node queued work. A job that ended elsewhere while this node runs it (a
+ * cancel sent to another node, a lease another node's sweep failed) is stopped here at
+ * once: its result could not be stored anyway (the finish checks the lease), and without
+ * this the worker would run on until its next lease renewal found the job gone. This
+ * node's own ended jobs are no longer in a slot when their notification comes back. */
 typedef struct {
 	srv_waiters *waiters;
 	srv_workers *ws;
@@ -87,8 +91,10 @@ typedef struct {
 static void main_on_event(void *ctx, int event, const char *job_id)
 {
 	main_events *ev = ctx;
-	if (event == STORE_EVENT_ENDED && job_id[0])
+	if (event == STORE_EVENT_ENDED && job_id[0]) {
+		srv_workers_cancel(ev->ws, job_id);
 		srv_waiters_notify(ev->waiters, job_id);
+	}
 	else if (event == STORE_EVENT_QUEUED)
 		srv_workers_wake(ev->ws);
 }

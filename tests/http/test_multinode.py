@@ -20,6 +20,21 @@ import pg_cluster  # noqa: E402
 from drilldyn_http import BIN, SLOW, Server, axial, check, done  # noqa: E402
 from test_whirlid_http import BACK, G, R1, accel_rows, csv_text  # noqa: E402
 
+
+def long_job():
+    """A torsional.stick_slip job of several seconds at least (300 s simulated, tolerance 1e-3)."""
+    return {"kind": "torsional.stick_slip",
+            "model": {"material": {"shear_modulus": "79.3 GPa", "density": "7850 kg/m3"},
+                      "sections": [{"length": "1530.7 m", "outer_diameter": "5 in",
+                                    "inner_diameter": "4.276 in"}],
+                      "mud": {"density": "1240 kg/m3"},
+                      "well": {"survey": [{"md": "0 m", "inclination": "37.3 deg"}]}},
+            "params": {"friction": {"static": 0.31, "dynamic": 0.217},
+                       "top_drive": {"inertia": "2900 kg*m2", "rpm": "60 rpm", "ramp": "1 s",
+                                     "controller": {"type": "pi", "kp": "38000 N*m*s/rad",
+                                                    "ki": "100000 N*m/rad"}},
+                       "duration": "300 s", "tolerance": 0.001}}
+
 N_CASES = 300
 # The lease of a running job (server/limits.h SRV_LEASE_S) plus a sweep period
 # (SRV_SWEEP_S): after this a dead node's jobs are back in the queue.
@@ -145,31 +160,41 @@ try:
           same["id"] == fin["jobs"][7]["id"], (st, same))
 
     # ---- a ?wait on one node wakes when another node's worker finishes ------------------------
-    # B is dead, C serves, A serves. A heavy job keeps one node's only worker busy; a light
+    # B is dead, C serves, A serves. A long job keeps one node's only worker busy; a light
     # job sent with ?wait to that busy node can only run on the other one, so the waiting
     # connection can only be woken by the store's notification (LISTEN/NOTIFY).
-    from drilldyn_http import heavy  # noqa: E402
-    st, hj, _ = A.submit(heavy(3))
+    st, hj, _ = A.submit(long_job())
     busy = None
     end = time.time() + 30 * SLOW
-    while busy is None and time.time() < end:
+    while busy is None and st == 201 and time.time() < end:
+        owner = pg.psql("SELECT coalesce(lease_owner, '') FROM jobs WHERE id = '%s' AND "
+                        "status = 'running'" % hj["id"])
         for n in (A, C):
-            if n.children():
+            if (":%d:" % n.proc.pid) in owner:
                 busy = n
         time.sleep(0.02)
-    check("a heavy job runs on one of the live nodes", busy is not None and st == 201, (st, hj))
+    check("a long job runs on one of the live nodes", busy is not None and st == 201, (st, hj))
     if busy is not None:
         idle = C if busy is A else A
         t0 = time.time()
         st, w, _ = busy.submit(axial(length_m="9.876 m"), wait=WAIT)
         took = time.time() - t0
         heavy_state = pg.psql("SELECT status FROM jobs WHERE id = '%s'" % hj["id"])
+        ran_idle = w and ("id=%s kind=modal.axial status=succeeded" % w["id"]) in idle.log_text()
         check("a ?wait on the busy node answers when the other node finishes the job "
-              "(%.2f s, the heavy job still %s)" % (took, heavy_state),
-              st == 201 and w and w["status"] == "succeeded" and heavy_state == "running",
-              (st, w, heavy_state))
-        busy.json("DELETE", "/api/v1/jobs/" + hj["id"])
-        busy.wait_job(hj["id"], timeout=30)
+              "(%.2f s, the long job still %s)" % (took, heavy_state),
+              st == 201 and w and w["status"] == "succeeded" and heavy_state == "running" and ran_idle,
+              (st, w, heavy_state, ran_idle))
+        # a cancel on the idle node stops the busy node's worker at once (its listener hears
+        # the store's notification), not at the next lease renewal (SRV_LEASE_S / 3)
+        t0 = time.time()
+        st, _, _ = idle.json("DELETE", "/api/v1/jobs/" + hj["id"])
+        mark = "id=%s kind=torsional.stick_slip status=cancelled" % hj["id"]
+        while time.time() - t0 < 10 * SLOW and mark not in busy.log_text():
+            time.sleep(0.02)
+        took = time.time() - t0
+        check("a cancel sent to the other node stops the running worker in %.2f s (< 2 s)" % took,
+              st == 200 and mark in busy.log_text() and took < 2 * SLOW, (st, took))
 
     # ---- the database unreachable: 503 with Retry-After, no crash, reconnection -----------------
     pg.halt()
