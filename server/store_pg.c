@@ -61,8 +61,6 @@ int store_pg_available(void)
 #define JOB_COLS_J                                                                           \
 	"j.id, j.kind, j.cache_key, j.canonical, j.label, j.status, j.progress, j.attempts,"\
 	" j.created_at, j.started_at, j.finished_at, j.error_code, j.error_message, j.error_path"
-/* The column after JOB_COLS_J in a claim's row: the job's batch. */
-#define PG_COL_BATCH 14
 
 /* Migration i takes the schema from version i to i + 1 (table drilldyn_schema). The tables
  * mirror store_sqlite.c's, so the two backends answer alike. */
@@ -139,6 +137,13 @@ static const char *const pg_migrations[] = {
 	/* 3: the request field a failed job's error names (error.path), NULL when none (the
 	 * SQLite backend's migration 4) */
 	"ALTER TABLE jobs ADD COLUMN error_path text;",
+	/* 4: the turn of the fair order, shared by every node (Q_CLAIM): which side (interactive
+	 * or batch) is next, and the batch served last (round-robin among batches) */
+	"CREATE TABLE claim_turn ("
+	" id integer PRIMARY KEY CHECK (id = 1),"
+	" batch_next integer NOT NULL,"
+	" last_batch bigint NOT NULL);"
+	"INSERT INTO claim_turn VALUES (1, 0, 0);",
 };
 #define PG_NMIGRATIONS ((int)(sizeof pg_migrations / sizeof pg_migrations[0]))
 
@@ -199,23 +204,32 @@ static const char *const pg_sql[Q_N] = {
 		     " DO NOTHING RETURNING " JOB_COLS,
 	/* The claim of up to $3 jobs in the fair order of $3 successive single claims (store.h),
 	 * as one statement: interactive jobs (rank i, oldest first) and batch jobs (rank k in
-	 * round-robin order: each batch's r-th case before any (r+1)-th, the batches after $5,
-	 * the one this node served last, first) take turns, so a job's place in the order is
-	 * 2i - (1 - $4) or 2k - $4 ($4 = 1: the batch side's turn first). Only the first $3 of
-	 * each side can be claimed; the rows are locked FOR UPDATE SKIP LOCKED (another node's
-	 * claim skips them instead of waiting) and leased in the same statement. */
+	 * round-robin order: each batch's r-th case before any (r+1)-th, the batches after the
+	 * one served last first) take turns, so a job's place in the order is 2i - (1 - b) or
+	 * 2k - b (b = 1: the batch side's turn first). The turn (b, the batch served last) is
+	 * the row of claim_turn, locked for the statement and advanced past the last job
+	 * claimed, so the order is one across all nodes, not one per node; claims by nodes at
+	 * the same moment queue on that row for the few ms a claim takes. Only the first $3
+	 * of each side can be claimed; the jobs are locked FOR UPDATE SKIP LOCKED (another
+	 * node's claim skips them instead of waiting) and leased in the same statement. */
 	[Q_CLAIM] =
-		"WITH q AS (SELECT seq, batch_seq, row_number() OVER (PARTITION BY batch_seq"
+		"WITH t AS (SELECT batch_next, last_batch FROM claim_turn WHERE id = 1 FOR UPDATE),"
+		" q AS (SELECT seq, batch_seq, row_number() OVER (PARTITION BY batch_seq"
 		" ORDER BY seq) AS r FROM jobs WHERE status = 'queued'),"
-		" o AS (SELECT seq, CASE WHEN batch_seq = 0 THEN 2 * r - (1 - $4::int) ELSE 2 *"
-		" row_number() OVER (PARTITION BY batch_seq = 0 ORDER BY r, batch_seq <= $5::bigint,"
-		" batch_seq) - $4::int END AS k FROM q WHERE r <= $3::int),"
+		" o AS (SELECT seq, CASE WHEN batch_seq = 0 THEN 2 * r - (1 - t.batch_next) ELSE 2 *"
+		" row_number() OVER (PARTITION BY batch_seq = 0 ORDER BY r, batch_seq <= t.last_batch,"
+		" batch_seq) - t.batch_next END AS k FROM q, t WHERE r <= $3::int),"
 		" c AS (SELECT j.seq, o.k FROM jobs j JOIN o ON o.seq = j.seq"
 		" WHERE j.status = 'queued' ORDER BY o.k LIMIT $3::int FOR UPDATE OF j SKIP LOCKED),"
 		" u AS (UPDATE jobs j SET status = 'running', lease_owner = $1,"
 		" lease_expires = " PG_NOW " + $2::bigint * 1000, attempts = j.attempts + 1,"
 		" started_at = " PG_NOW ", progress = 0 FROM c WHERE j.seq = c.seq"
-		" RETURNING " JOB_COLS_J ", j.batch_seq, c.k)"
+		" RETURNING " JOB_COLS_J ", j.batch_seq, c.k),"
+		/* the other side's turn after the last job claimed; its batch if it was one */
+		" n AS (UPDATE claim_turn SET batch_next = CASE WHEN (SELECT batch_seq FROM u"
+		" ORDER BY k DESC LIMIT 1) = 0 THEN 1 ELSE 0 END, last_batch = coalesce((SELECT"
+		" batch_seq FROM u WHERE batch_seq > 0 ORDER BY k DESC LIMIT 1), last_batch)"
+		" WHERE id = 1 AND EXISTS (SELECT 1 FROM u))"
 		" SELECT * FROM u ORDER BY k",
 	[Q_GET] = "SELECT " JOB_COLS " FROM jobs WHERE id = $1",
 	[Q_LIST] = "SELECT " JOB_COLS_LIST " FROM jobs WHERE ($1::text IS NULL OR kind = $1)"
@@ -304,9 +318,6 @@ struct store {
 	char *conninfo;
 	double retry_at; /* CLOCK_MONOTONIC s before which a broken connection is not retried */
 	int in_tx;       /* pg_begin succeeded and pg_end has not run yet */
-	/* fair claiming on this node (under lock): whose turn, and the batch served last */
-	int turn_batch;
-	long long last_batch;
 	/* the listener: its own connection, LISTENing on PG_CHANNEL */
 	void (*on_event)(void *ctx, int event, const char *job_id);
 	void *event_ctx;
@@ -821,8 +832,9 @@ out:
 }
 
 /* Interactive jobs and batches take turns, and batches among themselves, as in the SQLite
- * backend (Q_CLAIM orders them); the turn is this node's, and SKIP LOCKED keeps nodes off
- * each other's rows. One statement, so atomic; a lost claim costs nothing (store.h). */
+ * backend (Q_CLAIM orders them); the turn is the store's (table claim_turn), shared by all
+ * nodes, and SKIP LOCKED keeps nodes off each other's rows. One statement, so atomic; a
+ * lost claim costs nothing (store.h). */
 static int pg_job_claim_many(store *st, const char *owner, int lease_s, int max,
 			     store_job *out, int *n)
 {
@@ -836,8 +848,6 @@ static int pg_job_claim_many(store *st, const char *owner, int lease_s, int max,
 	pa_s(&a, owner);
 	pa_ll(&a, lease_s);
 	pa_ll(&a, max);
-	pa_ll(&a, st->turn_batch ? 1 : 0);
-	pa_ll(&a, st->last_batch);
 	if ((result = pg_exec(st, Q_CLAIM, &a, &r)) != STORE_OK)
 		goto out;
 	if (PQntuples(r) == 0) {
@@ -848,11 +858,6 @@ static int pg_job_claim_many(store *st, const char *owner, int lease_s, int max,
 		if ((result = pg_row_job(r, i, &out[i])) != STORE_OK)
 			goto out; /* out of memory: the leases expire and recovery re-queues */
 		(*n)++;
-		long long batch_seq = pg_ll(r, i, PG_COL_BATCH);
-		/* the other side's turn next */
-		st->turn_batch = batch_seq == 0;
-		if (batch_seq > 0)
-			st->last_batch = batch_seq;
 	}
 out:
 	PQclear(r);

@@ -364,14 +364,21 @@ static void test_groups(store *st)
 	/* a group of 3 then one of 8 (the requeued three are oldest again: claimed anew) */
 	CHECK(rc2 == STORE_OK && n2 == 7 && total == 10,
 	      "%s: a second group takes every queued job, at most max (n %d)", be, n2);
+	/* PostgreSQL shares the turn among nodes (table claim_turn): h1's groups left it at
+	 * the interactive side with batch A served last, so B comes before A; and two handles
+	 * (two nodes) claiming by turns follow that one order. SQLite serves one node, and a
+	 * fresh handle starts at the interactive turn with no batch served. */
+	int shared = strcmp(be, "postgresql") == 0;
+	if (shared)
+		want = "i1 b1 i2 a1 b2 a2 a3";
 	int ns = 0;
-	while (ns < 7 && store_job_claim(h2, "grp", 30, &out[ns]) == STORE_OK)
+	while (ns < 7 && store_job_claim(shared && ns % 2 ? h1 : h2, "grp", 30, &out[ns]) == STORE_OK)
 		ns++;
 	claimed_labels(out, ns, got_single, sizeof got_single);
 	for (int i = 0; i < ns; i++)
 		store_job_clear(&out[i]);
-	CHECK(strcmp(got_single, want) == 0, "%s: single claims in fair order: %s (want %s)", be,
-	      got_single, want);
+	CHECK(strcmp(got_single, want) == 0, "%s: single claims in fair order%s: %s (want %s)", be,
+	      shared ? ", two nodes claiming by turns" : "", got_single, want);
 	/* h1's first group: i1 a1 i2; its second continues the turn (batch B next, then the
 	 * requeued three in their places): b1 i1 a1 i2 b2 a2 a3 */
 	char want_many[128];
