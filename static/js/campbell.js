@@ -2,15 +2,33 @@
 // orders, the critical speeds and the safe rpm windows within a margin; frequencies against WOB.
 import { el, fmt, niceStep } from "./dom.js";
 import { dispUnit, toDisp, factorOf, unitSystem } from "./units.js";
-import { linePlot, orbitPlot, plotBox, pngButton, kvTable, scalarsOf, nestedTables, normShape, renderGeneric, COLORS, forceU, lenU, fDisp } from "./plots.js";
+import { linePlot, orbitPlot, plotBox, pngButton, kvTable, scalarsOf, nestedTables, normShape, renderGeneric, COLORS, forceU, lenU, fDisp, note, markFigure } from "./plots.js";
+
+// The critical speeds the server computed (campbell.lateral with orders and margin, issue 16):
+// drawn as given, with the direction of each crossing.
+function serverCritical(res, area, x, curves, series) {
+  const crit = res.critical_speeds;
+  const ords = Array.isArray(res.orders) ? res.orders : [...new Set(crit.map((c) => c.order))];
+  const exc = ords.map((k) => ({ label: k + "× rpm", data: x.map((r) => k * r / 60), dash: [6, 4], color: "#888" }));
+  let fmax = 0;
+  for (const c of curves) for (const v of c.frequency_hz) if (isFinite(v)) fmax = Math.max(fmax, v);
+  const bands = (res.avoid_bands || []).map((b) => [b.from_rpm, b.to_rpm]);
+  linePlot(area, "Campbell diagram (critical speeds from the server)", x, [...series, ...exc], { xlabel: "rotation speed (rpm)", ylabel: "whirl frequency (Hz)", bands, yrange: [0, 1.15 * fmax || 1] });
+  safeWindow(area, x[0], x[x.length - 1], bands, crit.map((c) => ({ rpm: c.rpm, mode: c.mode + " " + (c.whirl || ""), order: c.order })));
+}
 
 export function renderCampbell(res, area) {
   const curves = res.curves || [];
   if (!curves.length) { renderGeneric(res, area); return; }
   const byRpm = !!curves[0].rpm;
   const x = byRpm ? curves[0].rpm : curves[0].wob_n.map(fDisp);
-  const series = curves.map((c) => ({ label: "mode " + c.mode, data: c.frequency_hz }));
+  // the legend says the whirl direction of each curve (forward/backward; planar when unsplit)
+  const dirOf = (c) => (c.whirl === "forward" || c.whirl === "backward" ? c.whirl : c.whirl === "planar" ? "planar (unsplit)" : "direction not given");
+  const series = curves.map((c, i) => ({ label: "mode " + c.mode + " " + dirOf(c), data: c.frequency_hz,
+    dash: c.whirl === "backward" ? [3, 2] : undefined, color: COLORS[Math.floor(i / 2) % COLORS.length] }));
+  if (!curves.some((c) => c.whirl)) note(area, "This result does not say which curves whirl forward and which backward (a server before issue 16).");
   if (!byRpm) { linePlot(area, "Lateral frequencies against WOB", x, series, { xlabel: "WOB (" + forceU() + ")", ylabel: "frequency (Hz)" }); return; }
+  if (Array.isArray(res.critical_speeds)) { serverCritical(res, area, x, curves, series); return; }
   const ctl = el("div", { class: "toolbar" });
   const orders = el("input", { type: "text", value: "1, 3", size: 8, "aria-label": "excitation orders" });
   const margin = el("input", { type: "text", value: "10", size: 4, "aria-label": "margin percent" });
@@ -28,7 +46,7 @@ export function renderCampbell(res, area) {
         const g0 = c.frequency_hz[i] - k * x[i] / 60, g1 = c.frequency_hz[i + 1] - k * x[i + 1] / 60;
         if (g0 === 0 || g0 * g1 < 0) {
           const rc = x[i] + (x[i + 1] - x[i]) * (g0 / (g0 - g1));
-          crit.push({ rpm: rc, mode: c.mode, order: k });
+          crit.push({ rpm: rc, mode: c.mode + (c.whirl ? " " + c.whirl : ""), order: k });
         }
       }
     }
@@ -44,7 +62,7 @@ export function renderCampbell(res, area) {
     // the modes set the frequency range; the excitation lines are cut at its top
     let fmax = 0;
     for (const c of curves) for (const v of c.frequency_hz) if (isFinite(v)) fmax = Math.max(fmax, v);
-    linePlot(out, "Campbell diagram", x, [...series, ...exc], { xlabel: "rotation speed (rpm)", ylabel: "frequency (Hz)", bands, yrange: [0, 1.15 * fmax || 1] });
+    linePlot(out, "Campbell diagram", x, [...series, ...exc], { xlabel: "rotation speed (rpm)", ylabel: "whirl frequency (Hz)", bands, yrange: [0, 1.15 * fmax || 1] });
     safeWindow(out, x[0], x[x.length - 1], bands, crit);
   };
   orders.addEventListener("change", draw);
@@ -65,7 +83,8 @@ export function safeWindow(area, lo, hi, bands, crit) {
   ctx.fillStyle = "#333"; ctx.font = "11px system-ui, sans-serif"; ctx.textAlign = "center";
   const step = niceStep((hi - lo) / 8);
   for (let r = Math.ceil(lo / step) * step; r <= hi + 1e-9; r += step) { ctx.fillRect(X(r), 38, 1, 4); ctx.fillText(fmt(r, 4), X(r), 54); }
-  ctx.fillText("rpm (green: safe, red: within the margin of a mode crossing)", W / 2, H - 2);
+  ctx.fillText("rotation speed (rpm) (green: safe, red: within the margin of a mode crossing)", W / 2, H - 2);
+  markFigure(fig, "rotation speed (rpm)", "band (safe / avoid)", 1, 1);
   pngButton(cap, () => c, "safe rpm windows");
   // safe intervals as text
   const merged = bands.map((b) => [Math.max(lo, b[0]), Math.min(hi, b[1])]).filter((b) => b[1] > b[0]).sort((a, b) => a[0] - b[0]);

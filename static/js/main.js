@@ -6,8 +6,9 @@ import { api, apiKey, errorText, KEY_STORE } from "./api.js";
 import { loadUnits, setUnitSystem, unitSystem } from "./units.js";
 import { model, setModel, emptyModel, normaliseModel, renderModel, modelForRequest } from "./model.js";
 import { kinds, setKinds, kindByName, buildParamsForm, convertParamFields } from "./params.js";
-import { buildRequest, runJob, cancelJob, currentJob } from "./run.js";
-import { showResult } from "./results.js";
+import { buildRequest, runJob, cancelJob, currentJob, forgetJob } from "./run.js";
+import { showResult, clearResult, renderInto } from "./results.js";
+import { initBatches } from "./batches.js";
 import { initLogs, unitsChanged } from "./logs.js";
 import { initHistory } from "./history.js";
 import { VIEWS, showView } from "./views.js";
@@ -28,6 +29,7 @@ function loadModelObject(m, from) {
   setModel(normaliseModel(m));
   renderModel();
   $("model-status").textContent = "loaded " + from;
+  $("model-name").value = from;
 }
 async function loadKinds() {
   const r = await api("/api/v1/kinds");
@@ -63,7 +65,7 @@ function bindControls() {
   });
   $("units").addEventListener("change", () => setUnits($("units").value));
   $("preset-load").addEventListener("click", () => { const k = kindByName($("preset").value); if (k) loadModelObject(k.example.model, "example of " + k.kind); });
-  $("model-new").addEventListener("click", () => { setModel(emptyModel()); renderModel(); $("model-status").textContent = "empty model"; });
+  $("model-new").addEventListener("click", () => { setModel(emptyModel()); renderModel(); $("model-status").textContent = "empty model"; $("model-name").value = ""; });
   $("model-save").addEventListener("click", () => {
     const blob = new Blob([JSON.stringify(modelForRequest(), null, 2)], { type: "application/json" });
     const a = el("a", { href: URL.createObjectURL(blob), download: "drillstring.json" });
@@ -75,12 +77,13 @@ function bindControls() {
     if (!f) return;
     try { const j = JSON.parse(await f.text()); loadModelObject(j.model || j, f.name); } catch (err) { $("model-status").textContent = "not a model: " + err.message; }
   });
-  $("kind").addEventListener("change", () => buildParamsForm($("kind").value));
+  $("kind").addEventListener("change", () => { forgetJob(); clearResult(); buildParamsForm($("kind").value); });
   $("kind-example-model").addEventListener("click", () => { const k = kindByName($("kind").value); if (k && k.example.model) loadModelObject(k.example.model, "example of " + k.kind); });
   $("run").addEventListener("click", runJob);
   $("cancel").addEventListener("click", cancelJob);
   initLogs();
   initHistory();
+  initBatches();
   // the API key field of the header
   const key = $("apikey");
   key.value = apiKey();
@@ -93,6 +96,14 @@ function bindControls() {
 export async function start(staticBanner) {
   bindControls();
   window.buildRequest = buildRequest;  // the request the page would send (browser tests, console)
+  // a result object drawn by its kind's renderer into a fresh area (browser tests of fields a
+  // server may not send yet, console): returns the area
+  window.drilldynRender = (kind, res, request) => {
+    const area = el("div", { class: "render-test", "data-kind": kind });
+    $("result-area").replaceChildren(area);
+    renderInto(area, { id: "local", kind, links: {} }, res, request || null);
+    return area.querySelectorAll("figure.plot").length;
+  };
   setUnitSystem(localStorage.getItem("drilldyn.units"));
   $("units").value = unitSystem;
   loadHealth(staticBanner);

@@ -22,6 +22,13 @@ export const MUD_FIELDS = [["density", "mud_density", "density"], ["viscosity", 
   ["added_mass_coefficient", "ratio", "added-mass coefficient"]];
 
 export let model = emptyModel();
+// The model's name as the dashboard shows it (the history, the report); the API's model has
+// none, so it stays in this browser: the name field, else where the model came from.
+export function modelName() {
+  const n = $("model-name");
+  const v = n && n.value.trim();
+  return v || ($("model-status") ? $("model-status").textContent.replace(/^loaded /, "") : "") || "";
+}
 export function setModel(m) { model = m; }
 export function emptyModel() {
   return { material: { youngs_modulus: 210e9, shear_modulus: 81e9, density: 7800, poisson_ratio: 0.3 },

@@ -58,6 +58,11 @@ export function linePlot(area, title, x, series, opt) {
     hooks: opt.bands ? { drawClear: [(uu) => drawBands(uu, opt.bands)] } : {},
   }, data, holder);
   fig.dataset.series = String(series.length);
+  const xs = data[0].filter((v) => v !== null);
+  if (xs.length) { fig.dataset.xmin = String(xs.reduce((a, b) => Math.min(a, b))); fig.dataset.xmax = String(xs.reduce((a, b) => Math.max(a, b))); }
+  fig.dataset.xlabel = opt.xlabel || "";
+  fig.dataset.ylabel = opt.ylabel || "";
+  fig.dataset.points = String(data[0].filter((v, i) => v !== null && data.slice(1).some((d) => d[i] !== null && d[i] !== undefined)).length);
   pngButton(cap, () => u.ctx.canvas, title, () => u.series.slice(1).map((x) => [x.label, typeof x.stroke === "function" ? x.stroke(u, 1) : x.stroke]));
   return u;
 }
@@ -71,16 +76,21 @@ export function drawBands(u, bands) {
   }
   ctx.restore();
 }
-// x-y orbits on a plain canvas with equal axes (uPlot wants sorted x).
-export function orbitPlot(area, title, paths, unitScale, unitName) {
+// x-y orbits on a plain canvas with equal axes (uPlot wants sorted x). paths: [{x, y, label,
+// color}] in SI; opt.circles: [{r, cx, cy, label, color, dash}] in SI (hole, clearance, bit
+// outline), drawn to the same scale and counted in the extent; opt.xlabel/ylabel name the axes.
+export function orbitPlot(area, title, paths, unitScale, unitName, opt) {
+  opt = opt || {};
   const { fig, cap } = plotBox(area, title);
-  const W = 360, H = 360, pad = 44;
+  const W = 380, H = 380, pad = 48;
   const c = el("canvas", { width: W, height: H, role: "img", "aria-label": title });
   fig.append(c);
   const ctx = c.getContext("2d");
-  let m = 0;
-  for (const p of paths) for (let i = 0; i < p.x.length; i++) m = Math.max(m, Math.abs(p.x[i]), Math.abs(p.y[i]));
-  if (p0(paths) && p0(paths).circle) m = Math.max(m, p0(paths).circle);
+  const circles = (opt.circles || []).filter((k) => typeof k.r === "number" && isFinite(k.r) && k.r > 0);
+  for (const p of paths) if (p.circle) circles.push({ r: p.circle, label: "clearance", color: "#999", dash: [4, 3] });
+  let m = 0, n = 0;
+  for (const p of paths) for (let i = 0; i < p.x.length; i++) if (isFinite(p.x[i]) && isFinite(p.y[i])) { m = Math.max(m, Math.abs(p.x[i]), Math.abs(p.y[i])); n++; }
+  for (const k of circles) m = Math.max(m, Math.abs(k.cx || 0) + k.r, Math.abs(k.cy || 0) + k.r);
   m = m * 1.08 || 1;
   const sx = (W - 2 * pad) / (2 * m);
   const X = (v) => W / 2 + v * sx, Y = (v) => H / 2 - v * sx;
@@ -90,28 +100,61 @@ export function orbitPlot(area, title, paths, unitScale, unitName) {
   ctx.beginPath(); ctx.moveTo(W / 2, pad); ctx.lineTo(W / 2, H - pad); ctx.moveTo(pad, H / 2); ctx.lineTo(W - pad, H / 2); ctx.stroke();
   ctx.fillStyle = "#333"; ctx.font = "11px system-ui, sans-serif"; ctx.textAlign = "center";
   ctx.fillText(fmt(-m * unitScale, 3), pad, H - pad + 14); ctx.fillText(fmt(m * unitScale, 3), W - pad, H - pad + 14);
-  ctx.fillText("x (" + unitName + ")", W / 2, H - 8);
-  ctx.save(); ctx.translate(12, H / 2); ctx.rotate(-Math.PI / 2); ctx.fillText("y (" + unitName + ")", 0, 0); ctx.restore();
+  ctx.fillText("0", W / 2, H - pad + 14);
+  const xl = opt.xlabel || "x (" + unitName + ")", yl = opt.ylabel || "y (" + unitName + ")";
+  ctx.fillText(xl, W / 2, H - 8);
+  ctx.save(); ctx.translate(12, H / 2); ctx.rotate(-Math.PI / 2); ctx.fillText(yl, 0, 0); ctx.restore();
+  for (const k of circles) {
+    ctx.strokeStyle = k.color || "#777"; ctx.lineWidth = 1.3; ctx.setLineDash(k.dash || []);
+    ctx.beginPath(); ctx.arc(X(k.cx || 0), Y(k.cy || 0), k.r * sx, 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]);
+  }
   paths.forEach((p, k) => {
-    if (p.circle) { ctx.strokeStyle = "#999"; ctx.setLineDash([4, 3]); ctx.beginPath(); ctx.arc(X(0), Y(0), p.circle * sx, 0, 2 * Math.PI); ctx.stroke(); ctx.setLineDash([]); }
     ctx.strokeStyle = p.color || COLORS[k % COLORS.length]; ctx.lineWidth = 1.2; ctx.beginPath();
-    for (let i = 0; i < p.x.length; i++) (i ? ctx.lineTo : ctx.moveTo).call(ctx, X(p.x[i]), Y(p.y[i]));
+    let up = false;
+    for (let i = 0; i < p.x.length; i++) {
+      if (!isFinite(p.x[i]) || !isFinite(p.y[i]) || p.x[i] === null || p.y[i] === null) { up = false; continue; }
+      (up ? ctx.lineTo : ctx.moveTo).call(ctx, X(p.x[i]), Y(p.y[i])); up = true;
+    }
     ctx.stroke();
   });
-  let ly = pad - 26;
-  paths.forEach((p, k) => { if (!p.label) return; ctx.fillStyle = p.color || COLORS[k % COLORS.length]; ctx.textAlign = "left"; ctx.fillText(p.label, pad + (k % 2) * 150, ly + 12 * Math.floor(k / 2)); });
+  // legend: the paths, then the circles (dashed swatch)
+  const items = [...paths.filter((p) => p.label).map((p) => [p.label, p.color || COLORS[paths.indexOf(p) % COLORS.length], null]),
+    ...circles.filter((k) => k.label).map((k) => [k.label + " (r " + fmt(k.r * unitScale, 4) + " " + unitName + ")", k.color || "#777", k.dash || []])];
+  ctx.textAlign = "left";
+  items.forEach(([label, color, dash], i) => {
+    const lx = 6 + (i % 2) * (W / 2), ly = 12 + 13 * Math.floor(i / 2);
+    ctx.strokeStyle = color; ctx.lineWidth = 2; ctx.setLineDash(dash || []);
+    ctx.beginPath(); ctx.moveTo(lx, ly - 4); ctx.lineTo(lx + 14, ly - 4); ctx.stroke(); ctx.setLineDash([]);
+    ctx.fillStyle = "#1d232a"; ctx.fillText(label, lx + 18, ly);
+  });
+  fig.dataset.xlabel = xl; fig.dataset.ylabel = yl; fig.dataset.points = String(n); fig.dataset.series = String(paths.length);
+  fig.dataset.circles = circles.map((k) => k.label || "").join(",");
   pngButton(cap, () => c, title);
   return c;
 }
 export const p0 = (a) => a[0];
+// A figure drawn on a plain canvas (maps, charts): marks its axis titles and data count for
+// the browser tests as linePlot does.
+export function markFigure(fig, xlabel, ylabel, points, series) {
+  fig.dataset.xlabel = xlabel; fig.dataset.ylabel = ylabel; fig.dataset.points = String(points); fig.dataset.series = String(series || 1);
+}
+// A note about a field the result lacks (an older server): said, never an error.
+export function note(area, text) { area.append(el("p", { class: "note", text })); }
 
 // Result scalars named with their SI unit (DESIGN 5.1: whirl_radius_m, wob_n, mass_kg) are
 // shown in the chosen unit system.
+const KV_SUFFIX = [["_n_s_m", "damping"], ["_n_m_rad", "rot_stiffness"], ["_kg_m2", "inertia"], ["_n_m", null], ["_m_s", "velocity"],
+  ["_m", "len"], ["_n", "force"], ["_kg", "mass"]];
 export function kvConvert(k, v) {
-  const m = typeof v === "number" ? /^(.+)_(m|n|kg)$/.exec(k) : null;
-  if (!m) return [k, v];
-  const q = m[2] === "n" ? "force" : m[2] === "kg" ? "mass" : Math.abs(v) < 1 ? "diameter" : "length";
-  return [m[1] + " (" + dispUnit(q) + ")", toDisp(v, q)];
+  if (typeof v !== "number") return [k, v];
+  for (const [suf, q0] of KV_SUFFIX) {
+    if (!k.endsWith(suf) || k.length === suf.length) continue;
+    const base = k.slice(0, -suf.length);
+    const q = q0 === "len" ? (Math.abs(v) < 1 ? "diameter" : "length") : q0 || (/stiffness/.test(base) ? "stiffness" : "torque");
+    return [base + " (" + dispUnit(q) + ")", toDisp(v, q)];
+  }
+  const hz = /^(.+)_(hz|s|rpm|rad)$/.exec(k);
+  return hz ? [hz[1] + " (" + { hz: "Hz", s: "s", rpm: "rpm", rad: "rad" }[hz[2]] + ")", v] : [k, v];
 }
 export function kvTable(area, rows, caption) {
   const t = el("table", { class: "kv" });

@@ -5,7 +5,8 @@ import { api, errorText } from "./api.js";
 import { kindByName, paramsState } from "./params.js";
 import { modelForRequest, prune } from "./model.js";
 import { showView } from "./views.js";
-import { showResult } from "./results.js";
+import { showResult, rememberRequest } from "./results.js";
+import { modelName } from "./model.js";
 export let currentJob = null;
 let pollTimer = 0;
 export function buildRequest() {
@@ -28,7 +29,8 @@ export async function runJob() {
   $("progress").hidden = true;
   $("cancel").hidden = true;
   $("result-area").replaceChildren();
-  const r = await api("/api/v1/jobs", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(buildRequest()) });
+  const body = buildRequest();
+  const r = await api("/api/v1/jobs", { method: "POST", headers: { "Content-Type": "application/json" }, body: JSON.stringify(body) });
   if (r.status !== 200 && r.status !== 201) {
     status.className = "error";
     status.textContent = "Rejected: " + errorText(r);
@@ -46,6 +48,8 @@ export async function runJob() {
     return;
   }
   if (r.body.cached) noteCacheHit(r.body.id);
+  noteJobModel(r.body.id, modelName());
+  rememberRequest(r.body.id, body);
   trackJob(r.body);
 }
 // The server marks a cache hit only on the POST that found it; this browser remembers them
@@ -57,6 +61,17 @@ export function noteCacheHit(id) {
   const keys = Object.keys(h);
   if (keys.length > 500) delete h[keys[0]];
   localStorage.setItem("drilldyn.cacheHits", JSON.stringify(h));
+}
+// The model's name of each job submitted from this browser (the API's model has no name;
+// the history shows it), kept like the cache hits.
+export function jobModels() { try { return JSON.parse(localStorage.getItem("drilldyn.jobModels") || "{}"); } catch (e) { return {}; } }
+export function noteJobModel(id, name) {
+  if (!name) return;
+  const h = jobModels();
+  h[id] = name;
+  const keys = Object.keys(h);
+  if (keys.length > 2000) delete h[keys[0]];
+  try { localStorage.setItem("drilldyn.jobModels", JSON.stringify(h)); } catch (e) { /* private mode */ }
 }
 export function trackJob(job) {
   currentJob = job;
@@ -78,6 +93,15 @@ export function trackJob(job) {
     const r = await api(job.links.self);
     if (r.status === 200 && currentJob && currentJob.id === job.id) trackJob(r.body);
   }, 250);
+}
+// The kind changed: the job on screen is forgotten (its polling stops, its status goes).
+export function forgetJob() {
+  currentJob = null;
+  clearTimeout(pollTimer);
+  $("progress").hidden = true;
+  $("cancel").hidden = true;
+  const st = $("run-status");
+  st.textContent = ""; st.className = ""; delete st.dataset.status;
 }
 export async function cancelJob() {
   if (!currentJob) return;

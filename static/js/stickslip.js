@@ -5,6 +5,9 @@
 // helpers (all optional): { el(tag, attrs, ...kids), linePlot(area, title, x, series, opt),
 // fmt(v, digits) } as app.js has them; without them the module draws with uPlot directly.
 
+import { conv, toDisp, dispUnit, factorOf } from "./units.js";
+import { markFigure } from "./plots.js";
+
 const COLORS = ["#1f6feb", "#c0392b", "#2e8b57", "#8e44ad", "#d35400"];
 
 function fallbackEl(tag, attrs, ...kids) {
@@ -56,17 +59,18 @@ export function renderStickSlip(result, container, helpers) {
     container.append(el("p", { class: "error", text: "this result has no time series" }));
     return;
   }
-  // summary: the regime first, then the numbers DESIGN 5.5 names
+  // summary: the regime first, then the numbers DESIGN 5.5 names; torques in N*m or lbf*ft
+  const tq = conv("torque"), T = (v) => fmt(typeof v === "number" ? v * tq.f : v, 4);
   const rows = [
     ["regime", result.regime],
     ["stick-slip severity", fmt(result.stick_slip_severity, 3)],
     ["period (s)", result.period_s > 0 ? fmt(result.period_s, 4) : "—"],
     ["bit rpm max", fmt(result.bit_rpm_max, 4)],
     ["stuck fraction", fmt(result.stuck_fraction, 3)],
-    ["surface torque (N m)", fmt(result.surface_torque_min_n_m, 4) + " to " + fmt(result.surface_torque_max_n_m, 4)],
-    ["static friction torque (N m)", fmt(result.static_friction_torque_n_m, 4)],
+    ["surface torque (" + tq.unit + ")", T(result.surface_torque_min_n_m) + " to " + T(result.surface_torque_max_n_m)],
+    ["static friction torque (" + tq.unit + ")", T(result.static_friction_torque_n_m)],
     ["twist at breakover (rad)", fmt(result.twist_at_breakover_rad, 4)],
-    ["rotating friction torque (N m)", fmt(result.rotating_friction_torque_n_m, 4)],
+    ["rotating friction torque (" + tq.unit + ")", T(result.rotating_friction_torque_n_m)],
   ];
   const st = result.stability;
   if (st) rows.push(["critical rpm", st.critical_rpm === null ? "above the search range" : fmt(st.critical_rpm, 4)]);
@@ -80,11 +84,12 @@ export function renderStickSlip(result, container, helpers) {
   plot(container, "Speed", t, [
     { label: "bit rpm", data: result.bit_rpm, color: COLORS[1] },
     { label: "surface rpm", data: result.surface_rpm, color: COLORS[0] },
-  ], { xlabel: "time (s)", ylabel: "rpm" });
+  ], { xlabel: "time (s)", ylabel: "rotation speed (rpm)" });
+  const sc = (a) => (Array.isArray(a) ? a.map((v) => (typeof v === "number" ? v * tq.f : v)) : []);
   plot(container, "Torque", t, [
-    { label: "surface torque (N m)", data: result.surface_torque_n_m, color: COLORS[0] },
-    { label: "bit torque (N m)", data: result.bit_torque_n_m, color: COLORS[1] },
-  ], { xlabel: "time (s)", ylabel: "N m" });
+    { label: "surface torque (" + tq.unit + ")", data: sc(result.surface_torque_n_m), color: COLORS[0] },
+    { label: "bit torque (" + tq.unit + ")", data: sc(result.bit_torque_n_m), color: COLORS[1] },
+  ], { xlabel: "time (s)", ylabel: "torque (" + tq.unit + ")" });
 
   if (st && Array.isArray(st.modes) && st.modes.length) {
     const mt = el("table", { class: "modes" },
@@ -117,37 +122,53 @@ export function renderSeverityMap(batchSummaryRows, container) {
     return;
   }
   // sweep cells are as the user wrote them: a number is SI (Hz, N), a string carries its unit
-  const UNITS = { rpm: 1 / 60, Hz: 1, "rad/s": 1 / (2 * Math.PI), N: 1, kN: 1e3, lbf: 4.4482216152605, klbf: 4448.2216152605, kgf: 9.80665, tf: 9806.65 };
+  // the factors of GET /api/v1/units (frequency: rpm, Hz; force: N, kN, lbf, klbf ...)
   const num = (v) => {
     if (typeof v === "number") return v;
     const m = /^\s*([-+0-9.eE]+)\s*([A-Za-z/]*)\s*$/.exec(String(v));
-    return m ? parseFloat(m[1]) * (m[2] ? UNITS[m[2]] ?? NaN : 1) : NaN;
+    if (!m) return NaN;
+    if (!m[2]) return parseFloat(m[1]);
+    const f = factorOf("frequency", m[2]) ?? factorOf("force", m[2]);
+    return f === undefined ? NaN : parseFloat(m[1]) * f;
   };
   const xs = [...new Set(rows.map((r) => num(r[rk])))].filter(isFinite).sort((a, b) => a - b);
   const ys = [...new Set(rows.map((r) => num(r[wk])))].filter(isFinite).sort((a, b) => a - b);
-  const cw = Math.max(24, Math.min(60, Math.floor(600 / xs.length))), ch = Math.max(20, Math.min(40, Math.floor(360 / ys.length)));
-  const left = 80, bottom = 40, top = 10;
-  const cv = el("canvas", { width: String(left + cw * xs.length + 10), height: String(top + ch * ys.length + bottom) });
+  const cw = Math.max(34, Math.min(60, Math.floor(600 / xs.length))), ch = Math.max(20, Math.min(40, Math.floor(360 / ys.length)));
+  const left = 96, bottom = 62, top = 10, keyW = 120;
+  const cv = el("canvas", { width: String(left + cw * xs.length + 20 + keyW), height: String(top + ch * ys.length + bottom), role: "img",
+    "aria-label": "stick-slip severity over rotation speed and WOB" });
   const g = cv.getContext("2d");
+  g.fillStyle = "#fff"; g.fillRect(0, 0, cv.width, cv.height);
   g.font = "11px system-ui, sans-serif";
   const colour = (s) => {
     const u = Math.max(0, Math.min(1, s));
     return "rgb(" + Math.round(46 + 146 * u) + "," + Math.round(139 - 82 * u) + "," + Math.round(87 - 44 * u) + ")";
   };
+  let cells = 0;
   for (const r of rows) {
     const i = xs.indexOf(num(r[rk])), j = ys.indexOf(num(r[wk]));
     if (i < 0 || j < 0) continue;
     const x = left + i * cw, y = top + (ys.length - 1 - j) * ch, s = num(r.stick_slip_severity);
     g.fillStyle = isFinite(s) ? colour(s) : "#ccc";
     g.fillRect(x, y, cw - 1, ch - 1);
+    if (isFinite(s)) cells++;
     g.fillStyle = "#fff";
     const tag = r.regime === "stick_slip" ? "S" : r.regime === "torsional_oscillation" ? "O" : r.regime === "smooth" ? "·" : "";
-    g.fillText(tag, x + cw / 2 - 3, y + ch / 2 + 4);
+    g.fillText(tag + (isFinite(s) ? " " + s.toFixed(2) : ""), x + 3, y + ch / 2 + 4);
   }
   g.fillStyle = "#1d232a";
-  // labels in rpm and kN from the SI values
+  const fu = dispUnit("force");
   xs.forEach((v, i) => g.fillText(String(Math.round(v * 60)), left + i * cw + 2, top + ch * ys.length + 14));
-  ys.forEach((v, j) => g.fillText((v / 1000).toPrecision(3) + " kN", 4, top + (ys.length - 1 - j) * ch + ch / 2 + 4));
-  g.fillText("rpm", left + (cw * xs.length) / 2, top + ch * ys.length + 32);
-  container.append(el("figure", { class: "plot" }, el("figcaption", { text: "Stick-slip severity over rpm x WOB (S: stick-slip, O: oscillation, ·: smooth)" }), cv));
+  ys.forEach((v, j) => g.fillText(Number(toDisp(v, "force").toPrecision(3)) + " " + fu, 4, top + (ys.length - 1 - j) * ch + ch / 2 + 4));
+  const xl = "rotation speed (rpm)", yl = "WOB (" + fu + ")";
+  g.fillText(xl, left + (cw * xs.length) / 2 - 40, top + ch * ys.length + 34);
+  g.save(); g.translate(12, top + (ch * ys.length) / 2 + 20); g.rotate(-Math.PI / 2); g.fillText(yl, 0, 0); g.restore();
+  // colour key: severity 0 (smooth) to 1 (the bit stops)
+  const kx = left + cw * xs.length + 20;
+  for (let k = 0; k <= 20; k++) { g.fillStyle = colour(1 - k / 20); g.fillRect(kx, top + k * 8, 16, 8); }
+  g.fillStyle = "#1d232a";
+  g.fillText("severity 1", kx + 20, top + 10); g.fillText("severity 0", kx + 20, top + 168);
+  const fig = el("figure", { class: "plot severity-map" }, el("figcaption", { text: "Stick-slip severity over rpm x WOB (S: stick-slip, O: oscillation, ·: smooth)" }), cv);
+  markFigure(fig, xl, yl, cells, 1);
+  container.append(fig);
 }

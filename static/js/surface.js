@@ -1,7 +1,7 @@
 // static/js/surface.js: identify.surface: the identified bit force and displacement
 // (or torque and angle), the unreliable end of the record shaded.
 import { el, fmt, niceStep } from "./dom.js";
-import { dispUnit, toDisp, factorOf, unitSystem } from "./units.js";
+import { dispUnit, toDisp, factorOf, unitSystem, conv } from "./units.js";
 import { linePlot, orbitPlot, plotBox, pngButton, kvTable, scalarsOf, nestedTables, normShape, renderGeneric, COLORS, forceU, lenU, fDisp } from "./plots.js";
 
 export function renderIdSurface(res, area) {
@@ -19,12 +19,14 @@ export function renderIdSurface(res, area) {
     const pad = (hi - lo) * 0.15 || Math.abs(hi) * 0.1 || 1;
     return [lo - pad, hi + pad];
   };
-  const f = (res.bit_force || []).map(fDisp);
   const tors = res.field === "torsional";
-  linePlot(area, tors ? "Identified bit torque (SI)" : "Identified bit force", t, [{ label: tors ? "bit torque (N·m)" : "bit force (" + forceU() + ")", data: tors ? res.bit_force || [] : f }],
-    { xlabel: "time (s)", ylabel: tors ? "N·m" : forceU(), bands, yrange: range(tors ? res.bit_force || [] : f) });
+  const tq = conv("torque");
+  const f = (res.bit_force || []).map((v) => (tors ? v * tq.f : fDisp(v)));
+  const fu = tors ? tq.unit : forceU();
+  linePlot(area, tors ? "Identified bit torque" : "Identified bit force", t, [{ label: (tors ? "bit torque (" : "bit force (") + fu + ")", data: f }],
+    { xlabel: "time (s)", ylabel: (tors ? "bit torque (" : "bit force (") + fu + ")", bands, yrange: range(f) });
   const du = dispUnit("diameter");
   const d = (res.bit_displacement || []).map((v) => (tors ? v : v / factorOf("length", du)));
   linePlot(area, tors ? "Identified bit angle" : "Identified bit displacement", t, [{ label: tors ? "bit angle (rad)" : "bit displacement (" + du + ")", data: d }],
-    { xlabel: "time (s)", ylabel: tors ? "rad" : du, bands, yrange: range(d) });
+    { xlabel: "time (s)", ylabel: tors ? "bit angle (rad)" : "bit displacement (" + du + ")", bands, yrange: range(d) });
 }

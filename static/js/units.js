@@ -16,6 +16,7 @@ const QTY = {
   dist_damping: ["distributed_damping", "N*s/m2", "lbf*s/ft2"], inertia: ["inertia", "kg*m2", "lbm*ft2"],
   rot_stiffness: ["rotational_stiffness", "N*m/rad", "lbf*ft/rad"], rot_damping: ["rotational_damping", "N*m*s/rad", "lbf*ft*s/rad"],
   viscosity: ["viscosity", "cP", "cP"], ratio: [null, "", ""],
+  torque: ["torque", "N*m", "lbf*ft"], velocity: ["velocity", "m/s", "ft/s"], small_force: ["force", "N", "lbf"],
   // quantities of the analysis parameters, sent as "<number> <unit>" in the shown unit
   p_length: ["length", "m", "ft"], p_small: ["length", "mm", "in"], p_force: ["force", "N", "lbf"], p_mass: ["mass", "kg", "lbm"],
   p_stiffness: ["stiffness", "N/m", "lbf/in"], p_damping: ["damping", "N*s/m", "lbf*s/in"], p_freq: ["frequency", "Hz", "Hz"],
@@ -68,3 +69,11 @@ export const toDisp = (si, q) => (dimOf(q) ? si / factorOf(dimOf(q), dispUnit(q)
 export const fromSIstr = (si, q) => fmt(toDisp(si, q), 6);
 // A parameter's value as the server takes it: 12 digits in the shown unit.
 export const qString = (si, q) => Number(toDisp(si, q).toPrecision(12)) + " " + dispUnit(q);
+// A ratio of two quantities (compliance m/N -> in/lbf, m/N -> in/lbf): {unit, f} with
+// shown = SI value * f; built from the server's factors (there is no compliance unit).
+export function ratioUnit(qa, qb) {
+  const fa = factorOf(dimOf(qa), dispUnit(qa)), fb = factorOf(dimOf(qb), dispUnit(qb));
+  return { unit: dispUnit(qa) + "/" + dispUnit(qb), f: fb / fa };
+}
+// {unit, f}: the shown unit of a quantity and the factor from SI to it.
+export function conv(q) { const d = dimOf(q); return { unit: dispUnit(q), f: d ? 1 / factorOf(d, dispUnit(q)) : 1 }; }

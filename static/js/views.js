@@ -1,8 +1,8 @@
-// static/js/views.js: the four views (drillstring, analysis, logs, history) as WAI-ARIA tabs;
+// static/js/views.js: the five views (drillstring, analysis, logs, batches, history) as WAI-ARIA tabs;
 // a module that must refresh when its view is shown registers with onView.
 import { $ } from "./dom.js";
 
-export const VIEWS = ["model", "analysis", "logs", "history"];
+export const VIEWS = ["model", "analysis", "logs", "batches", "history"];
 const listeners = {};
 export function onView(name, fn) { (listeners[name] = listeners[name] || []).push(fn); }
 export function showView(name) {

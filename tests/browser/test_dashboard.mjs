@@ -468,7 +468,7 @@ async function main() {
     check(true, "history filtered by kind");
     await page.selectOption("#hist-kind", "");
     await page.selectOption("#hist-status", "cancelled");
-    await page.waitForFunction(() => { const r = [...document.querySelectorAll("#history tbody tr td:nth-child(5)")]; return r.length >= 1 && r.every((t) => t.textContent.startsWith("cancelled")); });
+    await page.waitForFunction(() => { const r = [...document.querySelectorAll("#history tbody tr td:nth-child(6)")]; return r.length >= 1 && r.every((t) => t.textContent.startsWith("cancelled")); });
     check(true, "history filtered by status");
     await page.selectOption("#hist-status", "");
     await page.waitForFunction(() => document.querySelectorAll("#history tbody tr").length >= 5);
