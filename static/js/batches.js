@@ -8,6 +8,7 @@ import { api, errorText } from "./api.js";
 import { onView, showView } from "./views.js";
 import { buildRequest } from "./run.js";
 import { kvConvert } from "./plots.js";
+import { dispUnit, toDisp, factorOf, isUnit, dimsOfUnit } from "./units.js";
 import { renderSeverityMap } from "./stickslip.js";
 import { modelName } from "./model.js";
 
@@ -70,13 +71,26 @@ function casesTable(b) {
   t.append(tb);
   return t;
 }
+// A sweep cell as the user typed it ("20 kN"), with its value in the chosen unit when that
+// differs ("20 kN = 4.496 klbf"); rpm, numbers and words as typed.
+const SHOWN_Q = { force: "force", mass: "mass", stiffness: "stiffness", pressure: "modulus", density: "density", torque: "torque" };
+function inputShown(v) {
+  const m = /^\s*([-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?)\s*(\S+)\s*$/.exec(String(v));
+  if (!m || !isUnit(m[2])) return v;
+  const dim = dimsOfUnit(m[2])[0];
+  const q = dim === "length" ? (["mm", "cm", "in"].includes(m[2]) ? "diameter" : "length") : SHOWN_Q[dim];
+  if (!q || dispUnit(q) === m[2]) return v;
+  const si = Number(m[1]) * factorOf(dim, m[2]);
+  return v + " = " + fmt(toDisp(si, q), 4) + " " + dispUnit(q);
+}
 // The summary table: the headline columns named in the chosen units (first_critical_load_n
 // -> first_critical_load (klbf)), numbers converted.
 function summaryTable(sum, cols) {
   const skip = new Set(["job_id", "cached"]);
   const head = sum.head.filter((h) => !skip.has(h));
   const conv = (h, v) => {
-    if (cols.includes(h) || v === "" || isNaN(Number(v))) return [h, v];
+    if (cols.includes(h)) return [h, inputShown(v)];
+    if (v === "" || isNaN(Number(v))) return [h, v];
     const [name, x] = kvConvert(h, Number(v));
     return [name, typeof x === "number" ? fmt(x, 5) : String(x)];
   };

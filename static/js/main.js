@@ -100,7 +100,8 @@ export async function start(staticBanner) {
   // server may not send yet, console): returns the area
   window.drilldynRender = (kind, res, request) => {
     const area = el("div", { class: "render-test", "data-kind": kind });
-    $("result-area").replaceChildren(area);
+    forgetJob();
+    $("result-area").replaceChildren(el("p", { class: "note", text: "A " + kind + " result object drawn by its renderer (drilldynRender), not a job of this server." }), area);
     renderInto(area, { id: "local", kind, links: {} }, res, request || null);
     return area.querySelectorAll("figure.plot").length;
   };

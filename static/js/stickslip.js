@@ -134,7 +134,7 @@ export function renderSeverityMap(batchSummaryRows, container) {
   const xs = [...new Set(rows.map((r) => num(r[rk])))].filter(isFinite).sort((a, b) => a - b);
   const ys = [...new Set(rows.map((r) => num(r[wk])))].filter(isFinite).sort((a, b) => a - b);
   const cw = Math.max(34, Math.min(60, Math.floor(600 / xs.length))), ch = Math.max(20, Math.min(40, Math.floor(360 / ys.length)));
-  const left = 96, bottom = 62, top = 10, keyW = 120;
+  const left = 100, bottom = 62, top = 10, keyW = 120;
   const cv = el("canvas", { width: String(left + cw * xs.length + 20 + keyW), height: String(top + ch * ys.length + bottom), role: "img",
     "aria-label": "stick-slip severity over rotation speed and WOB" });
   const g = cv.getContext("2d");
@@ -159,7 +159,7 @@ export function renderSeverityMap(batchSummaryRows, container) {
   g.fillStyle = "#1d232a";
   const fu = dispUnit("force");
   xs.forEach((v, i) => g.fillText(String(Math.round(v * 60)), left + i * cw + 2, top + ch * ys.length + 14));
-  ys.forEach((v, j) => g.fillText(Number(toDisp(v, "force").toPrecision(3)) + " " + fu, 4, top + (ys.length - 1 - j) * ch + ch / 2 + 4));
+  ys.forEach((v, j) => g.fillText(Number(toDisp(v, "force").toPrecision(3)) + " " + fu, 26, top + (ys.length - 1 - j) * ch + ch / 2 + 4));
   const xl = "rotation speed (rpm)", yl = "WOB (" + fu + ")";
   g.fillText(xl, left + (cw * xs.length) / 2 - 40, top + ch * ys.length + 34);
   g.save(); g.translate(12, top + (ch * ys.length) / 2 + 20); g.rotate(-Math.PI / 2); g.fillText(yl, 0, 0); g.restore();
