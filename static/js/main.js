@@ -101,6 +101,7 @@ export async function start(staticBanner) {
   window.drilldynRender = (kind, res, request) => {
     const area = el("div", { class: "render-test", "data-kind": kind });
     forgetJob();
+    $("result-area").dataset.pending = "drilldynRender";  // a result still loading does not replace this one
     $("result-area").replaceChildren(el("p", { class: "note", text: "A " + kind + " result object drawn by its renderer (drilldynRender), not a job of this server." }), area);
     renderInto(area, { id: "local", kind, links: {} }, res, request || null);
     return area.querySelectorAll("figure.plot").length;

@@ -31,7 +31,8 @@ export function buildParamsForm(kind) {
 export const PARAM_NAMES = [[/radius|clearance|diameter/, "p_small"], [/length|^at$/, "p_length"], [/rpm|rotation_speed/, "p_rpm"],
   [/frequency|lowpass|resolution|^min$|^max$/, "p_freq"], [/duration|window|^dt$|time/, "p_time"], [/wob|force|load|amplitude/, "p_force"],
   [/stiffness/, "p_stiffness"], [/damping/, "p_damping"], [/mass/, "p_mass"], [/angle|phase/, "p_angle"], [/velocity/, "p_velocity"]];
-const PQ_OF_DIM = { force: "p_force", mass: "p_mass", stiffness: "p_stiffness", damping: "p_damping", time: "p_time", angle: "p_angle", velocity: "p_velocity" };
+const PQ_OF_DIM = { force: "p_force", mass: "p_mass", stiffness: "p_stiffness", damping: "p_damping", time: "p_time", angle: "p_angle", velocity: "p_velocity",
+  inertia: "inertia", rotational_stiffness: "rot_stiffness", rotational_damping: "rot_damping", torque: "torque" };
 export function unitOfString(v) {
   const m = typeof v === "string" ? /^\s*[-+]?(?:\d+\.?\d*|\.\d+)(?:[eE][-+]?\d+)?\s*(\S+)\s*$/.exec(v) : null;
   return m && dimsOfUnit(m[1]).length ? m[1] : null;
@@ -47,6 +48,9 @@ export function paramQty(key, s, value) {
     if (dim === "frequency") return u === "rpm" ? "p_rpm" : "p_freq";
     if (PQ_OF_DIM[dim]) return PQ_OF_DIM[dim];
   }
+  // the schema's dimension (x-dimension of /api/v1/kinds) where the name cannot tell
+  const xd = s["x-dimension"];
+  if (xd && PQ_OF_DIM[xd]) return PQ_OF_DIM[xd];
   for (const [re, q] of PARAM_NAMES) if (re.test(key)) return q;
   return null;
 }

@@ -54,6 +54,34 @@ function plotsOk(kind, figs, oilfield) {
   }
 }
 
+// The modal.axial table in oilfield: modal mass and stiffness in lbm and lbf/in, the same
+// values as the result's SI numbers (1 lbm = 0.45359237 kg, 1 lbf/in = 4.4482216152605/0.0254
+// N/m exactly; 5 digits shown: 1e-4).
+async function oilfieldModes(page, base, status) {
+  try {
+    const id = (/ (j[0-9a-f]+):/.exec(status) || [])[1];
+    const res = await (await page.request.get(base + "/api/v1/jobs/" + id + "/result")).json();
+    const head = await page.textContent("#modes-table thead");
+    const cells = await page.$$eval("#modes-table tbody tr:first-child td", (t) => t.map((x) => Number(x.textContent)));
+    const m0 = res.modes[0];
+    check(/modal mass \(lbm\)/.test(head) && /modal stiffness \(lbf\/in\)/.test(head) && close(cells[3] * 0.45359237, m0.modal_mass, 1e-4) &&
+      close(cells[4] * 4.4482216152605 / 0.0254, m0.modal_stiffness, 1e-4), "modal.axial: modal mass and stiffness in oilfield units", head + " " + cells.join(","));
+  } catch (e) { fail("modal.axial oilfield table", e); }
+}
+// The whirl.fem example at 0.4 s: a 5 mm orbit in a 1 mm clearance, said prominently (the
+// result's contact_too_soft warning, or the page's note on a server without it); the contact
+// force plotted, or its absence said.
+async function beyondClearance(page) {
+  try {
+    const warn = await page.evaluate(() => ({ box: [...document.querySelectorAll("#result-area .warnings li")].map((l) => l.dataset.code),
+      note: [...document.querySelectorAll("#result-area p.note")].map((p) => p.textContent).join(" ") }));
+    check(warn.box.includes("contact_too_soft") || /into the wall/.test(warn.note), "whirl.fem orbit beyond the clearance is flagged", JSON.stringify(warn));
+    const contact = await page.evaluate(() => !![...document.querySelectorAll("#result-area figure.plot figcaption")].find((c) => /contact force/i.test(c.textContent)) ||
+      /contact_force_n/.test(document.getElementById("result-area").textContent));
+    check(contact, "whirl.fem: contact force plotted, or its absence from the result said");
+  } catch (e) { fail("whirl.fem warning", e); }
+}
+
 async function main() {
   mkdirSync(shots, { recursive: true });
   let base, page;
@@ -63,6 +91,7 @@ async function main() {
   page.on("console", (m) => { if (m.type() === "error") errors.push(m.text()); });
   page.on("response", (r) => { if (r.status() >= 400) errors.push(r.status() + " " + r.url().replace(base, "")); });
   page.setDefaultTimeout(15000);
+  console.log("# browser up at " + ((Date.now() - t0) / 1000).toFixed(1) + " s");
   await page.goto(base + "/", { waitUntil: "load" });
   await page.waitForFunction(() => document.querySelectorAll("#kind option").length >= 13);
   const kinds = await page.$$eval("#kind option", (o) => o.map((x) => x.value));
@@ -90,11 +119,15 @@ async function main() {
       const figs = await figures(page, "#result-area");
       results[kind] = figs;
       plotsOk(kind, figs, true);
+      if (kind === "modal.axial") await oilfieldModes(page, base, st);
+      if (kind === "whirl.fem") await beyondClearance(page);
       await shot(page, "16-" + kind.replace(/\./g, "-"));
       prevShown = true;
+      console.log("# " + kind + " shown at " + ((Date.now() - t0) / 1000).toFixed(1) + " s");
     } catch (e) { fail(kind + " result drawn", e); }
   }
 
+  console.log("# " + ((Date.now() - t0) / 1000).toFixed(1) + " s");
   // 1b. what each plot says
   try {
     const b = results.buckling || [];
@@ -114,43 +147,10 @@ async function main() {
     check(!/SI/.test(rt.y) && /displacement \(in\)/.test(rt.y), "response.time axis names its quantity and unit, not 'value (SI)'", rt.y);
   } catch (e) { fail("plots that cannot mislead", e); }
 
-  // 1c. the whirl.fem example's orbit leaves its clearance: said prominently
+  console.log("# " + ((Date.now() - t0) / 1000).toFixed(1) + " s");
+  // 3. results to the issue 16 contract (docs/API-results.md) drawn with their renderers, in SI
   try {
-    await page.selectOption("#kind", "whirl.fem");
-    await page.dispatchEvent("#kind", "change");
-    await page.click("#kind-example-model");
-    await put(page, "params.duration", "0.4");
-    await page.click("#run");
-    await waitStatus(page, ["succeeded"], 30000);
-    await page.waitForSelector("#result-area figure.plot");
-    const warn = await page.evaluate(() => ({ box: [...document.querySelectorAll("#result-area .warnings li")].map((l) => l.dataset.code),
-      note: [...document.querySelectorAll("#result-area p.note")].map((p) => p.textContent).join(" ") }));
-    check(warn.box.includes("contact_too_soft") || /into the wall/.test(warn.note), "whirl.fem orbit beyond the clearance is flagged", JSON.stringify(warn));
-    const contact = await page.evaluate(() => !![...document.querySelectorAll("#result-area figure.plot figcaption")].find((c) => /contact force/i.test(c.textContent)) ||
-      /contact_force_n/.test(document.getElementById("result-area").textContent));
-    check(contact, "contact force plotted, or its absence from the result said");
-  } catch (e) { fail("whirl.fem warning", e); }
-
-  // 2. oilfield tables: modal mass and stiffness of modal.axial in lbm and lbf/in
-  try {
-    await page.selectOption("#kind", "modal.axial");
-    await page.dispatchEvent("#kind", "change");
-    await page.click("#kind-example-model");
-    await page.click("#run");
-    await waitStatus(page, ["succeeded"], 30000);
-    await page.waitForSelector("#modes-table td.modal-mass");
-    const head = await page.textContent("#modes-table thead");
-    const mOil = Number(await page.textContent("#modes-table td.modal-mass"));
     await page.selectOption("#units", "si");
-    await page.waitForFunction(() => /\(kg\)/.test(document.querySelector("#modes-table thead")?.textContent) && !!document.querySelector("#modes-table td.modal-mass"));
-    const mSi = Number(await page.textContent("#modes-table td.modal-mass"));
-    // 1 lbm = 0.45359237 kg exactly; 5 digits shown: 1e-4
-    check(/modal mass \(lbm\)/.test(head) && /modal stiffness \(lbf\/in\)/.test(head) && close(mOil * 0.45359237, mSi, 1e-4),
-      "modal mass and stiffness in oilfield units (" + mOil + " lbm = " + mSi + " kg)", head);
-  } catch (e) { fail("oilfield modal table", e); }
-
-  // 3. results to the issue 16 contract (docs/API-results.md) drawn with their renderers
-  try {
     const rpm = Array.from({ length: 31 }, (_, i) => 10 * i);
     const wobRow = (w, f1) => ({ wob_n: w, buckled: false,
       curves: [{ mode: 1, whirl: "backward", rpm, frequency_hz: rpm.map((r) => f1 - r / 600) }, { mode: 1, whirl: "forward", rpm, frequency_hz: rpm.map((r) => f1 + r / 600) }],
@@ -211,6 +211,7 @@ async function main() {
     check(older.figs >= 1 && older.notes >= 1 && older.err === 0, "identify.whirl without the new fields: drawn with a note, no error", JSON.stringify(older));
   } catch (e) { fail("results to the issue 16 contract", e); }
 
+  console.log("# " + ((Date.now() - t0) / 1000).toFixed(1) + " s");
   // 4. a batch: an rpm x WOB sweep of torsional.stick_slip, its progress, summary and severity map
   try {
     await page.selectOption("#units", "oilfield");
@@ -237,20 +238,27 @@ async function main() {
     await shot(page, "16-batches-stick-slip-map");
   } catch (e) { fail("batches", e); }
 
+  console.log("# " + ((Date.now() - t0) / 1000).toFixed(1) + " s");
   // 5. the printable report of a job
   try {
     await page.selectOption("#units", "si");
     await page.click("#tab-analysis");
-    await page.selectOption("#kind", "whirl.lumped");
+    await page.selectOption("#kind", "modal.axial");
     await page.dispatchEvent("#kind", "change");
+    await page.click("#kind-example-model");
     await page.click("#run");
     await waitStatus(page, ["succeeded"], 30000);
     await page.click("#report-open");
     await page.waitForSelector("#report figure.plot");
     const rep = await page.evaluate(() => ({ params: [...document.querySelectorAll("#report-params tbody tr")].map((r) => r.textContent),
-      meta: document.getElementById("report-meta").textContent, main: getComputedStyle(document.querySelector("main")).display }));
-    check(rep.params.some((r) => /clearance\s*5 mm/.test(r)) && rep.params.some((r) => /mass\s*1095 kg/.test(r)), "report: inputs with their units", rep.params.join(" | "));
-    check(/whirl\.lumped/.test(rep.meta) && /headline/.test(rep.meta) && rep.main === "none", "report: job, headline, on a page of its own", rep.meta.slice(0, 200));
+      meta: document.getElementById("report-meta").textContent, main: getComputedStyle(document.querySelector("main")).display,
+      pipes: document.querySelectorAll("#report svg.report-sketch rect.pipe").length, secs: [...document.querySelectorAll("#report-sections tbody tr")].map((r) => r.textContent),
+      modes: document.querySelectorAll("#report #modes-table tbody tr").length }));
+    check(rep.params.some((r) => /max_frequency\s*30 Hz/.test(r)) && rep.params.some((r) => /modes\s*7/.test(r)), "report: inputs with their units", rep.params.join(" | "));
+    check(/modal\.axial/.test(rep.meta) && /headline\s*f1 1\.194 Hz/.test(rep.meta) && rep.main === "none", "report: job and headline, on a page of its own", rep.meta.slice(0, 300));
+    // Table 3.1's string: 7 sections, the first 5 m long with a 12 in (304.8 mm) OD
+    check(rep.pipes === 7 && rep.secs.length === 7 && /^1s15304\.8/.test(rep.secs[0].replace(/\s/g, "")), "report: model sketch and sections table with units", JSON.stringify(rep.secs.slice(0, 2)));
+    check(rep.modes === 7, "report: the result's table", rep.modes);
     const rf = await figures(page, "#report");
     plotsOk("report", rf, false);
     await shot(page, "16-report-screen");
@@ -263,20 +271,10 @@ async function main() {
     check(pdf.subarray(0, 5).toString() === "%PDF-" && pdf.length > 20000, "report prints to PDF (" + pdf.length + " bytes)");
     await page.emulateMedia({ media: "screen" });
     await page.click("#report-close");
-    // the model sketch: a string with sections
-    await page.selectOption("#kind", "modal.axial");
-    await page.dispatchEvent("#kind", "change");
-    await page.click("#kind-example-model");
-    await page.click("#run");
-    await waitStatus(page, ["succeeded"], 30000);
-    await page.click("#report-open");
-    await page.waitForSelector("#report figure.plot");
-    const sk = await page.evaluate(() => ({ pipes: document.querySelectorAll("#report svg.report-sketch rect.pipe").length, secs: document.querySelectorAll("#report-sections tbody tr").length }));
-    check(sk.pipes >= 2 && sk.pipes === sk.secs, "report: model sketch and sections table", JSON.stringify(sk));
-    await shot(page, "16-report-modal-axial");
-    await page.click("#report-close");
+    check(await page.isVisible("#result-area figure.plot") && await page.isHidden("#report"), "closing the report returns to the result");
   } catch (e) { fail("printable report", e); }
 
+  console.log("# " + ((Date.now() - t0) / 1000).toFixed(1) + " s");
   // 6. history: model name and headline result
   try {
     await page.click("#tab-history");
