@@ -6,7 +6,7 @@
 import { $, el, fmt } from "./dom.js";
 import { api, errorText } from "./api.js";
 import { onView, showView } from "./views.js";
-import { buildRequest } from "./run.js";
+import { buildRequest, noteJobModel } from "./run.js";
 import { kvConvert } from "./plots.js";
 import { dispUnit, toDisp, factorOf, isUnit, dimsOfUnit } from "./units.js";
 import { renderSeverityMap } from "./stickslip.js";
@@ -152,6 +152,7 @@ async function submitBatch() {
   st.textContent = "batch " + r.body.id + " of " + r.body.total + " cases submitted";
   st.dataset.status = "submitted";
   remember(r.body, { kind: base.kind, model: modelName() });
+  for (const j of r.body.jobs || []) noteJobModel(j.id, base.model ? modelName() : "(no model)");
   await refreshList();
   openBatch(r.body.id);
 }

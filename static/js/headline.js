@@ -1,7 +1,7 @@
 // static/js/headline.js: the one-line headline of a result (the history, the batch list, the
 // report): the numbers api/kinds.c names as each kind's batch headlines, in the chosen units.
 import { fmt } from "./dom.js";
-import { dispUnit, toDisp } from "./units.js";
+import { dispUnit, toDisp, conv, ratioUnit } from "./units.js";
 
 const maxAbs = (a) => (Array.isArray(a) ? a.reduce((m, v) => (typeof v === "number" && Math.abs(v) > m ? Math.abs(v) : m), 0) : null);
 const len = (v) => fmt(toDisp(v, Math.abs(v) < 1 ? "diameter" : "length"), 4) + " " + dispUnit(Math.abs(v) < 1 ? "diameter" : "length");
@@ -19,9 +19,15 @@ const HEADLINES = {
   "response.frequency": (r) => {
     if (!Array.isArray(r.magnitude)) return "";
     const m = maxAbs(r.magnitude), i = r.magnitude.findIndex((v) => Math.abs(v) === m);
-    return "peak |H| " + fmt(m, 4) + (r.units && r.units.magnitude ? " " + r.units.magnitude : "") + " at " + fmt(r.frequency_hz[i], 4) + " Hz";
+    const u = r.field !== "torsional" && r.quantity === "displacement" ? ratioUnit("diameter", "small_force") : { unit: (r.units && r.units.magnitude) || "", f: 1 };
+    return "peak |H| " + fmt(m * u.f, 4) + " " + u.unit + " at " + fmt(r.frequency_hz[i], 4) + " Hz";
   },
-  "response.time": (r) => (Array.isArray(r.value) ? "max |value| " + fmt(maxAbs(r.value), 4) + (r.units && r.units.value ? " " + r.units.value : "") : ""),
+  "response.time": (r) => {
+    if (!Array.isArray(r.value)) return "";
+    const q = { m: "diameter", N: "small_force", "m/s": "velocity", "N*m": "torque" }[r.units && r.units.value];
+    const u = q && (r.field !== "torsional" || q === "torque") ? conv(q) : { unit: (r.units && r.units.value) || "", f: 1 };
+    return "max |" + (r.quantity || "value") + "| " + fmt(maxAbs(r.value) * u.f, 4) + " " + u.unit;
+  },
   shock_absorber: (r) => (Array.isArray(r.cases) ? r.cases.length + " cases" + (r.design && r.design.feasible ? ", design found" : "") : ""),
   "identify.surface": (r) => (Array.isArray(r.bit_force) ? "max |bit force| " + fmt(toDisp(maxAbs(r.bit_force), "force"), 4) + " " + dispUnit("force") : ""),
   "whirl.kinematics": (r) => (typeof r.hole_lobes === "number" ? fmt(r.hole_lobes, 4) + " hole lobes, " + (r.regime || "") : ""),

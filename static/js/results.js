@@ -42,11 +42,13 @@ const RENDERERS = {
 // (GET /api/v1/jobs/{id}/request, issue 16) when it has one. Renderers read the geometry the
 // result may lack from it (a whirl orbit's clearance).
 const sentRequests = new Map();
+let noRequestEndpoint = false;  // a server without /request answers 404 once, then is not asked
 export function rememberRequest(id, body) { sentRequests.set(id, body); }
 async function requestOf(job) {
   if (sentRequests.has(job.id)) return sentRequests.get(job.id);
-  if (!job.links || !job.links.self) return null;
-  const r = await api(job.links.self + "/request");
+  if (!job.links || !job.links.self || (noRequestEndpoint && !job.links.request)) return null;
+  const r = await api(job.links.request || job.links.self + "/request");
+  if (r.status === 404 && !(r.body && r.body.error && r.body.error.code !== "not_found")) noRequestEndpoint = true;
   const q = r.status === 200 && r.body && typeof r.body === "object" ? r.body : null;
   if (q) sentRequests.set(job.id, q);
   return q;

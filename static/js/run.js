@@ -48,7 +48,7 @@ export async function runJob() {
     return;
   }
   if (r.body.cached) noteCacheHit(r.body.id);
-  noteJobModel(r.body.id, modelName());
+  noteJobModel(r.body.id, body.model ? modelName() : "(no model)");
   rememberRequest(r.body.id, body);
   trackJob(r.body);
 }

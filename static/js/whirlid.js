@@ -24,7 +24,7 @@ export function renderIdWhirl(res, area) {
     const paths = [];
     if (hc && Array.isArray(hc.x_m)) paths.push({ x: hc.x_m, y: hc.y_m, label: "hole centre", color: "#b8c4cf" });
     if (ta && Array.isArray(ta.x_m)) paths.push({ x: ta.x_m, y: ta.y_m, label: "average of " + (ta.periods || "?") + " periods", color: COLORS[0] });
-    const circles = typeof res.whirl_radius_m === "number" ? [{ r: res.whirl_radius_m, label: "whirl radius (clearance used)", color: "#c0392b", dash: [5, 3] }] : [];
+    const circles = typeof res.whirl_radius_m === "number" ? [{ r: res.whirl_radius_m, label: "identified whirl radius", color: "#c0392b", dash: [5, 3] }] : [];
     if (paths.length) orbitPlot(area, "Hole centre seen from the bit (bit frame)", paths, s, du, { circles, xlabel: "x, bit frame (" + du + ")", ylabel: "y, bit frame (" + du + ")" });
   } else {
     // the bit-frame acceleration vector (issue 16 `bit_frame`; older servers: `bit_acceleration`)
