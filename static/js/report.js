@@ -4,7 +4,7 @@
 // PDF" gives the document to hand to a rig.
 import { $, el, fmt } from "./dom.js";
 import { dispUnit, toDisp, parseQuantity, siUnit, dimOf, unitSystem } from "./units.js";
-import { model, setModel, normaliseModel, drawSketch, modelName, SECTION_FIELDS } from "./model.js";
+import { model, setModel, normaliseModel, drawSketch, modelName, SECTION_FIELDS, TOP_AXIAL, TOP_TORS, MUD_FIELDS } from "./model.js";
 import { kindByName, paramQty } from "./params.js";
 import { headlineOf } from "./headline.js";
 import { jobModels } from "./run.js";
@@ -55,10 +55,25 @@ function modelPart(m) {
     const q = { youngs_modulus: "modulus", shear_modulus: "modulus", density: "density" }[k];
     return [k, q && typeof v === "number" ? fmt(toDisp(v, q), 6) + " " + dispUnit(q) : String(v)];
   });
+  // the ends (top and bit), the mud and the damping: each leaf in its unit
+  const Q = { "top.axial": TOP_AXIAL, "top.torsional": TOP_TORS, bit: [["mass", "mass"], ["inertia", "inertia"]], mud: MUD_FIELDS.map(([k, q]) => [k, q]),
+    damping: [["coefficient", "dist_damping"]] };
+  const ends = [];
+  const walk = (o, name) => {
+    for (const [k, v] of Object.entries(o || {})) {
+      const n = name ? name + "." + k : k;
+      if (v === undefined || v === null) continue;
+      if (v && typeof v === "object" && !Array.isArray(v)) { walk(v, n); continue; }
+      const q = ((Q[name] || []).find(([key]) => key === k) || [])[1];
+      ends.push([n, q && typeof v === "number" ? fmt(toDisp(v, q), 6) + " " + dispUnit(q) : typeof v === "object" ? JSON.stringify(v) : String(v)]);
+    }
+  };
+  walk({ top: nm.top, bit: nm.bit, mud: nm.mud, damping: nm.damping }, "");
   const tables = el("div", { class: "report-tables" },
     table("Sections, top to bit", ["#", "name", "length (" + du + ")", "OD (" + dd + ")", "ID (" + dd + ")"], secs, "report-sections"),
     comps.length ? table("Components", ["type", "name", "at (" + du + " from the top)"], comps) : el("span"),
-    mat.length ? table("Material", null, mat) : el("span"));
+    mat.length ? table("Material", null, mat) : el("span"),
+    ends.length ? table("Ends, mud and damping", null, ends, "report-ends") : el("span"));
   part.append(el("div", { class: "report-model-grid" }, el("figure", { class: "sketch" }, el("figcaption", { text: "to scale along depth, diameters exaggerated" }), svg), tables));
   return part;
 }

@@ -253,12 +253,15 @@ async function main() {
     const rep = await page.evaluate(() => ({ params: [...document.querySelectorAll("#report-params tbody tr")].map((r) => r.textContent),
       meta: document.getElementById("report-meta").textContent, main: getComputedStyle(document.querySelector("main")).display,
       pipes: document.querySelectorAll("#report svg.report-sketch rect.pipe").length, secs: [...document.querySelectorAll("#report-sections tbody tr")].map((r) => r.textContent),
-      modes: document.querySelectorAll("#report #modes-table tbody tr").length }));
+      modes: document.querySelectorAll("#report #modes-table tbody tr").length,
+      ends: [...document.querySelectorAll("#report-ends tr")].map((r) => r.textContent) }));
     check(rep.params.some((r) => /max_frequency\s*30 Hz/.test(r)) && rep.params.some((r) => /modes\s*7/.test(r)), "report: inputs with their units", rep.params.join(" | "));
     check(/modal\.axial/.test(rep.meta) && /headline\s*f1 1\.194 Hz/.test(rep.meta) && rep.main === "none", "report: job and headline, on a page of its own", rep.meta.slice(0, 300));
     // Table 3.1's string: 7 sections, the first 5 m long with a 12 in (304.8 mm) OD
     check(rep.pipes === 7 && rep.secs.length === 7 && /^1s15304\.8/.test(rep.secs[0].replace(/\s/g, "")), "report: model sketch and sections table with units", JSON.stringify(rep.secs.slice(0, 2)));
     check(rep.modes === 7, "report: the result's table", rep.modes);
+    // the hook of Table 3.1: 23765 kg on 1e7 N/m
+    check(rep.ends.some((r) => /top\.axial\.mass\s*23765 kg/.test(r)) && rep.ends.some((r) => /top\.axial\.stiffness\s*1e\+?7 N\/m/.test(r)), "report: the ends with their units", rep.ends.join(" | "));
     const rf = await figures(page, "#report");
     plotsOk("report", rf, false);
     await shot(page, "16-report-screen");
@@ -266,6 +269,7 @@ async function main() {
     const pr = await page.evaluate(() => ({ header: getComputedStyle(document.querySelector("body > header")).display, report: getComputedStyle(document.getElementById("report")).display,
       buttons: getComputedStyle(document.getElementById("report-print").parentElement).display }));
     check(pr.header === "none" && pr.report === "block" && pr.buttons === "none", "print stylesheet: only the report prints", JSON.stringify(pr));
+    await shot(page, "16-report-print-media");
     const pdf = await page.pdf({ format: "A4", printBackground: true });
     writeFileSync(path.join(shots, "16-report.pdf"), pdf);
     check(pdf.subarray(0, 5).toString() === "%PDF-" && pdf.length > 20000, "report prints to PDF (" + pdf.length + " bytes)");
