@@ -174,6 +174,14 @@ async function main() {
     check(inside[0] === "false" && outside[0] === "true" && buckled[0] === "false" && /buckled/.test(buckled[1]),
       "critical_speeds: the operating point is judged against the avoid bands (125 rpm avoid, 200 rpm safe, 100 kN buckled)", JSON.stringify([inside, outside, buckled]));
     await shot(page, "16-critical-speeds-contract");
+    // campbell.lateral carrying the server's critical speeds (contract section 2): drawn as given
+    const w0 = cs.wobs[0];
+    await page.evaluate((r) => window.drilldynRender("campbell.lateral", r), { sweep: "rpm", curves: w0.curves.map((c, i) => ({ ...c, mode: i + 1 })), orders: [1], margin: 0.1,
+      critical_speeds: w0.critical_speeds, avoid_bands: w0.avoid_bands, safe_windows: w0.safe_windows, first_critical_rpm: w0.first_critical_rpm });
+    const cb = await figures(page, "#result-area");
+    const safe = await page.textContent("#result-area .safe-list");
+    check(/from the server/.test(cb[0].title) && /backward/.test(cb[0].legend) && /^Safe rpm: 0–144, 176–300\. Critical: 160 \(mode 1 forward, 1×\)/.test(safe),
+      "campbell.lateral: the server's critical speeds and bands drawn as given", cb[0].title + " / " + safe);
 
     // whirl.lumped with the contract's fields: warnings first, clearance, contact force
     const n = 400, t = Array.from({ length: n }, (_, i) => i * 0.01);
