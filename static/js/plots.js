@@ -169,7 +169,9 @@ export const fDisp = (n) => toDisp(n, "force");
 export function normShape(v) { const m = Math.max(...v.map(Math.abs)) || 1; return v.map((a) => a / m); }
 export function nestedTables(area, obj, prefix) {
   for (const [k, v] of Object.entries(obj || {})) {
-    if (!v || typeof v !== "object" || Array.isArray(v)) continue;
+    // `units` names the SI units of the JSON fields (the raw result shows it); the tables are
+    // in the chosen system
+    if (!v || typeof v !== "object" || Array.isArray(v) || k === "units") continue;
     const name = (prefix ? prefix + "." : "") + k;
     if (scalarsOf(v).length) kvTable(area, scalarsOf(v), name);
     if (!prefix) nestedTables(area, v, name);

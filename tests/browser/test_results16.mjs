@@ -119,6 +119,10 @@ async function main() {
       const figs = await figures(page, "#result-area");
       results[kind] = figs;
       plotsOk(kind, figs, true);
+      // every table heading and row name in oilfield units too
+      const heads = await page.$$eval("#result-area th, #result-area caption", (t) => t.map((x) => x.textContent));
+      const siHeads = heads.filter((h) => SI_ONLY.test(h));
+      check(!siHeads.length, kind + ": no SI-only unit in a table", siHeads.join(" | "));
       if (kind === "modal.axial") await oilfieldModes(page, base, st);
       if (kind === "whirl.fem") await beyondClearance(page);
       await shot(page, "16-" + kind.replace(/\./g, "-"));
