@@ -32,7 +32,13 @@ export function renderCampbell(res, area) {
   const ctl = el("div", { class: "toolbar" });
   const orders = el("input", { type: "text", value: "1, 3", size: 8, "aria-label": "excitation orders" });
   const margin = el("input", { type: "text", value: "10", size: 4, "aria-label": "margin percent" });
-  ctl.append(el("label", {}, "excitation orders ", orders), el("label", {}, "margin ± ", margin, " %"));
+  // excitation presets: 1x mass imbalance, n x an n-blade PDC bit, 3x the axial excitation of a
+  // roller-cone bit
+  const preset = el("select", { "aria-label": "excitation preset" }, el("option", { value: "", text: "presets…" }),
+    ...[["1", "1× mass imbalance"], ["1, 3", "1× imbalance + 3× roller cone"], ...[3, 4, 5, 6, 7, 8].map((n) => ["1, " + n, "1× imbalance + " + n + "× " + n + "-blade bit"])]
+      .map(([v, t]) => el("option", { value: v, text: t })));
+  preset.addEventListener("change", () => { if (preset.value) { orders.value = preset.value; draw(); } });
+  ctl.append(el("label", {}, "excitation orders ", orders), preset, el("label", {}, "margin ± ", margin, " %"));
   area.append(ctl);
   const out = el("div");
   area.append(out);

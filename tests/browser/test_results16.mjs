@@ -187,6 +187,13 @@ async function main() {
     check(/from the server/.test(cb[0].title) && /backward/.test(cb[0].legend) && /^Safe rpm: 0–144, 176–300\. Critical: 160 \(mode 1 forward, 1×\)/.test(safe),
       "campbell.lateral: the server's critical speeds and bands drawn as given", cb[0].title + " / " + safe);
 
+    // today's campbell.lateral (no server critical speeds): the excitation presets set the orders
+    await page.evaluate((r) => window.drilldynRender("campbell.lateral", r), { sweep: "rpm", curves: w0.curves.map((c, i) => ({ ...c, mode: i + 1 })) });
+    await page.selectOption('#result-area select[aria-label="excitation preset"]', "1, 5");
+    const leg = await page.textContent("#result-area figure.plot .u-legend");
+    const crit5 = await page.textContent("#result-area .safe-list");
+    check(/5× rpm/.test(leg) && /5×\)/.test(crit5), "Campbell: the 5-blade bit preset adds the 5× line and its crossings", leg + " / " + crit5);
+
     // whirl.lumped with the contract's fields: warnings first, clearance, contact force
     const n = 400, t = Array.from({ length: n }, (_, i) => i * 0.01);
     const wl = { closed_form: { whirl_speed_hz: -6.6 }, warnings: [{ code: "contact_too_soft", message: "the bit goes 18 % of the clearance into the wall" }],
