@@ -121,8 +121,9 @@ export function orbitPlot(area, title, paths, unitScale, unitName, opt) {
   const items = [...paths.filter((p) => p.label).map((p) => [p.label, p.color || COLORS[paths.indexOf(p) % COLORS.length], null]),
     ...circles.filter((k) => k.label).map((k) => [k.label + " (r " + fmt(k.r * unitScale, 4) + " " + unitName + ")", k.color || "#777", k.dash || []])];
   ctx.textAlign = "left";
+  const perRow = items.length <= 3 ? 1 : 2;
   items.forEach(([label, color, dash], i) => {
-    const lx = 6 + (i % 2) * (W / 2), ly = 12 + 13 * Math.floor(i / 2);
+    const lx = 6 + (i % perRow) * (W / 2), ly = 12 + 13 * Math.floor(i / perRow);
     ctx.strokeStyle = color; ctx.lineWidth = 2; ctx.setLineDash(dash || []);
     ctx.beginPath(); ctx.moveTo(lx, ly - 4); ctx.lineTo(lx + 14, ly - 4); ctx.stroke(); ctx.setLineDash([]);
     ctx.fillStyle = "#1d232a"; ctx.fillText(label, lx + 18, ly);

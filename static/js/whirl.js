@@ -57,7 +57,7 @@ export function holeGeometry(sim, kind, request) {
   if (hole === null && clearance !== null && bitR !== null) hole = bitR + clearance;
   return { clearance, hole, bit: hole !== null && clearance !== null ? hole - clearance : bitR, from };
 }
-export function renderWhirlSim(area, sim, title, kind, request) {
+export function renderWhirlSim(area, sim, title, kind, request, warnings) {
   if (!sim || !sim.time_s) return;
   kvTable(area, scalarsOf(sim), title);
   const du = dispUnit("diameter");
@@ -81,7 +81,8 @@ export function renderWhirlSim(area, sim, title, kind, request) {
         xlabel: "x (" + lenU + ")", ylabel: "y (" + lenU + ")" });
   } else note(area, "The hole radius is not known (no hole_radius_m in the result and no bit or disk radius in the request): no cross-section to scale.");
   const rmax = sim.x_m.reduce((m, x, i) => { const r = Math.hypot(x, sim.y_m[i]); return isFinite(r) && r > m ? r : m; }, 0);
-  if (geo.clearance !== null && rmax > geo.clearance * 1.10 && !((sim.warnings || []).length))
+  const warned = [...(warnings || []), ...(sim.warnings || [])].some((w) => w && w.code === "contact_too_soft");
+  if (geo.clearance !== null && rmax > geo.clearance * 1.10 && !warned)
     note(area, "The orbit reaches " + fmt(rmax * s, 4) + " " + du + " in a " + fmt(geo.clearance * s, 4) + " " + du + " clearance: the bit goes " + fmt(100 * (rmax / geo.clearance - 1), 3) + " % of the clearance into the wall (the contact stiffness is too soft for the answer to be physical).");
   if (typeof sim.samples_per_whirl_cycle === "number" && sim.samples_per_whirl_cycle < 32)
     note(area, "The orbit is drawn from " + fmt(sim.samples_per_whirl_cycle, 3) + " samples per whirl cycle: its corners are the sampling, not the motion.");
@@ -98,11 +99,11 @@ export function renderWhirlSim(area, sim, title, kind, request) {
 }
 export function renderWhirlLumped(res, area, h) {
   if (res.closed_form) kvTable(area, scalarsOf(res.closed_form), "closed form (eq. 5.35-5.40)");
-  renderWhirlSim(area, res.simulation, "simulation", "whirl.lumped", h && h.request);
+  renderWhirlSim(area, res.simulation, "simulation", "whirl.lumped", h && h.request, res.warnings);
 }
 export function renderWhirlFem(res, area, h) {
   kvTable(area, scalarsOf(res).filter(([k]) => k !== "simulation"));
-  renderWhirlSim(area, res.simulation || res, "simulation", "whirl.fem", h && h.request);
+  renderWhirlSim(area, res.simulation || res, "simulation", "whirl.fem", h && h.request, res.warnings);
 }
 export function renderKinematics(res, area) {
   kvTable(area, scalarsOf(res));

@@ -201,6 +201,9 @@ async function main() {
         clearance_m: 0.005, hole_radius_m: 0.105, contact_force_n: t.map(() => 9000), max_penetration_m: 0.0009, samples_per_whirl_cycle: 15 } };
     await page.evaluate((r) => window.drilldynRender("whirl.lumped", r), wl);
     const first = await page.$eval("#result-area .render-test > *", (e) => e.className);
+    // the result's warning is not repeated by the page's own note
+    const dupNote = await page.$$eval("#result-area p.note", (p) => p.some((x) => /into the wall/.test(x.textContent)));
+    check(!dupNote, "whirl result: the server's contact_too_soft warning is not repeated by a page note");
     const wf = await figures(page, "#result-area");
     plotsOk("whirl.lumped (contract)", wf, false);
     const cf = wf.find((f) => /contact force/.test(f.title));
