@@ -1,6 +1,7 @@
 // static/js/results.js: a finished job's result, drawn by the renderer of its kind. A renderer
-// is fn(result, container, helpers): helpers = {job, el, fmt, dispUnit, toDisp, linePlot,
-// orbitPlot, kvTable, scalarsOf, nestedTables}; a kind without a row is drawn as tables.
+// is fn(result, container, helpers): helpers = {job, request (the request the job ran with, or
+// null), el, fmt, dispUnit, toDisp, linePlot, orbitPlot, kvTable, scalarsOf, nestedTables}; a
+// kind without a row is drawn as tables. The result's warnings come first, above the renderer's box.
 import { $, el, fmt } from "./dom.js";
 import { api, errorText } from "./api.js";
 import { dispUnit, toDisp } from "./units.js";
