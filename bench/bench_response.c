@@ -11,6 +11,7 @@
 
 #include "api.h"
 #include "bar.h"
+#include "fft.h"
 #include "engine/fem_bar.h"
 #include "logfile.h"
 #include "response.h"
@@ -246,7 +247,43 @@ static void bench_log(void)
 		if (eng_surface_identify(below, ENG_FIELD_AXIAL, &sg, NULL, &sr) == 0)
 			t_eng = eng_now() - t0;
 	}
-	size_t nfft = sr ? sr->nfft : 0;
+	size_t nfft = sr ? sr->nfft : 0, nev = sr ? sr->frf_evaluations : 0, step = sr ? sr->coef_step : 0;
+	/* the baseline in this run: the same eq. 3.10-3.11 with A..D exact at every bin (the method
+	 * before the interpolation), and its largest difference from the interpolated result */
+	double t_dense = -1, d_dense = 0;
+	if (sr && !getenv("BENCH_NO_DENSE")) {
+		t0 = eng_now();
+		size_t N = sr->nfft, nc = N / 2 + 1;
+		double *b = calloc(N, sizeof(double));
+		eng_cplx *X = malloc(sizeof(eng_cplx) * nc), *F = malloc(sizeof(eng_cplx) * nc);
+		int ok = b && X && F;
+		for (size_t i = 0; ok && i < nrows; i++)
+			b[i] = -data[1][i];
+		ok = ok && eng_fft_r2c(N, b, F) == 0;
+		for (size_t i = 0; ok && i < nrows; i++)
+			b[i] = data[2][i];
+		ok = ok && eng_fft_r2c(N, b, X) == 0;
+		for (size_t j = 0; ok && j < nc; j++) {
+			eng_cplx T[4];
+			ok = eng_surface_coef_exact(below, 2 * M_PI * (double)j / ((double)N * LOG_DT), T) == 0;
+			eng_cplx xb = T[0] * X[j] + T[1] * F[j];
+			F[j] = T[2] * X[j] + T[3] * F[j];
+			X[j] = xb;
+		}
+		ok = ok && eng_fft_c2r(N, F, b) == 0;
+		if (ok) {
+			t_dense = eng_now() - t0;
+			double mx = 0;
+			for (size_t i = 0; i < nrows; i++) {
+				d_dense = fmax(d_dense, fabs(b[i] - sr->bit_force[i]));
+				mx = fmax(mx, fabs(b[i]));
+			}
+			d_dense /= mx;
+		}
+		free(b);
+		free(X);
+		free(F);
+	}
 	eng_surface_result_free(sr);
 	eng_chain_free(below);
 	for (int i = 0; i < 3; i++)
@@ -287,7 +324,13 @@ static void bench_log(void)
 		       "MB/s)\n",
 		       1e3 * t_read, mb / t_read);
 	if (t_eng >= 0)
-		printf("  engine alone (eq. 3.10-3.11, nfft %zu):       %8.1f ms\n", nfft, 1e3 * t_eng);
+		printf("  engine alone (eq. 3.10-3.11, nfft %zu, A..D exact at %zu frequencies, every %zu bins,\n"
+		       "    cubic between):                             %8.1f ms (target <= 300 ms)\n",
+		       nfft, nev, step, 1e3 * t_eng);
+	if (t_eng > 0 && t_dense > 0)
+		printf("  baseline: A..D exact at every bin:             %8.1f ms; ratio %.1fx (bit force "
+		       "differs by %.1e of its peak)\n",
+		       1e3 * t_dense, t_dense / t_eng, d_dense);
 	if (rc3 == 0)
 		printf("  end to end (read, identify, result JSON of %.1f MB): %8.1f ms\n",
 		       (double)strlen(res) / 1e6, 1e3 * t_job);
@@ -303,8 +346,10 @@ int main(void)
 {
 	eng_excitation sine = {.kind = ENG_EXC_SINE, .amplitude = 2e4, .frequency = 2.385};
 	eng_excitation tri = {.kind = ENG_EXC_TRIANGLE, .amplitude = 2e4, .frequency = 1.7};
-	bench_time("Fig. 3.5 sine 20 kN 2.385 Hz", &sine);
-	bench_time("Fig. 3.6 triangle 20 kN 1.7 Hz", &tri);
+	if (!getenv("BENCH_NO_TIME")) {
+		bench_time("Fig. 3.5 sine 20 kN 2.385 Hz", &sine);
+		bench_time("Fig. 3.6 triangle 20 kN 1.7 Hz", &tri);
+	}
 	if (!getenv("BENCH_NO_LOG"))
 		bench_log();
 	return 0;

@@ -299,12 +299,63 @@ typedef struct {
 	double *bit_displacement; /* m (rad) */
 	size_t nfft;
 	double df_hz;
+	size_t frf_evaluations; /* exact evaluations of A..D (eng_surface_coef_build) */
+	size_t coef_step;	/* FFT bins between exact evaluations (1: every bin) */
+	double coef_error[4];	/* checked interpolation error of A, B, C, D (their units) */
 } eng_surface_result;
+
+/* eq. 3.10's A(w), B(w), C(w), D(w) on the FFT grid w_j = j dw, j < n, from exact
+ * evaluations every `step` bins and cubic interpolation between them.
+ *
+ * Why interpolation is safe: A..D are the entries of the transfer matrix from the sensor's
+ * state to the bit's (eq. 3.10 is eq. 3.9 solved for the bit), a product of element transfer
+ * matrices (eq. 2.16: cos kL, sin kL / (EA k), EA k sin kL with k^2 = (rho A w^2 - i w c) / EA)
+ * and of the polynomials of masses, springs and dashpots at the nodes. They have no poles on
+ * the real axis (the clamped-clamped poles of D_g cancel in the ratios) and vary on the scale
+ * 1 / tau in w, tau the wave travel time from the sensor to the bit (their exponential type),
+ * while the bins are 2 pi / (nfft dt) apart with nfft dt, twice the record, thousands of tau
+ * for a log: a step of many bins is still a small fraction of 1 / tau.
+ *
+ * The error bound: on a panel [w_i, w_i + h] the cubic through w_i - h .. w_i + 2h errs by
+ * f4(xi) p(x) h^4 / 24, f4 the 4th derivative and |p(x)| = |(x+1) x (x-1) (x-2)| <= 9/16 with
+ * its maximum at the panel's middle (Cauchy's remainder). The grid is refined by halving from
+ * 64 panels over the band: at each level the exact value at every panel's middle (the next
+ * level's new nodes) is compared with the cubic; once the largest discrepancy of each entry is
+ * within tol of that entry's largest magnitude, the finer grid (the middles included) is used.
+ * Its error is 1/16 of the checked one wherever f4 varies by less than 16x across a panel;
+ * the checked value itself (err[]) is reported as the bound. When no level passes before a
+ * step of 1, every bin is exact (err 0).
+ * Errors: ENG_EINVAL, ENG_ESING (A..D infinite: dsb = 0), ENG_ENOMEM, ENG_ECANCEL, ENG_ETIME. */
+typedef struct {
+	double dw;	    /* rad/s between bins */
+	size_t n;	    /* bins j = 0..n-1 */
+	size_t step;	    /* bins between nodes (a power of 2) */
+	size_t nnodes;	    /* nodes i = 0..nnodes-1 at j = i step (two past bin n-1: the cubic) */
+	eng_cplx *node;	    /* 4 nnodes: entry e (A, B, C, D) of node i at node[4 i + e] */
+	double scale[4];    /* max |A|, |B|, |C|, |D| over the nodes */
+	double err[4];	    /* checked interpolation error of each (0 when every bin is exact) */
+	size_t evaluations; /* exact evaluations spent */
+} eng_surface_coef;
+
+/* Relative tolerance of the interpolated A..D (eng_surface_identify): 1e-7 of each one's
+ * largest magnitude, below the resolution of a 24-bit recorder (6e-8 of full scale) and far
+ * below the 1e-3..1e-4 accuracy of field load cells and displacement sensors. */
+#define ENG_SURF_COEF_TOL 1e-7
+
+int eng_surface_coef_build(eng_chain *below, double dw, size_t n, double tol, const eng_control *ctl,
+			   eng_surface_coef *c);
+/* A..D at bin j < c->n into abcd[0..3]. */
+void eng_surface_coef_at(const eng_surface_coef *c, size_t j, eng_cplx *abcd);
+/* A..D exactly at omega (rad/s) from the chain below the sensor (the reference the
+ * interpolation is checked against). Errors: ENG_ESING, the chain's. */
+int eng_surface_coef_exact(eng_chain *below, double omega, eng_cplx *abcd);
+void eng_surface_coef_free(eng_surface_coef *c);
 
 void eng_surface_result_free(eng_surface_result *r);
 
 /* eq. 3.10-3.11: x_b = ifft[A X_m + B F_m], f_b = ifft[C X_m + D F_m], with A..D from the
- * 2x2 restrained matrix of `below` (eng_surface_bar_chain_alloc) and F_m the force the part
+ * 2x2 restrained matrix of `below` (eng_surface_bar_chain_alloc), interpolated between exact
+ * evaluations to a relative ENG_SURF_COEF_TOL (eng_surface_coef_build), F_m the force the part
  * above applies at the sensor (-tension; +torque). field selects that sign. Records start at
  * rest (velocity and acceleration are integrated from rest, eng_rsp_displacement_from) and
  * are zero-padded to twice their length: the bit state in the last wave travel time from the

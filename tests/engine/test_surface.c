@@ -7,6 +7,7 @@
 
 #include "bar.h"
 #include "check.h"
+#include "fft.h"
 #include "fem_bar.h"
 #include "response.h"
 
@@ -178,6 +179,115 @@ out:
 	free(ftrue);
 }
 
+/* The interpolated A..D (eng_surface_coef_build) against exact evaluation at every bin of a
+ * 1000 s record at 10 ms (100 001 bins, 1 mHz apart: a log's grid, where 1 / tau is ~10 Hz): each entry's largest error over the band must be within
+ * the checked bound the build reports, and that bound within the tolerance asked (the test of
+ * the error bound against dense exact evaluation). */
+static void coef_case(const char *name, const eng_model *m, eng_field field, double sensor)
+{
+	eng_chain *below = NULL;
+	eng_surface_coef c;
+	memset(&c, 0, sizeof c);
+	int st = eng_surface_bar_chain_alloc(m, field, sensor, &below);
+	CHECK(st == 0, "%s: chain (st %d)", name, st);
+	if (st)
+		return;
+	size_t n = 100001;
+	double dw = 2 * M_PI / (200000 * 0.01), tol = 1e-7;
+	st = eng_surface_coef_build(below, dw, n, tol, NULL, &c);
+	CHECK(st == 0, "%s: coefficients built (st %d)", name, st);
+	if (st)
+		goto out;
+	double worst[4] = {0, 0, 0, 0};
+	for (size_t j = 0; j < n && !st; j++) {
+		eng_cplx ex[4], ip[4];
+		st = eng_surface_coef_exact(below, dw * (double)j, ex);
+		eng_surface_coef_at(&c, j, ip);
+		for (int e = 0; e < 4; e++)
+			worst[e] = fmax(worst[e], cabs(ip[e] - ex[e]));
+	}
+	CHECK(st == 0, "%s: exact evaluation at every bin (st %d)", name, st);
+	CHECK(c.step >= 8 && c.evaluations < n / 4, "%s: %zu exact evaluations for %zu bins (step %zu)", name,
+	      c.evaluations, n, c.step);
+	for (int e = 0; e < 4; e++) {
+		CHECK(worst[e] <= c.err[e] && c.err[e] <= tol * c.scale[e],
+		      "%s: %c interpolated within its checked bound (error %.2e <= bound %.2e <= tol %.2e)",
+		      name, "ABCD"[e], worst[e], c.err[e], tol * c.scale[e]);
+	}
+out:
+	eng_surface_coef_free(&c);
+	eng_chain_free(below);
+}
+
+/* eq. 3.10-3.11 through the interpolated A..D against the same with A..D exact at every bin
+ * (dense, computed here): |dY_j| <= err_A |X_j| + err_B |F_j| at every bin, so by Parseval
+ * and Minkowski ||dx_b|| <= err_A ||x_m|| + err_B ||f_m|| over the padded record (and the
+ * same with err_C, err_D for the force): the tolerance of the comparison, from the bound. */
+static void dense_case(const char *name, eng_field field)
+{
+	eng_model m = table31();
+	eng_chain *below = NULL;
+	int n = 100000;
+	double dt = 0.01;
+	size_t N = eng_fft_good_size(2 * (size_t)n), nc = N / 2 + 1;
+	double *f = calloc(N, sizeof(double)), *x = calloc(N, sizeof(double)), *y = calloc(N, sizeof(double));
+	eng_cplx *F = malloc(sizeof(eng_cplx) * nc), *X = malloc(sizeof(eng_cplx) * nc),
+		 *Y = malloc(sizeof(eng_cplx) * nc);
+	eng_surface_result *r = NULL;
+	double sg = field == ENG_FIELD_AXIAL ? -1.0 : 1.0, nf = 0, nx = 0;
+	/* records with a broad band: two tones, a chirp and a step in the force */
+	for (int i = 0; i < n; i++) {
+		double t = i * dt;
+		x[i] = 1e-3 * sin(2 * M_PI * 2.385 * t) + 2e-5 * sin(2 * M_PI * (5 + 0.02 * t) * t);
+		f[i] = 8e3 * sin(2 * M_PI * 3.6 * t + 0.7) + (t > 300 ? 2e3 : 0);
+		nf += f[i] * f[i];
+		nx += x[i] * x[i];
+	}
+	int st = eng_surface_bar_chain_alloc(&m, field, 10.0, &below);
+	eng_surface_signals sgn = {n, dt, f, x, ENG_QTY_DISPLACEMENT};
+	if (!st)
+		st = eng_surface_identify(below, field, &sgn, NULL, &r);
+	CHECK(st == 0 && r, "%s: identification (st %d)", name, st);
+	if (st || !r)
+		goto out;
+	for (int i = 0; i < n; i++)
+		y[i] = sg * f[i];
+	eng_fft_r2c(N, y, F);
+	eng_fft_r2c(N, x, X);
+	for (size_t j = 0; j < nc && !st; j++) {
+		eng_cplx T[4];
+		st = eng_surface_coef_exact(below, 2 * M_PI * (double)j / ((double)N * dt), T);
+		Y[j] = T[0] * X[j] + T[1] * F[j];
+		F[j] = T[2] * X[j] + T[3] * F[j];
+	}
+	eng_fft_c2r(N, Y, y);
+	eng_fft_c2r(N, F, f);
+	double dx = 0, df = 0, rx = 0, rf = 0;
+	for (int i = 0; i < n; i++) {
+		dx += pow(r->bit_displacement[i] - y[i], 2);
+		df += pow(r->bit_force[i] - f[i], 2);
+		rx += y[i] * y[i];
+		rf += f[i] * f[i];
+	}
+	double bx = r->coef_error[0] * sqrt(nx) + r->coef_error[1] * sqrt(nf);
+	double bf = r->coef_error[2] * sqrt(nx) + r->coef_error[3] * sqrt(nf);
+	CHECK(r->coef_step > 1 && r->frf_evaluations < nc / 4,
+	      "%s: %zu exact evaluations for %zu bins (step %zu)", name, r->frf_evaluations, nc, r->coef_step);
+	CHECK(sqrt(dx) <= bx && sqrt(df) <= bf,
+	      "%s: bit motion and force as with exact A..D at every bin, within the bound (%.2e <= %.2e, "
+	      "%.2e <= %.2e; relative %.1e, %.1e)",
+	      name, sqrt(dx), bx, sqrt(df), bf, sqrt(dx / rx), sqrt(df / rf));
+out:
+	eng_surface_result_free(r);
+	eng_chain_free(below);
+	free(f);
+	free(x);
+	free(y);
+	free(F);
+	free(X);
+	free(Y);
+}
+
 int main(void)
 {
 	/* Fig. 3.5 (sine) and Fig. 3.6 (triangle) bit forces */
@@ -192,6 +302,25 @@ int main(void)
 	 * lie past the 3rd torsional mode */
 	eng_excitation tqt = {.kind = ENG_EXC_TRIANGLE, .amplitude = 1e3, .frequency = 1.3};
 	surface_case("torsional triangle 1 kN m", ENG_FIELD_TORSIONAL, &tqt, 10.0);
+
+	/* the interpolated A..D against dense exact evaluation: damped (viscous), undamped (the
+	 * clamped-clamped poles of D_g on the real axis cancel in A..D) and a string with a shock
+	 * sub (spring and dashpot) and a mass below the sensor */
+	eng_model md = table31();
+	coef_case("A..D axial, viscous damping", &md, ENG_FIELD_AXIAL, 10.0);
+	coef_case("A..D torsional, viscous damping", &md, ENG_FIELD_TORSIONAL, 10.0);
+	md.damping.model = ENG_DAMP_NONE;
+	coef_case("A..D axial, undamped", &md, ENG_FIELD_AXIAL, 10.0);
+	eng_model mc = table31();
+	eng_component comps[2] = {
+	    {.type = ENG_COMP_SHOCK_SUB, .at = 480, .stiffness = 1.4e7, .damping = 800,
+	     .torsional_stiffness = 1e5, .torsional_damping = 10},
+	    {.type = ENG_COMP_MASS, .at = 500, .mass = 500}};
+	mc.ncomponents = 2;
+	mc.components = comps;
+	coef_case("A..D axial, shock sub and mass", &mc, ENG_FIELD_AXIAL, 10.0);
+	dense_case("interpolated vs dense, axial", ENG_FIELD_AXIAL);
+	dense_case("interpolated vs dense, torsional", ENG_FIELD_TORSIONAL);
 
 	/* guards: a sensor at the bit has nothing below it */
 	eng_model m = table31();
