@@ -19,7 +19,8 @@
 #define NCAMP	  6
 #define RPM_MAX	  300.0 /* a drilling range */
 #define NLOADS	  4
-#define FEM_TIMED 3 /* Campbell speeds solved by the FEM at the converged mesh (see below) */
+#define FEM_TIMED 3
+#define DENSE_MAX_DOFS 3000 /* the dense buckling FEM is timed up to this size (minutes beyond) */ /* Campbell speeds solved by the FEM at the converged mesh (see below) */
 
 static const eng_material steel = {210e9, 81e9, 7800, 0.3, 0.5};
 static eng_section secs[5];
@@ -69,7 +70,7 @@ static fem_chain to_fem(const eng_model *m, double per_m, int distributed)
 	c.nseg = m->nsections;
 	for (int i = 0; i < m->nsections; i++) {
 		eng_beam_section p;
-		eng_beam_section_props(m, &m->sections[i], 9.81, &p);
+		eng_beam_section_props(m, &m->sections[i], ENG_STANDARD_GRAVITY, &p); /* the engine's g */
 		c.seg[i] = (fem_beam){m->sections[i].length, p.ei, p.ks, p.mass, p.rot, 0, 0, 0, 1};
 		c.weight[i] = p.weight;
 		c.nel[i] = (int)ceil(m->sections[i].length * per_m);
@@ -345,44 +346,51 @@ static void bench_buckling(void)
 		reps++;
 	} while ((t_idsm = eng_now() - t0) < 1.0);
 	t_idsm /= reps;
-	double per = 0.5, err = 1, t_fem = 0;
+	/* the mesh: refined by doubling with the banded solve (dsbgv, O(n^2)) until every load is
+	 * within TARGET; the dense solve (dsygv, O(n^3)) of the same mesh is timed too while it
+	 * fits in a shared core's minute (up to DENSE_MAX_DOFS dofs) */
+	double per = 0.5, err = 1, t_band = INFINITY, Pb[NLOADS];
 	int dofs = 0;
-	for (; per <= 32; per *= 2) {
+	for (; per <= 128; per *= 2) {
 		fem_chain c = to_fem(&m, per, 1);
-		t_fem = fem_buckling(&c, NLOADS, P);
+		t_band = fem_buckling_banded(&c, NLOADS, Pb);
 		dofs = 2 * fem_chain_nodes(&c);
 		err = 0;
 		for (int k = 0; k < NLOADS; k++)
-			err = fmax(err, fabs(P[k] / ref[k] - 1));
+			err = fmax(err, fabs(Pb[k] / ref[k] - 1));
 		if (err < TARGET)
 			break;
 	}
 	if (!(err < TARGET)) {
-		printf("buckling: the FEM did not reach %g by h = 1/32 m (%.1e)\n", TARGET, err);
+		printf("buckling: the FEM did not reach %g by h = 1/128 m (%.1e)\n", TARGET, err);
 		return;
 	}
 	fem_chain c = to_fem(&m, per, 1);
-	for (int q = 0; q < 2; q++)
-		t_fem = fmin(t_fem, fem_buckling(&c, NLOADS, P));
-	/* the banded solve of the same mesh: same matrices, so the same values (checked) */
-	double Pb[NLOADS], t_band = INFINITY, dband = 0;
-	for (int q = 0; q < 5; q++)
+	for (int q = 0; q < 4; q++)
 		t_band = fmin(t_band, fem_buckling_banded(&c, NLOADS, Pb));
-	for (int k = 0; k < NLOADS; k++)
-		dband = fmax(dband, fabs(Pb[k] / P[k] - 1));
+	double t_fem = -1, dband = 0;
+	if (dofs <= DENSE_MAX_DOFS) {
+		t_fem = fem_buckling(&c, NLOADS, P);
+		for (int k = 0; k < NLOADS; k++)
+			dband = fmax(dband, fabs(Pb[k] / P[k] - 1));
+	}
 	printf("buckling Table 4.5 BHA, 3 stabilizers, own weight, first %d critical WOBs:\n", NLOADS);
-	printf("  IDSM  (rtol 1e-6, worst error %.1e, shapes of 21 points): %10.1f ms\n", worst,
+	printf("  IDSM  (rtol 1e-6, worst error %.1e, shapes of 21 points): %10.2f ms\n", worst,
 	       1e3 * t_idsm);
-	printf("  FEM   dsygv dense, %d dofs (h = %.3g m, worst error %.1e): %10.1f ms\n", dofs, 1.0 / per,
-	       err, 1e3 * t_fem);
-	printf("  ratio FEM / IDSM: %.0fx (target >= 20x)\n", t_fem / t_idsm);
-	printf("  FEM   dsbgv banded, same mesh (vs dense %.1e): %10.1f ms; ratio %.1fx\n", dband,
-	       1e3 * t_band, t_band / t_idsm);
+	printf("  FEM   dsbgv banded, %d dofs (h = %.3g m, worst error %.1e): %10.1f ms\n", dofs, 1.0 / per, err,
+	       1e3 * t_band);
+	printf("  ratio banded FEM / IDSM: %.1fx (target >= 20x)\n", t_band / t_idsm);
+	if (t_fem > 0)
+		printf("  FEM   dsygv dense, same mesh (vs banded %.1e): %10.1f ms; ratio %.0fx\n", dband,
+		       1e3 * t_fem, t_fem / t_idsm);
+	else
+		printf("  FEM   dsygv dense: not run (%d dofs > %d: O(n^3))\n", dofs, DENSE_MAX_DOFS);
 }
 
 int main(void)
 {
-	bench_campbell();
+	if (!getenv("BENCH_NO_CAMPBELL"))
+		bench_campbell();
 	bench_buckling();
 	return 0;
 }

@@ -220,11 +220,75 @@ static void mat4_exp(const eng_cplx *X, eng_cplx *E)
 	}
 }
 
+/* The buckling case in closed form: Omega = 0, straight, a real load P. With S' = 0 the state
+ * equations reduce to psi'' + beta psi = -(e/EI) S, beta = P e / EI (e = kGA/(kGA - P),
+ * f = 1/(kGA - P); Euler-Bernoulli: e = 1, f = 0), solved by c0 = cos sx, c1 = sin(sx)/s,
+ * c2 = (1 - cos sx)/s^2, c3 = (sx - sin sx)/s^3 (s^2 = beta; c_k' = c_(k-1), c0' = -beta c1):
+ *   w(x) = w0 + e c1 psi0 + (f x - e^2 c3/EI) S0 + e c2/EI M0,
+ *   psi(x) = c0 psi0 - e c2/EI S0 + c1/EI M0,  S = S0,  M(x) = -P e c1 psi0 - e c1 S0 + c0 M0,
+ * which is exp(A h) of beam_state_matrix exactly. The c_k are entire in beta: their series in
+ * u = -beta h^2, |u| <= 1 on every piece (doublings keep |lambda| h <= 1, lambda^2 = -beta),
+ * to 1/26! ~ 2.5e-27. A few flops per piece instead of the 4x4 exponential, which dominated
+ * every count of a buckling chain (the load is the eigen-parameter: each trial load changes
+ * every piece). Returns 0 when the case does not apply (the caller takes exp(A h)). */
+#define COL_TERMS 12
+static int column_transfer(const eng_beam *b, const beam_par *p, double h, eng_cplx *T)
+{
+	if (b->param != ENG_BEAM_LOAD || b->curvature != 0 || cimag(p->P) != 0 || creal(p->k2) != 0 ||
+	    cimag(p->k2) != 0 || creal(p->r2) != 0 || cimag(p->r2) != 0)
+		return 0;
+	double P = creal(p->P), f = 0, e = 1;
+	if (isfinite(b->ks)) {
+		f = 1.0 / (b->ks - P);
+		e = b->ks * f;
+	}
+	double u = -P * e / b->ei * h * h;
+	if (!(fabs(u) <= 1.0))
+		return 0;
+	/* s_k = sum_n u^n / (2n + k)!, by Horner from n = COL_TERMS; rf[k] = 1/k! */
+	static const double rf[2 * COL_TERMS + 4] = {
+	    1.0, 1.0, 1.0 / 2, 1.0 / 6, 1.0 / 24, 1.0 / 120, 1.0 / 720, 1.0 / 5040, 1.0 / 40320,
+	    1.0 / 362880, 1.0 / 3628800, 1.0 / 39916800, 1.0 / 479001600, 1.0 / 6227020800.0,
+	    1.0 / 87178291200.0, 1.0 / 1307674368000.0, 1.0 / 20922789888000.0,
+	    1.0 / 355687428096000.0, 1.0 / 6402373705728000.0, 1.0 / 121645100408832000.0,
+	    1.0 / 2432902008176640000.0, 1.0 / 51090942171709440000.0, 1.0 / 1124000727777607680000.0,
+	    1.0 / 25852016738884976640000.0, 1.0 / 620448401733239439360000.0,
+	    1.0 / 15511210043330985984000000.0, 1.0 / 403291461126605635584000000.0,
+	    1.0 / 10888869450418352160768000000.0};
+	double s0 = rf[2 * COL_TERMS], s1 = rf[2 * COL_TERMS + 1], s2 = rf[2 * COL_TERMS + 2],
+	       s3 = rf[2 * COL_TERMS + 3];
+	for (int n = COL_TERMS - 1; n >= 0; n--) {
+		s0 = s0 * u + rf[2 * n];
+		s1 = s1 * u + rf[2 * n + 1];
+		s2 = s2 * u + rf[2 * n + 2];
+		s3 = s3 * u + rf[2 * n + 3];
+	}
+	double c0 = s0, c1 = h * s1, c2 = h * h * s2, c3 = h * h * h * s3, ei = b->ei;
+	for (int i = 0; i < 16; i++)
+		T[i] = 0;
+#define T_(i, j) T[(i) + 4 * (j)]
+	T_(0, 0) = 1.0;
+	T_(0, 1) = e * c1;
+	T_(0, 2) = f * h - e * e * c3 / ei;
+	T_(0, 3) = e * c2 / ei;
+	T_(1, 1) = c0;
+	T_(1, 2) = -e * c2 / ei;
+	T_(1, 3) = c1 / ei;
+	T_(2, 2) = 1.0;
+	T_(3, 1) = -P * e * c1;
+	T_(3, 2) = -e * c1;
+	T_(3, 3) = c0;
+#undef T_
+	return 1;
+}
+
 /* State transfer matrix over one piece h: T = S^-1 exp(h S A S^-1) S with the dimensionless
  * state scaling S = diag(1/h, 1, h^2/EI, h/EI), so the series sees O(1) entries. */
 static void piece_transfer(const eng_beam *b, const beam_par *p, double h, eng_cplx *T)
 {
 	eng_cplx A[16], X[16], E[16];
+	if (column_transfer(b, p, h, T))
+		return;
 	double sc[4] = {1.0 / h, 1.0, h * h / b->ei, h / b->ei};
 	beam_state_matrix(b, p, A);
 	for (int j = 0; j < 4; j++)
@@ -236,12 +300,20 @@ static void piece_transfer(const eng_beam *b, const beam_par *p, double h, eng_c
 			T[i + 4 * j] = E[i + 4 * j] * sc[j] / sc[i];
 }
 
+/* |z| as sqrt(x^2 + y^2), hypot (cabs) only where the squares leave the normal range: cabs's
+ * scaling showed in the profile of the buckling counts. */
+static double cmag(eng_cplx z)
+{
+	double a = creal(z), b = cimag(z), s = a * a + b * b;
+	return s < DBL_MAX && s > 1e-290 ? sqrt(s) : cabs(z);
+}
+
 /* 2x2 inverse (column-major); returns 0 when numerically singular. */
 static int inv2(const eng_cplx *M, eng_cplx *Mi)
 {
 	eng_cplx det = M[0] * M[3] - M[1] * M[2];
-	double scale = cabs(M[0] * M[3]) + cabs(M[1] * M[2]);
-	if (!(cabs(det) > 1e-13 * scale) || scale == 0)
+	double scale = cmag(M[0] * M[3]) + cmag(M[1] * M[2]);
+	if (!(cmag(det) > 1e-13 * scale) || scale == 0)
 		return 0;
 	eng_cplx r = crecip(det);
 	Mi[0] = M[3] * r;
@@ -440,7 +512,10 @@ static int doublings(const eng_beam *b, double len, double omega, int *kdoub)
 	beam_par p = beam_params(b, omega);
 	if (isfinite(b->ks) && !(creal(p.P) < b->ks))
 		return ENG_EINVAL;
-	double rho = exponent_bound(b, &p);
+	/* the buckling column's exponents are 0, 0 and +-sqrt(-beta) exactly (column_transfer) */
+	double rho = b->param == ENG_BEAM_LOAD && b->curvature == 0
+			 ? sqrt(fabs(creal(p.P) * (isfinite(b->ks) ? b->ks / (b->ks - creal(p.P)) : 1.0) / b->ei))
+			 : exponent_bound(b, &p);
 	for (int k = 0; k <= ENG_BEAM_MAX_DOUBLINGS; k++) {
 		double h = ldexp(len, -k);
 		if (rho * h <= 1.0 && piece_is_definite(b, &p, h)) {

@@ -159,9 +159,18 @@ int eng_chain_set_element(eng_chain *c, int i, eng_element_dsm_fn dsm, eng_eleme
 	return ENG_OK;
 }
 
+/* max |a_i|: the largest x^2 + y^2 and one square root (cabs's scaling per entry showed in
+ * the profile of the counts), cabs when the squares leave the normal range */
 static double max_abs(const eng_cplx *a, int n)
 {
 	double m = 0;
+	for (int i = 0; i < n; i++) {
+		double x = creal(a[i]), y = cimag(a[i]), s = x * x + y * y;
+		m = s > m ? s : m;
+	}
+	if (m < DBL_MAX && m > 1e-290)
+		return sqrt(m);
+	m = 0;
 	for (int i = 0; i < n; i++)
 		m = fmax(m, cabs(a[i]));
 	return m;
@@ -212,10 +221,9 @@ static int near_pole(const eng_chain *c, int j, double omega, unsigned flags, in
 	memset(E2, 0, sizeof(eng_cplx) * (size_t)(n2 * n2));
 	if (e->dsm(e->data, omega * (1 + POLE_PROBE), flags, E2, NULL, NULL))
 		return 1;
-	double d = 0;
 	for (int k = 0; k < n2 * n2; k++)
-		d = fmax(d, cabs(E2[k] - E[k]));
-	return d > POLE_JUMP * s;
+		E2[k] -= E[k];
+	return max_abs(E2, n2 * n2) > POLE_JUMP * s;
 }
 
 int eng_chain_element_dsm(const eng_chain *c, int i, double omega, unsigned flags, eng_cplx *D,

@@ -178,6 +178,49 @@ out:
 	return st;
 }
 
+/* A load above the first `want` critical loads of the chain, for eng_chain_roots: from the
+ * Euler load of the whole string clamped-free with its stiffest section (pi^2 EI / (4 L^2)),
+ * doubled (or halved) by the count until J(top) >= want > J(top / 2). A bracket from where
+ * the loads are instead of from 1 N: a handful of counts instead of twenty. */
+static int load_bracket(eng_chain *ch, const eng_model *m, int want, const eng_control *ctl, double *top)
+{
+	int st = ENG_OK, J = 0;
+	double ei = 0, L = eng_model_length(m);
+	for (int i = 0; i < m->nsections; i++) {
+		eng_beam_section b;
+		eng_beam_section_props(m, &m->sections[i], ENG_STANDARD_GRAVITY, &b);
+		ei = fmax(ei, b.ei);
+	}
+	double t = L > 0 && ei > 0 ? M_PI * M_PI * ei / (4 * L * L) : 1.0;
+	if ((st = eng_chain_count(ch, t, &J)))
+		goto out;
+	int up = J < want;
+	for (int i = 0;; i++) {
+		if ((st = eng_control_check(ctl)))
+			goto out;
+		if (i == ENG_BUCK_MAX_DOUBLINGS || t > ENG_BUCK_LOAD_CEILING || t < 1e-6) {
+			st = up ? ENG_ERANGE : ENG_OK; /* halved to nothing: t bounds them all */
+			goto out;
+		}
+		double nt = up ? 2 * t : 0.5 * t;
+		int nj;
+		if ((st = eng_chain_count(ch, nt, &nj)))
+			goto out;
+		if (up) {
+			t = nt;
+			if (nj >= want)
+				break;
+		} else {
+			if (nj < want)
+				break;
+			t = nt;
+		}
+	}
+out:
+	*top = t;
+	return st;
+}
+
 static int shape_into(const eng_model *m, const eng_lateral_opts *o, double load, int npts,
 		      eng_buckling_mode *bm)
 {
@@ -219,9 +262,11 @@ int eng_buckling(const eng_model *m, const eng_buckling_params *p, const eng_con
 	if (p->top_follows_wob) {
 		st = follow_roots(m, p, &o, ctl, roots, &n, &below);
 	} else {
-		if (!(st = eng_lateral_chain_alloc(m, &o, NULL, 0, NULL, 0, &ch, NULL)))
-			st = eng_chain_roots(ch, p->max_load > 0 ? p->max_load : 0, p->loads, p->rtol, ctl,
-					     roots, &n, &below);
+		double lim = p->max_load;
+		if (!(st = eng_lateral_chain_alloc(m, &o, NULL, 0, NULL, 0, &ch, NULL)) && !(lim > 0))
+			st = load_bracket(ch, m, p->loads, ctl, &lim);
+		if (!st)
+			st = eng_chain_roots(ch, lim, p->loads, p->rtol, ctl, roots, &n, &below);
 	}
 	if (st)
 		goto out;

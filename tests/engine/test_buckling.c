@@ -444,8 +444,40 @@ static void test_shapes(void)
 	eng_buckling_result_free(r);
 }
 
+/* The closed-form beam-column piece (beam.c, column_transfer: the buckling chain's elements)
+ * against the general path, the 4x4 exponential of the same ODE: a frequency element at
+ * omega = 0 with the same axial load has k2 = r2 = 0 and P = load, so its D and J0 must agree.
+ * Compression past the first clamped-clamped loads (J0 > 0, several doublings), tension, 0,
+ * Timoshenko and Euler-Bernoulli; 1e-10 of the largest entry (both are exact to rounding,
+ * through ~20 condensations). */
+static void test_column_closed_form(void)
+{
+	const double loads[] = {0, 2.5e5, 1.1e6, 9e6, -3e6};
+	for (int sh = 0; sh < 2; sh++)
+		for (size_t q = 0; q < sizeof loads / sizeof *loads; q++) {
+			eng_beam bl = {.length = 9.5, .ei = 4.2e6, .ks = sh ? 1.4e9 : INFINITY, .mass = 200,
+				       .rot = 0.5, .load = loads[q] - 1e5, .load_rate = 1, .param = ENG_BEAM_LOAD};
+			eng_beam bf = bl;
+			bf.param = ENG_BEAM_FREQUENCY;
+			bf.load = loads[q];
+			eng_cplx Dl[16], Df[16];
+			int jl = -1, jf = -2;
+			int sl = eng_beam_dsm(&bl, 1e5, ENG_UNDAMPED | ENG_WANT_J0, Dl, NULL, &jl);
+			int sf = eng_beam_dsm(&bf, 0, ENG_UNDAMPED | ENG_WANT_J0, Df, NULL, &jf);
+			double mx = 0, d = 0;
+			for (int i = 0; i < 16; i++) {
+				mx = fmax(mx, cabs(Df[i]));
+				d = fmax(d, cabs(Dl[i] - Df[i]));
+			}
+			CHECK(!sl && !sf && jl == jf && d <= 1e-10 * mx,
+			      "closed-form column (%s, P = %.3g N): D as the exponential's (%.1e), J0 %d = %d",
+			      sh ? "Timoshenko" : "Euler-Bernoulli", loads[q], d / mx, jl, jf);
+		}
+}
+
 int main(void)
 {
+	test_column_closed_form();
 	test_euler();
 	test_engesser();
 	test_greenhill();
