@@ -232,12 +232,11 @@ static void mat4_exp(const eng_cplx *X, eng_cplx *E)
  * every count of a buckling chain (the load is the eigen-parameter: each trial load changes
  * every piece). Returns 0 when the case does not apply (the caller takes exp(A h)). */
 #define COL_TERMS 12
-static int column_transfer(const eng_beam *b, const beam_par *p, double h, eng_cplx *T)
+static int column_transfer_real(const eng_beam *b, double P, double h, double *T)
 {
-	if (b->param != ENG_BEAM_LOAD || b->curvature != 0 || cimag(p->P) != 0 || creal(p->k2) != 0 ||
-	    cimag(p->k2) != 0 || creal(p->r2) != 0 || cimag(p->r2) != 0)
+	if (b->param != ENG_BEAM_LOAD || b->curvature != 0)
 		return 0;
-	double P = creal(p->P), f = 0, e = 1;
+	double f = 0, e = 1;
 	if (isfinite(b->ks)) {
 		f = 1.0 / (b->ks - P);
 		e = b->ks * f;
@@ -279,6 +278,16 @@ static int column_transfer(const eng_beam *b, const beam_par *p, double h, eng_c
 	T_(3, 2) = -e * c1;
 	T_(3, 3) = c0;
 #undef T_
+	return 1;
+}
+
+static int column_transfer(const eng_beam *b, const beam_par *p, double h, eng_cplx *T)
+{
+	double Tr[16];
+	if (cimag(p->P) != 0 || p->k2 != 0 || p->r2 != 0 || !column_transfer_real(b, creal(p->P), h, Tr))
+		return 0;
+	for (int i = 0; i < 16; i++)
+		T[i] = Tr[i];
 	return 1;
 }
 
@@ -480,12 +489,117 @@ static int beam_check(const eng_beam *b)
 	return ENG_OK;
 }
 
+/* ---- the buckling column in real arithmetic: the same steps as dsm_from_transfer and
+ * double_piece (and their thresholds), on real 2x2 blocks ------------------------------ */
+static int inv2r(const double *M, double *Mi)
+{
+	double det = M[0] * M[3] - M[1] * M[2], scale = fabs(M[0] * M[3]) + fabs(M[1] * M[2]);
+	if (!(fabs(det) > 1e-13 * scale) || scale == 0)
+		return 0;
+	double r = 1.0 / det;
+	Mi[0] = M[3] * r;
+	Mi[3] = M[0] * r;
+	Mi[1] = -M[1] * r;
+	Mi[2] = -M[2] * r;
+	return 1;
+}
+
+static void mul2r(const double *X, const double *Y, double *Z)
+{
+	double z0 = X[0] * Y[0] + X[2] * Y[1], z1 = X[1] * Y[0] + X[3] * Y[1];
+	double z2 = X[0] * Y[2] + X[2] * Y[3], z3 = X[1] * Y[2] + X[3] * Y[3];
+	Z[0] = z0;
+	Z[1] = z1;
+	Z[2] = z2;
+	Z[3] = z3;
+}
+
+static void blk_r(const double *M, int bi, int bj, double *B, int set)
+{
+	for (int j = 0; j < 2; j++)
+		for (int i = 0; i < 2; i++) {
+			double *m = (double *)&M[(2 * bi + i) + 4 * (2 * bj + j)];
+			if (set)
+				*m = B[i + 2 * j];
+			else
+				B[i + 2 * j] = *m;
+		}
+}
+
+static int column_dsm(const eng_beam *b, double P, double len, int kdoub, eng_cplx *D, int *j0)
+{
+	double T[16], Dr[16], Tuu[4], TuF[4], TFu[4], TFF[4], Gi[4], a[4], c[4], x[4];
+	double h = ldexp(len, -kdoub);
+	if (!column_transfer_real(b, P, h, T))
+		return -1;
+	blk_r(T, 0, 0, Tuu, 0);
+	blk_r(T, 0, 1, TuF, 0);
+	blk_r(T, 1, 0, TFu, 0);
+	blk_r(T, 1, 1, TFF, 0);
+	if (!inv2r(TuF, Gi))
+		return ENG_ESING;
+	mul2r(Gi, Tuu, a);
+	blk_r(Dr, 0, 0, a, 1);
+	for (int i = 0; i < 4; i++)
+		x[i] = -Gi[i];
+	blk_r(Dr, 0, 1, x, 1);
+	mul2r(TFF, a, c);
+	for (int i = 0; i < 4; i++)
+		c[i] = TFu[i] - c[i];
+	blk_r(Dr, 1, 0, c, 1);
+	mul2r(TFF, Gi, x);
+	blk_r(Dr, 1, 1, x, 1);
+	int count = 0;
+	for (int k = 0; k < kdoub; k++) {
+		double D11[4], D12[4], D21[4], D22[4], C[4], Ci[4], X[4], Y[4], Z[4];
+		blk_r(Dr, 0, 0, D11, 0);
+		blk_r(Dr, 0, 1, D12, 0);
+		blk_r(Dr, 1, 0, D21, 0);
+		blk_r(Dr, 1, 1, D22, 0);
+		for (int i = 0; i < 4; i++)
+			C[i] = D22[i] + D11[i];
+		double o = 0.5 * (C[1] + C[2]), det = C[0] * C[3] - o * o, scale = fabs(C[0] * C[3]) + o * o;
+		if (!(fabs(det) > 1e-13 * scale) || scale == 0 || !inv2r(C, Ci))
+			return ENG_ESING;
+		int n = det < 0 ? 1 : C[0] < 0 ? 2 : 0; /* neg2 */
+		mul2r(Ci, D21, X);
+		mul2r(Ci, D12, Y);
+		mul2r(D12, X, Z);
+		for (int i = 0; i < 4; i++)
+			Z[i] = D11[i] - Z[i];
+		blk_r(Dr, 0, 0, Z, 1);
+		mul2r(D12, Y, Z);
+		for (int i = 0; i < 4; i++)
+			Z[i] = -Z[i];
+		blk_r(Dr, 0, 1, Z, 1);
+		mul2r(D21, X, Z);
+		for (int i = 0; i < 4; i++)
+			Z[i] = -Z[i];
+		blk_r(Dr, 1, 0, Z, 1);
+		mul2r(D21, Y, Z);
+		for (int i = 0; i < 4; i++)
+			Z[i] = D22[i] - Z[i];
+		blk_r(Dr, 1, 1, Z, 1);
+		count = 2 * count + n;
+	}
+	for (int i = 0; i < 16; i++)
+		D[i] = Dr[i];
+	if (j0)
+		*j0 = count;
+	return ENG_OK;
+}
+
 /* D (and its J0) of the element of length len at complex parameter z; kdoub: doublings. */
 static int dsm_at(const eng_beam *b, double len, eng_cplx z, int kdoub, eng_cplx *D, int *j0)
 {
 	beam_par p = beam_params(b, z);
 	if (isfinite(b->ks) && !(creal(p.P) < b->ks))
 		return ENG_EINVAL;
+	if (cimag(p.P) == 0 && b->param == ENG_BEAM_LOAD) {
+		int st = column_dsm(b, creal(p.P), len, kdoub, D, j0);
+		if (st >= 0)
+			return st;
+	}
 	double h = ldexp(len, -kdoub);
 	eng_cplx T[16];
 	piece_transfer(b, &p, h, T);
