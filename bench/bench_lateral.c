@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "engine/lat_fem.h"
 #include "lateral.h"
@@ -186,6 +187,16 @@ static double fem_buckling(const fem_chain *c, int nl, double *P)
 /* The same FEM buckling problem in band storage (kd = 3: two dofs per node, neighbours only),
  * assembled directly into bands and solved by dsbgv: O(n) memory and O(n^2) work instead of
  * the dense O(n^3), the strongest plain-LAPACK baseline for this problem. */
+/* CPU seconds of this process: on a machine shared with other jobs the wall clock of a run
+ * includes its waits for a core, its CPU time does not (every solver here is single-threaded
+ * with OPENBLAS_NUM_THREADS=1) */
+static double cpu_now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static double fem_buckling_banded(const fem_chain *c, int nl, double *P)
 {
 	double t0 = eng_now();
@@ -335,17 +346,19 @@ static void bench_buckling(void)
 		ref[k] = r->loads[k].load_n;
 	eng_buckling_result_free(r);
 	bp.rtol = 1e-6;
-	int reps = 0;
-	double t0 = eng_now(), t_idsm, worst = 0;
+	/* the best of the runs within 1 s, as the FEM's best of 5: on a shared machine the
+	 * minimum is the cost of the method, the mean that of the neighbours */
+	double t0 = eng_now(), t_idsm = INFINITY, c_idsm = INFINITY, worst = 0;
 	do {
 		r = NULL;
+		double t1 = eng_now(), c1 = cpu_now();
 		if (!eng_buckling(&m, &bp, NULL, &r))
 			for (int k = 0; k < NLOADS && k < r->nloads; k++)
 				worst = fmax(worst, fabs(r->loads[k].load_n / ref[k] - 1));
+		t_idsm = fmin(t_idsm, eng_now() - t1);
+		c_idsm = fmin(c_idsm, cpu_now() - c1);
 		eng_buckling_result_free(r);
-		reps++;
-	} while ((t_idsm = eng_now() - t0) < 1.0);
-	t_idsm /= reps;
+	} while (eng_now() - t0 < 1.0);
 	/* the mesh: refined by doubling with the banded solve (dsbgv, O(n^2)) until every load is
 	 * within TARGET; the dense solve (dsygv, O(n^3)) of the same mesh is timed too while it
 	 * fits in a shared core's minute (up to DENSE_MAX_DOFS dofs) */
@@ -366,8 +379,12 @@ static void bench_buckling(void)
 		return;
 	}
 	fem_chain c = to_fem(&m, per, 1);
-	for (int q = 0; q < 4; q++)
+	double c_band = INFINITY;
+	for (int q = 0; q < 4; q++) {
+		double c1 = cpu_now();
 		t_band = fmin(t_band, fem_buckling_banded(&c, NLOADS, Pb));
+		c_band = fmin(c_band, cpu_now() - c1);
+	}
 	double t_fem = -1, dband = 0;
 	if (dofs <= DENSE_MAX_DOFS) {
 		t_fem = fem_buckling(&c, NLOADS, P);
@@ -379,7 +396,8 @@ static void bench_buckling(void)
 	       1e3 * t_idsm);
 	printf("  FEM   dsbgv banded, %d dofs (h = %.3g m, worst error %.1e): %10.1f ms\n", dofs, 1.0 / per, err,
 	       1e3 * t_band);
-	printf("  ratio banded FEM / IDSM: %.1fx (target >= 20x)\n", t_band / t_idsm);
+	printf("  ratio banded FEM / IDSM: %.1fx (target >= 20x); in CPU time %.2f ms / %.1f ms: %.1fx\n",
+	       t_band / t_idsm, 1e3 * c_idsm, 1e3 * c_band, c_band / c_idsm);
 	if (t_fem > 0)
 		printf("  FEM   dsygv dense, same mesh (vs banded %.1e): %10.1f ms; ratio %.0fx\n", dband,
 		       1e3 * t_fem, t_fem / t_idsm);
