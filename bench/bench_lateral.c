@@ -10,6 +10,7 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <time.h>
 
 #include "engine/lat_fem.h"
 #include "lateral.h"
@@ -19,7 +20,8 @@
 #define NCAMP	  6
 #define RPM_MAX	  300.0 /* a drilling range */
 #define NLOADS	  4
-#define FEM_TIMED 3 /* Campbell speeds solved by the FEM at the converged mesh (see below) */
+#define FEM_TIMED 3
+#define DENSE_MAX_DOFS 3000 /* the dense buckling FEM is timed up to this size (minutes beyond) */ /* Campbell speeds solved by the FEM at the converged mesh (see below) */
 
 static const eng_material steel = {210e9, 81e9, 7800, 0.3, 0.5};
 static eng_section secs[5];
@@ -69,7 +71,7 @@ static fem_chain to_fem(const eng_model *m, double per_m, int distributed)
 	c.nseg = m->nsections;
 	for (int i = 0; i < m->nsections; i++) {
 		eng_beam_section p;
-		eng_beam_section_props(m, &m->sections[i], 9.81, &p);
+		eng_beam_section_props(m, &m->sections[i], ENG_STANDARD_GRAVITY, &p); /* the engine's g */
 		c.seg[i] = (fem_beam){m->sections[i].length, p.ei, p.ks, p.mass, p.rot, 0, 0, 0, 1};
 		c.weight[i] = p.weight;
 		c.nel[i] = (int)ceil(m->sections[i].length * per_m);
@@ -185,6 +187,16 @@ static double fem_buckling(const fem_chain *c, int nl, double *P)
 /* The same FEM buckling problem in band storage (kd = 3: two dofs per node, neighbours only),
  * assembled directly into bands and solved by dsbgv: O(n) memory and O(n^2) work instead of
  * the dense O(n^3), the strongest plain-LAPACK baseline for this problem. */
+/* CPU seconds of this process: on a machine shared with other jobs the wall clock of a run
+ * includes its waits for a core, its CPU time does not (every solver here is single-threaded
+ * with OPENBLAS_NUM_THREADS=1) */
+static double cpu_now(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_PROCESS_CPUTIME_ID, &ts);
+	return (double)ts.tv_sec + 1e-9 * (double)ts.tv_nsec;
+}
+
 static double fem_buckling_banded(const fem_chain *c, int nl, double *P)
 {
 	double t0 = eng_now();
@@ -334,55 +346,69 @@ static void bench_buckling(void)
 		ref[k] = r->loads[k].load_n;
 	eng_buckling_result_free(r);
 	bp.rtol = 1e-6;
-	int reps = 0;
-	double t0 = eng_now(), t_idsm, worst = 0;
+	/* the best of the runs within 1 s, as the FEM's best of 5: on a shared machine the
+	 * minimum is the cost of the method, the mean that of the neighbours */
+	double t0 = eng_now(), t_idsm = INFINITY, c_idsm = INFINITY, worst = 0;
 	do {
 		r = NULL;
+		double t1 = eng_now(), c1 = cpu_now();
 		if (!eng_buckling(&m, &bp, NULL, &r))
 			for (int k = 0; k < NLOADS && k < r->nloads; k++)
 				worst = fmax(worst, fabs(r->loads[k].load_n / ref[k] - 1));
+		t_idsm = fmin(t_idsm, eng_now() - t1);
+		c_idsm = fmin(c_idsm, cpu_now() - c1);
 		eng_buckling_result_free(r);
-		reps++;
-	} while ((t_idsm = eng_now() - t0) < 1.0);
-	t_idsm /= reps;
-	double per = 0.5, err = 1, t_fem = 0;
+	} while (eng_now() - t0 < 1.0);
+	/* the mesh: refined by doubling with the banded solve (dsbgv, O(n^2)) until every load is
+	 * within TARGET; the dense solve (dsygv, O(n^3)) of the same mesh is timed too while it
+	 * fits in a shared core's minute (up to DENSE_MAX_DOFS dofs) */
+	double per = 0.5, err = 1, t_band = INFINITY, Pb[NLOADS];
 	int dofs = 0;
-	for (; per <= 32; per *= 2) {
+	for (; per <= 128; per *= 2) {
 		fem_chain c = to_fem(&m, per, 1);
-		t_fem = fem_buckling(&c, NLOADS, P);
+		t_band = fem_buckling_banded(&c, NLOADS, Pb);
 		dofs = 2 * fem_chain_nodes(&c);
 		err = 0;
 		for (int k = 0; k < NLOADS; k++)
-			err = fmax(err, fabs(P[k] / ref[k] - 1));
+			err = fmax(err, fabs(Pb[k] / ref[k] - 1));
 		if (err < TARGET)
 			break;
 	}
 	if (!(err < TARGET)) {
-		printf("buckling: the FEM did not reach %g by h = 1/32 m (%.1e)\n", TARGET, err);
+		printf("buckling: the FEM did not reach %g by h = 1/128 m (%.1e)\n", TARGET, err);
 		return;
 	}
 	fem_chain c = to_fem(&m, per, 1);
-	for (int q = 0; q < 2; q++)
-		t_fem = fmin(t_fem, fem_buckling(&c, NLOADS, P));
-	/* the banded solve of the same mesh: same matrices, so the same values (checked) */
-	double Pb[NLOADS], t_band = INFINITY, dband = 0;
-	for (int q = 0; q < 5; q++)
+	double c_band = INFINITY;
+	for (int q = 0; q < 4; q++) {
+		double c1 = cpu_now();
 		t_band = fmin(t_band, fem_buckling_banded(&c, NLOADS, Pb));
-	for (int k = 0; k < NLOADS; k++)
-		dband = fmax(dband, fabs(Pb[k] / P[k] - 1));
+		c_band = fmin(c_band, cpu_now() - c1);
+	}
+	double t_fem = -1, dband = 0;
+	if (dofs <= DENSE_MAX_DOFS) {
+		t_fem = fem_buckling(&c, NLOADS, P);
+		for (int k = 0; k < NLOADS; k++)
+			dband = fmax(dband, fabs(Pb[k] / P[k] - 1));
+	}
 	printf("buckling Table 4.5 BHA, 3 stabilizers, own weight, first %d critical WOBs:\n", NLOADS);
-	printf("  IDSM  (rtol 1e-6, worst error %.1e, shapes of 21 points): %10.1f ms\n", worst,
+	printf("  IDSM  (rtol 1e-6, worst error %.1e, shapes of 21 points): %10.2f ms\n", worst,
 	       1e3 * t_idsm);
-	printf("  FEM   dsygv dense, %d dofs (h = %.3g m, worst error %.1e): %10.1f ms\n", dofs, 1.0 / per,
-	       err, 1e3 * t_fem);
-	printf("  ratio FEM / IDSM: %.0fx (target >= 20x)\n", t_fem / t_idsm);
-	printf("  FEM   dsbgv banded, same mesh (vs dense %.1e): %10.1f ms; ratio %.1fx\n", dband,
-	       1e3 * t_band, t_band / t_idsm);
+	printf("  FEM   dsbgv banded, %d dofs (h = %.3g m, worst error %.1e): %10.1f ms\n", dofs, 1.0 / per, err,
+	       1e3 * t_band);
+	printf("  ratio banded FEM / IDSM: %.1fx (target >= 20x); in CPU time %.2f ms / %.1f ms: %.1fx\n",
+	       t_band / t_idsm, 1e3 * c_idsm, 1e3 * c_band, c_band / c_idsm);
+	if (t_fem > 0)
+		printf("  FEM   dsygv dense, same mesh (vs banded %.1e): %10.1f ms; ratio %.0fx\n", dband,
+		       1e3 * t_fem, t_fem / t_idsm);
+	else
+		printf("  FEM   dsygv dense: not run (%d dofs > %d: O(n^3))\n", dofs, DENSE_MAX_DOFS);
 }
 
 int main(void)
 {
-	bench_campbell();
+	if (!getenv("BENCH_NO_CAMPBELL"))
+		bench_campbell();
 	bench_buckling();
 	return 0;
 }

@@ -220,11 +220,84 @@ static void mat4_exp(const eng_cplx *X, eng_cplx *E)
 	}
 }
 
+/* The buckling case in closed form: Omega = 0, straight, a real load P. With S' = 0 the state
+ * equations reduce to psi'' + beta psi = -(e/EI) S, beta = P e / EI (e = kGA/(kGA - P),
+ * f = 1/(kGA - P); Euler-Bernoulli: e = 1, f = 0), solved by c0 = cos sx, c1 = sin(sx)/s,
+ * c2 = (1 - cos sx)/s^2, c3 = (sx - sin sx)/s^3 (s^2 = beta; c_k' = c_(k-1), c0' = -beta c1):
+ *   w(x) = w0 + e c1 psi0 + (f x - e^2 c3/EI) S0 + e c2/EI M0,
+ *   psi(x) = c0 psi0 - e c2/EI S0 + c1/EI M0,  S = S0,  M(x) = -P e c1 psi0 - e c1 S0 + c0 M0,
+ * which is exp(A h) of beam_state_matrix exactly. The c_k are entire in beta: their series in
+ * u = -beta h^2, |u| <= 1 on every piece (doublings keep |lambda| h <= 1, lambda^2 = -beta),
+ * to 1/26! ~ 2.5e-27. A few flops per piece instead of the 4x4 exponential, which dominated
+ * every count of a buckling chain (the load is the eigen-parameter: each trial load changes
+ * every piece). Returns 0 when the case does not apply (the caller takes exp(A h)). */
+#define COL_TERMS 12
+static int column_transfer_real(const eng_beam *b, double P, double h, double *T)
+{
+	if (b->param != ENG_BEAM_LOAD || b->curvature != 0)
+		return 0;
+	double f = 0, e = 1;
+	if (isfinite(b->ks)) {
+		f = 1.0 / (b->ks - P);
+		e = b->ks * f;
+	}
+	double u = -P * e / b->ei * h * h;
+	if (!(fabs(u) <= 1.0))
+		return 0;
+	/* s_k = sum_n u^n / (2n + k)!, by Horner from n = COL_TERMS; rf[k] = 1/k! */
+	static const double rf[2 * COL_TERMS + 4] = {
+	    1.0, 1.0, 1.0 / 2, 1.0 / 6, 1.0 / 24, 1.0 / 120, 1.0 / 720, 1.0 / 5040, 1.0 / 40320,
+	    1.0 / 362880, 1.0 / 3628800, 1.0 / 39916800, 1.0 / 479001600, 1.0 / 6227020800.0,
+	    1.0 / 87178291200.0, 1.0 / 1307674368000.0, 1.0 / 20922789888000.0,
+	    1.0 / 355687428096000.0, 1.0 / 6402373705728000.0, 1.0 / 121645100408832000.0,
+	    1.0 / 2432902008176640000.0, 1.0 / 51090942171709440000.0, 1.0 / 1124000727777607680000.0,
+	    1.0 / 25852016738884976640000.0, 1.0 / 620448401733239439360000.0,
+	    1.0 / 15511210043330985984000000.0, 1.0 / 403291461126605635584000000.0,
+	    1.0 / 10888869450418352160768000000.0};
+	double s0 = rf[2 * COL_TERMS], s1 = rf[2 * COL_TERMS + 1], s2 = rf[2 * COL_TERMS + 2],
+	       s3 = rf[2 * COL_TERMS + 3];
+	for (int n = COL_TERMS - 1; n >= 0; n--) {
+		s0 = s0 * u + rf[2 * n];
+		s1 = s1 * u + rf[2 * n + 1];
+		s2 = s2 * u + rf[2 * n + 2];
+		s3 = s3 * u + rf[2 * n + 3];
+	}
+	double c0 = s0, c1 = h * s1, c2 = h * h * s2, c3 = h * h * h * s3, ei = b->ei;
+	for (int i = 0; i < 16; i++)
+		T[i] = 0;
+#define T_(i, j) T[(i) + 4 * (j)]
+	T_(0, 0) = 1.0;
+	T_(0, 1) = e * c1;
+	T_(0, 2) = f * h - e * e * c3 / ei;
+	T_(0, 3) = e * c2 / ei;
+	T_(1, 1) = c0;
+	T_(1, 2) = -e * c2 / ei;
+	T_(1, 3) = c1 / ei;
+	T_(2, 2) = 1.0;
+	T_(3, 1) = -P * e * c1;
+	T_(3, 2) = -e * c1;
+	T_(3, 3) = c0;
+#undef T_
+	return 1;
+}
+
+static int column_transfer(const eng_beam *b, const beam_par *p, double h, eng_cplx *T)
+{
+	double Tr[16];
+	if (cimag(p->P) != 0 || p->k2 != 0 || p->r2 != 0 || !column_transfer_real(b, creal(p->P), h, Tr))
+		return 0;
+	for (int i = 0; i < 16; i++)
+		T[i] = Tr[i];
+	return 1;
+}
+
 /* State transfer matrix over one piece h: T = S^-1 exp(h S A S^-1) S with the dimensionless
  * state scaling S = diag(1/h, 1, h^2/EI, h/EI), so the series sees O(1) entries. */
 static void piece_transfer(const eng_beam *b, const beam_par *p, double h, eng_cplx *T)
 {
 	eng_cplx A[16], X[16], E[16];
+	if (column_transfer(b, p, h, T))
+		return;
 	double sc[4] = {1.0 / h, 1.0, h * h / b->ei, h / b->ei};
 	beam_state_matrix(b, p, A);
 	for (int j = 0; j < 4; j++)
@@ -236,12 +309,20 @@ static void piece_transfer(const eng_beam *b, const beam_par *p, double h, eng_c
 			T[i + 4 * j] = E[i + 4 * j] * sc[j] / sc[i];
 }
 
+/* |z| as sqrt(x^2 + y^2), hypot (cabs) only where the squares leave the normal range: cabs's
+ * scaling showed in the profile of the buckling counts. */
+static double cmag(eng_cplx z)
+{
+	double a = creal(z), b = cimag(z), s = a * a + b * b;
+	return s < DBL_MAX && s > 1e-290 ? sqrt(s) : cabs(z);
+}
+
 /* 2x2 inverse (column-major); returns 0 when numerically singular. */
 static int inv2(const eng_cplx *M, eng_cplx *Mi)
 {
 	eng_cplx det = M[0] * M[3] - M[1] * M[2];
-	double scale = cabs(M[0] * M[3]) + cabs(M[1] * M[2]);
-	if (!(cabs(det) > 1e-13 * scale) || scale == 0)
+	double scale = cmag(M[0] * M[3]) + cmag(M[1] * M[2]);
+	if (!(cmag(det) > 1e-13 * scale) || scale == 0)
 		return 0;
 	eng_cplx r = crecip(det);
 	Mi[0] = M[3] * r;
@@ -408,12 +489,117 @@ static int beam_check(const eng_beam *b)
 	return ENG_OK;
 }
 
+/* ---- the buckling column in real arithmetic: the same steps as dsm_from_transfer and
+ * double_piece (and their thresholds), on real 2x2 blocks ------------------------------ */
+static int inv2r(const double *M, double *Mi)
+{
+	double det = M[0] * M[3] - M[1] * M[2], scale = fabs(M[0] * M[3]) + fabs(M[1] * M[2]);
+	if (!(fabs(det) > 1e-13 * scale) || scale == 0)
+		return 0;
+	double r = 1.0 / det;
+	Mi[0] = M[3] * r;
+	Mi[3] = M[0] * r;
+	Mi[1] = -M[1] * r;
+	Mi[2] = -M[2] * r;
+	return 1;
+}
+
+static void mul2r(const double *X, const double *Y, double *Z)
+{
+	double z0 = X[0] * Y[0] + X[2] * Y[1], z1 = X[1] * Y[0] + X[3] * Y[1];
+	double z2 = X[0] * Y[2] + X[2] * Y[3], z3 = X[1] * Y[2] + X[3] * Y[3];
+	Z[0] = z0;
+	Z[1] = z1;
+	Z[2] = z2;
+	Z[3] = z3;
+}
+
+static void blk_r(const double *M, int bi, int bj, double *B, int set)
+{
+	for (int j = 0; j < 2; j++)
+		for (int i = 0; i < 2; i++) {
+			double *m = (double *)&M[(2 * bi + i) + 4 * (2 * bj + j)];
+			if (set)
+				*m = B[i + 2 * j];
+			else
+				B[i + 2 * j] = *m;
+		}
+}
+
+static int column_dsm(const eng_beam *b, double P, double len, int kdoub, eng_cplx *D, int *j0)
+{
+	double T[16], Dr[16], Tuu[4], TuF[4], TFu[4], TFF[4], Gi[4], a[4], c[4], x[4];
+	double h = ldexp(len, -kdoub);
+	if (!column_transfer_real(b, P, h, T))
+		return -1;
+	blk_r(T, 0, 0, Tuu, 0);
+	blk_r(T, 0, 1, TuF, 0);
+	blk_r(T, 1, 0, TFu, 0);
+	blk_r(T, 1, 1, TFF, 0);
+	if (!inv2r(TuF, Gi))
+		return ENG_ESING;
+	mul2r(Gi, Tuu, a);
+	blk_r(Dr, 0, 0, a, 1);
+	for (int i = 0; i < 4; i++)
+		x[i] = -Gi[i];
+	blk_r(Dr, 0, 1, x, 1);
+	mul2r(TFF, a, c);
+	for (int i = 0; i < 4; i++)
+		c[i] = TFu[i] - c[i];
+	blk_r(Dr, 1, 0, c, 1);
+	mul2r(TFF, Gi, x);
+	blk_r(Dr, 1, 1, x, 1);
+	int count = 0;
+	for (int k = 0; k < kdoub; k++) {
+		double D11[4], D12[4], D21[4], D22[4], C[4], Ci[4], X[4], Y[4], Z[4];
+		blk_r(Dr, 0, 0, D11, 0);
+		blk_r(Dr, 0, 1, D12, 0);
+		blk_r(Dr, 1, 0, D21, 0);
+		blk_r(Dr, 1, 1, D22, 0);
+		for (int i = 0; i < 4; i++)
+			C[i] = D22[i] + D11[i];
+		double o = 0.5 * (C[1] + C[2]), det = C[0] * C[3] - o * o, scale = fabs(C[0] * C[3]) + o * o;
+		if (!(fabs(det) > 1e-13 * scale) || scale == 0 || !inv2r(C, Ci))
+			return ENG_ESING;
+		int n = det < 0 ? 1 : C[0] < 0 ? 2 : 0; /* neg2 */
+		mul2r(Ci, D21, X);
+		mul2r(Ci, D12, Y);
+		mul2r(D12, X, Z);
+		for (int i = 0; i < 4; i++)
+			Z[i] = D11[i] - Z[i];
+		blk_r(Dr, 0, 0, Z, 1);
+		mul2r(D12, Y, Z);
+		for (int i = 0; i < 4; i++)
+			Z[i] = -Z[i];
+		blk_r(Dr, 0, 1, Z, 1);
+		mul2r(D21, X, Z);
+		for (int i = 0; i < 4; i++)
+			Z[i] = -Z[i];
+		blk_r(Dr, 1, 0, Z, 1);
+		mul2r(D21, Y, Z);
+		for (int i = 0; i < 4; i++)
+			Z[i] = D22[i] - Z[i];
+		blk_r(Dr, 1, 1, Z, 1);
+		count = 2 * count + n;
+	}
+	for (int i = 0; i < 16; i++)
+		D[i] = Dr[i];
+	if (j0)
+		*j0 = count;
+	return ENG_OK;
+}
+
 /* D (and its J0) of the element of length len at complex parameter z; kdoub: doublings. */
 static int dsm_at(const eng_beam *b, double len, eng_cplx z, int kdoub, eng_cplx *D, int *j0)
 {
 	beam_par p = beam_params(b, z);
 	if (isfinite(b->ks) && !(creal(p.P) < b->ks))
 		return ENG_EINVAL;
+	if (cimag(p.P) == 0 && b->param == ENG_BEAM_LOAD) {
+		int st = column_dsm(b, creal(p.P), len, kdoub, D, j0);
+		if (st >= 0)
+			return st;
+	}
 	double h = ldexp(len, -kdoub);
 	eng_cplx T[16];
 	piece_transfer(b, &p, h, T);
@@ -440,7 +626,10 @@ static int doublings(const eng_beam *b, double len, double omega, int *kdoub)
 	beam_par p = beam_params(b, omega);
 	if (isfinite(b->ks) && !(creal(p.P) < b->ks))
 		return ENG_EINVAL;
-	double rho = exponent_bound(b, &p);
+	/* the buckling column's exponents are 0, 0 and +-sqrt(-beta) exactly (column_transfer) */
+	double rho = b->param == ENG_BEAM_LOAD && b->curvature == 0
+			 ? sqrt(fabs(creal(p.P) * (isfinite(b->ks) ? b->ks / (b->ks - creal(p.P)) : 1.0) / b->ei))
+			 : exponent_bound(b, &p);
 	for (int k = 0; k <= ENG_BEAM_MAX_DOUBLINGS; k++) {
 		double h = ldexp(len, -k);
 		if (rho * h <= 1.0 && piece_is_definite(b, &p, h)) {
