@@ -731,188 +731,284 @@ void eng_stickslip_result_free(eng_stickslip_result *r)
 	}
 }
 
-int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, const eng_control *ctl,
-			    eng_stickslip_result **out)
-{
-	int st = ENG_OK, have_s = 0, have_g = 0;
+/* The state of one time simulation: the string, its mesh and the top drive's and bit's states. */
+typedef struct {
+	const eng_stickslip_params *p;
 	string_t s;
 	mesh g;
-	rgd_state rg = {0};
-	eng_stickslip_result *r = NULL;
-	if (!out || eng_stickslip_check(m, p, NULL)) {
-		st = ENG_EINVAL;
+	rgd_state rg;
+	int have_s, have_g;
+	double kp, ki;	   /* the drive's gains (soft torque: tuned) */
+	int top_inertial;  /* 0: the top speed is imposed (stiff) */
+	double Itd, etd;   /* the PI's integral of the speed error, and the error at the last step */
+	int rgd;	   /* the bit law is RGD */
+	double rgd_fd;	   /* the RGD bit's torque (cutting + wear flats) at the current depth of cut */
+	fric fbit;	   /* the bit node's Stribeck part (fs, fd filled per step) */
+	long nsteps, nsamp;
+} sim_t;
+
+static void sim_free(sim_t *S)
+{
+	if (S->have_g)
+		mesh_free(&S->g);
+	if (S->have_s)
+		string_free(&S->s);
+	free(S->rg.th);
+	free(S->rg.U);
+}
+
+/* The string, its mesh, the step and sample counts (capped: ENG_ERANGE), the drive's gains and
+ * the RGD history buffers; the top drive's inertia joins node 0. ENG_OK or an error; sim_free
+ * releases what was set up either way. */
+static int sim_setup(const eng_model *m, const eng_stickslip_params *p, sim_t *S)
+{
+	int st = ENG_OK;
+	memset(S, 0, sizeof *S);
+	S->p = p;
+	if ((st = string_setup(m, &S->s)))
 		goto out;
-	}
-	*out = NULL;
-	if ((st = string_setup(m, &s)))
+	S->have_s = 1;
+	if ((st = mesh_setup(m, &S->s, p, &S->g)))
 		goto out;
-	have_s = 1;
-	if ((st = mesh_setup(m, &s, p, &g)))
-		goto out;
-	have_g = 1;
-	double dt = g.dt, nu = g.nu;
-	long nsteps = (long)ceil(p->duration / dt - 1e-9);
-	long nsamp = (long)floor(p->duration / p->output_interval + 1e-9) + 1;
-	if (nsteps > ENG_SS_MAX_STEPS || nsamp > ENG_SS_MAX_SAMPLES) {
+	S->have_g = 1;
+	S->nsteps = (long)ceil(p->duration / S->g.dt - 1e-9);
+	S->nsamp = (long)floor(p->duration / p->output_interval + 1e-9) + 1;
+	if (S->nsteps > ENG_SS_MAX_STEPS || S->nsamp > ENG_SS_MAX_SAMPLES) {
 		st = ENG_ERANGE;
 		goto out;
 	}
-	r = calloc(1, sizeof *r);
-	if (!r) {
-		st = ENG_ENOMEM;
-		goto out;
+	soft_gains(&S->s, &p->top_drive, &S->kp, &S->ki);
+	S->rgd = p->bit.law == ENG_SS_BIT_DETOURNAY;
+	if (S->rgd) {
+		S->rg.H = S->nsteps + 2 < ENG_SS_MAX_HISTORY ? S->nsteps + 2 : ENG_SS_MAX_HISTORY;
+		S->rg.th = calloc((size_t)S->rg.H, sizeof(double));
+		S->rg.U = calloc((size_t)S->rg.H, sizeof(double));
+		if (!S->rg.th || !S->rg.U) {
+			st = ENG_ENOMEM;
+			goto out;
+		}
+		S->rg.V = p->bit.rop;
+		S->rgd_fd = 0.5 * p->bit.epsilon * p->bit.radius * p->bit.radius * 2 * M_PI * p->bit.rop /
+				p->top_drive.speed +
+			    rgd_friction(&p->bit);
 	}
+	S->top_inertial = p->top_drive.type != ENG_SS_TD_STIFF;
+	S->g.Jn[0] += S->top_inertial ? p->top_drive.inertia : 0;
+	if (p->bit.law == ENG_SS_BIT_STRIBECK)
+		S->fbit.bit = &p->bit;
+out:
+	return st;
+}
+
+/* A new result with room for nsamp samples, sample 0 at rest; NULL when out of memory. */
+static eng_stickslip_result *result_alloc(long nsamp)
+{
+	eng_stickslip_result *r = calloc(1, sizeof *r);
+	if (!r)
+		goto out;
 	r->time = malloc(sizeof(double) * (size_t)nsamp);
 	r->surface_speed = malloc(sizeof(double) * (size_t)nsamp);
 	r->bit_speed = malloc(sizeof(double) * (size_t)nsamp);
 	r->surface_torque = malloc(sizeof(double) * (size_t)nsamp);
 	r->bit_torque = malloc(sizeof(double) * (size_t)nsamp);
 	if (!r->time || !r->surface_speed || !r->bit_speed || !r->surface_torque || !r->bit_torque) {
+		eng_stickslip_result_free(r);
+		r = NULL;
+		goto out;
+	}
+	r->time[0] = r->surface_speed[0] = r->bit_speed[0] = r->surface_torque[0] = r->bit_torque[0] = 0;
+out:
+	return r;
+}
+
+/* The new speed of node k (1 <= k, or the top of an inertial drive) receiving alpha ain from
+ * above and beta bin from below, at the drive's setpoint wsp: a massless node solved exactly
+ * (set-valued friction), a node with inertia (the top drive with its PI terms, the bit, mass
+ * components) by the trapezoidal rule with the friction impulse implicit; updates the node's
+ * trapezoidal state (Sp, Fp) and, at the top, the PI's integral. */
+static double node_step(sim_t *S, long k, double ain, double bin, double wsp)
+{
+	mesh *g = &S->g;
+	const eng_stickslip_params *p = S->p;
+	long K = g->K;
+	double dt = g->dt, wo = g->w[k], wn, F = 0;
+	int stuck = wo == 0;
+	if (g->Jn[k] == 0 && k != 0) { /* massless: exact */
+		fric f = {g->Fs[k], g->Fd[k], NULL};
+		if (k == K) {
+			f = S->fbit;
+			f.fs = g->Fs[k] + (S->rgd ? S->rgd_fd : 0);
+			f.fd = g->Fd[k] + (S->rgd ? S->rgd_fd : 0);
+		}
+		wn = node_solve(g->Zs[k], bin - ain, stuck, &f, 1, p->stick_band, &F);
+	} else { /* inertial: trapezoidal rule, A w' = B + F' */
+		double Aeff = g->Zs[k], known = bin - ain, J = g->Jn[k];
+		fric fb = S->fbit;
+		fb.fs = g->Fs[k];
+		fb.fd = g->Fd[k];
+		if (k == K && S->rgd) {
+			fb.fs += S->rgd_fd;
+			fb.fd += S->rgd_fd;
+		}
+		if (k == 0) {
+			Aeff += S->kp + 0.5 * S->ki * dt;
+			known += S->kp * wsp + S->ki * (S->Itd + 0.5 * dt * (S->etd + wsp));
+		}
+		if (k != K)
+			fb.bit = NULL;
+		double A = J > 0 ? J / dt + 0.5 * Aeff : Aeff;
+		double B = J > 0 ? J / dt * wo + 0.5 * (g->Sp[k] + known) : known;
+		wn = NAN;
+		if (J > 0 && !stuck) {
+			wn = node_solve(A, B + 0.5 * g->Fp[k], 0, &fb, 0.5, p->stick_band, &F);
+			if (wn == 0 || (wn < 0) != (wo < 0))
+				wn = NAN;
+		}
+		if (isnan(wn))
+			wn = node_solve(A, B, stuck, &fb, 1, p->stick_band, &F);
+		g->Fp[k] = F;
+		g->Sp[k] = known - Aeff * wn;
+		if (k == 0) {
+			double en = wsp - wn;
+			S->Itd += 0.5 * dt * (S->etd + en);
+			S->etd = en;
+		}
+	}
+	return wn;
+}
+
+/* One time step of the transport: every node top to bottom takes its new speed and emits its
+ * invariants into the cells beside it (upwind: blended with the Courant number). *Tsurf, *Tbit:
+ * the torque at the top of the string and the torque it delivers to the bit, after the step. */
+static void transport_step(sim_t *S, double wsp, double *Tsurf, double *Tbit)
+{
+	mesh *g = &S->g;
+	long K = g->K;
+	double nu = g->nu, aprev = 0; /* the old alpha of the cell above the node */
+	for (long k = 0; k <= K; k++) {
+		double ain = aprev, bin = k < K ? g->b[k] : 0, wn;
+		wn = k == 0 && !S->top_inertial ? wsp : node_step(S, k, ain, bin, wsp);
+		g->w[k] = wn;
+		if (k > 0)
+			g->b[k - 1] = (1 - nu) * g->b[k - 1] + nu * (ain + 2 * g->Zc[k - 1] * wn);
+		if (k < K) {
+			aprev = g->a[k];
+			g->a[k] = (1 - nu) * g->a[k] + nu * (bin - 2 * g->Zc[k] * wn);
+		}
+		if (k == 0)
+			*Tsurf = -(bin - (K > 0 ? g->Zc[0] : 0) * wn);
+		if (k == K)
+			*Tbit = -(ain + (K > 0 ? g->Zc[K - 1] : 0) * wn);
+	}
+}
+
+/* The RGD bit after step n (the bit's speed was wb_old before it): the bit angle, the axial
+ * position (coupled: M U'' = wob - W; uncoupled: the imposed rate while the bit turns), and the
+ * bit torque at the new depth of cut (uncoupled: the cut capped by what the WOB can press). */
+static void rgd_advance(sim_t *S, long n, double wb_old)
+{
+	const eng_ss_bit *bl = &S->p->bit;
+	rgd_state *rg = &S->rg;
+	double dt = S->g.dt, omega_set = S->p->top_drive.speed, wb = S->g.w[S->g.K], W;
+	rg->theta += 0.5 * dt * (wb_old + wb);
+	double Uo = rg->U[(n - 1) % rg->H], Un;
+	if (bl->coupled) {
+		double dn = rgd_depth(rg, bl, omega_set, n - 1, dt, &rg->jd);
+		W = dn > 0 ? bl->blades * bl->zeta * bl->epsilon * bl->radius * dn +
+				 bl->sigma * bl->radius * bl->contact_length
+			   : 0;
+		double Vn = rg->V + dt * (bl->wob - W) / bl->axial_mass;
+		Un = Uo + 0.5 * dt * (rg->V + Vn);
+		rg->V = Vn;
+	} else /* the imposed rate of penetration, held while the bit does not turn */
+		Un = Uo + (wb > 0 ? bl->rop * dt : 0);
+	rg->th[n % rg->H] = rg->theta;
+	rg->U[n % rg->H] = Un;
+	double dn = rgd_depth(rg, bl, omega_set, n, dt, &rg->jd);
+	if (!bl->coupled) /* the WOB bounds the cut: zeta eps a d + sigma a l <= W */
+		dn = fmin(dn, fmax(0, bl->wob - bl->sigma * bl->radius * bl->contact_length) /
+				  (bl->zeta * bl->epsilon * bl->radius * bl->blades));
+	S->rgd_fd = 0.5 * bl->epsilon * bl->radius * bl->radius * bl->blades * dn + rgd_friction(bl);
+}
+
+/* Extremes and sums of the settled part of the run. */
+typedef struct {
+	double wmin, wmax, wsum, Tmin, Tmax;
+	long nset, nstuck, i_settle;
+} settle_stats;
+
+static void settle_add(settle_stats *a, double wb, double Tsurf, double band, long isamp)
+{
+	if (a->i_settle < 0)
+		a->i_settle = isamp;
+	a->wmin = fmin(a->wmin, wb);
+	a->wmax = fmax(a->wmax, wb);
+	a->wsum += wb;
+	a->Tmin = fmin(a->Tmin, Tsurf);
+	a->Tmax = fmax(a->Tmax, Tsurf);
+	a->nset++;
+	a->nstuck += fabs(wb) <= band;
+}
+
+/* The dynamic part of the summary from the settled statistics and the sampled bit speed. */
+static void summary_finish(eng_stickslip_result *r, const settle_stats *a)
+{
+	eng_ss_summary *o = &r->summary;
+	double mean = a->nset ? a->wsum / (double)a->nset : 0;
+	o->bit_speed_mean = mean;
+	o->bit_speed_max = a->nset ? a->wmax : 0;
+	o->severity = a->nset && mean != 0 ? (a->wmax - a->wmin) / (2 * fabs(mean)) : 0;
+	o->surface_torque_min = a->nset ? a->Tmin : 0;
+	o->surface_torque_max = a->nset ? a->Tmax : 0;
+	o->stuck_fraction = a->nset ? (double)a->nstuck / (double)a->nset : 0;
+	o->period = a->i_settle >= 0 ? mean_period(r->time, r->bit_speed, (int)a->i_settle, r->nsamples, mean,
+						   0.5 * (a->wmax - a->wmin))
+				     : 0;
+	o->regime = o->stuck_fraction > 0	 ? ENG_SS_STICK_SLIP
+		    : o->severity > OSC_SEVERITY ? ENG_SS_TORSIONAL_OSCILLATION
+						 : ENG_SS_SMOOTH;
+}
+
+int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, const eng_control *ctl,
+			    eng_stickslip_result **out)
+{
+	int st = ENG_OK, have_S = 0;
+	sim_t S;
+	eng_stickslip_result *r = NULL;
+	if (!out || eng_stickslip_check(m, p, NULL)) {
+		st = ENG_EINVAL;
+		goto out;
+	}
+	*out = NULL;
+	have_S = 1;
+	if ((st = sim_setup(m, p, &S)))
+		goto out;
+	if (!(r = result_alloc(S.nsamp))) {
 		st = ENG_ENOMEM;
 		goto out;
 	}
-	const eng_ss_top_drive *td = &p->top_drive;
-	const eng_ss_bit *bl = &p->bit;
-	double kp, ki;
-	soft_gains(&s, td, &kp, &ki);
-	r->dt = dt;
-	r->cells = g.K;
-	r->travel_time_error = g.terr;
-	r->first_mode_hz = s.omega1 / (2 * M_PI);
-	r->soft_kp = kp;
-	r->soft_ki = ki;
-	if ((st = statics(m, &s, p, &r->summary)))
+	r->dt = S.g.dt;
+	r->cells = S.g.K;
+	r->travel_time_error = S.g.terr;
+	r->first_mode_hz = S.s.omega1 / (2 * M_PI);
+	r->soft_kp = S.kp;
+	r->soft_ki = S.ki;
+	if ((st = statics(m, &S.s, p, &r->summary)))
 		goto out;
-	int rgd = bl->law == ENG_SS_BIT_DETOURNAY;
-	if (rgd) {
-		rg.H = nsteps + 2 < ENG_SS_MAX_HISTORY ? nsteps + 2 : ENG_SS_MAX_HISTORY;
-		rg.th = calloc((size_t)rg.H, sizeof(double));
-		rg.U = calloc((size_t)rg.H, sizeof(double));
-		if (!rg.th || !rg.U) {
-			st = ENG_ENOMEM;
-			goto out;
-		}
-		rg.V = bl->rop;
-	}
-	long K = g.K;
-	int top_inertial = td->type != ENG_SS_TD_STIFF;
-	double Jtd = td->inertia, Itd = 0, etd = 0; /* integral and error of the PI */
-	g.Jn[0] += top_inertial ? Jtd : 0;
-	fric fstr = {0}, fbit = {0};
-	if (bl->law == ENG_SS_BIT_STRIBECK)
-		fbit.bit = bl;
-	double t_settle = (1 - (p->settle_fraction > 0 ? p->settle_fraction : 0.5)) * p->duration;
-	double wmin = INFINITY, wmax = -INFINITY, wsum = 0, Tmin = INFINITY, Tmax = -INFINITY;
-	long nset = 0, nstuck = 0, isamp = 1, i_settle = -1;
-	double rgd_fd = rgd ? 0.5 * bl->epsilon * bl->radius * bl->radius * 2 * M_PI * bl->rop / td->speed +
-				  rgd_friction(bl)
-			    : 0;
-	r->time[0] = r->surface_speed[0] = r->bit_speed[0] = r->surface_torque[0] = r->bit_torque[0] = 0;
-	for (long n = 1; n <= nsteps; n++) {
-		double t = n * dt, wsp = omega_sp(td, t), Tsurf = 0, Tbit = 0;
-		double aprev = 0, wb_old = g.w[K]; /* the old alpha of the cell above the node */
-		for (long k = 0; k <= K; k++) {
-			double ain = aprev, bin = k < K ? g.b[k] : 0, wo = g.w[k], wn, F = 0;
-			int stuck = wo == 0;
-			if (k == 0 && !top_inertial) {
-				wn = wsp;
-			} else if (g.Jn[k] == 0 && k != 0) { /* massless: exact */
-				const fric *f = &fstr;
-				fric fb;
-				if (k == K) {
-					fb = fbit;
-					fb.fs = g.Fs[k] + (rgd ? rgd_fd : 0);
-					fb.fd = g.Fd[k] + (rgd ? rgd_fd : 0);
-					f = &fb;
-				} else {
-					fstr.fs = g.Fs[k];
-					fstr.fd = g.Fd[k];
-				}
-				wn = node_solve(g.Zs[k], bin - ain, stuck, f, 1, p->stick_band, &F);
-			} else { /* inertial: trapezoidal rule, A w' = B + F' */
-				double Aeff = g.Zs[k], known = bin - ain, J = g.Jn[k];
-				fric fb = fbit;
-				fb.fs = g.Fs[k];
-				fb.fd = g.Fd[k];
-				if (k == K && rgd) {
-					fb.fs += rgd_fd;
-					fb.fd += rgd_fd;
-				}
-				if (k == 0) {
-					Aeff += kp + 0.5 * ki * dt;
-					known += kp * wsp + ki * (Itd + 0.5 * dt * (etd + wsp));
-				}
-				if (k != K)
-					fb.bit = NULL;
-				double A = J > 0 ? J / dt + 0.5 * Aeff : Aeff;
-				double B = J > 0 ? J / dt * wo + 0.5 * (g.Sp[k] + known) : known;
-				wn = NAN;
-				if (J > 0 && !stuck) {
-					wn = node_solve(A, B + 0.5 * g.Fp[k], 0, &fb, 0.5, p->stick_band, &F);
-					if (wn == 0 || (wn < 0) != (wo < 0))
-						wn = NAN;
-				}
-				if (isnan(wn))
-					wn = node_solve(A, B, stuck, &fb, 1, p->stick_band, &F);
-				g.Fp[k] = F;
-				g.Sp[k] = known - Aeff * wn;
-				if (k == 0) {
-					double en = wsp - wn;
-					Itd += 0.5 * dt * (etd + en);
-					etd = en;
-				}
-			}
-			g.w[k] = wn;
-			if (k > 0)
-				g.b[k - 1] = (1 - nu) * g.b[k - 1] + nu * (ain + 2 * g.Zc[k - 1] * wn);
-			if (k < K) {
-				aprev = g.a[k];
-				g.a[k] = (1 - nu) * g.a[k] + nu * (bin - 2 * g.Zc[k] * wn);
-			}
-			if (k == 0)
-				Tsurf = -(bin - (K > 0 ? g.Zc[0] : 0) * wn);
-			if (k == K)
-				Tbit = -(ain + (K > 0 ? g.Zc[K - 1] : 0) * wn);
-		}
-		if (rgd) { /* the bit angle, the axial motion, the next depth of cut */
-			double wb = g.w[K], W;
-			rg.theta += 0.5 * dt * (wb_old + wb);
-			double Uo = rg.U[(n - 1) % rg.H], Un;
-			if (bl->coupled) {
-				double dn = rgd_depth(&rg, bl, td->speed, n - 1, dt, &rg.jd);
-				W = dn > 0 ? bl->blades * bl->zeta * bl->epsilon * bl->radius * dn +
-						 bl->sigma * bl->radius * bl->contact_length
-					   : 0;
-				double Vn = rg.V + dt * (bl->wob - W) / bl->axial_mass;
-				Un = Uo + 0.5 * dt * (rg.V + Vn);
-				rg.V = Vn;
-			} else /* the imposed rate of penetration, held while the bit does not turn */
-				Un = Uo + (wb > 0 ? bl->rop * dt : 0);
-			rg.th[n % rg.H] = rg.theta;
-			rg.U[n % rg.H] = Un;
-			double dn = rgd_depth(&rg, bl, td->speed, n, dt, &rg.jd);
-			if (!bl->coupled) /* the WOB bounds the cut: zeta eps a d + sigma a l <= W */
-				dn = fmin(dn, fmax(0, bl->wob - bl->sigma * bl->radius * bl->contact_length) /
-						  (bl->zeta * bl->epsilon * bl->radius * bl->blades));
-			rgd_fd =
-			    0.5 * bl->epsilon * bl->radius * bl->radius * bl->blades * dn + rgd_friction(bl);
-		}
-		if (t >= t_settle - 1e-12) {
-			double wb = g.w[K];
-			if (i_settle < 0)
-				i_settle = isamp;
-			wmin = fmin(wmin, wb);
-			wmax = fmax(wmax, wb);
-			wsum += wb;
-			Tmin = fmin(Tmin, Tsurf);
-			Tmax = fmax(Tmax, Tsurf);
-			nset++;
-			nstuck += fabs(wb) <= p->stick_band;
-		}
-		while (isamp < nsamp && t >= isamp * p->output_interval - 0.5 * dt) {
+	double dt = S.g.dt, t_settle = (1 - (p->settle_fraction > 0 ? p->settle_fraction : 0.5)) * p->duration;
+	settle_stats a = {INFINITY, -INFINITY, 0, INFINITY, -INFINITY, 0, 0, -1};
+	long K = S.g.K, isamp = 1;
+	for (long n = 1; n <= S.nsteps; n++) {
+		double t = n * dt, Tsurf = 0, Tbit = 0, wb_old = S.g.w[K];
+		transport_step(&S, omega_sp(&p->top_drive, t), &Tsurf, &Tbit);
+		if (S.rgd)
+			rgd_advance(&S, n, wb_old);
+		if (t >= t_settle - 1e-12)
+			settle_add(&a, S.g.w[K], Tsurf, p->stick_band, isamp);
+		while (isamp < S.nsamp && t >= isamp * p->output_interval - 0.5 * dt) {
 			r->time[isamp] = t;
-			r->surface_speed[isamp] = g.w[0];
-			r->bit_speed[isamp] = g.w[K];
+			r->surface_speed[isamp] = S.g.w[0];
+			r->bit_speed[isamp] = S.g.w[K];
 			r->surface_torque[isamp] = Tsurf;
 			r->bit_torque[isamp] = Tbit;
 			isamp++;
@@ -920,34 +1016,17 @@ int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, c
 		if (n % CHECK_EVERY == 0) {
 			if ((st = eng_control_check(ctl)))
 				goto out;
-			eng_control_progress(ctl, (double)n / (double)nsteps);
+			eng_control_progress(ctl, (double)n / (double)S.nsteps);
 		}
 	}
 	r->nsamples = (int)isamp;
-	eng_ss_summary *o = &r->summary;
-	double mean = nset ? wsum / (double)nset : 0;
-	o->bit_speed_mean = mean;
-	o->bit_speed_max = nset ? wmax : 0;
-	o->severity = nset && mean != 0 ? (wmax - wmin) / (2 * fabs(mean)) : 0;
-	o->surface_torque_min = nset ? Tmin : 0;
-	o->surface_torque_max = nset ? Tmax : 0;
-	o->stuck_fraction = nset ? (double)nstuck / (double)nset : 0;
-	o->period = i_settle >= 0 ? mean_period(r->time, r->bit_speed, (int)i_settle, r->nsamples, mean,
-						0.5 * (wmax - wmin))
-				  : 0;
-	o->regime = o->stuck_fraction > 0	 ? ENG_SS_STICK_SLIP
-		    : o->severity > OSC_SEVERITY ? ENG_SS_TORSIONAL_OSCILLATION
-						 : ENG_SS_SMOOTH;
+	summary_finish(r, &a);
 	eng_control_progress(ctl, 1);
 	*out = r;
 	r = NULL;
 out:
-	if (have_g)
-		mesh_free(&g);
-	if (have_s)
-		string_free(&s);
-	free(rg.th);
-	free(rg.U);
+	if (have_S)
+		sim_free(&S);
 	eng_stickslip_result_free(r);
 	return st;
 }
