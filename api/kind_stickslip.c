@@ -27,6 +27,11 @@
 #define RPM_PER_RAD_S (60.0 / TWO_PI)
 #define STAB_DEFAULT_MODES 3
 #define CRIT_SPEED_FACTOR  10.0 /* the critical speed is searched up to 10 x the setpoint */
+/* initial steady: the default relative speed perturbation, 1 %: small enough for the linear
+ * growth or decay the stability analysis predicts to show before any nonlinearity (the bit
+ * sticks only once the first mode's swing reaches the mean speed), large enough to stand 12
+ * decades above rounding */
+#define SS_DEFAULT_PERTURBATION 0.01
 
 typedef eng_stickslip_params SP;
 
@@ -34,6 +39,7 @@ static const char *const w_normal[] = {"gravity", "soft_string", NULL};
 static const char *const w_ctrl[] = {"pi", "stiff", "soft_torque", NULL};
 static const char *const w_mode[] = {"off_bottom", "on_bottom", NULL};
 static const char *const w_law[] = {"stribeck", "detournay", NULL};
+static const char *const w_initial[] = {"rest", "steady", NULL}; /* eng_ss_initial's order */
 
 #define ND  API_P_NULL_DEFAULT
 #define LOO API_P_LO_OPEN
@@ -121,6 +127,15 @@ const api_param api_stickslip_params[] = {
      API_P_AT(SP, tolerance),
      "error bound of the transport: cell travel time and the rounding of section travel times, "
      "relative to the string's travel time"},
+    {"initial", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, w_initial, NULL, API_P_AT(SP, initial),
+     "rest: start at rest, the setpoint rising with the ramp; steady: start in steady rotation at the "
+     "setpoint (string torques, drive integral, bit cut of the steady state; the ramp unused) with every "
+     "node not imposed turning (1 + initial_perturbation) times faster, to show the growth or decay of "
+     "oscillations the stability analysis predicts (needs a drive that holds the setpoint: stiff, "
+     "soft_torque, or pi with ki > 0)"},
+    {"initial_perturbation", API_P_NUMBER, API_DIM_NONE, ND, -ENG_SS_MAX_PERTURBATION, ENG_SS_MAX_PERTURBATION,
+     SS_DEFAULT_PERTURBATION, NULL, NULL, API_P_AT(SP, perturbation),
+     "initial steady: the relative speed perturbation (default 0.01); not with initial rest"},
     {"stability_modes", API_P_INT, API_DIM_NONE, 0, 1, SS_MAX_STABILITY_MODES, STAB_DEFAULT_MODES, NULL, NULL,
      API_P_NOWHERE, "modes of the linearised stability analysis (on bottom, velocity-weakening law)"},
     API_PARAM_END};
@@ -288,6 +303,28 @@ static void engine_params(const api_kind *k, const api_model *model, const json_
 	ep->settle_fraction = 0;
 }
 
+/* params.initial_perturbation: only with initial steady (its default filled there). */
+static int initial_union(json_t *canon, api_error *err)
+{
+	const char *init = json_string_value(json_object_get(canon, "initial"));
+	int steady = init && strcmp(init, "steady") == 0, has = !json_is_null(json_object_get(canon, "initial_perturbation"));
+	int rc = -1;
+	if (!steady && has) {
+		api_error_set(err, 422, "invalid_value", "params.initial_perturbation",
+			      "params.initial_perturbation perturbs a steady start: it is used only with "
+			      "params.initial \"steady\"");
+		goto out;
+	}
+	if (steady && !has &&
+	    json_object_set_new(canon, "initial_perturbation", json_real(SS_DEFAULT_PERTURBATION)) != 0) {
+		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
+		goto out;
+	}
+	rc = 0;
+out:
+	return rc;
+}
+
 /* An engine field name ("friction.dynamic", "well.survey", "model") as a request path. */
 static void engine_path(const char *field, char *path, size_t n)
 {
@@ -351,6 +388,8 @@ int api_stickslip_normalise(const api_kind *k, const api_model *model, const jso
 			      "params.bit.mu_dynamic must not exceed params.bit.mu_static");
 		goto fail;
 	}
+	if (initial_union(*canon, err) != 0)
+		goto fail;
 	double duration = json_number_value(json_object_get(*canon, "duration"));
 	if (json_is_null(json_object_get(*canon, "output_interval")) &&
 	    json_object_set_new(*canon, "output_interval",
@@ -368,8 +407,15 @@ int api_stickslip_normalise(const api_kind *k, const api_model *model, const jso
 	engine_params(k, model, *canon, &ep);
 	if (eng_stickslip_check(&model->m, &ep, &field) != ENG_OK) {
 		engine_path(field, path, sizeof path);
-		api_error_set(err, 422, "invalid_value", path, "%s is out of its domain for torsional.stick_slip",
-			      path);
+		if (field && strcmp(field, "initial") == 0)
+			api_error_set(err, 422, "invalid_value", path,
+				      "%s: a steady start needs a steady rotation at the setpoint: rpm > 0, a drive "
+				      "that holds it (stiff, soft_torque with inertia, or pi with ki > 0) and, on a "
+				      "coupled detournay bit, a WOB above sigma bit_radius contact_length",
+				      path);
+		else
+			api_error_set(err, 422, "invalid_value", path,
+				      "%s is out of its domain for torsional.stick_slip", path);
 		goto fail;
 	}
 	rc = 0;
@@ -463,7 +509,7 @@ static json_t *stability_json(const api_kind *k, const api_model *model, const S
 {
 	SP q = *ep;
 	eng_ss_stability *s = NULL;
-	json_t *o = NULL, *modes = NULL;
+	json_t *o = NULL, *modes = NULL, *over = NULL;
 	(void)k;
 	*st = ENG_OK;
 	*note = NULL;
@@ -483,22 +529,24 @@ static json_t *stability_json(const api_kind *k, const api_model *model, const S
 	}
 	if (!(modes = json_array()))
 		goto out;
+	/* the engine lists oscillatory modes only (Im s > 0); the real roots it met apart */
 	for (int i = 0; i < s->nmodes; i++) {
-		/* a root the continuation left on the real axis (an overdamped mode) is not an
-		 * oscillation: DESIGN's modes are the oscillatory ones */
-		if (!(cimag(s->s[i]) > 1e-9 * cabs(s->s[i])))
-			continue;
-		json_t *row = json_pack("{s:i,s:f,s:f}", "mode", (int)json_array_size(modes) + 1, "frequency_hz", cimag(s->s[i]) / TWO_PI,
+		json_t *row = json_pack("{s:i,s:f,s:f}", "mode", i + 1, "frequency_hz", cimag(s->s[i]) / TWO_PI,
 					"growth_rate_per_s", creal(s->s[i]));
 		if (!row || json_array_append_new(modes, row) != 0)
 			goto out;
 	}
+	if (!(over = json_array()))
+		goto out;
+	for (int i = 0; i < s->noverdamped; i++)
+		if (json_array_append_new(over, json_pack("{s:f}", "growth_rate_per_s", s->overdamped[i])) != 0)
+			goto out;
 	double crit = s->critical_speed;
-	o = json_pack("{s:o,s:o,s:f,s:f,s:i}", "critical_rpm",
-		      isfinite(crit) ? json_real(crit * RPM_PER_RAD_S) : json_null(), "modes", modes,
-		      "linearised_at_rpm", q.top_drive.speed * RPM_PER_RAD_S, "bit_slope_n_m_s_per_rad", s->bit_slope,
-		      "critical_mode", s->critical_mode);
-	modes = NULL;
+	o = json_pack("{s:o,s:o,s:o,s:f,s:f,s:i}", "critical_rpm",
+		      isfinite(crit) ? json_real(crit * RPM_PER_RAD_S) : json_null(), "modes", modes, "overdamped",
+		      over, "linearised_at_rpm", q.top_drive.speed * RPM_PER_RAD_S, "bit_slope_n_m_s_per_rad",
+		      s->bit_slope, "critical_mode", s->critical_mode);
+	modes = over = NULL;
 	if (o && crit == 0)
 		json_object_set_new(o, "note", json_string("no mode grows at any speed up to 10 x the setpoint: "
 							   "critical_rpm 0 means none was found"));
@@ -507,6 +555,7 @@ static json_t *stability_json(const api_kind *k, const api_model *model, const S
 							   "the critical speed lies above it (critical_rpm null)"));
 out:
 	json_decref(modes);
+	json_decref(over);
 	eng_ss_stability_free(s);
 	return o;
 }

@@ -142,5 +142,11 @@
 #define ENG_SS_MAX_HISTORY (1L << 21)
 /* Stability: modes tracked by Newton continuation. */
 #define ENG_SS_MAX_MODES 32
+/* Stability: overdamped (real) roots kept beside the oscillatory modes; the drive's integral
+ * action and a heavily damped end each turn at most a pair of the lowest modes real. */
+#define ENG_SS_MAX_OVERDAMPED 4
+/* The relative speed perturbation of a steady start: it probes the linear stability about the
+ * steady state, which past half the speed says nothing about the response. */
+#define ENG_SS_MAX_PERTURBATION 0.5
 
 #endif

@@ -171,43 +171,58 @@ static int newton_c(const charf *c, eng_cplx *s)
 	return st;
 }
 
-/* the n modes at full damping by continuation from the undamped roots */
-static int damped_roots(const charf *c0, int n, eng_cplx *s)
+#define REAL_ROOT 1e-8 /* |Im s| <= REAL_ROOT |s|: a real (overdamped) root, its Im noise */
+
+/* one undamped root i w0 followed to full damping: ENG_OK and *out, or ENG_EMAXITER */
+static int continue_root(const charf *c0, double w0, eng_cplx *out)
 {
-	double w[ENG_SS_MAX_MODES];
-	int k = undamped_roots(c0, n, w), st = ENG_OK;
-	if (k < n)
-		return ENG_EMAXITER;
 	/* the damping scale runs 0 -> 1 on lam(t) = t + i b t (1 - t): b = 0 first; a root that
 	 * runs off to Re s = -inf on the way (an end of exactly the matching impedance on the real
 	 * path) is followed round that point on a detour b != 0 (F is analytic in lam) */
 	static const double detour[] = {0, 0.5, -0.5, 1.5, -1.5};
-	for (int j = 0; j < n; j++) {
-		int ok = 0;
-		for (int d = 0; d < (int)(sizeof detour / sizeof *detour) && !ok; d++) {
-			charf c = *c0;
-			eng_cplx z = I * w[j];
-			double t = 0, step = 1.0 / CONT_STEPS;
-			while (t < 1 && step >= 1e-6) {
-				double nt = fmin(1, t + step);
-				eng_cplx zz = z;
-				c.lam = nt + I * detour[d] * nt * (1 - nt);
-				if (newton_c(&c, &zz) == ENG_OK && cabs(zz - z) < 0.25 * M_PI / c0->st->tau) {
-					z = zz;
-					t = nt;
-				} else
-					step /= 2;
-			}
-			if (t >= 1) {
-				ok = 1;
-				s[j] = z;
-			}
+	int st = ENG_EMAXITER;
+	for (int d = 0; d < (int)(sizeof detour / sizeof *detour) && st; d++) {
+		charf c = *c0;
+		eng_cplx z = I * w0;
+		double t = 0, step = 1.0 / CONT_STEPS;
+		while (t < 1 && step >= 1e-6) {
+			double nt = fmin(1, t + step);
+			eng_cplx zz = z;
+			c.lam = nt + I * detour[d] * nt * (1 - nt);
+			if (newton_c(&c, &zz) == ENG_OK && cabs(zz - z) < 0.25 * M_PI / c0->st->tau) {
+				z = zz;
+				t = nt;
+			} else
+				step /= 2;
 		}
-		if (!ok) {
-			st = ENG_EMAXITER;
-			break;
+		if (t >= 1) {
+			st = ENG_OK;
+			*out = z;
 		}
 	}
+	return st;
+}
+
+/* The n lowest oscillatory modes at full damping (Im s > 0) by continuation from the undamped
+ * roots, in the order of those; a root that lands on the real axis goes to over[] (*nover of
+ * them, at most ENG_SS_MAX_OVERDAMPED, its Im set to 0) and the next undamped root is followed. */
+static int damped_roots(const charf *c0, int n, eng_cplx *s, double *over, int *nover)
+{
+	double w[ENG_SS_MAX_MODES + ENG_SS_MAX_OVERDAMPED];
+	int k = undamped_roots(c0, n + ENG_SS_MAX_OVERDAMPED, w), st = ENG_OK, found = 0;
+	*nover = 0;
+	for (int j = 0; j < k && found < n; j++) {
+		eng_cplx z;
+		if ((st = continue_root(c0, w[j], &z)))
+			break;
+		if (fabs(cimag(z)) <= REAL_ROOT * cabs(z)) {
+			if (*nover < ENG_SS_MAX_OVERDAMPED)
+				over[(*nover)++] = creal(z);
+		} else
+			s[found++] = creal(z) + I * fabs(cimag(z));
+	}
+	if (!st && found < n)
+		st = ENG_EMAXITER;
 	return st;
 }
 
@@ -371,6 +386,15 @@ int eng_stickslip_check(const eng_model *m, const eng_stickslip_params *p, const
 		f = "scheme";
 	else if (p->scheme == ENG_SS_UPWIND && !(p->cfl > 0 && p->cfl <= 1))
 		f = "cfl";
+	else if (p->initial != ENG_SS_INIT_REST && p->initial != ENG_SS_INIT_STEADY)
+		f = "initial";
+	else if (p->initial == ENG_SS_INIT_STEADY &&
+		 (!(p->top_drive.speed > 0) || (p->top_drive.type == ENG_SS_TD_PI && !(p->top_drive.ki > 0)) ||
+		  (p->top_drive.type == ENG_SS_TD_SOFT_TORQUE && !(p->top_drive.inertia > 0))))
+		f = "initial"; /* no steady rotation at the setpoint */
+	else if (p->initial == ENG_SS_INIT_STEADY &&
+		 !(fabs(p->perturbation) <= ENG_SS_MAX_PERTURBATION))
+		f = "initial_perturbation";
 	else if (p->bit.law == ENG_SS_BIT_STRIBECK || p->bit.law == ENG_SS_BIT_DETOURNAY) {
 		const eng_ss_bit *b = &p->bit;
 		if (!isfinite(b->wob) || b->wob < 0)
@@ -406,6 +430,9 @@ int eng_stickslip_check(const eng_model *m, const eng_stickslip_params *p, const
 				f = "top_drive.rpm"; /* the RGD history starts from steady cutting */
 			else if (b->coupled && (!(b->axial_mass > 0) || !isfinite(b->axial_mass)))
 				f = "bit.axial_mass";
+			else if (b->coupled && p->initial == ENG_SS_INIT_STEADY &&
+				 !(b->wob > b->sigma * b->radius * b->contact_length))
+				f = "initial"; /* the wear flats alone carry the WOB: no steady cut */
 		}
 	} else if (p->bit.law != ENG_SS_BIT_OFF_BOTTOM)
 		f = "bit.mode";
@@ -670,15 +697,17 @@ typedef struct { /* the RGD bit's history */
 	long jd;
 	double U0, V; /* axial position and speed (coupled); uncoupled U = rop t */
 	double theta; /* bit angle now */
+	double V0;    /* the axial speed of the steady cut before t = 0 (rop, or the steady start's) */
 } rgd_state;
 
-/* depth of cut per blade at step n (the bit angle and U of steps <= n in the history) */
+/* depth of cut per blade at step n (the bit angle and U of steps <= n in the history; before
+ * t = 0 steady cutting at omega_set and the axial speed V0) */
 static double rgd_depth(const rgd_state *r, const eng_ss_bit *b, double omega_set, long n, double dt,
 			long *jd)
 {
 	double thn = r->th[n % r->H], Un = r->U[n % r->H], target = thn - 2 * M_PI / b->blades, Us;
 	if (target < 0) { /* before t = 0: steady cutting at the setpoint and rop */
-		Us = b->rop * target / omega_set;
+		Us = r->V0 * target / omega_set;
 	} else {
 		long oldest = n - r->H + 1 > 0 ? n - r->H + 1 : 0, j = *jd < oldest ? oldest : *jd;
 		while (j + 1 <= n && r->th[(j + 1) % r->H] <= target)
@@ -745,6 +774,7 @@ typedef struct {
 	double rgd_fd;	   /* the RGD bit's torque (cutting + wear flats) at the current depth of cut */
 	fric fbit;	   /* the bit node's Stribeck part (fs, fd filled per step) */
 	long nsteps, nsamp;
+	eng_ss_top_drive td; /* the drive's setpoint law (a steady start: no ramp) */
 } sim_t;
 
 static void sim_free(sim_t *S)
@@ -755,6 +785,65 @@ static void sim_free(sim_t *S)
 		string_free(&S->s);
 	free(S->rg.th);
 	free(S->rg.U);
+}
+
+/* The RGD bit's torque in steady cutting at omega > 0; sets the history's axial speed (coupled:
+ * the speed n d omega / (2 pi) of the depth d at which the cut carries the WOB; uncoupled: the
+ * imposed rop, the depth capped by the WOB as in rgd_advance). */
+static double rgd_steady(sim_t *S, double omega)
+{
+	const eng_ss_bit *b = &S->p->bit;
+	double cap = fmax(0, b->wob - b->sigma * b->radius * b->contact_length) /
+		     (b->zeta * b->epsilon * b->radius * b->blades),
+	       d;
+	if (b->coupled) {
+		d = cap;
+		S->rg.V = S->rg.V0 = b->blades * d * omega / (2 * M_PI);
+	} else
+		d = fmin(2 * M_PI * b->rop / (b->blades * omega), cap);
+	return 0.5 * b->epsilon * b->radius * b->radius * b->blades * d + rgd_friction(b);
+}
+
+/* The steady start (eng_stickslip_params.initial): from the bit up, each node's balance at the
+ * speed Omega with sliding friction F_k = -fd_k(Omega) gives the torque of the cell above it,
+ * tau_{k-1} = tau_k - fd_k - C_k Omega (C_k the node's lumped damper; the bit's fd includes its
+ * law); the cells' invariants are tau -+ Z w at the perturbed speed w = (1 + perturbation) Omega,
+ * the PI's integral holds the drive torque -tau_{-1} (ki > 0, checked), and every inertial
+ * node's trapezoidal state (Sp, Fp) is that of the initial fields. */
+static void steady_init(sim_t *S)
+{
+	mesh *g = &S->g;
+	long K = g->K;
+	double W = S->td.speed, w = W * (1 + S->p->perturbation), tau = 0;
+	double bit_extra = S->rgd ? rgd_steady(S, W) : 0;
+	for (long k = K; k >= 0; k--) {
+		double C = g->Zs[k] - (k > 0 ? g->Zc[k - 1] : 0) - (k < K ? g->Zc[k] : 0), fd;
+		if (k == K) {
+			fric f = S->fbit;
+			f.fd = g->Fd[k] + bit_extra;
+			fd = fric_fd(&f, W, NULL);
+		} else
+			fd = g->Fd[k];
+		g->Fp[k] = -fd;
+		tau = tau - fd - C * W; /* now the torque of the cell above node k */
+		if (k > 0) {
+			g->a[k - 1] = tau - g->Zc[k - 1] * w;
+			g->b[k - 1] = tau + g->Zc[k - 1] * w;
+		}
+		g->w[k] = w;
+	}
+	S->rgd_fd = bit_extra;
+	if (!S->top_inertial)
+		g->w[0] = W;
+	else
+		S->Itd = -tau / S->ki;
+	S->etd = W - g->w[0];
+	for (long k = 0; k <= K; k++) {
+		double known = (k < K ? g->b[k] : 0) - (k > 0 ? g->a[k - 1] : 0);
+		if (k == 0)
+			known += S->kp * (W - g->w[0]) + S->ki * S->Itd;
+		g->Sp[k] = known - g->Zs[k] * g->w[k];
+	}
 }
 
 /* The string, its mesh, the step and sample counts (capped: ENG_ERANGE), the drive's gains and
@@ -787,7 +876,7 @@ static int sim_setup(const eng_model *m, const eng_stickslip_params *p, sim_t *S
 			st = ENG_ENOMEM;
 			goto out;
 		}
-		S->rg.V = p->bit.rop;
+		S->rg.V = S->rg.V0 = p->bit.rop;
 		S->rgd_fd = 0.5 * p->bit.epsilon * p->bit.radius * p->bit.radius * 2 * M_PI * p->bit.rop /
 				p->top_drive.speed +
 			    rgd_friction(&p->bit);
@@ -796,11 +885,16 @@ static int sim_setup(const eng_model *m, const eng_stickslip_params *p, sim_t *S
 	S->g.Jn[0] += S->top_inertial ? p->top_drive.inertia : 0;
 	if (p->bit.law == ENG_SS_BIT_STRIBECK)
 		S->fbit.bit = &p->bit;
+	S->td = p->top_drive;
+	if (p->initial == ENG_SS_INIT_STEADY) {
+		S->td.ramp = 0;
+		steady_init(S);
+	}
 out:
 	return st;
 }
 
-/* A new result with room for nsamp samples, sample 0 at rest; NULL when out of memory. */
+/* A new result with room for nsamp samples, sample 0 at rest (t = 0); NULL when out of memory. */
 static eng_stickslip_result *result_alloc(long nsamp)
 {
 	eng_stickslip_result *r = calloc(1, sizeof *r);
@@ -995,12 +1089,19 @@ int eng_stickslip_run_alloc(const eng_model *m, const eng_stickslip_params *p, c
 	r->soft_ki = S.ki;
 	if ((st = statics(m, &S.s, p, &r->summary)))
 		goto out;
+	if (p->initial == ENG_SS_INIT_STEADY) { /* sample 0: the initial state */
+		long K0 = S.g.K;
+		r->surface_speed[0] = S.g.w[0];
+		r->bit_speed[0] = S.g.w[K0];
+		r->surface_torque[0] = -(S.g.b[0] - S.g.Zc[0] * S.g.w[0]);
+		r->bit_torque[0] = -(S.g.a[K0 - 1] + S.g.Zc[K0 - 1] * S.g.w[K0]);
+	}
 	double dt = S.g.dt, t_settle = (1 - (p->settle_fraction > 0 ? p->settle_fraction : 0.5)) * p->duration;
 	settle_stats a = {INFINITY, -INFINITY, 0, INFINITY, -INFINITY, 0, 0, -1};
 	long K = S.g.K, isamp = 1;
 	for (long n = 1; n <= S.nsteps; n++) {
 		double t = n * dt, Tsurf = 0, Tbit = 0, wb_old = S.g.w[K];
-		transport_step(&S, omega_sp(&p->top_drive, t), &Tsurf, &Tbit);
+		transport_step(&S, omega_sp(&S.td, t), &Tsurf, &Tbit);
 		if (S.rgd)
 			rgd_advance(&S, n, wb_old);
 		if (t >= t_settle - 1e-12)
@@ -1055,12 +1156,15 @@ static int charf_setup(const string_t *s, const eng_stickslip_params *p, double 
 	return b->law == ENG_SS_BIT_DETOURNAY && b->coupled ? ENG_EUNSUPPORTED : ENG_OK;
 }
 
+/* the nmodes oscillatory modes z at speed, the largest growth rate among them and its mode;
+ * over, nover: the overdamped roots (may be NULL: not kept) */
 static int growth(const string_t *s, const eng_stickslip_params *p, double speed, int nmodes, eng_cplx *z,
-		  double *gmax, int *imax)
+		  double *gmax, int *imax, double *over, int *nover)
 {
 	charf c;
-	int st = charf_setup(s, p, speed, &c);
-	if (st || (st = damped_roots(&c, nmodes, z)))
+	double o[ENG_SS_MAX_OVERDAMPED];
+	int st = charf_setup(s, p, speed, &c), no = 0;
+	if (st || (st = damped_roots(&c, nmodes, z, over ? over : o, nover ? nover : &no)))
 		goto out;
 	*gmax = -INFINITY;
 	for (int j = 0; j < nmodes; j++)
@@ -1110,13 +1214,13 @@ int eng_stickslip_stability_alloc(const eng_model *m, const eng_stickslip_params
 	charf c;
 	charf_setup(&s, p, p->top_drive.speed, &c);
 	r->bit_slope = c.cb;
-	if ((st = growth(&s, p, p->top_drive.speed, nmodes, r->s, &gm, &im)))
+	if ((st = growth(&s, p, p->top_drive.speed, nmodes, r->s, &gm, &im, r->overdamped, &r->noverdamped)))
 		goto out;
 	r->critical_speed = NAN;
 	if (speed_max > 0) { /* the highest speed where the largest growth rate changes sign */
 		double hi = speed_max, ghi;
 		int ihi = 0;
-		if ((st = growth(&s, p, hi, nmodes, z, &ghi, &ihi)))
+		if ((st = growth(&s, p, hi, nmodes, z, &ghi, &ihi, NULL, NULL)))
 			goto out;
 		if (ghi > 0) {
 			r->critical_speed = INFINITY;
@@ -1128,7 +1232,7 @@ int eng_stickslip_stability_alloc(const eng_model *m, const eng_stickslip_params
 			for (int k = 1; k <= CRIT_GRID && glo <= 0; k++) {
 				hi = lo;
 				lo = speed_max * pow(1e-3, (double)k / CRIT_GRID);
-				if ((st = growth(&s, p, lo, nmodes, z, &glo, &ilo)))
+				if ((st = growth(&s, p, lo, nmodes, z, &glo, &ilo, NULL, NULL)))
 					goto out;
 				if ((st = eng_control_check(ctl)))
 					goto out;
@@ -1137,7 +1241,7 @@ int eng_stickslip_stability_alloc(const eng_model *m, const eng_stickslip_params
 				for (int k = 0; k < CRIT_BISECT; k++) {
 					double mid = 0.5 * (lo + hi), gmid;
 					int imid = 0;
-					if ((st = growth(&s, p, mid, nmodes, z, &gmid, &imid)))
+					if ((st = growth(&s, p, mid, nmodes, z, &gmid, &imid, NULL, NULL)))
 						goto out;
 					if (gmid > 0) {
 						lo = mid;

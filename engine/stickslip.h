@@ -30,6 +30,7 @@ typedef enum { ENG_SS_BIT_OFF_BOTTOM, ENG_SS_BIT_STRIBECK, ENG_SS_BIT_DETOURNAY 
 /* characteristics: the production scheme; upwind: Aarsnes & Shor's first-order baseline */
 typedef enum { ENG_SS_CHARACTERISTICS, ENG_SS_UPWIND } eng_ss_scheme;
 typedef enum { ENG_SS_SMOOTH, ENG_SS_TORSIONAL_OSCILLATION, ENG_SS_STICK_SLIP } eng_ss_regime;
+typedef enum { ENG_SS_INIT_REST, ENG_SS_INIT_STEADY } eng_ss_initial;
 
 typedef struct {
 	eng_ss_top_drive_type type;
@@ -84,6 +85,16 @@ typedef struct {
 	double settle_fraction; /* the summary uses t >= (1 - settle_fraction) duration; 0: 0.5 */
 	eng_ss_scheme scheme;
 	double cfl; /* upwind only: Courant number in (0, 1]; 1 is exact transport */
+	/* The state at t = 0. Rest (0, the default): all at rest, the setpoint rising with the ramp.
+	 * Steady: the discrete steady rotation at the setpoint Omega (the ramp unused): every cell
+	 * carries the torque of sliding friction + damping + the bit's torque below it, the PI's
+	 * integral holds the drive torque, the RGD bit cuts its steady depth (coupled: the depth at
+	 * which the cut carries the WOB, the axial speed n d Omega / (2 pi)); then every node whose
+	 * speed is not imposed turns at (1 + perturbation) Omega, a rigid-body speed perturbation.
+	 * Steady needs Omega > 0 and a drive that holds the setpoint (stiff, soft torque, PI with
+	 * ki > 0), and on a coupled RGD bit wob > sigma a l. */
+	eng_ss_initial initial;
+	double perturbation; /* steady: relative, |perturbation| <= ENG_SS_MAX_PERTURBATION */
 } eng_stickslip_params;
 
 typedef struct {
@@ -120,7 +131,8 @@ typedef struct {
  * "well.survey[3].md"): survey not increasing or inclination outside [0, pi], friction
  * coefficients negative or dynamic above static, a PI controller unstable on the rigid string
  * (kp <= 0 or ki < 0 with the rigid inertia J_td + J_string + J_bit: J s^2 + kp s + ki is
- * Hurwitz iff kp > 0, ki >= 0), durations, the bit law's constants. */
+ * Hurwitz iff kp > 0, ki >= 0), durations, the bit law's constants, a steady initial state
+ * that does not exist ("initial", "initial_perturbation"). */
 int eng_stickslip_check(const eng_model *m, const eng_stickslip_params *p, const char **field);
 
 /* The time simulation. Cost: O(cells x steps) = O(L/(c dt) x duration/dt). ctl may be NULL
@@ -146,12 +158,17 @@ int eng_stickslip_statics(const eng_model *m, const eng_stickslip_params *p, eng
  * They are found by Newton continuation from the undamped modes (all damping scaled 0 -> 1,
  * on a complex detour round an end of exactly matched impedance). The linearisation point is
  * p->top_drive.speed: the bit's steady speed when the drive is stiff or has integral action
- * (ki > 0); with ki = 0 the caller passes the operating bit speed. Only oscillatory modes
- * (omega_d > 0) are tracked. The critical speed: the speed below which some tracked mode grows
+ * (ki > 0); with ki = 0 the caller passes the operating bit speed. A root the continuation
+ * brings onto the real axis (|Im s| <= 1e-8 |s|: a conjugate pair that met there, e.g. the slow
+ * root of the drive's integral action) is an overdamped mode: its imaginary part, numerical noise,
+ * is dropped and it is listed in overdamped[], not among the modes, and the next undamped root
+ * is followed instead. The critical speed: the speed below which some oscillatory mode grows
  * (a log-spaced scan down from speed_max, then bisection). */
 typedef struct {
 	int nmodes;
-	eng_cplx *s;	       /* 1/s: growth rate (real part) + i damped angular frequency */
+	eng_cplx *s;	       /* 1/s: growth rate (real part) + i damped angular frequency (> 0) */
+	int noverdamped;       /* real roots met while tracking the modes (<= ENG_SS_MAX_OVERDAMPED) */
+	double overdamped[ENG_SS_MAX_OVERDAMPED]; /* 1/s, their (real) growth rates */
 	double bit_slope;      /* N m s/rad at the setpoint (Stribeck), or the s -> 0 limit (RGD) */
 	double critical_speed; /* rad/s; 0: stable at every speed searched; NAN: not searched */
 	int critical_mode;     /* 1-based index of the mode that crosses at critical_speed */

@@ -536,6 +536,118 @@ static double amp_at(const double *t, const double *y, int i0, int i1, double f)
 	return sqrt(re * re + im * im);
 }
 
+/* The time simulation agrees with the stability analysis of the same model (issue 17): on the
+ * Stribeck string of test_stribeck_stability with a PI drive (kp = 3 Z, a small integral action
+ * ki, so that the steady state holds the setpoint), started in steady rotation at the setpoint
+ * with a small rigid-body speed perturbation, the first mode's amplitude grows below the
+ * analysis' critical speed and decays above it, at the analysis' growth rate Re(s_1); below it
+ * the growth ends in stick-slip, above it the run stays smooth. */
+static void test_steady_start(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Z, wc;
+	stribeck_setup(&s, &m, &p, &Z, &wc);
+	p.top_drive.ki = 200;
+	p.tolerance = 4e-3; /* one uniform section: the transport is exact at any cell size */
+	eng_ss_stability *st = NULL;
+	int rc = eng_stickslip_stability_alloc(&m, &p, 2, 3 * wc, NULL, &st);
+	CHECK(rc == ENG_OK && st, "steady start: stability (%s)", eng_strerror(rc));
+	if (rc)
+		return;
+	double wcr = st->critical_speed;
+	eng_ss_stability_free(st);
+	printf("# steady start: critical bit speed %.6g rad/s (damper-topped closed form %.6g)\n", wcr, wc);
+	CHECK(wcr > 0.5 * wc && wcr < 2 * wc, "steady start: a critical speed near the closed form's");
+	for (int side = 0; side < 2; side++) {
+		double w = side ? 1.25 * wcr : 0.8 * wcr;
+		p.top_drive.speed = w;
+		st = NULL;
+		rc = eng_stickslip_stability_alloc(&m, &p, 2, 0, NULL, &st);
+		CHECK(rc == ENG_OK, "steady start: stability at %.4g rad/s (%s)", w, eng_strerror(rc));
+		if (rc)
+			continue;
+		double g = creal(st->s[0]), f1 = cimag(st->s[0]) / (2 * M_PI);
+		/* the drive's integral action adds a slow real root: overdamped, reported apart from the
+		 * modes with no imaginary noise; against the rigid string's J s^2 + (kp + c_b) s + ki = 0
+		 * (J = rho J_p L), whose elastic correction is O((s tau)^2) ~ 1e-2 here */
+		double Jr = steel.density * polar(&s) * SB_L, cb = st->bit_slope, kk = p.top_drive.kp + cb;
+		double sr = (-kk + sqrt(kk * kk - 4 * Jr * p.top_drive.ki)) / (2 * Jr);
+		CHECK(st->noverdamped == 1 && cimag(st->s[0]) > 0 && cimag(st->s[1]) > cimag(st->s[0]),
+		      "stability: the drive's real root is overdamped, not a mode (%d overdamped; modes at %.4g, "
+		      "%.4g Hz)",
+		      st->noverdamped, cimag(st->s[0]) / (2 * M_PI), cimag(st->s[1]) / (2 * M_PI));
+		if (st->noverdamped == 1)
+			CHECK_REL(st->overdamped[0], sr, 2e-2, "stability: the overdamped root (rigid-string closed form)");
+		eng_ss_stability_free(st);
+		/* (i) the linear phase: a 1e-4 perturbation, the first mode's amplitude in two 8 s windows
+		 * (Hann, the same length: the window's factor cancels in the ratio) */
+		eng_stickslip_params q = p;
+		q.initial = ENG_SS_INIT_STEADY;
+		q.perturbation = 1e-4;
+		q.duration = 16;
+		q.output_interval = 0.004;
+		eng_stickslip_result *r = NULL;
+		rc = eng_stickslip_run_alloc(&m, &q, NULL, &r);
+		CHECK(rc == ENG_OK, "steady start run (%s)", eng_strerror(rc));
+		if (rc)
+			continue;
+		CHECK_REL(r->bit_speed[0], w * (1 + 1e-4), 1e-12, "steady start: the bit starts at (1 + perturbation) Omega");
+		int h = r->nsamples / 2;
+		double a1 = amp_at(r->time, r->bit_speed, 0, h, f1), a2 = amp_at(r->time, r->bit_speed, h, 2 * h, f1);
+		double rate = log(a2 / a1) / (r->time[h] - r->time[0]);
+		printf("# steady start %s critical (%.4g rad/s): first mode %.4f Hz, growth rate simulated %.6f, "
+		       "analysis %.6f 1/s\n",
+		       side ? "above" : "below", w, f1, rate, g);
+		/* the reference is the exact eigenvalue; the run differs by the Stribeck law's curvature
+		 * at a 1e-4 swing and the window's leakage of the other modes: 1 % of the rate */
+		CHECK_ABS(rate, g, 0.01 * fabs(g), side ? "steady start above the critical speed: decays at Re(s_1)"
+							 : "steady start below the critical speed: grows at Re(s_1)");
+		eng_stickslip_result_free(r);
+		/* (ii) the end state from a 1 % perturbation */
+		q.perturbation = 1e-2;
+		q.duration = 40;
+		q.output_interval = 0.01;
+		r = NULL;
+		rc = eng_stickslip_run_alloc(&m, &q, NULL, &r);
+		CHECK(rc == ENG_OK, "steady start run (%s)", eng_strerror(rc));
+		if (rc)
+			continue;
+		printf("# steady start %s critical: regime %d severity %.3g stuck %.3g\n", side ? "above" : "below",
+		       r->summary.regime, r->summary.severity, r->summary.stuck_fraction);
+		if (side)
+			CHECK(r->summary.regime == ENG_SS_SMOOTH && r->summary.severity < 1e-2,
+			      "steady start above the critical speed: the 1 %% perturbation decays (severity %.2e)",
+			      r->summary.severity);
+		else
+			CHECK(r->summary.regime == ENG_SS_STICK_SLIP,
+			      "steady start below the critical speed: the 1 %% perturbation grows into stick-slip");
+		eng_stickslip_result_free(r);
+	}
+	/* the unperturbed steady start is a fixed point of the discrete scheme (to rounding) */
+	p.top_drive.speed = 1.25 * wcr;
+	p.initial = ENG_SS_INIT_STEADY;
+	p.perturbation = 0;
+	p.duration = 5;
+	eng_stickslip_result *r = NULL;
+	rc = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+	if (rc == ENG_OK) {
+		double d = 0;
+		for (int i = 0; i < r->nsamples; i++)
+			d = fmax(d, fabs(r->bit_speed[i] - p.top_drive.speed));
+		CHECK(d <= 1e-12 * p.top_drive.speed, "steady start without perturbation stays steady (%.2e rad/s)", d);
+		CHECK_REL(r->surface_torque[0], r->summary.rotating_friction_torque, 1e-9,
+			  "steady start: the surface torque is the rotating torque (drive + bit)");
+	}
+	eng_stickslip_result_free(r);
+	/* a drive without integral action has no steady state at the setpoint */
+	p.top_drive.ki = 0;
+	const char *f = NULL;
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "initial"),
+	      "steady start refused with ki = 0 at \"initial\"");
+}
+
 /* viscous damping: every mode of a uniformly damped string decays at c/(2 rho A) = c_t/(2 rho J),
  * the decay rate of the modal kinds' damping model (bar.h); measured on the first mode's
  * amplitude in two windows of the ring-down */
@@ -612,6 +724,7 @@ int main(void)
 	test_convergence();
 	test_aarsnes_shor();
 	test_detournay();
+	test_steady_start();
 	test_soft_torque();
 	test_bad_input();
 	return check_done();
