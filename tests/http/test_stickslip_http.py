@@ -1,7 +1,9 @@
 """tests/http/test_stickslip_http.py: torsional.stick_slip end to end over HTTP (issue 17,
 DESIGN 5.5): a job in an inclined well submitted, waited for, its result (series and summary,
 the static friction torque against the closed form mu_s w sin(a) r L written here), its CSV,
-a two-job batch whose CSV summary carries the kind's headlines, and 422s naming the path.
+a two-job batch whose CSV summary carries the kind's headlines, a steady start on both sides of
+the critical rpm of the same model's stability analysis (growth into stick-slip below, decay
+above), and 422s naming the path.
 Python 3 standard library only."""
 import math
 import os
@@ -82,9 +84,77 @@ if b and "id" in b:
             srv.wait_job(jb["id"], timeout=90)
     st, hd, data = srv.request("GET", "/api/v1/batches/%s?format=csv" % b["id"])
     head = data.decode(errors="replace").splitlines()[:1]
-    check("the batch summary has regime, stick_slip_severity and bit_rpm_max columns",
+    check("the batch summary has the headline columns regime, stick_slip_severity, bit_rpm_max, period_s",
           st == 200 and head and all(c in head[0].split(",") for c in
-                                     ("regime", "stick_slip_severity", "bit_rpm_max")), (st, head))
+                                     ("regime", "stick_slip_severity", "bit_rpm_max", "period_s")), (st, head))
+
+# Both sides of the critical speed from a steady start (params.initial "steady"): a uniform
+# vertical string, no string friction, a massless Stribeck bit and a PI drive (kp = 3 Z, a small
+# ki), the critical rpm from the stability analysis of the same model (engine test:
+# test_steady_start checks the growth rates themselves against Re(s_1) within 1 %).
+G, RHO, LS = 79.3e9, 7850.0, 1000.0
+JP = math.pi / 32 * (OD ** 4 - ID ** 4)
+Z = JP * math.sqrt(G * RHO)
+
+
+def stribeck_request(rpm, initial=None, duration="2 s"):
+    p = {"friction": {"static": 0, "dynamic": 0},
+         "top_drive": {"inertia": "0 kg*m2", "rpm": "%.9g rpm" % rpm,
+                       "controller": {"type": "pi", "kp": "%.9g N*m*s/rad" % (3 * Z), "ki": "200 N*m/rad"}},
+         "bit": {"mode": "on_bottom", "law": "stribeck", "wob": "28830 N", "bit_radius": "0.108 m",
+                 "mu_static": 0.8, "mu_dynamic": 0.5, "decay_speed": "%.9g rpm" % (4 * 60 / (2 * math.pi))},
+         "duration": duration, "output_interval": "0.01 s", "tolerance": 0.004}
+    if initial:
+        p["initial"] = initial
+    return {"kind": "torsional.stick_slip",
+            "model": {"material": {"shear_modulus": "79.3 GPa", "density": "7850 kg/m3"},
+                      "sections": [{"length": "%g m" % LS, "outer_diameter": "5 in", "inner_diameter": "4.276 in"}]},
+            "params": p}
+
+
+st, j = run_job(stribeck_request(30))
+st, res, _ = srv.json("GET", "/api/v1/jobs/%s/result" % (j or {}).get("id"))
+stab = (res or {}).get("stability") or {}
+crit = stab.get("critical_rpm")
+modes = stab.get("modes") or []
+check("the stability analysis gives a critical rpm (%s) and only oscillatory modes (%s Hz), the drive's "
+      "real root listed apart as overdamped (%s)" % (crit, [m.get("frequency_hz") for m in modes],
+                                                     stab.get("overdamped")),
+      isinstance(crit, (int, float)) and crit > 0 and len(modes) == 3 and
+      all(m.get("frequency_hz", 0) > 0.1 for m in modes) and len(stab.get("overdamped") or []) == 1, stab)
+if isinstance(crit, (int, float)) and crit > 0:
+    for side, rpm in (("below", 0.8 * crit), ("above", 1.25 * crit)):
+        st, j = run_job(stribeck_request(rpm, "steady", "40 s"))
+        st, res, _ = srv.json("GET", "/api/v1/jobs/%s/result" % (j or {}).get("id"))
+        ok = st == 200 and isinstance(res, dict) and len(res.get("bit_rpm", [])) > 100
+        b = res.get("bit_rpm", []) if ok else []
+        g = ((res or {}).get("stability") or {}).get("modes", [{}])[0].get("growth_rate_per_s")
+        dev0 = max(abs(x - rpm) for x in b[:100]) if ok else 0  # the first second
+        dev1 = max(abs(x - rpm) for x in b[-100:]) if ok else 0  # the last second
+        check("steady start at %.4g rpm (%s the critical %.4g): starts at rpm x (1 + the default "
+              "initial_perturbation 0.01) (%.6g)" % (rpm, side, crit,
+                                                                                              b[0] if b else 0),
+              ok and abs(b[0] - 1.01 * rpm) <= 1e-6 * rpm)
+        if side == "below":
+            check("below the critical rpm the 1 %% perturbation grows into stick-slip (regime %s, growth %s/s)"
+                  % (res.get("regime") if ok else None, g),
+                  ok and res.get("regime") == "stick_slip" and g > 0, (dev0, dev1))
+        else:
+            # the first mode decays at ~0.23/s: over 39 s the swing falls by e^-9; 1e-2 leaves room
+            # for the slow drive root and the other modes
+            check("above the critical rpm it decays (regime %s, growth %s/s, swing %.3g -> %.3g rpm)"
+                  % (res.get("regime") if ok else None, g, dev0, dev1),
+                  ok and res.get("regime") == "smooth" and g < 0 and dev1 < 1e-2 * dev0, (dev0, dev1))
+bad = stribeck_request(30)
+bad["params"]["initial_perturbation"] = 0.01
+st, r, _ = srv.submit(bad)
+check("initial_perturbation without initial steady is 422 at params.initial_perturbation",
+      st == 422 and is_error(r, "invalid_value", "params.initial_perturbation"), (st, r))
+bad = stribeck_request(30, "steady")
+bad["params"]["top_drive"]["controller"]["ki"] = "0 N*m/rad"
+st, r, _ = srv.submit(bad)
+check("a steady start on a drive without integral action (no steady state at the setpoint) is 422 at "
+      "params.initial", st == 422 and is_error(r, "invalid_value", "params.initial"), (st, r))
 
 # 422s with the path
 st, r, _ = srv.submit(request(survey=[{"md": 0, "inclination": 0}, {"md": "800 m", "inclination": "10 deg"},
@@ -97,6 +167,12 @@ check("an inclination over 180 deg is 422 at model.well.survey[0].inclination",
 st, r, _ = srv.submit(request(friction={"static": 0.2, "dynamic": 0.3}))
 check("dynamic friction above static is 422 at params.friction.dynamic",
       st == 422 and is_error(r, "invalid_value", "params.friction.dynamic"), (st, r))
+st, r, _ = srv.submit(request(survey=[{"md": 0, "inclination": "-3 deg"}]))
+check("a negative inclination is 422 at model.well.survey[0].inclination",
+      st == 422 and is_error(r, "invalid_value", "model.well.survey[0].inclination"), (st, r))
+st, r, _ = srv.submit(request(friction={"static": -0.1, "dynamic": 0}))
+check("a negative friction coefficient is 422 at params.friction.static",
+      st == 422 and is_error(r, path="params.friction.static"), (st, r))
 bad = request()
 bad["params"]["top_drive"]["controller"]["kp"] = "-5 N*m*s/rad"
 st, r, _ = srv.submit(bad)
