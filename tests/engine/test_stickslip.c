@@ -648,6 +648,98 @@ static void test_steady_start(void)
 	      "steady start refused with ki = 0 at \"initial\"");
 }
 
+/* The coupled axial-torsional RGD model (Richard, Germay & Detournay 2007: M U'' = W - W_c - W_f
+ * with the depth of cut n (U(t) - U(t - t_n)), t_n the state-dependent delay of the last 1/n
+ * turn), against the uncoupled law of the same bit at the same steady cut. The steady cut of the
+ * coupled model at Omega carries the WOB: d = (W - sigma a l) / (n zeta eps a), V = n d Omega /
+ * (2 pi); the uncoupled model gets rop = V (and a WOB cap lifted out of the way: W enters it only
+ * there in a vertical hole). (i) RGD's finding: the coupling is the root cause of stick-slip:
+ * at a speed where the uncoupled string is stable (its analysis' critical speed lies below), the
+ * coupled model with a realistic bit mass grows from a 1 % perturbation into stick-slip.
+ * (ii) As the axial motion gets rigid (M -> inf: the bit advances at V whatever the cut) the
+ * coupled run tends to the uncoupled one at first order in 1/M. */
+static void rgd_coupled_setup(eng_section *s, eng_model *m, eng_stickslip_params *p, double Omega)
+{
+	double Z, wc;
+	stribeck_setup(s, m, p, &Z, &wc);
+	p->top_drive.ki = 200;
+	p->top_drive.speed = Omega;
+	p->initial = ENG_SS_INIT_STEADY;
+	p->perturbation = 1e-2;
+	p->duration = 15;
+	p->output_interval = 0.005;
+	p->tolerance = 4e-3;
+	eng_ss_bit *b = &p->bit;
+	memset(b, 0, sizeof *b);
+	b->law = ENG_SS_BIT_DETOURNAY;
+	b->radius = 0.108;
+	b->epsilon = 5e7;
+	b->zeta = 0.6;
+	b->sigma = 6e7;
+	b->contact_length = 1.2e-3;
+	b->mu = 0.6;
+	b->gamma = 1;
+	b->blades = 4;
+	b->wob = 2e4;
+	double d = (b->wob - b->sigma * b->radius * b->contact_length) / (b->blades * b->zeta * b->epsilon * b->radius);
+	b->rop = b->blades * d * Omega / (2 * M_PI);
+}
+
+static void test_rgd_coupled(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Omega = 12;
+	rgd_coupled_setup(&s, &m, &p, Omega);
+	eng_stickslip_params u = p;
+	u.bit.wob *= 10;
+	eng_ss_stability *st = NULL;
+	int rc = eng_stickslip_stability_alloc(&m, &u, 2, 5 * Omega, NULL, &st);
+	CHECK(rc == ENG_OK, "rgd coupled: the uncoupled analysis (%s)", eng_strerror(rc));
+	if (rc)
+		return;
+	printf("# rgd coupled: rop %.4g m/h; uncoupled critical speed %.4g rad/s, growth at %.0f rad/s %.4g 1/s\n",
+	       p.bit.rop * 3600, st->critical_speed, Omega, creal(st->s[0]));
+	CHECK(st->critical_speed < Omega && creal(st->s[0]) < 0,
+	      "rgd coupled: the uncoupled string is stable at the speed tested");
+	eng_ss_stability_free(st);
+	eng_stickslip_result *ru = NULL, *rk = NULL;
+	rc = eng_stickslip_run_alloc(&m, &u, NULL, &ru);
+	CHECK(rc == ENG_OK && ru->summary.regime == ENG_SS_SMOOTH,
+	      "rgd coupled: the uncoupled run decays (smooth, severity %.3g)", rc ? NAN : ru->summary.severity);
+	p.bit.coupled = 1;
+	p.bit.axial_mass = 5000;
+	rc = eng_stickslip_run_alloc(&m, &p, NULL, &rk);
+	CHECK(rc == ENG_OK && rk->summary.regime == ENG_SS_STICK_SLIP,
+	      "rgd coupled (M = 5 t): the same string grows into stick-slip (stuck %.3g, severity %.3g)",
+	      rc ? NAN : rk->summary.stuck_fraction, rc ? NAN : rk->summary.severity);
+	eng_stickslip_result_free(rk);
+	double dM[2], Ms[2] = {1e6, 1e7}, dev = 0;
+	for (int i = 0; i < 2 && ru; i++) {
+		rk = NULL;
+		p.bit.axial_mass = Ms[i];
+		rc = eng_stickslip_run_alloc(&m, &p, NULL, &rk);
+		dM[i] = NAN;
+		if (rc == ENG_OK && rk->nsamples == ru->nsamples) {
+			dM[i] = 0;
+			for (int j = 0; j < ru->nsamples; j++) {
+				dM[i] = fmax(dM[i], fabs(rk->bit_speed[j] - ru->bit_speed[j]));
+				dev = fmax(dev, fabs(ru->bit_speed[j] - Omega));
+			}
+		}
+		eng_stickslip_result_free(rk);
+	}
+	printf("# rgd coupled -> uncoupled: max bit speed difference %.4g (M 1e6), %.4g (M 1e7) rad/s; the "
+	       "uncoupled swing %.4g rad/s\n",
+	       dM[0], dM[1], dev);
+	/* first order in 1/M: a tenfold mass divides the difference by ~10 (5..20 allows the O(1/M^2)
+	 * part); at 1e7 kg it is under 10 % of the response itself */
+	CHECK(dM[0] / dM[1] > 5 && dM[0] / dM[1] < 20 && dM[1] < 0.1 * dev,
+	      "rgd coupled: tends to the uncoupled depth-of-cut model as M -> inf, at first order in 1/M");
+	eng_stickslip_result_free(ru);
+}
+
 /* viscous damping: every mode of a uniformly damped string decays at c/(2 rho A) = c_t/(2 rho J),
  * the decay rate of the modal kinds' damping model (bar.h); measured on the first mode's
  * amplitude in two windows of the ring-down */
@@ -725,6 +817,7 @@ int main(void)
 	test_aarsnes_shor();
 	test_detournay();
 	test_steady_start();
+	test_rgd_coupled();
 	test_soft_torque();
 	test_bad_input();
 	return check_done();
