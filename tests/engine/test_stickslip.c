@@ -740,6 +740,57 @@ static void test_rgd_coupled(void)
 	eng_stickslip_result_free(ru);
 }
 
+/* (iii) the axial regenerative instability itself: with a bit of large rotary inertia (1e4 kg m2:
+ * the rotation, hence the delay t0 = 2 pi / (n Omega), stays constant to ~1e-4) the depth of cut
+ * obeys the delay equation M U'' = -k (U(t) - U(t - t0)), k = n zeta eps a, whose rightmost root
+ * (Newton on M s^2 + k (1 - e^{-s t0}) = 0, written here) is unstable (RGD 2007). The coupled run
+ * from a 1e-9 perturbation grows at its real part: the axial update takes the cut force of the
+ * last step (first order in dt, an excess growth ~ |s|^2 dt / 2), so the rate is measured at two
+ * time steps and Richardson-extrapolated; 1 % covers the delay's residual state dependence and
+ * the O(dt^2) rest (observed 0.2 %). */
+static void test_rgd_regenerative(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Omega = 12, rate[2], tols[2] = {2e-3, 1e-3};
+	rgd_coupled_setup(&s, &m, &p, Omega);
+	m.bit.inertia = 1e4;
+	p.bit.coupled = 1;
+	p.bit.axial_mass = 5000;
+	p.perturbation = 1e-9;
+	p.duration = 2.25;
+	p.output_interval = 5e-4;
+	double k = p.bit.blades * p.bit.zeta * p.bit.epsilon * p.bit.radius, t0 = 2 * M_PI / (p.bit.blades * Omega);
+	eng_cplx z = 7 + 43 * I;
+	for (int it = 0; it < 50; it++) {
+		eng_cplx f = p.bit.axial_mass * z * z + k * (1 - cexp(-z * t0));
+		eng_cplx df = 2 * p.bit.axial_mass * z + k * t0 * cexp(-z * t0);
+		z -= f / df;
+	}
+	double f = cimag(z) / (2 * M_PI);
+	for (int i = 0; i < 2; i++) {
+		p.tolerance = tols[i];
+		eng_stickslip_result *r = NULL;
+		int rc = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+		rate[i] = NAN;
+		if (rc == ENG_OK) {
+			int i0 = (int)lround(0.25 / p.output_interval), i1 = (int)lround(1.25 / p.output_interval);
+			int i2 = r->nsamples - 1;
+			double a1 = amp_at(r->time, r->bit_speed, i0, i1, f), a2 = amp_at(r->time, r->bit_speed, i1, i2, f);
+			rate[i] = log(a2 / a1) / (r->time[i1] - r->time[i0]);
+		}
+		eng_stickslip_result_free(r);
+	}
+	double rich = 2 * rate[1] - rate[0];
+	printf("# rgd regenerative: delay-equation root %.6f + %.6f i 1/s; simulated growth %.5f (dt tol 2e-3), "
+	       "%.5f (1e-3), extrapolated %.5f\n",
+	       creal(z), cimag(z), rate[0], rate[1], rich);
+	CHECK(creal(z) > 0 && fabs(rate[1] - creal(z)) < fabs(rate[0] - creal(z)),
+	      "rgd regenerative: the growth converges in dt towards the unstable delay-equation root");
+	CHECK_REL(rich, creal(z), 1e-2, "rgd regenerative: growth rate (Richardson) = Re of the delay equation's root");
+}
+
 /* viscous damping: every mode of a uniformly damped string decays at c/(2 rho A) = c_t/(2 rho J),
  * the decay rate of the modal kinds' damping model (bar.h); measured on the first mode's
  * amplitude in two windows of the ring-down */
@@ -818,6 +869,7 @@ int main(void)
 	test_detournay();
 	test_steady_start();
 	test_rgd_coupled();
+	test_rgd_regenerative();
 	test_soft_torque();
 	test_bad_input();
 	return check_done();
