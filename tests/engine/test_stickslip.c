@@ -394,7 +394,12 @@ static void test_bad_input(void)
 
 /* Aarsnes & Shor 2018 in spirit: off bottom in a deviated well (vertical to 500 m, build to
  * 60 deg at 1100 m, tangent), the bit stops and slips while the surface torque oscillates
- * within [tau_max (1 - 2 (1 - mu_d / mu_s)), the static friction torque]. */
+ * within [tau_max (1 - 2 (1 - mu_d / mu_s)), the static friction torque]. This is a range check
+ * only (issue 17 item open): the cycle found here swings about the rotating torque (about
+ * 8..10.8 kN m against a static friction torque of 16 kN m), i.e. the lower string sticks while
+ * the upper string slides; the string breaks free progressively under the point-wise stick law,
+ * so the surface torque does not climb to the whole string's static friction torque as in the
+ * anchor's cycle. */
 static void as_setup(eng_section *s, eng_model *m, eng_survey *sv, eng_stickslip_params *p)
 {
 	static double md[3] = {500, 1100, 2700}, inc[3] = {0, 60 * DEG, 60 * DEG};
