@@ -173,55 +173,97 @@ static int newton_c(const charf *c, eng_cplx *s)
 
 #define REAL_ROOT 1e-8 /* |Im s| <= REAL_ROOT |s|: a real (overdamped) root, its Im noise */
 
-/* one undamped root i w0 followed to full damping: ENG_OK and *out, or ENG_EMAXITER */
-static int continue_root(const charf *c0, double w0, eng_cplx *out)
+/* the root at damping scale 0 -> 1 from z on lam(t) = t + i b t (1 - t): 1 and *z, or 0 */
+static int continue_path(const charf *c0, double b, eng_cplx *z)
 {
-	/* the damping scale runs 0 -> 1 on lam(t) = t + i b t (1 - t): b = 0 first; a root that
-	 * runs off to Re s = -inf on the way (an end of exactly the matching impedance on the real
-	 * path) is followed round that point on a detour b != 0 (F is analytic in lam) */
-	static const double detour[] = {0, 0.5, -0.5, 1.5, -1.5};
-	int st = ENG_EMAXITER;
-	for (int d = 0; d < (int)(sizeof detour / sizeof *detour) && st; d++) {
-		charf c = *c0;
-		eng_cplx z = I * w0;
-		double t = 0, step = 1.0 / CONT_STEPS;
-		while (t < 1 && step >= 1e-6) {
-			double nt = fmin(1, t + step);
-			eng_cplx zz = z;
-			c.lam = nt + I * detour[d] * nt * (1 - nt);
-			if (newton_c(&c, &zz) == ENG_OK && cabs(zz - z) < 0.25 * M_PI / c0->st->tau) {
-				z = zz;
-				t = nt;
-			} else
-				step /= 2;
-		}
-		if (t >= 1) {
-			st = ENG_OK;
-			*out = z;
-		}
+	charf c = *c0;
+	double t = 0, step = 1.0 / CONT_STEPS;
+	while (t < 1 && step >= 1e-6) {
+		double nt = fmin(1, t + step);
+		eng_cplx zz = *z;
+		c.lam = nt + I * b * nt * (1 - nt);
+		if (newton_c(&c, &zz) == ENG_OK && cabs(zz - *z) < 0.25 * M_PI / c0->st->tau) {
+			*z = zz;
+			t = nt;
+		} else
+			step /= 2;
 	}
-	return st;
+	return t >= 1;
 }
 
-/* The n lowest oscillatory modes at full damping (Im s > 0) by continuation from the undamped
- * roots, in the order of those; a root that lands on the real axis goes to over[] (*nover of
- * them, at most ENG_SS_MAX_OVERDAMPED, its Im set to 0) and the next undamped root is followed. */
+/* One undamped root i w0 followed to full damping: the number of distinct end points (0..2) in
+ * out[]. The damping scale runs 0 -> 1 on the real path first; a root that runs off to
+ * Re s = -inf on the way (an end of exactly the matching impedance) is followed round that
+ * point on detours b != 0 (F is analytic in lam). The two sides of such a point can lead to two
+ * different roots (the mode passes to the neighbouring frequency): both are kept, so that
+ * neither is lost. */
+static int continue_root(const charf *c0, double w0, eng_cplx *out)
+{
+	static const double detour[] = {0.5, -0.5, 1.5, -1.5};
+	int n = 0;
+	eng_cplx z = I * w0;
+	if (continue_path(c0, 0, &z))
+		out[n++] = z;
+	for (int d = 0; n < 2 && d < (int)(sizeof detour / sizeof *detour); d += 2) {
+		eng_cplx a = I * w0, b = I * w0;
+		int ka = continue_path(c0, detour[d], &a), kb = continue_path(c0, detour[d + 1], &b);
+		if (ka && n < 2 && (n == 0 || cabs(a - out[0]) > 1e-8 * cabs(a)))
+			out[n++] = a;
+		if (kb && n < 2 && (n == 0 || cabs(b - out[0]) > 1e-8 * cabs(b)))
+			out[n++] = b;
+	}
+	return n;
+}
+
+#define REAL_ROOT 1e-8 /* |Im s| <= REAL_ROOT |s|: a real (overdamped) root, its Im noise */
+
+/* The n lowest oscillatory modes at full damping (Im s > 0, ascending frequency) among the end
+ * points of the continuation from the lowest n + ENG_SS_MAX_OVERDAMPED undamped roots; a root on
+ * the real axis goes to over[] (*nover of them, at most ENG_SS_MAX_OVERDAMPED, its Im dropped).
+ * ENG_EMAXITER when a continuation fails or fewer than n modes are found. */
 static int damped_roots(const charf *c0, int n, eng_cplx *s, double *over, int *nover)
 {
-	double w[ENG_SS_MAX_MODES + ENG_SS_MAX_OVERDAMPED];
-	int k = undamped_roots(c0, n + ENG_SS_MAX_OVERDAMPED, w), st = ENG_OK, found = 0;
+	enum { NU = ENG_SS_MAX_MODES + ENG_SS_MAX_OVERDAMPED };
+	double w[NU];
+	eng_cplx found[2 * NU];
+	int k = undamped_roots(c0, n + ENG_SS_MAX_OVERDAMPED, w), st = ENG_OK, nf = 0;
 	*nover = 0;
-	for (int j = 0; j < k && found < n; j++) {
-		eng_cplx z;
-		if ((st = continue_root(c0, w[j], &z)))
-			break;
-		if (fabs(cimag(z)) <= REAL_ROOT * cabs(z)) {
-			if (*nover < ENG_SS_MAX_OVERDAMPED)
-				over[(*nover)++] = creal(z);
-		} else
-			s[found++] = creal(z) + I * fabs(cimag(z));
+	for (int j = 0; j < k && !st; j++) {
+		eng_cplx e[2];
+		int ne = continue_root(c0, w[j], e);
+		if (ne == 0)
+			st = ENG_EMAXITER;
+		for (int i = 0; i < ne; i++) {
+			eng_cplx z = e[i];
+			int dup = 0;
+			if (fabs(cimag(z)) <= REAL_ROOT * cabs(z))
+				z = creal(z);
+			else
+				z = creal(z) + I * fabs(cimag(z));
+			for (int q = 0; q < nf && !dup; q++)
+				dup = cabs(found[q] - z) <= 1e-8 * cabs(z);
+			if (!dup)
+				found[nf++] = z;
+		}
 	}
-	if (!st && found < n)
+	int no = 0;
+	for (int q = 0; q < nf && !st; q++) {
+		if (cimag(found[q]) == 0) {
+			if (*nover < ENG_SS_MAX_OVERDAMPED)
+				over[(*nover)++] = creal(found[q]);
+			continue;
+		}
+		/* insertion into s[0..no) by frequency, keeping the lowest n */
+		int at = no < n ? no++ : n;
+		while (at > 0 && cimag(s[at - 1]) > cimag(found[q])) {
+			if (at < n)
+				s[at] = s[at - 1];
+			at--;
+		}
+		if (at < n)
+			s[at] = found[q];
+	}
+	if (!st && no < n)
 		st = ENG_EMAXITER;
 	return st;
 }

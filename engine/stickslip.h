@@ -156,7 +156,9 @@ int eng_stickslip_statics(const eng_model *m, const eng_stickslip_params *p, eng
  * function, exact per uniform section (transfer matrix at complex s, gamma^2 = (rho J s^2 +
  * c_t s) / GJ), F(s) = tau(L) + (J_b s^2 + c_b s) theta(L), has roots s = growth + i omega_d.
  * They are found by Newton continuation from the undamped modes (all damping scaled 0 -> 1,
- * on a complex detour round an end of exactly matched impedance). The linearisation point is
+ * on the real path and on complex detours either side of an end of matched impedance, where a
+ * mode can pass to either neighbouring frequency: every distinct end point is kept and the
+ * modes are the lowest in frequency). The linearisation point is
  * p->top_drive.speed: the bit's steady speed when the drive is stiff or has integral action
  * (ki > 0); with ki = 0 the caller passes the operating bit speed. A root the continuation
  * brings onto the real axis (|Im s| <= 1e-8 |s|: a conjugate pair that met there, e.g. the slow

@@ -585,6 +585,10 @@ static void test_steady_start(void)
 		      st->noverdamped, cimag(st->s[0]) / (2 * M_PI), cimag(st->s[1]) / (2 * M_PI));
 		if (st->noverdamped == 1)
 			CHECK_REL(st->overdamped[0], sr, 2e-2, "stability: the overdamped root (rigid-string closed form)");
+		/* and no mode is lost on the way: the lowest is the damper-topped string's c / (4 L)
+		 * (the integral action's ki / omega is 4 % of kp there: a ~1 % shift) */
+		CHECK_REL(cimag(st->s[0]) / (2 * M_PI), sqrt(steel.shear_modulus / steel.density) / (4 * SB_L), 2e-2,
+			  "stability: the lowest mode is the first of the damper-topped string (Hz)");
 		eng_ss_stability_free(st);
 		/* (i) the linear phase: a 1e-4 perturbation, the first mode's amplitude in two 8 s windows
 		 * (Hann, the same length: the window's factor cancels in the ratio) */
