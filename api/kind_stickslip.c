@@ -454,10 +454,13 @@ static double cells_per_travel(const eng_model *m, double tol, double *tau)
 /* Work model (seconds, one core): the simulation is O(cells x steps), cells ~ M and steps =
  * duration / (tau / M); measured on the 2-core build machine (Dec 2026, see the commit) at
  * 6e-8 s per cell and step under the load of 8 helpers building (5e-8 to 7e-8 over a 1200 m
- * string at tolerance 5e-4 and a 2500 m one at 1e-3 and 2e-3), with a factor 2 of margin, plus the stability analysis (a few
- * hundred characteristic-function continuations, O(sections) each). */
+ * string at tolerance 5e-4 and a 2500 m one at 1e-3 and 2e-3), with a factor 2 of margin, plus the stability analysis:
+ * ~100 speeds of the critical-speed search, each continuing the modes (on three paths) at
+ * O(sections) per characteristic-function evaluation; measured under the same load at 0.03 to
+ * 0.8 s for one section and 0.9 to 3.2 s for four (3 and 8 modes), about 0.15 s per section x
+ * mode at worst, taken as 0.3. */
 #define SS_SECONDS_PER_CELL_STEP 1.2e-7
-#define SS_SECONDS_STABILITY_PER_SECTION 2e-3
+#define SS_SECONDS_STABILITY_PER_SECTION_MODE 0.3
 double api_stickslip_cost(const api_kind *k, const api_model *model, const json_t *canon)
 {
 	double tau, tol = json_number_value(json_object_get(canon, "tolerance"));
@@ -465,8 +468,12 @@ double api_stickslip_cost(const api_kind *k, const api_model *model, const json_
 	double steps = json_number_value(json_object_get(canon, "duration")) * (M - model->m.nsections) / tau;
 	int law = bit_law_of(json_object_get(canon, "bit"));
 	(void)k;
+	int coupled = law == 2 && json_is_true(json_object_get(json_object_get(canon, "bit"), "coupled"));
+	double modes = (double)json_integer_value(json_object_get(canon, "stability_modes"));
 	return 1e-3 + SS_SECONDS_PER_CELL_STEP * M * steps +
-	       (law ? SS_SECONDS_STABILITY_PER_SECTION * (model->m.nsections + model->m.ncomponents + 1) : 0);
+	       (law && !coupled ? SS_SECONDS_STABILITY_PER_SECTION_MODE * modes *
+				      (model->m.nsections + model->m.ncomponents + 1)
+				: 0);
 }
 
 static const char *regime_word(eng_ss_regime r)
