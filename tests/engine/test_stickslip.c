@@ -394,7 +394,12 @@ static void test_bad_input(void)
 
 /* Aarsnes & Shor 2018 in spirit: off bottom in a deviated well (vertical to 500 m, build to
  * 60 deg at 1100 m, tangent), the bit stops and slips while the surface torque oscillates
- * within [tau_max (1 - 2 (1 - mu_d / mu_s)), the static friction torque]. */
+ * within [tau_max (1 - 2 (1 - mu_d / mu_s)), the static friction torque]. This is a range check
+ * only (issue 17 item open): the cycle found here swings about the rotating torque (about
+ * 8..10.8 kN m against a static friction torque of 16 kN m), i.e. the lower string sticks while
+ * the upper string slides; the string breaks free progressively under the point-wise stick law,
+ * so the surface torque does not climb to the whole string's static friction torque as in the
+ * anchor's cycle. */
 static void as_setup(eng_section *s, eng_model *m, eng_survey *sv, eng_stickslip_params *p)
 {
 	static double md[3] = {500, 1100, 2700}, inc[3] = {0, 60 * DEG, 60 * DEG};
@@ -536,6 +541,265 @@ static double amp_at(const double *t, const double *y, int i0, int i1, double f)
 	return sqrt(re * re + im * im);
 }
 
+/* The time simulation agrees with the stability analysis of the same model (issue 17): on the
+ * Stribeck string of test_stribeck_stability with a PI drive (kp = 3 Z, a small integral action
+ * ki, so that the steady state holds the setpoint), started in steady rotation at the setpoint
+ * with a small rigid-body speed perturbation, the first mode's amplitude grows below the
+ * analysis' critical speed and decays above it, at the analysis' growth rate Re(s_1); below it
+ * the growth ends in stick-slip, above it the run stays smooth. */
+static void test_steady_start(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Z, wc;
+	stribeck_setup(&s, &m, &p, &Z, &wc);
+	p.top_drive.ki = 200;
+	p.tolerance = 4e-3; /* one uniform section: the transport is exact at any cell size */
+	eng_ss_stability *st = NULL;
+	int rc = eng_stickslip_stability_alloc(&m, &p, 2, 3 * wc, NULL, &st);
+	CHECK(rc == ENG_OK && st, "steady start: stability (%s)", eng_strerror(rc));
+	if (rc)
+		return;
+	double wcr = st->critical_speed;
+	eng_ss_stability_free(st);
+	printf("# steady start: critical bit speed %.6g rad/s (damper-topped closed form %.6g)\n", wcr, wc);
+	CHECK(wcr > 0.5 * wc && wcr < 2 * wc, "steady start: a critical speed near the closed form's");
+	for (int side = 0; side < 2; side++) {
+		double w = side ? 1.25 * wcr : 0.8 * wcr;
+		p.top_drive.speed = w;
+		st = NULL;
+		rc = eng_stickslip_stability_alloc(&m, &p, 2, 0, NULL, &st);
+		CHECK(rc == ENG_OK, "steady start: stability at %.4g rad/s (%s)", w, eng_strerror(rc));
+		if (rc)
+			continue;
+		double g = creal(st->s[0]), f1 = cimag(st->s[0]) / (2 * M_PI);
+		/* the drive's integral action adds a slow real root: overdamped, reported apart from the
+		 * modes with no imaginary noise; against the rigid string's J s^2 + (kp + c_b) s + ki = 0
+		 * (J = rho J_p L), whose elastic correction is O((s tau)^2) ~ 1e-2 here */
+		double Jr = steel.density * polar(&s) * SB_L, cb = st->bit_slope, kk = p.top_drive.kp + cb;
+		double sr = (-kk + sqrt(kk * kk - 4 * Jr * p.top_drive.ki)) / (2 * Jr);
+		CHECK(st->noverdamped == 1 && cimag(st->s[0]) > 0 && cimag(st->s[1]) > cimag(st->s[0]),
+		      "stability: the drive's real root is overdamped, not a mode (%d overdamped; modes at %.4g, "
+		      "%.4g Hz)",
+		      st->noverdamped, cimag(st->s[0]) / (2 * M_PI), cimag(st->s[1]) / (2 * M_PI));
+		if (st->noverdamped == 1)
+			CHECK_REL(st->overdamped[0], sr, 2e-2, "stability: the overdamped root (rigid-string closed form)");
+		/* and no mode is lost on the way: the lowest is the damper-topped string's c / (4 L)
+		 * (the integral action's ki / omega is 4 % of kp there: a ~1 % shift) */
+		CHECK_REL(cimag(st->s[0]) / (2 * M_PI), sqrt(steel.shear_modulus / steel.density) / (4 * SB_L), 2e-2,
+			  "stability: the lowest mode is the first of the damper-topped string (Hz)");
+		eng_ss_stability_free(st);
+		/* (i) the linear phase: a 1e-4 perturbation, the first mode's amplitude in two 8 s windows
+		 * (Hann, the same length: the window's factor cancels in the ratio) */
+		eng_stickslip_params q = p;
+		q.initial = ENG_SS_INIT_STEADY;
+		q.perturbation = 1e-4;
+		q.duration = 16;
+		q.output_interval = 0.004;
+		eng_stickslip_result *r = NULL;
+		rc = eng_stickslip_run_alloc(&m, &q, NULL, &r);
+		CHECK(rc == ENG_OK, "steady start run (%s)", eng_strerror(rc));
+		if (rc)
+			continue;
+		CHECK_REL(r->bit_speed[0], w * (1 + 1e-4), 1e-12, "steady start: the bit starts at (1 + perturbation) Omega");
+		int h = r->nsamples / 2;
+		double a1 = amp_at(r->time, r->bit_speed, 0, h, f1), a2 = amp_at(r->time, r->bit_speed, h, 2 * h, f1);
+		double rate = log(a2 / a1) / (r->time[h] - r->time[0]);
+		printf("# steady start %s critical (%.4g rad/s): first mode %.4f Hz, growth rate simulated %.6f, "
+		       "analysis %.6f 1/s\n",
+		       side ? "above" : "below", w, f1, rate, g);
+		/* the reference is the exact eigenvalue; the run differs by the Stribeck law's curvature
+		 * at a 1e-4 swing and the window's leakage of the other modes: 1 % of the rate */
+		CHECK_ABS(rate, g, 0.01 * fabs(g), side ? "steady start above the critical speed: decays at Re(s_1)"
+							 : "steady start below the critical speed: grows at Re(s_1)");
+		eng_stickslip_result_free(r);
+		/* (ii) the end state from a 1 % perturbation */
+		q.perturbation = 1e-2;
+		q.duration = 40;
+		q.output_interval = 0.01;
+		r = NULL;
+		rc = eng_stickslip_run_alloc(&m, &q, NULL, &r);
+		CHECK(rc == ENG_OK, "steady start run (%s)", eng_strerror(rc));
+		if (rc)
+			continue;
+		printf("# steady start %s critical: regime %d severity %.3g stuck %.3g\n", side ? "above" : "below",
+		       r->summary.regime, r->summary.severity, r->summary.stuck_fraction);
+		if (side)
+			CHECK(r->summary.regime == ENG_SS_SMOOTH && r->summary.severity < 1e-2,
+			      "steady start above the critical speed: the 1 %% perturbation decays (severity %.2e)",
+			      r->summary.severity);
+		else
+			CHECK(r->summary.regime == ENG_SS_STICK_SLIP,
+			      "steady start below the critical speed: the 1 %% perturbation grows into stick-slip");
+		eng_stickslip_result_free(r);
+	}
+	/* the unperturbed steady start is a fixed point of the discrete scheme (to rounding) */
+	p.top_drive.speed = 1.25 * wcr;
+	p.initial = ENG_SS_INIT_STEADY;
+	p.perturbation = 0;
+	p.duration = 5;
+	eng_stickslip_result *r = NULL;
+	rc = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+	if (rc == ENG_OK) {
+		double d = 0;
+		for (int i = 0; i < r->nsamples; i++)
+			d = fmax(d, fabs(r->bit_speed[i] - p.top_drive.speed));
+		CHECK(d <= 1e-12 * p.top_drive.speed, "steady start without perturbation stays steady (%.2e rad/s)", d);
+		CHECK_REL(r->surface_torque[0], r->summary.rotating_friction_torque, 1e-9,
+			  "steady start: the surface torque is the rotating torque (drive + bit)");
+	}
+	eng_stickslip_result_free(r);
+	/* a drive without integral action has no steady state at the setpoint */
+	p.top_drive.ki = 0;
+	const char *f = NULL;
+	CHECK(eng_stickslip_check(&m, &p, &f) == ENG_EINVAL && f && !strcmp(f, "initial"),
+	      "steady start refused with ki = 0 at \"initial\"");
+}
+
+/* The coupled axial-torsional RGD model (Richard, Germay & Detournay 2007: M U'' = W - W_c - W_f
+ * with the depth of cut n (U(t) - U(t - t_n)), t_n the state-dependent delay of the last 1/n
+ * turn), against the uncoupled law of the same bit at the same steady cut. The steady cut of the
+ * coupled model at Omega carries the WOB: d = (W - sigma a l) / (n zeta eps a), V = n d Omega /
+ * (2 pi); the uncoupled model gets rop = V (and a WOB cap lifted out of the way: W enters it only
+ * there in a vertical hole). (i) RGD's finding: the coupling is the root cause of stick-slip:
+ * at a speed where the uncoupled string is stable (its analysis' critical speed lies below), the
+ * coupled model with a realistic bit mass grows from a 1 % perturbation into stick-slip.
+ * (ii) As the axial motion gets rigid (M -> inf: the bit advances at V whatever the cut) the
+ * coupled run tends to the uncoupled one at first order in 1/M. */
+static void rgd_coupled_setup(eng_section *s, eng_model *m, eng_stickslip_params *p, double Omega)
+{
+	double Z, wc;
+	stribeck_setup(s, m, p, &Z, &wc);
+	p->top_drive.ki = 200;
+	p->top_drive.speed = Omega;
+	p->initial = ENG_SS_INIT_STEADY;
+	p->perturbation = 1e-2;
+	p->duration = 15;
+	p->output_interval = 0.005;
+	p->tolerance = 4e-3;
+	eng_ss_bit *b = &p->bit;
+	memset(b, 0, sizeof *b);
+	b->law = ENG_SS_BIT_DETOURNAY;
+	b->radius = 0.108;
+	b->epsilon = 5e7;
+	b->zeta = 0.6;
+	b->sigma = 6e7;
+	b->contact_length = 1.2e-3;
+	b->mu = 0.6;
+	b->gamma = 1;
+	b->blades = 4;
+	b->wob = 2e4;
+	double d = (b->wob - b->sigma * b->radius * b->contact_length) / (b->blades * b->zeta * b->epsilon * b->radius);
+	b->rop = b->blades * d * Omega / (2 * M_PI);
+}
+
+static void test_rgd_coupled(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Omega = 12;
+	rgd_coupled_setup(&s, &m, &p, Omega);
+	eng_stickslip_params u = p;
+	u.bit.wob *= 10;
+	eng_ss_stability *st = NULL;
+	int rc = eng_stickslip_stability_alloc(&m, &u, 2, 5 * Omega, NULL, &st);
+	CHECK(rc == ENG_OK, "rgd coupled: the uncoupled analysis (%s)", eng_strerror(rc));
+	if (rc)
+		return;
+	printf("# rgd coupled: rop %.4g m/h; uncoupled critical speed %.4g rad/s, growth at %.0f rad/s %.4g 1/s\n",
+	       p.bit.rop * 3600, st->critical_speed, Omega, creal(st->s[0]));
+	CHECK(st->critical_speed < Omega && creal(st->s[0]) < 0,
+	      "rgd coupled: the uncoupled string is stable at the speed tested");
+	eng_ss_stability_free(st);
+	eng_stickslip_result *ru = NULL, *rk = NULL;
+	rc = eng_stickslip_run_alloc(&m, &u, NULL, &ru);
+	CHECK(rc == ENG_OK && ru->summary.regime == ENG_SS_SMOOTH,
+	      "rgd coupled: the uncoupled run decays (smooth, severity %.3g)", rc ? NAN : ru->summary.severity);
+	p.bit.coupled = 1;
+	p.bit.axial_mass = 5000;
+	rc = eng_stickslip_run_alloc(&m, &p, NULL, &rk);
+	CHECK(rc == ENG_OK && rk->summary.regime == ENG_SS_STICK_SLIP,
+	      "rgd coupled (M = 5 t): the same string grows into stick-slip (stuck %.3g, severity %.3g)",
+	      rc ? NAN : rk->summary.stuck_fraction, rc ? NAN : rk->summary.severity);
+	eng_stickslip_result_free(rk);
+	double dM[2], Ms[2] = {1e6, 1e7}, dev = 0;
+	for (int i = 0; i < 2 && ru; i++) {
+		rk = NULL;
+		p.bit.axial_mass = Ms[i];
+		rc = eng_stickslip_run_alloc(&m, &p, NULL, &rk);
+		dM[i] = NAN;
+		if (rc == ENG_OK && rk->nsamples == ru->nsamples) {
+			dM[i] = 0;
+			for (int j = 0; j < ru->nsamples; j++) {
+				dM[i] = fmax(dM[i], fabs(rk->bit_speed[j] - ru->bit_speed[j]));
+				dev = fmax(dev, fabs(ru->bit_speed[j] - Omega));
+			}
+		}
+		eng_stickslip_result_free(rk);
+	}
+	printf("# rgd coupled -> uncoupled: max bit speed difference %.4g (M 1e6), %.4g (M 1e7) rad/s; the "
+	       "uncoupled swing %.4g rad/s\n",
+	       dM[0], dM[1], dev);
+	/* first order in 1/M: a tenfold mass divides the difference by ~10 (5..20 allows the O(1/M^2)
+	 * part); at 1e7 kg it is under 10 % of the response itself */
+	CHECK(dM[0] / dM[1] > 5 && dM[0] / dM[1] < 20 && dM[1] < 0.1 * dev,
+	      "rgd coupled: tends to the uncoupled depth-of-cut model as M -> inf, at first order in 1/M");
+	eng_stickslip_result_free(ru);
+}
+
+/* (iii) the axial regenerative instability itself: with a bit of large rotary inertia (1e4 kg m2:
+ * the rotation, hence the delay t0 = 2 pi / (n Omega), stays constant to ~1e-4) the depth of cut
+ * obeys the delay equation M U'' = -k (U(t) - U(t - t0)), k = n zeta eps a, whose rightmost root
+ * (Newton on M s^2 + k (1 - e^{-s t0}) = 0, written here) is unstable (RGD 2007). The coupled run
+ * from a 1e-9 perturbation grows at its real part: the axial update takes the cut force of the
+ * last step (first order in dt, an excess growth ~ |s|^2 dt / 2), so the rate is measured at two
+ * time steps and Richardson-extrapolated; 1 % covers the delay's residual state dependence and
+ * the O(dt^2) rest (observed 0.2 %). */
+static void test_rgd_regenerative(void)
+{
+	eng_section s;
+	eng_model m;
+	eng_stickslip_params p;
+	double Omega = 12, rate[2], tols[2] = {2e-3, 1e-3};
+	rgd_coupled_setup(&s, &m, &p, Omega);
+	m.bit.inertia = 1e4;
+	p.bit.coupled = 1;
+	p.bit.axial_mass = 5000;
+	p.perturbation = 1e-9;
+	p.duration = 2.25;
+	p.output_interval = 5e-4;
+	double k = p.bit.blades * p.bit.zeta * p.bit.epsilon * p.bit.radius, t0 = 2 * M_PI / (p.bit.blades * Omega);
+	eng_cplx z = 7 + 43 * I;
+	for (int it = 0; it < 50; it++) {
+		eng_cplx f = p.bit.axial_mass * z * z + k * (1 - cexp(-z * t0));
+		eng_cplx df = 2 * p.bit.axial_mass * z + k * t0 * cexp(-z * t0);
+		z -= f / df;
+	}
+	double f = cimag(z) / (2 * M_PI);
+	for (int i = 0; i < 2; i++) {
+		p.tolerance = tols[i];
+		eng_stickslip_result *r = NULL;
+		int rc = eng_stickslip_run_alloc(&m, &p, NULL, &r);
+		rate[i] = NAN;
+		if (rc == ENG_OK) {
+			int i0 = (int)lround(0.25 / p.output_interval), i1 = (int)lround(1.25 / p.output_interval);
+			int i2 = r->nsamples - 1;
+			double a1 = amp_at(r->time, r->bit_speed, i0, i1, f), a2 = amp_at(r->time, r->bit_speed, i1, i2, f);
+			rate[i] = log(a2 / a1) / (r->time[i1] - r->time[i0]);
+		}
+		eng_stickslip_result_free(r);
+	}
+	double rich = 2 * rate[1] - rate[0];
+	printf("# rgd regenerative: delay-equation root %.6f + %.6f i 1/s; simulated growth %.5f (dt tol 2e-3), "
+	       "%.5f (1e-3), extrapolated %.5f\n",
+	       creal(z), cimag(z), rate[0], rate[1], rich);
+	CHECK(creal(z) > 0 && fabs(rate[1] - creal(z)) < fabs(rate[0] - creal(z)),
+	      "rgd regenerative: the growth converges in dt towards the unstable delay-equation root");
+	CHECK_REL(rich, creal(z), 1e-2, "rgd regenerative: growth rate (Richardson) = Re of the delay equation's root");
+}
+
 /* viscous damping: every mode of a uniformly damped string decays at c/(2 rho A) = c_t/(2 rho J),
  * the decay rate of the modal kinds' damping model (bar.h); measured on the first mode's
  * amplitude in two windows of the ring-down */
@@ -612,6 +876,9 @@ int main(void)
 	test_convergence();
 	test_aarsnes_shor();
 	test_detournay();
+	test_steady_start();
+	test_rgd_coupled();
+	test_rgd_regenerative();
 	test_soft_torque();
 	test_bad_input();
 	return check_done();
