@@ -44,64 +44,37 @@ static int alloc_common(int n, int kl, int ku, size_t elem, void **ab, int **piv
 	return ENG_OK;
 }
 
-/* ==== Real ========================================================================= */
-
-int eng_band_alloc(eng_band *b, int n, int kl, int ku)
+/* The status of a banded LU (info of ?gbtrf or ?gbsv): info > 0 is an exactly zero pivot. */
+static int lu_status(lapack_int info)
 {
-	memset(b, 0, sizeof(*b));
-	void *ab;
-	int result = alloc_common(n, kl, ku, sizeof(double), &ab, &b->piv, &b->ldab);
-	if (result != ENG_OK)
-		return result;
-	b->ab = ab;
-	b->n = n;
-	b->kl = kl;
-	b->ku = ku;
-	return ENG_OK;
+	return info > 0 ? ENG_ESING : info < 0 ? ENG_ELAPACK : ENG_OK;
 }
 
-void eng_band_free(eng_band *b)
+/* The status of a banded solve (info of ?gbtrs). */
+static int solve_status(lapack_int info)
 {
-	if (!b)
-		return;
-	free(b->ab);
-	free(b->piv);
-	memset(b, 0, sizeof(*b));
+	return info ? ENG_ELAPACK : ENG_OK;
 }
 
-void eng_band_zero(eng_band *b)
-{
-	memset(b->ab, 0, sizeof(double) * (size_t)b->ldab * (size_t)b->n);
-}
+/* ==== The code both types share (band_tmpl.h, once per type) ======================= */
 
-double eng_band_get(const eng_band *b, int i, int j)
-{
-	return inside(b->n, b->kl, b->ku, i, j) ? b->ab[at(b->kl, b->ku, b->ldab, i, j)] : 0.0;
-}
+/* Real: no NaN scan in the factorisation or the solve (band.h: eng_band_lu). */
+#define BAND_T	    double
+#define BAND_S	    eng_band
+#define BAND_FN(f)  eng_band_##f
+#define BAND_GBTRF  LAPACKE_dgbtrf_work
+#define BAND_GBTRS  LAPACKE_dgbtrs_work
+#include "band_tmpl.h"
 
-int eng_band_add(eng_band *b, int i, int j, double v)
-{
-	if (!inside(b->n, b->kl, b->ku, i, j))
-		return ENG_ERANGE;
-	b->ab[at(b->kl, b->ku, b->ldab, i, j)] += v;
-	return ENG_OK;
-}
+/* Complex: LAPACKE's NaN scan kept (band.h: eng_zband_lu). */
+#define BAND_T	    eng_cplx
+#define BAND_S	    eng_zband
+#define BAND_FN(f)  eng_zband_##f
+#define BAND_GBTRF  LAPACKE_zgbtrf
+#define BAND_GBTRS  LAPACKE_zgbtrs
+#include "band_tmpl.h"
 
-void eng_band_mv(const eng_band *a, const double *x, double *y)
-{
-	int n = a->n;
-	for (int i = 0; i < n; i++)
-		y[i] = 0.0;
-	for (int j = 0; j < n; j++) {
-		double xj = x[j];
-		if (xj == 0.0)
-			continue;
-		int i0 = j - a->ku < 0 ? 0 : j - a->ku, i1 = j + a->kl > n - 1 ? n - 1 : j + a->kl;
-		const double *col = a->ab + (size_t)j * a->ldab + a->kl + a->ku - j;
-		for (int i = i0; i <= i1; i++)
-			y[i] += col[i] * xj;
-	}
-}
+/* ==== Real only ==================================================================== */
 
 int eng_band_axpy(eng_band *y, double s, const eng_band *x)
 {
@@ -134,102 +107,12 @@ void eng_band_hold(eng_band *b, const unsigned char *held)
 	}
 }
 
-int eng_band_lu(eng_band *b)
-{
-	if (b->n == 0)
-		return ENG_OK;
-	lapack_int info = LAPACKE_dgbtrf_work(LAPACK_COL_MAJOR, b->n, b->n, b->kl, b->ku, b->ab, b->ldab, b->piv);
-	return info > 0 ? ENG_ESING : info < 0 ? ENG_ELAPACK : ENG_OK;
-}
-
-int eng_band_lu_solve(const eng_band *b, double *r)
-{
-	if (b->n == 0)
-		return ENG_OK;
-	lapack_int info =
-	    LAPACKE_dgbtrs_work(LAPACK_COL_MAJOR, 'N', b->n, b->kl, b->ku, 1, b->ab, b->ldab, b->piv, r, b->n);
-	return info ? ENG_ELAPACK : ENG_OK;
-}
-
-/* ==== Complex ====================================================================== */
-
-int eng_zband_alloc(eng_zband *b, int n, int kl, int ku)
-{
-	memset(b, 0, sizeof(*b));
-	void *ab;
-	int result = alloc_common(n, kl, ku, sizeof(eng_cplx), &ab, &b->piv, &b->ldab);
-	if (result != ENG_OK)
-		return result;
-	b->ab = ab;
-	b->n = n;
-	b->kl = kl;
-	b->ku = ku;
-	return ENG_OK;
-}
-
-void eng_zband_free(eng_zband *b)
-{
-	if (!b)
-		return;
-	free(b->ab);
-	free(b->piv);
-	memset(b, 0, sizeof(*b));
-}
-
-void eng_zband_zero(eng_zband *b)
-{
-	memset(b->ab, 0, sizeof(eng_cplx) * (size_t)b->ldab * (size_t)b->n);
-}
-
-eng_cplx eng_zband_get(const eng_zband *b, int i, int j)
-{
-	return inside(b->n, b->kl, b->ku, i, j) ? b->ab[at(b->kl, b->ku, b->ldab, i, j)] : 0.0;
-}
-
-int eng_zband_add(eng_zband *b, int i, int j, eng_cplx v)
-{
-	if (!inside(b->n, b->kl, b->ku, i, j))
-		return ENG_ERANGE;
-	b->ab[at(b->kl, b->ku, b->ldab, i, j)] += v;
-	return ENG_OK;
-}
-
-void eng_zband_mv(const eng_zband *a, const eng_cplx *x, eng_cplx *y)
-{
-	int n = a->n;
-	for (int i = 0; i < n; i++)
-		y[i] = 0.0;
-	for (int j = 0; j < n; j++) {
-		eng_cplx xj = x[j];
-		if (xj == 0.0)
-			continue;
-		int i0 = j - a->ku < 0 ? 0 : j - a->ku, i1 = j + a->kl > n - 1 ? n - 1 : j + a->kl;
-		const eng_cplx *col = a->ab + (size_t)j * a->ldab + a->kl + a->ku - j;
-		for (int i = i0; i <= i1; i++)
-			y[i] += col[i] * xj;
-	}
-}
-
-int eng_zband_lu(eng_zband *b)
-{
-	if (b->n == 0)
-		return ENG_OK;
-	lapack_int info = LAPACKE_zgbtrf(LAPACK_COL_MAJOR, b->n, b->n, b->kl, b->ku, b->ab, b->ldab, b->piv);
-	return info > 0 ? ENG_ESING : info < 0 ? ENG_ELAPACK : ENG_OK;
-}
-
-int eng_zband_lu_solve(const eng_zband *b, eng_cplx *r)
-{
-	if (b->n == 0)
-		return ENG_OK;
-	lapack_int info = LAPACKE_zgbtrs(LAPACK_COL_MAJOR, 'N', b->n, b->kl, b->ku, 1, b->ab, b->ldab, b->piv, r, b->n);
-	return info ? ENG_ELAPACK : ENG_OK;
-}
+/* ==== Complex only ================================================================= */
 
 int eng_zband_solve(eng_zband *b, eng_cplx *r)
 {
 	if (b->n == 0)
 		return ENG_OK;
 	lapack_int info = LAPACKE_zgbsv(LAPACK_COL_MAJOR, b->n, b->kl, b->ku, 1, b->ab, b->ldab, b->piv, r, b->n);
-	return info > 0 ? ENG_ESING : info < 0 ? ENG_ELAPACK : ENG_OK;
+	return lu_status(info);
 }

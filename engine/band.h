@@ -7,7 +7,8 @@
  * data: the owner allocates with eng_band_alloc / eng_zband_alloc and frees with the matching
  * _free; a matrix is not shared between threads while it is written or factored. The
  * pivots of the last factorisation live in the matrix (allocated with it), so factoring and
- * solving inside an iteration never allocate. */
+ * solving inside an iteration never allocate. The functions both types have are written once,
+ * in band_tmpl.h, which band.c instantiates for double and for eng_cplx. */
 #ifndef ENG_BAND_H
 #define ENG_BAND_H
 
