@@ -71,12 +71,15 @@
 /* Iterations of one Brent search of the shock-sub design (it converges in ~30). */
 #define ENG_SHOCK_MAX_BRENT 100
 
-/* ==== Signal processing (fft.c, filter.c) ============================================ */
+/* ==== Signal processing (fft.c, filter.c, spectrum.c) ================================ */
 
 /* Distinct (kind, n) FFT plans kept; older ones are replaced round-robin. */
 #define ENG_FFT_CACHE_PLANS 32
 /* Butterworth order: beyond it the bilinear sections lose digits at low cutoffs. */
 #define ENG_BUTTER_MAX_ORDER 12
+/* Points of one Welch segment: 10^6 resolve 0.1 Hz at 100 kHz, finer than any log needs, and
+ * keep a segment's workspaces (window, FFT) near 40 MB. */
+#define ENG_WELCH_MAX_SEGMENT 1000000
 
 /* ==== Chains of exact elements and their mode recovery (idsm.c, bar.c, beam.c, lateral.c) */
 

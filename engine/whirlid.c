@@ -14,6 +14,7 @@
 #include "fft.h"
 #include "filter.h"
 #include "interp.h"
+#include "spectrum.h"
 #include "stats.h"
 
 #define TWO_PI	      (2.0 * M_PI)
@@ -223,130 +224,13 @@ static double ls_slope_mask(const double *t, const double *ph, const unsigned ch
 	return sxx > 0 ? sxy / sxx : 0.0;
 }
 
-/* ---- Spectra (Welch: Hann windows, 50 % overlap) ------------------------------------- */
+/* ---- Spectra (spectrum.h: Welch) ---------------------------------------------------- */
 
-static size_t welch_length(size_t n, double fs, double res)
-{
-	double want = ceil(fs / res);
-	size_t L = want > (double)ENG_WHIRLID_MAX_TRACE * 10 ? ENG_WHIRLID_MAX_TRACE * 10 : (size_t)want;
-	L = eng_fft_good_size(L < 16 ? 16 : L);
-	if (L > n)
-		L = n & ~(size_t)1;
-	return L;
-}
-
-/* The Hann window of L points (periodic) into win; returns the sum of its squares. */
-static double hann(size_t L, double *win)
-{
-	double wss = 0;
-	for (size_t j = 0; j < L; j++) {
-		win[j] = 0.5 - 0.5 * cos(TWO_PI * (double)j / (double)L);
-		wss += win[j] * win[j];
-	}
-	return wss;
-}
-
-/* One Welch segment xs[0..L-1] of a real signal, its mean mx taken out: scale times its
- * one-sided periodogram added to psd[0..L/2]. rseg: workspace of L, spec of L/2 + 1. */
-static int welch_real_segment(const double *xs, double mx, size_t L, const double *win, double scale,
-			      double *psd, eng_cplx *spec, double *rseg)
-{
-	for (size_t j = 0; j < L; j++)
-		rseg[j] = win[j] * (xs[j] - mx);
-	int rc = eng_fft_r2c(L, rseg, spec);
-	if (rc)
-		return rc;
-	for (size_t k = 0; k <= L / 2; k++)
-		psd[k] += (k == 0 || 2 * k == L ? 1.0 : 2.0) * scale * creal(spec[k] * conj(spec[k]));
-	return ENG_OK;
-}
-
-/* One-sided PSD of x (accumulated into psd[0..L/2], which the caller zeroes) and, when y is
- * non-NULL, the two-sided PSD of x + i y into psd2[0..L-1]. seg: workspace of L complex. */
-static int welch(const double *x, const double *y, size_t n, size_t L, double fs, double *psd, double *psd2,
-		 eng_cplx *seg, eng_cplx *spec, double *rseg)
-{
-	size_t hop = L / 2, nseg = 1 + (n - L) / hop;
-	double *win = malloc(L * sizeof(double));
-	if (!win)
-		return ENG_ENOMEM;
-	double wss = hann(L, win);
-	int rc = ENG_OK;
-	double scale = 1.0 / (fs * wss * (double)nseg);
-	for (size_t s = 0; s < nseg; s++) {
-		const double *xs = x + s * hop;
-		double mx = 0, my = 0;
-		for (size_t j = 0; j < L; j++) {
-			mx += xs[j];
-			if (y)
-				my += y[s * hop + j];
-		}
-		mx /= (double)L;
-		my /= (double)L;
-		if (y) {
-			for (size_t j = 0; j < L; j++)
-				seg[j] = win[j] * ((xs[j] - mx) + I * (y[s * hop + j] - my));
-			if ((rc = eng_fft_c2c(L, -1, seg, spec)))
-				break;
-			for (size_t k = 0; k < L; k++) {
-				eng_cplx zk = spec[k], zm = spec[(L - k) % L];
-				eng_cplx xk = 0.5 * (zk + conj(zm)); /* FFT of the real part */
-				psd2[k] += scale * creal(zk * conj(zk));
-				if (k <= L / 2)
-					psd[k] +=
-					    (k == 0 || 2 * k == L ? 1.0 : 2.0) * scale * creal(xk * conj(xk));
-			}
-		} else if ((rc = welch_real_segment(xs, mx, L, win, scale, psd, spec, rseg))) {
-			break;
-		}
-	}
-	free(win);
-	return rc;
-}
-
+/* Kept under its old name for its callers (api/util.c, tests); the code is eng_welch_orbit. */
 int eng_whirlid_orbit_spectrum(const double *x, const double *y, size_t n, double fs, double resolution_hz,
 			       double **frequency_hz, double **psd, size_t *nout)
 {
-	int rc = ENG_EINVAL;
-	double *f = NULL, *p = NULL, *one = NULL, *p2 = NULL;
-	eng_cplx *seg = NULL, *spec = NULL;
-	*frequency_hz = *psd = NULL;
-	*nout = 0;
-	if (!x || !y || n < 16 || !(fs > 0) || !isfinite(fs) || !(resolution_hz > 0) || !isfinite(resolution_hz))
-		goto out;
-	for (size_t i = 0; i < n; i++)
-		if (!isfinite(x[i]) || !isfinite(y[i]))
-			goto out;
-	size_t L = welch_length(n, fs, resolution_hz);
-	rc = ENG_ENOMEM;
-	f = malloc(L * sizeof *f);
-	p = malloc(L * sizeof *p);
-	one = calloc(L / 2 + 1, sizeof *one);
-	p2 = calloc(L, sizeof *p2);
-	seg = malloc(L * sizeof *seg);
-	spec = malloc(L * sizeof *spec);
-	if (!f || !p || !one || !p2 || !seg || !spec)
-		goto out;
-	if ((rc = welch(x, y, n, L, fs, one, p2, seg, spec, NULL)))
-		goto out;
-	/* ascending frequency: bins L/2 + 1 .. L - 1 are the negative ones */
-	for (size_t j = 0; j < L; j++) {
-		size_t k = (j + L / 2 + 1) % L;
-		f[j] = (k <= L / 2 ? (double)k : (double)k - (double)L) * fs / (double)L;
-		p[j] = p2[k];
-	}
-	*frequency_hz = f;
-	*psd = p;
-	*nout = L;
-	f = p = NULL;
-out:
-	free(f);
-	free(p);
-	free(one);
-	free(p2);
-	free(seg);
-	free(spec);
-	return rc;
+	return eng_welch_orbit(x, y, n, fs, resolution_hz, frequency_hz, psd, nout);
 }
 
 /* Frequency (in bins, fractional) of the largest value of p over bins [k0, k1] by a parabola
@@ -546,14 +430,13 @@ static void analyse_range(const wid_core *c, size_t i0, size_t i1, eng_whirlid_w
 	w->regime = eng_whirl_regime_classify(&rule, w->coherence >= c->o.min_coherence, omega, omega - diff, radius);
 }
 
-/* Windows along the log, the whole-log values, the traces and the time-domain average. */
-static int finish(const wid_core *c, const eng_control *ctl, eng_whirlid_result *r)
+/* The windows along the log (sec. 7.3.5 (4)), each analysed as the whole log is: window_s
+ * long (the log's duration dur / 8 by default), at most ENG_WHIRLID_MAX_WINDOWS, at least
+ * ENG_WHIRLID_MIN_SAMPLES samples each. ENG_OK, ENG_ENOMEM, ENG_ECANCEL, ENG_ETIME. */
+static int finish_windows(const wid_core *c, const eng_control *ctl, double dur, eng_whirlid_result *r)
 {
 	int rc = ENG_OK;
 	size_t n = c->n;
-	analyse_range(c, 0, n, &r->whole);
-	/* The log spans n steps of dt (the last sample stands for its own step). */
-	double dur = (c->t[n - 1] - c->t[0]) * (double)n / (double)(n - 1);
 	double ws = c->o.window_s > 0 ? c->o.window_s : dur / 8.0;
 	size_t nw = (size_t)floor(dur / ws + 1e-9);
 	if (nw < 1)
@@ -569,15 +452,20 @@ static int finish(const wid_core *c, const eng_control *ctl, eng_whirlid_result 
 	if (!r->windows)
 		return ENG_ENOMEM;
 	r->nwindows = (int)nw;
-	for (size_t k = 0; k < nw; k++) {
-		if ((rc = eng_control_check(ctl)))
-			return rc;
-		size_t i1 = k + 1 == nw ? n : (k + 1) * per;
-		analyse_range(c, k * per, i1, &r->windows[k]);
+	for (size_t k = 0; k < nw && rc == ENG_OK; k++) {
+		if ((rc = eng_control_check(ctl)) == ENG_OK)
+			analyse_range(c, k * per, k + 1 == nw ? n : (k + 1) * per, &r->windows[k]);
 	}
-	eng_control_progress(ctl, 0.9);
+	return rc;
+}
 
-	/* Decimated traces. */
+/* The time series of r decimated to at most trace_points. *mx, *my get the means taken out of
+ * the two components: for accelerometers outside a synchronous whirl the offsets of eq. 7.18
+ * (and the phase is then the one after they are out, as the rotating reading used); 0
+ * otherwise. Needs r->whole. ENG_OK or ENG_ENOMEM. */
+static int finish_traces(const wid_core *c, eng_whirlid_result *r, double *mx, double *my)
+{
+	size_t n = c->n;
 	size_t stride = (n + (size_t)c->o.trace_points - 1) / (size_t)c->o.trace_points;
 	size_t nt = (n + stride - 1) / stride;
 	r->trace_t = malloc(nt * sizeof(double));
@@ -590,37 +478,44 @@ static int finish(const wid_core *c, const eng_control *ctl, eng_whirlid_result 
 	    !r->trace_hole_radius)
 		return ENG_ENOMEM;
 	r->ntrace = nt;
-	int sync = r->whole.regime == ENG_WHIRL_FORWARD_SYNCHRONOUS;
-	double mx = 0, my = 0;
-	if (c->method == ENG_WHIRLID_ACCELEROMETERS && !sync) {
+	int offsets = c->method == ENG_WHIRLID_ACCELEROMETERS && r->whole.regime != ENG_WHIRL_FORWARD_SYNCHRONOUS;
+	*mx = *my = 0;
+	if (offsets) {
 		for (size_t i = 0; i < n; i++) {
-			mx += c->vx[i];
-			my += c->vy[i];
+			*mx += c->vx[i];
+			*my += c->vy[i];
 		}
-		mx /= (double)n;
-		my /= (double)n;
+		*mx /= (double)n;
+		*my /= (double)n;
 	}
 	const double *tph = c->ph;
-	if (c->method == ENG_WHIRLID_ACCELEROMETERS && !sync && c->scratch2) {
-		/* the phase the rotating reading used: after the offsets are out (eq. 7.18) */
-		unwrap_phase_offset(c->vx, c->vy, n, mx, my, c->scratch2);
+	if (offsets && c->scratch2) {
+		unwrap_phase_offset(c->vx, c->vy, n, *mx, *my, c->scratch2);
 		tph = c->scratch2;
 	}
 	for (size_t j = 0; j < nt; j++) {
 		size_t i = j * stride;
 		r->trace_t[j] = c->t[i];
 		r->trace_phase[j] = tph[i];
-		r->trace_x[j] = c->vx[i] - mx;
-		r->trace_y[j] = c->vy[i] - my;
+		r->trace_x[j] = c->vx[i] - *mx;
+		r->trace_y[j] = c->vy[i] - *my;
 		r->trace_rotation_hz[j] = c->w2 ? sqrt(fmax(c->w2[i], 0.0)) / TWO_PI : NAN;
 		r->trace_hole_radius[j] = c->rh ? c->rh[i] : NAN;
 	}
+	return ENG_OK;
+}
 
-	/* eq. 7.19-7.20: time-domain average over the period of the bit-frame signal,
-	 * 2 pi / |omega - Omega|, which the identification has just given. Samples are binned by
-	 * their phase within the period, so the sampling need not be a multiple of it. */
+/* eq. 7.19-7.20: time-domain average of the two components (means mx, my out) over the
+ * period of the bit-frame signal, 2 pi / |omega - Omega|, which r->whole has just given, over
+ * the whole periods of the log (duration dur). Samples are binned by their phase within the
+ * period, so the sampling need not be a multiple of it. No average (nperiod_bins stays 0) when
+ * synchronous, no whirl, a log shorter than a period or fewer samples per period than bins.
+ * ENG_OK or ENG_ENOMEM. */
+static int period_average(const wid_core *c, double dur, double mx, double my, eng_whirlid_result *r)
+{
 	double diff = TWO_PI * r->whole.frequency_difference_hz;
-	if (sync || r->whole.regime == ENG_WHIRL_NONE || !(fabs(diff) > 0))
+	if (r->whole.regime == ENG_WHIRL_FORWARD_SYNCHRONOUS || r->whole.regime == ENG_WHIRL_NONE ||
+	    !(fabs(diff) > 0))
 		return ENG_OK;
 	double T = TWO_PI / fabs(diff);
 	int periods = (int)floor(dur / T);
@@ -634,7 +529,7 @@ static int finish(const wid_core *c, const eng_control *ctl, eng_whirlid_result 
 		free(cnt);
 		return ENG_ENOMEM;
 	}
-	for (size_t i = 0; i < n; i++) {
+	for (size_t i = 0; i < c->n; i++) {
 		double u = (c->t[i] - c->t[0]) / T;
 		if (u >= periods)
 			break;
@@ -664,22 +559,27 @@ static int finish(const wid_core *c, const eng_control *ctl, eng_whirlid_result 
 	r->nperiod_bins = M;
 	r->periods_averaged = periods;
 	r->period_s = T;
-	if (c->method != ENG_WHIRLID_ACCELEROMETERS)
-		return ENG_OK;
-	/* The averaged period with the low-pass gain divided out harmonic by harmonic (|H|^2 of
-	 * the zero-phase filter at k / T, exactly known), so that it and the trajectory keep the
-	 * whirl's amplitude; harmonics the filter cut below 50 % are dropped, not amplified (past
-	 * the cutoff there is more noise than whirl). Then eq. 7.15: the pseudo-trajectory, the
-	 * period integrated twice. For a periodic signal with no mean the double integral with
-	 * zero mean is X_k = -A_k / (k 2 pi / T)^2. */
+	return ENG_OK;
+}
+
+/* Accelerometers, on the average of period_average: the averaged period with the low-pass gain
+ * divided out harmonic by harmonic (|H|^2 of the zero-phase filter at k / T, exactly known), so
+ * that it and the trajectory keep the whirl's amplitude; harmonics the filter cut below 50 %
+ * are dropped, not amplified (past the cutoff there is more noise than whirl). Then eq. 7.15:
+ * the pseudo-trajectory, the period integrated twice. For a periodic signal with no mean the
+ * double integral with zero mean is X_k = -A_k / (k 2 pi / T)^2. ENG_OK, ENG_ENOMEM, the
+ * FFT's errors. */
+static int pseudo_trajectory(const wid_core *c, eng_whirlid_result *r)
+{
+	int rc = ENG_OK, M = r->nperiod_bins;
+	double T = r->period_s;
 	r->pseudo_x = malloc((size_t)M * sizeof(double));
 	r->pseudo_y = malloc((size_t)M * sizeof(double));
 	eng_cplx *spec = malloc(((size_t)M / 2 + 1) * sizeof(eng_cplx));
 	eng_cplx *ispec = malloc(((size_t)M / 2 + 1) * sizeof(eng_cplx));
 	if (!r->pseudo_x || !r->pseudo_y || !spec || !ispec) {
-		free(spec);
-		free(ispec);
-		return ENG_ENOMEM;
+		rc = ENG_ENOMEM;
+		goto out;
 	}
 	for (int comp = 0; comp < 2 && rc == ENG_OK; comp++) {
 		double *a = comp ? r->avg_y : r->avg_x;
@@ -705,8 +605,29 @@ static int finish(const wid_core *c, const eng_control *ctl, eng_whirlid_result 
 			break;
 		rc = eng_fft_c2r((size_t)M, ispec, xo);
 	}
+out:
 	free(spec);
 	free(ispec);
+	return rc;
+}
+
+/* Windows along the log, the whole-log values, the traces and the time-domain average. */
+static int finish(const wid_core *c, const eng_control *ctl, eng_whirlid_result *r)
+{
+	int rc;
+	size_t n = c->n;
+	double mx, my;
+	analyse_range(c, 0, n, &r->whole);
+	/* The log spans n steps of dt (the last sample stands for its own step). */
+	double dur = (c->t[n - 1] - c->t[0]) * (double)n / (double)(n - 1);
+	if ((rc = finish_windows(c, ctl, dur, r)))
+		goto out;
+	eng_control_progress(ctl, 0.9);
+	if ((rc = finish_traces(c, r, &mx, &my)) || (rc = period_average(c, dur, mx, my, r)))
+		goto out;
+	if (r->nperiod_bins && c->method == ENG_WHIRLID_ACCELEROMETERS)
+		rc = pseudo_trajectory(c, r);
+out:
 	return rc;
 }
 
@@ -900,8 +821,7 @@ int eng_whirlid_accelerometers(const eng_whirlid_accel *in, const eng_whirlid_op
 	int rc = ENG_OK;
 	accel_filtered a = {0};
 	eng_whirlid_result *r = NULL;
-	double *ph = NULL, *scratch = NULL, *scratch2 = NULL, *psd2 = NULL, *rseg = NULL;
-	eng_cplx *seg = NULL, *spec = NULL;
+	double *ph = NULL, *scratch = NULL, *scratch2 = NULL, *psd2 = NULL;
 	eng_whirlid_options o = opt_fill(opt);
 	why(reason, reason_len, "%s", "");
 	if (!out) {
@@ -946,20 +866,18 @@ int eng_whirlid_accelerometers(const eng_whirlid_accel *in, const eng_whirlid_op
 
 	/* Method 1 of sec. 7.3.2: the autospectrum. The complex a_xb + i a_yb keeps the sign of
 	 * its frequency Omega - omega; the one-sided autospectrum of a_xb is what Fig. 7.6 shows. */
-	size_t L = welch_length(n, a.fs, o.spectrum_resolution_hz);
+	size_t L = eng_welch_length(n, a.fs, o.spectrum_resolution_hz);
 	r->nspectrum = L / 2 + 1;
 	r->spectrum_hz = malloc(r->nspectrum * sizeof(double));
 	r->spectrum_psd = calloc(r->nspectrum, sizeof(double));
 	psd2 = calloc(L, sizeof(double));
-	seg = malloc(L * sizeof(eng_cplx));
-	spec = malloc(L * sizeof(eng_cplx));
-	if (!r->spectrum_hz || !r->spectrum_psd || !psd2 || !seg || !spec) {
+	if (!r->spectrum_hz || !r->spectrum_psd || !psd2) {
 		rc = ENG_ENOMEM;
 		goto out;
 	}
 	for (size_t k = 0; k < r->nspectrum; k++)
 		r->spectrum_hz[k] = (double)k * a.fs / (double)L;
-	if ((rc = welch(a.axb, a.fy, n, L, a.fs, r->spectrum_psd, psd2, seg, spec, rseg)))
+	if ((rc = eng_welch_complex(a.axb, a.fy, n, L, a.fs, r->spectrum_psd, psd2)))
 		goto out;
 	/* Search |f| in [3 bins, lowpass]: the Hann main lobe of the mean spans 2 bins. */
 	long kmax = (long)floor(in->lowpass_hz * (double)L / a.fs);
@@ -982,9 +900,6 @@ out:
 	free(scratch);
 	free(scratch2);
 	free(psd2);
-	free(seg);
-	free(spec);
-	free(rseg);
 	eng_whirlid_result_free(r);
 	return rc;
 }
@@ -1119,6 +1034,171 @@ static int circle_fit(int m, const double *px, const double *py, double *xo, dou
 	return 0;
 }
 
+/* The calibration table of in (ncalibration > 0) as a PCHIP interpolant from raw output to
+ * distance, its points sorted by increasing output (a sensor whose output falls as the gap
+ * grows has a decreasing table). On ENG_OK *tab is built (eng_pchip_table_free). ENG_ENOMEM. */
+static int contact_table(const eng_whirlid_contact *in, eng_pchip_table *tab)
+{
+	int rc = ENG_ENOMEM, m = in->ncalibration;
+	double *calx = malloc((size_t)m * sizeof(double));
+	double *caly = malloc((size_t)m * sizeof(double));
+	double *cald = malloc((size_t)m * sizeof(double));
+	if (!calx || !caly || !cald)
+		goto out;
+	int rev = in->cal_output[1] < in->cal_output[0];
+	for (int i = 0; i < m; i++) {
+		calx[i] = in->cal_output[rev ? m - 1 - i : i];
+		caly[i] = in->cal_distance[rev ? m - 1 - i : i];
+	}
+	eng_pchip_slopes(m, calx, caly, cald);
+	rc = eng_pchip_table_init(tab, m, calx, caly, cald);
+out:
+	free(calx);
+	free(caly);
+	free(cald);
+	return rc;
+}
+
+/* The one pass of the contact-sensor method over the log: at every sample the distances (eq.
+ * 7.23, from the calibration when there is one) and the hole circle they fix (eq. 7.28-7.29);
+ * and, on the way, the sensors' distance autospectra by Welch's method for the hitting
+ * frequency (eq. 7.21-7.22). The distances are computed once and never stored whole (8 sensors
+ * x 10^6 samples would be 64 MB touched once, slower than evaluating the interpolant): the last
+ * L of each sensor are kept in a ring, and each Welch segment is transformed as soon as it is
+ * complete. */
+typedef struct {
+	const eng_whirlid_contact *in;
+	const eng_pchip_table *tab; /* NULL: the sensor columns are distances */
+	double ca[ENG_WHIRLID_MAX_SENSORS], sa[ENG_WHIRLID_MAX_SENSORS]; /* the sensor angles */
+	int at[ENG_WHIRLID_MAX_SENSORS]; /* each sensor's table interval at its previous sample */
+	size_t L, hop, nseg;		 /* Welch segments */
+	double *ring;			 /* nsensors x L: the last L distances of each sensor */
+	double *lin;			 /* L: one sensor's segment in time order */
+	eng_welch *welch;
+} contact_pass;
+
+static void contact_pass_free(contact_pass *p)
+{
+	free(p->ring);
+	free(p->lin);
+	eng_welch_free(p->welch);
+	memset(p, 0, sizeof *p);
+}
+
+/* Sets up *p for the log of in at fs Hz (tab: its calibration, or NULL) and r's spectrum arrays
+ * (frequencies filled, PSD zero). ENG_OK or ENG_ENOMEM (then the caller frees p and r). */
+static int contact_pass_init(contact_pass *p, const eng_whirlid_contact *in, const eng_pchip_table *tab,
+			     double fs, const eng_whirlid_options *o, eng_whirlid_result *r)
+{
+	size_t n = in->n, ns = (size_t)in->nsensors;
+	memset(p, 0, sizeof *p);
+	p->in = in;
+	p->tab = tab;
+	for (size_t s = 0; s < ns; s++) {
+		p->ca[s] = cos(in->angle[s]);
+		p->sa[s] = sin(in->angle[s]);
+		p->at[s] = -1;
+	}
+	p->L = eng_welch_length(n, fs, o->spectrum_resolution_hz);
+	p->hop = p->L / 2;
+	p->nseg = eng_welch_segments(n, p->L);
+	r->nspectrum = p->L / 2 + 1;
+	r->spectrum_hz = malloc(r->nspectrum * sizeof(double));
+	r->spectrum_psd = calloc(r->nspectrum, sizeof(double));
+	p->ring = malloc(ns * p->L * sizeof(double));
+	p->lin = malloc(p->L * sizeof(double));
+	if (!r->spectrum_hz || !r->spectrum_psd || !p->ring || !p->lin)
+		return ENG_ENOMEM;
+	for (size_t k = 0; k < r->nspectrum; k++)
+		r->spectrum_hz[k] = (double)k * fs / (double)p->L;
+	return eng_welch_alloc(p->L, fs, p->nseg, 0, &p->welch);
+}
+
+/* Sample i: each sensor's distance into the ring at pos, and the circle they fix into xo, yo,
+ * rh[i]. A sample that fixes no circle repeats the previous one (the centred bit at the first)
+ * and returns 1; 0 otherwise. */
+static int contact_sample(contact_pass *p, size_t i, size_t pos, double *xo, double *yo, double *rh,
+			  size_t *clamped)
+{
+	const eng_whirlid_contact *in = p->in;
+	double px[ENG_WHIRLID_MAX_SENSORS], py[ENG_WHIRLID_MAX_SENSORS];
+	for (int s = 0; s < in->nsensors; s++) {
+		double d = in->sensor[s][i];
+		if (p->tab)
+			d = eng_pchip_table_eval(p->tab, d, clamped, &p->at[s]);
+		p->ring[(size_t)s * p->L + pos] = d;
+		double rr = in->bit_radius + d;
+		px[s] = rr * p->ca[s];
+		py[s] = rr * p->sa[s];
+	}
+	if (!circle_fit(in->nsensors, px, py, &xo[i], &yo[i], &rh[i]))
+		return 0;
+	xo[i] = i ? xo[i - 1] : 0.0;
+	yo[i] = i ? yo[i - 1] : 0.0;
+	rh[i] = i ? rh[i - 1] : in->bit_radius;
+	return 1;
+}
+
+/* A complete segment in the ring, its oldest sample at pos: each sensor's periodogram added to
+ * psd. ENG_OK or the FFT's error. */
+static int contact_segment(contact_pass *p, size_t pos, double *psd)
+{
+	int rc = ENG_OK;
+	size_t L = p->L;
+	for (int s = 0; s < p->in->nsensors && rc == ENG_OK; s++) {
+		const double *rs = p->ring + (size_t)s * L;
+		memcpy(p->lin, rs + pos, (L - pos) * sizeof(double));
+		memcpy(p->lin + (L - pos), rs, pos * sizeof(double));
+		rc = eng_welch_add_real(p->welch, p->lin, psd);
+	}
+	return rc;
+}
+
+/* The pass over all n samples: hole centre (xo, yo) and radius rh at each, r's spectrum the
+ * mean of the sensors' autospectra. ENG_EINVAL (with a reason) when more than a tenth of the
+ * samples fix no circle; ENG_ECANCEL, ENG_ETIME; the FFT's errors. */
+static int contact_circles(contact_pass *p, const eng_control *ctl, eng_whirlid_result *r, double *xo,
+			   double *yo, double *rh, char *reason, size_t rlen)
+{
+	size_t n = p->in->n, failed = 0, pos = 0, done = 0;
+	int rc = ENG_OK;
+	for (size_t i = 0; i < n && rc == ENG_OK; i++) {
+		failed += (size_t)contact_sample(p, i, pos, xo, yo, rh, &r->calibration_clamped);
+		if (++pos == p->L)
+			pos = 0;
+		/* Segment done: samples [i + 1 - L, i], of which the oldest is at pos. */
+		if (done < p->nseg && i + 1 == done * p->hop + p->L) {
+			if ((rc = eng_control_check(ctl)) == ENG_OK)
+				rc = contact_segment(p, pos, r->spectrum_psd);
+			done++;
+		}
+	}
+	if (rc != ENG_OK)
+		return rc;
+	for (size_t k = 0; k < r->nspectrum; k++)
+		r->spectrum_psd[k] /= p->in->nsensors;
+	if (failed > n / 10) {
+		why(reason, rlen, "the sensor distances fix no circle at %zu of %zu samples", failed, n);
+		return ENG_EINVAL;
+	}
+	return ENG_OK;
+}
+
+/* The hitting frequency N0 of eq. 7.21-7.22, the peak of r's spectrum (segments of L at fs),
+ * with the sign of the phase slope's frequency difference; only for a forward or backward whirl. */
+static void contact_hitting(eng_whirlid_result *r, double fs, size_t L)
+{
+	if ((r->whole.regime != ENG_WHIRL_FORWARD && r->whole.regime != ENG_WHIRL_BACKWARD) ||
+	    r->nspectrum <= 5)
+		return;
+	double kb = peak_bin(r->spectrum_psd, r->nspectrum, 3, (long)r->nspectrum - 2, 0);
+	double n0 = kb * fs / (double)L;
+	double sign = r->whole.frequency_difference_hz < 0 ? -1.0 : 1.0;
+	r->spectrum_peak_hz = n0;
+	r->spectrum_frequency_difference_hz = sign * n0;
+	r->spectrum_whirl_speed_hz = r->whole.rotation_speed_hz - sign * n0;
+}
+
 int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid_options *opt,
 				const eng_control *ctl, eng_whirlid_result **out, char *reason,
 				size_t reason_len)
@@ -1127,9 +1207,8 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 	accel_filtered a = {0};
 	eng_whirlid_result *r = NULL;
 	double *xo = NULL, *yo = NULL, *rh = NULL, *ph = NULL, *scratch = NULL;
-	double *calx = NULL, *caly = NULL, *cald = NULL, *rseg = NULL, *win = NULL, *lin = NULL, *ring = NULL;
 	eng_pchip_table tab = {0};
-	eng_cplx *spec = NULL;
+	contact_pass pass = {0};
 	eng_whirlid_options o = opt_fill(opt);
 	why(reason, reason_len, "%s", "");
 	if (!out || !in) {
@@ -1140,14 +1219,11 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 	if ((rc = check_options(&o, reason, reason_len)) || (rc = contact_check(in, reason, reason_len)))
 		goto out;
 	size_t n = in->n;
-	int ns = in->nsensors;
 	double fs;
 	if ((rc = time_base(in->time, n, &fs, reason, reason_len)))
 		goto out;
-	if (in->rotation_speed_hz == 0) {
-		if ((rc = accel_prepare(in->accel, &o, ctl, &a, reason, reason_len)))
-			goto out;
-	}
+	if (in->rotation_speed_hz == 0 && (rc = accel_prepare(in->accel, &o, ctl, &a, reason, reason_len)))
+		goto out;
 	r = result_alloc(ENG_WHIRLID_CONTACT_SENSORS);
 	xo = samples_alloc(n);
 	yo = samples_alloc(n);
@@ -1159,105 +1235,10 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 		goto out;
 	}
 	r->sample_hz = fs;
-	/* Distances from the raw outputs: the table sorted by increasing output. They are
-	 * computed where needed rather than stored (8 sensors x 10^6 samples would be 64 MB
-	 * touched once, slower than evaluating the interpolant twice). */
-	int m = in->ncalibration;
-	if (m) {
-		calx = malloc((size_t)m * sizeof(double));
-		caly = malloc((size_t)m * sizeof(double));
-		cald = malloc((size_t)m * sizeof(double));
-		if (!calx || !caly || !cald) {
-			rc = ENG_ENOMEM;
-			goto out;
-		}
-		int rev = in->cal_output[1] < in->cal_output[0];
-		for (int i = 0; i < m; i++) {
-			calx[i] = in->cal_output[rev ? m - 1 - i : i];
-			caly[i] = in->cal_distance[rev ? m - 1 - i : i];
-		}
-		eng_pchip_slopes(m, calx, caly, cald);
-		if ((rc = eng_pchip_table_init(&tab, m, calx, caly, cald)))
-			goto out;
-	}
-	if ((rc = eng_control_check(ctl)))
+	if ((in->ncalibration && (rc = contact_table(in, &tab))) || (rc = eng_control_check(ctl)) ||
+	    (rc = contact_pass_init(&pass, in, in->ncalibration ? &tab : NULL, fs, &o, r)) ||
+	    (rc = contact_circles(&pass, ctl, r, xo, yo, rh, reason, reason_len)))
 		goto out;
-	/* eq. 7.23 and 7.28-7.29 at every sample. */
-	double ca[ENG_WHIRLID_MAX_SENSORS], sa[ENG_WHIRLID_MAX_SENSORS];
-	double px[ENG_WHIRLID_MAX_SENSORS], py[ENG_WHIRLID_MAX_SENSORS];
-	for (int s = 0; s < ns; s++) {
-		ca[s] = cos(in->angle[s]);
-		sa[s] = sin(in->angle[s]);
-	}
-	/* eq. 7.21-7.22: the hitting frequency N0 = |omega - Omega| / 2 pi is the peak of the
-	 * sensors' distance spectra (their mean), by Welch's method on the distances as the
-	 * loop below makes them: the last L of each sensor are kept in a ring, and each
-	 * segment is transformed as soon as it is complete, so that the distances are computed
-	 * once and never stored whole. */
-	size_t L = welch_length(n, fs, o.spectrum_resolution_hz), hop = L / 2, nseg = 1 + (n - L) / hop;
-	r->nspectrum = L / 2 + 1;
-	r->spectrum_hz = malloc(r->nspectrum * sizeof(double));
-	r->spectrum_psd = calloc(r->nspectrum, sizeof(double));
-	spec = malloc((L / 2 + 1) * sizeof(eng_cplx));
-	rseg = malloc(L * sizeof(double));
-	win = malloc(L * sizeof(double));
-	lin = malloc(L * sizeof(double));
-	ring = malloc((size_t)ns * L * sizeof(double));
-	if (!r->spectrum_hz || !r->spectrum_psd || !spec || !rseg || !win || !lin || !ring) {
-		rc = ENG_ENOMEM;
-		goto out;
-	}
-	for (size_t k = 0; k < r->nspectrum; k++)
-		r->spectrum_hz[k] = (double)k * fs / (double)L;
-	const double scale = 1.0 / (fs * hann(L, win) * (double)nseg);
-	size_t failed = 0, pos = 0, done = 0;
-	int at[ENG_WHIRLID_MAX_SENSORS];
-	for (int s = 0; s < ns; s++)
-		at[s] = -1;
-	for (size_t i = 0; i < n; i++) {
-		for (int s = 0; s < ns; s++) {
-			double d = in->sensor[s][i];
-			if (m)
-				d = eng_pchip_table_eval(&tab, d, &r->calibration_clamped, &at[s]);
-			ring[(size_t)s * L + pos] = d;
-			double rr = in->bit_radius + d;
-			px[s] = rr * ca[s];
-			py[s] = rr * sa[s];
-		}
-		if (circle_fit(ns, px, py, &xo[i], &yo[i], &rh[i])) {
-			failed++;
-			xo[i] = i ? xo[i - 1] : 0.0;
-			yo[i] = i ? yo[i - 1] : 0.0;
-			rh[i] = i ? rh[i - 1] : in->bit_radius;
-		}
-		if (++pos == L)
-			pos = 0;
-		/* Segment done: samples [i + 1 - L, i], of which the oldest is at pos. */
-		if (done < nseg && i + 1 == done * hop + L) {
-			if ((rc = eng_control_check(ctl)))
-				goto out;
-			for (int s = 0; s < ns; s++) {
-				const double *rs = ring + (size_t)s * L;
-				memcpy(lin, rs + pos, (L - pos) * sizeof(double));
-				memcpy(lin + (L - pos), rs, pos * sizeof(double));
-				double mx = 0;
-				for (size_t j = 0; j < L; j++)
-					mx += lin[j];
-				if ((rc = welch_real_segment(lin, mx / (double)L, L, win, scale, r->spectrum_psd,
-							     spec, rseg)))
-					goto out;
-			}
-			done++;
-		}
-	}
-	for (size_t k = 0; k < r->nspectrum; k++)
-		r->spectrum_psd[k] /= ns;
-	if (failed > n / 10) {
-		why(reason, reason_len, "the sensor distances fix no circle at %zu of %zu samples", failed,
-		    n);
-		rc = ENG_EINVAL;
-		goto out;
-	}
 	eng_control_progress(ctl, 0.4);
 	/* eq. 7.27: the phase of the hole centre seen from the bit. */
 	unwrap_phase_offset(xo, yo, n, 0, 0, ph);
@@ -1274,17 +1255,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 		      .scratch = scratch};
 	if ((rc = finish(&c, ctl, r)))
 		goto out;
-
-	/* The hitting frequency from the spectrum made above. */
-	if ((r->whole.regime == ENG_WHIRL_FORWARD || r->whole.regime == ENG_WHIRL_BACKWARD) &&
-	    r->nspectrum > 5) {
-		double kb = peak_bin(r->spectrum_psd, r->nspectrum, 3, (long)r->nspectrum - 2, 0);
-		double n0 = kb * fs / (double)L;
-		double sign = r->whole.frequency_difference_hz < 0 ? -1.0 : 1.0;
-		r->spectrum_peak_hz = n0;
-		r->spectrum_frequency_difference_hz = sign * n0;
-		r->spectrum_whirl_speed_hz = r->whole.rotation_speed_hz - sign * n0;
-	}
+	contact_hitting(r, fs, pass.L);
 	eng_control_progress(ctl, 1.0);
 	*out = r;
 	r = NULL;
@@ -1295,15 +1266,8 @@ out:
 	free(rh);
 	free(ph);
 	free(scratch);
-	free(calx);
-	free(caly);
-	free(cald);
 	eng_pchip_table_free(&tab);
-	free(rseg);
-	free(win);
-	free(lin);
-	free(ring);
-	free(spec);
+	contact_pass_free(&pass);
 	eng_whirlid_result_free(r);
 	return rc;
 }

@@ -156,13 +156,8 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 
 void eng_whirlid_result_free(eng_whirlid_result *r);
 
-/* Two-sided spectrum (Welch: Hann windows, 50 % overlap, means removed) of the complex
- * signal x + i y of n samples uniform at fs Hz, for the orbit of a whirling centre: positive
- * frequencies are forward whirl, negative backward. Segments of about fs / resolution_hz
- * points (a fast FFT size, at most n). On ENG_OK *frequency_hz (ascending over
- * (-fs/2, fs/2]) and *psd (units^2/Hz) are new arrays of *nout points (caller frees both).
- * Errors: ENG_EINVAL (n < 16, fs or resolution_hz not finite and positive, a non-finite
- * sample), ENG_ENOMEM. */
+/* The two-sided orbit spectrum of x + i y: eng_welch_orbit of spectrum.h (contract there), kept
+ * under this name for its callers. The spectra of both methods are Welch's (spectrum.h). */
 int eng_whirlid_orbit_spectrum(const double *x, const double *y, size_t n, double fs, double resolution_hz,
 			       double **frequency_hz, double **psd, size_t *nout);
 
