@@ -41,7 +41,7 @@ STORE_TESTS  := $(BUILD)/tests/store/test_store
 BENCHES      := $(patsubst bench/%.c,$(BUILD)/bench/%,$(wildcard bench/*.c))
 
 VENDOR := static/vendor/uPlot.iife.min.js static/vendor/uPlot.min.css
-.PHONY: all deps run test check-layering bench clean format fuzz install test-programs proptest
+.PHONY: all deps run test check-layering check-funclen bench clean format fuzz install test-programs proptest
 all: $(BUILD)/drilldyn $(BUILD)/drilldyn-submit $(VENDOR)
 
 # The dashboard's charting library: the pinned uPlot of package-lock.json, copied into
@@ -132,11 +132,16 @@ $(BUILD)/bench/%: bench/%.c $(BUILD)/libapi.a $(BUILD)/libengine.a
 check-layering:
 	@sh mk/layering.sh
 
+# No function over 120 lines in engine/, api/, server/ unless its comment says why it is one
+# piece (mk/funclen.sh lists them; `sh mk/funclen.sh` alone prints without failing).
+check-funclen:
+	@sh mk/funclen.sh --check
+
 test: deps
 	@$(MAKE) --no-print-directory all-tests
 	@SANITIZE="$(SANITIZE)" sh tests/run.sh $(BUILD)
 
-all-tests: check-layering all $(ENGINE_TESTS) $(API_TESTS) $(STORE_TESTS)
+all-tests: check-layering check-funclen all $(ENGINE_TESTS) $(API_TESTS) $(STORE_TESTS)
 # the engine and api test programs alone (tests/http/test_clean_clone.py builds them in a copy)
 test-programs: $(ENGINE_TESTS) $(API_TESTS)
 
