@@ -213,6 +213,41 @@ static int oom_error(const api_kind *k, api_error *err)
 	return -1;
 }
 
+/* The end of a CSV table: 0, or -1 (an error) when the buffer hit its cap on the way. */
+static int csv_done(const api_kind *k, const api_buf *b, api_error *err)
+{
+	if (!b->failed)
+		return 0;
+	api_error_set(err, 500, "engine_error", "", "%s: the table is too large", k->name);
+	return -1;
+}
+
+/* {"at_m": [...], "value": [...]}: a mode or buckling shape of n points; NULL out of memory. */
+static json_t *shape_json(const double *at_m, const double *value, int n)
+{
+	return json_pack("{s:o,s:o}", "at_m", api_json_doubles(at_m, (size_t)n, 1.0), "value",
+			 api_json_doubles(value, (size_t)n, 1.0));
+}
+
+/* The end of every lateral result: res gets units (stolen, may be NULL: out of memory) and the
+ * model parts the kind ignored (ignored_parts), then moves to *result. 0, or -1 out of memory
+ * (res is then still the caller's, *result untouched). */
+static int lateral_result(json_t *res, json_t *units, const eng_model *m, int buckling, json_t **result)
+{
+	int oom = 0;
+	if (!units || json_object_set_new(res, "units", units) != 0)
+		return -1;
+	json_t *ign = ignored_parts(m, buckling, &oom);
+	if (oom) {
+		json_decref(ign);
+		return -1;
+	}
+	if (!ign || json_object_set_new(res, "ignored", ign) != 0)
+		return -1;
+	*result = res;
+	return 0;
+}
+
 /* Engine status to a message a drilling engineer can act on; wob_path names the parameter
  * that set the compression (params.wob, or params.to of a WOB sweep). */
 static void lateral_engine_error(const api_kind *k, int st, const char *wob_path, api_error *err)
@@ -317,7 +352,7 @@ int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_
 	const eng_control *ctl = ctx->ctl;
 	eng_lateral_params lp;
 	eng_modal_result *r = NULL;
-	int *wh = NULL, rc = -1, oom = 0, st;
+	int *wh = NULL, rc = -1, st;
 	json_t *res = NULL, *modes = NULL;
 	*result = NULL;
 	lateral_params_from(canon, model, &lp);
@@ -330,8 +365,7 @@ int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_
 		goto oom;
 	for (int i = 0; i < r->nmodes; i++) {
 		const eng_mode *m = &r->modes[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(m->at_m, m->npoints, 1.0),
-					  "value", api_json_doubles(m->value, m->npoints, 1.0));
+		json_t *shape = shape_json(m->at_m, m->value, m->npoints);
 		json_t *row = json_pack("{s:i,s:f,s:f,s:f,s:s,s:o}", "index", m->index, "frequency_hz",
 					m->frequency_hz, "modal_mass", m->modal_mass, "modal_stiffness",
 					m->modal_stiffness, "whirl", whirl_name(wh[i]), "shape", shape);
@@ -347,12 +381,8 @@ int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_
 	json_t *units = json_pack("{s:s,s:s,s:s,s:s,s:s}", "frequency_hz", "Hz", "modal_mass", "kg",
 				  "modal_stiffness", "N/m", "shape.at_m", "m", "shape.value",
 				  "m (lateral displacement), normalised to max |value| = 1");
-	if (!units || json_object_set_new(res, "units", units) != 0)
+	if (lateral_result(res, units, &model->m, 0, result) != 0)
 		goto oom;
-	json_t *ign = ignored_parts(&model->m, 0, &oom);
-	if (!ign || oom || json_object_set_new(res, "ignored", ign) != 0)
-		goto oom;
-	*result = res;
 	res = NULL;
 	rc = 0;
 	goto out;
@@ -453,7 +483,7 @@ int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const js
 	eng_lateral_params lp = {0};
 	eng_campbell *c = NULL;
 	json_t *res = NULL, *curves = NULL;
-	int rc = -1, oom = 0;
+	int rc = -1;
 	double *vals = api_malloc(sizeof(double) * (size_t)n);
 	*result = NULL;
 	if (!vals)
@@ -486,12 +516,8 @@ int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const js
 	json_t *units = json_pack("{s:s,s:s,s:s,s:s}", "rpm", "rev/min", "wob_n", "N", "frequency_hz",
 				  "Hz (null where the mode is outside the computed modes)", "tracking",
 				  "mode-shape correlation (MAC) with frequency continuity");
-	if (!units || json_object_set_new(res, "units", units) != 0)
+	if (lateral_result(res, units, &model->m, 0, result) != 0)
 		goto oom;
-	json_t *ign = ignored_parts(&model->m, 0, &oom);
-	if (!ign || oom || json_object_set_new(res, "ignored", ign) != 0)
-		goto oom;
-	*result = res;
 	res = NULL;
 	rc = 0;
 	goto out;
@@ -538,11 +564,7 @@ int api_campbell_lateral_csv(const api_kind *k, const json_t *result, api_buf *b
 		}
 		api_buf_printf(b, "\n");
 	}
-	if (b->failed) {
-		api_error_set(err, 500, "engine_error", "", "%s: the table is too large", k->name);
-		return -1;
-	}
-	return 0;
+	return csv_done(k, b, err);
 }
 
 /* Each sweep point is a modal.lateral job with both whirl directions for rpm sweeps. */
@@ -616,7 +638,7 @@ int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *ca
 	api_params_copy(k->params, canon, &bp);
 	eng_buckling_result *r = NULL;
 	json_t *res = NULL, *loads = NULL;
-	int rc = -1, oom = 0;
+	int rc = -1;
 	*result = NULL;
 	int st = eng_buckling(&model->m, &bp, ctl, &r);
 	if (st != ENG_OK) {
@@ -627,8 +649,7 @@ int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *ca
 		goto oom;
 	for (int i = 0; i < r->nloads; i++) {
 		const eng_buckling_mode *b = &r->loads[i];
-		json_t *shape = json_pack("{s:o,s:o}", "at_m", api_json_doubles(b->at_m, b->npoints, 1.0),
-					  "value", api_json_doubles(b->value, b->npoints, 1.0));
+		json_t *shape = shape_json(b->at_m, b->value, b->npoints);
 		json_t *row = json_pack("{s:i,s:f,s:f,s:o}", "index", b->index, "load_n", b->load_n,
 					"top_length_m", b->top_length_m, "shape", shape);
 		if (!row || json_array_append_new(loads, row) != 0)
@@ -642,12 +663,8 @@ int api_buckling_run(const api_kind *k, const api_run_ctx *ctx, const json_t *ca
 	    json_pack("{s:s,s:s,s:s,s:s}", "load_n", "N (WOB: compression at the bit)", "top_length_m",
 		      "m (length of the top section at this load)", "shape.at_m", "m", "shape.value",
 		      "m (lateral displacement), normalised to max |value| = 1");
-	if (!units || json_object_set_new(res, "units", units) != 0)
+	if (lateral_result(res, units, &model->m, 1, result) != 0)
 		goto oom;
-	json_t *ign = ignored_parts(&model->m, 1, &oom);
-	if (!ign || oom || json_object_set_new(res, "ignored", ign) != 0)
-		goto oom;
-	*result = res;
 	res = NULL;
 	rc = 0;
 	goto out;
@@ -677,11 +694,7 @@ int api_buckling_csv(const api_kind *k, const json_t *result, api_buf *b, api_er
 			       json_number_value(json_object_get(m, "load_n")),
 			       json_number_value(json_object_get(m, "top_length_m")));
 	}
-	if (b->failed) {
-		api_error_set(err, 500, "engine_error", "", "%s: the table is too large", k->name);
-		return -1;
-	}
-	return 0;
+	return csv_done(k, b, err);
 }
 
 /* Fixed geometry: a WW root search per load, as a mode. eq. 4.21: a bisection of the count
