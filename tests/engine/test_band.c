@@ -70,6 +70,12 @@ static void test_real(void)
 			if ((held[i] || held[j]) && eng_band_get(&b, i, j) != (i == j ? 1.0 : 0.0))
 				ok = 0;
 	CHECK(ok, "held dofs 0 and 4: their rows and columns are the identity's");
+	/* a singular matrix: an exactly zero column (the status mapping both types share) */
+	eng_band_zero(&b);
+	for (int i = 0; i < N; i++)
+		if (i != 5)
+			eng_band_add(&b, i, i, 1.0);
+	CHECK(eng_band_lu(&b) == ENG_ESING, "real, a zero column: ENG_ESING");
 	eng_band_free(&a);
 	eng_band_free(&b);
 	eng_band e;
@@ -123,6 +129,9 @@ static void test_complex(void)
 		if (i != 3)
 			eng_zband_add(&b, i, i, 1.0);
 	CHECK(eng_zband_lu(&b) == ENG_ESING, "a zero column: ENG_ESING");
+	/* the complex LU keeps LAPACKE's NaN scan (band.h): a NaN entry is refused, not factored */
+	eng_zband_add(&b, 3, 3, NAN);
+	CHECK(eng_zband_lu(&b) == ENG_ELAPACK, "complex, a NaN entry: ENG_ELAPACK");
 	eng_zband_free(&a);
 	eng_zband_free(&b);
 	eng_zband e;
