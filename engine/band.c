@@ -59,19 +59,19 @@ static int solve_status(lapack_int info)
 /* ==== The code both types share (band_tmpl.h, once per type) ======================= */
 
 /* Real: no NaN scan in the factorisation or the solve (band.h: eng_band_lu). */
-#define BAND_T	    double
-#define BAND_S	    eng_band
-#define BAND_FN(f)  eng_band_##f
-#define BAND_GBTRF  LAPACKE_dgbtrf_work
-#define BAND_GBTRS  LAPACKE_dgbtrs_work
+#define BAND_T	   double
+#define BAND_S	   eng_band
+#define BAND_FN(f) eng_band_##f
+#define BAND_GBTRF LAPACKE_dgbtrf_work
+#define BAND_GBTRS LAPACKE_dgbtrs_work
 #include "band_tmpl.h"
 
 /* Complex: LAPACKE's NaN scan kept (band.h: eng_zband_lu). */
-#define BAND_T	    eng_cplx
-#define BAND_S	    eng_zband
-#define BAND_FN(f)  eng_zband_##f
-#define BAND_GBTRF  LAPACKE_zgbtrf
-#define BAND_GBTRS  LAPACKE_zgbtrs
+#define BAND_T	   eng_cplx
+#define BAND_S	   eng_zband
+#define BAND_FN(f) eng_zband_##f
+#define BAND_GBTRF LAPACKE_zgbtrf
+#define BAND_GBTRS LAPACKE_zgbtrs
 #include "band_tmpl.h"
 
 /* ==== Real only ==================================================================== */
@@ -113,6 +113,7 @@ int eng_zband_solve(eng_zband *b, eng_cplx *r)
 {
 	if (b->n == 0)
 		return ENG_OK;
-	lapack_int info = LAPACKE_zgbsv(LAPACK_COL_MAJOR, b->n, b->kl, b->ku, 1, b->ab, b->ldab, b->piv, r, b->n);
+	lapack_int info =
+	    LAPACKE_zgbsv(LAPACK_COL_MAJOR, b->n, b->kl, b->ku, 1, b->ab, b->ldab, b->piv, r, b->n);
 	return lu_status(info);
 }

@@ -78,7 +78,8 @@ int BAND_FN(lu_solve)(const BAND_S *b, BAND_T *r)
 {
 	if (b->n == 0)
 		return ENG_OK;
-	return solve_status(BAND_GBTRS(LAPACK_COL_MAJOR, 'N', b->n, b->kl, b->ku, 1, b->ab, b->ldab, b->piv, r, b->n));
+	return solve_status(
+	    BAND_GBTRS(LAPACK_COL_MAJOR, 'N', b->n, b->kl, b->ku, 1, b->ab, b->ldab, b->piv, r, b->n));
 }
 
 #undef BAND_T

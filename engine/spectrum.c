@@ -137,7 +137,8 @@ int eng_welch_add_complex(eng_welch *w, const double *x, const double *y, double
 	return ENG_OK;
 }
 
-int eng_welch_complex(const double *x, const double *y, size_t n, size_t L, double fs, double *psd, double *psd2)
+int eng_welch_complex(const double *x, const double *y, size_t n, size_t L, double fs, double *psd,
+		      double *psd2)
 {
 	eng_welch *w = NULL;
 	if (L < 2 || L > n)
@@ -157,7 +158,8 @@ int eng_welch_orbit(const double *x, const double *y, size_t n, double fs, doubl
 	double *f = NULL, *p = NULL, *p2 = NULL;
 	*frequency_hz = *psd = NULL;
 	*nout = 0;
-	if (!x || !y || n < 16 || !(fs > 0) || !isfinite(fs) || !(resolution_hz > 0) || !isfinite(resolution_hz))
+	if (!x || !y || n < 16 || !(fs > 0) || !isfinite(fs) || !(resolution_hz > 0) ||
+	    !isfinite(resolution_hz))
 		goto out;
 	for (size_t i = 0; i < n; i++)
 		if (!isfinite(x[i]) || !isfinite(y[i]))

@@ -19,7 +19,8 @@
 
 /* The segment length for a resolution of about resolution_hz at fs: ceil(fs / resolution_hz)
  * points, at least 16 and at most ENG_WELCH_MAX_SEGMENT (limits.h), rounded up to a fast FFT
- * size (which may be odd); if that exceeds n, n rounded down to even. fs, resolution_hz > 0 and finite, n >= 16. */
+ * size (which may be odd); if that exceeds n, n rounded down to even. fs and resolution_hz
+ * positive and finite, n >= 16. */
 size_t eng_welch_length(size_t n, double fs, double resolution_hz);
 
 /* The segments of L (2 <= L <= n) points with a hop of L / 2 that fit in n samples. */
@@ -49,7 +50,8 @@ int eng_welch_add_complex(eng_welch *w, const double *x, const double *y, double
  * eng_welch_segments of them) added with eng_welch_add_complex to psd2[0..L-1] and, when psd is
  * not NULL, psd[0..L/2]; the caller zeroes both. 2 <= L <= n. ENG_OK, ENG_EINVAL,
  * ENG_ENOMEM, or the FFT's error. */
-int eng_welch_complex(const double *x, const double *y, size_t n, size_t L, double fs, double *psd, double *psd2);
+int eng_welch_complex(const double *x, const double *y, size_t n, size_t L, double fs, double *psd,
+		      double *psd2);
 
 /* Two-sided spectrum of the complex signal x + i y of n samples uniform at fs Hz, for the orbit
  * of a whirling centre: positive frequencies are forward whirl, negative backward. Segments of

@@ -136,7 +136,8 @@ static void test_complex(void)
 	eng_zband_free(&b);
 	eng_zband e;
 	st = eng_zband_alloc(&e, 0, 3, 3);
-	CHECK(st == ENG_OK && eng_zband_solve(&e, NULL) == ENG_OK, "every dof held (n = 0): solves to nothing");
+	CHECK(st == ENG_OK && eng_zband_solve(&e, NULL) == ENG_OK,
+	      "every dof held (n = 0): solves to nothing");
 	eng_zband_free(&e);
 }
 

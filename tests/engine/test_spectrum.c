@@ -124,7 +124,8 @@ static void complex_against_real(void)
 	}
 	for (size_t k = 0; k < L; k++)
 		s2 += p2[k];
-	CHECK(worst <= 1e-9, "one-sided spectrum of Re(x + i y) = that of x (worst rel %.1e, tol 1e-9)", worst);
+	CHECK(worst <= 1e-9, "one-sided spectrum of Re(x + i y) = that of x (worst rel %.1e, tol 1e-9)",
+	      worst);
 	CHECK_REL(s2, s1, 1e-12, "two-sided power of x + i y = one-sided powers of x and y");
 }
 
