@@ -1034,26 +1034,37 @@ static int circle_fit(int m, const double *px, const double *py, double *xo, dou
 	return 0;
 }
 
-/* The calibration table of in (ncalibration > 0) as a PCHIP interpolant from raw output to
- * distance, its points sorted by increasing output (a sensor whose output falls as the gap
- * grows has a decreasing table). On ENG_OK *tab is built (eng_pchip_table_free). ENG_ENOMEM. */
-static int contact_table(const eng_whirlid_contact *in, eng_pchip_table *tab)
+/* The calibration of in as a PCHIP interpolant from raw output to distance, its points sorted
+ * by increasing output (a sensor whose output falls as the gap grows has a decreasing table). */
+typedef struct {
+	eng_pchip_table tab;
+	double *x; /* the sorted outputs, which tab borrows */
+} contact_cal;
+
+static void contact_cal_free(contact_cal *c)
+{
+	eng_pchip_table_free(&c->tab);
+	free(c->x);
+	memset(c, 0, sizeof *c);
+}
+
+/* Builds *c (zeroed by the caller) from in's table (ncalibration > 0); freed with
+ * contact_cal_free, also on error. ENG_OK or ENG_ENOMEM. */
+static int contact_cal_init(const eng_whirlid_contact *in, contact_cal *c)
 {
 	int rc = ENG_ENOMEM, m = in->ncalibration;
-	double *calx = malloc((size_t)m * sizeof(double));
 	double *caly = malloc((size_t)m * sizeof(double));
 	double *cald = malloc((size_t)m * sizeof(double));
-	if (!calx || !caly || !cald)
+	if (!(c->x = malloc((size_t)m * sizeof(double))) || !caly || !cald)
 		goto out;
 	int rev = in->cal_output[1] < in->cal_output[0];
 	for (int i = 0; i < m; i++) {
-		calx[i] = in->cal_output[rev ? m - 1 - i : i];
+		c->x[i] = in->cal_output[rev ? m - 1 - i : i];
 		caly[i] = in->cal_distance[rev ? m - 1 - i : i];
 	}
-	eng_pchip_slopes(m, calx, caly, cald);
-	rc = eng_pchip_table_init(tab, m, calx, caly, cald);
+	eng_pchip_slopes(m, c->x, caly, cald);
+	rc = eng_pchip_table_init(&c->tab, m, c->x, caly, cald);
 out:
-	free(calx);
 	free(caly);
 	free(cald);
 	return rc;
@@ -1207,7 +1218,7 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 	accel_filtered a = {0};
 	eng_whirlid_result *r = NULL;
 	double *xo = NULL, *yo = NULL, *rh = NULL, *ph = NULL, *scratch = NULL;
-	eng_pchip_table tab = {0};
+	contact_cal cal = {0};
 	contact_pass pass = {0};
 	eng_whirlid_options o = opt_fill(opt);
 	why(reason, reason_len, "%s", "");
@@ -1235,8 +1246,8 @@ int eng_whirlid_contact_sensors(const eng_whirlid_contact *in, const eng_whirlid
 		goto out;
 	}
 	r->sample_hz = fs;
-	if ((in->ncalibration && (rc = contact_table(in, &tab))) || (rc = eng_control_check(ctl)) ||
-	    (rc = contact_pass_init(&pass, in, in->ncalibration ? &tab : NULL, fs, &o, r)) ||
+	if ((in->ncalibration && (rc = contact_cal_init(in, &cal))) || (rc = eng_control_check(ctl)) ||
+	    (rc = contact_pass_init(&pass, in, in->ncalibration ? &cal.tab : NULL, fs, &o, r)) ||
 	    (rc = contact_circles(&pass, ctl, r, xo, yo, rh, reason, reason_len)))
 		goto out;
 	eng_control_progress(ctl, 0.4);
@@ -1266,7 +1277,7 @@ out:
 	free(rh);
 	free(ph);
 	free(scratch);
-	eng_pchip_table_free(&tab);
+	contact_cal_free(&cal);
 	contact_pass_free(&pass);
 	eng_whirlid_result_free(r);
 	return rc;
