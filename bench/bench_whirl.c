@@ -12,6 +12,7 @@
 #include <time.h>
 
 #include "fem3d.h"
+#include "whirl_fem.h"
 #include "whirl.h"
 
 static double cpu_now(void)
