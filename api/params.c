@@ -178,10 +178,11 @@ int api_param_enum(const json_t *obj, const api_param *row, api_path *p, int *ou
 		api_error_set(err, 422, "missing_field", p->s, "%s is required (one of %s)", p->s, list);
 		goto out;
 	}
-	if (json_is_string(v) && (json_string_length(v) > API_ENUM_MAX_LEN ||
-				  strlen(json_string_value(v)) != json_string_length(v))) {
+	size_t cap = row->hi > 0 ? (size_t)row->hi : API_ENUM_MAX_LEN;
+	if (json_is_string(v) &&
+	    (json_string_length(v) > cap || strlen(json_string_value(v)) != json_string_length(v))) {
 		api_error_set(err, 422, "limit_exceeded", p->s,
-			      "%s must be at most %d characters, without NUL bytes", p->s, API_ENUM_MAX_LEN);
+			      "%s must be at most %zu characters, without NUL bytes", p->s, cap);
 		goto out;
 	}
 	if (json_is_string(v))
@@ -298,16 +299,187 @@ int api_params_check_keys(const api_param *rows, const json_t *v, api_path *p, a
 	return check_object_by(v, key_in_rows, rows, p, err);
 }
 
-static int read_array(const api_param *row, const json_t *obj, api_path *p, json_t **canon, api_error *err);
+/* ---- Reading a table --------------------------------------------------------------- */
 
-
-/* One row of obj into *cv (new reference) and dst. */
-static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t **cv, void *dst,
-		    api_error *err)
+static const api_param_ext *ext_of(const api_param *r)
 {
-	char *at = dst && row->offset >= 0 ? (char *)dst + row->offset : NULL;
+	return (r->flags & API_P_EXT) ? (const api_param_ext *)(const void *)r->words : NULL;
+}
+
+/* The words of an ENUM row (in its api_param_ext when it has one). */
+static const char *const *words_of(const api_param *r)
+{
+	const api_param_ext *x = ext_of(r);
+	return x ? x->words : r->words;
+}
+
+const json_t *api_pctx_get(const api_pctx *c, const char *key)
+{
+	for (; c; c = c->up) {
+		const json_t *v = c->canon ? json_object_get(c->canon, key) : NULL;
+		if (v)
+			return v;
+	}
+	return NULL;
+}
+
+/* The index of the word key has in c (0 when it is not read or not one of words). */
+static int word_at(const api_pctx *c, const char *key, const char *const *words)
+{
+	const json_t *v = api_pctx_get(c, key);
+	for (int i = 0; json_is_string(v) && words && words[i] && i < API_P_MAX_WORDS; i++)
+		if (strcmp(words[i], json_string_value(v)) == 0)
+			return i;
+	return 0;
+}
+
+/* Does row r apply in c (its when_on condition)? */
+static int applies(const api_param *r, const api_pctx *c)
+{
+	const api_param_ext *x = ext_of(r);
+	return !x || !x->when_on || ((x->when >> word_at(c, x->when_on, x->on_words)) & 1u);
+}
+
+/* Row r as it reads in c: words, required, dimension and the model's bound resolved. */
+static api_param effective(const api_param *r, const api_pctx *c)
+{
+	api_param e = *r;
+	const api_param_ext *x = ext_of(r);
+	e.flags &= ~(unsigned)API_P_EXT;
+	e.words = words_of(r);
+	if (x && x->when_on && ((x->required_when >> word_at(c, x->when_on, x->on_words)) & 1u))
+		e.flags |= API_P_REQUIRED;
+	if (x && x->dim_on)
+		e.dim = x->dims[word_at(c, x->dim_on, x->dim_words)];
+	if ((r->flags & API_P_HI_LENGTH) && c->model)
+		e.hi = eng_model_length(&c->model->m);
+	if ((r->flags & API_P_NOT_WITH_MODEL) && c->model)
+		e.flags = (e.flags & ~(unsigned)API_P_REQUIRED) | API_P_OPTIONAL;
+	return e;
+}
+
+static int read_object(const api_param *rows, const json_t *v, api_pctx *up, size_t index, api_path *p,
+		       json_t **canon, void *dst, api_error *err);
+
+/* An ARRAY row: lo..hi objects, each by the sub-table; a LIST row: lo..hi scalars, each by
+ * sub[0]. Absent and not required: null with NULL_DEFAULT, else the empty array. */
+static int read_array(const api_param *row, api_pctx *c, api_path *p, json_t **canon, api_error *err)
+{
+	const json_t *v = row_value(c->in, row);
+	size_t old = api_path_key(p, row->key), n = json_array_size(v);
+	json_t *arr = NULL, *item = NULL;
+	int rc = -1;
+	if (!v && !(row->flags & API_P_REQUIRED)) {
+		arr = (row->flags & API_P_NULL_DEFAULT) ? json_null() : json_array();
+		rc = arr ? 0 : -1;
+		if (!arr)
+			goto oom;
+		goto out;
+	}
+	if (!json_is_array(v) || (double)n < row->lo) {
+		api_error_set(err, 422, v ? "invalid_value" : "missing_field", p->s,
+			      "%s must be an array of at least %.0f item%s", p->s, row->lo,
+			      row->lo == 1 ? "" : "s");
+		goto out;
+	}
+	if ((double)n > row->hi) {
+		api_error_set(err, 422, "limit_exceeded", p->s, "%s holds at most %.0f items (got %zu)", p->s,
+			      row->hi, n);
+		goto out;
+	}
+	if (!(arr = json_array()))
+		goto oom;
+	api_param ir = row->type == API_P_LIST ? effective(&row->sub[0], c) : *row;
+	for (size_t i = 0; i < n; i++) {
+		size_t o2 = api_path_index(p, i);
+		int r;
+		if (row->type == API_P_LIST) {
+			double x = 0;
+			r = api_param_value(json_array_get(v, i), &ir, p->s, &x, err);
+			item = r == 0 ? ((ir.flags & API_P_RPM) ? json_real(x) : api_json_quantity(x)) : NULL;
+			if (r == 0 && !item) {
+				api_path_pop(p, o2);
+				goto oom;
+			}
+		} else {
+			r = read_object(row->sub, json_array_get(v, i), c, i, p, &item, NULL, err);
+		}
+		api_path_pop(p, o2);
+		if (r != 0)
+			goto out;
+		if (json_array_append_new(arr, item) != 0) {
+			item = NULL;
+			goto oom;
+		}
+		item = NULL;
+	}
+	rc = 0;
+	goto out;
+oom:
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->s);
+out:
+	api_path_pop(p, old);
+	if (rc == 0) {
+		*canon = arr;
+		arr = NULL;
+	}
+	json_decref(arr);
+	return rc;
+}
+
+/* A UNIT row: a unit string of the row's dimension (lo: the least length; "" is the SI unit
+ * when lo is 0); API_NDIM: any string, left to the row's check. */
+static int read_unit(const api_param *row, const json_t *obj, api_path *p, json_t **cv, api_error *err)
+{
+	const json_t *v = row_value(obj, row);
+	size_t old = api_path_key(p, row->key);
+	double f;
+	api_dim found;
+	int rc = -1;
+	if (!v) {
+		rc = absent(row, p->s, err); /* absent and not required: left out */
+		goto out;
+	}
+	if (!json_is_string(v) || json_string_length(v) > (size_t)row->hi ||
+	    strlen(json_string_value(v)) != json_string_length(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be a unit string (at most %.0f characters)",
+			      p->s, row->hi);
+		goto out;
+	}
+	const char *u = json_string_value(v);
+	int lk = row->dim == API_NDIM || ((double)strlen(u) < 1 && row->lo <= 0) ? 0
+		 : (double)strlen(u) < row->lo					    ? -1
+										    : api_unit_lookup(u, row->dim, &f, &found);
+	if (lk != 0) {
+		api_error_set(err, 422, lk < 0 ? "unknown_unit" : "wrong_dimension", p->s,
+			      "%s: \"%s\" is not a unit of %s (%s)", p->s, u, api_dim_name(row->dim),
+			      api_dim_units(row->dim));
+		goto out;
+	}
+	rc = (*cv = json_string(u)) ? 0 : -1;
+out:
+	api_path_pop(p, old);
+	return rc;
+}
+
+/* One scalar or nested row of c->in into *cv (new reference; NULL: left out) and c->dst. */
+static int read_row(const api_param *row0, api_pctx *c, api_path *p, json_t **cv, api_error *err)
+{
+	api_param eff = effective(row0, c);
+	const api_param *row = &eff;
+	const json_t *obj = c->in;
+	char *at = c->dst && row->offset >= 0 ? (char *)c->dst + row->offset : NULL;
 	int present = 0, rc = -1;
 	*cv = NULL;
+	if ((row->flags & API_P_OPTIONAL) && !row_value(obj, row) && row->type != API_P_OBJECT) {
+		if (at && (row->type == API_P_QUANTITY || row->type == API_P_NUMBER))
+			memcpy(at, &row->def, sizeof row->def);
+		else if (at && (row->type == API_P_INT || row->type == API_P_ENUM || row->type == API_P_BOOL)) {
+			int i = (int)row->def;
+			memcpy(at, &i, sizeof i);
+		}
+		return 0;
+	}
 	switch (row->type) {
 	case API_P_QUANTITY:
 	case API_P_NUMBER: {
@@ -369,20 +541,29 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 		rc = 0;
 		break;
 	}
+	case API_P_UNIT:
+		if ((rc = read_unit(row, obj, p, cv, err)) == 0 && !*cv)
+			return 0; /* absent, not required */
+		break;
 	case API_P_OBJECT: {
 		const json_t *v = row_value(obj, row);
 		size_t old = api_path_key(p, row->key);
 		if (!v && (row->flags & API_P_REQUIRED))
 			rc = absent(row, p->s, err);
+		else if (!v && (row->flags & API_P_OPTIONAL))
+			rc = 0; /* left out */
 		else if (!v && (row->flags & API_P_NULL_DEFAULT))
 			*cv = json_null(), rc = 0;
 		else
-			rc = api_params_read(row->sub, v, p, cv, dst, err);
+			rc = read_object(row->sub, v, c, (size_t)-1, p, cv, c->dst, err);
 		api_path_pop(p, old);
+		if (rc == 0 && !*cv && !v)
+			return 0;
 		break;
 	}
 	case API_P_ARRAY:
-		rc = read_array(row, obj, p, cv, err);
+	case API_P_LIST:
+		rc = read_array(row, c, p, cv, err);
 		break;
 	}
 	if (rc == 0 && !*cv) {
@@ -390,88 +571,90 @@ static int read_row(const api_param *row, const json_t *obj, api_path *p, json_t
 			      p->n ? p->s : "params");
 		rc = -1;
 	}
+	if (rc == 0 && (row0->flags & API_P_NOT_WITH_MODEL) && c->model) {
+		size_t old = api_path_key(p, row->key);
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s: with a drillstring model this value comes from the model; leave it out",
+			      p->s);
+		api_path_pop(p, old);
+		json_decref(*cv);
+		*cv = NULL;
+		rc = -1;
+	}
 	return rc;
 }
 
-/* An ARRAY row: lo..hi objects, each by the sub-table. */
-static int read_array(const api_param *row, const json_t *obj, api_path *p, json_t **canon, api_error *err)
+/* Does a row of the table with this key apply in c? */
+static int key_applies(const api_param *rows, const char *key, const api_pctx *c)
 {
-	const json_t *v = row_value(obj, row);
-	size_t old = api_path_key(p, row->key), n = json_array_size(v);
-	json_t *arr = NULL, *item = NULL;
+	for (const api_param *r = rows; r->key; r++)
+		if (strcmp(r->key, key) == 0 && applies(r, c))
+			return 1;
+	return 0;
+}
+
+/* The object v by the rows, its reading enclosed in up (NULL at the top). */
+static int read_object(const api_param *rows, const json_t *v, api_pctx *up, size_t index, api_path *p,
+		       json_t **canon, void *dst, api_error *err)
+{
+	json_t *cv = NULL;
+	api_pctx c = {up ? up->model : NULL, v, NULL, up, dst, index};
+	const api_param *r;
 	int rc = -1;
-	if (!v && !(row->flags & API_P_REQUIRED) && (row->flags & API_P_NULL_DEFAULT)) {
-		arr = json_null();
-		rc = 0;
+	*canon = NULL;
+	if (v && api_params_check_keys(rows, v, p, err) != 0)
 		goto out;
-	}
-	if (!json_is_array(v) || (double)n < row->lo) {
-		api_error_set(err, 422, v ? "invalid_value" : "missing_field", p->s,
-			      "%s must be an array of at least %.0f item%s", p->s, row->lo,
-			      row->lo == 1 ? "" : "s");
-		goto out;
-	}
-	if ((double)n > row->hi) {
-		api_error_set(err, 422, "limit_exceeded", p->s, "%s holds at most %.0f items (got %zu)", p->s,
-			      row->hi, n);
-		goto out;
-	}
-	if (!(arr = json_array()))
+	if (!(c.canon = json_object()))
 		goto oom;
-	for (size_t i = 0; i < n; i++) {
-		size_t o2 = api_path_index(p, i);
-		int r = api_params_read(row->sub, json_array_get(v, i), p, &item, NULL, err);
-		api_path_pop(p, o2);
-		if (r != 0)
+	for (r = rows; r->key; r++) {
+		const api_param_ext *x = ext_of(r);
+		if (!applies(r, &c)) {
+			if (v && json_object_get(v, r->key) && !key_applies(rows, r->key, &c)) {
+				size_t old = api_path_key(p, r->key);
+				api_error_set(err, 422, "unknown_field", p->s, "%s is not a field of this %s",
+					      p->s, x->when_on);
+				api_path_pop(p, old);
+				goto out;
+			}
+			continue;
+		}
+		if (read_row(r, &c, p, &cv, err) != 0)
 			goto out;
-		if (json_array_append_new(arr, item) != 0) {
-			item = NULL;
+		if (cv && json_object_set_new(c.canon, r->key, cv) != 0) {
+			cv = NULL;
 			goto oom;
 		}
-		item = NULL;
+		cv = NULL;
+		if (x && x->check && x->check(r, &c, p, err) != 0)
+			goto out;
 	}
+	if (ext_of(r) && ext_of(r)->check && ext_of(r)->check(r, &c, p, err) != 0)
+		goto out;
+	*canon = c.canon;
+	c.canon = NULL;
 	rc = 0;
 	goto out;
 oom:
-	api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->s);
+	api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->n ? p->s : "params");
 out:
-	api_path_pop(p, old);
-	if (rc == 0) {
-		*canon = arr;
-		arr = NULL;
-	}
-	json_decref(arr);
+	json_decref(c.canon);
+	return rc;
+}
+
+int api_params_read_model(const api_param *rows, const api_model *model, const json_t *v, api_path *p,
+			  json_t **canon, void *dst, api_error *err)
+{
+	api_pctx top = {model, NULL, NULL, NULL, dst, (size_t)-1};
+	size_t n = p->n;
+	int rc = read_object(rows, v, &top, (size_t)-1, p, canon, dst, err);
+	api_path_pop(p, n);
 	return rc;
 }
 
 int api_params_read(const api_param *rows, const json_t *v, api_path *p, json_t **canon, void *dst,
 		    api_error *err)
 {
-	json_t *c = NULL, *cv = NULL;
-	int rc = -1;
-	*canon = NULL;
-	if (v && api_params_check_keys(rows, v, p, err) != 0)
-		goto out;
-	if (!(c = json_object()))
-		goto oom;
-	for (const api_param *r = rows; r->key; r++) {
-		if (read_row(r, v, p, &cv, dst, err) != 0)
-			goto out;
-		if (json_object_set_new(c, r->key, cv) != 0) {
-			cv = NULL;
-			goto oom;
-		}
-		cv = NULL;
-	}
-	*canon = c;
-	c = NULL;
-	rc = 0;
-	goto out;
-oom:
-	api_error_set(err, 500, "out_of_memory", p->s, "out of memory reading %s", p->n ? p->s : "params");
-out:
-	json_decref(c);
-	return rc;
+	return api_params_read_model(rows, NULL, v, p, canon, dst, err);
 }
 
 void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
@@ -483,8 +666,8 @@ void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
 			api_params_copy(r->sub, json_is_object(v) ? v : NULL, dst);
 			continue;
 		}
-		if (!at)
-			continue;
+		if (!at || (!v && ext_of(r) && ext_of(r)->when_on))
+			continue; /* nowhere, or a variant row that does not apply */
 		if (r->type == API_P_QUANTITY || r->type == API_P_NUMBER) {
 			int bit = json_is_string(v) && strcmp(json_string_value(v), "bit") == 0;
 			double x = json_is_number(v)   ? json_number_value(v)
@@ -493,16 +676,17 @@ void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
 						       : r->def;  /* null or absent */
 			memcpy(at, &x, sizeof x);
 		} else if (r->type == API_P_INT) {
-			int i = v ? (int)json_integer_value(v) : (int)r->def;
+			int i = json_is_integer(v) ? (int)json_integer_value(v) : (int)r->def;
 			memcpy(at, &i, sizeof i);
 		} else if (r->type == API_P_BOOL) {
 			int b = json_is_boolean(v) ? json_is_true(v) : r->def != 0;
 			memcpy(at, &b, sizeof b);
 		} else if (r->type == API_P_ENUM) {
 			int i = (int)r->def;
-			for (int w = 0; json_is_string(v) && r->words[w]; w++)
-				if (strcmp(r->words[w], json_string_value(v)) == 0)
-					i = w;
+			const char *const *w = words_of(r);
+			for (int k = 0; json_is_string(v) && w[k]; k++)
+				if (strcmp(w[k], json_string_value(v)) == 0)
+					i = k;
 			memcpy(at, &i, sizeof i);
 		}
 	}
@@ -530,11 +714,65 @@ static json_t *schema_types(const api_param *r, const char *a, const char *b)
 	return t;
 }
 
+/* The dimension annotations of a quantity or unit row: "x-dimension" and "x-unit" (the SI
+ * unit a bare number means), or for a dimension that depends on another param,
+ * "x-dimension-on" and "x-dimensions" {word: dimension} (x-dimension: the first word's). */
+static int schema_dim(json_t *s, const api_param *r)
+{
+	const api_param_ext *x = ext_of(r);
+	api_dim d = x && x->dim_on ? x->dims[0] : r->dim;
+	int bad = 0;
+	if (d != API_NDIM) {
+		bad |= json_object_set_new(s, "x-dimension", json_string(api_dim_key(d)));
+		bad |= json_object_set_new(s, "x-unit",
+					   json_string((r->flags & API_P_RPM) ? "rev/min" : api_dim_si(d)));
+	}
+	if (x && x->dim_on) {
+		json_t *m = json_object();
+		for (int i = 0; m && x->dim_words[i] && i < API_P_MAX_WORDS; i++)
+			if (x->dims[i] != API_NDIM)
+				bad |= json_object_set_new(m, x->dim_words[i], json_string(api_dim_key(x->dims[i])));
+		bad |= json_object_set_new(s, "x-dimension-on", json_string(x->dim_on));
+		bad |= json_object_set_new(s, "x-dimensions", m);
+	}
+	return bad;
+}
+
+/* "x-when": {"on": key, "words": [...], "required": [...]} of a row that applies for some
+ * words of another param only. */
+static int schema_when(json_t *s, const api_param *rows, const api_param *r)
+{
+	const api_param_ext *x = ext_of(r);
+	unsigned when = 0, req = 0;
+	if (!x || !x->when_on)
+		return 0;
+	for (const api_param *q = rows; q->key; q++) /* every variant row of the key */
+		if (strcmp(q->key, r->key) == 0 && ext_of(q) && ext_of(q)->when_on) {
+			when |= ext_of(q)->when;
+			req |= ext_of(q)->required_when;
+		}
+	json_t *w = json_array(), *rq = json_array();
+	int bad = !w || !rq;
+	for (int i = 0; !bad && x->on_words[i] && i < API_P_MAX_WORDS; i++) {
+		if ((when >> i) & 1u)
+			bad |= json_array_append_new(w, json_string(x->on_words[i]));
+		if ((req >> i) & 1u)
+			bad |= json_array_append_new(rq, json_string(x->on_words[i]));
+	}
+	bad |= json_object_set_new(s, "x-when", json_pack("{s:s,s:O,s:O}", "on", x->when_on, "words", w,
+							   "required", rq));
+	json_decref(w);
+	json_decref(rq);
+	return bad;
+}
+
 /* One row's schema; new reference or NULL. */
 static json_t *schema_row(const api_param *r)
 {
 	json_t *s = json_object();
 	int bad = !s, req = (r->flags & API_P_REQUIRED) != 0, nulldef = (r->flags & API_P_NULL_DEFAULT) != 0;
+	int nodef = req || (r->flags & (API_P_OPTIONAL | API_P_NOT_WITH_MODEL)) ||
+		    (ext_of(r) && ext_of(r)->required_when);
 	const char *lo_key = (r->flags & API_P_LO_OPEN) ? "exclusiveMinimum" : "minimum";
 	int lo = !(r->flags & API_P_NO_LO);
 	switch (r->type) {
@@ -542,57 +780,66 @@ static json_t *schema_row(const api_param *r)
 	case API_P_NUMBER:
 		if (r->type == API_P_QUANTITY) {
 			bad |= json_object_set_new(s, "type", schema_types(r, "number", "string"));
-			bad |= json_object_set_new(s, "x-dimension", json_string(api_dim_key(r->dim)));
-			bad |= json_object_set_new(
-			    s, "x-unit",
-			    json_string((r->flags & API_P_RPM) ? "rev/min" : api_dim_si(r->dim)));
+			bad |= schema_dim(s, r);
 		} else {
 			bad |= json_object_set_new(s, "type", schema_types(r, "number", NULL));
 		}
 		if (lo)
 			bad |= json_object_set_new(s, lo_key, json_real(r->lo));
-		if (isfinite(r->hi))
+		if (r->flags & API_P_HI_LENGTH)
+			bad |= json_object_set_new(s, "x-maximum", json_string("the model's string length"));
+		else if (isfinite(r->hi))
 			bad |= json_object_set_new(s, "maximum", json_real(r->hi));
-		if (!req)
+		if (r->flags & API_P_BIT)
+			bad |= json_object_set_new(s, "default", json_string("bit"));
+		else if (!nodef)
 			bad |= json_object_set_new(s, "default", nulldef ? json_null() : json_real(r->def));
 		break;
 	case API_P_INT:
 		bad |= json_object_set_new(s, "type", schema_types(r, "integer", NULL));
 		bad |= json_object_set_new(s, "minimum", json_integer((json_int_t)r->lo));
 		bad |= json_object_set_new(s, "maximum", json_integer((json_int_t)r->hi));
-		if (!req)
+		if (!nodef)
 			bad |= json_object_set_new(s, "default",
 						   nulldef ? json_null() : json_integer((json_int_t)r->def));
 		break;
 	case API_P_ENUM: {
+		const char *const *w = words_of(r);
 		json_t *e = json_array();
-		for (int i = 0; e && r->words[i]; i++)
-			bad |= json_array_append_new(e, json_string(r->words[i]));
+		for (int i = 0; e && w[i]; i++)
+			bad |= json_array_append_new(e, json_string(w[i]));
 		bad |= json_object_set_new(s, "enum", e);
-		if (!req)
-			bad |= json_object_set_new(
-			    s, "default", nulldef ? json_null() : json_string(r->words[(int)r->def]));
+		if (!nodef)
+			bad |= json_object_set_new(s, "default",
+						   nulldef ? json_null() : json_string(w[(int)r->def]));
 		break;
 	}
 	case API_P_BOOL:
 		bad |= json_object_set_new(s, "type", schema_types(r, "boolean", NULL));
-		if (!req)
+		if (!nodef)
 			bad |= json_object_set_new(s, "default", json_boolean(r->def != 0));
 		break;
 	case API_P_STRING:
+	case API_P_UNIT:
 		bad |= json_object_set_new(s, "type", json_string("string"));
 		bad |= json_object_set_new(s, "maxLength", json_integer((json_int_t)r->hi));
+		if (r->type == API_P_UNIT)
+			bad |= schema_dim(s, r);
 		break;
 	case API_P_OBJECT:
 		json_decref(s);
 		s = schema_object(r->sub);
 		bad = !s;
+		if (!bad && (r->flags & (API_P_NULL_ABSENT | API_P_NULL_DEFAULT)))
+			bad |= json_object_set_new(s, "type", json_pack("[s,s]", "object", "null"));
 		break;
 	case API_P_ARRAY:
+	case API_P_LIST:
 		bad |= json_object_set_new(s, "type", schema_types(r, "array", NULL));
 		bad |= json_object_set_new(s, "minItems", json_integer((json_int_t)r->lo));
 		bad |= json_object_set_new(s, "maxItems", json_integer((json_int_t)r->hi));
-		bad |= json_object_set_new(s, "items", schema_object(r->sub));
+		bad |= json_object_set_new(s, "items",
+					   r->type == API_P_LIST ? schema_row(&r->sub[0]) : schema_object(r->sub));
 		break;
 	}
 	if (!bad && r->doc)
@@ -609,7 +856,11 @@ static json_t *schema_object(const api_param *rows)
 	json_t *s = json_object(), *props = json_object(), *req = json_array();
 	int bad = !s || !props || !req;
 	for (const api_param *r = rows; !bad && r->key; r++) {
-		bad |= json_object_set_new(props, r->key, schema_row(r));
+		json_t *rs;
+		if (json_object_get(props, r->key))
+			continue; /* a second variant of the key: the first describes it (x-when) */
+		bad |= !(rs = schema_row(r)) || schema_when(rs, rows, r);
+		bad |= json_object_set_new(props, r->key, rs);
 		if (r->flags & API_P_REQUIRED)
 			bad |= json_array_append_new(req, json_string(r->key));
 	}

@@ -41,11 +41,16 @@ typedef enum {
 	API_P_QUANTITY, /* a number in SI or "<number> <unit>" of the row's dim: double */
 	API_P_NUMBER,	/* a plain JSON number (no unit, no string): double */
 	API_P_INT,	/* an integral JSON number: int */
-	API_P_ENUM,	/* one of the row's words: int (its index); canonical: the word */
+	API_P_ENUM,	/* one of the row's words: int (its index); canonical: the word. A string
+			   longer than hi (API_ENUM_MAX_LEN when hi is 0) is "limit_exceeded" */
 	API_P_BOOL,	/* true or false: int (0, 1); canonical: the boolean */
 	API_P_STRING,	/* a string of at most hi bytes without NUL; canonical: the string */
 	API_P_OBJECT,	/* an object read by the row's sub-table */
-	API_P_ARRAY	/* an array of lo..hi objects, each read by the row's sub-table */
+	API_P_ARRAY,	/* an array of lo..hi objects, each read by the row's sub-table */
+	API_P_LIST,	/* an array of lo..hi scalars, each read by sub[0] (a QUANTITY or NUMBER row
+			   whose key names the items in messages); canonical: the array */
+	API_P_UNIT	/* a unit string of the row's dim (api_unit_lookup), at most hi bytes;
+			   canonical: the string as written (it is read again at run time) */
 } api_param_type;
 
 enum {
@@ -59,9 +64,17 @@ enum {
 	API_P_NO_LO = 1u << 6,	      /* no lower bound (lo is ignored) */
 	API_P_BIT = 1u << 7,	      /* the string "bit" is allowed (a point at the bit), and is the
 					 default: canonical "bit", NAN in the engine struct */
-	API_P_RPM = 1u << 8	      /* a rotation speed in rev/min (lo, hi, def too): a bare number
+	API_P_RPM = 1u << 8,	      /* a rotation speed in rev/min (lo, hi, def too): a bare number
 					 is rev/min, kept as written; a string is a frequency with
 					 its unit, converted (API_DIM_FREQUENCY rows) */
+	API_P_OPTIONAL = 1u << 9,     /* absent (or null with NULL_ABSENT) is meaningful: the key is
+					 left out of the canonical form (the engine struct gets def) */
+	API_P_HI_LENGTH = 1u << 10,   /* hi is the model's string length (a point on the string);
+					 the row's own hi applies when there is no model */
+	API_P_NOT_WITH_MODEL = 1u << 11, /* with a model the value comes from it: the row is read
+					    (so checked) but present is "invalid_value", and it is
+					    left out of the canonical form */
+	API_P_EXT = 1u << 12	      /* the row's words slot holds an api_param_ext (API_P_MORE) */
 };
 
 /* Where a row's value goes in the engine struct (offset), or nowhere. */
@@ -83,9 +96,57 @@ typedef struct api_param {
 	const char *doc;	     /* the schema's description */
 } api_param;
 
+/* What a few rows need besides the plain columns, pointed to by the words slot of a row
+ * flagged API_P_EXT (written API_P_MORE(ext) there, so that every table keeps its eleven
+ * columns). All of it is data but `check`:
+ * - a row that applies only for some words of an ENUM read before it (`when_on`, in this
+ *   object or an enclosing one): elsewhere its key is "unknown_field" and it is left out of
+ *   the canonical form; `required_when` makes it required for some of them. Two rows may
+ *   share a key when they apply for different words (a bound that depends on a type);
+ * - a dimension that depends on an ENUM read before (`dim_on`): dims[i] for its word i
+ *   (an excitation amplitude is a force or a torque as params.field says);
+ * - `check`, for a rule between fields that is no bound: called after the row is read
+ *   (after the whole object for the API_PARAM_END_CHECK row ending a table) with the
+ *   reading context and the path of the object read. 0, or -1 with err. */
+#define API_P_MAX_WORDS 8
+struct api_pctx;
+typedef struct api_param_ext {
+	const char *const *words;    /* an ENUM row's words (its own words slot holds this) */
+	const char *when_on;	     /* NULL: the row always applies */
+	const char *const *on_words; /* the words of when_on */
+	unsigned when;		     /* bit i: applies when when_on is word i */
+	unsigned required_when;	     /* bit i: required when when_on is word i */
+	const char *dim_on;	     /* NULL: the row's dim */
+	const char *const *dim_words; /* the words of dim_on */
+	api_dim dims[API_P_MAX_WORDS]; /* the dimension for word i of dim_on */
+	int (*check)(const struct api_param *row, struct api_pctx *c, api_path *p, api_error *err);
+} api_param_ext;
+
+#define API_P_MORE(ext) ((const char *const *)(const void *)&(ext))
+
+/* The reading of one object, as a check callback sees it. */
+typedef struct api_pctx {
+	const api_model *model;	    /* NULL: no model */
+	const json_t *in;	    /* the user's object (NULL: every key absent) */
+	json_t *canon;		    /* its canonical object so far (rows in table order) */
+	const struct api_pctx *up;  /* the enclosing object's reading, NULL at the top */
+	void *dst;		    /* the engine struct, or NULL */
+	size_t index;		    /* an array item's index in its array; (size_t)-1 otherwise */
+} api_pctx;
+
+/* The canonical value of key in c's object or the nearest enclosing one that has it; NULL
+ * when none has (read so far). */
+const json_t *api_pctx_get(const api_pctx *c, const char *key);
+
 #define API_PARAM_END                                                                                        \
 	{                                                                                                    \
 		NULL, API_P_QUANTITY, API_DIM_NONE, 0, 0, 0, 0, NULL, NULL, API_P_NOWHERE, NULL              \
+	}
+/* The end of a table whose object has a check between its fields (ext.check). */
+#define API_PARAM_END_CHECK(ext)                                                                             \
+	{                                                                                                    \
+		NULL, API_P_QUANTITY, API_DIM_NONE, API_P_EXT, 0, 0, 0, API_P_MORE(ext), NULL, API_P_NOWHERE, \
+		    NULL                                                                                     \
 	}
 
 /* The one quantity reader: obj[row->key] (obj may be NULL: every key absent) as a
@@ -124,6 +185,10 @@ int api_param_enum(const json_t *obj, const api_param *row, api_path *p, int *ou
  * (*canon NULL). */
 int api_params_read(const api_param *rows, const json_t *v, api_path *p, json_t **canon, void *dst,
 		    api_error *err);
+/* api_params_read for a kind with a model (NULL: none): API_P_HI_LENGTH bounds and
+ * API_P_NOT_WITH_MODEL rows follow it, and check callbacks see it. */
+int api_params_read_model(const api_param *rows, const api_model *model, const json_t *v, api_path *p,
+			  json_t **canon, void *dst, api_error *err);
 
 /* v is an object whose every key is a row's: else 422 "invalid_value" (not an object) or
  * "unknown_field" at the key (the first check of api_params_read, alone: for a kind that
