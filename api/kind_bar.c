@@ -48,6 +48,80 @@ out:
 const char *const API_BAR_FIELDS[] = {"axial", "torsional", "lateral", NULL};
 const char *const API_BAR_QUANTITIES[] = {"displacement", "velocity", "acceleration", "force", NULL};
 
+/* params.field is not "lateral" (not on the response engine yet). */
+static int field_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	const char *f = json_string_value(json_object_get(c->canon, "field"));
+	if (!f || strcmp(f, "lateral") != 0)
+		return 0;
+	size_t old = api_path_key(p, "field");
+	api_error_set(err, 422, "invalid_value", p->s,
+		      "%s: the lateral field is not available for this kind yet (use axial or torsional)", p->s);
+	api_path_pop(p, old);
+	return -1;
+}
+
+const api_param_ext api_bar_field_ext = {.words = API_BAR_FIELDS, .check = field_check};
+
+/* params.quantity and output.quantity agree; the word goes to params.quantity. */
+static int quantity_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	json_t *out = json_object_get(c->canon, "output");
+	const json_t *qo = json_object_get(out, "quantity"), *qt = json_object_get(c->canon, "quantity");
+	int rc = 0;
+	if (qo && qt && !json_equal(qo, qt)) {
+		size_t old = api_path_key(p, "output");
+		api_path_key(p, "quantity");
+		api_error_set(err, 422, "invalid_value", p->s, "%s disagrees with params.quantity", p->s);
+		api_path_pop(p, old);
+		return -1;
+	}
+	if (!qt)
+		rc = json_object_set_new(c->canon, "quantity", qo ? json_incref((json_t *)qo) : json_string("displacement"));
+	if (rc == 0 && qo)
+		rc = json_object_del(out, "quantity");
+	if (rc != 0)
+		api_error_set(err, 500, "out_of_memory", "", "out of memory reading params.quantity");
+	return rc;
+}
+
+const api_param_ext api_bar_quantity_ext = {.words = API_BAR_QUANTITIES, .check = quantity_check};
+
+#define BAR_AT_ROW                                                                                           \
+	{                                                                                                    \
+		"at", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED | API_P_BIT | API_P_HI_LENGTH, 0,      \
+		    API_MAX_STRING_LENGTH_M, 0, NULL, NULL, API_P_NOWHERE,                                  \
+		    "length from the top (within the string), or \"bit\""                                  \
+	}
+const api_param api_bar_point_rows[] = {BAR_AT_ROW, API_PARAM_END};
+const api_param api_bar_output_rows[] = {
+    BAR_AT_ROW,
+    {"quantity", API_P_ENUM, API_DIM_NONE, API_P_OPTIONAL, 0, API_MAX_STRING_CHARS, 0, API_BAR_QUANTITIES,
+     NULL, API_P_NOWHERE, "the quantity at the output, as params.quantity"},
+    API_PARAM_END};
+#undef BAR_AT_ROW
+
+/* grid.max > grid.min */
+static int grid_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	if (json_number_value(json_object_get(c->canon, "max")) > json_number_value(json_object_get(c->canon, "min")))
+		return 0;
+	size_t old = api_path_key(p, "max");
+	api_error_set(err, 422, "invalid_value", p->s, "%s must be greater than min", p->s);
+	api_path_pop(p, old);
+	return -1;
+}
+
+static const api_param_ext grid_ext = {.check = grid_check};
+const api_param api_bar_grid_rows[] = {
+    {"min", API_P_QUANTITY, API_DIM_FREQUENCY, 0, 0, RSP_MAX_FREQUENCY_HZ, 0, NULL, NULL, API_P_NOWHERE,
+     "lowest frequency of the grid"},
+    {"max", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, NULL,
+     NULL, API_P_NOWHERE, "highest frequency of the grid, above min"},
+    {"points", API_P_INT, API_DIM_NONE, 0, 2, RSP_MAX_POINTS, RSP_DEFAULT_POINTS, NULL, NULL, API_P_NOWHERE,
+     "frequencies of the grid, evenly spaced from min to max"},
+    API_PARAM_END_CHECK(grid_ext)};
+
 int api_bar_get_field(const json_t *params, api_path *p, const char *kind, eng_field *f, api_error *err)
 {
 	int i;

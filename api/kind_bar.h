@@ -6,11 +6,35 @@
 
 #include "bar.h"
 #include "kinds.h"
+#include "params.h"
 #include "response.h"
 
 /* "axial", "torsional", "lateral" (the field words) and the quantity words, NULL-ended. */
 extern const char *const API_BAR_FIELDS[];
 extern const char *const API_BAR_QUANTITIES[];
+
+/* Rows shared by these kinds (params.h):
+ * - api_bar_field_ext: params.field, "axial" (default) or "torsional" ("lateral" is refused
+ *   until the lateral chain has an internal-force function); its row is API_BAR_FIELD_ROW;
+ * - api_bar_point_rows: a point {"at": a length within the string | "bit"};
+ * - api_bar_output_rows: the output point, which may name the quantity;
+ * - api_bar_quantity_ext: params.quantity (OPTIONAL row): the word at params.quantity or
+ *   output.quantity (both given: they must agree), canonical at params.quantity only;
+ * - api_bar_grid_rows: a frequency grid {"min" (0), "max" > min, "points"}. */
+extern const api_param_ext api_bar_field_ext, api_bar_quantity_ext;
+extern const api_param api_bar_point_rows[], api_bar_output_rows[], api_bar_grid_rows[];
+#define API_BAR_FIELD_ROW(doc)                                                                               \
+	{                                                                                                    \
+		"field", API_P_ENUM, API_DIM_NONE, API_P_EXT, 0, API_MAX_STRING_CHARS, 0,                    \
+		    API_P_MORE(api_bar_field_ext), NULL, API_P_NOWHERE, doc                                  \
+	}
+#define API_BAR_QUANTITY_ROW                                                                                 \
+	{                                                                                                    \
+		"quantity", API_P_ENUM, API_DIM_NONE, API_P_EXT | API_P_OPTIONAL, 0, API_MAX_STRING_CHARS, 0, \
+		    API_P_MORE(api_bar_quantity_ext), NULL, API_P_NOWHERE,                                   \
+		    "at the output (default displacement; or output.quantity); force is the internal "     \
+		    "force (tension) or transmitted torque"                                                  \
+	}
 
 /* Fills err with a 500 "out_of_memory" for what (the kind's name). */
 void api_bar_oom(api_error *err, const char *what);

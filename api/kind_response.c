@@ -23,30 +23,16 @@
 
 /* ---- response.frequency ---------------------------------------------------------------- */
 
-/* A point on the string and a frequency grid, as kind_bar.c reads them. */
-#define RSP_POINT_SCHEMA(extra)                                                                              \
-	"{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"at\"],\"properties\":{"         \
-	"\"at\":{\"type\":[\"number\",\"string\"],\"description\":\"length from the top, or "                \
-	"\\\"bit\\\"\"}" extra "}}"
-#define RSP_QUANTITY_SCHEMA                                                                                  \
-	"{\"enum\":[\"displacement\",\"velocity\",\"acceleration\",\"force\"],\"default\":\"displacement\"," \
-	"\"description\":\"at the output; force is the internal force (tension) or transmitted torque\"}"
-#define RSP_GRID_SCHEMA                                                                                      \
-	"{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"max\"],\"properties\":{"        \
-	"\"min\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"frequency\",\"default\":0},"            \
-	"\"max\":{\"type\":[\"number\",\"string\"],\"x-dimension\":\"frequency\"},"                          \
-	"\"points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":20000,\"default\":500}}}"
-
-const char api_response_frequency_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"input\",\"output\",\"frequency\"],\"properties\":{"
-    "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"input\":" RSP_POINT_SCHEMA(
-	"") ","
-	    "\"output\":" RSP_POINT_SCHEMA(
-		",\"quantity\":" RSP_QUANTITY_SCHEMA) ","
-						      "\"quantity\":" RSP_QUANTITY_SCHEMA ","
-						      "\"frequency\":" RSP_GRID_SCHEMA "}}";
+const api_param api_response_frequency_params[] = {
+    API_BAR_FIELD_ROW("axial (force in, axial motion out) or torsional (torque in, rotation out)"),
+    {"input", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, api_bar_point_rows, API_P_NOWHERE,
+     "where the force or torque is applied"},
+    {"output", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, api_bar_output_rows, API_P_NOWHERE,
+     "where the response is taken"},
+    API_BAR_QUANTITY_ROW,
+    {"frequency", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, api_bar_grid_rows,
+     API_P_NOWHERE, "the frequency grid"},
+    API_PARAM_END};
 
 const char api_response_frequency_example[] =
     "{\"kind\":\"response.frequency\",\"model\":{"
@@ -59,39 +45,18 @@ const char api_response_frequency_example[] =
     "\"params\":{\"field\":\"axial\",\"input\":{\"at\":\"bit\"},\"output\":{\"at\":\"bit\"},"
     "\"quantity\":\"displacement\",\"frequency\":{\"min\":\"0.1 Hz\",\"max\":\"30 Hz\",\"points\":600}}}";
 
-static const char *const FREQ_KEYS[] = {"field", "input", "output", "quantity", "frequency", NULL};
-static const char *const OUT_KEYS[] = {"at", "quantity", NULL};
-
 int api_response_frequency_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				     json_t **canon, api_error *err)
 {
 	api_path p;
-	eng_field f;
-	double in_at, out_at, lo, hi;
-	int n, q;
 	*canon = NULL;
 	api_path_init(&p, "params");
-	double L = eng_model_length(&model->m);
 	if (!params) {
 		api_error_set(err, 422, "missing_field", "params",
 			      "params is required (input, output, frequency)");
 		return -1;
 	}
-	if (api_check_object(params, FREQ_KEYS, &p, err) != 0 ||
-	    api_bar_get_field(params, &p, k->name, &f, err) != 0 ||
-	    api_bar_get_point(params, "input", NULL, L, &p, &in_at, err) != 0 ||
-	    api_bar_get_point(params, "output", OUT_KEYS, L, &p, &out_at, err) != 0 ||
-	    api_bar_get_quantity(params, &p, &q, err) != 0 ||
-	    api_bar_get_grid(params, "frequency", &p, &lo, &hi, &n, err) != 0)
-		return -1;
-	*canon = json_pack("{s:s,s:o,s:o,s:s,s:o}", "field", API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1],
-			   "input", api_bar_point_json(in_at), "output", api_bar_point_json(out_at),
-			   "quantity", API_BAR_QUANTITIES[q], "frequency", api_bar_grid_json(lo, hi, n));
-	if (!*canon) {
-		api_bar_oom(err, k->name);
-		return -1;
-	}
-	return 0;
+	return api_params_read_model(k->params, model, params, &p, canon, NULL, err);
 }
 
 /* Each point costs one condensation (or a banded solve for forces) over the chain's nodes:
@@ -185,59 +150,88 @@ int api_response_frequency_csv(const api_kind *k, const json_t *result, api_buf 
 
 /* ---- response.time --------------------------------------------------------------------- */
 
-const char api_response_time_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"input\",\"output\",\"excitation\",\"duration\"],"
-    "\"properties\":{"
-    "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"input\":" RSP_POINT_SCHEMA(
-	"") ","
-	    "\"output\":" RSP_POINT_SCHEMA(
-		",\"quantity\":" RSP_QUANTITY_SCHEMA) ","
-						      "\"quantity\":" RSP_QUANTITY_SCHEMA ","
-						      "\"excitation\":{\"type\":\"object\","
-						      "\"additionalProperties\":false,\"required\":[\"type\"]"
-						      ","
-						      "\"properties\":{\"type\":{\"enum\":[\"sine\","
-						      "\"triangle\",\"pulse\",\"harmonics\",\"series\"]},"
-						      "\"amplitude\":{\"type\":[\"number\",\"string\"]},"
-						      "\"frequency\":{\"type\":[\"number\",\"string\"]},"
-						      "\"phase\":{\"type\":[\"number\",\"string\"],"
-						      "\"default\":0},\"start\":{\"type\":[\"number\","
-						      "\"string\"],"
-						      "\"default\":0},\"duration\":{\"type\":[\"number\","
-						      "\"string\"]},\"rpm\":{\"type\":[\"number\",\"string\"]"
-						      "},"
-						      "\"harmonics\":{\"type\":\"array\",\"minItems\":1,"
-						      "\"items\":{\"type\":\"object\","
-						      "\"additionalProperties\":false,"
-						      "\"required\":[\"order\",\"amplitude\"],\"properties\":"
-						      "{\"order\":{\"type\":[\"number\",\"string\"]},"
-						      "\"amplitude\":{\"type\":[\"number\",\"string\"]},"
-						      "\"phase\":{\"type\":[\"number\",\"string\"],"
-						      "\"default\":0}}}},"
-						      "\"samples\":{\"type\":\"array\",\"minItems\":1,"
-						      "\"items\":{\"type\":\"number\"}},"
-						      "\"sample_dt\":{\"type\":[\"number\",\"string\"]}},"
-						      "\"description\":\"type sine (amplitude, frequency, "
-						      "phase), "
-						      "triangle (amplitude, frequency), pulse (amplitude, "
-						      "duration), harmonics (rpm: the rotation "
-						      "speed, harmonics[]: order, amplitude, phase), series "
-						      "(samples[] in N or N*m, sample_dt); all "
-						      "take start, and sine/triangle/harmonics an optional "
-						      "duration\"},"
-						      "\"duration\":{\"type\":[\"number\",\"string\"],\"x-"
-						      "dimension\":\"time\",\"description\":\"output window "
-						      "from t = 0 (a time, at most 3600 s)\"},"
-						      "\"dt\":{\"type\":[\"number\",\"string\"],\"x-"
-						      "dimension\":\"time\",\"description\":\"output step; "
-						      "default min(duration/1000, 1/(20 x the excitation's "
-						      "bandwidth))\"},"
-						      "\"tolerance\":{\"type\":\"number\",\"default\":0.001,"
-						      "\"description\":\"relative RMS change allowed "
-						      "when the FFT period is doubled and its step "
-						      "halved\"}}}";
+static const char *const EXC_TYPES[] = {"sine", "triangle", "pulse", "harmonics", "series", NULL};
+enum { X_SINE = 1, X_TRI = 2, X_PULSE = 4, X_HARM = 8, X_SERIES = 16 }; /* bits of EXC_TYPES */
+
+/* A row of the excitation that applies (and is required) for the types `when`. */
+#define X_ONLY(when_, req_) {.when_on = "type", .on_words = EXC_TYPES, .when = (when_), .required_when = (req_)}
+#define X_FORCE(when_, req_)                                                                                 \
+	{.when_on = (when_) ? "type" : NULL, .on_words = EXC_TYPES, .when = (when_), .required_when = (req_),  \
+	 .dim_on = "field", .dim_words = API_BAR_FIELDS, .dims = {API_DIM_FORCE, API_DIM_TORQUE}}
+static const api_param_ext x_dur_pulse = X_ONLY(X_PULSE, X_PULSE), x_dur = X_ONLY(X_SINE | X_TRI | X_HARM, 0),
+			   x_amp = X_FORCE(X_SINE | X_TRI | X_PULSE, X_SINE | X_TRI | X_PULSE),
+			   x_freq = X_ONLY(X_SINE | X_TRI, X_SINE | X_TRI), x_phase = X_ONLY(X_SINE, 0),
+			   x_harm = X_ONLY(X_HARM, X_HARM), x_series = X_ONLY(X_SERIES, X_SERIES),
+			   x_h_amp = X_FORCE(0, 0);
+#undef X_ONLY
+#undef X_FORCE
+
+/* A harmonic's order x rpm stays within the frequency cap. */
+static int harmonic_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	double order = json_number_value(json_object_get(c->canon, "order"));
+	if (!(order * json_number_value(api_pctx_get(c, "rpm")) > RSP_MAX_FREQUENCY_HZ))
+		return 0;
+	api_error_set(err, 422, "limit_exceeded", p->s, "%s: order x rpm must be at most %g Hz", p->s,
+		      RSP_MAX_FREQUENCY_HZ);
+	return -1;
+}
+static const api_param_ext x_harmonic = {.check = harmonic_check};
+
+static const api_param harmonic_rows[] = {
+    {"order", API_P_QUANTITY, API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1000, 0, NULL, NULL,
+     API_P_NOWHERE, "multiple of the rotation speed (3 for a tricone bit)"},
+    {"amplitude", API_P_QUANTITY, API_DIM_FORCE, API_P_REQUIRED | API_P_EXT, -API_MAX_MAGNITUDE,
+     API_MAX_MAGNITUDE, 0, API_P_MORE(x_h_amp), NULL, API_P_NOWHERE, "a force (axial) or a torque (torsional)"},
+    {"phase", API_P_QUANTITY, API_DIM_ANGLE, 0, -1e3, 1e3, 0, NULL, NULL, API_P_NOWHERE, "phase of the harmonic"},
+    API_PARAM_END_CHECK(x_harmonic)};
+
+static const api_param sample_row[] = {
+    {"samples", API_P_NUMBER, API_DIM_NONE, API_P_HI_INVALID, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, 0, NULL,
+     NULL, API_P_NOWHERE, "a sample in N (axial) or N*m (torsional)"},
+    API_PARAM_END};
+
+#define XQ(key, dim, flags, lo, hi, ext, doc)                                                                \
+	{key, API_P_QUANTITY, dim, (flags) | API_P_EXT, lo, hi, 0, API_P_MORE(ext), NULL, API_P_NOWHERE, doc}
+static const api_param excitation_rows[] = {
+    {"type", API_P_ENUM, API_DIM_NONE, API_P_REQUIRED, 0, API_MAX_STRING_CHARS, 0, EXC_TYPES, NULL,
+     API_P_NOWHERE,
+     "sine (amplitude, frequency, phase), triangle (amplitude, frequency), pulse (amplitude, duration), "
+     "harmonics (rpm, harmonics[]), series (samples[], sample_dt)"},
+    {"start", API_P_QUANTITY, API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, NULL, NULL, API_P_NOWHERE,
+     "when the input starts"},
+    XQ("duration", API_DIM_TIME, API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, x_dur_pulse, "length of the pulse"),
+    XQ("duration", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, x_dur, "length of the input (0: to the end)"),
+    XQ("amplitude", API_DIM_FORCE, 0, -API_MAX_MAGNITUDE, API_MAX_MAGNITUDE, x_amp,
+       "a force (axial) or a torque (torsional)"),
+    XQ("frequency", API_DIM_FREQUENCY, API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, x_freq, "of the sine or triangle"),
+    XQ("phase", API_DIM_ANGLE, 0, -1e3, 1e3, x_phase, "of the sine"),
+    XQ("rpm", API_DIM_FREQUENCY, API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, x_harm, "the rotation speed"),
+    {"harmonics", API_P_ARRAY, API_DIM_NONE, API_P_EXT | API_P_MISSING_INVALID | API_P_HI_INVALID, 1,
+     ENG_RSP_MAX_HARMONICS, 0, API_P_MORE(x_harm), harmonic_rows, API_P_NOWHERE,
+     "multiples of the rotation speed"},
+    XQ("sample_dt", API_DIM_TIME, API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, x_series, "step of the samples"),
+    {"samples", API_P_LIST, API_DIM_NONE, API_P_EXT | API_P_MISSING_INVALID, 1, RSP_MAX_SERIES, 0,
+     API_P_MORE(x_series), sample_row, API_P_NOWHERE, "the input history, SI (N or N*m)"},
+    API_PARAM_END};
+#undef XQ
+
+const api_param api_response_time_params[] = {
+    API_BAR_FIELD_ROW("axial (force in, axial motion out) or torsional (torque in, rotation out)"),
+    {"input", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, api_bar_point_rows, API_P_NOWHERE,
+     "where the force or torque is applied"},
+    {"output", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, api_bar_output_rows, API_P_NOWHERE,
+     "where the response is taken"},
+    API_BAR_QUANTITY_ROW,
+    {"duration", API_P_QUANTITY, API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_WINDOW_S, 0, NULL,
+     NULL, API_P_NOWHERE, "output window from t = 0"},
+    {"dt", API_P_QUANTITY, API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, NULL, NULL, API_P_NOWHERE,
+     "output step; 0: min(duration/1000, 1/(20 x the excitation's bandwidth))"},
+    {"tolerance", API_P_QUANTITY, API_DIM_NONE, 0, RSP_MIN_TOL, 0.1, 1e-3, NULL, NULL, API_P_NOWHERE,
+     "relative RMS change allowed when the FFT period is doubled and its step halved"},
+    {"excitation", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, excitation_rows, API_P_NOWHERE,
+     "the input history"},
+    API_PARAM_END};
 
 const char api_response_time_example[] =
     "{\"kind\":\"response.time\",\"model\":{"
@@ -250,196 +244,6 @@ const char api_response_time_example[] =
     "\"params\":{\"input\":{\"at\":\"bit\"},\"output\":{\"at\":\"bit\"},\"quantity\":\"displacement\","
     "\"excitation\":{\"type\":\"harmonics\",\"rpm\":\"100 rpm\",\"harmonics\":[{\"order\":3,"
     "\"amplitude\":\"10 kN\"}]},\"duration\":\"10 s\"}}";
-
-static const char *const TIME_KEYS[] = {"field",    "input", "output",	  "quantity", "excitation",
-					"duration", "dt",    "tolerance", NULL};
-static const char *const EXC_TYPES[] = {"sine", "triangle", "pulse", "harmonics", "series", NULL};
-
-/* The harmonics of an excitation ({"rpm", "harmonics": [{"order", "amplitude", "phase"}]})
- * into e and the canonical c. 0, -1 with err, or -2 out of memory. */
-static int exc_harmonics(const json_t *v, api_dim adim, api_path *p, eng_excitation *e, json_t *c,
-			 api_error *err)
-{
-	static const char *const k_h[] = {"order", "amplitude", "phase", NULL};
-	if (api_get_quantity(v, "rpm", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
-		return -1;
-	const json_t *h = json_object_get(v, "harmonics");
-	size_t o2 = api_path_key(p, "harmonics");
-	if (!json_is_array(h) || json_array_size(h) < 1 || json_array_size(h) > ENG_RSP_MAX_HARMONICS) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be an array of 1 to %d harmonics",
-			      p->s, ENG_RSP_MAX_HARMONICS);
-		api_path_pop(p, o2);
-		return -1;
-	}
-	json_t *ha = json_array();
-	if (!ha || json_object_set_new(c, "harmonics", ha) != 0 ||
-	    json_object_set_new(c, "rpm", json_real(e->frequency)) != 0) {
-		api_path_pop(p, o2);
-		return -2;
-	}
-	e->nharmonics = (int)json_array_size(h);
-	for (int j = 0; j < e->nharmonics; j++) {
-		const json_t *hj = json_array_get(h, (size_t)j);
-		size_t o3 = api_path_index(p, (size_t)j);
-		int bad =
-		    api_check_object(hj, k_h, p, err) != 0 ||
-		    api_get_quantity(hj, "order", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1000, 0, p,
-				     &e->order[j], NULL, err) != 0 ||
-		    api_get_quantity(hj, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE,
-				     API_MAX_MAGNITUDE, 0, p, &e->harmonic_amplitude[j], NULL, err) != 0 ||
-		    api_get_quantity(hj, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->harmonic_phase[j],
-				     NULL, err) != 0;
-		if (!bad && e->order[j] * e->frequency > RSP_MAX_FREQUENCY_HZ) {
-			api_error_set(err, 422, "limit_exceeded", p->s,
-				      "%s: order x rpm must be at most %g Hz", p->s, RSP_MAX_FREQUENCY_HZ);
-			bad = 1;
-		}
-		api_path_pop(p, o3);
-		if (bad) {
-			api_path_pop(p, o2);
-			return -1;
-		}
-		if (json_array_append_new(ha, json_pack("{s:f,s:f,s:f}", "order", e->order[j], "amplitude",
-							e->harmonic_amplitude[j], "phase",
-							e->harmonic_phase[j]))) {
-			api_path_pop(p, o2);
-			return -2;
-		}
-	}
-	api_path_pop(p, o2);
-	return 0;
-}
-
-/* A given series ({"samples": [SI numbers], "sample_dt"}) into e (e->nsamples) and c. 0, -1
- * with err, or -2 out of memory. */
-static int exc_series(const json_t *v, api_path *p, eng_excitation *e, json_t *c, api_error *err)
-{
-	if (api_get_quantity(v, "sample_dt", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     RSP_MAX_WINDOW_S, 0, p, &e->sample_dt, NULL, err) != 0)
-		return -1;
-	const json_t *sa = json_object_get(v, "samples");
-	size_t o2 = api_path_key(p, "samples");
-	if (!json_is_array(sa) || json_array_size(sa) < 1 || json_array_size(sa) > RSP_MAX_SERIES) {
-		api_error_set(err, 422,
-			      json_array_size(sa) > RSP_MAX_SERIES ? "limit_exceeded" : "invalid_value", p->s,
-			      "%s must be an array of 1 to %d numbers (SI)", p->s, RSP_MAX_SERIES);
-		api_path_pop(p, o2);
-		return -1;
-	}
-	size_t ns = json_array_size(sa);
-	double *xs = malloc(sizeof(double) * ns);
-	json_t *ca = json_array();
-	if (!xs || !ca || json_object_set_new(c, "samples", ca) != 0 ||
-	    json_object_set_new(c, "sample_dt", json_real(e->sample_dt)) != 0) {
-		free(xs);
-		api_path_pop(p, o2);
-		return -2;
-	}
-	for (size_t j = 0; j < ns; j++) {
-		const json_t *x = json_array_get(sa, j);
-		if (!json_is_number(x) || !isfinite(json_number_value(x)) ||
-		    fabs(json_number_value(x)) > API_MAX_MAGNITUDE) {
-			size_t o3 = api_path_index(p, j);
-			api_error_set(err, 422, "invalid_value", p->s, "%s must be a finite number (SI)",
-				      p->s);
-			api_path_pop(p, o3);
-			api_path_pop(p, o2);
-			free(xs);
-			return -1;
-		}
-		xs[j] = api_round_sig(json_number_value(x));
-		if (json_array_append_new(ca, json_real(xs[j])) != 0) {
-			free(xs);
-			api_path_pop(p, o2);
-			return -2;
-		}
-	}
-	free(xs);
-	e->nsamples = (int)ns;
-	api_path_pop(p, o2);
-	return 0;
-}
-
-/* Parses params.excitation into e (series samples borrowed from the JSON) and its canonical
- * JSON. dims: force or torque amplitudes. */
-static int get_excitation(const json_t *params, api_dim adim, api_path *p, eng_excitation *e, json_t **cj,
-			  api_error *err)
-{
-	static const char *const k_sine[] = {"type",  "amplitude", "frequency", "phase",
-					     "start", "duration",  NULL};
-	static const char *const k_tri[] = {"type", "amplitude", "frequency", "start", "duration", NULL};
-	static const char *const k_pulse[] = {"type", "amplitude", "start", "duration", NULL};
-	static const char *const k_harm[] = {"type", "rpm", "harmonics", "start", "duration", NULL};
-	static const char *const k_series[] = {"type", "samples", "sample_dt", "start", NULL};
-	static const char *const *const keys[] = {k_sine, k_tri, k_pulse, k_harm, k_series};
-	const json_t *v = json_object_get(params, "excitation");
-	size_t old = api_path_key(p, "excitation");
-	int rc = -1, t;
-	memset(e, 0, sizeof *e);
-	*cj = NULL;
-	if (!v) {
-		api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
-		goto out;
-	}
-	if (!json_is_object(v)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->s);
-		goto out;
-	}
-	if (api_bar_get_word(v, "type", EXC_TYPES, -1, p, &t, err) != 0 ||
-	    api_check_object(v, keys[t], p, err) != 0)
-		goto out;
-	e->kind = (eng_exc_kind)t;
-	if (api_get_quantity(v, "start", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, p, &e->start, NULL, err) !=
-	    0)
-		goto out;
-	if (t != ENG_EXC_SERIES && api_get_quantity(v, "duration", API_DIM_TIME,
-						    (t == ENG_EXC_PULSE ? API_P_LO_OPEN : 0) |
-							(t == ENG_EXC_PULSE ? API_P_REQUIRED : 0),
-						    0, RSP_MAX_WINDOW_S, 0, p, &e->duration, NULL, err) != 0)
-		goto out;
-	if (t <= ENG_EXC_PULSE && api_get_quantity(v, "amplitude", adim, API_P_REQUIRED, -API_MAX_MAGNITUDE,
-						   API_MAX_MAGNITUDE, 0, p, &e->amplitude, NULL, err) != 0)
-		goto out;
-	if ((t == ENG_EXC_SINE || t == ENG_EXC_TRIANGLE) &&
-	    api_get_quantity(v, "frequency", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
-		goto out;
-	if (t == ENG_EXC_SINE &&
-	    api_get_quantity(v, "phase", API_DIM_ANGLE, 0, -1e3, 1e3, 0, p, &e->phase, NULL, err) != 0)
-		goto out;
-	json_t *c = json_pack("{s:s,s:f}", "type", EXC_TYPES[t], "start", e->start);
-	if (!c)
-		goto oom;
-	*cj = c;
-	if (t != ENG_EXC_SERIES && json_object_set_new(c, "duration", json_real(e->duration)) != 0)
-		goto oom;
-	if (t <= ENG_EXC_PULSE && json_object_set_new(c, "amplitude", json_real(e->amplitude)) != 0)
-		goto oom;
-	if ((t == ENG_EXC_SINE || t == ENG_EXC_TRIANGLE) &&
-	    json_object_set_new(c, "frequency", json_real(e->frequency)))
-		goto oom;
-	if (t == ENG_EXC_SINE && json_object_set_new(c, "phase", json_real(e->phase)) != 0)
-		goto oom;
-	int r = t == ENG_EXC_HARMONICS ? exc_harmonics(v, adim, p, e, c, err)
-		: t == ENG_EXC_SERIES  ? exc_series(v, p, e, c, err)
-				       : 0;
-	if (r == -2)
-		goto oom;
-	if (r != 0)
-		goto out;
-	rc = 0;
-	goto out;
-oom:
-	api_error_set(err, 500, "out_of_memory", "", "out of memory reading the excitation");
-out:
-	if (rc != 0) {
-		json_decref(*cj);
-		*cj = NULL;
-	}
-	api_path_pop(p, old);
-	return rc;
-}
 
 /* The excitation from canonical JSON (series samples copied into *samples, caller frees). */
 static int excitation_of(const json_t *c, eng_excitation *e, double **samples)
@@ -483,34 +287,26 @@ int api_response_time_normalise(const api_kind *k, const api_model *model, const
 				json_t **canon, api_error *err)
 {
 	api_path p;
-	eng_field f;
-	double in_at, out_at, t_end, dt = 0, tol = 1e-3;
-	int q;
 	eng_excitation e;
-	json_t *ej = NULL;
+	double *smp = NULL;
 	*canon = NULL;
 	api_path_init(&p, "params");
-	double L = eng_model_length(&model->m);
 	if (!params) {
 		api_error_set(err, 422, "missing_field", "params",
 			      "params is required (input, output, excitation, duration)");
 		return -1;
 	}
-	if (api_check_object(params, TIME_KEYS, &p, err) != 0 ||
-	    api_bar_get_field(params, &p, k->name, &f, err) != 0 ||
-	    api_bar_get_point(params, "input", NULL, L, &p, &in_at, err) != 0 ||
-	    api_bar_get_point(params, "output", OUT_KEYS, L, &p, &out_at, err) != 0 ||
-	    api_bar_get_quantity(params, &p, &q, err) != 0 ||
-	    api_get_quantity(params, "duration", API_DIM_TIME, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     RSP_MAX_WINDOW_S, 0, &p, &t_end, NULL, err) != 0 ||
-	    api_get_quantity(params, "dt", API_DIM_TIME, 0, 0, RSP_MAX_WINDOW_S, 0, &p, &dt, NULL, err) !=
-		0 ||
-	    api_get_quantity(params, "tolerance", API_DIM_NONE, 0, RSP_MIN_TOL, 0.1, 1e-3, &p, &tol, NULL,
-			     err) != 0 ||
-	    get_excitation(params, f == ENG_FIELD_AXIAL ? API_DIM_FORCE : API_DIM_TORQUE, &p, &e, &ej, err) !=
-		0)
+	if (api_params_read_model(k->params, model, params, &p, canon, NULL, err) != 0)
 		return -1;
+	/* the output samples that duration and dt (or its default) give */
+	double t_end = json_number_value(json_object_get(*canon, "duration"));
+	double dt = json_number_value(json_object_get(*canon, "dt"));
+	if (excitation_of(json_object_get(*canon, "excitation"), &e, &smp) != 0) {
+		api_bar_oom(err, k->name);
+		goto fail;
+	}
 	double dto = dt > 0 ? dt : fmin(t_end / 1000, 1.0 / (20 * eng_exc_bandwidth(&e)));
+	free(smp);
 	if (t_end / dto + 1 > RSP_MAX_OUTPUT_SAMPLES) {
 		size_t old = api_path_key(&p, dt > 0 ? "dt" : "duration");
 		api_error_set(
@@ -519,18 +315,13 @@ int api_response_time_normalise(const api_kind *k, const api_model *model, const
 		    "shorter duration)",
 		    p.s, t_end / dto + 1, RSP_MAX_OUTPUT_SAMPLES);
 		api_path_pop(&p, old);
-		json_decref(ej);
-		return -1;
-	}
-	*canon = json_pack("{s:s,s:o,s:o,s:s,s:o,s:f,s:f,s:f}", "field",
-			   API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "input", api_bar_point_json(in_at),
-			   "output", api_bar_point_json(out_at), "quantity", API_BAR_QUANTITIES[q],
-			   "excitation", ej, "duration", t_end, "dt", dt, "tolerance", tol);
-	if (!*canon) {
-		api_bar_oom(err, k->name);
-		return -1;
+		goto fail;
 	}
 	return 0;
+fail:
+	json_decref(*canon);
+	*canon = NULL;
+	return -1;
 }
 
 /* The FFT length is ~1.25 (duration + decay) / dt_fft, evaluated ~5 times at ~1e-6 s per

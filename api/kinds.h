@@ -35,8 +35,10 @@ int api_whirl_lumped_csv(const api_kind *k, const json_t *result, api_buf *b, ap
 double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
 /* kind_response.c: response.frequency, response.time, shock_absorber, identify.surface. */
-extern const char api_response_frequency_schema[], api_response_frequency_example[];
-extern const char api_response_time_schema[], api_response_time_example[];
+extern const struct api_param api_response_frequency_params[];
+extern const char api_response_frequency_example[];
+extern const struct api_param api_response_time_params[];
+extern const char api_response_time_example[];
 extern const char api_shock_schema[], api_shock_example[];
 extern const char api_identify_surface_schema[], api_identify_surface_example[];
 int api_response_frequency_normalise(const api_kind *k, const api_model *model, const json_t *params,

@@ -369,7 +369,7 @@ static int read_array(const api_param *row, api_pctx *c, api_path *p, json_t **c
 	size_t old = api_path_key(p, row->key), n = json_array_size(v);
 	json_t *arr = NULL, *item = NULL;
 	int rc = -1;
-	if (!v && !(row->flags & API_P_REQUIRED)) {
+	if (!v && !(row->flags & (API_P_REQUIRED | API_P_MISSING_INVALID))) {
 		arr = (row->flags & API_P_NULL_DEFAULT) ? json_null() : json_array();
 		rc = arr ? 0 : -1;
 		if (!arr)
@@ -377,13 +377,13 @@ static int read_array(const api_param *row, api_pctx *c, api_path *p, json_t **c
 		goto out;
 	}
 	if (!json_is_array(v) || (double)n < row->lo) {
-		api_error_set(err, 422, v ? "invalid_value" : "missing_field", p->s,
-			      "%s must be an array of at least %.0f item%s", p->s, row->lo,
-			      row->lo == 1 ? "" : "s");
+		api_error_set(err, 422, v || (row->flags & API_P_MISSING_INVALID) ? "invalid_value" : "missing_field",
+			      p->s, "%s must be an array of %.0f to %.0f item%s", p->s, row->lo, row->hi,
+			      row->hi == 1 ? "" : "s");
 		goto out;
 	}
 	if ((double)n > row->hi) {
-		api_error_set(err, 422, "limit_exceeded", p->s, "%s holds at most %.0f items (got %zu)", p->s,
+		api_error_set(err, 422, (row->flags & API_P_HI_INVALID) ? "invalid_value" : "limit_exceeded", p->s, "%s holds at most %.0f items (got %zu)", p->s,
 			      row->hi, n);
 		goto out;
 	}

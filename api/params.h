@@ -74,7 +74,9 @@ enum {
 	API_P_NOT_WITH_MODEL = 1u << 11, /* with a model the value comes from it: the row is read
 					    (so checked) but present is "invalid_value", and it is
 					    left out of the canonical form */
-	API_P_EXT = 1u << 12	      /* the row's words slot holds an api_param_ext (API_P_MORE) */
+	API_P_EXT = 1u << 12,	      /* the row's words slot holds an api_param_ext (API_P_MORE) */
+	API_P_MISSING_INVALID = 1u << 13 /* ARRAY, LIST: absent (required) is "invalid_value", not
+					    "missing_field" (and HI_INVALID: too many items too) */
 };
 
 /* Where a row's value goes in the engine struct (offset), or nowhere. */
