@@ -10,39 +10,122 @@
 #include "params.h"
 #include "units.h"
 
-#define SHOCK_Q "\"type\":[\"number\",\"string\"]"
-const char api_shock_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"frequency\"],\"properties\":{"
-    "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\"},"
-    "\"subs\":{\"type\":\"array\",\"maxItems\":64,\"items\":{\"type\":\"object\",\"additionalProperties\":"
-    "false,"
-    "\"required\":[\"stiffness\"],\"properties\":{"
-    "\"name\":{\"type\":\"string\"},\"stiffness\":{" SHOCK_Q "},\"damping\":{" SHOCK_Q ",\"default\":0},"
-    "\"at\":{" SHOCK_Q
-    ",\"default\":\"bit\",\"description\":\"a length from the top, or \\\"bit\\\": directly "
-    "above the bit\"}}}},"
-    "\"frequency\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"max\"],\"properties\":"
-    "{"
-    "\"min\":{" SHOCK_Q ",\"default\":0},\"max\":{" SHOCK_Q
-    "},\"points\":{\"type\":\"integer\",\"minimum\":2,"
-    "\"maximum\":20000,\"default\":500}}},"
-    "\"operating\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"rpm_min\",\"rpm_max\"]"
-    ","
-    "\"description\":\"the band order x rpm for the summaries\","
-    "\"properties\":{\"rpm_min\":{" SHOCK_Q "},\"rpm_max\":{" SHOCK_Q "},\"order\":{" SHOCK_Q
-    ",\"default\":1},"
-    "\"band_points\":{\"type\":\"integer\",\"minimum\":3,\"maximum\":5000,\"default\":200}}},"
-    "\"design\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"stiffness_min\","
-    "\"stiffness_max\",\"max_displacement_amplification\"],\"description\":\"search the stiffness (and "
-    "damping) "
-    "minimising the band-averaged bit force with the peak bit displacement amplification under a limit; "
-    "needs "
-    "operating\",\"properties\":{\"stiffness_min\":{" SHOCK_Q "},\"stiffness_max\":{" SHOCK_Q "},"
-    "\"damping_min\":{" SHOCK_Q ",\"default\":0},"
-    "\"damping_max\":{" SHOCK_Q ",\"description\":\"default damping_min: damping fixed\"},"
-    "\"max_displacement_amplification\":{" SHOCK_Q "},\"at\":{" SHOCK_Q ",\"default\":\"bit\"}}}}}";
-#undef SHOCK_Q
+/* A stiffness or damping of the field's kind (axial: N/m, N*s/m; torsional: per radian). */
+#define BY_FIELD(a, t) {.dim_on = "field", .dim_words = API_BAR_FIELDS, .dims = {a, t}}
+static const api_param_ext k_by_field = BY_FIELD(API_DIM_STIFFNESS, API_DIM_ROT_STIFFNESS),
+			   c_by_field = BY_FIELD(API_DIM_DAMPING, API_DIM_ROT_DAMPING);
+#undef BY_FIELD
+#define KQ(key, ext, flags, def, doc)                                                                        \
+	{key, API_P_QUANTITY, API_DIM_NONE, (flags) | API_P_EXT, 0, API_MAX_MAGNITUDE, def, API_P_MORE(ext), \
+	 NULL, API_P_NOWHERE, doc}
+#define AT_ROW(doc)                                                                                          \
+	{"at", API_P_QUANTITY, API_DIM_LENGTH, API_P_BIT | API_P_HI_LENGTH, 0, API_MAX_STRING_LENGTH_M, 0, NULL, \
+	 NULL, API_P_NOWHERE, doc}
+
+/* An unnamed sub is "sub<i+1>". */
+static int sub_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	char name[32];
+	if (json_object_get(c->canon, "name"))
+		return 0;
+	snprintf(name, sizeof name, "sub%zu", c->index + 1);
+	if (json_object_set_new(c->canon, "name", json_string(name)) == 0)
+		return 0;
+	api_error_set(err, 500, "out_of_memory", "", "out of memory reading %s", p->s);
+	return -1;
+}
+static const api_param_ext sub_ext = {.check = sub_check};
+static const api_param sub_rows[] = {
+    {"name", API_P_STRING, API_DIM_NONE, API_P_OPTIONAL, 0, API_MAX_NAME_CHARS, 0, NULL, NULL, API_P_NOWHERE,
+     "default sub<i> (1-based)"},
+    KQ("stiffness", k_by_field, API_P_REQUIRED | API_P_LO_OPEN, 0, "axial or torsional stiffness of the sub"),
+    KQ("damping", c_by_field, 0, 0, "its damping"),
+    AT_ROW("a length from the top, or \"bit\": directly above the bit"),
+    API_PARAM_END_CHECK(sub_ext)};
+
+/* rpm_max >= rpm_min */
+static int operating_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	if (!(json_number_value(json_object_get(c->canon, "rpm_max")) <
+	      json_number_value(json_object_get(c->canon, "rpm_min"))))
+		return 0;
+	size_t old = api_path_key(p, "rpm_max");
+	api_error_set(err, 422, "invalid_value", p->s, "%s must not be below rpm_min", p->s);
+	api_path_pop(p, old);
+	return -1;
+}
+static const api_param_ext operating_ext = {.check = operating_check};
+/* a frequency quantity is Hz in SI: rpm_min "60 rpm" arrives as 1 Hz and the canonical form
+ * keeps it under its own name, in Hz, so that it validates back to itself */
+static const api_param operating_rows[] = {
+    {"rpm_min", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_REQUIRED, 0, RSP_MAX_FREQUENCY_HZ, 0, NULL, NULL,
+     API_P_NOWHERE, "lowest rotation speed of the band"},
+    {"rpm_max", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0,
+     NULL, NULL, API_P_NOWHERE, "highest rotation speed of the band"},
+    {"order", API_P_QUANTITY, API_DIM_NONE, API_P_LO_OPEN, 0, 100, 1, NULL, NULL, API_P_NOWHERE,
+     "the excitation is order x rpm"},
+    {"band_points", API_P_INT, API_DIM_NONE, 0, 3, SHOCK_MAX_BAND_POINTS, 200, NULL, NULL, API_P_NOWHERE,
+     "rotation speeds of the band"},
+    API_PARAM_END_CHECK(operating_ext)};
+
+/* damping_max defaults to damping_min; the ranges are ordered */
+static int design_range_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	double kmin = json_number_value(json_object_get(c->canon, "stiffness_min"));
+	double kmax = json_number_value(json_object_get(c->canon, "stiffness_max"));
+	double cmin = json_number_value(json_object_get(c->canon, "damping_min"));
+	if (!json_object_get(c->canon, "damping_max") &&
+	    json_object_set_new(c->canon, "damping_max", json_real(cmin)) != 0) {
+		api_error_set(err, 500, "out_of_memory", "", "out of memory reading %s", p->s);
+		return -1;
+	}
+	double cmax = json_number_value(json_object_get(c->canon, "damping_max"));
+	if (!(kmax > kmin) || cmax < cmin || (cmax > cmin && !(cmin > 0))) {
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s: stiffness_min < stiffness_max is required, and a damping range needs "
+			      "0 < damping_min <= damping_max",
+			      p->s);
+		return -1;
+	}
+	return 0;
+}
+static const api_param_ext design_range_ext = {.check = design_range_check};
+static const api_param design_rows[] = {
+    KQ("stiffness_min", k_by_field, API_P_REQUIRED | API_P_LO_OPEN, 0, "lowest stiffness searched"),
+    KQ("stiffness_max", k_by_field, API_P_REQUIRED | API_P_LO_OPEN, 0, "highest stiffness searched"),
+    KQ("damping_min", c_by_field, 0, 0, "lowest damping searched"),
+    KQ("damping_max", c_by_field, API_P_OPTIONAL, 0, "highest damping searched; default damping_min: damping fixed"),
+    {"max_displacement_amplification", API_P_QUANTITY, API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0, 1e6, 0,
+     NULL, NULL, API_P_NOWHERE, "limit of the peak bit displacement amplification"},
+    AT_ROW("where the sub goes: a length from the top, or \"bit\""),
+    API_PARAM_END_CHECK(design_range_ext)};
+#undef KQ
+#undef AT_ROW
+
+/* params.design needs params.operating (the band to optimise over). */
+static int design_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	if (!json_object_get(c->canon, "design") || json_object_get(c->canon, "operating"))
+		return 0;
+	api_error_set(err, 422, "missing_field", "params.operating",
+		      "params.operating is required with params.design (the band to optimise over)");
+	return -1;
+}
+static const api_param_ext design_ext = {.check = design_check};
+
+const api_param api_shock_params[] = {
+    API_BAR_FIELD_ROW("axial or torsional subs"),
+    {"frequency", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, api_bar_grid_rows, API_P_NOWHERE,
+     "the frequency grid"},
+    {"subs", API_P_ARRAY, API_DIM_NONE, 0, 0, SHOCK_MAX_SUBS, 0, NULL, sub_rows, API_P_NOWHERE,
+     "candidate shock subs (none: the string alone)"},
+    {"operating", API_P_OBJECT, API_DIM_NONE, API_P_OPTIONAL, 0, 0, 0, NULL, operating_rows, API_P_NOWHERE,
+     "the band order x rpm for the summaries"},
+    {"design", API_P_OBJECT, API_DIM_NONE, API_P_OPTIONAL | API_P_EXT, 0, 0, 0, API_P_MORE(design_ext),
+     design_rows, API_P_NOWHERE,
+     "search the stiffness (and damping) minimising the band-averaged bit force with the peak bit "
+     "displacement amplification under a limit; needs operating"},
+    API_PARAM_END};
 
 const char api_shock_example[] =
     "{\"kind\":\"shock_absorber\",\"model\":{"
@@ -59,166 +142,17 @@ const char api_shock_example[] =
     "\"design\":{\"stiffness_min\":\"30000 lbf/in\",\"stiffness_max\":\"300000 lbf/in\","
     "\"damping_min\":\"500 N*s/m\",\"max_displacement_amplification\":1.3}}}";
 
-static const char *const SHOCK_KEYS[] = {"field", "subs", "frequency", "operating", "design", NULL};
-
-/* an "at" value: a length in [0, L] or "bit" (-1); absent: "bit" */
-static int get_at(const json_t *obj, double L, api_path *p, double *at, api_error *err)
-{
-	const json_t *a = json_object_get(obj, "at");
-	if (!a || (json_is_string(a) && strcmp(json_string_value(a), "bit") == 0)) {
-		*at = -1;
-		return 0;
-	}
-	return api_get_quantity(obj, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, L, 0, p, at, NULL, err);
-}
-
-/* params.design (needs params.operating): the stiffness (and damping) range searched and
- * the amplification limit, into c. 0, -1 with err, or -2 out of memory. */
-static int shock_design(const json_t *dv, const json_t *ov, api_dim ks, api_dim cs, double L, api_path *p,
-			json_t *c, api_error *err)
-{
-	static const char *const k_des[] = {"stiffness_min",
-					    "stiffness_max",
-					    "damping_min",
-					    "damping_max",
-					    "max_displacement_amplification",
-					    "at",
-					    NULL};
-	size_t old = api_path_key(p, "design");
-	double kmin, kmax, cmin, cmax, lim, at;
-	if (!ov) {
-		api_error_set(err, 422, "missing_field", "params.operating",
-			      "params.operating is required with params.design (the band to optimise over)");
-		return -1;
-	}
-	if (api_check_object(dv, k_des, p, err) != 0 ||
-	    api_get_quantity(dv, "stiffness_min", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0,
-			     p, &kmin, NULL, err) != 0 ||
-	    api_get_quantity(dv, "stiffness_max", ks, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0,
-			     p, &kmax, NULL, err) != 0 ||
-	    api_get_quantity(dv, "damping_min", cs, 0, 0, API_MAX_MAGNITUDE, 0, p, &cmin, NULL, err) != 0 ||
-	    api_get_quantity(dv, "damping_max", cs, 0, 0, API_MAX_MAGNITUDE, cmin, p, &cmax, NULL, err) !=
-		0 ||
-	    api_get_quantity(dv, "max_displacement_amplification", API_DIM_NONE,
-			     API_P_REQUIRED | API_P_LO_OPEN, 0, 1e6, 0, p, &lim, NULL, err) != 0 ||
-	    get_at(dv, L, p, &at, err) != 0)
-		return -1;
-	if (!(kmax > kmin) || cmax < cmin || (cmax > cmin && !(cmin > 0))) {
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s: stiffness_min < stiffness_max is required, and a damping range needs "
-			      "0 < damping_min <= damping_max",
-			      p->s);
-		return -1;
-	}
-	api_path_pop(p, old);
-	if (json_object_set_new(c, "design",
-				json_pack("{s:f,s:f,s:f,s:f,s:f,s:o}", "stiffness_min", kmin, "stiffness_max",
-					  kmax, "damping_min", cmin, "damping_max", cmax,
-					  "max_displacement_amplification", lim, "at",
-					  at < 0 ? json_string("bit") : json_real(at))) != 0)
-		return -2;
-	return 0;
-}
-
 int api_shock_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			api_error *err)
 {
-	static const char *const k_sub[] = {"name", "stiffness", "damping", "at", NULL};
-	static const char *const k_op[] = {"rpm_min", "rpm_max", "order", "band_points", NULL};
 	api_path p;
-	eng_field f;
-	double lo, hi, L = eng_model_length(&model->m);
-	int n;
-	json_t *c = NULL, *subs = NULL;
 	*canon = NULL;
 	api_path_init(&p, "params");
 	if (!params) {
 		api_error_set(err, 422, "missing_field", "params", "params is required (frequency, subs)");
 		return -1;
 	}
-	if (api_check_object(params, SHOCK_KEYS, &p, err) != 0 ||
-	    api_bar_get_field(params, &p, k->name, &f, err) != 0 ||
-	    api_bar_get_grid(params, "frequency", &p, &lo, &hi, &n, err) != 0)
-		return -1;
-	api_dim ks = f == ENG_FIELD_AXIAL ? API_DIM_STIFFNESS : API_DIM_ROT_STIFFNESS;
-	api_dim cs = f == ENG_FIELD_AXIAL ? API_DIM_DAMPING : API_DIM_ROT_DAMPING;
-	if (!(c = json_pack("{s:s,s:o}", "field", API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "frequency",
-			    api_bar_grid_json(lo, hi, n))))
-		goto oom;
-	if (!(subs = json_array()) || json_object_set_new(c, "subs", subs) != 0)
-		goto oom;
-	const json_t *sv = json_object_get(params, "subs");
-	if (sv) {
-		size_t old = api_path_key(&p, "subs");
-		if (!json_is_array(sv) || json_array_size(sv) > SHOCK_MAX_SUBS) {
-			api_error_set(err, 422, json_is_array(sv) ? "limit_exceeded" : "invalid_value", p.s,
-				      "%s must be an array of at most %d subs", p.s, SHOCK_MAX_SUBS);
-			goto fail;
-		}
-		for (size_t i = 0; i < json_array_size(sv); i++) {
-			const json_t *s = json_array_get(sv, i);
-			size_t o2 = api_path_index(&p, i);
-			const char *name;
-			char defname[32];
-			double kk, cc, at;
-			snprintf(defname, sizeof defname, "sub%zu", i + 1);
-			if (api_check_object(s, k_sub, &p, err) != 0 ||
-			    api_get_string(s, "name", defname, API_MAX_NAME_CHARS, &p, &name, err) != 0 ||
-			    api_get_quantity(s, "stiffness", ks, API_P_REQUIRED | API_P_LO_OPEN, 0,
-					     API_MAX_MAGNITUDE, 0, &p, &kk, NULL, err) != 0 ||
-			    api_get_quantity(s, "damping", cs, 0, 0, API_MAX_MAGNITUDE, 0, &p, &cc, NULL,
-					     err) != 0 ||
-			    get_at(s, L, &p, &at, err) != 0)
-				goto fail;
-			api_path_pop(&p, o2);
-			json_t *row = json_pack("{s:s,s:f,s:f,s:o}", "name", name, "stiffness", kk, "damping",
-						cc, "at", at < 0 ? json_string("bit") : json_real(at));
-			if (!row || json_array_append_new(subs, row) != 0)
-				goto oom;
-		}
-		api_path_pop(&p, old);
-	}
-	const json_t *ov = json_object_get(params, "operating");
-	double rmin = 0, rmax = 0, order = 1;
-	int bp = 200;
-	if (ov) {
-		size_t old = api_path_key(&p, "operating");
-		if (api_check_object(ov, k_op, &p, err) != 0 ||
-		    api_get_quantity(ov, "rpm_min", API_DIM_FREQUENCY, API_P_REQUIRED, 0,
-				     RSP_MAX_FREQUENCY_HZ, 0, &p, &rmin, NULL, err) != 0 ||
-		    api_get_quantity(ov, "rpm_max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
-				     RSP_MAX_FREQUENCY_HZ, 0, &p, &rmax, NULL, err) != 0 ||
-		    api_get_quantity(ov, "order", API_DIM_NONE, API_P_LO_OPEN, 0, 100, 1, &p, &order, NULL,
-				     err) != 0 ||
-		    api_get_int(ov, "band_points", 200, 3, SHOCK_MAX_BAND_POINTS, &p, &bp, err) != 0)
-			goto fail;
-		if (rmax < rmin) {
-			size_t o2 = api_path_key(&p, "rpm_max");
-			api_error_set(err, 422, "invalid_value", p.s, "%s must not be below rpm_min", p.s);
-			api_path_pop(&p, o2);
-			goto fail;
-		}
-		api_path_pop(&p, old);
-		/* a frequency quantity is Hz in SI: rpm_min "60 rpm" arrives as 1 Hz and the canonical
-		 * form keeps it under its own name, in Hz, so that it validates back to itself */
-		if (json_object_set_new(c, "operating",
-					json_pack("{s:f,s:f,s:f,s:i}", "rpm_min", rmin, "rpm_max", rmax,
-						  "order", order, "band_points", bp)) != 0)
-			goto oom;
-	}
-	const json_t *dv = json_object_get(params, "design");
-	int dr = dv ? shock_design(dv, ov, ks, cs, L, &p, c, err) : 0;
-	if (dr == -2)
-		goto oom;
-	if (dr != 0)
-		goto fail;
-	*canon = c;
-	return 0;
-oom:
-	api_bar_oom(err, k->name);
-fail:
-	json_decref(c);
-	return -1;
+	return api_params_read_model(k->params, model, params, &p, canon, NULL, err);
 }
 
 /* Per sub: the grid and band points (1.5e-6 s per point and node); the design: ~60 band
