@@ -15,21 +15,6 @@
 
 #define SURF_MAX_JITTER 0.01 /* sample-interval spread accepted in the time column */
 
-const char api_identify_surface_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"upload\",\"channels\",\"sensor\"],\"properties\":{"
-    "\"upload\":{\"type\":\"string\",\"description\":\"id of an uploaded CSV or LAS log\"},"
-    "\"field\":{\"enum\":[\"axial\",\"torsional\"],\"default\":\"axial\",\"description\":\"axial: "
-    "force (tension) and displacement; torsional: torque and angle\"},"
-    "\"sensor\":{\"type\":\"string\",\"description\":\"name of the model's sensor component where "
-    "the log was recorded\"},"
-    "\"channels\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"time\",\"force\"],"
-    "\"properties\":{\"time\":{\"type\":\"string\"},\"force\":{\"type\":\"string\",\"description\":"
-    "\"tension (axial) or transmitted torque (torsional) at the sensor\"},"
-    "\"displacement\":{\"type\":\"string\"},\"acceleration\":{\"type\":\"string\"},"
-    "\"units\":{\"type\":\"object\",\"additionalProperties\":{\"type\":\"string\"},\"description\":"
-    "\"unit per role when the log is not in SI and its header gives none\"}}}}}";
-
 const char api_identify_surface_example[] =
     "{\"kind\":\"identify.surface\",\"model\":{"
     "\"material\":{\"youngs_modulus\":\"210 GPa\",\"density\":\"7800 kg/m3\"},"
@@ -82,32 +67,21 @@ static int surf_factor(eng_field f, int role, const char *unit, const char *path
 	return -1;
 }
 
-int api_identify_surface_normalise(const api_kind *k, const api_model *model, const json_t *params,
-				   json_t **canon, api_error *err)
+/* params.upload is an upload id (upload.h), read back from the canonical object. */
+static int upload_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
 {
-	static const char *const keys[] = {"upload", "field", "sensor", "channels", NULL};
-	static const char *const ch_keys[] = {"time", "force", "displacement", "acceleration", "units", NULL};
-	api_path p;
-	eng_field f;
-	const char *upload, *sensor, *col;
-	json_t *c = NULL, *ch = NULL, *un = NULL;
-	*canon = NULL;
-	api_path_init(&p, "params");
-	if (!params) {
-		api_error_set(err, 422, "missing_field", "params.upload",
-			      "params.upload, params.sensor and params.channels are required");
-		return -1;
-	}
-	if (api_check_object(params, keys, &p, err) != 0 ||
-	    api_bar_get_field(params, &p, k->name, &f, err) != 0 ||
-	    api_upload_id_read(params, &p, &upload, err) != 0 ||
-	    api_get_string(params, "sensor", NULL, API_MAX_NAME_CHARS, &p, &sensor, err) != 0)
-		return -1;
-	/* the sensor: a sensor component of the model with string below it */
+	const char *id;
+	return api_upload_id_read(c->canon, p, &id, err);
+}
+
+/* params.sensor names a sensor component of the model with string below it. */
+static int sensor_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	const eng_model *m = &c->model->m;
+	const char *sensor = json_string_value(json_object_get(c->canon, "sensor"));
 	int found = -1;
-	for (int i = 0; i < model->m.ncomponents; i++)
-		if (model->m.components[i].type == ENG_COMP_SENSOR &&
-		    strcmp(model->m.components[i].name, sensor) == 0)
+	for (int i = 0; i < m->ncomponents; i++)
+		if (m->components[i].type == ENG_COMP_SENSOR && strcmp(m->components[i].name, sensor) == 0)
 			found = i;
 	if (found < 0) {
 		api_error_set(err, 422, "invalid_value", "params.sensor",
@@ -116,76 +90,93 @@ int api_identify_surface_normalise(const api_kind *k, const api_model *model, co
 			      sensor, sensor);
 		return -1;
 	}
-	if (!(model->m.components[found].at < eng_model_length(&model->m))) {
+	if (!(m->components[found].at < eng_model_length(m))) {
 		api_error_set(err, 422, "invalid_value", "params.sensor",
 			      "params.sensor \"%s\" is at the bit: there is no string between it and the bit",
 			      sensor);
 		return -1;
 	}
-	const json_t *chv = json_object_get(params, "channels");
-	size_t old = api_path_key(&p, "channels");
-	if (!chv) {
-		api_error_set(err, 422, "missing_field", p.s, "%s is required", p.s);
-		goto fail;
-	}
-	if (api_check_object(chv, ch_keys, &p, err) != 0)
-		goto fail;
-	int hd = json_object_get(chv, "displacement") != NULL,
-	    ha = json_object_get(chv, "acceleration") != NULL;
-	if (hd == ha) {
-		api_error_set(err, 422, hd ? "invalid_value" : "missing_field", p.s,
-			      "%s needs exactly one of displacement and acceleration", p.s);
-		goto fail;
-	}
-	if (!(c = json_pack("{s:s,s:s,s:s}", "upload", upload, "field",
-			    API_BAR_FIELDS[f == ENG_FIELD_AXIAL ? 0 : 1], "sensor", sensor)) ||
-	    !(ch = json_object()) || json_object_set_new(c, "channels", ch) != 0)
-		goto oom;
-	for (int r = 0; r < 4; r++) {
-		if ((r == 2 && !hd) || (r == 3 && !ha))
-			continue;
-		if (api_get_string(chv, SURF_ROLES[r], NULL, API_LOG_MAX_NAME_CHARS, &p, &col, err) != 0)
-			goto fail;
-		if (json_object_set_new(ch, SURF_ROLES[r], json_string(col)) != 0)
-			goto oom;
-	}
-	const json_t *uv = json_object_get(chv, "units");
-	if (uv) {
-		const char *key;
-		json_t *val;
-		size_t o2 = api_path_key(&p, "units");
-		if (api_check_object(uv, SURF_ROLES, &p, err) != 0)
-			goto fail;
-		if (!(un = json_object()) || json_object_set_new(ch, "units", un) != 0)
-			goto oom;
-		json_object_foreach((json_t *)uv, key, val)
-		{
-			int r = 0;
-			while (SURF_ROLES[r] && strcmp(SURF_ROLES[r], key) != 0)
-				r++;
-			size_t o3 = api_path_key(&p, key);
-			double fac;
-			if (!json_is_string(val) || json_string_length(val) > API_MAX_STRING_CHARS) {
-				api_error_set(err, 422, "invalid_value", p.s, "%s must be a unit string",
-					      p.s);
-				goto fail;
-			}
-			if (surf_factor(f, r, json_string_value(val), p.s, &fac, err) != 0)
-				goto fail;
-			api_path_pop(&p, o3);
-			if (json_object_set_new(un, key, json_string(json_string_value(val))) != 0)
-				goto oom;
-		}
-		api_path_pop(&p, o2);
-	}
-	api_path_pop(&p, old);
-	*canon = c;
 	return 0;
-oom:
-	api_bar_oom(err, k->name);
-fail:
-	json_decref(c);
+}
+
+/* channels: exactly one of displacement and acceleration. */
+static int channels_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	int hd = json_object_get(c->canon, "displacement") != NULL,
+	    ha = json_object_get(c->canon, "acceleration") != NULL;
+	if (hd != ha)
+		return 0;
+	api_error_set(err, 422, hd ? "invalid_value" : "missing_field", p->s,
+		      "%s needs exactly one of displacement and acceleration", p->s);
 	return -1;
+}
+
+/* A torsional acceleration has no unit in the table: rad/s2 (or "") only. */
+static int angacc_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	const char *u = json_string_value(json_object_get(c->canon, "acceleration"));
+	const char *f = json_string_value(api_pctx_get(c, "field"));
+	double fac;
+	if (!u || !f || strcmp(f, "torsional") != 0)
+		return 0;
+	size_t old = api_path_key(p, "acceleration");
+	int rc = surf_factor(ENG_FIELD_TORSIONAL, 3, u, p->s, &fac, err);
+	api_path_pop(p, old);
+	return rc;
+}
+
+#define BY_FIELD(a, t) .dim_on = "field", .dim_words = API_BAR_FIELDS, .dims = {a, t}
+static const api_param_ext u_force = {BY_FIELD(API_DIM_FORCE, API_DIM_TORQUE)},
+			   u_disp = {BY_FIELD(API_DIM_LENGTH, API_DIM_ANGLE)},
+			   u_acc = {BY_FIELD(API_DIM_ACCELERATION, API_NDIM), .check = angacc_check},
+			   upload_ext = {.check = upload_check}, sensor_ext = {.check = sensor_check},
+			   channels_ext = {.check = channels_check};
+#undef BY_FIELD
+#define UNIT(key, ext)                                                                                       \
+	{key, API_P_UNIT, API_DIM_NONE, API_P_OPTIONAL | API_P_EXT, 0, API_MAX_STRING_CHARS, 0, API_P_MORE(ext), \
+	 NULL, API_P_NOWHERE, "unit of the " key " column"}
+static const api_param unit_rows[] = {
+    {"time", API_P_UNIT, API_DIM_TIME, API_P_OPTIONAL, 0, API_MAX_STRING_CHARS, 0, NULL, NULL, API_P_NOWHERE,
+     "unit of the time column"},
+    UNIT("force", u_force), UNIT("displacement", u_disp), UNIT("acceleration", u_acc), API_PARAM_END};
+#undef UNIT
+#define COLUMN(key, flags, doc)                                                                              \
+	{key, API_P_STRING, API_DIM_NONE, flags, 0, API_LOG_MAX_NAME_CHARS, 0, NULL, NULL, API_P_NOWHERE, doc}
+/* displacement and acceleration first: which of them is given is checked before the columns */
+static const api_param channel_rows[] = {
+    COLUMN("displacement", API_P_OPTIONAL, "displacement (axial) or angle (torsional); or acceleration"),
+    {"acceleration", API_P_STRING, API_DIM_NONE, API_P_OPTIONAL | API_P_EXT, 0, API_LOG_MAX_NAME_CHARS, 0,
+     API_P_MORE(channels_ext), NULL, API_P_NOWHERE, "acceleration at the sensor; or displacement"},
+    COLUMN("time", API_P_REQUIRED, "the time column"),
+    COLUMN("force", API_P_REQUIRED, "tension (axial) or transmitted torque (torsional) at the sensor"),
+    {"units", API_P_OBJECT, API_DIM_NONE, API_P_OPTIONAL, 0, 0, 0, NULL, unit_rows, API_P_NOWHERE,
+     "unit per role when the log is not in SI and its header gives none"},
+    API_PARAM_END};
+#undef COLUMN
+
+const api_param api_identify_surface_params[] = {
+    API_BAR_FIELD_ROW("axial: force (tension) and displacement; torsional: torque and angle"),
+    {"upload", API_P_STRING, API_DIM_NONE, API_P_REQUIRED | API_P_EXT, 0, API_MAX_UPLOAD_ID_CHARS, 0,
+     API_P_MORE(upload_ext), NULL, API_P_NOWHERE, "id of an uploaded CSV or LAS log"},
+    {"sensor", API_P_STRING, API_DIM_NONE, API_P_REQUIRED | API_P_EXT, 0, API_MAX_NAME_CHARS, 0,
+     API_P_MORE(sensor_ext), NULL, API_P_NOWHERE,
+     "name of the model's sensor component where the log was recorded"},
+    {"channels", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, channel_rows, API_P_NOWHERE,
+     "the log's columns by role"},
+    API_PARAM_END};
+
+int api_identify_surface_normalise(const api_kind *k, const api_model *model, const json_t *params,
+				   json_t **canon, api_error *err)
+{
+	api_path p;
+	*canon = NULL;
+	api_path_init(&p, "params");
+	if (!params) {
+		api_error_set(err, 422, "missing_field", "params.upload",
+			      "params.upload, params.sensor and params.channels are required");
+		return -1;
+	}
+	return api_params_read_model(k->params, model, params, &p, canon, NULL, err);
 }
 
 /* Reading costs ~1 us per sample and column, the FFTs of twice the record ~0.2 us per

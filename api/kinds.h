@@ -41,7 +41,8 @@ extern const struct api_param api_response_time_params[];
 extern const char api_response_time_example[];
 extern const struct api_param api_shock_params[];
 extern const char api_shock_example[];
-extern const char api_identify_surface_schema[], api_identify_surface_example[];
+extern const struct api_param api_identify_surface_params[];
+extern const char api_identify_surface_example[];
 int api_response_frequency_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				     json_t **canon, api_error *err);
 int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
