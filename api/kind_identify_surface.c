@@ -77,6 +77,8 @@ static int upload_check(const api_param *row, api_pctx *c, api_path *p, api_erro
 /* params.sensor names a sensor component of the model with string below it. */
 static int sensor_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
 {
+	if (!c->model)
+		return 0; /* read without its model (a test of the rows alone): nothing to check against */
 	const eng_model *m = &c->model->m;
 	const char *sensor = json_string_value(json_object_get(c->canon, "sensor"));
 	int found = -1;

@@ -302,8 +302,14 @@ static void test_kinds(void)
 			json_t *canon = json_loads(a.canonical, 0, NULL), *again = NULL;
 			api_path p;
 			api_path_init(&p, "params");
-			const json_t *cp = json_object_get(canon, "params");
-			int r3 = api_params_read(row->params, cp, &p, &again, NULL, &err);
+			const json_t *cp = json_object_get(canon, "params"), *mv = json_object_get(canon, "model");
+			api_model model;
+			api_path mp;
+			api_path_init(&mp, "model");
+			int hasm = mv && json_is_object(mv) && api_model_parse(mv, &mp, &model, &err) == 0;
+			int r3 = api_params_read_model(row->params, hasm ? &model : NULL, cp, &p, &again, NULL, &err);
+			if (hasm)
+				api_model_free(&model);
 			/* every canonical value comes back; a key the rows add (what normalise
 			 * folds into another, as whirl.kinematics' hole_radius) is null */
 			int same = r3 == 0;
