@@ -68,45 +68,6 @@ const char api_whirl_kin_example[] =
     "deg\"},"
     "{\"radius\":\"40 mm\",\"phase\":\"180 deg\"}],\"points\":361}}";
 
-const char api_whirl_lumped_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"mass\",\"stiffness\",\"contact_stiffness\","
-    "\"clearance\",\"bit_radius\",\"friction\",\"rotation_speed\",\"unbalance_force\"],"
-    "\"properties\":{"
-    "\"mass\":{\"type\":" Q ",\"description\":\"modal mass M of the first lateral mode, referred "
-    "to the bit displacement (eq. 5.23)\"},"
-    "\"stiffness\":{\"type\":" Q ",\"description\":\"modal stiffness K\"},"
-    "\"damping_ratio\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,\"default\":0.05,"
-    "\"description\":\"modal damping ratio: C = 2 zeta sqrt(K M)\"},"
-    "\"contact_stiffness\":{\"type\":" Q ",\"description\":\"hole wall stiffness K_c (eq. 5.24)\"},"
-    "\"clearance\":{\"type\":" Q ",\"description\":\"deadband Delta r between bit gauge and wall\"},"
-    "\"bit_radius\":{\"type\":" Q ",\"description\":\"R_b (eq. 5.28)\"},"
-    "\"friction\":{\"type\":\"number\",\"minimum\":0,\"maximum\":2,"
-    "\"description\":\"Coulomb friction coefficient mu_c (eq. 5.27)\"},"
-    "\"rotation_speed\":{\"type\":" Q ",\"description\":\"omega, > 0, at most 50 Hz\"},"
-    "\"unbalance_force\":{\"type\":" Q ",\"description\":\"m_b e omega^2 (eq. 5.30), along the "
-    "bit's x axis\"},"
-    "\"duration\":{\"type\":" Q ",\"default\":20,\"description\":\"simulated time from rest (s)\"},"
-    "\"output_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":200001,\"default\":4001,"
-    "\"description\":\"stored samples of time_s, x_m, y_m\"},"
-    "\"rtol\":{\"type\":\"number\",\"minimum\":1e-10,\"maximum\":0.001,\"default\":1e-6,"
-    "\"description\":\"RKF45 relative tolerance\"},"
-    "\"settle_fraction\":{\"type\":\"number\",\"minimum\":0.05,\"maximum\":0.9,\"default\":0."
-    "25,"
-    "\"description\":\"last part of the run analysed for the steady state\"},"
-    "\"slip_velocity\":{\"type\":" Q ",\"description\":\"regularisation of the friction sign "
-    "(eq. 5.28), S = tanh(v/slip_velocity); default 1e-3 R_b omega\"},"
-    "\"sweep\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"parameter\","
-    "\"values\"],\"properties\":{\"parameter\":{\"enum\":[\"friction\",\"rotation_speed\"]},"
-    "\"values\":{\"type\":\"array\",\"minItems\":1,\"maxItems\":200}},"
-    "\"description\":\"steady state for each value over these params (Fig. 5.11-5.14); the CSV "
-    "of the result is then the sweep table\"},"
-    "\"critical_friction\":{\"type\":\"object\",\"additionalProperties\":false,"
-    "\"required\":[\"min\",\"max\"],\"properties\":{\"min\":{\"type\":\"number\"},"
-    "\"max\":{\"type\":\"number\"},\"tolerance\":{\"type\":\"number\",\"default\":0.005}},"
-    "\"description\":\"bisect for the friction above which backward whirl sets in: min must "
-    "not give backward whirl, max must\"}}}";
-
 const char api_whirl_lumped_example[] =
     "{\"kind\":\"whirl.lumped\",\"params\":{\"mass\":\"1095 kg\",\"stiffness\":\"213124.5 "
     "N/m\","
@@ -398,33 +359,88 @@ int api_whirl_kin_csv(const api_kind *k, const json_t *result, api_buf *b, api_e
 
 /* ==== whirl.lumped ================================================================== */
 
-/* The physical parameters with their ranges (SI; rotation speed in Hz). */
-typedef struct {
-	const char *key;
-	api_dim dim;
-	int required;
-	double def, lo;
-	int lo_open;
-	double hi;
-} lp_field;
+/* The parameters (SI; rotation speed in Hz). With a drillstring model the first lateral mode
+ * gives mass and stiffness (API_P_NOT_WITH_MODEL). */
+#define LQ(key, dim, flags, lo, hi, def, doc)                                                                \
+	{key, API_P_QUANTITY, dim, API_P_NULL_ABSENT | (flags), lo, hi, def, NULL, NULL, API_P_NOWHERE, doc}
+#define REQ API_P_REQUIRED
+#define OPEN API_P_LO_OPEN
 
-enum { LP_MASS, LP_STIFFNESS }; /* the two fields a drillstring model may give instead */
+static const char *const SWEEP_WORDS[] = {"friction", "rotation_speed", NULL};
+static const api_param_ext on_friction = {.when_on = "parameter", .on_words = SWEEP_WORDS, .when = 1,
+					  .required_when = 1},
+			   on_rotation = {.when_on = "parameter", .on_words = SWEEP_WORDS, .when = 2,
+					  .required_when = 2};
+static const api_param friction_item[] = {
+    {"values", API_P_QUANTITY, API_DIM_NONE, 0, 0, 2.0, 0, NULL, NULL, API_P_NOWHERE, "a friction coefficient"},
+    API_PARAM_END};
+static const api_param rotation_item[] = {
+    {"values", API_P_QUANTITY, API_DIM_FREQUENCY, OPEN, 0, API_MAX_WHIRL_ROTATION_HZ, 0, NULL, NULL,
+     API_P_NOWHERE, "a rotation speed"},
+    API_PARAM_END};
+static const api_param sweep_rows[] = {
+    {"parameter", API_P_ENUM, API_DIM_NONE, REQ, 0, API_MAX_STRING_CHARS, 0, SWEEP_WORDS, NULL, API_P_NOWHERE,
+     "the parameter swept"},
+    {"values", API_P_LIST, API_DIM_NONE, API_P_EXT, 1, API_MAX_WHIRL_SWEEP, 0, API_P_MORE(on_friction),
+     friction_item, API_P_NOWHERE, "its values"},
+    {"values", API_P_LIST, API_DIM_NONE, API_P_EXT, 1, API_MAX_WHIRL_SWEEP, 0, API_P_MORE(on_rotation),
+     rotation_item, API_P_NOWHERE, "its values"},
+    API_PARAM_END};
 
-static const lp_field lp_fields[] = {
-    {"mass", API_DIM_MASS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
-    {"stiffness", API_DIM_STIFFNESS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
-    {"damping_ratio", API_DIM_NONE, 0, 0.05, 0, 0, 2.0},
-    {"contact_stiffness", API_DIM_STIFFNESS, 1, 0, 0, 1, API_MAX_MAGNITUDE},
-    {"clearance", API_DIM_LENGTH, 1, 0, 0, 0, API_MAX_DIAMETER_M},
-    {"bit_radius", API_DIM_LENGTH, 1, 0, 0, 1, API_MAX_DIAMETER_M / 2},
-    {"friction", API_DIM_NONE, 1, 0, 0, 0, 2.0},
-    {"rotation_speed", API_DIM_FREQUENCY, 1, 0, 0, 1, API_MAX_WHIRL_ROTATION_HZ},
-    {"unbalance_force", API_DIM_FORCE, 1, 0, 0, 0, API_MAX_MAGNITUDE},
-    {"duration", API_DIM_TIME, 0, 20.0, 0, 1, API_MAX_WHIRL_DURATION_S},
-    {"rtol", API_DIM_NONE, 0, 1e-6, 1e-10, 0, 1e-3},
-    {"settle_fraction", API_DIM_NONE, 0, 0.25, 0.05, 0, 0.9},
-};
-#define LP_NFIELDS (sizeof lp_fields / sizeof lp_fields[0])
+/* critical_friction.max > min */
+static int critical_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	double lo = num(c->canon, "min"), hi = num(c->canon, "max");
+	if (hi > lo)
+		return 0;
+	size_t old = api_path_key(p, "max");
+	api_error_set(err, 422, "invalid_value", p->s, "%s (%g) must be greater than min (%g)", p->s, hi, lo);
+	api_path_pop(p, old);
+	return -1;
+}
+static const api_param_ext critical_ext = {.check = critical_check};
+static const api_param critical_rows[] = {
+    LQ("min", API_DIM_NONE, REQ, 0, 2.0, 0, "a friction that does not give backward whirl"),
+    LQ("max", API_DIM_NONE, REQ | OPEN, 0, 2.0, 0, "a friction that does"),
+    LQ("tolerance", API_DIM_NONE, 0, 1e-6, 1.0, 0.005, "bisection tolerance on the friction"),
+    API_PARAM_END_CHECK(critical_ext)};
+
+const api_param api_whirl_lumped_params[] = {
+    LQ("mass", API_DIM_MASS, REQ | OPEN | API_P_NOT_WITH_MODEL, 0, API_MAX_MAGNITUDE, 0,
+       "modal mass M of the first lateral mode, referred to the bit displacement (eq. 5.23); "
+       "with a model: its first lateral mode's"),
+    LQ("stiffness", API_DIM_STIFFNESS, REQ | OPEN | API_P_NOT_WITH_MODEL, 0, API_MAX_MAGNITUDE, 0,
+       "modal stiffness K; with a model: its first lateral mode's"),
+    LQ("damping_ratio", API_DIM_NONE, 0, 0, 2.0, 0.05, "modal damping ratio: C = 2 zeta sqrt(K M)"),
+    LQ("contact_stiffness", API_DIM_STIFFNESS, REQ | OPEN, 0, API_MAX_MAGNITUDE, 0,
+       "hole wall stiffness K_c (eq. 5.24)"),
+    LQ("clearance", API_DIM_LENGTH, REQ, 0, API_MAX_DIAMETER_M, 0, "deadband Delta r between bit gauge and wall"),
+    LQ("bit_radius", API_DIM_LENGTH, REQ | OPEN, 0, API_MAX_DIAMETER_M / 2, 0, "R_b (eq. 5.28)"),
+    LQ("friction", API_DIM_NONE, REQ, 0, 2.0, 0, "Coulomb friction coefficient mu_c (eq. 5.27)"),
+    LQ("rotation_speed", API_DIM_FREQUENCY, REQ | OPEN, 0, API_MAX_WHIRL_ROTATION_HZ, 0, "omega"),
+    LQ("unbalance_force", API_DIM_FORCE, REQ, 0, API_MAX_MAGNITUDE, 0,
+       "m_b e omega^2 (eq. 5.30), along the bit's x axis"),
+    LQ("duration", API_DIM_TIME, OPEN, 0, API_MAX_WHIRL_DURATION_S, 20.0, "simulated time from rest"),
+    LQ("rtol", API_DIM_NONE, 0, 1e-10, 1e-3, 1e-6, "RKF45 relative tolerance"),
+    LQ("settle_fraction", API_DIM_NONE, 0, 0.05, 0.9, 0.25, "last part of the run analysed for the steady state"),
+    {"output_points", API_P_INT, API_DIM_NONE, 0, 2, ENG_WHIRL_MAX_SAMPLES, API_DEFAULT_WHIRL_SAMPLES, NULL, NULL,
+     API_P_NOWHERE, "stored samples of time_s, x_m, y_m"},
+    /* absent: null in the canonical form, the engine's 1e-3 R_b omega (which follows omega
+     * through a rotation sweep) */
+    {"slip_velocity", API_P_QUANTITY, API_DIM_VELOCITY, API_P_NULL_DEFAULT | OPEN, 0, 10.0, 0, NULL, NULL,
+     API_P_NOWHERE, "regularisation of the friction sign (eq. 5.28), S = tanh(v/slip_velocity); default "
+		    "1e-3 R_b omega"},
+    {"sweep", API_P_OBJECT, API_DIM_NONE, API_P_NULL_DEFAULT, 0, 0, 0, NULL, sweep_rows, API_P_NOWHERE,
+     "steady state for each value over these params (Fig. 5.11-5.14); the CSV of the result is then the "
+     "sweep table"},
+    {"critical_friction", API_P_OBJECT, API_DIM_NONE, API_P_NULL_DEFAULT, 0, 0, 0, NULL, critical_rows,
+     API_P_NOWHERE,
+     "bisect for the friction above which backward whirl sets in: min must not give backward whirl, max "
+     "must"},
+    API_PARAM_END};
+#undef LQ
+#undef REQ
+#undef OPEN
 
 /* Engine parameters from canonical params (mass and stiffness may be absent: model hook). */
 static void lp_params(const json_t *c, eng_whirl_lumped_params *p)
@@ -446,120 +462,12 @@ static void lp_params(const json_t *c, eng_whirl_lumped_params *p)
 	p->output_points = (int)json_integer_value(json_object_get(c, "output_points"));
 }
 
-/* Reads params.sweep into a canonical {"parameter", "values"}. */
-static int lp_sweep_read(const json_t *sv, api_path *p, json_t **out, api_error *err)
-{
-	static const char *const keys[] = {"parameter", "values", NULL};
-	const char *par;
-	json_t *vals = NULL;
-	int rc = -1;
-	*out = NULL;
-	size_t old = api_path_key(p, "sweep");
-	if (api_check_object(sv, keys, p, err) != 0 ||
-	    api_get_string(sv, "parameter", NULL, API_MAX_STRING_CHARS, p, &par, err) != 0)
-		goto out;
-	int fr = strcmp(par, "friction") == 0;
-	if (!fr && strcmp(par, "rotation_speed") != 0) {
-		api_path_key(p, "parameter");
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s must be \"friction\" or \"rotation_speed\" (got \"%s\")", p->s, par);
-		goto out;
-	}
-	const json_t *va = json_object_get(sv, "values");
-	api_path_key(p, "values");
-	if (!json_is_array(va) || json_array_size(va) < 1) {
-		api_error_set(err, 422, va ? "invalid_value" : "missing_field", p->s,
-			      "%s must be a non-empty array", p->s);
-		goto out;
-	}
-	if (json_array_size(va) > API_MAX_WHIRL_SWEEP) {
-		api_error_set(err, 422, "limit_exceeded", p->s, "%s holds at most %d values (got %zu)", p->s,
-			      API_MAX_WHIRL_SWEEP, json_array_size(va));
-		goto out;
-	}
-	if (!(vals = json_array()))
-		goto oom;
-	for (size_t i = 0; i < json_array_size(va); i++) {
-		double x;
-		size_t o2 = api_path_index(p, i);
-		int bad =
-		    fr ? api_check_quantity(json_array_get(va, i), API_DIM_NONE, 0, 0, 2.0, p->s, &x, err)
-		       : api_check_quantity(json_array_get(va, i), API_DIM_FREQUENCY, API_P_LO_OPEN, 0,
-					    API_MAX_WHIRL_ROTATION_HZ, p->s, &x, err);
-		api_path_pop(p, o2);
-		if (bad)
-			goto out;
-		if (json_array_append_new(vals, json_real(x)) != 0)
-			goto oom;
-	}
-	if (!(*out = json_pack("{s:s,s:O}", "parameter", fr ? "friction" : "rotation_speed", "values", vals)))
-		goto oom;
-	rc = 0;
-	goto out;
-oom:
-	api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
-out:
-	json_decref(vals);
-	api_path_pop(p, old);
-	return rc;
-}
-
-static int lp_critical_read(const json_t *cv, api_path *p, json_t **out, api_error *err)
-{
-	static const char *const keys[] = {"min", "max", "tolerance", NULL};
-	double lo, hi, tol;
-	int rc = -1;
-	*out = NULL;
-	size_t old = api_path_key(p, "critical_friction");
-	if (api_check_object(cv, keys, p, err) != 0 ||
-	    api_get_quantity(cv, "min", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED, 0, 2.0, 0, p, &lo,
-			     NULL, err) != 0 ||
-	    api_get_quantity(cv, "max", API_DIM_NONE, API_P_NULL_ABSENT | API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     2.0, 0, p, &hi, NULL, err) != 0 ||
-	    api_get_quantity(cv, "tolerance", API_DIM_NONE, API_P_NULL_ABSENT, 1e-6, 1.0, 0.005, p, &tol,
-			     NULL, err) != 0)
-		goto out;
-	if (!(hi > lo)) {
-		api_path_key(p, "max");
-		api_error_set(err, 422, "invalid_value", p->s, "%s (%g) must be greater than min (%g)", p->s,
-			      hi, lo);
-		goto out;
-	}
-	if (!(*out = json_pack("{s:f,s:f,s:f}", "min", lo, "max", hi, "tolerance", tol))) {
-		api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
-		goto out;
-	}
-	rc = 0;
-out:
-	api_path_pop(p, old);
-	return rc;
-}
-
 int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const json_t *params,
 			       json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"mass",
-					   "stiffness",
-					   "damping_ratio",
-					   "contact_stiffness",
-					   "clearance",
-					   "bit_radius",
-					   "friction",
-					   "rotation_speed",
-					   "unbalance_force",
-					   "duration",
-					   "rtol",
-					   "settle_fraction",
-					   "slip_velocity",
-					   "output_points",
-					   "sweep",
-					   "critical_friction",
-					   NULL};
 	api_path p;
-	json_t *c = NULL, *sweep = NULL, *crit = NULL;
-	double v[LP_NFIELDS];
-	int present[LP_NFIELDS], points, rc = -1;
-	(void)k;
+	json_t *c = NULL;
+	int rc = -1;
 	*canon = NULL;
 	api_path_init(&p, "params");
 	if (!params) {
@@ -568,53 +476,8 @@ int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const 
 			      "bit_radius, friction, rotation_speed, unbalance_force)");
 		return -1;
 	}
-	if (api_check_object(params, keys, &p, err) != 0)
+	if (api_params_read_model(k->params, model, params, &p, &c, NULL, err) != 0)
 		return -1;
-	for (size_t i = 0; i < LP_NFIELDS; i++) {
-		const lp_field *f = &lp_fields[i];
-		/* with a drillstring model the first lateral mode gives mass and stiffness */
-		int req = f->required && !(model && (i == LP_MASS || i == LP_STIFFNESS));
-		if (api_get_quantity(params, f->key, f->dim,
-				     API_P_NULL_ABSENT | (req ? API_P_REQUIRED : 0) |
-					 (f->lo_open ? API_P_LO_OPEN : 0),
-				     f->lo, f->hi, f->def, &p, &v[i], &present[i], err) != 0)
-			return -1;
-	}
-	if (model && (present[LP_MASS] || present[LP_STIFFNESS])) {
-		api_error_set(err, 422, "invalid_value",
-			      present[LP_MASS] ? "params.mass" : "params.stiffness",
-			      "with a drillstring model, mass and stiffness come from its first "
-			      "lateral mode: leave params.mass and params.stiffness out");
-		return -1;
-	}
-	if (api_get_int(params, "output_points", API_DEFAULT_WHIRL_SAMPLES, 2, ENG_WHIRL_MAX_SAMPLES, &p,
-			&points, err) != 0)
-		return -1;
-	/* absent: null in the canonical form, the engine's 1e-3 R_b omega (which follows omega
-	 * through a rotation sweep) */
-	double slip;
-	int has_slip;
-	if (api_get_quantity(params, "slip_velocity", API_DIM_VELOCITY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
-			     10.0, 0.0, &p, &slip, &has_slip, err) != 0)
-		return -1;
-	const json_t *sv = json_object_get(params, "sweep");
-	if (sv && !json_is_null(sv) && lp_sweep_read(sv, &p, &sweep, err) != 0)
-		goto out;
-	const json_t *cv = json_object_get(params, "critical_friction");
-	if (cv && !json_is_null(cv) && lp_critical_read(cv, &p, &crit, err) != 0)
-		goto out;
-	if (!(c = json_object()))
-		goto oom;
-	int bad = 0;
-	for (size_t i = 0; i < LP_NFIELDS; i++)
-		if (!(model && (i == LP_MASS || i == LP_STIFFNESS)))
-			put(c, lp_fields[i].key, json_real(v[i]), &bad);
-	put(c, "slip_velocity", has_slip ? json_real(slip) : json_null(), &bad);
-	put(c, "output_points", json_integer(points), &bad);
-	put(c, "sweep", sweep ? json_incref(sweep) : json_null(), &bad);
-	put(c, "critical_friction", crit ? json_incref(crit) : json_null(), &bad);
-	if (bad)
-		goto oom;
 	/* the engine's own domain checks and its step cap, before the job is queued (with a
 	 * model, mass and stiffness are only known at run time, which checks again) */
 	eng_whirl_lumped_params ep;
@@ -634,13 +497,8 @@ int api_whirl_lumped_normalise(const api_kind *k, const api_model *model, const 
 	*canon = c;
 	c = NULL;
 	rc = 0;
-	goto out;
-oom:
-	api_error_set(err, 500, "out_of_memory", "params", "out of memory reading params");
 out:
 	json_decref(c);
-	json_decref(sweep);
-	json_decref(crit);
 	return rc;
 }
 

@@ -20,7 +20,8 @@ double api_modal_bar_cost(const api_kind *k, const api_model *model, const json_
 /* kind_whirl.c: whirl.kinematics and whirl.lumped (no model; whirl.lumped may take one). */
 extern const struct api_param api_whirl_kin_params[];
 extern const char api_whirl_kin_example[];
-extern const char api_whirl_lumped_schema[], api_whirl_lumped_example[];
+extern const struct api_param api_whirl_lumped_params[];
+extern const char api_whirl_lumped_example[];
 int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			    api_error *err);
 int api_whirl_kin_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
