@@ -26,55 +26,11 @@
 #define API_MAX_COLUMN_NAME_CHARS API_LOG_MAX_NAME_CHARS /* as long as the log's own names */
 #endif
 
-#define Q  "[\"number\",\"string\"]"
-#define QN "[\"number\",\"string\",\"null\"]"
-const char api_identify_whirl_schema[] =
-    "{\"$schema\":\"https://json-schema.org/draft/2020-12/schema\",\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"upload\",\"method\",\"channels\"],"
-    "\"properties\":{"
-    "\"upload\":{\"type\":\"string\",\"description\":\"id of an uploaded CSV or LAS log\"},"
-    "\"method\":{\"enum\":[\"accelerometers\",\"contact_sensors\"]},"
-    "\"channels\":{\"type\":\"object\",\"additionalProperties\":false,\"required\":[\"time\"],"
-    "\"properties\":{\"time\":{\"type\":\"string\"},"
-    "\"ax1\":{\"type\":\"string\",\"description\":\"radial accelerometer at theta = 0, radius "
-    "accelerometer_radius (eq. 7.8)\"},"
-    "\"ax2\":{\"type\":\"string\",\"description\":\"the opposite one, theta = 180 deg\"},"
-    "\"ay\":{\"type\":\"string\",\"description\":\"Y_b accelerometer at the bit axis (eq. 7.10b)\"},"
-    "\"sensors\":{\"type\":\"array\",\"minItems\":3,\"maxItems\":64,\"items\":{\"type\":\"object\","
-    "\"additionalProperties\":false,\"required\":[\"column\",\"angle\"],\"properties\":{"
-    "\"column\":{\"type\":\"string\"},\"angle\":{\"type\":" Q ",\"description\":\"alpha in the "
-    "bit frame (rad, deg)\"}}},\"description\":\"contact sensors (eq. 7.23)\"},"
-    "\"units\":{\"type\":\"object\",\"additionalProperties\":{\"type\":\"string\"},\"description\":"
-    "\"unit per role (time, ax1, ax2, ay, sensors) when the log is not in SI: \\\"ms\\\", "
-    "\\\"g\\\", \\\"mm\\\"\"}}},"
-    "\"accelerometer_radius\":{\"type\":" QN ",\"description\":\"R1 of eq. 7.8 (accelerometers)\"},"
-    "\"lowpass\":{\"type\":" QN ",\"default\":\"50 Hz\",\"description\":\"cutoff of the zero-phase "
-    "Butterworth low-pass before eq. 7.9-7.14 (sec. 7.3.5)\"},"
-    "\"filter_order\":{\"type\":\"integer\",\"minimum\":1,\"maximum\":12,\"default\":4},"
-    "\"bit_radius\":{\"type\":" QN ",\"description\":\"R_b (contact sensors)\"},"
-    "\"calibration\":{\"type\":[\"object\",\"null\"],\"additionalProperties\":false,"
-    "\"required\":[\"output\",\"distance\"],\"properties\":{\"output\":{\"type\":\"array\","
-    "\"items\":{\"type\":\"number\"}},\"distance\":{\"type\":\"array\",\"items\":{\"type\":" Q "}}},"
-    "\"description\":\"sensor output to gauge-wall distance, strictly monotonic (Fig. 7.1), "
-    "interpolated monotone piecewise-cubic; absent: the columns are distances\"},"
-    "\"rotation_speed\":{\"type\":" QN ",\"description\":\"bit rotation speed (contact sensors); "
-    "absent: from ax1, ax2 by eq. 7.9\"},"
-    "\"window\":{\"type\":" QN ",\"description\":\"length of the windows along the log (default: "
-    "an eighth of it)\"},"
-    "\"sync_tolerance\":{\"type\":\"number\",\"exclusiveMinimum\":0,\"maximum\":0.5,"
-    "\"default\":0.05,\"description\":\"|omega - Omega| <= tol omega is synchronous\"},"
-    "\"min_whirl_radius\":{\"type\":" Q ",\"default\":\"0.1 mm\",\"description\":\"below it: none\"},"
-    "\"min_coherence\":{\"type\":\"number\",\"exclusiveMinimum\":0,\"maximum\":1,\"default\":0.5},"
-    "\"spectrum_resolution\":{\"type\":" Q ",\"default\":\"0.1 Hz\"},"
-    "\"trace_points\":{\"type\":\"integer\",\"minimum\":2,\"maximum\":20000,\"default\":2000}}}";
-
 const char api_identify_whirl_example[] =
     "{\"kind\":\"identify.whirl\",\"params\":{\"upload\":\"0123abcd\",\"method\":\"accelerometers\","
     "\"channels\":{\"time\":\"time\",\"ax1\":\"ax1\",\"ax2\":\"ax2\",\"ay\":\"ay\","
     "\"units\":{\"ax1\":\"g\",\"ax2\":\"g\",\"ay\":\"g\"}},"
     "\"accelerometer_radius\":\"100 mm\",\"lowpass\":\"50 Hz\",\"window\":\"2 s\"}}";
-
-static const char *const accel_roles[3] = {"ax1", "ax2", "ay"};
 
 static int oom(api_error *err, const char *what)
 {
@@ -82,93 +38,158 @@ static int oom(api_error *err, const char *what)
 	return -1;
 }
 
-/* The numbers of params (absent or null: the default). */
-enum { IW_R1, IW_LOWPASS, IW_RB, IW_ROT, IW_WINDOW, IW_MINR, IW_RES, IW_TOL, IW_COH, IW_NNUM };
-#define IW_Q(key, dim, def)                                                                                  \
-	{                                                                                                    \
-		key, API_P_QUANTITY, dim, API_P_NULL_ABSENT | API_P_LO_OPEN, 0, INFINITY, def, NULL, NULL,   \
-		    API_P_NOWHERE, NULL                                                                      \
-	}
-static const api_param iw_numbers[IW_NNUM] = {
-    [IW_R1] = IW_Q("accelerometer_radius", API_DIM_LENGTH, 0),
-    [IW_LOWPASS] = {"lowpass", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_ABSENT | API_P_LO_OPEN, 0,
-		    API_MAX_LOWPASS_HZ, 50, NULL, NULL, API_P_NOWHERE, NULL},
-    [IW_RB] = IW_Q("bit_radius", API_DIM_LENGTH, 0),
-    [IW_ROT] = IW_Q("rotation_speed", API_DIM_FREQUENCY, 0),
-    [IW_WINDOW] = IW_Q("window", API_DIM_TIME, 0),
-    [IW_MINR] = IW_Q("min_whirl_radius", API_DIM_LENGTH, 1e-4),
-    [IW_RES] = IW_Q("spectrum_resolution", API_DIM_FREQUENCY, 0.1),
-    [IW_TOL] = {"sync_tolerance", API_P_NUMBER, API_DIM_NONE,
-		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 0.5, 0.05, NULL, NULL, API_P_NOWHERE,
-		NULL},
-    [IW_COH] = {"min_coherence", API_P_NUMBER, API_DIM_NONE,
-		API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 1, 0.5, NULL, NULL, API_P_NOWHERE,
-		NULL},
-};
-#undef IW_Q
+static const char *const METHODS[] = {"accelerometers", "contact_sensors", NULL};
+static const char *const accel_roles[3] = {"ax1", "ax2", "ay"};
 
-/* A column name (required). */
-static int column_name(const json_t *obj, const char *key, api_path *p, const char **out, api_error *err)
+/* Is the method contact_sensors (as read so far in c or an enclosing object)? */
+static int is_contact(const api_pctx *c)
 {
-	if (api_get_string(obj, key, NULL, API_MAX_COLUMN_NAME_CHARS, p, out, err) != 0)
-		return -1;
-	if (!**out) {
-		size_t old = api_path_key(p, key);
-		api_error_set(err, 422, "invalid_value", p->s, "%s must name a column of the log", p->s);
-		api_path_pop(p, old);
-		return -1;
-	}
-	return 0;
+	const char *m = json_string_value(api_pctx_get(c, "method"));
+	return m && strcmp(m, "contact_sensors") == 0;
 }
 
-/* The per-role units: {"role": "unit"} with role in roles, each unit of dimension dim[role]. */
-static int check_units(const json_t *units, int contact, int calibrated, api_path *p, json_t **out,
-		       api_error *err)
+/* params.upload is an upload id (upload.h), read back from the canonical object. */
+static int upload_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
 {
-	static const char *const keys[] = {"time", "ax1", "ax2", "ay", "sensors", NULL};
-	const char *key;
-	json_t *val;
-	*out = json_object();
-	if (!*out)
-		return oom(err, "identify.whirl");
-	if (!units || json_is_null(units))
+	const char *id;
+	return api_upload_id_read(c->canon, p, &id, err);
+}
+
+/* A column row names a column: not "". */
+static int column_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	const char *name = json_string_value(json_object_get(c->canon, row->key));
+	if (!name || *name)
 		return 0;
-	size_t old = api_path_key(p, "units");
-	int rc = api_check_object(units, keys, p, err);
-	json_object_foreach((json_t *)units, key, val)
-	{
-		if (rc != 0)
+	size_t old = api_path_key(p, row->key);
+	api_error_set(err, 422, "invalid_value", p->s, "%s must name a column of the log", p->s);
+	api_path_pop(p, old);
+	return -1;
+}
+
+/* The accelerometers: required by their method, all three or none with contact_sensors. */
+static int accels_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	int naccel = 0;
+	if (column_check(row, c, p, err) != 0)
+		return -1;
+	for (int r = 0; r < 3; r++)
+		naccel += json_object_get(c->canon, accel_roles[r]) != NULL;
+	if (naccel == 0 || naccel == 3)
+		return 0;
+	for (int r = 0; r < 3; r++)
+		if (!json_object_get(c->canon, accel_roles[r])) {
+			size_t old = api_path_key(p, accel_roles[r]);
+			api_error_set(err, 422, "missing_field", p->s, "%s is required with the other accelerometer channels",
+				      p->s);
+			api_path_pop(p, old);
 			break;
-		size_t o2 = api_path_key(p, key);
-		api_dim dim = strcmp(key, "time") == 0	    ? API_DIM_TIME
-			      : strcmp(key, "sensors") == 0 ? API_DIM_LENGTH
-							    : API_DIM_ACCELERATION;
-		double f;
-		api_dim found;
-		if (!json_is_string(val) || json_string_length(val) > API_MAX_STRING_CHARS) {
-			api_error_set(err, 422, "invalid_value", p->s, "%s must be a unit string", p->s);
-			rc = -1;
-		} else if (strcmp(key, "sensors") == 0 && (!contact || calibrated)) {
-			api_error_set(err, 422, "invalid_value", p->s,
-				      "%s: the sensor columns are %s, they take no unit", p->s,
-				      contact ? "raw outputs read through the calibration"
-					      : "not used by the accelerometer method");
-			rc = -1;
-		} else {
-			int lk = api_unit_lookup(json_string_value(val), dim, &f, &found);
-			if (lk != 0) {
-				api_error_set(err, 422, lk < 0 ? "unknown_unit" : "wrong_dimension", p->s,
-					      "%s: \"%s\" is not a unit of %s (%s)", p->s,
-					      json_string_value(val), api_dim_name(dim), api_dim_units(dim));
-				rc = -1;
-			} else if (json_object_set(*out, key, val) != 0) {
-				rc = oom(err, "identify.whirl");
+		}
+	return -1;
+}
+
+/* channels.sensors: for contact_sensors only (and required by it), at distinct angles
+ * modulo 2 pi (as the engine requires, checked here so that the request is refused before
+ * it is queued): two sensors at one angle add no geometry to the circle of eq. 7.28. */
+static int sensors_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	const json_t *arr = json_object_get(c->canon, "sensors");
+	size_t old = api_path_key(p, "sensors");
+	int rc = -1;
+	if (!is_contact(c) && arr) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors", p->s);
+		goto out;
+	}
+	if (is_contact(c) && !arr) {
+		api_error_set(err, 422, "missing_field", p->s,
+			      "%s must list between 3 and %d contact sensors {\"column\", \"angle\"} (three fix "
+			      "the hole circle, eq. 7.24)",
+			      p->s, ENG_WHIRLID_MAX_SENSORS);
+		goto out;
+	}
+	for (size_t i = 0; i < json_array_size(arr); i++) {
+		double ang = json_number_value(json_object_get(json_array_get(arr, i), "angle"));
+		for (size_t j = 0; j < i; j++) {
+			double prev = json_number_value(json_object_get(json_array_get(arr, j), "angle"));
+			if (fabs(remainder(ang - prev, 2 * M_PI)) < 1e-6) {
+				api_path_index(p, i);
+				api_path_key(p, "angle");
+				api_error_set(err, 422, "invalid_value", p->s,
+					      "%s: the sensor is at the angle of sensors[%zu] (%.6g deg); the "
+					      "angles must be distinct",
+					      p->s, j, ang * 180 / M_PI);
+				goto out;
 			}
 		}
-		api_path_pop(p, o2);
 	}
+	rc = 0;
+out:
 	api_path_pop(p, old);
 	return rc;
+}
+
+static const api_param_ext column_ext = {.check = column_check},
+			   sensors_ext = {.check = sensors_check}, upload_ext = {.check = upload_check};
+
+#define COLUMN(key, flags, ext, doc)                                                                         \
+	{key, API_P_STRING, API_DIM_NONE, (flags) | API_P_EXT, 0, API_MAX_COLUMN_NAME_CHARS, 0, API_P_MORE(ext), \
+	 NULL, API_P_NOWHERE, doc}
+#define UNIT(key, dim)                                                                                       \
+	{key, API_P_UNIT, dim, API_P_OPTIONAL, 1, API_MAX_STRING_CHARS, 0, NULL, NULL, API_P_NOWHERE,         \
+	 "unit of the " key " column(s) when the log is not in SI"}
+#define NOBOUND(key, type, dim, flags, doc)                                                                  \
+	{key, type, dim, (flags) | API_P_NO_LO, 0, INFINITY, 0, NULL, NULL, API_P_NOWHERE, doc}
+
+static const api_param sensor_rows[] = {
+    COLUMN("column", API_P_REQUIRED, column_ext, "the sensor's column"),
+    NOBOUND("angle", API_P_QUANTITY, API_DIM_ANGLE, API_P_REQUIRED, "alpha in the bit frame"), API_PARAM_END};
+
+static const api_param unit_rows[] = {UNIT("time", API_DIM_TIME),
+				      UNIT("ax1", API_DIM_ACCELERATION),
+				      UNIT("ax2", API_DIM_ACCELERATION),
+				      UNIT("ay", API_DIM_ACCELERATION),
+				      UNIT("sensors", API_DIM_LENGTH),
+				      API_PARAM_END};
+
+/* The accelerometers are required by their method (required_when), optional otherwise. */
+static const api_param_ext ax_ext = {.when_on = "method", .on_words = METHODS, .when = 3, .required_when = 1,
+				     .check = column_check},
+			   ay_ext = {.when_on = "method", .on_words = METHODS, .when = 3, .required_when = 1,
+				     .check = accels_check};
+static const api_param channel_rows[] = {
+    COLUMN("time", API_P_REQUIRED, column_ext, "the time column"),
+    COLUMN("ax1", API_P_OPTIONAL, ax_ext, "radial accelerometer at theta = 0, radius accelerometer_radius (eq. 7.8)"),
+    COLUMN("ax2", API_P_OPTIONAL, ax_ext, "the opposite one, theta = 180 deg"),
+    COLUMN("ay", API_P_OPTIONAL, ay_ext, "Y_b accelerometer at the bit axis (eq. 7.10b)"),
+    {"sensors", API_P_ARRAY, API_DIM_NONE, API_P_OPTIONAL | API_P_EXT | API_P_HI_INVALID, 3,
+     ENG_WHIRLID_MAX_SENSORS, 0, API_P_MORE(sensors_ext), sensor_rows, API_P_NOWHERE,
+     "contact sensors (eq. 7.23)"},
+    {"units", API_P_OBJECT, API_DIM_NONE, API_P_NULL_ABSENT, 0, 0, 0, NULL, unit_rows, API_P_NOWHERE,
+     "unit per role (time, ax1, ax2, ay, sensors) when the log is not in SI: \"ms\", \"g\", \"mm\""},
+    API_PARAM_END};
+#undef COLUMN
+#undef UNIT
+
+/* The numbers a method needs. */
+static int needed_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	const json_t *ch = json_object_get(c->canon, "channels");
+	int has = json_is_number(json_object_get(c->canon, row->key)), ax1 = json_object_get(ch, "ax1") != NULL;
+	const char *why = NULL;
+	if (has)
+		return 0;
+	if (strcmp(row->key, "accelerometer_radius") == 0 && ax1)
+		why = "params.accelerometer_radius (R1 of eq. 7.8) is required with ax1 and ax2";
+	else if (strcmp(row->key, "bit_radius") == 0 && is_contact(c))
+		why = "params.bit_radius (R_b of eq. 7.23) is required by contact_sensors";
+	else if (strcmp(row->key, "rotation_speed") == 0 && is_contact(c) && !ax1)
+		why = "params.rotation_speed is required unless channels ax1, ax2 and ay give it (eq. 7.9)";
+	if (!why)
+		return 0;
+	size_t old = api_path_key(p, row->key);
+	api_error_set(err, 422, "missing_field", p->s, "%s", why);
+	api_path_pop(p, old);
+	return -1;
 }
 
 /* 0 when point i of the calibration continues the direction of points 0 and 1 in both
@@ -182,247 +203,117 @@ static int cal_turns(const json_t *oa, const json_t *da, size_t i)
 	return !(a * so > 0) ? 1 : !(b * sd > 0) ? 2 : 0;
 }
 
-/* channels.sensors of contact_sensors: 3 to ENG_WHIRLID_MAX_SENSORS {"column", "angle"} at
- * distinct angles, into ch. */
-static int iw_sensors(const json_t *sv, api_path *p, json_t *ch, api_error *err)
+/* The calibration (Fig. 7.1): output[] and distance[] of one length, strictly monotonic in
+ * both (an output maps to one distance), as the engine requires; refused here, before the
+ * job is queued. */
+static int calibration_table_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
 {
-	static const char *const s_keys[] = {"column", "angle", NULL};
-	const char *name;
-	size_t o2 = api_path_key(p, "sensors");
-	size_t ns = json_array_size(sv);
-	if (!json_is_array(sv) || ns < 3 || ns > ENG_WHIRLID_MAX_SENSORS) {
-		api_error_set(err, 422, sv ? "invalid_value" : "missing_field", p->s,
-			      "%s must list between 3 and %d contact sensors {\"column\", "
-			      "\"angle\"} (three fix the hole circle, eq. 7.24)",
-			      p->s, ENG_WHIRLID_MAX_SENSORS);
-		return -1;
-	}
-	json_t *arr = json_array();
-	if (!arr || json_object_set_new(ch, "sensors", arr))
-		return oom(err, "identify.whirl");
-	for (size_t i = 0; i < ns; i++) {
-		const json_t *e = json_array_get(sv, i);
-		size_t o3 = api_path_index(p, i);
-		double ang;
-		if (api_check_object(e, s_keys, p, err) || column_name(e, "column", p, &name, err))
-			return -1;
-		size_t o4 = api_path_key(p, "angle");
-		const json_t *av = json_object_get(e, "angle");
-		if (!av) {
-			api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
-			return -1;
-		}
-		if (api_quantity(av, API_DIM_ANGLE, 0, p->s, &ang, err))
-			return -1;
-		/* Distinct angles modulo 2 pi (as the engine requires, checked here so that
-		 * the request is refused before it is queued): two sensors at one angle add
-		 * no geometry to the circle of eq. 7.28. */
-		for (size_t j = 0; j < i; j++) {
-			const json_t *prev = json_object_get(json_array_get(arr, j), "angle");
-			if (fabs(remainder(ang - json_number_value(prev), 2 * M_PI)) < 1e-6) {
-				api_error_set(err, 422, "invalid_value", p->s,
-					      "%s: the sensor is at the angle of sensors[%zu] "
-					      "(%.6g deg); the angles must be distinct",
-					      p->s, j, ang * 180 / M_PI);
-				return -1;
-			}
-		}
-		api_path_pop(p, o4);
-		json_t *row = json_pack("{s:s,s:f}", "column", name, "angle", ang);
-		if (!row || json_array_append_new(arr, row))
-			return oom(err, "identify.whirl");
-		api_path_pop(p, o3);
-	}
-	api_path_pop(p, o2);
-	return 0;
-}
-
-/* params.channels into ch: the time column, the accelerometers (ax1, ax2, ay: all three or
- * none with contact_sensors), the contact sensors, the per-role units. */
-static int iw_channels(const json_t *params, int contact, int calibrated, api_path *p, json_t *ch,
-		       api_error *err)
-{
-	static const char *const ch_keys[] = {"time", "ax1", "ax2", "ay", "sensors", "units", NULL};
-	const char *name;
-	json_t *units = NULL;
-	const json_t *chv = json_object_get(params, "channels");
-	size_t old = api_path_key(p, "channels");
-	if (!chv) {
-		api_error_set(err, 422, "missing_field", p->s, "%s is required", p->s);
-		return -1;
-	}
-	if (api_check_object(chv, ch_keys, p, err) != 0 || column_name(chv, "time", p, &name, err))
-		return -1;
-	if (json_object_set_new(ch, "time", json_string(name)))
-		return oom(err, "identify.whirl");
-	int naccel = 0;
-	for (int r = 0; r < 3; r++)
-		if (json_object_get(chv, accel_roles[r]))
-			naccel++;
-	if (!contact || naccel) {
-		if (naccel != 3) {
-			for (int r = 0; r < 3; r++)
-				if (!json_object_get(chv, accel_roles[r])) {
-					size_t o2 = api_path_key(p, accel_roles[r]);
-					api_error_set(err, 422, "missing_field", p->s, "%s is required%s",
-						      p->s,
-						      contact ? " with the other accelerometer channels"
-							      : " by the accelerometer method");
-					api_path_pop(p, o2);
-					return -1;
-				}
-		}
-		for (int r = 0; r < 3; r++) {
-			if (column_name(chv, accel_roles[r], p, &name, err))
-				return -1;
-			if (json_object_set_new(ch, accel_roles[r], json_string(name)))
-				return oom(err, "identify.whirl");
-		}
-	}
-	const json_t *sv = json_object_get(chv, "sensors");
-	if (contact) {
-		if (iw_sensors(sv, p, ch, err) != 0)
-			return -1;
-	} else if (sv) {
-		size_t o2 = api_path_key(p, "sensors");
-		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors", p->s);
-		api_path_pop(p, o2);
-		return -1;
-	}
-	if (check_units(json_object_get(chv, "units"), contact, calibrated, p, &units, err)) {
-		json_decref(units);
-		return -1;
-	}
-	if (json_object_set_new(ch, "units", units))
-		return oom(err, "identify.whirl");
-	api_path_pop(p, old);
-	return 0;
-}
-
-/* The numbers of params (iw_numbers, and the integers) into the canonical c; which are
- * required depends on the method and the channels ch. */
-static int iw_numbers_read(const json_t *params, int contact, const json_t *ch, api_path *p, json_t *c,
-			   api_error *err)
-{
-	int order, trace;
-	double num_v[IW_NNUM];
-	int num_has[IW_NNUM];
-	for (int i = 0; i < IW_NNUM; i++)
-		if (api_param_quantity(params, &iw_numbers[i], p, &num_v[i], &num_has[i], err) != 0)
-			return -1;
-	double R1 = num_v[IW_R1], lp = num_v[IW_LOWPASS], Rb = num_v[IW_RB], rot = num_v[IW_ROT];
-	double win = num_v[IW_WINDOW], minr = num_v[IW_MINR], res = num_v[IW_RES], tol = num_v[IW_TOL];
-	double coh = num_v[IW_COH];
-	if (!num_has[IW_R1] && json_object_get(ch, "ax1")) {
-		api_error_set(err, 422, "missing_field", "params.accelerometer_radius",
-			      "params.accelerometer_radius (R1 of eq. 7.8) is required with ax1 and ax2");
-		return -1;
-	}
-	if (contact && !num_has[IW_RB]) {
-		api_error_set(err, 422, "missing_field", "params.bit_radius",
-			      "params.bit_radius (R_b of eq. 7.23) is required by contact_sensors");
-		return -1;
-	}
-	if (contact && !num_has[IW_ROT] && !json_object_get(ch, "ax1")) {
-		api_error_set(err, 422, "missing_field", "params.rotation_speed",
-			      "params.rotation_speed is required unless channels ax1, ax2 and ay "
-			      "give it (eq. 7.9)");
-		return -1;
-	}
-	if (api_get_int(params, "filter_order", 4, 1, ENG_BUTTER_MAX_ORDER, p, &order, err) ||
-	    api_get_int(params, "trace_points", 2000, 2, API_MAX_WHIRLID_TRACE_POINTS, p, &trace, err))
-		return -1;
-	json_t *o = json_pack(
-	    "{s:o,s:f,s:i,s:o,s:o,s:o,s:f,s:f,s:f,s:f,s:i}", "accelerometer_radius",
-	    R1 > 0 ? json_real(R1) : json_null(), "lowpass", lp, "filter_order", order, "bit_radius",
-	    Rb > 0 ? json_real(Rb) : json_null(), "rotation_speed", rot > 0 ? json_real(rot) : json_null(),
-	    "window", win > 0 ? json_real(win) : json_null(), "sync_tolerance", tol, "min_whirl_radius", minr,
-	    "min_coherence", coh, "spectrum_resolution", res, "trace_points", trace);
-	int bad = !o || json_object_update(c, o) != 0;
-	json_decref(o);
-	return bad ? oom(err, "identify.whirl") : 0;
-}
-
-/* params.calibration of contact_sensors (Fig. 7.1): output[] and distance[], strictly
- * monotonic in both; *cal a new canonical object (freed by the caller, also on error). */
-static int iw_calibration(const json_t *calv, int contact, api_path *p, json_t **cal, api_error *err)
-{
-	size_t o2 = api_path_key(p, "calibration");
-	static const char *const cal_keys[] = {"output", "distance", NULL};
-	const json_t *ov = json_object_get(calv, "output"), *dv = json_object_get(calv, "distance");
-	if (!contact) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s is for method contact_sensors", p->s);
-		return -1;
-	}
-	if (api_check_object(calv, cal_keys, p, err))
-		return -1;
-	size_t m = json_array_size(ov);
-	if (!json_is_array(ov) || !json_is_array(dv) || m < 2 || m > ENG_WHIRLID_MAX_CALIBRATION ||
-	    json_array_size(dv) != m) {
+	const json_t *oa = json_object_get(c->canon, "output"), *da = json_object_get(c->canon, "distance");
+	if (json_array_size(oa) != json_array_size(da)) {
 		api_error_set(err, 422, "invalid_value", p->s,
 			      "%s needs output[] and distance[] of the same length, 2 to %d points", p->s,
 			      ENG_WHIRLID_MAX_CALIBRATION);
 		return -1;
 	}
-	json_t *oa = json_array(), *da = json_array();
-	*cal = json_pack("{s:o,s:o}", "output", oa, "distance", da);
-	if (!oa || !da || !*cal)
-		return oom(err, "identify.whirl");
-	for (size_t i = 0; i < m; i++) {
-		double d;
-		const json_t *o = json_array_get(ov, i);
-		size_t o3 = api_path_key(p, "output");
+	for (size_t i = 1; i < json_array_size(oa); i++) {
+		int t = cal_turns(oa, da, i);
+		if (!t)
+			continue;
+		size_t old = api_path_key(p, t == 1 ? "output" : "distance");
 		api_path_index(p, i);
-		if (!json_is_number(o) || !isfinite(json_number_value(o))) {
-			api_error_set(err, 422, "invalid_value", p->s, "%s must be a number", p->s);
-			return -1;
-		}
-		api_path_pop(p, o3);
-		o3 = api_path_key(p, "distance");
-		api_path_index(p, i);
-		if (api_quantity(json_array_get(dv, i), API_DIM_LENGTH, 0, p->s, &d, err)) {
-			return -1;
-		}
-		api_path_pop(p, o3);
-		if (json_array_append_new(oa, json_real(api_round_sig(json_number_value(o)))) ||
-		    json_array_append_new(da, json_real(d))) {
-			return oom(err, "identify.whirl");
-		}
-		/* Strictly monotonic in both columns (Fig. 7.1: an output maps to one distance),
-		 * as the engine requires; refused here, before the job is queued. */
-		if (i >= 1 && cal_turns(oa, da, i)) {
-			o3 = api_path_key(p, cal_turns(oa, da, i) == 1 ? "output" : "distance");
-			api_path_index(p, i);
-			api_error_set(err, 422, "invalid_value", p->s,
-				      "%s: the calibration must be strictly monotonic in output and "
-				      "in distance (one output, one distance, Fig. 7.1); it turns "
-				      "back or repeats at point %zu",
-				      p->s, i);
-			return -1;
-		}
+		api_error_set(err, 422, "invalid_value", p->s,
+			      "%s: the calibration must be strictly monotonic in output and in distance (one "
+			      "output, one distance, Fig. 7.1); it turns back or repeats at point %zu",
+			      p->s, i);
+		api_path_pop(p, old);
+		return -1;
 	}
-	api_path_pop(p, o2);
 	return 0;
 }
 
-/* One piece per part of params (iw_channels, iw_numbers_read, iw_calibration); the
- * canonical form keeps every default, the channel units as written. */
+/* The calibration is for contact sensors. */
+static int calibration_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	if (!json_is_object(json_object_get(c->canon, "calibration")) || is_contact(c))
+		return 0;
+	api_error_set(err, 422, "invalid_value", "params.calibration",
+		      "params.calibration is for method contact_sensors");
+	return -1;
+}
+
+/* The sensor columns take a unit only when they are distances (contact sensors without a
+ * calibration). */
+static int params_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	const json_t *u = json_object_get(json_object_get(json_object_get(c->canon, "channels"), "units"), "sensors");
+	int contact = is_contact(c), calibrated = json_is_object(json_object_get(c->canon, "calibration"));
+	if (!u || (contact && !calibrated))
+		return 0;
+	api_error_set(err, 422, "invalid_value", "params.channels.units.sensors",
+		      "params.channels.units.sensors: the sensor columns are %s, they take no unit",
+		      contact ? "raw outputs read through the calibration" : "not used by the accelerometer method");
+	return -1;
+}
+
+static const api_param_ext needed_ext = {.check = needed_check}, cal_table_ext = {.check = calibration_table_check},
+			   cal_ext = {.check = calibration_check}, params_ext = {.check = params_check};
+
+static const api_param output_item[] = {
+    NOBOUND("output", API_P_NUMBER, API_DIM_NONE, 0, "a sensor output"), API_PARAM_END};
+static const api_param distance_item[] = {
+    NOBOUND("distance", API_P_QUANTITY, API_DIM_LENGTH, 0, "the gauge-wall distance it means"), API_PARAM_END};
+#define CAL_COLUMN(key, item, doc)                                                                           \
+	{key, API_P_LIST, API_DIM_NONE, API_P_REQUIRED | API_P_MISSING_INVALID | API_P_SHAPE_AT_OBJECT, 2,     \
+	 ENG_WHIRLID_MAX_CALIBRATION, 0, NULL, item, API_P_NOWHERE, doc}
+static const api_param calibration_rows[] = {
+    CAL_COLUMN("output", output_item, "sensor outputs"),
+    CAL_COLUMN("distance", distance_item, "gauge-wall distances"), API_PARAM_END_CHECK(cal_table_ext)};
+#undef CAL_COLUMN
+
+#define IW_Q(key, dim, flags, hi, def, ext, doc)                                                             \
+	{key, API_P_QUANTITY, dim, API_P_LO_OPEN | (flags), 0, hi, def, ext, NULL, API_P_NOWHERE, doc}
+#define NEEDED (API_P_NULL_DEFAULT | API_P_EXT)
+const api_param api_identify_whirl_params[] = {
+    {"upload", API_P_STRING, API_DIM_NONE, API_P_REQUIRED | API_P_EXT, 0, API_MAX_UPLOAD_ID_CHARS, 0,
+     API_P_MORE(upload_ext), NULL, API_P_NOWHERE, "id of an uploaded CSV or LAS log"},
+    {"method", API_P_ENUM, API_DIM_NONE, API_P_REQUIRED, 0, API_MAX_STRING_CHARS, 0, METHODS, NULL,
+     API_P_NOWHERE, "accelerometers (sec. 7.3) or contact_sensors (sec. 7.4)"},
+    {"channels", API_P_OBJECT, API_DIM_NONE, API_P_REQUIRED, 0, 0, 0, NULL, channel_rows, API_P_NOWHERE,
+     "the log's columns by role"},
+    IW_Q("accelerometer_radius", API_DIM_LENGTH, NEEDED, INFINITY, 0, API_P_MORE(needed_ext),
+	 "R1 of eq. 7.8 (accelerometers)"),
+    IW_Q("lowpass", API_DIM_FREQUENCY, API_P_NULL_ABSENT, API_MAX_LOWPASS_HZ, 50, NULL,
+	 "cutoff of the zero-phase Butterworth low-pass before eq. 7.9-7.14 (sec. 7.3.5)"),
+    IW_Q("bit_radius", API_DIM_LENGTH, NEEDED, INFINITY, 0, API_P_MORE(needed_ext), "R_b (contact sensors)"),
+    IW_Q("rotation_speed", API_DIM_FREQUENCY, NEEDED, INFINITY, 0, API_P_MORE(needed_ext),
+	 "bit rotation speed (contact sensors); absent: from ax1, ax2 by eq. 7.9"),
+    IW_Q("window", API_DIM_TIME, API_P_NULL_DEFAULT, INFINITY, 0, NULL,
+	 "length of the windows along the log (default: an eighth of it)"),
+    IW_Q("min_whirl_radius", API_DIM_LENGTH, API_P_NULL_ABSENT, INFINITY, 1e-4, NULL, "below it: none"),
+    IW_Q("spectrum_resolution", API_DIM_FREQUENCY, API_P_NULL_ABSENT, INFINITY, 0.1, NULL,
+	 "frequency resolution of the spectra"),
+    {"sync_tolerance", API_P_NUMBER, API_DIM_NONE, API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 0.5,
+     0.05, NULL, NULL, API_P_NOWHERE, "|omega - Omega| <= tol omega is synchronous"},
+    {"min_coherence", API_P_NUMBER, API_DIM_NONE, API_P_NULL_ABSENT | API_P_LO_OPEN | API_P_HI_INVALID, 0, 1,
+     0.5, NULL, NULL, API_P_NOWHERE, "least coherence of a whirl peak"},
+    {"filter_order", API_P_INT, API_DIM_NONE, 0, 1, ENG_BUTTER_MAX_ORDER, 4, NULL, NULL, API_P_NOWHERE,
+     "order of the Butterworth low-pass"},
+    {"trace_points", API_P_INT, API_DIM_NONE, 0, 2, API_MAX_WHIRLID_TRACE_POINTS, 2000, NULL, NULL,
+     API_P_NOWHERE, "samples of the traces in the result"},
+    {"calibration", API_P_OBJECT, API_DIM_NONE, API_P_NULL_DEFAULT | API_P_EXT, 0, 0, 0, API_P_MORE(cal_ext),
+     calibration_rows, API_P_NOWHERE,
+     "sensor output to gauge-wall distance, strictly monotonic (Fig. 7.1), interpolated monotone "
+     "piecewise-cubic; absent: the columns are distances"},
+    API_PARAM_END_CHECK(params_ext)};
+#undef IW_Q
+#undef NEEDED
+#undef NOBOUND
+
+/* The canonical form keeps every default, the channel units as written. */
 int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				 json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"upload",	     "method",
-					   "channels",	     "accelerometer_radius",
-					   "lowpass",	     "filter_order",
-					   "bit_radius",     "calibration",
-					   "rotation_speed", "window",
-					   "sync_tolerance", "min_whirl_radius",
-					   "min_coherence",  "spectrum_resolution",
-					   "trace_points",   NULL};
 	api_path p;
-	json_t *c = NULL, *ch = NULL, *cal = NULL;
-	const char *upload, *method;
-	int rc = -1;
-	(void)model;
 	*canon = NULL;
 	api_path_init(&p, "params");
 	if (!params) {
@@ -430,49 +321,7 @@ int api_identify_whirl_normalise(const api_kind *k, const api_model *model, cons
 			      "params.upload, params.method and params.channels are required");
 		return -1;
 	}
-	if (api_check_object(params, keys, &p, err) != 0 ||
-	    api_upload_id_read(params, &p, &upload, err) != 0 ||
-	    api_get_string(params, "method", NULL, API_MAX_STRING_CHARS, &p, &method, err) != 0)
-		return -1;
-	int contact = strcmp(method, "contact_sensors") == 0;
-	if (!contact && strcmp(method, "accelerometers") != 0) {
-		api_error_set(err, 422, "invalid_value", "params.method",
-			      "params.method must be \"accelerometers\" or \"contact_sensors\" (got "
-			      "\"%s\")",
-			      method);
-		return -1;
-	}
-	if (!(c = json_object()) || !(ch = json_object()))
-		goto nomem;
-	if (json_object_set_new(c, "upload", json_string(upload)) ||
-	    json_object_set_new(c, "method", json_string(method)))
-		goto nomem;
-	const json_t *calv = json_object_get(params, "calibration");
-	int calibrated = calv && !json_is_null(calv);
-	if (iw_channels(params, contact, calibrated, &p, ch, err) != 0)
-		goto out;
-	if (json_object_set(c, "channels", ch))
-		goto nomem;
-	if (iw_numbers_read(params, contact, ch, &p, c, err) != 0)
-		goto out;
-	if (calibrated && iw_calibration(calv, contact, &p, &cal, err) != 0)
-		goto out;
-	if (json_object_set_new(c, "calibration", cal ? cal : json_null()))
-		goto nomem_cal;
-	cal = NULL;
-	*canon = c;
-	c = NULL;
-	rc = 0;
-	goto out;
-nomem_cal:
-	cal = NULL; /* json_object_set_new released it */
-nomem:
-	rc = oom(err, k->name);
-out:
-	json_decref(c);
-	json_decref(ch);
-	json_decref(cal);
-	return rc;
+	return api_params_read_model(k->params, model, params, &p, canon, NULL, err);
 }
 
 /* Reading and identification cost about 1 us per sample and channel (bench_whirlid: 10^6

@@ -70,7 +70,8 @@ int api_identify_surface_csv(const api_kind *k, const json_t *result, api_buf *b
 double api_identify_surface_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
 /* kind_identify_whirl.c: identify.whirl (no model; reads an uploaded log). */
-extern const char api_identify_whirl_schema[], api_identify_whirl_example[];
+extern const struct api_param api_identify_whirl_params[];
+extern const char api_identify_whirl_example[];
 int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				 json_t **canon, api_error *err);
 int api_identify_whirl_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,

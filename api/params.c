@@ -366,9 +366,17 @@ static int read_object(const api_param *rows, const json_t *v, api_pctx *up, siz
 static int read_array(const api_param *row, api_pctx *c, api_path *p, json_t **canon, api_error *err)
 {
 	const json_t *v = row_value(c->in, row);
-	size_t old = api_path_key(p, row->key), n = json_array_size(v);
+	size_t n = json_array_size(v), at_object = p->n, old = api_path_key(p, row->key);
 	json_t *arr = NULL, *item = NULL;
 	int rc = -1;
+	if ((row->flags & API_P_SHAPE_AT_OBJECT) &&
+	    (!json_is_array(v) || (double)n < row->lo || (double)n > row->hi)) {
+		api_path_pop(p, at_object);
+		api_error_set(err, 422, v || (row->flags & API_P_MISSING_INVALID) ? "invalid_value" : "missing_field",
+			      p->s, "%s: %s must be an array of between %.0f and %.0f items", p->s, row->key,
+			      row->lo, row->hi);
+		goto out;
+	}
 	if (!v && !(row->flags & (API_P_REQUIRED | API_P_MISSING_INVALID))) {
 		arr = (row->flags & API_P_NULL_DEFAULT) ? json_null() : json_array();
 		rc = arr ? 0 : -1;
@@ -378,8 +386,8 @@ static int read_array(const api_param *row, api_pctx *c, api_path *p, json_t **c
 	}
 	if (!json_is_array(v) || (double)n < row->lo) {
 		api_error_set(err, 422, v || (row->flags & API_P_MISSING_INVALID) ? "invalid_value" : "missing_field",
-			      p->s, "%s must be an array of %.0f to %.0f item%s", p->s, row->lo, row->hi,
-			      row->hi == 1 ? "" : "s");
+			      p->s, "%s must be an array of between %.0f and %.0f item%s", p->s, row->lo,
+			      row->hi, row->hi == 1 ? "" : "s");
 		goto out;
 	}
 	if ((double)n > row->hi) {
@@ -471,7 +479,8 @@ static int read_row(const api_param *row0, api_pctx *c, api_path *p, json_t **cv
 	char *at = c->dst && row->offset >= 0 ? (char *)c->dst + row->offset : NULL;
 	int present = 0, rc = -1;
 	*cv = NULL;
-	if ((row->flags & API_P_OPTIONAL) && !row_value(obj, row) && row->type != API_P_OBJECT) {
+	if ((row->flags & API_P_OPTIONAL) && !(row->flags & API_P_REQUIRED) && !row_value(obj, row) &&
+	    row->type != API_P_OBJECT) {
 		if (at && (row->type == API_P_QUANTITY || row->type == API_P_NUMBER))
 			memcpy(at, &row->def, sizeof row->def);
 		else if (at && (row->type == API_P_INT || row->type == API_P_ENUM || row->type == API_P_BOOL)) {

@@ -68,15 +68,19 @@ enum {
 					 is rev/min, kept as written; a string is a frequency with
 					 its unit, converted (API_DIM_FREQUENCY rows) */
 	API_P_OPTIONAL = 1u << 9,     /* absent (or null with NULL_ABSENT) is meaningful: the key is
-					 left out of the canonical form (the engine struct gets def) */
+					 left out of the canonical form (the engine struct gets def);
+					 REQUIRED (by required_when) wins */
 	API_P_HI_LENGTH = 1u << 10,   /* hi is the model's string length (a point on the string);
 					 the row's own hi applies when there is no model */
 	API_P_NOT_WITH_MODEL = 1u << 11, /* with a model the value comes from it: the row is read
 					    (so checked) but present is "invalid_value", and it is
 					    left out of the canonical form */
 	API_P_EXT = 1u << 12,	      /* the row's words slot holds an api_param_ext (API_P_MORE) */
-	API_P_MISSING_INVALID = 1u << 13 /* ARRAY, LIST: absent (required) is "invalid_value", not
-					    "missing_field" (and HI_INVALID: too many items too) */
+	API_P_MISSING_INVALID = 1u << 13, /* ARRAY, LIST: absent (required) is "invalid_value", not
+					     "missing_field" (and HI_INVALID: too many items too) */
+	API_P_SHAPE_AT_OBJECT = 1u << 14  /* ARRAY, LIST: absent, not an array or a wrong item count
+					     is reported at the enclosing object (arrays that are the
+					     columns of one table) */
 };
 
 /* Where a row's value goes in the engine struct (offset), or nowhere. */

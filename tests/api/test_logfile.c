@@ -240,7 +240,7 @@ static void check_stream(void)
 
 /* ---- The identify.whirl kind end to end: a log file through the parser, the engine and
  * back to result JSON (the engine's accuracy is tested in tests/engine/test_whirlid.c). ---- */
-static const api_kind kind = {.name = "identify.whirl", .flags = API_KIND_NO_MODEL};
+static const api_kind kind = {.name = "identify.whirl", .params = api_identify_whirl_params, .flags = API_KIND_NO_MODEL};
 
 /* Backward whirl of sec. 7.5 test 2 by eq. 7.8 / 7.10 (accelerometers, in g, time in ms) and
  * eq. 7.23 solved for the distance (3 contact sensors, raw output v = 5 exp(-d / 2 mm) + 0.2). */
