@@ -14,37 +14,6 @@ void api_bar_oom(api_error *err, const char *what)
 	api_error_set(err, 500, "out_of_memory", "", "%s: out of memory", what);
 }
 
-/* obj[key] as one of words (NULL-terminated); def when absent (def < 0: required). */
-int api_bar_get_word(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
-		     int *out, api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	size_t old = api_path_key(p, key);
-	char list[256] = "";
-	int rc = -1;
-	if (!v && def >= 0) {
-		*out = def;
-		rc = 0;
-		goto out;
-	}
-	if (json_is_string(v))
-		for (int i = 0; words[i]; i++)
-			if (strcmp(json_string_value(v), words[i]) == 0) {
-				*out = i;
-				rc = 0;
-				goto out;
-			}
-	for (int i = 0; words[i]; i++) {
-		size_t n = strlen(list);
-		snprintf(list + n, sizeof list - n, "%s\"%s\"", i ? ", " : "", words[i]);
-	}
-	api_error_set(err, v ? 422 : 422, v ? "invalid_value" : "missing_field", p->s, "%s must be one of %s",
-		      p->s, list);
-out:
-	api_path_pop(p, old);
-	return rc;
-}
-
 const char *const API_BAR_FIELDS[] = {"axial", "torsional", "lateral", NULL};
 const char *const API_BAR_QUANTITIES[] = {"displacement", "velocity", "acceleration", "force", NULL};
 
@@ -122,98 +91,10 @@ const api_param api_bar_grid_rows[] = {
      "frequencies of the grid, evenly spaced from min to max"},
     API_PARAM_END_CHECK(grid_ext)};
 
-int api_bar_get_field(const json_t *params, api_path *p, const char *kind, eng_field *f, api_error *err)
-{
-	int i;
-	if (api_bar_get_word(params, "field", API_BAR_FIELDS, 0, p, &i, err) != 0)
-		return -1;
-	if (i == 2) {
-		size_t old = api_path_key(p, "field");
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s: the lateral field is not available for %s yet (use axial or torsional)",
-			      p->s, kind);
-		api_path_pop(p, old);
-		return -1;
-	}
-	*f = i == 0 ? ENG_FIELD_AXIAL : ENG_FIELD_TORSIONAL;
-	return 0;
-}
-
-/* A point {"at": length | "bit"}; *at = -1 for the bit. */
-int api_bar_get_point(const json_t *params, const char *key, const char *const *extra, double L, api_path *p,
-		      double *at, api_error *err)
-{
-	static const char *const base_keys[] = {"at", NULL};
-	const json_t *v = json_object_get(params, key);
-	size_t old = api_path_key(p, key);
-	int rc = -1;
-	if (!v) {
-		api_error_set(err, 422, "missing_field", p->s,
-			      "%s is required ({\"at\": <length> or \"bit\"})", p->s);
-		goto out;
-	}
-	if (api_check_object(v, extra ? extra : base_keys, p, err) != 0)
-		goto out;
-	const json_t *a = json_object_get(v, "at");
-	if (json_is_string(a) && strcmp(json_string_value(a), "bit") == 0) {
-		*at = -1;
-		rc = 0;
-		goto out;
-	}
-	if (api_get_quantity(v, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, L, 0, p, at, NULL, err) != 0)
-		goto out;
-	rc = 0;
-out:
-	api_path_pop(p, old);
-	return rc;
-}
-
-json_t *api_bar_point_json(double at)
-{
-	return at < 0 ? json_pack("{s:s}", "at", "bit") : json_pack("{s:f}", "at", at);
-}
-
 double api_bar_point_value(const json_t *canon, const char *key)
 {
 	const json_t *a = json_object_get(json_object_get(canon, key), "at");
 	return json_is_string(a) ? -1 : json_number_value(a);
-}
-
-/* A frequency grid {"min", "max", "points"}. */
-int api_bar_get_grid(const json_t *params, const char *key, api_path *p, double *lo, double *hi, int *n,
-		     api_error *err)
-{
-	static const char *const keys[] = {"min", "max", "points", NULL};
-	const json_t *v = json_object_get(params, key);
-	size_t old = api_path_key(p, key);
-	int rc = -1;
-	if (!v) {
-		api_error_set(err, 422, "missing_field", p->s,
-			      "%s is required ({\"min\", \"max\", \"points\"})", p->s);
-		goto out;
-	}
-	if (api_check_object(v, keys, p, err) != 0 ||
-	    api_get_quantity(v, "min", API_DIM_FREQUENCY, 0, 0, RSP_MAX_FREQUENCY_HZ, 0, p, lo, NULL, err) !=
-		0 ||
-	    api_get_quantity(v, "max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     RSP_MAX_FREQUENCY_HZ, 0, p, hi, NULL, err) != 0 ||
-	    api_get_int(v, "points", RSP_DEFAULT_POINTS, 2, RSP_MAX_POINTS, p, n, err) != 0)
-		goto out;
-	if (!(*hi > *lo)) {
-		size_t o2 = api_path_key(p, "max");
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be greater than %s.min", p->s, key);
-		api_path_pop(p, o2);
-		goto out;
-	}
-	rc = 0;
-out:
-	api_path_pop(p, old);
-	return rc;
-}
-
-json_t *api_bar_grid_json(double lo, double hi, int n)
-{
-	return json_pack("{s:f,s:f,s:i}", "min", lo, "max", hi, "points", n);
 }
 
 void api_bar_grid_of(const json_t *canon, const char *key, double *lo, double *hi, int *n)
@@ -237,32 +118,6 @@ eng_quantity api_bar_canon_quantity(const json_t *canon)
 		if (strcmp(q, API_BAR_QUANTITIES[i]) == 0)
 			return (eng_quantity)i;
 	return ENG_QTY_DISPLACEMENT;
-}
-
-/* quantity at params.quantity or params.output.quantity */
-int api_bar_get_quantity(const json_t *params, api_path *p, int *q, api_error *err)
-{
-	int a = -1, b = -1;
-	if (json_object_get(params, "quantity") &&
-	    api_bar_get_word(params, "quantity", API_BAR_QUANTITIES, -1, p, &a, err) != 0)
-		return -1;
-	const json_t *o = json_object_get(params, "output");
-	if (json_object_get(o, "quantity")) {
-		size_t old = api_path_key(p, "output");
-		int rc = api_bar_get_word(o, "quantity", API_BAR_QUANTITIES, -1, p, &b, err);
-		if (rc == 0 && a >= 0 && a != b) {
-			size_t o2 = api_path_key(p, "quantity");
-			api_error_set(err, 422, "invalid_value", p->s, "%s disagrees with params.quantity",
-				      p->s);
-			api_path_pop(p, o2);
-			rc = -1;
-		}
-		api_path_pop(p, old);
-		if (rc != 0)
-			return -1;
-	}
-	*q = a >= 0 ? a : b >= 0 ? b : 0;
-	return 0;
 }
 
 const char *api_bar_unit_of(eng_field f, eng_quantity q)

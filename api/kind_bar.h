@@ -39,33 +39,8 @@ extern const api_param api_bar_point_rows[], api_bar_output_rows[], api_bar_grid
 /* Fills err with a 500 "out_of_memory" for what (the kind's name). */
 void api_bar_oom(api_error *err, const char *what);
 
-/* obj[key] as one of words (NULL-terminated), its index in *out; def when absent (def < 0:
- * required). 0, or -1 with a 422 at p + key. */
-int api_bar_get_word(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
-		     int *out, api_error *err);
-
-/* params.field: "axial" (default) or "torsional"; "lateral" is refused for kind (not yet on
- * the response engine). 0, or -1 with a 422 at params.field. */
-int api_bar_get_field(const json_t *params, api_path *p, const char *kind, eng_field *f, api_error *err);
-
-/* params[key], a point {"at": length in [0, L] | "bit"} with the keys extra (NULL: only
- * "at"); *at = -1 for the bit. 0, or -1 with a 422 at the point's path. */
-int api_bar_get_point(const json_t *params, const char *key, const char *const *extra, double L, api_path *p,
-		      double *at, api_error *err);
-
-/* The canonical point {"at": at} ("bit" when at < 0): new reference, NULL on memory failure. */
-json_t *api_bar_point_json(double at);
-
 /* The "at" of canonical point canon[key]: metres, or -1 for the bit. */
 double api_bar_point_value(const json_t *canon, const char *key);
-
-/* params[key], a frequency grid {"min" (0), "max", "points" (RSP_DEFAULT_POINTS)} with
- * max > min, in Hz. 0, or -1 with a 422 at the grid's path. */
-int api_bar_get_grid(const json_t *params, const char *key, api_path *p, double *lo, double *hi, int *n,
-		     api_error *err);
-
-/* The canonical grid: new reference, NULL on memory failure. */
-json_t *api_bar_grid_json(double lo, double hi, int n);
 
 /* The grid canon[key] back into lo, hi (Hz) and n. */
 void api_bar_grid_of(const json_t *canon, const char *key, double *lo, double *hi, int *n);
@@ -74,10 +49,6 @@ void api_bar_grid_of(const json_t *canon, const char *key, double *lo, double *h
 eng_field api_bar_canon_field(const json_t *canon);
 
 eng_quantity api_bar_canon_quantity(const json_t *canon);
-
-/* The quantity word at params.quantity or params.output.quantity (they must agree), its
- * index in *q (displacement when neither). 0, or -1 with a 422. */
-int api_bar_get_quantity(const json_t *params, api_path *p, int *q, api_error *err);
 
 /* The SI unit of quantity q of field f ("m/s", "rad/s2", "N*m"): static string. */
 const char *api_bar_unit_of(eng_field f, eng_quantity q);

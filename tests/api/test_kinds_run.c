@@ -1,5 +1,9 @@
-/* tests/api/test_kinds_run.c: every kind's published example (GET /api/v1/kinds) goes through
- * api_job_prepare and api_job_run and its result carries the binding fields of DESIGN 5.4.
+/* tests/api/test_kinds_run.c: every kind of the kind table (GET /api/v1/kinds) runs its
+ * published example through api_job_prepare and api_job_run, and its result carries what the
+ * kind's row declares: every headline path of its batch summary, and a CSV table when the row
+ * has one; the kinds DESIGN 5.4 names carry their binding fields too. Everything comes from
+ * the table, so a kind added by the steps of docs/ARCHITECTURE.md is tested with no edit here
+ * (tests/http/test_add_kind.py runs this program on a tree with a toy kind added).
  * The identify.* examples name an upload: they are run against a log made here. */
 #include <jansson.h>
 #include <stdio.h>
@@ -10,7 +14,7 @@
 #include "check.h"
 
 /* the binding result fields of DESIGN 5.4, as JSON-pointer-like paths ("a[].b": in every
- * element of array a) */
+ * element of array a); a kind not listed here is held to its row's headlines alone */
 static const struct {
 	const char *kind;
 	const char *fields[8];
@@ -45,6 +49,18 @@ static int has_path(const json_t *v, const char *path)
 	key[n] = 0;
 	const char *rest = dot ? dot + 1 : "";
 	size_t kl = strlen(key);
+	char *br = strchr(key, '[');
+	if (br && br[1] != ']') { /* "a[3]" or "a[0][1]": those elements */
+		char *end;
+		long idx = strtol(br + 1, &end, 10);
+		*br = 0;
+		const json_t *a = *key ? json_object_get(v, key) : v;
+		if (*end != ']' || !json_is_array(a) || idx < 0 || (size_t)idx >= json_array_size(a))
+			return 0;
+		char sub[128]; /* what follows: a further index ("[1]") and the rest */
+		snprintf(sub, sizeof sub, "%s%s%s", end + 1, end[1] && *rest ? "." : "", rest);
+		return has_path(json_array_get(a, (size_t)idx), sub);
+	}
 	if (kl > 2 && strcmp(key + kl - 2, "[]") == 0) {
 		key[kl - 2] = 0;
 		const json_t *a = json_object_get(v, key);
@@ -110,9 +126,15 @@ int main(void)
 {
 	json_t *doc = json_loads(api_kinds_json(), 0, NULL);
 	const json_t *kinds = json_object_get(doc, "kinds");
-	CHECK(json_array_size(kinds) == sizeof binding / sizeof binding[0],
-	      "the kind table lists %zu kinds, this test knows %zu", json_array_size(kinds),
-	      sizeof binding / sizeof binding[0]);
+	CHECK(json_array_size(kinds) >= 1, "the kind table lists %zu kinds", json_array_size(kinds));
+	/* every kind DESIGN 5.4 binds is in the table */
+	for (size_t b = 0; b < sizeof binding / sizeof binding[0]; b++) {
+		int found = 0;
+		for (size_t i = 0; i < json_array_size(kinds); i++)
+			found |= strcmp(json_string_value(json_object_get(json_array_get(kinds, i), "kind")),
+					binding[b].kind) == 0;
+		CHECK(found, "%s (DESIGN 5.4) is a kind of the table", binding[b].kind);
+	}
 	char dir[] = "/tmp/drilldyn-kinds-XXXXXX";
 	if (!mkdtemp(dir))
 		return 1;
@@ -123,9 +145,8 @@ int main(void)
 		size_t b = 0;
 		while (b < sizeof binding / sizeof binding[0] && strcmp(binding[b].kind, name))
 			b++;
-		CHECK(b < sizeof binding / sizeof binding[0], "%s: a kind of DESIGN 5.4", name);
-		if (b == sizeof binding / sizeof binding[0])
-			continue;
+		const api_headline *hl = api_kind_headlines(name);
+		CHECK(hl != NULL && hl[0].column != NULL, "%s: its row declares headlines", name);
 		make_log_for(dir, ex);
 		char *body = json_dumps(ex, JSON_COMPACT);
 		api_job_spec spec = {0};
@@ -153,8 +174,26 @@ int main(void)
 		if (!rc) {
 			json_t *r = json_loads(res, 0, NULL);
 			CHECK(r != NULL, "%s: the result is JSON", name);
-			for (int f = 0; f < 8 && binding[b].fields[f]; f++)
+			for (int f = 0; b < sizeof binding / sizeof binding[0] && f < 8 && binding[b].fields[f]; f++)
 				CHECK(has_path(r, binding[b].fields[f]), "%s: result has %s", name, binding[b].fields[f]);
+			/* a headline may name an optional part of a result (stick-slip's stability):
+			 * the example's result shows at least one, and each it shows is whole */
+			int shown = 0;
+			for (int h = 0; hl && hl[h].column; h++) {
+				int has = has_path(r, hl[h].path) && (!hl[h].path2 || has_path(r, hl[h].path2));
+				shown += has;
+				if (!has)
+					printf("# %s: the example's result has no %s (%s)\n", name, hl[h].column,
+					       hl[h].path);
+			}
+			CHECK(shown > 0, "%s: its result shows %d of its row's headlines", name, shown);
+			char *csv = NULL;
+			api_error e3 = {0};
+			int rc3 = api_result_csv(name, res, &csv, &e3);
+			CHECK((rc3 == 0 && csv && strchr(csv, '\n')) || (rc3 == -1 && strcmp(e3.code, "no_table") == 0),
+			      "%s: its CSV is a table with a header, or the row has none (%s)", name,
+			      rc3 ? e3.code : "ok");
+			free(csv);
 			json_decref(r);
 		}
 		free(res);

@@ -8,7 +8,10 @@ api_params_copy, echoing the length in SI; cost), appends its declarations to ap
 (step 2) and one row to the table of api/kinds.c (step 3), then builds only the server
 (make build/drilldyn, -O0, -j2; nothing reused from build/), starts it and checks that
 GET /api/v1/kinds lists toy.echo with a schema generated from the row, that a job of it
-runs to the echoed value, and that a bad value is a 422 naming params.length."""
+runs to the echoed value, and that a bad value is a 422 naming params.length. Then it builds
+and runs the copy's tests that derive from the kind table (tests/api/test_kinds_run: the
+example runs, its headlines and CSV; tests/api/test_params: the generated schema and the
+canonical round trip), which must pass for the toy kind with no test edited."""
 import os
 import shutil
 import subprocess
@@ -162,6 +165,20 @@ try:
     st, body, _ = srv.submit({"kind": "toy.echo", "params": {"length": 1, "width": 2}})
     check("an unknown parameter is 422 unknown_field at params.width",
           st == 422 and is_error(body, "unknown_field", "params.width"), (st, body))
+
+    # The table-driven api tests of the copy take the toy kind in with no edit of theirs.
+    progs = ["build/tests/api/test_kinds_run", "build/tests/api/test_params"]
+    mk = subprocess.run(["make", "-j2", "--no-print-directory", "OPT=-O0"] + progs,
+                        cwd=copy, env=env, capture_output=True, text=True, timeout=600 * SLOW)
+    check("the copy's table-driven api tests build", mk.returncode == 0, mk.stderr[-1500:])
+    for prog in progs:
+        run = subprocess.run([os.path.join(copy, prog)], cwd=copy, capture_output=True, text=True,
+                             timeout=300 * SLOW)
+        toy_lines = [l for l in run.stdout.splitlines() if "toy.echo" in l]
+        check("%s passes with the toy kind, which it tests (%d lines name toy.echo)"
+              % (os.path.basename(prog), len(toy_lines)),
+              run.returncode == 0 and toy_lines and not any(l.startswith("not ok") for l in toy_lines),
+              [l for l in run.stdout.splitlines() if l.startswith("not ok")][:5] or run.stderr[-500:])
 finally:
     if srv:
         srv.stop()
