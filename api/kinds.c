@@ -23,8 +23,9 @@
  *      from the row; server/ needs no edit.
  *   4. Caps in limits.h with their reasons; cases in tests/api/cases (accepted and refused,
  *      with code and path); a test of its results against a closed form or a thesis table.
- * A kind whose params are still read by hand (params NULL) gives its schema as text in
- * params_schema; tests/api/test_params checks every schema's shape either way. */
+ *      The table-driven tests need no edit: tests/api/test_kinds_run runs every row's
+ *      example and checks its headlines and CSV, tests/api/test_params its generated schema.
+ * Every kind's params are rows; the params_schema column is NULL (the schema is generated). */
 #include <pthread.h>
 #include <stdio.h>
 #include <stdlib.h>

@@ -2,22 +2,23 @@
  * paths, unknown-key refusal, defaults, the canonical JSON, the JSON Schema of /api/v1/kinds
  * and the copy into the engine's parameter struct. Private to api/.
  *
- * How to add a parameter to a kind whose params are a table (modal.axial and .torsional in
- * kind_modal.c; modal.lateral, campbell.lateral and buckling in kind_lateral.c;
- * whirl.kinematics in kind_whirl.c; whirl.fem in kind_whirl_fem.c; the other kinds still
- * read theirs by hand, through the same quantity reader):
+ * How to add a parameter (every kind's params are a table; docs/ARCHITECTURE.md says the same
+ * with the row types and flags at length):
  *   1. Add one row to the kind's `api_param` table (ended by API_PARAM_END):
  *        {"max_frequency", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_LO_OPEN | API_P_NULL_DEFAULT,
  *         0, API_MAX_FREQUENCY_BAR_HZ, 0, NULL, NULL, API_P_AT(eng_modal_params, max_frequency),
  *         "upper end of the band; modes above it are not reported"},
  *      key, type, dimension (api/units.h), flags, bounds lo/hi (a cap past hi is
  *      "limit_exceeded" unless API_P_HI_INVALID: then hi is a bound of physics), default,
- *      enum words, sub-table (API_P_OBJECT, API_P_ARRAY), where it goes in the engine struct
- *      (API_P_AT(type, member), or API_P_NOWHERE) and the sentence the schema shows.
+ *      enum words, sub-table (API_P_OBJECT, API_P_ARRAY, API_P_LIST), where it goes in the
+ *      engine struct (API_P_AT(type, member), or API_P_NOWHERE) and the sentence the schema
+ *      shows. A row that applies for some words of an enum only, whose dimension follows an
+ *      enum, or that needs a check between fields points to an api_param_ext (API_P_EXT).
  *      A new cap goes to api/limits.h with its reason.
  *   2. That is all for validation, defaults, canonical form, schema and copy: the kind's
- *      normalise calls api_params_read and its run api_params_copy. Only a check between
- *      parameters (modes x shape_points) is code, in the kind's normalise after the read.
+ *      normalise calls api_params_read (api_params_read_model for a kind with a model) and
+ *      its run api_params_copy. Only a check between parameters is code: an ext's check,
+ *      or the kind's normalise after the read.
  *   3. The rows put every key in the canonical form, defaults filled: a new row changes the
  *      canonical form (so the cache key) of every stored request of the kind, whose results
  *      are then computed once more. That is correct (the new parameter enters the result),
