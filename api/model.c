@@ -126,78 +126,79 @@ static void put(json_t *obj, const char *key, json_t *value, int *oom)
 
 /* ---- parts of the model ------------------------------------------------------------ */
 
+/* A material: each value absent is the one the struct holds (the model's material for a
+ * section, steel for the model's); poisson_ratio below 0.5. */
+static int material_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	if (json_number_value(json_object_get(c->canon, "poisson_ratio")) < 0.5)
+		return 0;
+	size_t old = api_path_key(p, "poisson_ratio");
+	api_error_set(err, 422, "invalid_value", p->s, "%s must be smaller than 0.5 (an incompressible solid)",
+		      p->s);
+	api_path_pop(p, old);
+	return -1;
+}
+static const api_param_ext material_ext = {.check = material_check};
+static const api_param material_rows[] = {
+    {"youngs_modulus", API_P_QUANTITY, API_DIM_PRESSURE, API_P_LO_OPEN | API_P_INHERIT, 0, API_MAX_MODULUS_PA, 0,
+     NULL, NULL, API_P_AT(eng_material, youngs_modulus), "E (default: the model's material, or steel)"},
+    {"shear_modulus", API_P_QUANTITY, API_DIM_PRESSURE, API_P_LO_OPEN | API_P_INHERIT, 0, API_MAX_MODULUS_PA, 0,
+     NULL, NULL, API_P_AT(eng_material, shear_modulus), "G"},
+    {"density", API_P_QUANTITY, API_DIM_DENSITY, API_P_LO_OPEN | API_P_INHERIT, 0, API_MAX_DENSITY_KG_M3, 0, NULL,
+     NULL, API_P_AT(eng_material, density), "rho"},
+    {"poisson_ratio", API_P_QUANTITY, API_DIM_NONE, API_P_INHERIT, 0, API_MAX_MAGNITUDE, 0, NULL, NULL,
+     API_P_AT(eng_material, poisson_ratio), "nu, below 0.5"},
+    {"shear_coefficient", API_P_QUANTITY, API_DIM_NONE, API_P_LO_OPEN | API_P_HI_INVALID | API_P_INHERIT, 0, 1.0,
+     0, NULL, NULL, API_P_AT(eng_material, shear_coefficient), "Timoshenko shear coefficient"},
+    API_PARAM_END_CHECK(material_ext)};
+
+/* inner_diameter < outer_diameter */
+static int bore_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	char echo[96];
+	if (json_number_value(json_object_get(c->canon, "inner_diameter")) <
+	    json_number_value(json_object_get(c->canon, "outer_diameter")))
+		return 0;
+	/* the message echoes outer_diameter as the user wrote it */
+	api_quantity_echo(json_object_get(c->in, "outer_diameter"), API_DIM_LENGTH, echo, sizeof echo);
+	size_t old = api_path_key(p, "inner_diameter");
+	api_error_set(err, 422, "invalid_value", p->s, "%s must be smaller than outer_diameter (%s)", p->s, echo);
+	api_path_pop(p, old);
+	return -1;
+}
+static const api_param_ext bore_ext = {.check = bore_check};
+static const api_param section_rows[] = {
+    {"name", API_P_STRING, API_DIM_NONE, 0, 0, API_MAX_NAME_CHARS, 0, NULL, NULL, API_P_NOWHERE,
+     "the section's name"},
+    {"length", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_STRING_LENGTH_M, 0, NULL,
+     NULL, API_P_AT(eng_section, length), "length along the string"},
+    {"outer_diameter", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0,
+     NULL, NULL, API_P_AT(eng_section, outer_diameter), "outer diameter"},
+    {"inner_diameter", API_P_QUANTITY, API_DIM_LENGTH, API_P_EXT, 0, API_MAX_DIAMETER_M, 0, API_P_MORE(bore_ext),
+     NULL, API_P_AT(eng_section, inner_diameter), "bore, below outer_diameter (0: solid)"},
+    {"material", API_P_OBJECT, API_DIM_NONE, 0, 0, 0, 0, NULL, material_rows, API_P_AT(eng_section, material),
+     "the section's material (default: the model's)"},
+    API_PARAM_END};
+
+/* The model's material (into *m, steel where absent); read for its values only (the
+ * canonical form holds each section's). */
 static int parse_material(const json_t *v, const eng_material *base, api_path *p, eng_material *m,
 			  api_error *err)
 {
-	static const char *const keys[] = {"youngs_modulus", "shear_modulus",	  "density",
-					   "poisson_ratio",  "shear_coefficient", NULL};
-	if (api_check_object(v, keys, p, err) != 0)
-		return -1;
-	if (api_get_quantity(v, "youngs_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA,
-			     base->youngs_modulus, p, &m->youngs_modulus, NULL, err) != 0 ||
-	    api_get_quantity(v, "shear_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA,
-			     base->shear_modulus, p, &m->shear_modulus, NULL, err) != 0 ||
-	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3,
-			     base->density, p, &m->density, NULL, err) != 0 ||
-	    api_get_quantity(v, "poisson_ratio", API_DIM_NONE, 0, 0, API_MAX_MAGNITUDE, base->poisson_ratio,
-			     p, &m->poisson_ratio, NULL, err) != 0 ||
-	    api_get_quantity(v, "shear_coefficient", API_DIM_NONE, API_P_LO_OPEN | API_P_HI_INVALID, 0, 1.0,
-			     base->shear_coefficient, p, &m->shear_coefficient, NULL, err) != 0)
-		return -1;
-	if (m->poisson_ratio >= 0.5) {
-		size_t old = api_path_key(p, "poisson_ratio");
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s must be smaller than 0.5 (an incompressible solid)", p->s);
-		api_path_pop(p, old);
-		return -1;
-	}
-	return 0;
-}
-
-static json_t *material_json(const eng_material *m)
-{
-	return json_pack("{s:f,s:f,s:f,s:f,s:f}", "youngs_modulus", m->youngs_modulus, "shear_modulus",
-			 m->shear_modulus, "density", m->density, "poisson_ratio", m->poisson_ratio,
-			 "shear_coefficient", m->shear_coefficient);
+	json_t *canon = NULL;
+	*m = *base;
+	int rc = api_params_read(material_rows, v, p, &canon, m, err);
+	json_decref(canon);
+	return rc;
 }
 
 static int parse_section(const json_t *v, const eng_material *base, api_path *p, eng_section *s,
 			 json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"name",	     "length",	 "outer_diameter",
-					   "inner_diameter", "material", NULL};
-	const char *name;
-	const json_t *mat;
-	char echo[96];
-	if (api_check_object(v, keys, p, err) != 0 ||
-	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
-	    api_get_quantity(v, "length", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     API_MAX_STRING_LENGTH_M, 0, p, &s->length, NULL, err) != 0 ||
-	    api_get_quantity(v, "outer_diameter", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     API_MAX_DIAMETER_M, 0, p, &s->outer_diameter, NULL, err) != 0 ||
-	    api_get_quantity(v, "inner_diameter", API_DIM_LENGTH, 0, 0, API_MAX_DIAMETER_M, 0.0, p,
-			     &s->inner_diameter, NULL, err) != 0)
-		return -1;
-	snprintf(s->name, sizeof s->name, "%s", name);
-	if (s->inner_diameter >= s->outer_diameter) {
-		size_t old = api_path_key(p, "inner_diameter");
-		api_quantity_echo(json_object_get(v, "outer_diameter"), API_DIM_LENGTH, echo, sizeof echo);
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be smaller than outer_diameter (%s)",
-			      p->s, echo);
-		api_path_pop(p, old);
-		return -1;
-	}
 	s->material = *base;
-	if ((mat = json_object_get(v, "material"))) {
-		size_t old = api_path_key(p, "material");
-		int rc = parse_material(mat, base, p, &s->material, err);
-		api_path_pop(p, old);
-		if (rc != 0)
-			return -1;
-	}
-	*canon = json_pack("{s:s,s:f,s:f,s:f,s:o}", "name", s->name, "length", s->length, "outer_diameter",
-			   s->outer_diameter, "inner_diameter", s->inner_diameter, "material",
-			   material_json(&s->material));
+	if (api_params_read(section_rows, v, p, canon, s, err) != 0)
+		return -1;
+	snprintf(s->name, sizeof s->name, "%s", json_string_value(json_object_get(*canon, "name")));
 	return 0;
 }
 
@@ -481,81 +482,69 @@ fail:
 	return -1;
 }
 
+static const api_param mud_rows[] = {
+    {"density", API_P_QUANTITY, API_DIM_DENSITY, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3, 0, NULL,
+     NULL, API_P_AT(eng_mud, density), "mud density"},
+    {"viscosity", API_P_QUANTITY, API_DIM_VISCOSITY, 0, 0, 1e6, 0.0, NULL, NULL, API_P_AT(eng_mud, viscosity),
+     "dynamic viscosity (Squire-Whitehouse damping, eq. 3.4-3.5)"},
+    {"added_mass_coefficient", API_P_QUANTITY, API_DIM_NONE, 0, 0, 100.0, 1.0, NULL, NULL,
+     API_P_AT(eng_mud, added_mass_coefficient), "eq. 4.12"},
+    API_PARAM_END};
+
+/* model.mud: absent or null is no mud (canonical null). */
 static int parse_mud(const json_t *v, api_path *p, eng_mud *m, json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"density", "viscosity", "added_mass_coefficient", NULL};
 	memset(m, 0, sizeof *m);
 	if (!v || json_is_null(v)) {
 		*canon = json_null();
 		return 0;
 	}
-	if (api_check_object(v, keys, p, err) != 0 ||
-	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     API_MAX_DENSITY_KG_M3, 0, p, &m->density, NULL, err) != 0 ||
-	    api_get_quantity(v, "viscosity", API_DIM_VISCOSITY, 0, 0, 1e6, 0.0, p, &m->viscosity, NULL,
-			     err) != 0 ||
-	    api_get_quantity(v, "added_mass_coefficient", API_DIM_NONE, 0, 0, 100.0, 1.0, p,
-			     &m->added_mass_coefficient, NULL, err) != 0)
+	if (api_params_read(mud_rows, v, p, canon, m, err) != 0)
 		return -1;
 	m->present = 1;
-	*canon = json_pack("{s:f,s:f,s:f}", "density", m->density, "viscosity", m->viscosity,
-			   "added_mass_coefficient", m->added_mass_coefficient);
 	return 0;
 }
 
+static const char *const DAMPING_MODELS[] = {"none", "viscous", "squire_whitehouse", NULL};
+static const api_param_ext only_viscous = {.when_on = "model", .on_words = DAMPING_MODELS, .when = 2,
+					   .required_when = 2},
+			   only_sw = {.when_on = "model", .on_words = DAMPING_MODELS, .when = 4, .required_when = 4};
+static const api_param damping_rows[] = {
+    {"model", API_P_ENUM, API_DIM_NONE, API_P_REQUIRED, 0, API_MAX_STRING_CHARS, 0, DAMPING_MODELS, NULL,
+     API_P_NOWHERE, "none, viscous (coefficient) or squire_whitehouse (k_gamma, needs model.mud)"},
+    {"coefficient", API_P_QUANTITY, API_DIM_DIST_DAMPING, API_P_EXT, 0, API_MAX_MAGNITUDE, 0,
+     API_P_MORE(only_viscous), NULL, API_P_AT(eng_damping, coefficient),
+     "force per unit length per unit velocity (DESIGN 3.1)"},
+    {"k_gamma", API_P_QUANTITY, API_DIM_NONE, API_P_EXT, 0, 3.0, 0, API_P_MORE(only_sw), NULL,
+     API_P_AT(eng_damping, k_gamma), "Squire-Whitehouse radiation coefficient, eq. 3.4"},
+    API_PARAM_END};
+
+/* model.damping: absent is {"model": "none"}; squire_whitehouse needs the mud. */
 static int parse_damping(const json_t *v, const eng_mud *mud, api_path *p, eng_damping *d, json_t **canon,
 			 api_error *err)
 {
-	static const char *const models[] = {"none", "viscous", "squire_whitehouse", NULL};
-	static const char *const k_none[] = {"model", NULL};
-	static const char *const k_visc[] = {"model", "coefficient", NULL};
-	static const char *const k_sw[] = {"model", "k_gamma", NULL};
-	static const char *const *const keys[] = {k_none, k_visc, k_sw};
-	int w = 0;
+	static const eng_damping_model models[] = {ENG_DAMP_NONE, ENG_DAMP_VISCOUS, ENG_DAMP_SQUIRE_WHITEHOUSE};
 	memset(d, 0, sizeof *d);
-	if (v) {
-		if (!json_is_object(v)) {
-			api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->s);
-			return -1;
-		}
-		size_t old = api_path_key(p, "model");
-		int rc = json_object_get(v, "model")
-			     ? get_word(json_object_get(v, "model"), models, p, &w, err)
-			     : (api_error_set(err, 422, "missing_field", p->s,
-					      "%s is required (none, viscous, squire_whitehouse)", p->s),
-				-1);
-		api_path_pop(p, old);
-		if (rc != 0 || api_check_object(v, keys[w], p, err) != 0)
-			return -1;
-	}
-	switch (w) {
-	case 1:
-		d->model = ENG_DAMP_VISCOUS;
-		if (api_get_quantity(v, "coefficient", API_DIM_DIST_DAMPING, API_P_REQUIRED, 0,
-				     API_MAX_MAGNITUDE, 0, p, &d->coefficient, NULL, err) != 0)
-			return -1;
-		*canon = json_pack("{s:s,s:f}", "model", "viscous", "coefficient", d->coefficient);
-		break;
-	case 2:
-		d->model = ENG_DAMP_SQUIRE_WHITEHOUSE;
-		if (api_get_quantity(v, "k_gamma", API_DIM_NONE, API_P_REQUIRED, 0, 3.0, 0, p, &d->k_gamma,
-				     NULL, err) != 0)
-			return -1;
-		if (!mud->present) {
-			size_t old = api_path_key(p, "model");
-			api_error_set(err, 422, "missing_field", p->s,
-				      "%s \"squire_whitehouse\" needs model.mud: the mud's density "
-				      "and viscosity enter eq. 3.4 and 3.5",
-				      p->s);
-			api_path_pop(p, old);
-			return -1;
-		}
-		*canon = json_pack("{s:s,s:f}", "model", "squire_whitehouse", "k_gamma", d->k_gamma);
-		break;
-	default:
-		d->model = ENG_DAMP_NONE;
+	if (!v) {
 		*canon = json_pack("{s:s}", "model", "none");
-		break;
+		return 0;
+	}
+	if (api_params_read(damping_rows, v, p, canon, d, err) != 0)
+		return -1;
+	const char *w = json_string_value(json_object_get(*canon, "model"));
+	for (int i = 0; DAMPING_MODELS[i]; i++)
+		if (strcmp(w, DAMPING_MODELS[i]) == 0)
+			d->model = models[i];
+	if (d->model == ENG_DAMP_SQUIRE_WHITEHOUSE && !mud->present) {
+		size_t old = api_path_key(p, "model");
+		api_error_set(err, 422, "missing_field", p->s,
+			      "%s \"squire_whitehouse\" needs model.mud: the mud's density and viscosity enter "
+			      "eq. 3.4 and 3.5",
+			      p->s);
+		api_path_pop(p, old);
+		json_decref(*canon);
+		*canon = NULL;
+		return -1;
 	}
 	return 0;
 }

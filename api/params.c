@@ -504,6 +504,12 @@ static int read_row(const api_param *row0, api_pctx *c, api_path *p, json_t **cv
 			rc = 0;
 			break;
 		}
+		if ((row->flags & API_P_INHERIT) && at && !v) {
+			memcpy(&x, at, sizeof x); /* the inherited value, kept */
+			*cv = api_json_quantity(x);
+			rc = 0;
+			break;
+		}
 		if (api_param_quantity(obj, row, p, &x, &present, err) != 0)
 			break;
 		/* absent with NULL_DEFAULT: null in the canonical form, row->def in dst */
@@ -564,7 +570,8 @@ static int read_row(const api_param *row0, api_pctx *c, api_path *p, json_t **cv
 		else if (!v && (row->flags & API_P_NULL_DEFAULT))
 			*cv = json_null(), rc = 0;
 		else
-			rc = read_object(row->sub, v, c, (size_t)-1, p, cv, c->dst, err);
+			rc = read_object(row->sub, v, c, (size_t)-1, p, cv,
+					 c->dst && row->offset >= 0 ? (char *)c->dst + row->offset : c->dst, err);
 		api_path_pop(p, old);
 		if (rc == 0 && !*cv && !v)
 			return 0;
@@ -672,7 +679,7 @@ void api_params_copy(const api_param *rows, const json_t *canon, void *dst)
 		const json_t *v = json_object_get(canon, r->key);
 		char *at = r->offset >= 0 ? (char *)dst + r->offset : NULL;
 		if (r->type == API_P_OBJECT) {
-			api_params_copy(r->sub, json_is_object(v) ? v : NULL, dst);
+			api_params_copy(r->sub, json_is_object(v) ? v : NULL, at ? at : dst);
 			continue;
 		}
 		if (!at || (!v && ext_of(r) && ext_of(r)->when_on))

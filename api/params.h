@@ -79,9 +79,13 @@ enum {
 	API_P_EXT = 1u << 12,	      /* the row's words slot holds an api_param_ext (API_P_MORE) */
 	API_P_MISSING_INVALID = 1u << 13, /* ARRAY, LIST: absent (required) is "invalid_value", not
 					     "missing_field" (and HI_INVALID: too many items too) */
-	API_P_SHAPE_AT_OBJECT = 1u << 14  /* ARRAY, LIST: absent, not an array or a wrong item count
+	API_P_SHAPE_AT_OBJECT = 1u << 14, /* ARRAY, LIST: absent, not an array or a wrong item count
 					     is reported at the enclosing object (arrays that are the
 					     columns of one table) */
+	API_P_INHERIT = 1u << 15	  /* QUANTITY, NUMBER: absent, the value the engine struct
+					     holds before the read (a default the caller takes from
+					     another param: a section's material from the model's)
+					     is kept and written to the canonical form */
 };
 
 /* Where a row's value goes in the engine struct (offset), or nowhere. */
@@ -99,7 +103,9 @@ typedef struct api_param {
 	const char *const *words;    /* API_P_ENUM: NULL-terminated */
 	const struct api_param *sub; /* API_P_OBJECT / API_P_ARRAY: the nested rows */
 	ptrdiff_t offset;	     /* into the engine struct: double (QUANTITY, NUMBER) or int
-					(INT, ENUM); API_P_NOWHERE */
+					(INT, ENUM, BOOL); an OBJECT row's offset is where its
+					sub-table's own offsets start (API_P_NOWHERE: the same
+					struct); API_P_NOWHERE */
 	const char *doc;	     /* the schema's description */
 } api_param;
 
