@@ -202,109 +202,69 @@ static int parse_section(const json_t *v, const eng_material *base, api_path *p,
 	return 0;
 }
 
-static int parse_component(const json_t *v, double length, api_path *p, eng_component *c, json_t **canon,
+static const char *const COMPONENT_TYPES[] = {"stabilizer", "shock_sub", "mass", "sensor", NULL};
+enum { C_STAB = 1, C_SUB = 2, C_MASS = 4, C_SENSOR = 8 }; /* bits of COMPONENT_TYPES */
+
+/* A component lies on the string (the model's sections, read before, give its length). */
+static int at_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	char echo[96];
+	double length = eng_model_length(&c->model->m);
+	if (!(json_number_value(json_object_get(c->canon, "at")) > length))
+		return 0;
+	size_t old = api_path_key(p, "at");
+	api_quantity_echo(json_object_get(c->in, "at"), API_DIM_LENGTH, echo, sizeof echo);
+	api_error_set(err, 422, "invalid_value", p->s, "%s (%s) lies below the bit: the string is %.12g m long",
+		      p->s, echo, length);
+	api_path_pop(p, old);
+	return -1;
+}
+
+#define ONLY(w, r) {.when_on = "type", .on_words = COMPONENT_TYPES, .when = (w), .required_when = (r)}
+static const api_param_ext at_ext = {.check = at_check}, stab_req = ONLY(C_STAB, C_STAB),
+			   sub_req = ONLY(C_SUB, C_SUB), springs = ONLY(C_STAB | C_SUB, 0), sub_only = ONLY(C_SUB, 0),
+			   mass_only = ONLY(C_MASS, 0);
+#undef ONLY
+#define CQ(key, dim, flags, def, ext, doc)                                                                   \
+	{#key, API_P_QUANTITY, dim, (flags) | API_P_EXT, 0, API_MAX_MAGNITUDE, def, API_P_MORE(ext), NULL,    \
+	 API_P_AT(eng_component, key), doc}
+/* The keys a component takes follow its type (the others are unknown fields). */
+static const api_param component_rows[] = {
+    {"type", API_P_ENUM, API_DIM_NONE, API_P_REQUIRED, 0, API_MAX_STRING_CHARS, 0, COMPONENT_TYPES, NULL,
+     API_P_NOWHERE, "stabilizer, shock_sub, mass or sensor"},
+    {"name", API_P_STRING, API_DIM_NONE, 0, 0, API_MAX_NAME_CHARS, 0, NULL, NULL, API_P_NOWHERE,
+     "the component's name"},
+    {"at", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED | API_P_EXT, 0, API_MAX_STRING_LENGTH_M, 0,
+     API_P_MORE(at_ext), NULL, API_P_AT(eng_component, at), "length from the top, within the string"},
+    CQ(stiffness, API_DIM_STIFFNESS, API_P_RIGID | API_P_LO_OPEN, 0, stab_req,
+       "stabilizer: lateral spring to the hole wall (\"rigid\": pinned)"),
+    CQ(stiffness, API_DIM_STIFFNESS, API_P_LO_OPEN, 0, sub_req, "shock sub: axial spring"),
+    CQ(damping, API_DIM_DAMPING, 0, 0.0, springs, "lateral (stabilizer) or axial (shock sub) damping"),
+    CQ(torsional_stiffness, API_DIM_ROT_STIFFNESS, API_P_RIGID | API_P_LO_OPEN, INFINITY, sub_only,
+       "shock sub: torsional spring (default rigid)"),
+    CQ(torsional_damping, API_DIM_ROT_DAMPING, 0, 0.0, sub_only, "shock sub: torsional damping"),
+    CQ(mass, API_DIM_MASS, 0, 0.0, mass_only, "lumped mass"),
+    CQ(inertia, API_DIM_INERTIA, 0, 0.0, mass_only, "its polar inertia"),
+    API_PARAM_END};
+#undef CQ
+
+/* A component of the model r (its sections read) into c and its canonical form. */
+static int parse_component(const json_t *v, const api_model *r, api_path *p, eng_component *c, json_t **canon,
 			   api_error *err)
 {
-	static const char *const types[] = {"stabilizer", "shock_sub", "mass", "sensor", NULL};
-	static const char *const k_stab[] = {"type", "name", "at", "stiffness", "damping", NULL};
-	static const char *const k_sub[] = {
-	    "type", "name", "at", "stiffness", "damping", "torsional_stiffness", "torsional_damping", NULL};
-	static const char *const k_mass[] = {"type", "name", "at", "mass", "inertia", NULL};
-	static const char *const k_sensor[] = {"type", "name", "at", NULL};
-	static const char *const *const keys[] = {k_stab, k_sub, k_mass, k_sensor};
-	const char *name;
-	int type;
-	int oom = 0;
-	size_t old;
-	char echo[96];
-	if (!json_is_object(v)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->s);
+	static const eng_component_type types[] = {ENG_COMP_STABILIZER, ENG_COMP_SHOCK_SUB, ENG_COMP_MASS,
+						   ENG_COMP_SENSOR};
+	c->stiffness = c->torsional_stiffness = INFINITY; /* a stabilizer is torsionally rigid */
+	if (api_params_read_model(component_rows, r, v, p, canon, c, err) != 0)
 		return -1;
-	}
-	old = api_path_key(p, "type");
-	if (!json_object_get(v, "type")) {
-		api_error_set(err, 422, "missing_field", p->s,
-			      "%s is required (one of stabilizer, "
-			      "shock_sub, mass, sensor)",
-			      p->s);
-		api_path_pop(p, old);
-		return -1;
-	}
-	int rc = get_word(json_object_get(v, "type"), types, p, &type, err);
-	api_path_pop(p, old);
-	if (rc != 0 || api_check_object(v, keys[type], p, err) != 0 ||
-	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
-	    api_get_quantity(v, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, API_MAX_STRING_LENGTH_M, 0, p,
-			     &c->at, NULL, err) != 0)
-		return -1;
-	snprintf(c->name, sizeof c->name, "%s", name);
-	if (c->at > length) {
-		old = api_path_key(p, "at");
-		api_quantity_echo(json_object_get(v, "at"), API_DIM_LENGTH, echo, sizeof echo);
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s (%s) lies below the bit: the string is %.12g m long", p->s, echo, length);
-		api_path_pop(p, old);
-		return -1;
-	}
-	c->torsional_stiffness = INFINITY;
-	c->stiffness = INFINITY;
-	*canon = json_pack("{s:s,s:s,s:f}", "type", types[type], "name", c->name, "at", c->at);
-	switch (type) {
-	case 0: /* stabilizer: lateral spring to the hole wall */
-		c->type = ENG_COMP_STABILIZER;
-		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS,
-				     API_P_REQUIRED | API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p,
-				     &c->stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
-				     &c->damping, NULL, err) != 0)
-			goto fail;
-		put(*canon, "stiffness", api_json_quantity(c->stiffness), &oom);
-		put(*canon, "damping", json_real(c->damping), &oom);
-		break;
-	case 1: /* shock sub: series axial (and torsional) spring-damper */
-		c->type = ENG_COMP_SHOCK_SUB;
-		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS, API_P_REQUIRED | API_P_LO_OPEN, 0,
-				     API_MAX_MAGNITUDE, 0, p, &c->stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
-				     &c->damping, NULL, err) != 0 ||
-		    api_get_quantity(v, "torsional_stiffness", API_DIM_ROT_STIFFNESS,
-				     API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, INFINITY, p,
-				     &c->torsional_stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "torsional_damping", API_DIM_ROT_DAMPING, 0, 0, API_MAX_MAGNITUDE,
-				     0.0, p, &c->torsional_damping, NULL, err) != 0)
-			goto fail;
-		put(*canon, "stiffness", json_real(c->stiffness), &oom);
-		put(*canon, "damping", json_real(c->damping), &oom);
-		put(*canon, "torsional_stiffness", api_json_quantity(c->torsional_stiffness), &oom);
-		put(*canon, "torsional_damping", json_real(c->torsional_damping), &oom);
-		break;
-	case 2: /* lumped mass and polar inertia */
-		c->type = ENG_COMP_MASS;
-		c->stiffness = 0;
-		c->torsional_stiffness = 0;
-		if (api_get_quantity(v, "mass", API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->mass, NULL,
-				     err) != 0 ||
-		    api_get_quantity(v, "inertia", API_DIM_INERTIA, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
-				     &c->inertia, NULL, err) != 0)
-			goto fail;
-		put(*canon, "mass", json_real(c->mass), &oom);
-		put(*canon, "inertia", json_real(c->inertia), &oom);
-		break;
-	default: /* sensor: a measuring point only */
-		c->type = ENG_COMP_SENSOR;
-		c->stiffness = 0;
-		c->torsional_stiffness = 0;
-		break;
-	}
-	if (oom || !*canon) {
-		api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s", p->s);
-		goto fail;
-	}
+	const char *t = json_string_value(json_object_get(*canon, "type"));
+	for (int i = 0; COMPONENT_TYPES[i]; i++)
+		if (strcmp(t, COMPONENT_TYPES[i]) == 0)
+			c->type = types[i];
+	if (c->type == ENG_COMP_MASS || c->type == ENG_COMP_SENSOR)
+		c->stiffness = c->torsional_stiffness = 0;
+	snprintf(c->name, sizeof c->name, "%s", json_string_value(json_object_get(*canon, "name")));
 	return 0;
-fail:
-	json_decref(*canon);
-	*canon = NULL;
-	return -1;
 }
 
 /* An axial or torsional end. top: "mass"/"inertia" allowed; which: "axial"/"torsional". */
@@ -549,33 +509,32 @@ static int parse_damping(const json_t *v, const eng_mud *mud, api_path *p, eng_d
 	return 0;
 }
 
+/* curvature: exactly one of ratio and radius */
+static int curvature_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	if ((json_object_get(c->canon, "ratio") != NULL) != (json_object_get(c->canon, "radius") != NULL))
+		return 0;
+	api_error_set(err, 422, "invalid_value", p->s, "%s takes exactly one of ratio and radius", p->s);
+	return -1;
+}
+static const api_param_ext curvature_ext = {.check = curvature_check};
+static const api_param curvature_rows[] = {
+    {"ratio", API_P_QUANTITY, API_DIM_NONE, API_P_OPTIONAL | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, NULL, NULL,
+     API_P_AT(eng_curvature, ratio), "curvature as a ratio; or radius"},
+    {"radius", API_P_QUANTITY, API_DIM_LENGTH, API_P_OPTIONAL | API_P_LO_OPEN | API_P_EXT, 0, API_MAX_MAGNITUDE,
+     0, API_P_MORE(curvature_ext), NULL, API_P_AT(eng_curvature, radius), "radius of curvature; or ratio"},
+    API_PARAM_END};
+
+/* model.curvature: absent or null is none (canonical null). */
 static int parse_curvature(const json_t *v, api_path *p, eng_curvature *c, json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"ratio", "radius", NULL};
 	memset(c, 0, sizeof *c);
 	if (!v || json_is_null(v)) {
 		*canon = json_null();
 		return 0;
 	}
-	if (api_check_object(v, keys, p, err) != 0)
+	if (api_params_read(curvature_rows, v, p, canon, c, err) != 0)
 		return -1;
-	int has_ratio = json_object_get(v, "ratio") != NULL;
-	if (has_ratio == (json_object_get(v, "radius") != NULL)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s takes exactly one of ratio and radius",
-			      p->s);
-		return -1;
-	}
-	if (has_ratio) {
-		if (api_get_quantity(v, "ratio", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0,
-				     API_MAX_MAGNITUDE, 0, p, &c->ratio, NULL, err) != 0)
-			return -1;
-		*canon = json_pack("{s:f}", "ratio", c->ratio);
-	} else {
-		if (api_get_quantity(v, "radius", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
-				     API_MAX_MAGNITUDE, 0, p, &c->radius, NULL, err) != 0)
-			return -1;
-		*canon = json_pack("{s:f}", "radius", c->radius);
-	}
 	c->present = 1;
 	return 0;
 }
@@ -757,7 +716,7 @@ out:
 
 /* model.components (optional, at most API_MAX_COMPONENTS, each above the bit of a string
  * of the given length) into r and its canonical form. 0, or -1 with err. */
-static int parse_components(const json_t *v, double length, api_path *p, api_model *r, api_error *err)
+static int parse_components(const json_t *v, api_path *p, api_model *r, api_error *err)
 {
 	const json_t *comps;
 	json_t *part = NULL, *arr = NULL;
@@ -781,7 +740,7 @@ static int parse_components(const json_t *v, double length, api_path *p, api_mod
 		goto oom;
 	for (i = 0; i < n; i++) {
 		size_t o1 = api_path_key(p, "components"), o2 = api_path_index(p, i);
-		int rc = parse_component(json_array_get(comps, i), length, p, &r->components[i], &part, err);
+		int rc = parse_component(json_array_get(comps, i), r, p, &r->components[i], &part, err);
 		api_path_pop(p, o2);
 		api_path_pop(p, o1);
 		if (rc != 0)
@@ -827,7 +786,7 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 		WITH_KEY(p, "material", parse_material(mat, &steel, p, &base, err));
 
 	if (parse_sections(v, &base, p, &r, &length, err) != 0 ||
-	    parse_components(v, length, p, &r, err) != 0)
+	    parse_components(v, p, &r, err) != 0)
 		goto out;
 
 	/* ends, mud, damping, curvature */
