@@ -268,16 +268,28 @@ static int parse_component(const json_t *v, const api_model *r, api_path *p, eng
 }
 
 /* An axial or torsional end. top: "mass"/"inertia" allowed; which: "axial"/"torsional". */
+/* The springs of an axial or torsional end, {"mass" | "inertia" (top only), "stiffness",
+ * "damping"}, by the end and its field. */
+#define END_Q(key, dim, member, doc)                                                                         \
+	{key, API_P_QUANTITY, dim, 0, 0, API_MAX_MAGNITUDE, 0.0, NULL, NULL, API_P_AT(eng_end1, member), doc}
+#define END_SPRINGS(k, c)                                                                                    \
+	END_Q("stiffness", k, stiffness, "spring to ground"), END_Q("damping", c, damping, "damper to ground"), \
+	    API_PARAM_END
+static const api_param end_rows[2][2][4] = {
+    {{END_SPRINGS(API_DIM_STIFFNESS, API_DIM_DAMPING)},
+     {END_SPRINGS(API_DIM_ROT_STIFFNESS, API_DIM_ROT_DAMPING)}},
+    {{END_Q("mass", API_DIM_MASS, mass, "lumped mass (hook, travelling block)"),
+      END_SPRINGS(API_DIM_STIFFNESS, API_DIM_DAMPING)},
+     {END_Q("inertia", API_DIM_INERTIA, mass, "lumped polar inertia (rotary table, top drive)"),
+      END_SPRINGS(API_DIM_ROT_STIFFNESS, API_DIM_ROT_DAMPING)}}};
+#undef END_SPRINGS
+#undef END_Q
+
+/* An axial or torsional end: "free", "fixed" or its springs. top: "mass"/"inertia" allowed. */
 static int parse_end1(const json_t *v, int top, int torsional, api_path *p, eng_end1 *e, json_t **canon,
 		      api_error *err)
 {
 	static const char *const words[] = {"free", "fixed", NULL};
-	static const char *const k_top_ax[] = {"mass", "stiffness", "damping", NULL};
-	static const char *const k_top_to[] = {"inertia", "stiffness", "damping", NULL};
-	static const char *const k_bit[] = {"stiffness", "damping", NULL};
-	const char *mk = torsional ? "inertia" : "mass";
-	api_dim kd = torsional ? API_DIM_ROT_STIFFNESS : API_DIM_STIFFNESS;
-	api_dim cd = torsional ? API_DIM_ROT_DAMPING : API_DIM_DAMPING;
 	memset(e, 0, sizeof *e);
 	*canon = NULL;
 	if (v && json_is_string(v)) {
@@ -285,32 +297,27 @@ static int parse_end1(const json_t *v, int top, int torsional, api_path *p, eng_
 		if (get_word(v, words, p, &w, err) != 0)
 			return -1;
 		e->fixed = w == 1;
-	} else if (v) {
-		if (!json_is_object(v)) {
-			api_error_set(err, 422, "invalid_value", p->s,
-				      "%s must be \"free\", \"fixed\" or an object of springs", p->s);
-			return -1;
-		}
-		if (api_check_object(v, top ? (torsional ? k_top_to : k_top_ax) : k_bit, p, err) != 0)
-			return -1;
-		if (top && api_get_quantity(v, mk, torsional ? API_DIM_INERTIA : API_DIM_MASS, 0, 0,
-					    API_MAX_MAGNITUDE, 0.0, p, &e->mass, NULL, err) != 0)
-			return -1;
-		if (api_get_quantity(v, "stiffness", kd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->stiffness, NULL,
-				     err) != 0 ||
-		    api_get_quantity(v, "damping", cd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->damping, NULL,
-				     err) != 0)
-			return -1;
+	} else if (v && !json_is_object(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be \"free\", \"fixed\" or an object of springs",
+			      p->s);
+		return -1;
 	}
-	if (e->fixed)
+	if (e->fixed) {
 		*canon = json_string("fixed");
-	else if (top)
-		*canon =
-		    json_pack("{s:f,s:f,s:f}", mk, e->mass, "stiffness", e->stiffness, "damping", e->damping);
-	else
-		*canon = json_pack("{s:f,s:f}", "stiffness", e->stiffness, "damping", e->damping);
-	return 0;
+		return 0;
+	}
+	return api_params_read(end_rows[top != 0][torsional != 0], json_is_object(v) ? v : NULL, p, canon, e, err);
 }
+
+/* The springs of a lateral boundary: top {lateral_stiffness, rotational_stiffness}, bit
+ * {lateral_stiffness}. */
+#define LAT_Q(key, dim, doc)                                                                                 \
+	{#key, API_P_QUANTITY, dim, 0, 0, API_MAX_MAGNITUDE, 0.0, NULL, NULL, API_P_AT(eng_end_lateral, key), doc}
+static const api_param lat_rows[2][3] = {
+    {LAT_Q(lateral_stiffness, API_DIM_STIFFNESS, "lateral spring to the hole"), API_PARAM_END},
+    {LAT_Q(lateral_stiffness, API_DIM_STIFFNESS, "lateral spring"),
+     LAT_Q(rotational_stiffness, API_DIM_ROT_STIFFNESS, "rotational spring"), API_PARAM_END}};
+#undef LAT_Q
 
 /* Lateral boundary: top {"boundary": word | {lateral_stiffness, rotational_stiffness}},
  * bit word | {lateral_stiffness}. v is the boundary value itself. */
@@ -320,8 +327,6 @@ static int parse_lateral(const json_t *v, int top, api_path *p, eng_end_lateral 
 	static const char *const w_top[] = {"free", "clamped", "pinned", "guided", NULL};
 	static const char *const w_bit[] = {"free", "clamped", "pinned", NULL};
 	static const eng_lateral_bc bc[] = {ENG_LAT_FREE, ENG_LAT_CLAMPED, ENG_LAT_PINNED, ENG_LAT_GUIDED};
-	static const char *const k_top[] = {"lateral_stiffness", "rotational_stiffness", NULL};
-	static const char *const k_bit[] = {"lateral_stiffness", NULL};
 	memset(e, 0, sizeof *e);
 	*canon = NULL;
 	if (!v || json_is_string(v)) {
@@ -337,18 +342,9 @@ static int parse_lateral(const json_t *v, int top, api_path *p, eng_end_lateral 
 			      "%s must be a boundary name or an object of springs", p->s);
 		return -1;
 	}
-	if (api_check_object(v, top ? k_top : k_bit, p, err) != 0 ||
-	    api_get_quantity(v, "lateral_stiffness", API_DIM_STIFFNESS, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
-			     &e->lateral_stiffness, NULL, err) != 0 ||
-	    (top && api_get_quantity(v, "rotational_stiffness", API_DIM_ROT_STIFFNESS, 0, 0,
-				     API_MAX_MAGNITUDE, 0.0, p, &e->rotational_stiffness, NULL, err) != 0))
+	if (api_params_read(lat_rows[top != 0], v, p, canon, e, err) != 0)
 		return -1;
 	e->kind = ENG_LAT_SPRING;
-	if (top)
-		*canon = json_pack("{s:f,s:f}", "lateral_stiffness", e->lateral_stiffness,
-				   "rotational_stiffness", e->rotational_stiffness);
-	else
-		*canon = json_pack("{s:f}", "lateral_stiffness", e->lateral_stiffness);
 	return 0;
 }
 
