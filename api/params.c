@@ -876,8 +876,10 @@ static json_t *schema_object(const api_param *rows)
 		if (json_object_get(props, r->key))
 			continue; /* a second variant of the key: the first describes it (x-when) */
 		bad |= !(rs = schema_row(r)) || schema_when(rs, rows, r);
+		if (rs && (r->flags & API_P_NOT_WITH_MODEL))
+			bad |= json_object_set_new(rs, "x-required-without-model", json_boolean(r->flags & API_P_REQUIRED));
 		bad |= json_object_set_new(props, r->key, rs);
-		if (r->flags & API_P_REQUIRED)
+		if ((r->flags & API_P_REQUIRED) && !(r->flags & API_P_NOT_WITH_MODEL)) /* with a model: absent */
 			bad |= json_array_append_new(req, json_string(r->key));
 	}
 	if (!bad) {
