@@ -14,132 +14,87 @@ void api_bar_oom(api_error *err, const char *what)
 	api_error_set(err, 500, "out_of_memory", "", "%s: out of memory", what);
 }
 
-/* obj[key] as one of words (NULL-terminated); def when absent (def < 0: required). */
-int api_bar_get_word(const json_t *obj, const char *key, const char *const *words, int def, api_path *p,
-		     int *out, api_error *err)
-{
-	const json_t *v = json_object_get(obj, key);
-	size_t old = api_path_key(p, key);
-	char list[256] = "";
-	int rc = -1;
-	if (!v && def >= 0) {
-		*out = def;
-		rc = 0;
-		goto out;
-	}
-	if (json_is_string(v))
-		for (int i = 0; words[i]; i++)
-			if (strcmp(json_string_value(v), words[i]) == 0) {
-				*out = i;
-				rc = 0;
-				goto out;
-			}
-	for (int i = 0; words[i]; i++) {
-		size_t n = strlen(list);
-		snprintf(list + n, sizeof list - n, "%s\"%s\"", i ? ", " : "", words[i]);
-	}
-	api_error_set(err, v ? 422 : 422, v ? "invalid_value" : "missing_field", p->s, "%s must be one of %s",
-		      p->s, list);
-out:
-	api_path_pop(p, old);
-	return rc;
-}
-
 const char *const API_BAR_FIELDS[] = {"axial", "torsional", "lateral", NULL};
 const char *const API_BAR_QUANTITIES[] = {"displacement", "velocity", "acceleration", "force", NULL};
 
-int api_bar_get_field(const json_t *params, api_path *p, const char *kind, eng_field *f, api_error *err)
+/* params.field is not "lateral" (not on the response engine yet). */
+static int field_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
 {
-	int i;
-	if (api_bar_get_word(params, "field", API_BAR_FIELDS, 0, p, &i, err) != 0)
-		return -1;
-	if (i == 2) {
-		size_t old = api_path_key(p, "field");
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s: the lateral field is not available for %s yet (use axial or torsional)",
-			      p->s, kind);
+	const char *f = json_string_value(json_object_get(c->canon, "field"));
+	if (!f || strcmp(f, "lateral") != 0)
+		return 0;
+	size_t old = api_path_key(p, "field");
+	api_error_set(err, 422, "invalid_value", p->s,
+		      "%s: the lateral field is not available for this kind yet (use axial or torsional)", p->s);
+	api_path_pop(p, old);
+	return -1;
+}
+
+const api_param_ext api_bar_field_ext = {.words = API_BAR_FIELDS, .check = field_check};
+
+/* params.quantity and output.quantity agree; the word goes to params.quantity. */
+static int quantity_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	json_t *out = json_object_get(c->canon, "output");
+	const json_t *qo = json_object_get(out, "quantity"), *qt = json_object_get(c->canon, "quantity");
+	int rc = 0;
+	if (qo && qt && !json_equal(qo, qt)) {
+		size_t old = api_path_key(p, "output");
+		api_path_key(p, "quantity");
+		api_error_set(err, 422, "invalid_value", p->s, "%s disagrees with params.quantity", p->s);
 		api_path_pop(p, old);
 		return -1;
 	}
-	*f = i == 0 ? ENG_FIELD_AXIAL : ENG_FIELD_TORSIONAL;
-	return 0;
-}
-
-/* A point {"at": length | "bit"}; *at = -1 for the bit. */
-int api_bar_get_point(const json_t *params, const char *key, const char *const *extra, double L, api_path *p,
-		      double *at, api_error *err)
-{
-	static const char *const base_keys[] = {"at", NULL};
-	const json_t *v = json_object_get(params, key);
-	size_t old = api_path_key(p, key);
-	int rc = -1;
-	if (!v) {
-		api_error_set(err, 422, "missing_field", p->s,
-			      "%s is required ({\"at\": <length> or \"bit\"})", p->s);
-		goto out;
-	}
-	if (api_check_object(v, extra ? extra : base_keys, p, err) != 0)
-		goto out;
-	const json_t *a = json_object_get(v, "at");
-	if (json_is_string(a) && strcmp(json_string_value(a), "bit") == 0) {
-		*at = -1;
-		rc = 0;
-		goto out;
-	}
-	if (api_get_quantity(v, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, L, 0, p, at, NULL, err) != 0)
-		goto out;
-	rc = 0;
-out:
-	api_path_pop(p, old);
+	if (!qt)
+		rc = json_object_set_new(c->canon, "quantity", qo ? json_incref((json_t *)qo) : json_string("displacement"));
+	if (rc == 0 && qo)
+		rc = json_object_del(out, "quantity");
+	if (rc != 0)
+		api_error_set(err, 500, "out_of_memory", "", "out of memory reading params.quantity");
 	return rc;
 }
 
-json_t *api_bar_point_json(double at)
+const api_param_ext api_bar_quantity_ext = {.words = API_BAR_QUANTITIES, .check = quantity_check};
+
+#define BAR_AT_ROW                                                                                           \
+	{                                                                                                    \
+		"at", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED | API_P_BIT | API_P_HI_LENGTH, 0,      \
+		    API_MAX_STRING_LENGTH_M, 0, NULL, NULL, API_P_NOWHERE,                                  \
+		    "length from the top (within the string), or \"bit\""                                  \
+	}
+const api_param api_bar_point_rows[] = {BAR_AT_ROW, API_PARAM_END};
+const api_param api_bar_output_rows[] = {
+    BAR_AT_ROW,
+    {"quantity", API_P_ENUM, API_DIM_NONE, API_P_OPTIONAL, 0, API_MAX_STRING_CHARS, 0, API_BAR_QUANTITIES,
+     NULL, API_P_NOWHERE, "the quantity at the output, as params.quantity"},
+    API_PARAM_END};
+#undef BAR_AT_ROW
+
+/* grid.max > grid.min */
+static int grid_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
 {
-	return at < 0 ? json_pack("{s:s}", "at", "bit") : json_pack("{s:f}", "at", at);
+	if (json_number_value(json_object_get(c->canon, "max")) > json_number_value(json_object_get(c->canon, "min")))
+		return 0;
+	size_t old = api_path_key(p, "max");
+	api_error_set(err, 422, "invalid_value", p->s, "%s must be greater than min", p->s);
+	api_path_pop(p, old);
+	return -1;
 }
+
+static const api_param_ext grid_ext = {.check = grid_check};
+const api_param api_bar_grid_rows[] = {
+    {"min", API_P_QUANTITY, API_DIM_FREQUENCY, 0, 0, RSP_MAX_FREQUENCY_HZ, 0, NULL, NULL, API_P_NOWHERE,
+     "lowest frequency of the grid"},
+    {"max", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, 0, NULL,
+     NULL, API_P_NOWHERE, "highest frequency of the grid, above min"},
+    {"points", API_P_INT, API_DIM_NONE, 0, 2, RSP_MAX_POINTS, RSP_DEFAULT_POINTS, NULL, NULL, API_P_NOWHERE,
+     "frequencies of the grid, evenly spaced from min to max"},
+    API_PARAM_END_CHECK(grid_ext)};
 
 double api_bar_point_value(const json_t *canon, const char *key)
 {
 	const json_t *a = json_object_get(json_object_get(canon, key), "at");
 	return json_is_string(a) ? -1 : json_number_value(a);
-}
-
-/* A frequency grid {"min", "max", "points"}. */
-int api_bar_get_grid(const json_t *params, const char *key, api_path *p, double *lo, double *hi, int *n,
-		     api_error *err)
-{
-	static const char *const keys[] = {"min", "max", "points", NULL};
-	const json_t *v = json_object_get(params, key);
-	size_t old = api_path_key(p, key);
-	int rc = -1;
-	if (!v) {
-		api_error_set(err, 422, "missing_field", p->s,
-			      "%s is required ({\"min\", \"max\", \"points\"})", p->s);
-		goto out;
-	}
-	if (api_check_object(v, keys, p, err) != 0 ||
-	    api_get_quantity(v, "min", API_DIM_FREQUENCY, 0, 0, RSP_MAX_FREQUENCY_HZ, 0, p, lo, NULL, err) !=
-		0 ||
-	    api_get_quantity(v, "max", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     RSP_MAX_FREQUENCY_HZ, 0, p, hi, NULL, err) != 0 ||
-	    api_get_int(v, "points", RSP_DEFAULT_POINTS, 2, RSP_MAX_POINTS, p, n, err) != 0)
-		goto out;
-	if (!(*hi > *lo)) {
-		size_t o2 = api_path_key(p, "max");
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be greater than %s.min", p->s, key);
-		api_path_pop(p, o2);
-		goto out;
-	}
-	rc = 0;
-out:
-	api_path_pop(p, old);
-	return rc;
-}
-
-json_t *api_bar_grid_json(double lo, double hi, int n)
-{
-	return json_pack("{s:f,s:f,s:i}", "min", lo, "max", hi, "points", n);
 }
 
 void api_bar_grid_of(const json_t *canon, const char *key, double *lo, double *hi, int *n)
@@ -163,32 +118,6 @@ eng_quantity api_bar_canon_quantity(const json_t *canon)
 		if (strcmp(q, API_BAR_QUANTITIES[i]) == 0)
 			return (eng_quantity)i;
 	return ENG_QTY_DISPLACEMENT;
-}
-
-/* quantity at params.quantity or params.output.quantity */
-int api_bar_get_quantity(const json_t *params, api_path *p, int *q, api_error *err)
-{
-	int a = -1, b = -1;
-	if (json_object_get(params, "quantity") &&
-	    api_bar_get_word(params, "quantity", API_BAR_QUANTITIES, -1, p, &a, err) != 0)
-		return -1;
-	const json_t *o = json_object_get(params, "output");
-	if (json_object_get(o, "quantity")) {
-		size_t old = api_path_key(p, "output");
-		int rc = api_bar_get_word(o, "quantity", API_BAR_QUANTITIES, -1, p, &b, err);
-		if (rc == 0 && a >= 0 && a != b) {
-			size_t o2 = api_path_key(p, "quantity");
-			api_error_set(err, 422, "invalid_value", p->s, "%s disagrees with params.quantity",
-				      p->s);
-			api_path_pop(p, o2);
-			rc = -1;
-		}
-		api_path_pop(p, old);
-		if (rc != 0)
-			return -1;
-	}
-	*q = a >= 0 ? a : b >= 0 ? b : 0;
-	return 0;
 }
 
 const char *api_bar_unit_of(eng_field f, eng_quantity q)

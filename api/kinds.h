@@ -20,7 +20,8 @@ double api_modal_bar_cost(const api_kind *k, const api_model *model, const json_
 /* kind_whirl.c: whirl.kinematics and whirl.lumped (no model; whirl.lumped may take one). */
 extern const struct api_param api_whirl_kin_params[];
 extern const char api_whirl_kin_example[];
-extern const char api_whirl_lumped_schema[], api_whirl_lumped_example[];
+extern const struct api_param api_whirl_lumped_params[];
+extern const char api_whirl_lumped_example[];
 int api_whirl_kin_normalise(const api_kind *k, const api_model *model, const json_t *params, json_t **canon,
 			    api_error *err);
 int api_whirl_kin_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
@@ -35,10 +36,14 @@ int api_whirl_lumped_csv(const api_kind *k, const json_t *result, api_buf *b, ap
 double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
 /* kind_response.c: response.frequency, response.time, shock_absorber, identify.surface. */
-extern const char api_response_frequency_schema[], api_response_frequency_example[];
-extern const char api_response_time_schema[], api_response_time_example[];
-extern const char api_shock_schema[], api_shock_example[];
-extern const char api_identify_surface_schema[], api_identify_surface_example[];
+extern const struct api_param api_response_frequency_params[];
+extern const char api_response_frequency_example[];
+extern const struct api_param api_response_time_params[];
+extern const char api_response_time_example[];
+extern const struct api_param api_shock_params[];
+extern const char api_shock_example[];
+extern const struct api_param api_identify_surface_params[];
+extern const char api_identify_surface_example[];
 int api_response_frequency_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				     json_t **canon, api_error *err);
 int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,
@@ -65,7 +70,8 @@ int api_identify_surface_csv(const api_kind *k, const json_t *result, api_buf *b
 double api_identify_surface_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
 /* kind_identify_whirl.c: identify.whirl (no model; reads an uploaded log). */
-extern const char api_identify_whirl_schema[], api_identify_whirl_example[];
+extern const struct api_param api_identify_whirl_params[];
+extern const char api_identify_whirl_example[];
 int api_identify_whirl_normalise(const api_kind *k, const api_model *model, const json_t *params,
 				 json_t **canon, api_error *err);
 int api_identify_whirl_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,

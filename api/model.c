@@ -126,197 +126,170 @@ static void put(json_t *obj, const char *key, json_t *value, int *oom)
 
 /* ---- parts of the model ------------------------------------------------------------ */
 
+/* A material: each value absent is the one the struct holds (the model's material for a
+ * section, steel for the model's); poisson_ratio below 0.5. */
+static int material_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	if (json_number_value(json_object_get(c->canon, "poisson_ratio")) < 0.5)
+		return 0;
+	size_t old = api_path_key(p, "poisson_ratio");
+	api_error_set(err, 422, "invalid_value", p->s, "%s must be smaller than 0.5 (an incompressible solid)",
+		      p->s);
+	api_path_pop(p, old);
+	return -1;
+}
+static const api_param_ext material_ext = {.check = material_check};
+static const api_param material_rows[] = {
+    {"youngs_modulus", API_P_QUANTITY, API_DIM_PRESSURE, API_P_LO_OPEN | API_P_INHERIT, 0, API_MAX_MODULUS_PA, 0,
+     NULL, NULL, API_P_AT(eng_material, youngs_modulus), "E (default: the model's material, or steel)"},
+    {"shear_modulus", API_P_QUANTITY, API_DIM_PRESSURE, API_P_LO_OPEN | API_P_INHERIT, 0, API_MAX_MODULUS_PA, 0,
+     NULL, NULL, API_P_AT(eng_material, shear_modulus), "G"},
+    {"density", API_P_QUANTITY, API_DIM_DENSITY, API_P_LO_OPEN | API_P_INHERIT, 0, API_MAX_DENSITY_KG_M3, 0, NULL,
+     NULL, API_P_AT(eng_material, density), "rho"},
+    {"poisson_ratio", API_P_QUANTITY, API_DIM_NONE, API_P_INHERIT, 0, API_MAX_MAGNITUDE, 0, NULL, NULL,
+     API_P_AT(eng_material, poisson_ratio), "nu, below 0.5"},
+    {"shear_coefficient", API_P_QUANTITY, API_DIM_NONE, API_P_LO_OPEN | API_P_HI_INVALID | API_P_INHERIT, 0, 1.0,
+     0, NULL, NULL, API_P_AT(eng_material, shear_coefficient), "Timoshenko shear coefficient"},
+    API_PARAM_END_CHECK(material_ext)};
+
+/* inner_diameter < outer_diameter */
+static int bore_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	char echo[96];
+	if (json_number_value(json_object_get(c->canon, "inner_diameter")) <
+	    json_number_value(json_object_get(c->canon, "outer_diameter")))
+		return 0;
+	/* the message echoes outer_diameter as the user wrote it */
+	api_quantity_echo(json_object_get(c->in, "outer_diameter"), API_DIM_LENGTH, echo, sizeof echo);
+	size_t old = api_path_key(p, "inner_diameter");
+	api_error_set(err, 422, "invalid_value", p->s, "%s must be smaller than outer_diameter (%s)", p->s, echo);
+	api_path_pop(p, old);
+	return -1;
+}
+static const api_param_ext bore_ext = {.check = bore_check};
+static const api_param section_rows[] = {
+    {"name", API_P_STRING, API_DIM_NONE, 0, 0, API_MAX_NAME_CHARS, 0, NULL, NULL, API_P_NOWHERE,
+     "the section's name"},
+    {"length", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_STRING_LENGTH_M, 0, NULL,
+     NULL, API_P_AT(eng_section, length), "length along the string"},
+    {"outer_diameter", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DIAMETER_M, 0,
+     NULL, NULL, API_P_AT(eng_section, outer_diameter), "outer diameter"},
+    {"inner_diameter", API_P_QUANTITY, API_DIM_LENGTH, API_P_EXT, 0, API_MAX_DIAMETER_M, 0, API_P_MORE(bore_ext),
+     NULL, API_P_AT(eng_section, inner_diameter), "bore, below outer_diameter (0: solid)"},
+    {"material", API_P_OBJECT, API_DIM_NONE, 0, 0, 0, 0, NULL, material_rows, API_P_AT(eng_section, material),
+     "the section's material (default: the model's)"},
+    API_PARAM_END};
+
+/* The model's material (into *m, steel where absent); read for its values only (the
+ * canonical form holds each section's). */
 static int parse_material(const json_t *v, const eng_material *base, api_path *p, eng_material *m,
 			  api_error *err)
 {
-	static const char *const keys[] = {"youngs_modulus", "shear_modulus",	  "density",
-					   "poisson_ratio",  "shear_coefficient", NULL};
-	if (api_check_object(v, keys, p, err) != 0)
-		return -1;
-	if (api_get_quantity(v, "youngs_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA,
-			     base->youngs_modulus, p, &m->youngs_modulus, NULL, err) != 0 ||
-	    api_get_quantity(v, "shear_modulus", API_DIM_PRESSURE, API_P_LO_OPEN, 0, API_MAX_MODULUS_PA,
-			     base->shear_modulus, p, &m->shear_modulus, NULL, err) != 0 ||
-	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3,
-			     base->density, p, &m->density, NULL, err) != 0 ||
-	    api_get_quantity(v, "poisson_ratio", API_DIM_NONE, 0, 0, API_MAX_MAGNITUDE, base->poisson_ratio,
-			     p, &m->poisson_ratio, NULL, err) != 0 ||
-	    api_get_quantity(v, "shear_coefficient", API_DIM_NONE, API_P_LO_OPEN | API_P_HI_INVALID, 0, 1.0,
-			     base->shear_coefficient, p, &m->shear_coefficient, NULL, err) != 0)
-		return -1;
-	if (m->poisson_ratio >= 0.5) {
-		size_t old = api_path_key(p, "poisson_ratio");
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s must be smaller than 0.5 (an incompressible solid)", p->s);
-		api_path_pop(p, old);
-		return -1;
-	}
-	return 0;
-}
-
-static json_t *material_json(const eng_material *m)
-{
-	return json_pack("{s:f,s:f,s:f,s:f,s:f}", "youngs_modulus", m->youngs_modulus, "shear_modulus",
-			 m->shear_modulus, "density", m->density, "poisson_ratio", m->poisson_ratio,
-			 "shear_coefficient", m->shear_coefficient);
+	json_t *canon = NULL;
+	*m = *base;
+	int rc = api_params_read(material_rows, v, p, &canon, m, err);
+	json_decref(canon);
+	return rc;
 }
 
 static int parse_section(const json_t *v, const eng_material *base, api_path *p, eng_section *s,
 			 json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"name",	     "length",	 "outer_diameter",
-					   "inner_diameter", "material", NULL};
-	const char *name;
-	const json_t *mat;
-	char echo[96];
-	if (api_check_object(v, keys, p, err) != 0 ||
-	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
-	    api_get_quantity(v, "length", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     API_MAX_STRING_LENGTH_M, 0, p, &s->length, NULL, err) != 0 ||
-	    api_get_quantity(v, "outer_diameter", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     API_MAX_DIAMETER_M, 0, p, &s->outer_diameter, NULL, err) != 0 ||
-	    api_get_quantity(v, "inner_diameter", API_DIM_LENGTH, 0, 0, API_MAX_DIAMETER_M, 0.0, p,
-			     &s->inner_diameter, NULL, err) != 0)
-		return -1;
-	snprintf(s->name, sizeof s->name, "%s", name);
-	if (s->inner_diameter >= s->outer_diameter) {
-		size_t old = api_path_key(p, "inner_diameter");
-		api_quantity_echo(json_object_get(v, "outer_diameter"), API_DIM_LENGTH, echo, sizeof echo);
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be smaller than outer_diameter (%s)",
-			      p->s, echo);
-		api_path_pop(p, old);
-		return -1;
-	}
 	s->material = *base;
-	if ((mat = json_object_get(v, "material"))) {
-		size_t old = api_path_key(p, "material");
-		int rc = parse_material(mat, base, p, &s->material, err);
-		api_path_pop(p, old);
-		if (rc != 0)
-			return -1;
-	}
-	*canon = json_pack("{s:s,s:f,s:f,s:f,s:o}", "name", s->name, "length", s->length, "outer_diameter",
-			   s->outer_diameter, "inner_diameter", s->inner_diameter, "material",
-			   material_json(&s->material));
+	if (api_params_read(section_rows, v, p, canon, s, err) != 0)
+		return -1;
+	snprintf(s->name, sizeof s->name, "%s", json_string_value(json_object_get(*canon, "name")));
 	return 0;
 }
 
-static int parse_component(const json_t *v, double length, api_path *p, eng_component *c, json_t **canon,
-			   api_error *err)
+static const char *const COMPONENT_TYPES[] = {"stabilizer", "shock_sub", "mass", "sensor", NULL};
+enum { C_STAB = 1, C_SUB = 2, C_MASS = 4, C_SENSOR = 8 }; /* bits of COMPONENT_TYPES */
+
+/* A component lies on the string (the model's sections, read before, give its length). */
+static int at_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
 {
-	static const char *const types[] = {"stabilizer", "shock_sub", "mass", "sensor", NULL};
-	static const char *const k_stab[] = {"type", "name", "at", "stiffness", "damping", NULL};
-	static const char *const k_sub[] = {
-	    "type", "name", "at", "stiffness", "damping", "torsional_stiffness", "torsional_damping", NULL};
-	static const char *const k_mass[] = {"type", "name", "at", "mass", "inertia", NULL};
-	static const char *const k_sensor[] = {"type", "name", "at", NULL};
-	static const char *const *const keys[] = {k_stab, k_sub, k_mass, k_sensor};
-	const char *name;
-	int type;
-	int oom = 0;
-	size_t old;
 	char echo[96];
-	if (!json_is_object(v)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->s);
-		return -1;
-	}
-	old = api_path_key(p, "type");
-	if (!json_object_get(v, "type")) {
-		api_error_set(err, 422, "missing_field", p->s,
-			      "%s is required (one of stabilizer, "
-			      "shock_sub, mass, sensor)",
-			      p->s);
-		api_path_pop(p, old);
-		return -1;
-	}
-	int rc = get_word(json_object_get(v, "type"), types, p, &type, err);
+	double length = eng_model_length(&c->model->m);
+	if (!(json_number_value(json_object_get(c->canon, "at")) > length))
+		return 0;
+	size_t old = api_path_key(p, "at");
+	api_quantity_echo(json_object_get(c->in, "at"), API_DIM_LENGTH, echo, sizeof echo);
+	api_error_set(err, 422, "invalid_value", p->s, "%s (%s) lies below the bit: the string is %.12g m long",
+		      p->s, echo, length);
 	api_path_pop(p, old);
-	if (rc != 0 || api_check_object(v, keys[type], p, err) != 0 ||
-	    api_get_string(v, "name", "", API_MAX_NAME_CHARS, p, &name, err) != 0 ||
-	    api_get_quantity(v, "at", API_DIM_LENGTH, API_P_REQUIRED, 0, API_MAX_STRING_LENGTH_M, 0, p,
-			     &c->at, NULL, err) != 0)
-		return -1;
-	snprintf(c->name, sizeof c->name, "%s", name);
-	if (c->at > length) {
-		old = api_path_key(p, "at");
-		api_quantity_echo(json_object_get(v, "at"), API_DIM_LENGTH, echo, sizeof echo);
-		api_error_set(err, 422, "invalid_value", p->s,
-			      "%s (%s) lies below the bit: the string is %.12g m long", p->s, echo, length);
-		api_path_pop(p, old);
-		return -1;
-	}
-	c->torsional_stiffness = INFINITY;
-	c->stiffness = INFINITY;
-	*canon = json_pack("{s:s,s:s,s:f}", "type", types[type], "name", c->name, "at", c->at);
-	switch (type) {
-	case 0: /* stabilizer: lateral spring to the hole wall */
-		c->type = ENG_COMP_STABILIZER;
-		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS,
-				     API_P_REQUIRED | API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, p,
-				     &c->stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
-				     &c->damping, NULL, err) != 0)
-			goto fail;
-		put(*canon, "stiffness", api_json_quantity(c->stiffness), &oom);
-		put(*canon, "damping", json_real(c->damping), &oom);
-		break;
-	case 1: /* shock sub: series axial (and torsional) spring-damper */
-		c->type = ENG_COMP_SHOCK_SUB;
-		if (api_get_quantity(v, "stiffness", API_DIM_STIFFNESS, API_P_REQUIRED | API_P_LO_OPEN, 0,
-				     API_MAX_MAGNITUDE, 0, p, &c->stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "damping", API_DIM_DAMPING, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
-				     &c->damping, NULL, err) != 0 ||
-		    api_get_quantity(v, "torsional_stiffness", API_DIM_ROT_STIFFNESS,
-				     API_P_RIGID | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, INFINITY, p,
-				     &c->torsional_stiffness, NULL, err) != 0 ||
-		    api_get_quantity(v, "torsional_damping", API_DIM_ROT_DAMPING, 0, 0, API_MAX_MAGNITUDE,
-				     0.0, p, &c->torsional_damping, NULL, err) != 0)
-			goto fail;
-		put(*canon, "stiffness", json_real(c->stiffness), &oom);
-		put(*canon, "damping", json_real(c->damping), &oom);
-		put(*canon, "torsional_stiffness", api_json_quantity(c->torsional_stiffness), &oom);
-		put(*canon, "torsional_damping", json_real(c->torsional_damping), &oom);
-		break;
-	case 2: /* lumped mass and polar inertia */
-		c->type = ENG_COMP_MASS;
-		c->stiffness = 0;
-		c->torsional_stiffness = 0;
-		if (api_get_quantity(v, "mass", API_DIM_MASS, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &c->mass, NULL,
-				     err) != 0 ||
-		    api_get_quantity(v, "inertia", API_DIM_INERTIA, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
-				     &c->inertia, NULL, err) != 0)
-			goto fail;
-		put(*canon, "mass", json_real(c->mass), &oom);
-		put(*canon, "inertia", json_real(c->inertia), &oom);
-		break;
-	default: /* sensor: a measuring point only */
-		c->type = ENG_COMP_SENSOR;
-		c->stiffness = 0;
-		c->torsional_stiffness = 0;
-		break;
-	}
-	if (oom || !*canon) {
-		api_error_set(err, 500, "out_of_memory", p->s, "out of memory while reading %s", p->s);
-		goto fail;
-	}
-	return 0;
-fail:
-	json_decref(*canon);
-	*canon = NULL;
 	return -1;
 }
 
+#define ONLY(w, r) {.when_on = "type", .on_words = COMPONENT_TYPES, .when = (w), .required_when = (r)}
+static const api_param_ext at_ext = {.check = at_check}, stab_req = ONLY(C_STAB, C_STAB),
+			   sub_req = ONLY(C_SUB, C_SUB), springs = ONLY(C_STAB | C_SUB, 0), sub_only = ONLY(C_SUB, 0),
+			   mass_only = ONLY(C_MASS, 0);
+#undef ONLY
+#define CQ(key, dim, flags, def, ext, doc)                                                                   \
+	{#key, API_P_QUANTITY, dim, (flags) | API_P_EXT, 0, API_MAX_MAGNITUDE, def, API_P_MORE(ext), NULL,    \
+	 API_P_AT(eng_component, key), doc}
+/* The keys a component takes follow its type (the others are unknown fields). */
+static const api_param component_rows[] = {
+    {"type", API_P_ENUM, API_DIM_NONE, API_P_REQUIRED, 0, API_MAX_STRING_CHARS, 0, COMPONENT_TYPES, NULL,
+     API_P_NOWHERE, "stabilizer, shock_sub, mass or sensor"},
+    {"name", API_P_STRING, API_DIM_NONE, 0, 0, API_MAX_NAME_CHARS, 0, NULL, NULL, API_P_NOWHERE,
+     "the component's name"},
+    {"at", API_P_QUANTITY, API_DIM_LENGTH, API_P_REQUIRED | API_P_EXT, 0, API_MAX_STRING_LENGTH_M, 0,
+     API_P_MORE(at_ext), NULL, API_P_AT(eng_component, at), "length from the top, within the string"},
+    CQ(stiffness, API_DIM_STIFFNESS, API_P_RIGID | API_P_LO_OPEN, 0, stab_req,
+       "stabilizer: lateral spring to the hole wall (\"rigid\": pinned)"),
+    CQ(stiffness, API_DIM_STIFFNESS, API_P_LO_OPEN, 0, sub_req, "shock sub: axial spring"),
+    CQ(damping, API_DIM_DAMPING, 0, 0.0, springs, "lateral (stabilizer) or axial (shock sub) damping"),
+    CQ(torsional_stiffness, API_DIM_ROT_STIFFNESS, API_P_RIGID | API_P_LO_OPEN, INFINITY, sub_only,
+       "shock sub: torsional spring (default rigid)"),
+    CQ(torsional_damping, API_DIM_ROT_DAMPING, 0, 0.0, sub_only, "shock sub: torsional damping"),
+    CQ(mass, API_DIM_MASS, 0, 0.0, mass_only, "lumped mass"),
+    CQ(inertia, API_DIM_INERTIA, 0, 0.0, mass_only, "its polar inertia"),
+    API_PARAM_END};
+#undef CQ
+
+/* A component of the model r (its sections read) into c and its canonical form. */
+static int parse_component(const json_t *v, const api_model *r, api_path *p, eng_component *c, json_t **canon,
+			   api_error *err)
+{
+	static const eng_component_type types[] = {ENG_COMP_STABILIZER, ENG_COMP_SHOCK_SUB, ENG_COMP_MASS,
+						   ENG_COMP_SENSOR};
+	c->stiffness = c->torsional_stiffness = INFINITY; /* a stabilizer is torsionally rigid */
+	if (api_params_read_model(component_rows, r, v, p, canon, c, err) != 0)
+		return -1;
+	const char *t = json_string_value(json_object_get(*canon, "type"));
+	for (int i = 0; COMPONENT_TYPES[i]; i++)
+		if (strcmp(t, COMPONENT_TYPES[i]) == 0)
+			c->type = types[i];
+	if (c->type == ENG_COMP_MASS || c->type == ENG_COMP_SENSOR)
+		c->stiffness = c->torsional_stiffness = 0;
+	snprintf(c->name, sizeof c->name, "%s", json_string_value(json_object_get(*canon, "name")));
+	return 0;
+}
+
 /* An axial or torsional end. top: "mass"/"inertia" allowed; which: "axial"/"torsional". */
+/* The springs of an axial or torsional end, {"mass" | "inertia" (top only), "stiffness",
+ * "damping"}, by the end and its field. */
+#define END_Q(key, dim, member, doc)                                                                         \
+	{key, API_P_QUANTITY, dim, 0, 0, API_MAX_MAGNITUDE, 0.0, NULL, NULL, API_P_AT(eng_end1, member), doc}
+#define END_SPRINGS(k, c)                                                                                    \
+	END_Q("stiffness", k, stiffness, "spring to ground"), END_Q("damping", c, damping, "damper to ground"), \
+	    API_PARAM_END
+static const api_param end_rows[2][2][4] = {
+    {{END_SPRINGS(API_DIM_STIFFNESS, API_DIM_DAMPING)},
+     {END_SPRINGS(API_DIM_ROT_STIFFNESS, API_DIM_ROT_DAMPING)}},
+    {{END_Q("mass", API_DIM_MASS, mass, "lumped mass (hook, travelling block)"),
+      END_SPRINGS(API_DIM_STIFFNESS, API_DIM_DAMPING)},
+     {END_Q("inertia", API_DIM_INERTIA, mass, "lumped polar inertia (rotary table, top drive)"),
+      END_SPRINGS(API_DIM_ROT_STIFFNESS, API_DIM_ROT_DAMPING)}}};
+#undef END_SPRINGS
+#undef END_Q
+
+/* An axial or torsional end: "free", "fixed" or its springs. top: "mass"/"inertia" allowed. */
 static int parse_end1(const json_t *v, int top, int torsional, api_path *p, eng_end1 *e, json_t **canon,
 		      api_error *err)
 {
 	static const char *const words[] = {"free", "fixed", NULL};
-	static const char *const k_top_ax[] = {"mass", "stiffness", "damping", NULL};
-	static const char *const k_top_to[] = {"inertia", "stiffness", "damping", NULL};
-	static const char *const k_bit[] = {"stiffness", "damping", NULL};
-	const char *mk = torsional ? "inertia" : "mass";
-	api_dim kd = torsional ? API_DIM_ROT_STIFFNESS : API_DIM_STIFFNESS;
-	api_dim cd = torsional ? API_DIM_ROT_DAMPING : API_DIM_DAMPING;
 	memset(e, 0, sizeof *e);
 	*canon = NULL;
 	if (v && json_is_string(v)) {
@@ -324,32 +297,27 @@ static int parse_end1(const json_t *v, int top, int torsional, api_path *p, eng_
 		if (get_word(v, words, p, &w, err) != 0)
 			return -1;
 		e->fixed = w == 1;
-	} else if (v) {
-		if (!json_is_object(v)) {
-			api_error_set(err, 422, "invalid_value", p->s,
-				      "%s must be \"free\", \"fixed\" or an object of springs", p->s);
-			return -1;
-		}
-		if (api_check_object(v, top ? (torsional ? k_top_to : k_top_ax) : k_bit, p, err) != 0)
-			return -1;
-		if (top && api_get_quantity(v, mk, torsional ? API_DIM_INERTIA : API_DIM_MASS, 0, 0,
-					    API_MAX_MAGNITUDE, 0.0, p, &e->mass, NULL, err) != 0)
-			return -1;
-		if (api_get_quantity(v, "stiffness", kd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->stiffness, NULL,
-				     err) != 0 ||
-		    api_get_quantity(v, "damping", cd, 0, 0, API_MAX_MAGNITUDE, 0.0, p, &e->damping, NULL,
-				     err) != 0)
-			return -1;
+	} else if (v && !json_is_object(v)) {
+		api_error_set(err, 422, "invalid_value", p->s, "%s must be \"free\", \"fixed\" or an object of springs",
+			      p->s);
+		return -1;
 	}
-	if (e->fixed)
+	if (e->fixed) {
 		*canon = json_string("fixed");
-	else if (top)
-		*canon =
-		    json_pack("{s:f,s:f,s:f}", mk, e->mass, "stiffness", e->stiffness, "damping", e->damping);
-	else
-		*canon = json_pack("{s:f,s:f}", "stiffness", e->stiffness, "damping", e->damping);
-	return 0;
+		return 0;
+	}
+	return api_params_read(end_rows[top != 0][torsional != 0], json_is_object(v) ? v : NULL, p, canon, e, err);
 }
+
+/* The springs of a lateral boundary: top {lateral_stiffness, rotational_stiffness}, bit
+ * {lateral_stiffness}. */
+#define LAT_Q(key, dim, doc)                                                                                 \
+	{#key, API_P_QUANTITY, dim, 0, 0, API_MAX_MAGNITUDE, 0.0, NULL, NULL, API_P_AT(eng_end_lateral, key), doc}
+static const api_param lat_rows[2][3] = {
+    {LAT_Q(lateral_stiffness, API_DIM_STIFFNESS, "lateral spring to the hole"), API_PARAM_END},
+    {LAT_Q(lateral_stiffness, API_DIM_STIFFNESS, "lateral spring"),
+     LAT_Q(rotational_stiffness, API_DIM_ROT_STIFFNESS, "rotational spring"), API_PARAM_END}};
+#undef LAT_Q
 
 /* Lateral boundary: top {"boundary": word | {lateral_stiffness, rotational_stiffness}},
  * bit word | {lateral_stiffness}. v is the boundary value itself. */
@@ -359,8 +327,6 @@ static int parse_lateral(const json_t *v, int top, api_path *p, eng_end_lateral 
 	static const char *const w_top[] = {"free", "clamped", "pinned", "guided", NULL};
 	static const char *const w_bit[] = {"free", "clamped", "pinned", NULL};
 	static const eng_lateral_bc bc[] = {ENG_LAT_FREE, ENG_LAT_CLAMPED, ENG_LAT_PINNED, ENG_LAT_GUIDED};
-	static const char *const k_top[] = {"lateral_stiffness", "rotational_stiffness", NULL};
-	static const char *const k_bit[] = {"lateral_stiffness", NULL};
 	memset(e, 0, sizeof *e);
 	*canon = NULL;
 	if (!v || json_is_string(v)) {
@@ -376,18 +342,9 @@ static int parse_lateral(const json_t *v, int top, api_path *p, eng_end_lateral 
 			      "%s must be a boundary name or an object of springs", p->s);
 		return -1;
 	}
-	if (api_check_object(v, top ? k_top : k_bit, p, err) != 0 ||
-	    api_get_quantity(v, "lateral_stiffness", API_DIM_STIFFNESS, 0, 0, API_MAX_MAGNITUDE, 0.0, p,
-			     &e->lateral_stiffness, NULL, err) != 0 ||
-	    (top && api_get_quantity(v, "rotational_stiffness", API_DIM_ROT_STIFFNESS, 0, 0,
-				     API_MAX_MAGNITUDE, 0.0, p, &e->rotational_stiffness, NULL, err) != 0))
+	if (api_params_read(lat_rows[top != 0], v, p, canon, e, err) != 0)
 		return -1;
 	e->kind = ENG_LAT_SPRING;
-	if (top)
-		*canon = json_pack("{s:f,s:f}", "lateral_stiffness", e->lateral_stiffness,
-				   "rotational_stiffness", e->rotational_stiffness);
-	else
-		*canon = json_pack("{s:f}", "lateral_stiffness", e->lateral_stiffness);
 	return 0;
 }
 
@@ -481,112 +438,99 @@ fail:
 	return -1;
 }
 
+static const api_param mud_rows[] = {
+    {"density", API_P_QUANTITY, API_DIM_DENSITY, API_P_REQUIRED | API_P_LO_OPEN, 0, API_MAX_DENSITY_KG_M3, 0, NULL,
+     NULL, API_P_AT(eng_mud, density), "mud density"},
+    {"viscosity", API_P_QUANTITY, API_DIM_VISCOSITY, 0, 0, 1e6, 0.0, NULL, NULL, API_P_AT(eng_mud, viscosity),
+     "dynamic viscosity (Squire-Whitehouse damping, eq. 3.4-3.5)"},
+    {"added_mass_coefficient", API_P_QUANTITY, API_DIM_NONE, 0, 0, 100.0, 1.0, NULL, NULL,
+     API_P_AT(eng_mud, added_mass_coefficient), "eq. 4.12"},
+    API_PARAM_END};
+
+/* model.mud: absent or null is no mud (canonical null). */
 static int parse_mud(const json_t *v, api_path *p, eng_mud *m, json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"density", "viscosity", "added_mass_coefficient", NULL};
 	memset(m, 0, sizeof *m);
 	if (!v || json_is_null(v)) {
 		*canon = json_null();
 		return 0;
 	}
-	if (api_check_object(v, keys, p, err) != 0 ||
-	    api_get_quantity(v, "density", API_DIM_DENSITY, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     API_MAX_DENSITY_KG_M3, 0, p, &m->density, NULL, err) != 0 ||
-	    api_get_quantity(v, "viscosity", API_DIM_VISCOSITY, 0, 0, 1e6, 0.0, p, &m->viscosity, NULL,
-			     err) != 0 ||
-	    api_get_quantity(v, "added_mass_coefficient", API_DIM_NONE, 0, 0, 100.0, 1.0, p,
-			     &m->added_mass_coefficient, NULL, err) != 0)
+	if (api_params_read(mud_rows, v, p, canon, m, err) != 0)
 		return -1;
 	m->present = 1;
-	*canon = json_pack("{s:f,s:f,s:f}", "density", m->density, "viscosity", m->viscosity,
-			   "added_mass_coefficient", m->added_mass_coefficient);
 	return 0;
 }
 
+static const char *const DAMPING_MODELS[] = {"none", "viscous", "squire_whitehouse", NULL};
+static const api_param_ext only_viscous = {.when_on = "model", .on_words = DAMPING_MODELS, .when = 2,
+					   .required_when = 2},
+			   only_sw = {.when_on = "model", .on_words = DAMPING_MODELS, .when = 4, .required_when = 4};
+static const api_param damping_rows[] = {
+    {"model", API_P_ENUM, API_DIM_NONE, API_P_REQUIRED, 0, API_MAX_STRING_CHARS, 0, DAMPING_MODELS, NULL,
+     API_P_NOWHERE, "none, viscous (coefficient) or squire_whitehouse (k_gamma, needs model.mud)"},
+    {"coefficient", API_P_QUANTITY, API_DIM_DIST_DAMPING, API_P_EXT, 0, API_MAX_MAGNITUDE, 0,
+     API_P_MORE(only_viscous), NULL, API_P_AT(eng_damping, coefficient),
+     "force per unit length per unit velocity (DESIGN 3.1)"},
+    {"k_gamma", API_P_QUANTITY, API_DIM_NONE, API_P_EXT, 0, 3.0, 0, API_P_MORE(only_sw), NULL,
+     API_P_AT(eng_damping, k_gamma), "Squire-Whitehouse radiation coefficient, eq. 3.4"},
+    API_PARAM_END};
+
+/* model.damping: absent is {"model": "none"}; squire_whitehouse needs the mud. */
 static int parse_damping(const json_t *v, const eng_mud *mud, api_path *p, eng_damping *d, json_t **canon,
 			 api_error *err)
 {
-	static const char *const models[] = {"none", "viscous", "squire_whitehouse", NULL};
-	static const char *const k_none[] = {"model", NULL};
-	static const char *const k_visc[] = {"model", "coefficient", NULL};
-	static const char *const k_sw[] = {"model", "k_gamma", NULL};
-	static const char *const *const keys[] = {k_none, k_visc, k_sw};
-	int w = 0;
+	static const eng_damping_model models[] = {ENG_DAMP_NONE, ENG_DAMP_VISCOUS, ENG_DAMP_SQUIRE_WHITEHOUSE};
 	memset(d, 0, sizeof *d);
-	if (v) {
-		if (!json_is_object(v)) {
-			api_error_set(err, 422, "invalid_value", p->s, "%s must be an object", p->s);
-			return -1;
-		}
-		size_t old = api_path_key(p, "model");
-		int rc = json_object_get(v, "model")
-			     ? get_word(json_object_get(v, "model"), models, p, &w, err)
-			     : (api_error_set(err, 422, "missing_field", p->s,
-					      "%s is required (none, viscous, squire_whitehouse)", p->s),
-				-1);
-		api_path_pop(p, old);
-		if (rc != 0 || api_check_object(v, keys[w], p, err) != 0)
-			return -1;
-	}
-	switch (w) {
-	case 1:
-		d->model = ENG_DAMP_VISCOUS;
-		if (api_get_quantity(v, "coefficient", API_DIM_DIST_DAMPING, API_P_REQUIRED, 0,
-				     API_MAX_MAGNITUDE, 0, p, &d->coefficient, NULL, err) != 0)
-			return -1;
-		*canon = json_pack("{s:s,s:f}", "model", "viscous", "coefficient", d->coefficient);
-		break;
-	case 2:
-		d->model = ENG_DAMP_SQUIRE_WHITEHOUSE;
-		if (api_get_quantity(v, "k_gamma", API_DIM_NONE, API_P_REQUIRED, 0, 3.0, 0, p, &d->k_gamma,
-				     NULL, err) != 0)
-			return -1;
-		if (!mud->present) {
-			size_t old = api_path_key(p, "model");
-			api_error_set(err, 422, "missing_field", p->s,
-				      "%s \"squire_whitehouse\" needs model.mud: the mud's density "
-				      "and viscosity enter eq. 3.4 and 3.5",
-				      p->s);
-			api_path_pop(p, old);
-			return -1;
-		}
-		*canon = json_pack("{s:s,s:f}", "model", "squire_whitehouse", "k_gamma", d->k_gamma);
-		break;
-	default:
-		d->model = ENG_DAMP_NONE;
+	if (!v) {
 		*canon = json_pack("{s:s}", "model", "none");
-		break;
+		return 0;
+	}
+	if (api_params_read(damping_rows, v, p, canon, d, err) != 0)
+		return -1;
+	const char *w = json_string_value(json_object_get(*canon, "model"));
+	for (int i = 0; DAMPING_MODELS[i]; i++)
+		if (strcmp(w, DAMPING_MODELS[i]) == 0)
+			d->model = models[i];
+	if (d->model == ENG_DAMP_SQUIRE_WHITEHOUSE && !mud->present) {
+		size_t old = api_path_key(p, "model");
+		api_error_set(err, 422, "missing_field", p->s,
+			      "%s \"squire_whitehouse\" needs model.mud: the mud's density and viscosity enter "
+			      "eq. 3.4 and 3.5",
+			      p->s);
+		api_path_pop(p, old);
+		json_decref(*canon);
+		*canon = NULL;
+		return -1;
 	}
 	return 0;
 }
 
+/* curvature: exactly one of ratio and radius */
+static int curvature_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
+{
+	if ((json_object_get(c->canon, "ratio") != NULL) != (json_object_get(c->canon, "radius") != NULL))
+		return 0;
+	api_error_set(err, 422, "invalid_value", p->s, "%s takes exactly one of ratio and radius", p->s);
+	return -1;
+}
+static const api_param_ext curvature_ext = {.check = curvature_check};
+static const api_param curvature_rows[] = {
+    {"ratio", API_P_QUANTITY, API_DIM_NONE, API_P_OPTIONAL | API_P_LO_OPEN, 0, API_MAX_MAGNITUDE, 0, NULL, NULL,
+     API_P_AT(eng_curvature, ratio), "curvature as a ratio; or radius"},
+    {"radius", API_P_QUANTITY, API_DIM_LENGTH, API_P_OPTIONAL | API_P_LO_OPEN | API_P_EXT, 0, API_MAX_MAGNITUDE,
+     0, API_P_MORE(curvature_ext), NULL, API_P_AT(eng_curvature, radius), "radius of curvature; or ratio"},
+    API_PARAM_END};
+
+/* model.curvature: absent or null is none (canonical null). */
 static int parse_curvature(const json_t *v, api_path *p, eng_curvature *c, json_t **canon, api_error *err)
 {
-	static const char *const keys[] = {"ratio", "radius", NULL};
 	memset(c, 0, sizeof *c);
 	if (!v || json_is_null(v)) {
 		*canon = json_null();
 		return 0;
 	}
-	if (api_check_object(v, keys, p, err) != 0)
+	if (api_params_read(curvature_rows, v, p, canon, c, err) != 0)
 		return -1;
-	int has_ratio = json_object_get(v, "ratio") != NULL;
-	if (has_ratio == (json_object_get(v, "radius") != NULL)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s takes exactly one of ratio and radius",
-			      p->s);
-		return -1;
-	}
-	if (has_ratio) {
-		if (api_get_quantity(v, "ratio", API_DIM_NONE, API_P_REQUIRED | API_P_LO_OPEN, 0,
-				     API_MAX_MAGNITUDE, 0, p, &c->ratio, NULL, err) != 0)
-			return -1;
-		*canon = json_pack("{s:f}", "ratio", c->ratio);
-	} else {
-		if (api_get_quantity(v, "radius", API_DIM_LENGTH, API_P_REQUIRED | API_P_LO_OPEN, 0,
-				     API_MAX_MAGNITUDE, 0, p, &c->radius, NULL, err) != 0)
-			return -1;
-		*canon = json_pack("{s:f}", "radius", c->radius);
-	}
 	c->present = 1;
 	return 0;
 }
@@ -768,7 +712,7 @@ out:
 
 /* model.components (optional, at most API_MAX_COMPONENTS, each above the bit of a string
  * of the given length) into r and its canonical form. 0, or -1 with err. */
-static int parse_components(const json_t *v, double length, api_path *p, api_model *r, api_error *err)
+static int parse_components(const json_t *v, api_path *p, api_model *r, api_error *err)
 {
 	const json_t *comps;
 	json_t *part = NULL, *arr = NULL;
@@ -792,7 +736,7 @@ static int parse_components(const json_t *v, double length, api_path *p, api_mod
 		goto oom;
 	for (i = 0; i < n; i++) {
 		size_t o1 = api_path_key(p, "components"), o2 = api_path_index(p, i);
-		int rc = parse_component(json_array_get(comps, i), length, p, &r->components[i], &part, err);
+		int rc = parse_component(json_array_get(comps, i), r, p, &r->components[i], &part, err);
 		api_path_pop(p, o2);
 		api_path_pop(p, o1);
 		if (rc != 0)
@@ -838,7 +782,7 @@ int api_model_parse(const json_t *v, api_path *p, api_model *out, api_error *err
 		WITH_KEY(p, "material", parse_material(mat, &steel, p, &base, err));
 
 	if (parse_sections(v, &base, p, &r, &length, err) != 0 ||
-	    parse_components(v, length, p, &r, err) != 0)
+	    parse_components(v, p, &r, err) != 0)
 		goto out;
 
 	/* ends, mud, damping, curvature */
