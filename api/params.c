@@ -470,6 +470,47 @@ out:
 	return rc;
 }
 
+/* An OPTIONAL row that is absent: its default into dst (at, may be NULL), nothing into
+ * the canonical form. */
+static void optional_default(const api_param *row, char *at)
+{
+	if (at && (row->type == API_P_QUANTITY || row->type == API_P_NUMBER)) {
+		memcpy(at, &row->def, sizeof row->def);
+	} else if (at && (row->type == API_P_INT || row->type == API_P_ENUM || row->type == API_P_BOOL)) {
+		int i = (int)row->def;
+		memcpy(at, &i, sizeof i);
+	}
+}
+
+/* A QUANTITY or NUMBER row of obj into *cv (new reference) and at (may be NULL): "bit"
+ * for a BIT row (NaN in dst), the inherited value for an absent INHERIT row, else the
+ * checked quantity. Returns 0, or -1 with *err. */
+static int read_number(const api_param *row, const json_t *obj, api_path *p, char *at, json_t **cv,
+		       api_error *err)
+{
+	double x = 0;
+	int present = 0;
+	const json_t *v = row_value(obj, row);
+	if ((row->flags & API_P_BIT) && ((!v && !(row->flags & API_P_REQUIRED)) ||
+					 (json_is_string(v) && strcmp(json_string_value(v), "bit") == 0))) {
+		x = NAN;
+		*cv = json_string("bit");
+	} else if ((row->flags & API_P_INHERIT) && at && !v) {
+		memcpy(&x, at, sizeof x); /* the inherited value, kept */
+		*cv = api_json_quantity(x);
+	} else {
+		if (api_param_quantity(obj, row, p, &x, &present, err) != 0)
+			return -1;
+		/* absent with NULL_DEFAULT: null in the canonical form, row->def in dst */
+		*cv = !present && (row->flags & API_P_NULL_DEFAULT) ? json_null()
+		      : (row->flags & API_P_RPM) ? json_real(x) /* rounded when converted */
+						 : api_json_quantity(x);
+	}
+	if (at)
+		memcpy(at, &x, sizeof x);
+	return 0;
+}
+
 /* One scalar or nested row of c->in into *cv (new reference; NULL: left out) and c->dst. */
 static int read_row(const api_param *row0, api_pctx *c, api_path *p, json_t **cv, api_error *err)
 {
@@ -481,46 +522,14 @@ static int read_row(const api_param *row0, api_pctx *c, api_path *p, json_t **cv
 	*cv = NULL;
 	if ((row->flags & API_P_OPTIONAL) && !(row->flags & API_P_REQUIRED) && !row_value(obj, row) &&
 	    row->type != API_P_OBJECT) {
-		if (at && (row->type == API_P_QUANTITY || row->type == API_P_NUMBER))
-			memcpy(at, &row->def, sizeof row->def);
-		else if (at && (row->type == API_P_INT || row->type == API_P_ENUM || row->type == API_P_BOOL)) {
-			int i = (int)row->def;
-			memcpy(at, &i, sizeof i);
-		}
+		optional_default(row, at);
 		return 0;
 	}
 	switch (row->type) {
 	case API_P_QUANTITY:
-	case API_P_NUMBER: {
-		double x = 0;
-		const json_t *v = row_value(obj, row);
-		if ((row->flags & API_P_BIT) &&
-		    ((!v && !(row->flags & API_P_REQUIRED)) ||
-		     (json_is_string(v) && strcmp(json_string_value(v), "bit") == 0))) {
-			x = NAN;
-			*cv = json_string("bit");
-			if (at)
-				memcpy(at, &x, sizeof x);
-			rc = 0;
-			break;
-		}
-		if ((row->flags & API_P_INHERIT) && at && !v) {
-			memcpy(&x, at, sizeof x); /* the inherited value, kept */
-			*cv = api_json_quantity(x);
-			rc = 0;
-			break;
-		}
-		if (api_param_quantity(obj, row, p, &x, &present, err) != 0)
-			break;
-		/* absent with NULL_DEFAULT: null in the canonical form, row->def in dst */
-		*cv = !present && (row->flags & API_P_NULL_DEFAULT) ? json_null()
-		      : (row->flags & API_P_RPM) ? json_real(x) /* rounded when converted */
-						 : api_json_quantity(x);
-		if (at)
-			memcpy(at, &x, sizeof x);
-		rc = 0;
+	case API_P_NUMBER:
+		rc = read_number(row, obj, p, at, cv, err);
 		break;
-	}
 	case API_P_INT:
 	case API_P_ENUM: {
 		int i = 0;
