@@ -3,7 +3,7 @@
 # sanitizer objects never mix with plain ones
 BUILD    ?= build$(if $(SANITIZE),-san)
 CC       ?= cc
-PKGS     := libmicrohttpd jansson sqlite3 fftw3 nettle lapacke openblas
+PKGS     := libmicrohttpd jansson sqlite3 fftw3 nettle lapacke openblas gnutls
 WARN     := -Wall -Wextra -Wshadow -Wstrict-prototypes -Wmissing-prototypes -Wformat=2 \
             -Wno-unused-parameter
 ifdef CI
@@ -26,7 +26,7 @@ PKG_CFLAGS = $(shell pkg-config --cflags $(PKGS) 2>/dev/null)
 PKG_LIBS   = $(shell pkg-config --libs $(PKGS) 2>/dev/null)
 ENGINE_LIBS = $(shell pkg-config --libs lapacke openblas fftw3 2>/dev/null) -lm
 API_LIBS    = $(shell pkg-config --libs jansson nettle 2>/dev/null)
-SERVER_LIBS = $(shell pkg-config --libs libmicrohttpd sqlite3 $(if $(HAVE_LIBPQ),libpq) 2>/dev/null) -lpthread
+SERVER_LIBS = $(shell pkg-config --libs libmicrohttpd sqlite3 gnutls $(if $(HAVE_LIBPQ),libpq) 2>/dev/null) -lpthread
 
 ENGINE_SRC := $(wildcard engine/*.c)
 API_SRC    := $(wildcard api/*.c)

@@ -9,6 +9,7 @@
 
 #include <jansson.h>
 #include <stddef.h>
+#include <stdio.h>
 
 #include "eng.h"
 
@@ -100,6 +101,18 @@ const char *api_kinds_json(void);
  * {"format":"csv"|"las","columns":[{"name","unit"}...],"rows":N}; on failure -1 with *err
  * (422 "invalid_log", the message naming the line and the column). */
 int api_log_inspect(const char *path, char **info_json, api_error *err);
+
+/* api_log_inspect of the log read from `log` (taken: closed before returning; any stream,
+ * e.g. one following an upload as it arrives; size_hint its size when known, else 0) that
+ * also writes the upload's column store to out_fd (api/upload.c: typed binary columns; the
+ * file is truncated first; the caller closes it and names it <log file>API_UPLOAD_COLS_SUFFIX;
+ * not fsynced: it is derived from the log, and a torn one fails its check and is rebuilt).
+ * id: the upload id, read once the log has been read to its end (so a caller hashing the
+ * bytes as they arrive may fill it then), recorded in the column file. 0 with *info_json as
+ * api_log_inspect; -1 with err as api_log_inspect, or 500 io_error. */
+#define API_UPLOAD_COLS_SUFFIX ".cols" /* the column file beside a log: <id>.cols */
+int api_upload_columns_build(FILE *log, size_t size_hint, const char *id, int out_fd, char **info_json,
+			     api_error *err);
 
 /* Engine and API version that enters every cache key. Static string. */
 const char *api_version(void);

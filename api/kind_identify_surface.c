@@ -270,7 +270,7 @@ int api_identify_surface_run(const api_kind *k, const api_run_ctx *ctx, const js
 		names[i] = json_string_value(json_object_get(ch, SURF_ROLES[roles[i]]));
 		paths[i] = role_path[roles[i]];
 	}
-	if (api_log_read_columns(file, 3, names, paths, 0, data, &nrows, &info, err) != 0)
+	if (api_upload_read_columns(file, 3, names, paths, 0, 0, data, &nrows, &info, err) != 0)
 		goto out;
 	if (nrows < 4) {
 		api_error_set(err, 422, "invalid_log", "params.upload",

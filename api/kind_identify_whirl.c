@@ -756,7 +756,7 @@ int api_identify_whirl_run(const api_kind *k, const api_run_ctx *ctx, const json
 		return -1;
 	const int contact = jc.contact, has_acc = jc.has_acc, ns = jc.nsensors;
 	const char *const file = jc.file;
-	if (api_log_read_columns(file, ncols, names, paths, 0, data, &nrows, NULL, err) != 0) {
+	if (api_upload_read_columns(file, ncols, names, paths, 0, 0, data, &nrows, NULL, err) != 0) {
 		if (err->http_status == 500 && strcmp(err->code, "io_error") == 0)
 			no_upload(err, canon);
 		return -1;

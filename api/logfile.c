@@ -32,10 +32,11 @@ typedef struct {
 	size_t lineno; /* 1-based number of the line last returned */
 } log_reader;
 
-static int lr_open(log_reader *r, const char *path, api_error *err)
+/* f: an open stream the reader takes (closed by lr_close, or here on failure). */
+static int lr_open(log_reader *r, FILE *f, api_error *err)
 {
 	memset(r, 0, sizeof *r);
-	r->f = fopen(path, "rb");
+	r->f = f;
 	if (!r->f) {
 		api_error_set(err, 500, "io_error", "", "the log cannot be opened: %s", strerror(errno));
 		return -1;
@@ -271,6 +272,9 @@ typedef struct {
 	size_t file_bytes; /* the log's size, for the first guess of the row count */
 	size_t header_line;
 	size_t head_rows; /* reader: stop, successfully, after this many data rows (0: read all) */
+	api_log_row_fn row_fn; /* scan: given every data row, converted (api_log_scan_stream) */
+	void *row_arg;
+	double row[API_LOG_MAX_COLUMNS];
 } log_ctx;
 
 static int bad_log(api_error *err, const char *fmt, ...) __attribute__((format(printf, 2, 3)));
@@ -307,6 +311,7 @@ static int add_column(log_ctx *c, const char *ns, const char *ne, const char *us
 		c->columns_cap = nc;
 	}
 	api_log_column *k = &c->info.columns[c->info.ncolumns];
+	memset(k, 0, sizeof *k); /* whole, so that the column store's copy of it is deterministic */
 	if (copy_text(k->name, sizeof k->name, ns, ne) != 0) {
 		echo(ns, ne, txt, sizeof txt);
 		return bad_log(err, "line %zu, column %d: the name \"%s\" is longer than %d characters", line,
@@ -462,6 +467,8 @@ static int data_row(log_ctx *c, char *line, size_t len, size_t lineno, int las, 
 			    (stop == end || *stop == ',') && !(c->info.has_null && v == c->info.null_value)) {
 				if (!c->scan)
 					c->data[c->slot[nf]][c->info.rows] = v;
+				else
+					c->row[nf] = v;
 				nf++;
 				if (stop == end)
 					break;
@@ -494,6 +501,8 @@ static int data_row(log_ctx *c, char *line, size_t len, size_t lineno, int las, 
 			}
 			if (!c->scan)
 				c->data[c->slot[nf]][c->info.rows] = v;
+			else
+				c->row[nf] = v;
 		}
 		nf++;
 		if (las) {
@@ -509,6 +518,8 @@ static int data_row(log_ctx *c, char *line, size_t len, size_t lineno, int las, 
 	if (nf != ncol)
 		return bad_log(err, "line %zu has %d fields; the header (%s %zu) has %d columns", lineno, nf,
 			       las ? "~A at line" : "line", c->header_line, ncol);
+	if (c->row_fn && c->row_fn(c->row_arg, &c->info, c->row, err) != 0)
+		return -1;
 	c->info.rows++;
 	return 0;
 }
@@ -607,7 +618,8 @@ static int las_header_line(log_ctx *c, char section, char *s, char *e, size_t li
 	return 0;
 }
 
-static int log_pass(const char *path, log_ctx *c, columns_known_fn known, void *arg, api_error *err)
+/* One pass over the log read from f (taken: closed before returning). */
+static int log_pass(FILE *f, log_ctx *c, columns_known_fn known, void *arg, api_error *err)
 {
 	log_reader r;
 	char *line;
@@ -615,10 +627,12 @@ static int log_pass(const char *path, log_ctx *c, columns_known_fn known, void *
 	int rc, format = -1, have_header = 0;
 	char section = 0;
 	int vers = 0, wrap = 0, in_data = 0;
-	if (lr_open(&r, path, err) != 0)
+	if (lr_open(&r, f, err) != 0)
 		return -1;
 	struct stat st;
-	c->file_bytes = fstat(fileno(r.f), &st) == 0 && st.st_size > 0 ? (size_t)st.st_size : 0;
+	if (!c->file_bytes)
+		c->file_bytes = fileno(r.f) >= 0 && fstat(fileno(r.f), &st) == 0 && st.st_size > 0
+				    ? (size_t)st.st_size : 0;
 	while ((rc = lr_next(&r, &line, &len, err)) == 1) {
 		if (r.lineno == 1 && len >= 3 && memcmp(line, "\xEF\xBB\xBF", 3) == 0) {
 			line += 3; /* a UTF-8 byte order mark, as spreadsheets write */
@@ -724,14 +738,25 @@ void api_log_info_free(api_log_info *info)
 
 int api_log_scan(const char *path, api_log_info *info, api_error *err)
 {
+	return api_log_scan_stream(fopen(path, "rb"), 0, NULL, NULL, info, err);
+}
+
+int api_log_scan_stream(FILE *f, size_t size_hint, api_log_row_fn row, void *arg, api_log_info *info,
+			api_error *err)
+{
 	log_ctx *c = calloc(1, sizeof *c);
 	memset(info, 0, sizeof *info);
 	if (!c) {
+		if (f)
+			fclose(f);
 		api_error_set(err, 500, "out_of_memory", "", "out of memory reading the log");
 		return -1;
 	}
 	c->scan = 1;
-	int rc = log_pass(path, c, NULL, NULL, err);
+	c->file_bytes = size_hint;
+	c->row_fn = row;
+	c->row_arg = arg;
+	int rc = log_pass(f, c, NULL, NULL, err);
 	if (rc == 0)
 		*info = c->info;
 	else
@@ -748,13 +773,23 @@ static int dump_cb(const char *buffer, size_t size, void *data)
 int api_log_inspect(const char *path, char **info_json, api_error *err)
 {
 	api_log_info info;
+	int result = -1;
+	*info_json = NULL;
+	if (api_log_scan(path, &info, err) != 0)
+		return -1;
+	result = api_log_info_json(&info, info_json, err);
+	api_log_info_free(&info);
+	return result;
+}
+
+int api_log_info_json(const api_log_info *info_, char **info_json, api_error *err)
+{
+	const api_log_info info = *info_;
 	json_t *root = NULL, *cols = NULL;
 	api_buf b;
 	int result = -1;
 	*info_json = NULL;
 	api_buf_init(&b, (size_t)API_LOG_MAX_COLUMNS * 256 + 1024);
-	if (api_log_scan(path, &info, err) != 0)
-		goto out;
 	if (!(cols = json_array()))
 		goto oom;
 	for (int i = 0; i < info.ncolumns; i++) {
@@ -779,7 +814,6 @@ out:
 	json_decref(cols);
 	json_decref(root);
 	api_buf_free(&b);
-	api_log_info_free(&info);
 	return result;
 }
 
@@ -793,39 +827,44 @@ typedef struct {
 static int map_columns(log_ctx *c, void *arg, api_error *err)
 {
 	const read_req *q = arg;
-	for (int j = 0; j < c->info.ncolumns; j++)
-		c->slot[j] = -1;
-	for (int i = 0; i < q->n; i++) {
+	return api_log_map_columns(&c->info, q->n, q->names, q->paths, c->slot, err);
+}
+
+int api_log_map_columns(const api_log_info *info, int n, const char *const *names, const char *const *paths,
+			int *slot, api_error *err)
+{
+	for (int j = 0; j < info->ncolumns; j++)
+		slot[j] = -1;
+	for (int i = 0; i < n; i++) {
 		int found = -1;
-		for (int j = 0; j < c->info.ncolumns && found < 0; j++)
-			if (strcasecmp(c->info.columns[j].name, q->names[i]) == 0)
+		const char *p = paths && paths[i] ? paths[i] : "";
+		for (int j = 0; j < info->ncolumns && found < 0; j++)
+			if (strcasecmp(info->columns[j].name, names[i]) == 0)
 				found = j;
 		if (found < 0) {
 			char have[200];
 			size_t k = 0;
-			for (int j = 0; j < c->info.ncolumns && k + 8 < sizeof have; j++) {
+			for (int j = 0; j < info->ncolumns && k + 8 < sizeof have; j++) {
 				int w = snprintf(have + k, sizeof have - k, "%s%s", j ? ", " : "",
-						 c->info.columns[j].name);
+						 info->columns[j].name);
 				if (w < 0)
 					break;
 				k += (size_t)w;
 			}
 			if (k >= sizeof have)
 				memcpy(have + sizeof have - 4, "...", 4);
-			const char *p = q->paths && q->paths[i] ? q->paths[i] : "";
 			api_error_set(err, 422, "invalid_value", p,
 				      "%s%scolumn \"%s\" is not in the log (its columns: %s)", p,
-				      *p ? ": " : "", q->names[i], have);
+				      *p ? ": " : "", names[i], have);
 			return -1;
 		}
-		if (c->slot[found] >= 0) {
-			const char *p = q->paths && q->paths[i] ? q->paths[i] : "";
+		if (slot[found] >= 0) {
 			api_error_set(err, 422, "invalid_value", p,
 				      "%s%scolumn \"%s\" is named for two channels", p, *p ? ": " : "",
-				      q->names[i]);
+				      names[i]);
 			return -1;
 		}
-		c->slot[found] = i;
+		slot[found] = i;
 	}
 	return 0;
 }
@@ -884,7 +923,7 @@ static int read_columns(const char *path, int ncols, const char *const *names, c
 	if (c->max_rows > API_LOG_MAX_VALUES / (size_t)ncols)
 		c->max_rows = API_LOG_MAX_VALUES / (size_t)ncols;
 	read_req q = {ncols, names, paths};
-	rc = log_pass(path, c, map_columns, &q, err);
+	rc = log_pass(fopen(path, "rb"), c, map_columns, &q, err);
 	if (rc == 0) {
 		/* Give back the unused tail of the arrays. */
 		for (int i = 0; i < ncols; i++) {

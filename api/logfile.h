@@ -13,6 +13,7 @@
 #define API_LOGFILE_H
 
 #include <stddef.h>
+#include <stdio.h>
 
 #include "api.h"
 
@@ -61,6 +62,29 @@ typedef struct {
  * read). *info is empty on failure. */
 int api_log_scan(const char *path, api_log_info *info, api_error *err);
 void api_log_info_free(api_log_info *info);
+
+/* Called with every data row of a scan, converted: row[0..info->ncolumns-1] (a LAS NULL is
+ * given as its NULL value); info->rows counts the rows before it. 0 to go on, -1 with err
+ * to stop the scan with that error. */
+typedef int (*api_log_row_fn)(void *arg, const api_log_info *info, const double *row, api_error *err);
+
+/* api_log_scan of the log read from f (any stream: a file, or one that follows an upload
+ * as it arrives); f is taken (closed before returning; NULL: 500 io_error). size_hint: the
+ * log's size when f is not a regular file (0: unknown; only a first guess). row: when not
+ * NULL, given every data row (the column store of uploads is written from it). */
+int api_log_scan_stream(FILE *f, size_t size_hint, api_log_row_fn row, void *arg, api_log_info *info,
+			api_error *err);
+
+/* The answer fields of an upload for info: {"format","columns":[{"name","unit"}],"rows"}
+ * as compact JSON into *info_json (caller frees). 0, or -1 with a 422 invalid_log (names
+ * that are not UTF-8) or out of memory. */
+int api_log_info_json(const api_log_info *info, char **info_json, api_error *err);
+
+/* Maps names[0..n-1] (case-insensitive) to the columns of info: slot[j] = i when column j
+ * is names[i], -1 when not asked (slot has info->ncolumns entries). 0, or -1 with a 422
+ * invalid_value at paths[i] for a name not in the log or named twice. */
+int api_log_map_columns(const api_log_info *info, int n, const char *const *names, const char *const *paths,
+			int *slot, api_error *err);
 
 /* Reads the columns named names[0..ncols-1] (matched without regard to case; LAS mnemonics
  * are case-insensitive and the header may hold no two names differing only in case) into

@@ -21,7 +21,7 @@ dlfcn.h fcntl.h fnmatch.h glob.h grp.h libgen.h netdb.h poll.h pthread.h pwd.h s
 semaphore.h spawn.h strings.h syslog.h termios.h unistd.h sys/* netinet/* arpa/*"
 ENGINE_LIBS="$LIBC lapacke.h cblas.h fftw3.h"
 API_LIBS="$ENGINE_LIBS jansson.h nettle/*"
-SERVER_LIBS="$API_LIBS microhttpd.h sqlite3.h libpq-fe.h"
+SERVER_LIBS="$API_LIBS microhttpd.h sqlite3.h libpq-fe.h gnutls/crypto.h"
 CLIENT_LIBS="$LIBC jansson.h"
 
 

@@ -553,6 +553,7 @@ int srv_http_start(srv_http **out, const srv_config *cfg, store *st, srv_workers
 		snprintf(err, errlen, "cannot start the connection guard");
 		goto out;
 	}
+	h->rcache = http_rcache_alloc(SRV_RESULT_CACHE_BYTES); /* NULL: results from the store */
 	h->auth_on = cfg->auth == SRV_AUTH_ON ||
 		     (cfg->auth == SRV_AUTH_AUTO && !http_loopback(cfg->listen_host));
 	if (!h->auth_on)
@@ -603,6 +604,7 @@ out:
 		if (h->d)
 			MHD_stop_daemon(h->d);
 		http_guard_stop(h);
+		http_rcache_free(h->rcache);
 		free(h);
 	}
 	return result;
@@ -629,6 +631,7 @@ void srv_http_stop(srv_http *h)
 	}
 	MHD_stop_daemon(h->d);
 	http_guard_stop(h);
+	http_rcache_free(h->rcache);
 	if (listen_fd != MHD_INVALID_SOCKET)
 		close(listen_fd);
 	pthread_mutex_destroy(&h->rl_lock);

@@ -41,6 +41,7 @@ struct srv_http {
 	atomic_ullong lat_sum_us;
 	atomic_ullong cache_hits, jobs_new, batches, batch_cases, auth_failures, rate_limited;
 	struct http_guard *guard; /* connection hygiene (guard.c) */
+	struct http_rcache *rcache; /* hot results (result_cache.c); NULL: none */
 };
 
 typedef struct http_guard http_guard;
@@ -79,7 +80,7 @@ typedef struct {
 	/* upload */
 	int up_fd;
 	char up_tmp[SRV_MAX_FSPATH + 64];
-	struct sha256_ctx up_sha;
+	struct http_upload_pipe *up_pipe; /* hash and check beside the upload (uploads.c) */
 	unsigned long long up_size;
 	int up_error;
 	/* ?wait */
@@ -168,6 +169,27 @@ enum MHD_Result http_result(struct MHD_Connection *c, req *q);       /* GET jobs
 enum MHD_Result http_batch_submit(struct MHD_Connection *c, req *q); /* POST batches */
 enum MHD_Result http_batch_get(struct MHD_Connection *c, req *q);    /* GET batches/{id} */
 enum MHD_Result http_batch_cancel(struct MHD_Connection *c, req *q); /* DELETE batches/{id} */
+
+/* ---- Hot results (result_cache.c) --------------------------------------------------------- */
+typedef struct http_rcache http_rcache;
+/* A cache of at most cap bytes of answers (NULL when out of memory); _free drops it all
+ * (after the daemon has stopped). */
+http_rcache *http_rcache_alloc(size_t cap);
+void http_rcache_free(http_rcache *rc);
+/* The ETag of the result of job_id in variant ("json", "full"...) into out[cap]. */
+void http_result_etag(const char *job_id, const char *variant, char *out, size_t cap);
+/* 1 when the request's If-None-Match names etag (or is "*"). */
+int http_etag_matches(struct MHD_Connection *c, const char *etag);
+/* Answers q (job q->id, variant) from the cache: 1 and *ret set (200, or 304 for a matching
+ * If-None-Match), 0 when not cached or q needs headers of its own. Thread-safe. */
+int http_rcache_answer(struct MHD_Connection *c, req *q, const char *variant, enum MHD_Result *ret);
+/* Answers 200 with body (taken: freed by MHD) and its ETag, and keeps the answer in the
+ * cache when it fits. Thread-safe. */
+enum MHD_Result http_rcache_send(struct MHD_Connection *c, req *q, const char *variant,
+				 const char *content_type, char *body, size_t len);
+/* Counters for /metrics. */
+void http_rcache_stats(http_rcache *rc, unsigned long long *hits, unsigned long long *misses,
+		       size_t *bytes);
 
 /* ---- Access: API keys, roles, rates, CORS (access.c) ------------------------------------- */
 /* 0 when the request may go on; otherwise an answer was queued in *ret (401, 403, 429). */

@@ -259,6 +259,10 @@ enum MHD_Result http_result(struct MHD_Connection *c, req *q)
 
 	if (format && strcmp(format, "json") != 0 && strcmp(format, "csv") != 0)
 		return http_fail(c, q, "bad_request", "format", "format must be json or csv");
+	const char *variant = format && strcmp(format, "csv") == 0 ? "csv" : "json";
+	/* a hot result: the answer built once, no store read (result_cache.c) */
+	if (http_rcache_answer(c, q, variant, &ret))
+		return ret;
 	int rc = store_job_get(q->h->st, q->id, &j);
 	if (rc != STORE_OK) {
 		srv_store_error(&err, rc, "job");
@@ -287,13 +291,11 @@ enum MHD_Result http_result(struct MHD_Connection *c, req *q)
 			ret = http_error(c, q, &err, NULL);
 			goto out;
 		}
-		ret = http_send(c, q, 200, "text/csv; charset=utf-8", csv, strlen(csv),
-				MHD_RESPMEM_MUST_FREE, NULL);
+		ret = http_rcache_send(c, q, variant, "text/csv; charset=utf-8", csv, strlen(csv));
 		csv = NULL;
 		goto out;
 	}
-	ret = http_send(c, q, 200, "application/json", json, strlen(json), MHD_RESPMEM_MUST_FREE,
-			NULL);
+	ret = http_rcache_send(c, q, variant, "application/json", json, strlen(json));
 	json = NULL;
 out:
 	free(json);

@@ -128,6 +128,17 @@
 #define SRV_PROGRESS_PERIOD_S 0.5
 /* Result JSON a child may send back: a few thousand modes with shapes stay below this. */
 #define SRV_MAX_RESULT (64u << 20)
+/* Bytes of result answers kept in memory for GET .../result (result_cache.c, an LRU by job
+ * id): a modal result is 10-100 KB, so 64 MiB holds the hot results of a busy site (the
+ * dashboard polls a few, a batch's summary reads hundreds) for a small part of its memory. */
+#define SRV_RESULT_CACHE_BYTES (64u << 20)
+/* A larger result is read from the store each time: one tens-of-MB time series must not
+ * evict hundreds of small hot results (a tenth of the cache). */
+#define SRV_RESULT_CACHE_MAX_ENTRY (SRV_RESULT_CACHE_BYTES / 8)
+/* Hash buckets of the result cache: ~the entries 64 MiB of small results make. */
+#define SRV_RESULT_CACHE_BUCKETS 4096
+/* An ETag: quotes, a job id (39), the api version string and the variant. */
+#define SRV_MAX_ETAG 192
 
 /* ---- Batches ------------------------------------------------------------------------- */
 /* Cases in one batch: a field sweep of 10 000 cases must go in one request (DESIGN task). */

@@ -23,6 +23,11 @@ def stray():
     return [f for f in os.listdir(uploads) if f.startswith("tmp-")]
 
 
+def logs():
+    """The stored logs (each has its derived column file <id>.cols beside it, issue 18)."""
+    return [f for f in os.listdir(uploads) if not f.startswith("tmp-") and not f.endswith(".cols")]
+
+
 def post(body, ctype="text/csv"):
     h = {"Content-Type": ctype} if ctype else {}
     return srv.json("POST", "/api/v1/uploads", body, h)
@@ -43,8 +48,8 @@ check("the file is stored under its id, byte for byte",
       os.path.exists(path) and open(path, "rb").read() == csv.encode())
 st, again, _ = post(csv)
 check("the same content again returns the same id", st in (200, 201) and again["id"] == sha, (st, again))
-check("and is stored once", sorted(f for f in os.listdir(uploads) if not f.startswith("tmp-")) == [sha],
-      os.listdir(uploads))
+check("and is stored once", sorted(logs()) == [sha], os.listdir(uploads))
+check("with its column file beside it", os.path.exists(path + ".cols"), os.listdir(uploads))
 st, up2, _ = post(csv.replace("1000", "1001", 1))
 check("different content is a different id", st == 201 and up2["id"] != sha, (st, up2))
 st, up3, _ = post(csv, ctype=None)
@@ -100,7 +105,8 @@ for what, url in (("job", "/api/v1/jobs"), ("batch", "/api/v1/batches")):
             e = None
         check("a %s POST with %s is 400 empty_body" % (what, "no body" if body is None else "an empty body"),
               st == 400 and is_error(e, "empty_body") and "@FILE" in e["error"]["message"], (st, raw[:200]))
-check("rejected uploads leave no file behind", stray() == [] and len(os.listdir(uploads)) == 3, os.listdir(uploads))
+check("rejected uploads leave no file behind", stray() == [] and len(logs()) == 3 and
+      len(os.listdir(uploads)) == 6, os.listdir(uploads))
 
 # ---- the cap -------------------------------------------------------------------------------
 line, head = srv.raw_head_only("POST", "/api/v1/uploads", {"Content-Type": "text/csv",
@@ -109,7 +115,7 @@ check("a declared upload past upload_max is 413 before it is read", " 413 " in l
 check("the 413 has the error body", b'"too_large"' in head, head[-200:])
 line = srv.chunked_post("/api/v1/uploads", "text/csv", 3 * CAP, chunk=8192, fill=b"1")
 check("a chunked upload past upload_max is 413", " 413 " in line, line)
-check("the over-cap upload left nothing on disk", stray() == [] and len(os.listdir(uploads)) == 3, os.listdir(uploads))
+check("the over-cap upload left nothing on disk", stray() == [] and len(os.listdir(uploads)) == 6, os.listdir(uploads))
 ok_csv = "t,v\n" + "".join("%d,%d\n" % (i, i) for i in range(6000))
 ok_csv = ok_csv[:CAP - 200].rsplit("\n", 1)[0] + "\n"
 st, fit, _ = post(ok_csv)
@@ -135,8 +141,7 @@ while stray() and time.time() < end:
     time.sleep(0.05)
 check("a partial upload is streamed to a temporary file", len(mid) == 1, mid)
 check("and discarded when the client goes away", stray() == [], stray())
-check("no upload is stored for it", len([f for f in os.listdir(uploads) if not f.startswith("tmp-")]) == 4,
-      os.listdir(uploads))
+check("no upload is stored for it", len(logs()) == 4 and len(os.listdir(uploads)) == 8, os.listdir(uploads))
 
 st, h, _ = srv.json("GET", "/api/v1/health")
 check("the server still answers after the bad uploads", st == 200 and h["status"] == "ok", st)
