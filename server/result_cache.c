@@ -11,6 +11,8 @@
 #include <stdio.h>
 #include <stdlib.h>
 #include <string.h>
+#include <sys/mman.h>
+#include <unistd.h>
 
 typedef struct rc_entry {
 	char key[48]; /* job id + variant */
@@ -136,6 +138,33 @@ static void rc_headers(struct MHD_Response *r, const char *content_type, const c
 	MHD_add_response_header(r, MHD_HTTP_HEADER_ETAG, etag);
 }
 
+/* A cached body as an anonymous memory file (memfd): MHD sends it with sendfile, as nginx does a
+ * static file, instead of copying it from user memory on every answer (a fifth of the CPU of a
+ * hot GET in perf). The fd is the response's (closed with it); body is freed. NULL: keep the
+ * buffer (the caller makes a response from memory). */
+static struct MHD_Response *rc_fd_response(char *body, size_t len)
+{
+	int fd = memfd_create("drilldyn-result", MFD_CLOEXEC);
+	if (fd < 0)
+		return NULL;
+	size_t off = 0;
+	while (off < len) {
+		ssize_t w = write(fd, body + off, len - off);
+		if (w <= 0) {
+			close(fd);
+			return NULL;
+		}
+		off += (size_t)w;
+	}
+	struct MHD_Response *r = MHD_create_response_from_fd(len, fd);
+	if (!r) {
+		close(fd);
+		return NULL;
+	}
+	free(body);
+	return r;
+}
+
 /* Queues r (a shared response) as q's answer. */
 static enum MHD_Result rc_queue(struct MHD_Connection *c, req *q, int status, struct MHD_Response *r)
 {
@@ -185,14 +214,17 @@ enum MHD_Result http_rcache_send(struct MHD_Connection *c, req *q, const char *v
 	http_rcache *rc = q->h->rcache;
 	char etag[SRV_MAX_ETAG];
 	http_result_etag(q->id, variant, etag, sizeof etag);
-	struct MHD_Response *ok = MHD_create_response_from_buffer(len, body, MHD_RESPMEM_MUST_FREE);
+	int keep = rc_fits(q) && rc && len <= SRV_RESULT_CACHE_MAX_ENTRY && len <= rc->cap;
+	struct MHD_Response *ok = keep && len > 0 ? rc_fd_response(body, len) : NULL;
+	if (!ok)
+		ok = MHD_create_response_from_buffer(len, body, MHD_RESPMEM_MUST_FREE);
 	if (!ok) {
 		free(body);
 		return MHD_NO;
 	}
 	rc_headers(ok, content_type, etag);
 	int nm_status = http_etag_matches(c, etag) ? 304 : 200;
-	if (!rc_fits(q) || !rc || len > SRV_RESULT_CACHE_MAX_ENTRY || len > rc->cap) {
+	if (!keep) {
 		/* answered once, not kept: the per-request headers of http_send */
 		if (q->origin[0]) {
 			MHD_add_response_header(ok, "Access-Control-Allow-Origin", q->origin);
