@@ -1,12 +1,20 @@
 #!/usr/bin/env python3
-"""bench/bench_upload.py: the peak memory of the live server while a 200 MB CSV log is uploaded
-(POST /api/v1/uploads, DESIGN 5.6: streamed with a size cap, never held whole in memory).
-Starts DRILLDYN_BIN on an ephemeral port over a temporary data directory, reads the server's
-VmRSS and VmHWM from /proc/PID/status when idle (after a small warm-up upload), streams the body
-in 1 MB chunks from a generator with a Content-Length (http.client), and reads them again.
-Target: the high-water mark less the idle resident size under 64 MB. Also prints MB/s."""
+"""bench/bench_upload.py: a 200 MB CSV log uploaded to the live server (POST /api/v1/uploads,
+DESIGN 5.6: streamed with a size cap, never held whole in memory; issue 18: >= 300 MB/s on
+loopback with curl, the bench's own client no slower than curl).
+The log is written to a file first (so neither client spends its time making it), then sent
+by curl (--data-binary from the file) and by this bench's client (http.client, the file as the
+body in 1 MiB blocks), each as a new upload (one byte of a comment differs) and each timed
+from the first byte to the answer. Baselines from this run: SHA-256 of the same file by
+coreutils' sha256sum and by Python's hashlib (OpenSSL), the hash the server must compute,
+since on a CPU without SHA extensions it bounds the upload rate whatever else is done.
+Also the server's CPU seconds for an upload (/proc/PID/stat; the hash and the check run in
+two threads, so CPU seconds above wall seconds are the overlap) and the peak memory: the
+server's VmHWM less its idle VmRSS (after a warm-up upload), target under 64 MB."""
+import hashlib
 import http.client
 import json
+import shutil
 import os
 import select
 import subprocess
@@ -92,6 +100,68 @@ def start(data_dir):
     return proc, int(text.rsplit(":", 1)[1])
 
 
+def write_body(path, total, tag):
+    """The generated log of exactly total bytes at path (its first line a comment with tag)."""
+    with open(path, "wb") as f:
+        head = ("# bench upload %s\n" % tag).encode()
+        f.write(head)
+        for part in body(total - len(head)):
+            f.write(part)
+
+
+def cpu_s(pid):
+    """User + system CPU seconds of pid and its threads."""
+    with open("/proc/%d/stat" % pid) as f:
+        v = f.read().rsplit(")", 1)[1].split()
+    return (int(v[11]) + int(v[12])) / float(TICK)
+
+
+TICK = os.sysconf("SC_CLK_TCK")
+
+
+def curl_upload(port, path):
+    """(status, seconds) of curl sending the file, or None without curl."""
+    if not shutil.which("curl"):
+        return None
+    t0 = time.time()
+    out = subprocess.run(["curl", "-s", "-o", "/dev/null", "-w", "%{http_code}", "-H", "Content-Type: text/csv",
+                          "-H", "Expect:", "--data-binary", "@" + path, "http://127.0.0.1:%d/api/v1/uploads" % port],
+                         capture_output=True, text=True, timeout=600).stdout
+    return int(out or 0), time.time() - t0
+
+
+def client_upload(port, path):
+    """(status, seconds, answer) of this bench's client sending the file."""
+    t0 = time.time()
+    with open(path, "rb") as f:
+        c = http.client.HTTPConnection("127.0.0.1", port, timeout=600, blocksize=CHUNK)
+        try:
+            c.request("POST", "/api/v1/uploads", body=f,
+                      headers={"Content-Type": "text/csv", "Content-Length": str(os.path.getsize(path))})
+            r = c.getresponse()
+            data = r.read()
+        finally:
+            c.close()
+    return r.status, time.time() - t0, data
+
+
+def hash_rates(path):
+    """MB/s of sha256sum and of hashlib over the file (the hash alone, once it is cached)."""
+    size = os.path.getsize(path) / 1e6
+    rates = {}
+    if shutil.which("sha256sum"):
+        t0 = time.time()
+        subprocess.run(["sha256sum", path], capture_output=True, timeout=600)
+        rates["sha256sum"] = size / (time.time() - t0)
+    t0 = time.time()
+    h = hashlib.sha256()
+    with open(path, "rb") as f:
+        for blk in iter(lambda: f.read(CHUNK), b""):
+            h.update(blk)
+    rates["hashlib"] = size / (time.time() - t0)
+    return rates
+
+
 def upload(port, gen, length):
     c = http.client.HTTPConnection("127.0.0.1", port, timeout=600)
     try:
@@ -108,6 +178,10 @@ def main():
         print("bench_upload: %s not built" % BIN)
         return 0
     with tempfile.TemporaryDirectory(prefix="drilldyn-bench-up-") as tmp:
+        logs = [os.path.join(tmp, "log%d.csv" % i) for i in range(2)]
+        for i, p in enumerate(logs):
+            write_body(p, TOTAL, i)
+        rates = hash_rates(logs[0])
         proc, port = start(os.path.join(tmp, "data"))
         try:
             # warm-up: a small upload, so that idle includes the code paths of an upload
@@ -115,9 +189,11 @@ def main():
             upload(port, small, len(small))
             time.sleep(0.2)
             idle = status_kb(proc.pid)
-            t0 = time.time()
-            st, data = upload(port, body(TOTAL), TOTAL)
-            dt = time.time() - t0
+            c0 = cpu_s(proc.pid)
+            cu = curl_upload(port, logs[0])
+            c1 = cpu_s(proc.pid)
+            st, dt, data = client_upload(port, logs[1])
+            c2 = cpu_s(proc.pid)
             after = status_kb(proc.pid)
         finally:
             proc.terminate()
@@ -129,13 +205,25 @@ def main():
         info = json.loads(data)
     except ValueError:
         info = {}
+    mb = TOTAL / 1e6
     peak = (after["VmHWM"] - idle["VmRSS"]) / 1024.0
-    print("upload of a %.0f MB CSV log through the live server:" % (TOTAL / 1e6))
-    print("  status %d, rows %s, %.1f s, %.1f MB/s" % (st, info.get("rows"), dt, TOTAL / 1e6 / dt))
+    print("upload of a %.0f MB CSV log (%s rows) through the live server:" % (mb, info.get("rows")))
+    if cu:
+        print("  curl:         status %d, %.2f s, %6.1f MB/s (target >= 300), server CPU %.2f s"
+              % (cu[0], cu[1], mb / cu[1], c1 - c0))
+    print("  bench client: status %d, %.2f s, %6.1f MB/s, server CPU %.2f s%s"
+          % (st, dt, mb / dt, c2 - c1, "" if st == 201 else "  [upload failed]"))
+    if cu:
+        print("  ratio bench client / curl: %.2f (target >= 1)" % (cu[1] / dt))
+    print("  baseline, SHA-256 alone over the file: %s"
+          % ", ".join("%s %.0f MB/s" % kv for kv in sorted(rates.items())))
+    if cu and rates:
+        print("  ratio curl upload / fastest SHA-256 alone: %.2f (the hash bounds it: no SHA extensions "
+              "on this CPU%s)" % (mb / cu[1] / max(rates.values()),
+                                  "" if "sha_ni" not in open("/proc/cpuinfo").read() else ", or it has them"))
     print("  server RSS idle %.1f MB, after %.1f MB, high-water mark %.1f MB (idle HWM %.1f MB)"
           % (idle["VmRSS"] / 1024.0, after["VmRSS"] / 1024.0, after["VmHWM"] / 1024.0, idle["VmHWM"] / 1024.0))
-    print("  peak above idle: %.1f MB (target < %d MB)%s" % (peak, TARGET_MB,
-                                                            "" if st == 201 else "  [upload failed]"))
+    print("  peak above idle: %.1f MB (target < %d MB)" % (peak, TARGET_MB))
     return 0
 
 
