@@ -187,6 +187,11 @@ int http_rcache_answer(struct MHD_Connection *c, req *q, const char *variant, en
  * cache when it fits. Thread-safe. */
 enum MHD_Result http_rcache_send(struct MHD_Connection *c, req *q, const char *variant,
 				 const char *content_type, char *body, size_t len);
+/* The JSON answer of a large result (decimate.c): when json (len bytes) is over
+ * SRV_RESULT_JSON_FULL_MAX, its series longer than SRV_RESULT_SERIES_POINTS thinned into *out
+ * (new, caller frees; NULL when nothing was thinned). 0, or -1 when json cannot be read or
+ * memory ran out (*out NULL: answer the full result). */
+int http_result_decimate(const char *job_id, const char *json, size_t len, char **out);
 /* Counters for /metrics. */
 void http_rcache_stats(http_rcache *rc, unsigned long long *hits, unsigned long long *misses,
 		       size_t *bytes);

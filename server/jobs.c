@@ -257,9 +257,13 @@ enum MHD_Result http_result(struct MHD_Connection *c, req *q)
 	enum MHD_Result ret;
 	const char *format = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "format");
 
+	const char *fullq = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "full");
 	if (format && strcmp(format, "json") != 0 && strcmp(format, "csv") != 0)
 		return http_fail(c, q, "bad_request", "format", "format must be json or csv");
-	const char *variant = format && strcmp(format, "csv") == 0 ? "csv" : "json";
+	if (fullq && strcmp(fullq, "0") != 0 && strcmp(fullq, "1") != 0)
+		return http_fail(c, q, "bad_request", "full", "full must be 0 or 1");
+	int full = fullq && strcmp(fullq, "1") == 0;
+	const char *variant = format && strcmp(format, "csv") == 0 ? "csv" : full ? "full" : "json";
 	/* a hot result: the answer built once, no store read (result_cache.c) */
 	if (http_rcache_answer(c, q, variant, &ret))
 		return ret;
@@ -295,7 +299,16 @@ enum MHD_Result http_result(struct MHD_Connection *c, req *q)
 		csv = NULL;
 		goto out;
 	}
-	ret = http_rcache_send(c, q, variant, "application/json", json, strlen(json));
+	char *thin = NULL;
+	size_t jlen = strlen(json);
+	/* large series thinned unless ?full=1 (decimate.c); a result that cannot be thinned is
+	 * answered whole */
+	if (!full && http_result_decimate(j.id, json, jlen, &thin) == 0 && thin) {
+		free(json);
+		json = thin;
+		jlen = strlen(json);
+	}
+	ret = http_rcache_send(c, q, variant, "application/json", json, jlen);
 	json = NULL;
 out:
 	free(json);

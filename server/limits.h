@@ -135,6 +135,12 @@
 /* A larger result is read from the store each time: one tens-of-MB time series must not
  * evict hundreds of small hot results (a tenth of the cache). */
 #define SRV_RESULT_CACHE_MAX_ENTRY (SRV_RESULT_CACHE_BYTES / 8)
+/* A result answered in JSON is thinned past this size (decimate.c; ?full=1 and ?format=csv
+ * give every sample): 4 MiB is a few hundred thousand numbers, past what a chart or a person
+ * reads, and a 10^6-sample surface identification (40 MB) would otherwise be 40 MB a GET. */
+#define SRV_RESULT_JSON_FULL_MAX (4u << 20)
+/* Points a thinned series keeps at most: 20 000 are more than a 4K screen's pixels across. */
+#define SRV_RESULT_SERIES_POINTS 20000
 /* Hash buckets of the result cache: ~the entries 64 MiB of small results make. */
 #define SRV_RESULT_CACHE_BUCKETS 4096
 /* An ETag: quotes, a job id (39), the api version string and the variant. */
