@@ -108,11 +108,13 @@ int api_log_inspect(const char *path, char **info_json, api_error *err);
  * file is truncated first; the caller closes it and names it <log file>API_UPLOAD_COLS_SUFFIX;
  * not fsynced: it is derived from the log, and a torn one fails its check and is rebuilt).
  * id: the upload id, read once the log has been read to its end (so a caller hashing the
- * bytes as they arrive may fill it then), recorded in the column file. 0 with *info_json as
+ * bytes as they arrive may fill it then), recorded in the column file with the size and
+ * modification time of the file at log_path (the log's file, stat'ed at the end; a log
+ * replaced under the same name is then read again, not its old columns). 0 with *info_json as
  * api_log_inspect; -1 with err as api_log_inspect, or 500 io_error. */
 #define API_UPLOAD_COLS_SUFFIX ".cols" /* the column file beside a log: <id>.cols */
-int api_upload_columns_build(FILE *log, size_t size_hint, const char *id, int out_fd, char **info_json,
-			     api_error *err);
+int api_upload_columns_build(FILE *log, size_t size_hint, const char *id, const char *log_path, int out_fd,
+			     char **info_json, api_error *err);
 
 /* Engine and API version that enters every cache key. Static string. */
 const char *api_version(void);

@@ -3,7 +3,7 @@
  * binary columns, written while the upload is checked, read by jobs without parsing text.
  *
  * The column file (DATA/uploads/<id>.cols) is derived from the log and never the only copy:
- *   header (128 bytes, col_header) | ncols x api_log_column (name, unit) | blocks
+ *   header (160 bytes, col_header) | ncols x api_log_column (name, unit) | blocks
  * A block holds block_rows rows (the last one fewer) as ncols arrays of float64, column after
  * column. Host byte order (the header's `order` tells; another order is rebuilt). The
  * header's check is the UMAC-64 (nettle) of every byte after the header under a fixed key: an
@@ -70,7 +70,7 @@ int api_upload_file(const char *uploads_dir, const char *id, char *file, size_t 
 /* ---- The column store ------------------------------------------------------------------ */
 #define COLS_MAGIC "DDCOLS1\n"
 #define COLS_ORDER 0x01020304u
-#define COLS_HEADER_BYTES 128
+#define COLS_HEADER_BYTES 160
 
 typedef struct {
 	char magic[8];
@@ -84,8 +84,11 @@ typedef struct {
 	char id[64];	       /* the upload id (the log's file name), NUL-padded, cut at 64 */
 	uint8_t meta_check[8]; /* UMAC-64 of the column names and units alone */
 	uint8_t check[8];      /* UMAC-64 of every byte after the header */
+	uint64_t log_size;     /* the log it was made from: a log replaced under the same name */
+	int64_t log_mtime_ns;  /* (not an upload: those are named by their content) is re-read */
+	uint8_t pad[16];
 } col_header;
-_Static_assert(sizeof(col_header) == COLS_HEADER_BYTES, "the column header is 128 bytes");
+_Static_assert(sizeof(col_header) == COLS_HEADER_BYTES, "the column header is 160 bytes");
 
 /* The fixed key and nonce of the check (any 16 bytes do: it detects accidents). */
 static void cols_mac_init(struct umac64_ctx *m)
@@ -204,8 +207,20 @@ static int cols_row(void *arg, const api_log_info *info, const double *row, api_
 	return 0;
 }
 
-int api_upload_columns_build(FILE *log, size_t size_hint, const char *id, int out_fd, char **info_json,
-			     api_error *err)
+/* The size and modification time of the log at path (0 and 0 when it cannot be read). */
+static void cols_log_stamp(const char *path, uint64_t *size, int64_t *mtime_ns)
+{
+	struct stat sb;
+	*size = 0;
+	*mtime_ns = 0;
+	if (path && stat(path, &sb) == 0) {
+		*size = (uint64_t)sb.st_size;
+		*mtime_ns = (int64_t)sb.st_mtim.tv_sec * 1000000000 + sb.st_mtim.tv_nsec;
+	}
+}
+
+int api_upload_columns_build(FILE *log, size_t size_hint, const char *id, const char *log_path, int out_fd,
+			     char **info_json, api_error *err)
 {
 	col_writer w;
 	api_log_info info;
@@ -237,6 +252,7 @@ int api_upload_columns_build(FILE *log, size_t size_hint, const char *id, int ou
 	strncpy(h.id, id ? id : "", sizeof h.id);
 	umac64_digest(&w.mac, sizeof h.check, h.check);
 	cols_meta_check(info.columns, info.ncolumns, h.meta_check);
+	cols_log_stamp(log_path, &h.log_size, &h.log_mtime_ns);
 	if (pwrite(w.fd, &h, sizeof h, 0) != (ssize_t)sizeof h) {
 		cols_io_error(err, "written");
 		goto out;
@@ -251,9 +267,13 @@ out:
 /* Opens file.cols and checks its header against the log's id and the file's size: fd >= 0
  * with *h and info (names, units, rows; caller frees info) filled; -1 when missing or not
  * valid (the caller rebuilds it). */
-static int cols_open(const char *cols, const char *id, col_header *h, api_log_info *info)
+static int cols_open(const char *cols, const char *file, col_header *h, api_log_info *info)
 {
 	struct stat sb;
+	uint64_t log_size;
+	int64_t log_mtime;
+	const char *id = cols_id_of(file);
+	cols_log_stamp(file, &log_size, &log_mtime);
 	int fd = open(cols, O_RDONLY | O_CLOEXEC);
 	memset(info, 0, sizeof *info);
 	if (fd < 0)
@@ -261,7 +281,8 @@ static int cols_open(const char *cols, const char *id, col_header *h, api_log_in
 	if (fstat(fd, &sb) != 0 || pread_all(fd, h, sizeof *h, 0) != 0 ||
 	    memcmp(h->magic, COLS_MAGIC, sizeof h->magic) != 0 || h->order != COLS_ORDER ||
 	    h->ncols < 1 || h->ncols > API_LOG_MAX_COLUMNS || h->block_rows < 1 || h->nrows < 1 ||
-	    h->nrows > (uint64_t)1 << 40 || strncmp(h->id, id, sizeof h->id) != 0)
+	    h->nrows > (uint64_t)1 << 40 || strncmp(h->id, id, sizeof h->id) != 0 ||
+	    h->log_size != log_size || h->log_mtime_ns != log_mtime)
 		goto bad;
 	uint64_t want = COLS_HEADER_BYTES + (uint64_t)h->ncols * sizeof(api_log_column) +
 			h->nrows * h->ncols * sizeof(double);
@@ -312,7 +333,7 @@ static int cols_rebuild(const char *file, const char *cols, api_error *err)
 		fclose(f);
 		return cols_io_error(err, "created");
 	}
-	int rc = api_upload_columns_build(f, 0, cols_id_of(file), fd, &info, err);
+	int rc = api_upload_columns_build(f, 0, cols_id_of(file), file, fd, &info, err);
 	if (close(fd) != 0 && rc == 0)
 		rc = cols_io_error(err, "written");
 	free(info);
@@ -338,7 +359,7 @@ static int cols_read(const char *file, const char *cols, int ncols, const char *
 	int slot[API_LOG_MAX_COLUMNS];
 	double *block = NULL;
 	int result = -1;
-	int fd = cols_open(cols, cols_id_of(file), &h, &ci);
+	int fd = cols_open(cols, file, &h, &ci);
 	if (fd < 0)
 		return 1;
 	if (api_log_map_columns(&ci, ncols, names, paths, slot, err) != 0)

@@ -12,8 +12,10 @@ identify.whirl). Target: under 1 s each, upload + job. Prints the split:
 and, as baselines from the same run: the same upload again (the server hashes the bytes and
 finds them stored) and the identical job again (a cache hit: HTTP and store only).
 On a machine shared with other work the wall times above wander with its load; the CPU
-seconds the server spent (its threads and its reaped job children, /proc/PID/stat, 10 ms
-ticks) on the upload and on the job are printed too, the figure to compare between runs.
+seconds the server spent (its threads, its reaped job children and its live pool workers,
+/proc/PID/stat, 10 ms ticks) on the upload and on the job are printed too, the figure to
+compare between runs. Since issue 18 the upload writes the log's column store and the job reads
+its channels from it (no text parsed in the job).
 Python 3 standard library; DRILLDYN_BIN names the server (default build/drilldyn); the logs
 come from the generator of tests/http/test_whirlid_http.py (eq. 7.1-7.8, 7.17, 7.23)."""
 import datetime
@@ -71,6 +73,29 @@ def server_cpu(srv):
         return float("nan")
 
 
+def tree_cpu(srv):
+    """server_cpu plus the CPU seconds of its live children and theirs (the persistent job
+    workers of the pool are not reaped between jobs, so their time is not in cutime)."""
+    total = server_cpu(srv)
+    todo = list(srv.children())
+    seen = set()
+    while todo:
+        pid = todo.pop()
+        if pid in seen:
+            continue
+        seen.add(pid)
+        try:
+            with open("/proc/%d/stat" % pid) as f:
+                fields = f.read().rsplit(")", 1)[1].split()
+            total += sum(int(x) for x in fields[11:15]) / TICK
+            for t in os.listdir("/proc/%d/task" % pid):
+                with open("/proc/%d/task/%s/children" % (pid, t)) as f:
+                    todo += [int(x) for x in f.read().split()]
+        except (OSError, ValueError):
+            pass
+    return total
+
+
 def upload(srv, path):
     with open(path, "rb") as f:
         body = f.read()
@@ -122,12 +147,12 @@ def main():
                                                     "total_s", "vs baseline (re-upload, cached job)"))
         cpu = []
         for name, path, params in cases:
-            c0 = server_cpu(srv)
+            c0 = tree_cpu(srv)
             up, t_up, size = upload(srv, path)
-            c1 = server_cpu(srv)
+            c1 = tree_cpu(srv)
             j, r, t_job, t_run, t_res = job(srv, params(up["id"]))
-            time.sleep(0.05)  # the worker child reaped, its time in cutime
-            c2 = server_cpu(srv)
+            time.sleep(0.05)  # a per-job child reaped, its time in cutime
+            c2 = tree_cpu(srv)
             cpu.append((name, c1 - c0, c2 - c1, len(json.dumps(r))))
             _, t_up2, _ = upload(srv, path)
             _, _, t_job2, _, _ = job(srv, params(up["id"]))
@@ -138,8 +163,9 @@ def main():
                      t_job / t_job2, t_job2, "" if ok else "  (WRONG whirl speed %s)" % r["whirl_speed_hz"]))
             print("# %s: %s under the 1 s target (upload + job)" % (name, "" if total < 1.0 else "NOT"))
         for name, cu, cj, rb in cpu:
-            print("# server CPU s, %-26s upload %.2f  job %.2f  total %.2f  (result JSON %.0f kB)"
-                  % (name, cu, cj, cu + cj, rb / 1e3))
+            print("# server CPU s (its threads and job workers), %-26s upload %.2f  job %.2f  total %.2f  "
+                  "(result JSON %.0f kB)%s" % (name, cu, cj, cu + cj, rb / 1e3,
+                                               "" if cu + cj < 1.0 else "  NOT under 1 s of CPU"))
     finally:
         srv.stop()
 

@@ -49,6 +49,7 @@ struct http_upload_pipe {
 	unsigned long long off;		/* the parser's position */
 	char id[2 * SHA256_DIGEST_SIZE + 1]; /* set before done: recorded in the column file */
 	int cfd; /* the column file, unnamed (O_TMPFILE) until the upload is kept */
+	const char *log_path; /* the part file (q->up_tmp): its size and time go in the columns */
 	pthread_t thread;
 	int started;
 	gnutls_hash_hd_t sha;
@@ -93,7 +94,7 @@ static void *http_pipe_main(void *arg)
 	cookie_io_functions_t io = {.read = http_pipe_read};
 	FILE *f = fopencookie(p, "r", io);
 	/* the id is read when the header is written, after the end of the log (p->done) */
-	p->rc = api_upload_columns_build(f, 0, p->id, p->cfd, &p->info, &p->err);
+	p->rc = api_upload_columns_build(f, 0, p->id, p->log_path, p->cfd, &p->info, &p->err);
 	return NULL;
 }
 
@@ -108,6 +109,7 @@ static int http_pipe_start(req *q)
 	pthread_cond_init(&p->more, NULL);
 	p->cfd = open(q->h->uploads_dir, O_TMPFILE | O_RDWR | O_CLOEXEC, 0600);
 	p->rfd = open(q->up_tmp, O_RDONLY | O_CLOEXEC);
+	p->log_path = q->up_tmp;
 	if (p->cfd < 0 || p->rfd < 0 || gnutls_hash_init(&p->sha, GNUTLS_DIG_SHA256) != 0)
 		goto fail;
 	if (pthread_create(&p->thread, NULL, http_pipe_main, p) != 0) {

@@ -22,15 +22,15 @@ from drilldyn_http import Server, check, done  # noqa: E402
 import test_whirlid_http as W  # noqa: E402  (its checks run only as a main program)
 
 # magic, order, ncols, nrows, block_rows, format, has_null, null value, id, names' check, check
-HEADER = struct.Struct("<8sIIQQIId64s8s8s")
-assert HEADER.size == 128
+HEADER = struct.Struct("<8sIIQQIId64s8s8sQq16x")  # ... the log's size and mtime (ns), padding
+assert HEADER.size == 160
 COLUMN = struct.Struct("<64s32s")  # api_log_column: name, unit
 
 
 def decode(path):
     """(header dict, [(name, unit)], {name: [values]}) of a column file."""
     raw = open(path, "rb").read()
-    magic, order, ncols, nrows, block_rows, fmt, has_null, null, uid, _, _ = HEADER.unpack_from(raw, 0)
+    magic, order, ncols, nrows, block_rows, fmt, has_null, null, uid, _, _, lsize, _ = HEADER.unpack_from(raw, 0)
     cols = []
     for j in range(ncols):
         n, u = COLUMN.unpack_from(raw, HEADER.size + j * COLUMN.size)
@@ -45,7 +45,7 @@ def decode(path):
             off += 8 * n
         r0 += n
     hdr = dict(magic=magic, order=order, ncols=ncols, nrows=nrows, format=fmt, id=uid.split(b"\0")[0].decode(),
-               size_ok=off == len(raw))
+               size_ok=off == len(raw), log_size=lsize)
     return hdr, cols, values
 
 
@@ -64,7 +64,8 @@ def main():
     hdr, cols, values = decode(cols_path)
     check("the header: magic, this host's byte order, 4 columns, %d rows, csv, the upload id" % n,
           hdr["magic"] == b"DDCOLS1\n" and hdr["order"] == 0x01020304 and hdr["ncols"] == 4 and
-          hdr["nrows"] == n and hdr["format"] == 0 and hdr["id"] == uid and hdr["size_ok"], hdr)
+          hdr["nrows"] == n and hdr["format"] == 0 and hdr["id"] == uid and hdr["size_ok"] and
+          hdr["log_size"] == len(text), hdr)
     check("names and units as the CSV header gives them",
           cols == [("time", "s"), ("ax1", "m/s2"), ("ax2", "m/s2"), ("ay", "")], cols)
     ref = [line.split(",") for line in text.splitlines()[2:]]

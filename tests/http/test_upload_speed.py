@@ -102,10 +102,10 @@ def main():
     ok = False
     if os.path.exists(cols):
         with open(cols, "rb") as f:
-            hdr = f.read(128)
+            hdr = f.read(160)
         magic, _, ncols, nrows = struct.unpack_from("<8sIIQ", hdr)
         ok = magic == b"DDCOLS1\n" and ncols == 3 and nrows == rows and \
-            os.path.getsize(cols) == 128 + 96 * 3 + 8 * 3 * rows
+            os.path.getsize(cols) == 160 + 96 * 3 + 8 * 3 * rows
     check("its column file holds 3 float64 columns of every row", ok)
     grow = (hwm - idle) / 1024.0
     check("the server's memory grew by %.1f MB (< 64 MB) for it" % grow, grow < 64, (idle, hwm))
