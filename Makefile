@@ -153,6 +153,7 @@ proptest: deps
 	PROPTEST_SEEDS=$(PROPTEST_SEEDS) $(BUILD)/tests/engine/test_prop_lateral
 
 bench: deps
+	@sh mk/deps-bench.sh
 	@$(MAKE) --no-print-directory OPT="-O2 -g -DNDEBUG" $(BUILD)/drilldyn $(BENCHES)
 	@sh bench/run.sh $(BUILD)
 

@@ -8,6 +8,7 @@ done
 [ -f bench/bench_nodes.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/bench_nodes.py "$BUILD"
 [ -f bench/http_bench.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/http_bench.py
 [ -f bench/pool_bench.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/pool_bench.py
+[ -f bench/bench_result_http.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/bench_result_http.py
 [ -f bench/bench_upload.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/bench_upload.py
 [ -f bench/bench_whirlid_http.py ] && DRILLDYN_BIN="$BUILD/drilldyn" python3 bench/bench_whirlid_http.py
 exit 0

@@ -192,9 +192,6 @@ enum MHD_Result http_rcache_send(struct MHD_Connection *c, req *q, const char *v
  * (new, caller frees; NULL when nothing was thinned). 0, or -1 when json cannot be read or
  * memory ran out (*out NULL: answer the full result). */
 int http_result_decimate(const char *job_id, const char *json, size_t len, char **out);
-/* Counters for /metrics. */
-void http_rcache_stats(http_rcache *rc, unsigned long long *hits, unsigned long long *misses,
-		       size_t *bytes);
 
 /* ---- Access: API keys, roles, rates, CORS (access.c) ------------------------------------- */
 /* 0 when the request may go on; otherwise an answer was queued in *ret (401, 403, 429). */

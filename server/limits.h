@@ -141,6 +141,12 @@
 #define SRV_RESULT_JSON_FULL_MAX (4u << 20)
 /* Points a thinned series keeps at most: 20 000 are more than a 4K screen's pixels across. */
 #define SRV_RESULT_SERIES_POINTS 20000
+/* Cached result bodies kept as memory files (memfd) and sent with sendfile: only those of at
+ * least 16 KiB (below it the copy costs less than the file), and at most 256 of them, so the
+ * cache takes a few descriptors of the process's limit (1024 by default), never the ones
+ * connections and the database need; the others are kept as buffers. */
+#define SRV_RESULT_CACHE_FD_MIN (16u << 10)
+#define SRV_RESULT_CACHE_FDS 256
 /* Hash buckets of the result cache: ~the entries 64 MiB of small results make. */
 #define SRV_RESULT_CACHE_BUCKETS 4096
 /* An ETag: quotes, a job id (39), the api version string and the variant. */

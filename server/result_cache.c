@@ -19,6 +19,7 @@ typedef struct rc_entry {
 	char etag[SRV_MAX_ETAG];
 	struct MHD_Response *ok, *not_modified;
 	size_t bytes;
+	int fd_backed;		      /* its body is a memfd (counted in nfd) */
 	struct rc_entry *prev, *next; /* LRU: head is the most recent */
 	struct rc_entry *chain;	      /* hash bucket */
 } rc_entry;
@@ -28,7 +29,7 @@ struct http_rcache {
 	rc_entry *bucket[SRV_RESULT_CACHE_BUCKETS];
 	rc_entry *head, *tail;
 	size_t bytes, cap;
-	unsigned long long hits, misses;
+	atomic_int nfd; /* memfd bodies alive (at most SRV_RESULT_CACHE_FDS) */
 };
 
 static unsigned rc_hash(const char *s)
@@ -82,6 +83,8 @@ static void rc_drop(http_rcache *rc, rc_entry *e)
 		*pp = e->chain;
 	rc_unlink(rc, e);
 	rc->bytes -= e->bytes;
+	if (e->fd_backed)
+		atomic_fetch_sub(&rc->nfd, 1);
 	MHD_destroy_response(e->ok);
 	MHD_destroy_response(e->not_modified);
 	free(e);
@@ -199,10 +202,7 @@ int http_rcache_answer(struct MHD_Connection *c, req *q, const char *variant, en
 		/* queued under the lock: MHD takes its reference before an eviction can drop ours
 		 * (MHD 0.9 has no public way to take one) */
 		*ret = rc_queue(c, q, nm ? 304 : 200, nm ? e->not_modified : e->ok);
-		rc->hits++;
 		found = 1;
-	} else {
-		rc->misses++;
 	}
 	pthread_mutex_unlock(&rc->lock);
 	return found;
@@ -215,7 +215,16 @@ enum MHD_Result http_rcache_send(struct MHD_Connection *c, req *q, const char *v
 	char etag[SRV_MAX_ETAG];
 	http_result_etag(q->id, variant, etag, sizeof etag);
 	int keep = rc_fits(q) && rc && len <= SRV_RESULT_CACHE_MAX_ENTRY && len <= rc->cap;
-	struct MHD_Response *ok = keep && len > 0 ? rc_fd_response(body, len) : NULL;
+	/* a memfd for a body worth sending with sendfile, while few enough are open */
+	int fd_backed = keep && len >= SRV_RESULT_CACHE_FD_MIN &&
+			atomic_fetch_add(&rc->nfd, 1) < SRV_RESULT_CACHE_FDS;
+	if (keep && len >= SRV_RESULT_CACHE_FD_MIN && !fd_backed)
+		atomic_fetch_sub(&rc->nfd, 1);
+	struct MHD_Response *ok = fd_backed ? rc_fd_response(body, len) : NULL;
+	if (fd_backed && !ok) {
+		atomic_fetch_sub(&rc->nfd, 1);
+		fd_backed = 0;
+	}
 	if (!ok)
 		ok = MHD_create_response_from_buffer(len, body, MHD_RESPMEM_MUST_FREE);
 	if (!ok) {
@@ -248,6 +257,8 @@ enum MHD_Result http_rcache_send(struct MHD_Connection *c, req *q, const char *v
 		free(e);
 		if (nm)
 			MHD_destroy_response(nm);
+		if (fd_backed)
+			atomic_fetch_sub(&rc->nfd, 1); /* closed with ok once it is sent */
 		enum MHD_Result ret = rc_queue(c, q, 200, ok);
 		MHD_destroy_response(ok);
 		return ret;
@@ -256,6 +267,7 @@ enum MHD_Result http_rcache_send(struct MHD_Connection *c, req *q, const char *v
 	snprintf(e->key, sizeof e->key, "%s/%s", q->id, variant);
 	snprintf(e->etag, sizeof e->etag, "%s", etag);
 	e->ok = ok;
+	e->fd_backed = fd_backed;
 	e->not_modified = nm;
 	e->bytes = len + sizeof *e;
 	enum MHD_Result ret = rc_queue(c, q, nm_status, nm_status == 304 ? nm : ok);
@@ -273,14 +285,4 @@ enum MHD_Result http_rcache_send(struct MHD_Connection *c, req *q, const char *v
 		rc_drop(rc, rc->tail);
 	pthread_mutex_unlock(&rc->lock);
 	return ret;
-}
-
-void http_rcache_stats(http_rcache *rc, unsigned long long *hits, unsigned long long *misses,
-		       size_t *bytes)
-{
-	pthread_mutex_lock(&rc->lock);
-	*hits = rc->hits;
-	*misses = rc->misses;
-	*bytes = rc->bytes;
-	pthread_mutex_unlock(&rc->lock);
 }
