@@ -175,7 +175,7 @@ def check_topology(pg, nginx):
         served = [n.log_text().count('path="/api/v1/jobs" status=200') for n in nodes]
         check("requests through nginx reach both nodes (%s)" % served,
               all(s == 200 for s in statuses) and all(x > 0 for x in served), (statuses, served))
-        st, j = call(port, "POST", "/api/v1/jobs?wait=%d" % int(30 * SLOW), axial(length_m="7.777 m"))
+        st, j = call(port, "POST", "/api/v1/jobs?wait=%d" % min(60, int(30 * SLOW)), axial(length_m="7.777 m"))
         check("a job submitted through nginx is waited on and succeeds (201)",
               st == 201 and j and j.get("status") == "succeeded", (st, j))
         st, r = call(port, "GET", "/api/v1/jobs/%s/result" % (j or {}).get("id", "x"))
@@ -183,7 +183,7 @@ def check_topology(pg, nginx):
               st)
         nodes[0].stop()
         got = [call(port, "GET", "/api/v1/jobs")[0] for _ in range(6)]
-        st, j2 = call(port, "POST", "/api/v1/jobs?wait=%d" % int(30 * SLOW), axial(length_m="7.778 m"))
+        st, j2 = call(port, "POST", "/api/v1/jobs?wait=%d" % min(60, int(30 * SLOW)), axial(length_m="7.778 m"))
         got += [call(port, "POST", "/api/v1/jobs", axial(length_m="7.7%d m" % (80 + i)))[0] for i in range(3)]
         check("with one node stopped every request through nginx is answered by the other (%s, %s)"
               % (got, st), all(s in (200, 201) for s in got) and st == 201 and j2 and
