@@ -87,8 +87,22 @@ int store_is_shared(const store *st)
 int store_job_submit(store *st, const char *kind, const char *cache_key, const char *canonical,
 		     const char *label, int queue_max, store_job *out, int *existing)
 {
-	return st->ops->job_submit(st, kind, cache_key, canonical, label, queue_max, out,
-				   existing);
+	return st->ops->job_submit(st, NULL, 0, kind, cache_key, canonical, label, queue_max,
+				   out, existing);
+}
+
+/* "" means no key, as NULL */
+static const char *store_key_or_null(const char *owner)
+{
+	return owner && owner[0] ? owner : NULL;
+}
+
+int store_job_submit_owned(store *st, const char *owner, double cost_s, const char *kind,
+			   const char *cache_key, const char *canonical, const char *label,
+			   int queue_max, store_job *out, int *existing)
+{
+	return st->ops->job_submit(st, store_key_or_null(owner), cost_s, kind, cache_key,
+				   canonical, label, queue_max, out, existing);
 }
 
 int store_job_find_by_key(store *st, const char *cache_key, store_job *out)
@@ -104,7 +118,14 @@ int store_job_get(store *st, const char *id, store_job *out)
 int store_job_list(store *st, const char *kind, int state, const char *before, int limit,
 		   store_job **jobs, int *n)
 {
-	return st->ops->job_list(st, kind, state, before, limit, jobs, n);
+	return st->ops->job_list(st, NULL, kind, state, before, limit, jobs, n);
+}
+
+int store_job_list_owned(store *st, const char *owner, const char *kind, int state,
+			 const char *before, int limit, store_job **jobs, int *n)
+{
+	return st->ops->job_list(st, store_key_or_null(owner), kind, state, before, limit, jobs,
+				 n);
 }
 
 int store_job_claim(store *st, const char *owner, int lease_s, store_job *out)
@@ -153,7 +174,15 @@ int store_job_requeue(store *st, const char *id, const char *owner, int count_at
 
 int store_job_cancel(store *st, const char *id, int *prev_state)
 {
-	return st->ops->job_cancel(st, id, prev_state);
+	int cancelled = 0;
+	return st->ops->job_cancel(st, id, NULL, prev_state, &cancelled);
+}
+
+int store_job_cancel_owned(store *st, const char *id, const char *owner, int *prev_state,
+			   int *cancelled)
+{
+	*cancelled = 0;
+	return st->ops->job_cancel(st, id, store_key_or_null(owner), prev_state, cancelled);
 }
 
 int store_requeue_expired(store *st, int max_attempts, int *requeued, int *failed)
@@ -180,8 +209,16 @@ int store_batch_submit(store *st, const char *label, const char *columns,
 		       const store_batch_case *cases, int n, long long batch_queue_max,
 		       char id[40], int *n_new, int *n_cached)
 {
-	return st->ops->batch_submit(st, label, columns, cases, n, batch_queue_max, id, n_new,
-				     n_cached);
+	return st->ops->batch_submit(st, NULL, label, columns, cases, n, batch_queue_max, id,
+				     n_new, n_cached);
+}
+
+int store_batch_submit_owned(store *st, const char *owner, const char *label,
+			     const char *columns, const store_batch_case *cases, int n,
+			     long long batch_queue_max, char id[40], int *n_new, int *n_cached)
+{
+	return st->ops->batch_submit(st, store_key_or_null(owner), label, columns, cases, n,
+				     batch_queue_max, id, n_new, n_cached);
 }
 
 int store_batch_get(store *st, const char *id, store_batch *b, store_batch_item **items, int *n)
@@ -191,7 +228,52 @@ int store_batch_get(store *st, const char *id, store_batch *b, store_batch_item 
 
 int store_batch_cancel(store *st, const char *id, int *cancelled)
 {
-	return st->ops->batch_cancel(st, id, cancelled);
+	return st->ops->batch_cancel(st, id, NULL, cancelled);
+}
+
+int store_batch_cancel_owned(store *st, const char *id, const char *owner, int *cancelled)
+{
+	return st->ops->batch_cancel(st, id, store_key_or_null(owner), cancelled);
+}
+
+int store_owner_add(store *st, const char *obj_id, const char *key_id)
+{
+	return st->ops->owner_add(st, obj_id, key_id);
+}
+
+int store_owner_check(store *st, const char *obj_id, const char *key_id)
+{
+	return st->ops->owner_check(st, obj_id, key_id);
+}
+
+int store_key_usage(store *st, const char *key_id, double *cost_s, long long *batch_cases)
+{
+	*cost_s = 0;
+	*batch_cases = 0;
+	return st->ops->key_usage(st, key_id, cost_s, batch_cases);
+}
+
+int store_key_set_budget(store *st, const char *key_id, long long cost_budget_s,
+			 long long batch_cases_max)
+{
+	return st->ops->key_set_budget(st, key_id, cost_budget_s, batch_cases_max);
+}
+
+int store_prune(store *st, const store_prune_opts *o, store_prune_report *r)
+{
+	memset(r, 0, sizeof *r);
+	return st->ops->prune(st, o, r);
+}
+
+int store_live_bytes(store *st, long long *bytes)
+{
+	*bytes = 0;
+	return st->ops->live_bytes(st, bytes);
+}
+
+int store_upload_referenced(store *st, const char *id)
+{
+	return st->ops->upload_referenced(st, id);
 }
 
 int store_key_create(store *st, const char *id, const char *hash, const char *role,

@@ -164,6 +164,7 @@ int store_counts(store *st, long long counts[JOB_NSTATES]);
  * JSON text (a sweep row), or NULL. */
 typedef struct {
 	const char *kind, *cache_key, *canonical, *label, *inputs;
+	double cost_s; /* the case's estimated run time (the per-key budget), 0 when unknown */
 } store_batch_case;
 
 /* Inserts a batch and its n cases in one transaction (fully durable before it returns):
@@ -215,6 +216,8 @@ typedef struct {
 	char role[16]; /* "read", "submit", "admin" */
 	int rate_per_min; /* requests per minute, 0: the server's default */
 	int max_active;   /* queued + running jobs at once, 0: the server's default */
+	long long cost_budget;     /* s of estimated cost queued + running, 0: server default */
+	long long batch_cases_max; /* batch cases queued + running, 0: the server's default */
 	long long revoked_ms; /* 0 unless revoked */
 } store_key;
 
@@ -232,6 +235,78 @@ int store_key_list(store *st, void (*each)(void *ctx, const store_key *k, const 
 int store_count_active_by(store *st, const char *key_id, long long *n);
 /* Records which key submitted a job (first submitter only). */
 int store_job_set_submitter(store *st, const char *job_id, const char *key_id);
+
+/* ---- Tenancy: owners and budgets (issue 19) --------------------------------------------
+ * The owners relation (table owners: obj_id, key_id, created_at) records which keys own a
+ * job, a batch or an upload: the key that made it, and for a job every key whose submission
+ * was a cache hit on it (the job_owners relation) and the owner of every batch it is a case
+ * of. With auth on, a key sees and uses only what it owns; admin and auth off see all.
+ * Objects made before schema 5 (SQLite) / 4 (PostgreSQL) with no recorded submitter have no
+ * owner: with auth on only admin sees them. owner NULL (or "") below means "no key": the
+ * call behaves as it did before owners existed. */
+
+/* store_job_submit, and when owner is given it becomes an owner of the job (new or cached)
+ * in the same transaction; cost_s (the estimated run time) is stored with a new job for the
+ * per-key budgets. */
+int store_job_submit_owned(store *st, const char *owner, double cost_s, const char *kind,
+			   const char *cache_key, const char *canonical, const char *label,
+			   int queue_max, store_job *out, int *existing);
+/* store_batch_submit; owner (when given) owns the batch and every case's job; each case's
+ * cost_s is stored with its new job. */
+int store_batch_submit_owned(store *st, const char *owner, const char *label,
+			     const char *columns, const store_batch_case *cases, int n,
+			     long long batch_queue_max, char id[40], int *n_new, int *n_cached);
+/* store_job_list restricted to the jobs owner owns (NULL: every job). */
+int store_job_list_owned(store *st, const char *owner, const char *kind, int state,
+			 const char *before, int limit, store_job **jobs, int *n);
+/* Cancel by one owner: owner NULL cancels outright (store_job_cancel, *cancelled = 1).
+ * Otherwise STORE_ENOTFOUND unless owner owns the job; STORE_ECONFLICT when it had ended;
+ * else owner stops owning it and the job is cancelled (*cancelled = 1) only when no other
+ * owner remains (*cancelled = 0: it runs on for the others). One transaction. */
+int store_job_cancel_owned(store *st, const char *id, const char *owner, int *prev_state,
+			   int *cancelled);
+/* store_batch_cancel; with owner given, only the batch's queued jobs that no other key owns
+ * are cancelled (a case shared with someone else's job runs on). */
+int store_batch_cancel_owned(store *st, const char *id, const char *owner, int *cancelled);
+/* Makes key_id an owner of obj_id (an upload id, typically); idempotent. */
+int store_owner_add(store *st, const char *obj_id, const char *key_id);
+/* STORE_OK when key_id owns obj_id, STORE_ENOTFOUND when not. */
+int store_owner_check(store *st, const char *obj_id, const char *key_id);
+/* What a key has queued or running, from the store (so every node of a shared store sees
+ * the same): the sum of the estimated costs of the jobs it owns (*cost_s) and the number
+ * of its batches' cases (*batch_cases). */
+int store_key_usage(store *st, const char *key_id, double *cost_s, long long *batch_cases);
+/* A key's own budgets (0: the server's default): key_cost_budget seconds, and
+ * key_batch_cases_max. STORE_ENOTFOUND when no such key. */
+int store_key_set_budget(store *st, const char *key_id, long long cost_budget_s,
+			 long long batch_cases_max);
+
+/* ---- Retention (issue 19) ---------------------------------------------------------------- */
+typedef struct {
+	long long older_than_ms; /* finished jobs that ended before this (wall ms) go; 0: none */
+	long long max_bytes;     /* then the oldest finished jobs until live bytes <= this; 0: off */
+	long long uploads_before_ms; /* uploads made before this and named by no job go; 0: none */
+	int dry_run;             /* report what would go, remove nothing */
+	/* called for each thing removed: what is "job", "batch" or "upload" (may be NULL) */
+	void (*each)(void *ctx, const char *what, const char *id);
+	void *ctx;
+} store_prune_opts;
+typedef struct {
+	long long jobs, batches, uploads; /* removed (a job's result goes with it) */
+	long long bytes_before, bytes_after; /* store_live_bytes before and after */
+} store_prune_report;
+/* Removes finished jobs that ended before older_than_ms with their results and owners, the
+ * batches whose jobs all go, and the uploads (owner records; PostgreSQL: the stored bytes)
+ * made before uploads_before_ms that no remaining job names; then, while the live bytes are
+ * above max_bytes, the oldest finished jobs. Never a queued or running job, nor any job of
+ * a batch that still has one (a batch goes whole or not at all). SQLite frees the pages
+ * (incremental vacuum, WAL truncated) so the file shrinks; PostgreSQL VACUUMs. */
+int store_prune(store *st, const store_prune_opts *o, store_prune_report *r);
+/* Bytes of live data (SQLite: used pages; PostgreSQL: the results', requests' and uploads'
+ * bytes), what retain_max_bytes bounds. */
+int store_live_bytes(store *st, long long *bytes);
+/* STORE_OK when some job's request names the upload id, STORE_ENOTFOUND when none does. */
+int store_upload_referenced(store *st, const char *id);
 
 /* ---- Operations -------------------------------------------------------------------------- */
 /* Online backup (sqlite3_backup_*) of the live database into a new file at path; the

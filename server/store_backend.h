@@ -38,6 +38,18 @@
 #define store_key_list store_sqlite_key_list
 #define store_count_active_by store_sqlite_count_active_by
 #define store_job_set_submitter store_sqlite_job_set_submitter
+#define store_job_submit_owned store_sqlite_job_submit_owned
+#define store_batch_submit_owned store_sqlite_batch_submit_owned
+#define store_job_list_owned store_sqlite_job_list_owned
+#define store_job_cancel_owned store_sqlite_job_cancel_owned
+#define store_batch_cancel_owned store_sqlite_batch_cancel_owned
+#define store_owner_add store_sqlite_owner_add
+#define store_owner_check store_sqlite_owner_check
+#define store_key_usage store_sqlite_key_usage
+#define store_key_set_budget store_sqlite_key_set_budget
+#define store_prune store_sqlite_prune
+#define store_live_bytes store_sqlite_live_bytes
+#define store_upload_referenced store_sqlite_upload_referenced
 #define store_backup store_sqlite_backup
 #define store_integrity store_sqlite_integrity
 #define store_size store_sqlite_size
@@ -47,16 +59,21 @@
 
 #include <stdio.h>
 
+/* The largest group of oldest jobs a size-capped prune takes at once: groups double from 1
+ * (so at most twice the jobs needed go), and each group costs one pass over batch_jobs. */
+#define STORE_PRUNE_GROUP_MAX 4096
+
 typedef struct store_ops {
 	const char *name; /* "sqlite", "postgresql" */
 	void (*close)(store *st);
-	int (*job_submit)(store *st, const char *kind, const char *cache_key,
-			  const char *canonical, const char *label, int queue_max, store_job *out,
-			  int *existing);
+	/* the owned forms: store_job_submit & co. call them with owner NULL */
+	int (*job_submit)(store *st, const char *owner, double cost_s, const char *kind,
+			  const char *cache_key, const char *canonical, const char *label,
+			  int queue_max, store_job *out, int *existing);
 	int (*job_find_by_key)(store *st, const char *cache_key, store_job *out);
 	int (*job_get)(store *st, const char *id, store_job *out);
-	int (*job_list)(store *st, const char *kind, int state, const char *before, int limit,
-			store_job **jobs, int *n);
+	int (*job_list)(store *st, const char *owner, const char *kind, int state,
+			const char *before, int limit, store_job **jobs, int *n);
 	int (*job_claim)(store *st, const char *owner, int lease_s, store_job *out);
 	int (*job_claim_many)(store *st, const char *owner, int lease_s, int max, store_job *out,
 			      int *n);
@@ -68,17 +85,18 @@ typedef struct store_ops {
 	int (*job_finish_many)(store *st, const char *owner, store_finish *f, int n);
 	int (*job_set_error_path)(store *st, const char *job_id, const char *path);
 	int (*job_requeue)(store *st, const char *id, const char *owner, int count_attempt);
-	int (*job_cancel)(store *st, const char *id, int *prev_state);
+	int (*job_cancel)(store *st, const char *id, const char *owner, int *prev_state,
+			  int *cancelled);
 	int (*requeue_expired)(store *st, int max_attempts, int *requeued, int *failed);
 	int (*requeue_orphans)(store *st, const char *owner, int *requeued);
 	int (*result_get)(store *st, const char *id, char **json);
 	int (*counts)(store *st, long long counts[JOB_NSTATES]);
-	int (*batch_submit)(store *st, const char *label, const char *columns,
+	int (*batch_submit)(store *st, const char *owner, const char *label, const char *columns,
 			    const store_batch_case *cases, int n, long long batch_queue_max,
 			    char id[40], int *n_new, int *n_cached);
 	int (*batch_get)(store *st, const char *id, store_batch *b, store_batch_item **items,
 			 int *n);
-	int (*batch_cancel)(store *st, const char *id, int *cancelled);
+	int (*batch_cancel)(store *st, const char *id, const char *owner, int *cancelled);
 	int (*key_create)(store *st, const char *id, const char *hash, const char *role,
 			  const char *label, int rate_per_min, int max_active);
 	int (*key_revoke)(store *st, const char *id);
@@ -89,6 +107,14 @@ typedef struct store_ops {
 			void *ctx);
 	int (*count_active_by)(store *st, const char *key_id, long long *n);
 	int (*job_set_submitter)(store *st, const char *job_id, const char *key_id);
+	int (*owner_add)(store *st, const char *obj_id, const char *key_id);
+	int (*owner_check)(store *st, const char *obj_id, const char *key_id);
+	int (*key_usage)(store *st, const char *key_id, double *cost_s, long long *batch_cases);
+	int (*key_set_budget)(store *st, const char *key_id, long long cost_budget_s,
+			      long long batch_cases_max);
+	int (*prune)(store *st, const store_prune_opts *o, store_prune_report *r);
+	int (*live_bytes)(store *st, long long *bytes);
+	int (*upload_referenced)(store *st, const char *id);
 	int (*backup)(store *st, const char *path, char *err, size_t errlen);
 	int (*integrity)(store *st, char *msg, size_t cap);
 	int (*size)(store *st, long long *bytes);

@@ -139,6 +139,23 @@ static const char *const pg_migrations[] = {
 	/* 3: the request field a failed job's error names (error.path), NULL when none (the
 	 * SQLite backend's migration 4) */
 	"ALTER TABLE jobs ADD COLUMN error_path text;",
+	/* 4: tenancy, budgets, retention (issue 19; the SQLite backend's migration 5): the
+	 * owners relation (jobs, batches, uploads), a job's estimated cost, the keys' own
+	 * budgets, the prune's working set */
+	"CREATE TABLE owners ("
+	" obj_id text NOT NULL,"
+	" key_id text NOT NULL,"
+	" created_at bigint NOT NULL,"
+	" PRIMARY KEY (obj_id, key_id));"
+	"CREATE INDEX owners_key ON owners(key_id, obj_id);"
+	"INSERT INTO owners (obj_id, key_id, created_at)"
+	" SELECT id, submitted_by, created_at FROM jobs WHERE submitted_by IS NOT NULL;"
+	"ALTER TABLE jobs ADD COLUMN cost_s double precision NOT NULL DEFAULT 0;"
+	"ALTER TABLE api_keys ADD COLUMN cost_budget bigint NOT NULL DEFAULT 0;"
+	"ALTER TABLE api_keys ADD COLUMN batch_cases_max bigint NOT NULL DEFAULT 0;"
+	"CREATE INDEX jobs_finished ON jobs(finished_at);"
+	"CREATE INDEX batch_jobs_job ON batch_jobs(job_id);"
+	"CREATE TABLE prune_set (job_id text PRIMARY KEY);",
 };
 #define PG_NMIGRATIONS ((int)(sizeof pg_migrations / sizeof pg_migrations[0]))
 
@@ -183,8 +200,42 @@ enum {
 	Q_CHECK_RESULTS,
 	Q_CHECK_UPLOADS,
 	Q_SIZE,
+	Q_OWNER_ADD,
+	Q_OWNER_CHECK,
+	Q_OWNER_OTHERS,
+	Q_OWNER_DEL,
+	Q_OWNER_ADD_BATCH,
+	Q_USAGE_COST,
+	Q_USAGE_CASES,
+	Q_KEY_BUDGET,
+	Q_LIVE_BYTES,
+	Q_UPLOAD_REF,
+	Q_PRUNE_LOCK,
+	Q_PRUNE_AGE,
+	Q_PRUNE_OLDEST,
+	Q_PRUNE_KEEP,
+	Q_PRUNE_LIST_JOBS,
+	Q_PRUNE_LIST_BATCHES,
+	Q_PRUNE_DEL_BATCH_OWNERS,
+	Q_PRUNE_DEL_RESULTS,
+	Q_PRUNE_DEL_OWNERS,
+	Q_PRUNE_DEL_BATCH_JOBS,
+	Q_PRUNE_DEL_BATCHES,
+	Q_PRUNE_DEL_JOBS,
+	Q_PRUNE_CLEAR,
+	Q_PRUNE_LIST_UPLOADS,
+	Q_PRUNE_DEL_UPLOAD_OWNERS,
+	Q_PRUNE_DEL_UPLOAD,
 	Q_N
 };
+
+/* A finished job no live batch (one with a queued or running job) needs: prunable. */
+#define PRUNE_FREE                                                                           \
+	"status IN ('succeeded','failed','cancelled') AND NOT EXISTS (SELECT 1 FROM batch_jobs" \
+	" bj JOIN batch_jobs b2 ON b2.batch_seq = bj.batch_seq JOIN jobs j2 ON j2.id = b2.job_id" \
+	" WHERE bj.job_id = jobs.id AND j2.status IN ('queued','running'))"
+/* The advisory lock a prune holds ("prune" in ASCII): nodes prune one at a time. */
+#define PG_PRUNE_LOCK "465403966821"
 
 static const char *const pg_sql[Q_N] = {
 	[Q_FIND_KEY] = "SELECT " JOB_COLS " FROM jobs WHERE cache_key = $1 AND status IN " LIVE
@@ -194,8 +245,8 @@ static const char *const pg_sql[Q_N] = {
 	[Q_PROMOTE] = "UPDATE jobs SET batch_seq = 0 WHERE id = $1 AND status = 'queued'",
 	/* a node that loses the race on the cache key inserts nothing and reads the winner */
 	[Q_INSERT] = "INSERT INTO jobs (id, kind, cache_key, canonical, label, status, progress,"
-		     " attempts, created_at, batch_seq) VALUES ($1, $2, $3, $4, $5, 'queued', 0, 0,"
-		     " " PG_NOW ", $6) ON CONFLICT (cache_key) WHERE status IN " LIVE
+		     " attempts, created_at, batch_seq, cost_s) VALUES ($1, $2, $3, $4, $5, 'queued',"
+		     " 0, 0, " PG_NOW ", $6, $7) ON CONFLICT (cache_key) WHERE status IN " LIVE
 		     " DO NOTHING RETURNING " JOB_COLS,
 	/* The claim of up to $3 jobs in the fair order of $3 successive single claims (store.h),
 	 * as one statement: interactive jobs (rank i, oldest first) and batch jobs (rank k in
@@ -220,7 +271,8 @@ static const char *const pg_sql[Q_N] = {
 	[Q_GET] = "SELECT " JOB_COLS " FROM jobs WHERE id = $1",
 	[Q_LIST] = "SELECT " JOB_COLS_LIST " FROM jobs WHERE ($1::text IS NULL OR kind = $1)"
 		   " AND ($2::text IS NULL OR status = $2) AND ($3::bigint IS NULL OR seq < $3)"
-		   " ORDER BY seq DESC LIMIT $4",
+		   " AND ($5::text IS NULL OR EXISTS (SELECT 1 FROM owners o WHERE"
+		   " o.obj_id = jobs.id AND o.key_id = $5)) ORDER BY seq DESC LIMIT $4",
 	[Q_SEQ_OF] = "SELECT seq FROM jobs WHERE id = $1",
 	[Q_RENEW] = "UPDATE jobs SET lease_expires = " PG_NOW " + $3::bigint * 1000"
 		    " WHERE id = $1 AND lease_owner = $2 AND status = 'running'",
@@ -269,13 +321,15 @@ static const char *const pg_sql[Q_N] = {
 			   " lease_owner = NULL, lease_expires = NULL, error_code = 'cancelled',"
 			   " error_message = 'cancelled with its batch'"
 			   " WHERE status = 'queued' AND id IN"
-			   " (SELECT job_id FROM batch_jobs WHERE batch_seq = $1) RETURNING id",
+			   " (SELECT job_id FROM batch_jobs WHERE batch_seq = $1)"
+			   " AND ($2::text IS NULL OR NOT EXISTS (SELECT 1 FROM owners o"
+			   " WHERE o.obj_id = jobs.id AND o.key_id <> $2)) RETURNING id",
 	[Q_KEY_INSERT] = "INSERT INTO api_keys (id, hash, role, label, rate_per_min, max_active,"
 			 " created_at) VALUES ($1, $2, $3, $4, $5, $6, " PG_NOW ")",
 	[Q_KEY_REVOKE] = "UPDATE api_keys SET revoked_at = " PG_NOW
 			 " WHERE id = $1 AND revoked_at IS NULL",
-	[Q_KEY_LOOKUP] = "SELECT id, role, rate_per_min, max_active, revoked_at FROM api_keys"
-			 " WHERE hash = $1",
+	[Q_KEY_LOOKUP] = "SELECT id, role, rate_per_min, max_active, revoked_at, cost_budget,"
+			 " batch_cases_max FROM api_keys WHERE hash = $1",
 	[Q_KEY_LIST] = "SELECT id, role, label, rate_per_min, max_active, created_at, revoked_at"
 		       " FROM api_keys ORDER BY created_at, id",
 	[Q_COUNT_ACTIVE_BY] = "SELECT count(*) FROM jobs WHERE submitted_by = $1 AND"
@@ -295,6 +349,58 @@ static const char *const pg_sql[Q_N] = {
 			    " coalesce(sum(length(c.data)), 0) FROM upload_chunks c"
 			    " WHERE c.upload_id = u.id)",
 	[Q_SIZE] = "SELECT pg_database_size(current_database())",
+	[Q_OWNER_ADD] = "INSERT INTO owners (obj_id, key_id, created_at) VALUES ($1, $2, " PG_NOW ")"
+			" ON CONFLICT DO NOTHING",
+	[Q_OWNER_CHECK] = "SELECT count(*) FROM owners WHERE obj_id = $1 AND key_id = $2",
+	[Q_OWNER_OTHERS] = "SELECT count(*) FROM owners WHERE obj_id = $1 AND key_id <> $2",
+	[Q_OWNER_DEL] = "DELETE FROM owners WHERE obj_id = $1 AND key_id = $2",
+	[Q_OWNER_ADD_BATCH] = "INSERT INTO owners (obj_id, key_id, created_at) SELECT DISTINCT"
+			      " job_id, $2, " PG_NOW " FROM batch_jobs WHERE batch_seq = $1"
+			      " ON CONFLICT DO NOTHING",
+	[Q_USAGE_COST] = "SELECT coalesce(sum(j.cost_s), 0) FROM owners o JOIN jobs j ON"
+			 " j.id = o.obj_id WHERE o.key_id = $1 AND j.status IN ('queued','running')",
+	[Q_USAGE_CASES] = "SELECT count(*) FROM owners o JOIN batches b ON b.id = o.obj_id"
+			  " JOIN batch_jobs bj ON bj.batch_seq = b.seq JOIN jobs j ON j.id = bj.job_id"
+			  " WHERE o.key_id = $1 AND j.status IN ('queued','running')",
+	[Q_KEY_BUDGET] = "UPDATE api_keys SET cost_budget = $2, batch_cases_max = $3 WHERE id = $1",
+	/* what retain_max_bytes bounds: the bytes of the results, requests and uploads (the
+	 * database's own size only falls after a VACUUM FULL) */
+	[Q_LIVE_BYTES] = "SELECT (SELECT coalesce(sum(octet_length(body) + coalesce(octet_length("
+			 "headline), 0)), 0) FROM results) + (SELECT coalesce(sum(octet_length("
+			 "canonical)), 0) FROM jobs) + (SELECT coalesce(sum(size), 0) FROM uploads)",
+	[Q_UPLOAD_REF] = "SELECT count(*) FROM (SELECT 1 FROM jobs WHERE strpos(canonical, $1) > 0"
+			 " LIMIT 1) x",
+	[Q_PRUNE_LOCK] = "SELECT pg_advisory_xact_lock(" PG_PRUNE_LOCK ")",
+	/* as in the SQLite backend: prune_set holds the jobs going; Q_PRUNE_KEEP, run until it
+	 * changes nothing, keeps every job of a batch that keeps one */
+	[Q_PRUNE_AGE] = "INSERT INTO prune_set (job_id) SELECT id FROM jobs WHERE finished_at < $1"
+			" AND " PRUNE_FREE " ON CONFLICT DO NOTHING",
+	[Q_PRUNE_OLDEST] = "INSERT INTO prune_set (job_id) SELECT id FROM jobs WHERE " PRUNE_FREE
+			   " ORDER BY finished_at, seq LIMIT $1 ON CONFLICT DO NOTHING",
+	[Q_PRUNE_KEEP] = "DELETE FROM prune_set WHERE job_id IN (SELECT bj.job_id FROM batch_jobs"
+			 " bj WHERE bj.batch_seq IN (SELECT b2.batch_seq FROM batch_jobs b2 WHERE"
+			 " b2.job_id NOT IN (SELECT job_id FROM prune_set)))",
+	[Q_PRUNE_LIST_JOBS] = "SELECT job_id FROM prune_set ORDER BY job_id",
+	[Q_PRUNE_LIST_BATCHES] = "SELECT DISTINCT b.id FROM batches b JOIN batch_jobs bj ON"
+				 " bj.batch_seq = b.seq JOIN prune_set p ON p.job_id = bj.job_id",
+	[Q_PRUNE_DEL_BATCH_OWNERS] = "DELETE FROM owners WHERE obj_id IN (SELECT b.id FROM"
+				     " batches b JOIN batch_jobs bj ON bj.batch_seq = b.seq JOIN"
+				     " prune_set p ON p.job_id = bj.job_id)",
+	[Q_PRUNE_DEL_RESULTS] = "DELETE FROM results WHERE job_id IN (SELECT job_id FROM prune_set)",
+	[Q_PRUNE_DEL_OWNERS] = "DELETE FROM owners WHERE obj_id IN (SELECT job_id FROM prune_set)",
+	[Q_PRUNE_DEL_BATCH_JOBS] = "DELETE FROM batch_jobs WHERE job_id IN"
+				   " (SELECT job_id FROM prune_set)",
+	[Q_PRUNE_DEL_BATCHES] = "DELETE FROM batches WHERE NOT EXISTS (SELECT 1 FROM batch_jobs bj"
+				" WHERE bj.batch_seq = batches.seq)",
+	[Q_PRUNE_DEL_JOBS] = "DELETE FROM jobs WHERE id IN (SELECT job_id FROM prune_set)",
+	[Q_PRUNE_CLEAR] = "DELETE FROM prune_set",
+	/* an upload: its stored bytes (uploads) and its owners' records, by its newest date */
+	[Q_PRUNE_LIST_UPLOADS] = "SELECT u.id FROM (SELECT obj_id AS id, created_at FROM owners"
+				 " WHERE length(obj_id) = 64 UNION ALL SELECT id, created_at FROM"
+				 " uploads) u GROUP BY u.id HAVING max(u.created_at) < $1 AND NOT"
+				 " EXISTS (SELECT 1 FROM jobs WHERE strpos(jobs.canonical, u.id) > 0)",
+	[Q_PRUNE_DEL_UPLOAD_OWNERS] = "DELETE FROM owners WHERE obj_id = $1",
+	[Q_PRUNE_DEL_UPLOAD] = "DELETE FROM uploads WHERE id = $1",
 };
 
 struct store {
@@ -688,9 +794,20 @@ int store_pg_available(void)
 
 /* ---- Jobs ------------------------------------------------------------------------------ */
 
-static int pg_job_submit(store *st, const char *kind, const char *cache_key,
-			 const char *canonical, const char *label, int queue_max, store_job *out,
-			 int *existing)
+/* owner (when given) owns obj_id from now. Under lock, in a transaction or not. */
+static int pg_owner_add_locked(store *st, const char *obj_id, const char *owner)
+{
+	pg_args a = {0};
+	if (!owner)
+		return STORE_OK;
+	pa_s(&a, obj_id);
+	pa_s(&a, owner);
+	return pg_exec(st, Q_OWNER_ADD, &a, NULL);
+}
+
+static int pg_job_submit(store *st, const char *owner, double cost_s, const char *kind,
+			 const char *cache_key, const char *canonical, const char *label,
+			 int queue_max, store_job *out, int *existing)
 {
 	int result;
 	char id[40];
@@ -718,6 +835,7 @@ static int pg_job_submit(store *st, const char *kind, const char *cache_key,
 		pa_s(&a, canonical);
 		pa_s(&a, label);
 		pa_ll(&a, 0);
+		pa_d(&a, cost_s);
 		result = pg_job_query(st, Q_INSERT, &a, out);
 		if (result == STORE_OK)
 			result = pg_notify(st, 'Q', id);
@@ -733,6 +851,9 @@ static int pg_job_submit(store *st, const char *kind, const char *cache_key,
 			result = pg_exec(st, Q_PROMOTE, &p, NULL);
 		}
 	}
+	/* the submitter owns the job, new or a cache hit, in the same transaction */
+	if (result == STORE_OK)
+		result = pg_owner_add_locked(st, out->id, owner);
 out:
 	/* committed (synchronous_commit) before the client hears of the job */
 	result = pg_end(st, result);
@@ -764,8 +885,8 @@ static int pg_job_get(store *st, const char *id, store_job *out)
 	return result;
 }
 
-static int pg_job_list(store *st, const char *kind, int state, const char *before, int limit,
-		       store_job **jobs, int *n)
+static int pg_job_list(store *st, const char *owner, const char *kind, int state,
+		       const char *before, int limit, store_job **jobs, int *n)
 {
 	int result = STORE_OK;
 	store_job *v = NULL;
@@ -797,6 +918,7 @@ static int pg_job_list(store *st, const char *kind, int state, const char *befor
 	else
 		pa_s(&a, NULL);
 	pa_ll(&a, limit);
+	pa_s(&a, owner);
 	if ((result = pg_exec(st, Q_LIST, &a, &r)) != STORE_OK)
 		goto out;
 	if (!(v = calloc((size_t)limit, sizeof *v))) {
@@ -996,13 +1118,18 @@ static int pg_job_set_error_path(store *st, const char *job_id, const char *path
 	return result;
 }
 
-static int pg_job_cancel(store *st, const char *id, int *prev_state)
+static int pg_job_cancel(store *st, const char *id, const char *owner, int *prev_state,
+			 int *cancelled)
 {
 	int result;
 	PGresult *r = NULL;
-	pg_args a = {0};
+	pg_args a = {0}, o = {0};
+	long long mine = 0, others = 0;
 	*prev_state = -1;
+	*cancelled = 0;
 	pa_s(&a, id);
+	pa_s(&o, id);
+	pa_s(&o, owner);
 	pthread_mutex_lock(&st->lock);
 	if ((result = pg_begin(st)) != STORE_OK)
 		goto out;
@@ -1013,16 +1140,30 @@ static int pg_job_cancel(store *st, const char *id, int *prev_state)
 		goto out;
 	}
 	*prev_state = store_state_parse(pg_val(r, 0, 0));
+	if (owner && ((result = pg_count(st, Q_OWNER_CHECK, &o, &mine, 0)) != STORE_OK ||
+		      mine == 0)) {
+		result = result == STORE_OK ? STORE_ENOTFOUND : result; /* not this key's */
+		*prev_state = -1;
+		goto out;
+	}
 	if (store_state_final(*prev_state)) {
 		result = STORE_ECONFLICT;
 		goto out;
 	}
+	if (owner) { /* this owner withdraws; the job goes when no other owner waits on it */
+		if ((result = pg_count(st, Q_OWNER_OTHERS, &o, &others, 0)) != STORE_OK ||
+		    (result = pg_exec(st, Q_OWNER_DEL, &o, NULL)) != STORE_OK || others > 0)
+			goto out;
+	}
+	*cancelled = 1;
 	if ((result = pg_exec(st, Q_CANCEL, &a, NULL)) != STORE_OK)
 		goto out;
 	result = pg_notify(st, 'E', id);
 out:
 	PQclear(r);
 	result = pg_end(st, result);
+	if (result != STORE_OK)
+		*cancelled = 0;
 	pthread_mutex_unlock(&st->lock);
 	return result;
 }
@@ -1134,6 +1275,7 @@ static int pg_batch_case(store *st, const store_batch_case *c, long long bseq, i
 		pa_s(&a, c->canonical);
 		pa_s(&a, c->label);
 		pa_ll(&a, bseq);
+		pa_d(&a, c->cost_s);
 		result = pg_job_query(st, Q_INSERT, &a, &j);
 		if (result == STORE_ENOTFOUND) { /* another node queued it meanwhile */
 			result = pg_job_query(st, Q_FIND_KEY, &k, &j);
@@ -1146,7 +1288,7 @@ static int pg_batch_case(store *st, const store_batch_case *c, long long bseq, i
 	return result;
 }
 
-static int pg_batch_submit(store *st, const char *label, const char *columns,
+static int pg_batch_submit(store *st, const char *owner, const char *label, const char *columns,
 			   const store_batch_case *cases, int n, long long batch_queue_max,
 			   char id[40], int *n_new, int *n_cached)
 {
@@ -1186,6 +1328,14 @@ static int pg_batch_submit(store *st, const char *label, const char *columns,
 		pa_ll(&b, cached);
 		pa_s(&b, cases[i].inputs);
 		if ((result = pg_exec(st, Q_BATCH_JOB_INSERT, &b, NULL)) != STORE_OK)
+			goto out;
+	}
+	if (owner) { /* the batch's owner owns it and each of its cases' jobs */
+		pg_args ob = {0};
+		pa_ll(&ob, bseq);
+		pa_s(&ob, owner);
+		if ((result = pg_owner_add_locked(st, id, owner)) != STORE_OK ||
+		    (result = pg_exec(st, Q_OWNER_ADD_BATCH, &ob, NULL)) != STORE_OK)
 			goto out;
 	}
 	if (*n_new > 0)
@@ -1275,18 +1425,26 @@ out:
 	return result;
 }
 
-static int pg_batch_cancel(store *st, const char *id, int *cancelled)
+static int pg_batch_cancel(store *st, const char *id, const char *owner, int *cancelled)
 {
 	store_batch b;
 	PGresult *r = NULL;
-	pg_args a = {0};
+	pg_args a = {0}, o = {0};
+	long long mine = 0;
 	*cancelled = 0;
+	memset(&b, 0, sizeof b);
+	pa_s(&o, id);
+	pa_s(&o, owner);
 	pthread_mutex_lock(&st->lock);
 	int result = pg_begin(st);
 	if (result == STORE_OK)
 		result = pg_batch_get_locked(st, id, &b);
+	if (result == STORE_OK && owner &&
+	    (result = pg_count(st, Q_OWNER_CHECK, &o, &mine, 0)) == STORE_OK && mine == 0)
+		result = STORE_ENOTFOUND;
 	if (result == STORE_OK) {
 		pa_ll(&a, b.seq);
+		pa_s(&a, owner);
 		result = pg_exec(st, Q_BATCH_CANCEL, &a, &r);
 	}
 	if (result == STORE_OK) {
@@ -1348,6 +1506,8 @@ static int pg_key_lookup(store *st, const char *hash, store_key *out)
 		out->rate_per_min = (int)pg_ll(r, 0, 2);
 		out->max_active = (int)pg_ll(r, 0, 3);
 		out->revoked_ms = pg_ll(r, 0, 4);
+		out->cost_budget = pg_ll(r, 0, 5);
+		out->batch_cases_max = pg_ll(r, 0, 6);
 	}
 	PQclear(r);
 	pthread_mutex_unlock(&st->lock);
@@ -1670,6 +1830,184 @@ static int pg_size(store *st, long long *bytes)
 	return result;
 }
 
+/* ---- Tenancy, budgets and retention (issue 19) --------------------------------------- */
+
+static int pg_owner_add(store *st, const char *obj_id, const char *key_id)
+{
+	pthread_mutex_lock(&st->lock);
+	int result = pg_owner_add_locked(st, obj_id, key_id);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+static int pg_owner_check(store *st, const char *obj_id, const char *key_id)
+{
+	long long n = 0;
+	pg_args a = {0};
+	pa_s(&a, obj_id);
+	pa_s(&a, key_id);
+	pthread_mutex_lock(&st->lock);
+	int result = pg_count(st, Q_OWNER_CHECK, &a, &n, 0);
+	pthread_mutex_unlock(&st->lock);
+	return result == STORE_OK && n == 0 ? STORE_ENOTFOUND : result;
+}
+
+static int pg_key_usage(store *st, const char *key_id, double *cost_s, long long *batch_cases)
+{
+	PGresult *r = NULL;
+	pg_args a = {0};
+	pa_s(&a, key_id);
+	pthread_mutex_lock(&st->lock);
+	int result = pg_exec(st, Q_USAGE_COST, &a, &r);
+	if (result == STORE_OK && PQntuples(r) > 0 && pg_val(r, 0, 0))
+		*cost_s = strtod(pg_val(r, 0, 0), NULL);
+	if (result == STORE_OK)
+		result = pg_count(st, Q_USAGE_CASES, &a, batch_cases, 0);
+	PQclear(r);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+static int pg_key_set_budget(store *st, const char *key_id, long long cost_budget_s,
+			     long long batch_cases_max)
+{
+	long long changed = 0;
+	pg_args a = {0};
+	pa_s(&a, key_id);
+	pa_ll(&a, cost_budget_s);
+	pa_ll(&a, batch_cases_max);
+	pthread_mutex_lock(&st->lock);
+	int result = pg_count(st, Q_KEY_BUDGET, &a, &changed, 1);
+	pthread_mutex_unlock(&st->lock);
+	return result == STORE_OK && changed == 0 ? STORE_ENOTFOUND : result;
+}
+
+static int pg_live_bytes(store *st, long long *bytes)
+{
+	pthread_mutex_lock(&st->lock);
+	int result = pg_count(st, Q_LIVE_BYTES, NULL, bytes, 0);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+static int pg_upload_referenced(store *st, const char *id)
+{
+	long long n = 0;
+	pg_args a = {0};
+	pa_s(&a, id);
+	pthread_mutex_lock(&st->lock);
+	int result = pg_count(st, Q_UPLOAD_REF, &a, &n, 0);
+	pthread_mutex_unlock(&st->lock);
+	return result == STORE_OK && n == 0 ? STORE_ENOTFOUND : result;
+}
+
+/* Prune statement q (with $1 = x when x >= 0); the rows it changed into *changes. */
+static int pg_prune_step(store *st, int q, long long x, long long *changes)
+{
+	long long n = 0;
+	pg_args a = {0};
+	if (x >= 0)
+		pa_ll(&a, x);
+	int result = pg_count(st, q, x >= 0 ? &a : NULL, &n, 1);
+	if (changes)
+		*changes = n;
+	return result;
+}
+
+/* Calls o->each(what, id) for each id query q lists (with $1 = x when x >= 0); the count
+ * into *count, the result (to PQclear) into *res when given. */
+static int pg_prune_list(store *st, int q, long long x, const store_prune_opts *o,
+			 const char *what, long long *count, PGresult **res)
+{
+	PGresult *r = NULL;
+	pg_args a = {0};
+	if (x >= 0)
+		pa_ll(&a, x);
+	int result = pg_exec(st, q, x >= 0 ? &a : NULL, &r);
+	*count = result == STORE_OK ? PQntuples(r) : 0;
+	for (long long i = 0; o->each && i < *count; i++)
+		o->each(o->ctx, what, pg_val(r, (int)i, 0));
+	if (res)
+		*res = r;
+	else
+		PQclear(r);
+	return result;
+}
+
+/* As store_sqlite.c's store_prune_marked: the marked jobs go, whole batches only. */
+static int pg_prune_marked(store *st, const store_prune_opts *o, store_prune_report *r,
+			   long long *njobs)
+{
+	static const int del[] = {Q_PRUNE_DEL_BATCH_OWNERS, Q_PRUNE_DEL_RESULTS,
+				  Q_PRUNE_DEL_OWNERS,       Q_PRUNE_DEL_BATCH_JOBS,
+				  Q_PRUNE_DEL_BATCHES,      Q_PRUNE_DEL_JOBS,
+				  Q_PRUNE_CLEAR};
+	long long changed = 1, nb = 0;
+	int result = STORE_OK;
+	*njobs = 0;
+	while (result == STORE_OK && changed > 0)
+		result = pg_prune_step(st, Q_PRUNE_KEEP, -1, &changed);
+	if (result == STORE_OK)
+		result = pg_prune_list(st, Q_PRUNE_LIST_JOBS, -1, o, "job", njobs, NULL);
+	if (result == STORE_OK)
+		result = pg_prune_list(st, Q_PRUNE_LIST_BATCHES, -1, o, "batch", &nb, NULL);
+	for (size_t i = 0; result == STORE_OK && i < sizeof del / sizeof del[0]; i++)
+		result = pg_prune_step(st, del[i], -1, NULL);
+	r->jobs += *njobs;
+	r->batches += nb;
+	return result;
+}
+
+static int pg_prune(store *st, const store_prune_opts *o, store_prune_report *r)
+{
+	long long live = 0, n = 0, marked = 0, nu = 0;
+	PGresult *ur = NULL;
+	pthread_mutex_lock(&st->lock);
+	int result = pg_begin(st);
+	if (result == STORE_OK)
+		result = pg_exec(st, Q_PRUNE_LOCK, NULL, NULL);
+	if (result == STORE_OK)
+		result = pg_count(st, Q_LIVE_BYTES, NULL, &r->bytes_before, 0);
+	if (result == STORE_OK && o->older_than_ms > 0 &&
+	    (result = pg_prune_step(st, Q_PRUNE_AGE, o->older_than_ms, NULL)) == STORE_OK)
+		result = pg_prune_marked(st, o, r, &n);
+	for (long long group = 1; result == STORE_OK && o->max_bytes > 0;) {
+		if ((result = pg_count(st, Q_LIVE_BYTES, NULL, &live, 0)) != STORE_OK ||
+		    live <= o->max_bytes)
+			break;
+		if ((result = pg_prune_step(st, Q_PRUNE_OLDEST, group, &marked)) != STORE_OK ||
+		    (result = pg_prune_marked(st, o, r, &n)) != STORE_OK)
+			break;
+		if (n == 0 && marked < group)
+			break;
+		if (group < STORE_PRUNE_GROUP_MAX)
+			group *= 2;
+	}
+	if (result == STORE_OK && o->uploads_before_ms > 0)
+		result = pg_prune_list(st, Q_PRUNE_LIST_UPLOADS, o->uploads_before_ms, o, "upload",
+				       &nu, &ur);
+	for (long long i = 0; result == STORE_OK && i < nu; i++) {
+		pg_args a = {0};
+		pa_s(&a, pg_val(ur, (int)i, 0));
+		if ((result = pg_exec(st, Q_PRUNE_DEL_UPLOAD_OWNERS, &a, NULL)) == STORE_OK)
+			result = pg_exec(st, Q_PRUNE_DEL_UPLOAD, &a, NULL);
+	}
+	r->uploads += nu;
+	PQclear(ur);
+	if (result == STORE_OK)
+		result = pg_count(st, Q_LIVE_BYTES, NULL, &r->bytes_after, 0);
+	/* a dry run reports, then rolls everything back */
+	int kept = pg_end(st, o->dry_run && result == STORE_OK ? STORE_ECONFLICT : result);
+	if (!o->dry_run)
+		result = kept;
+	/* outside the transaction: the freed rows' space is reused by later writes */
+	if (result == STORE_OK && !o->dry_run && (r->jobs || r->batches || r->uploads))
+		pg_simple(st->conn, "VACUUM results, jobs, batch_jobs, batches, owners, uploads,"
+				    " upload_chunks");
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
 static const store_ops store_pg_ops = {
 	.name = "postgresql",
 	.close = pg_close,
@@ -1702,6 +2040,13 @@ static const store_ops store_pg_ops = {
 	.backup = pg_backup,
 	.integrity = pg_integrity,
 	.size = pg_size,
+	.owner_add = pg_owner_add,
+	.owner_check = pg_owner_check,
+	.key_usage = pg_key_usage,
+	.key_set_budget = pg_key_set_budget,
+	.prune = pg_prune,
+	.live_bytes = pg_live_bytes,
+	.upload_referenced = pg_upload_referenced,
 	.upload_put = pg_upload_put,
 	.upload_get = pg_upload_get,
 	.upload_exists = pg_upload_exists,

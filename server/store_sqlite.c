@@ -87,6 +87,25 @@ static const char *const store_migrations[] = {
 	"CREATE INDEX jobs_submitter ON jobs(submitted_by, status);",
 	/* 4: the request field a failed job's error names (error.path), NULL when none */
 	"ALTER TABLE jobs ADD COLUMN error_path TEXT;",
+	/* 5: tenancy, budgets, retention (issue 19). owners is the job_owners relation, and
+	 * the owner of each batch and upload (obj_id: a job, batch or upload id); a job's
+	 * recorded submitter becomes its owner, the jobs of an auth-off past have none (admin
+	 * only, with auth on). cost_s: a job's estimated run time, for key_cost_budget; the
+	 * keys' own budgets; prune_set: the jobs a prune is removing (empty between prunes). */
+	"CREATE TABLE owners ("
+	" obj_id TEXT NOT NULL,"
+	" key_id TEXT NOT NULL,"
+	" created_at INTEGER NOT NULL,"
+	" PRIMARY KEY (obj_id, key_id));"
+	"CREATE INDEX owners_key ON owners(key_id, obj_id);"
+	"INSERT INTO owners (obj_id, key_id, created_at)"
+	" SELECT id, submitted_by, created_at FROM jobs WHERE submitted_by IS NOT NULL;"
+	"ALTER TABLE jobs ADD COLUMN cost_s REAL NOT NULL DEFAULT 0;"
+	"ALTER TABLE api_keys ADD COLUMN cost_budget INTEGER NOT NULL DEFAULT 0;"
+	"ALTER TABLE api_keys ADD COLUMN batch_cases_max INTEGER NOT NULL DEFAULT 0;"
+	"CREATE INDEX jobs_finished ON jobs(finished_at);"
+	"CREATE INDEX batch_jobs_job ON batch_jobs(job_id);"
+	"CREATE TABLE prune_set (job_id TEXT PRIMARY KEY);",
 };
 #define STORE_NMIGRATIONS ((int)(sizeof store_migrations / sizeof store_migrations[0]))
 
@@ -141,8 +160,36 @@ enum {
 	Q_RESULT_GET,
 	Q_COUNTS,
 	Q_SIZE,
+	Q_OWNER_ADD,
+	Q_OWNER_CHECK,
+	Q_OWNER_OTHERS,
+	Q_OWNER_DEL,
+	Q_OWNER_ADD_BATCH,
+	Q_USAGE_COST,
+	Q_USAGE_CASES,
+	Q_KEY_BUDGET,
+	Q_LIVE_BYTES,
+	Q_UPLOAD_REF,
+	Q_PRUNE_AGE,
+	Q_PRUNE_OLDEST,
+	Q_PRUNE_KEEP,
+	Q_PRUNE_LIST_JOBS,
+	Q_PRUNE_LIST_BATCHES,
+	Q_PRUNE_DEL_BATCH_OWNERS,
+	Q_PRUNE_DEL_RESULTS,
+	Q_PRUNE_DEL_OWNERS,
+	Q_PRUNE_DEL_BATCH_JOBS,
+	Q_PRUNE_DEL_BATCHES,
+	Q_PRUNE_DEL_JOBS,
+	Q_PRUNE_CLEAR,
+	Q_PRUNE_LIST_UPLOADS,
+	Q_PRUNE_DEL_UPLOAD,
+	Q_INCR_VACUUM,
 	Q_N
 };
+
+/* A finished job no live batch (one with a queued or running job) needs: prunable. */
+#define PRUNE_FREE                                                                           	"status IN ('succeeded','failed','cancelled') AND NOT EXISTS (SELECT 1 FROM batch_jobs" 	" bj JOIN batch_jobs b2 ON b2.batch_seq = bj.batch_seq JOIN jobs j2 ON j2.id = b2.job_id" 	" WHERE bj.job_id = jobs.id AND j2.status IN ('queued','running'))"
 
 static const char *const store_sql[Q_N] = {
 	[Q_BEGIN] = "BEGIN IMMEDIATE",
@@ -163,8 +210,8 @@ static const char *const store_sql[Q_N] = {
 	/* someone asks interactively for a job a batch queued: it runs at interactive turns */
 	[Q_PROMOTE] = "UPDATE jobs SET batch_seq = 0 WHERE id = ?1 AND status = 'queued'",
 	[Q_INSERT] = "INSERT INTO jobs (id, kind, cache_key, canonical, label, status, progress,"
-		     " attempts, created_at, batch_seq) VALUES (?1, ?2, ?3, ?4, ?5, 'queued', 0, 0,"
-		     " ?6, ?7)",
+		     " attempts, created_at, batch_seq, cost_s) VALUES (?1, ?2, ?3, ?4, ?5,"
+		     " 'queued', 0, 0, ?6, ?7, ?8)",
 	[Q_PICK_INTERACTIVE] = "SELECT seq, batch_seq FROM jobs WHERE status = 'queued' AND"
 			       " batch_seq = 0 ORDER BY seq LIMIT 1",
 	/* round-robin over batches: the oldest queued job of the next batch after ?1 */
@@ -173,8 +220,8 @@ static const char *const store_sql[Q_N] = {
 	[Q_KEY_INSERT] = "INSERT INTO api_keys (id, hash, role, label, rate_per_min, max_active,"
 			 " created_at) VALUES (?1, ?2, ?3, ?4, ?5, ?6, ?7)",
 	[Q_KEY_REVOKE] = "UPDATE api_keys SET revoked_at = ?2 WHERE id = ?1 AND revoked_at IS NULL",
-	[Q_KEY_LOOKUP] = "SELECT id, role, rate_per_min, max_active, revoked_at FROM api_keys"
-			 " WHERE hash = ?1",
+	[Q_KEY_LOOKUP] = "SELECT id, role, rate_per_min, max_active, revoked_at, cost_budget,"
+			 " batch_cases_max FROM api_keys WHERE hash = ?1",
 	[Q_KEY_LIST] = "SELECT id, role, label, rate_per_min, max_active, created_at, revoked_at"
 		       " FROM api_keys ORDER BY created_at, id",
 	[Q_COUNT_ACTIVE_BY] = "SELECT count(*) FROM jobs WHERE submitted_by = ?1 AND"
@@ -196,11 +243,14 @@ static const char *const store_sql[Q_N] = {
 			   " lease_owner = NULL, lease_expires = NULL, error_code = 'cancelled',"
 			   " error_message = 'cancelled with its batch'"
 			   " WHERE status = 'queued' AND id IN"
-			   " (SELECT job_id FROM batch_jobs WHERE batch_seq = ?1)",
+			   " (SELECT job_id FROM batch_jobs WHERE batch_seq = ?1)"
+			   " AND (?3 IS NULL OR NOT EXISTS (SELECT 1 FROM owners o"
+			   " WHERE o.obj_id = jobs.id AND o.key_id <> ?3))",
 	[Q_GET] = "SELECT " JOB_COLS " FROM jobs WHERE id = ?1",
 	[Q_LIST] = "SELECT " JOB_COLS_LIST " FROM jobs WHERE (?1 IS NULL OR kind = ?1)"
 		   " AND (?2 IS NULL OR status = ?2) AND (?3 IS NULL OR seq < ?3)"
-		   " ORDER BY seq DESC LIMIT ?4",
+		   " AND (?5 IS NULL OR EXISTS (SELECT 1 FROM owners o WHERE o.obj_id = jobs.id"
+		   " AND o.key_id = ?5)) ORDER BY seq DESC LIMIT ?4",
 	[Q_SEQ_OF] = "SELECT seq FROM jobs WHERE id = ?1",
 	/* PostgreSQL: the inner SELECT gets FOR UPDATE SKIP LOCKED so nodes never collide */
 	[Q_CLAIM] = "UPDATE jobs SET status = 'running', lease_owner = ?1, lease_expires = ?2,"
@@ -240,6 +290,55 @@ static const char *const store_sql[Q_N] = {
 	[Q_COUNTS] = "SELECT status, count(*) FROM jobs GROUP BY status",
 	[Q_SIZE] = "SELECT c.page_count * s.page_size FROM pragma_page_count() c,"
 		   " pragma_page_size() s",
+	[Q_OWNER_ADD] = "INSERT INTO owners (obj_id, key_id, created_at) VALUES (?1, ?2, ?3)"
+			" ON CONFLICT DO NOTHING",
+	[Q_OWNER_CHECK] = "SELECT count(*) FROM owners WHERE obj_id = ?1 AND key_id = ?2",
+	[Q_OWNER_OTHERS] = "SELECT count(*) FROM owners WHERE obj_id = ?1 AND key_id <> ?2",
+	[Q_OWNER_DEL] = "DELETE FROM owners WHERE obj_id = ?1 AND key_id = ?2",
+	/* the owner of a batch owns each of its cases' jobs */
+	[Q_OWNER_ADD_BATCH] = "INSERT INTO owners (obj_id, key_id, created_at) SELECT DISTINCT"
+			      " job_id, ?2, ?3 FROM batch_jobs WHERE batch_seq = ?1"
+			      " ON CONFLICT DO NOTHING",
+	[Q_USAGE_COST] = "SELECT coalesce(sum(j.cost_s), 0) FROM owners o JOIN jobs j ON"
+			 " j.id = o.obj_id WHERE o.key_id = ?1 AND j.status IN ('queued','running')",
+	[Q_USAGE_CASES] = "SELECT count(*) FROM owners o JOIN batches b ON b.id = o.obj_id"
+			  " JOIN batch_jobs bj ON bj.batch_seq = b.seq JOIN jobs j ON j.id = bj.job_id"
+			  " WHERE o.key_id = ?1 AND j.status IN ('queued','running')",
+	[Q_KEY_BUDGET] = "UPDATE api_keys SET cost_budget = ?2, batch_cases_max = ?3 WHERE id = ?1",
+	[Q_LIVE_BYTES] = "SELECT (c.page_count - f.freelist_count) * s.page_size FROM"
+			 " pragma_page_count() c, pragma_freelist_count() f, pragma_page_size() s",
+	[Q_UPLOAD_REF] = "SELECT 1 FROM jobs WHERE instr(canonical, ?1) > 0 LIMIT 1",
+	/* retention (store_prune): prune_set holds the jobs going. A job a live batch (one
+	 * with a queued or running job) needs is never marked; Q_PRUNE_KEEP, run until it
+	 * changes nothing, unmarks every job of a batch that keeps some job, so a batch goes
+	 * whole or not at all */
+[Q_PRUNE_AGE] = "INSERT INTO prune_set (job_id) SELECT id FROM jobs WHERE finished_at < ?1"
+			" AND " PRUNE_FREE " ON CONFLICT DO NOTHING",
+	[Q_PRUNE_OLDEST] = "INSERT INTO prune_set (job_id) SELECT id FROM jobs WHERE " PRUNE_FREE
+			   " ORDER BY finished_at, seq LIMIT ?1 ON CONFLICT DO NOTHING",
+	[Q_PRUNE_KEEP] = "DELETE FROM prune_set WHERE job_id IN (SELECT bj.job_id FROM batch_jobs"
+			 " bj WHERE bj.batch_seq IN (SELECT b2.batch_seq FROM batch_jobs b2 WHERE"
+			 " b2.job_id NOT IN (SELECT job_id FROM prune_set)))",
+	[Q_PRUNE_LIST_JOBS] = "SELECT job_id FROM prune_set ORDER BY job_id",
+	[Q_PRUNE_LIST_BATCHES] = "SELECT DISTINCT b.id FROM batches b JOIN batch_jobs bj ON"
+				 " bj.batch_seq = b.seq JOIN prune_set p ON p.job_id = bj.job_id",
+	[Q_PRUNE_DEL_BATCH_OWNERS] = "DELETE FROM owners WHERE obj_id IN (SELECT b.id FROM"
+				     " batches b JOIN batch_jobs bj ON bj.batch_seq = b.seq JOIN"
+				     " prune_set p ON p.job_id = bj.job_id)",
+	[Q_PRUNE_DEL_RESULTS] = "DELETE FROM results WHERE job_id IN (SELECT job_id FROM prune_set)",
+	[Q_PRUNE_DEL_OWNERS] = "DELETE FROM owners WHERE obj_id IN (SELECT job_id FROM prune_set)",
+	[Q_PRUNE_DEL_BATCH_JOBS] = "DELETE FROM batch_jobs WHERE job_id IN"
+				   " (SELECT job_id FROM prune_set)",
+	[Q_PRUNE_DEL_BATCHES] = "DELETE FROM batches WHERE NOT EXISTS (SELECT 1 FROM batch_jobs bj"
+				" WHERE bj.batch_seq = batches.seq)",
+	[Q_PRUNE_DEL_JOBS] = "DELETE FROM jobs WHERE id IN (SELECT job_id FROM prune_set)",
+	[Q_PRUNE_CLEAR] = "DELETE FROM prune_set",
+	/* an upload is an owners row whose id is 64 hex digits (the file is in --data) */
+	[Q_PRUNE_LIST_UPLOADS] = "SELECT obj_id FROM owners WHERE length(obj_id) = 64 GROUP BY"
+				 " obj_id HAVING max(created_at) < ?1 AND NOT EXISTS (SELECT 1 FROM"
+				 " jobs WHERE instr(jobs.canonical, owners.obj_id) > 0)",
+	[Q_PRUNE_DEL_UPLOAD] = "DELETE FROM owners WHERE obj_id = ?1",
+	[Q_INCR_VACUUM] = "PRAGMA incremental_vacuum",
 };
 
 struct store {
@@ -446,7 +545,10 @@ int store_open(const char *path, store **out, char *err, size_t errlen)
 	sqlite3_extended_result_codes(st->db, 1);
 	/* Connection setup, not data: the only SQL that is not a prepared statement. */
 	if (sqlite3_exec(st->db,
-			 "PRAGMA journal_mode=WAL; PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;",
+			 /* auto_vacuum before the first table: a pruned database gives its
+			  * pages back (store_prune; an older file is converted there) */
+			 "PRAGMA auto_vacuum=INCREMENTAL; PRAGMA journal_mode=WAL;"
+			 " PRAGMA synchronous=FULL; PRAGMA foreign_keys=ON;",
 			 NULL, NULL, &msg) != SQLITE_OK) {
 		snprintf(err, errlen, "cannot configure %s: %s", path, msg ? msg : "?");
 		goto out;
@@ -517,8 +619,21 @@ static int store_get_locked(store *st, const char *id, store_job *out)
 	return result;
 }
 
-int store_job_submit(store *st, const char *kind, const char *cache_key, const char *canonical,
-		     const char *label, int queue_max, store_job *out, int *existing)
+/* owner (when given) owns obj_id from now. Under lock. */
+static int store_owner_add_locked(store *st, const char *obj_id, const char *owner)
+{
+	if (!owner)
+		return STORE_OK;
+	sqlite3_stmt *s = st->q[Q_OWNER_ADD];
+	store_bind_text(s, 1, obj_id);
+	store_bind_text(s, 2, owner);
+	sqlite3_bind_int64(s, 3, store_now_ms());
+	return store_exec(st, Q_OWNER_ADD);
+}
+
+int store_job_submit_owned(store *st, const char *owner, double cost_s, const char *kind,
+			   const char *cache_key, const char *canonical, const char *label,
+			   int queue_max, store_job *out, int *existing)
 {
 	int result;
 	int in_tx = 0;
@@ -537,6 +652,8 @@ int store_job_submit(store *st, const char *kind, const char *cache_key, const c
 			store_bind_text(st->q[Q_PROMOTE], 1, out->id);
 			result = store_exec(st, Q_PROMOTE);
 		}
+		if (result == STORE_OK) /* a cache hit: one more owner of the job */
+			result = store_owner_add_locked(st, out->id, owner);
 		goto out;
 	}
 	if (result != STORE_ENOTFOUND)
@@ -563,7 +680,10 @@ int store_job_submit(store *st, const char *kind, const char *cache_key, const c
 	store_bind_text(s, 5, label);
 	sqlite3_bind_int64(s, 6, store_now_ms());
 	sqlite3_bind_int64(s, 7, 0);
+	sqlite3_bind_double(s, 8, cost_s);
 	if ((result = store_exec(st, Q_INSERT)) != STORE_OK)
+		goto out;
+	if ((result = store_owner_add_locked(st, id, owner)) != STORE_OK)
 		goto out;
 	/* the commit is durable (synchronous=FULL) before the client hears of the job */
 	if ((result = store_exec(st, Q_COMMIT)) != STORE_OK)
@@ -608,8 +728,8 @@ void store_job_list_free(store_job *jobs, int n)
 	free(jobs);
 }
 
-int store_job_list(store *st, const char *kind, int state, const char *before, int limit,
-		   store_job **jobs, int *n)
+int store_job_list_owned(store *st, const char *owner, const char *kind, int state,
+			 const char *before, int limit, store_job **jobs, int *n)
 {
 	int result = STORE_OK;
 	store_job *v = NULL;
@@ -638,6 +758,7 @@ int store_job_list(store *st, const char *kind, int state, const char *before, i
 	store_bind_text(s, 1, kind);
 	store_bind_text(s, 2, state >= 0 ? store_state_name(state) : NULL);
 	sqlite3_bind_int(s, 4, limit);
+	store_bind_text(s, 5, owner);
 	v = calloc((size_t)limit, sizeof *v);
 	if (!v) {
 		result = STORE_ENOMEM;
@@ -922,11 +1043,26 @@ int store_job_requeue(store *st, const char *id, const char *owner, int count_at
 	return result;
 }
 
-int store_job_cancel(store *st, const char *id, int *prev_state)
+/* A count query with text parameters a (and b); -1 on error. Under lock. */
+static long long store_count2(store *st, int q, const char *a, const char *b)
+{
+	long long n = -1;
+	store_bind_text(st->q[q], 1, a);
+	if (b)
+		store_bind_text(st->q[q], 2, b);
+	if (sqlite3_step(st->q[q]) == SQLITE_ROW)
+		n = sqlite3_column_int64(st->q[q], 0);
+	store_done(st, q);
+	return n;
+}
+
+int store_job_cancel_owned(store *st, const char *id, const char *owner, int *prev_state,
+			   int *cancelled)
 {
 	int result;
 	int in_tx = 0;
 	*prev_state = -1;
+	*cancelled = 0;
 	pthread_mutex_lock(&st->lock);
 	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
 		goto out;
@@ -941,10 +1077,30 @@ int store_job_cancel(store *st, const char *id, int *prev_state)
 		result = rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
 		goto out;
 	}
+	if (owner && store_count2(st, Q_OWNER_CHECK, id, owner) != 1) {
+		result = STORE_ENOTFOUND; /* not this key's: as if there were no such job */
+		*prev_state = -1;
+		goto out;
+	}
 	if (store_state_final(*prev_state)) {
 		result = STORE_ECONFLICT;
 		goto out;
 	}
+	if (owner) {
+		long long others = store_count2(st, Q_OWNER_OTHERS, id, owner);
+		store_bind_text(st->q[Q_OWNER_DEL], 1, id);
+		store_bind_text(st->q[Q_OWNER_DEL], 2, owner);
+		if (others < 0 || (result = store_exec(st, Q_OWNER_DEL)) != STORE_OK) {
+			result = others < 0 ? STORE_EDB : result;
+			goto out;
+		}
+		if (others > 0) { /* another key still waits on it: it runs on for them */
+			result = store_exec(st, Q_COMMIT);
+			in_tx = result != STORE_OK;
+			goto out;
+		}
+	}
+	*cancelled = 1;
 	s = st->q[Q_CANCEL];
 	store_bind_text(s, 1, id);
 	sqlite3_bind_int64(s, 2, store_now_ms());
@@ -955,6 +1111,8 @@ int store_job_cancel(store *st, const char *id, int *prev_state)
 out:
 	if (in_tx)
 		store_exec(st, Q_ROLLBACK);
+	if (result != STORE_OK)
+		*cancelled = 0;
 	pthread_mutex_unlock(&st->lock);
 	return result;
 }
@@ -1053,9 +1211,9 @@ static long long store_count_locked(store *st, int q, int *ok)
 	return n;
 }
 
-int store_batch_submit(store *st, const char *label, const char *columns,
-		       const store_batch_case *cases, int n, long long batch_queue_max,
-		       char id[40], int *n_new, int *n_cached)
+int store_batch_submit_owned(store *st, const char *owner, const char *label,
+			     const char *columns, const store_batch_case *cases, int n,
+			     long long batch_queue_max, char id[40], int *n_new, int *n_cached)
 {
 	int result;
 	int in_tx = 0, ok = 0;
@@ -1109,6 +1267,7 @@ int store_batch_submit(store *st, const char *label, const char *columns,
 			store_bind_text(s, 5, cases[i].label);
 			sqlite3_bind_int64(s, 6, now);
 			sqlite3_bind_int64(s, 7, bseq);
+			sqlite3_bind_double(s, 8, cases[i].cost_s);
 			if ((result = store_exec(st, Q_INSERT)) != STORE_OK)
 				goto out;
 			(*n_new)++;
@@ -1122,6 +1281,16 @@ int store_batch_submit(store *st, const char *label, const char *columns,
 		sqlite3_bind_int(s, 4, cached);
 		store_bind_text(s, 5, cases[i].inputs);
 		if ((result = store_exec(st, Q_BATCH_JOB_INSERT)) != STORE_OK)
+			goto out;
+	}
+	if (owner) { /* the batch's owner owns it and each of its cases' jobs */
+		if ((result = store_owner_add_locked(st, id, owner)) != STORE_OK)
+			goto out;
+		s = st->q[Q_OWNER_ADD_BATCH];
+		sqlite3_bind_int64(s, 1, bseq);
+		store_bind_text(s, 2, owner);
+		sqlite3_bind_int64(s, 3, now);
+		if ((result = store_exec(st, Q_OWNER_ADD_BATCH)) != STORE_OK)
 			goto out;
 	}
 	/* durable (synchronous=FULL) before the client hears of the batch */
@@ -1224,16 +1393,19 @@ out:
 	return result;
 }
 
-int store_batch_cancel(store *st, const char *id, int *cancelled)
+int store_batch_cancel_owned(store *st, const char *id, const char *owner, int *cancelled)
 {
 	store_batch b;
 	*cancelled = 0;
 	pthread_mutex_lock(&st->lock);
 	int result = store_batch_get_locked(st, id, &b);
+	if (result == STORE_OK && owner && store_count2(st, Q_OWNER_CHECK, id, owner) != 1)
+		result = STORE_ENOTFOUND;
 	if (result == STORE_OK) {
 		sqlite3_stmt *s = st->q[Q_BATCH_CANCEL];
 		sqlite3_bind_int64(s, 1, b.seq);
 		sqlite3_bind_int64(s, 2, store_now_ms());
+		store_bind_text(s, 3, owner);
 		result = store_exec(st, Q_BATCH_CANCEL);
 		if (result == STORE_OK)
 			*cancelled = sqlite3_changes(st->db);
@@ -1288,6 +1460,8 @@ int store_key_lookup(store *st, const char *hash, store_key *out)
 		store_copy_col(s, 1, out->role, sizeof out->role);
 		out->rate_per_min = sqlite3_column_int(s, 2);
 		out->max_active = sqlite3_column_int(s, 3);
+		out->cost_budget = sqlite3_column_int64(s, 5);
+		out->batch_cases_max = sqlite3_column_int64(s, 6);
 		out->revoked_ms = sqlite3_column_int64(s, 4);
 		result = STORE_OK;
 	} else {
@@ -1354,6 +1528,246 @@ int store_job_set_error_path(store *st, const char *job_id, const char *path)
 }
 
 /* ---- Backup and checks ------------------------------------------------------------------- */
+
+/* ---- Tenancy and budgets -------------------------------------------------------------- */
+
+int store_owner_add(store *st, const char *obj_id, const char *key_id)
+{
+	pthread_mutex_lock(&st->lock);
+	int result = store_owner_add_locked(st, obj_id, key_id);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_owner_check(store *st, const char *obj_id, const char *key_id)
+{
+	pthread_mutex_lock(&st->lock);
+	long long n = store_count2(st, Q_OWNER_CHECK, obj_id, key_id);
+	pthread_mutex_unlock(&st->lock);
+	return n < 0 ? STORE_EDB : n > 0 ? STORE_OK : STORE_ENOTFOUND;
+}
+
+int store_key_usage(store *st, const char *key_id, double *cost_s, long long *batch_cases)
+{
+	int result = STORE_EDB;
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_USAGE_COST];
+	store_bind_text(s, 1, key_id);
+	if (sqlite3_step(s) == SQLITE_ROW) {
+		*cost_s = sqlite3_column_double(s, 0);
+		result = STORE_OK;
+	}
+	store_done(st, Q_USAGE_COST);
+	*batch_cases = result == STORE_OK ? store_count2(st, Q_USAGE_CASES, key_id, NULL) : 0;
+	if (*batch_cases < 0) {
+		*batch_cases = 0;
+		result = STORE_EDB;
+	}
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_key_set_budget(store *st, const char *key_id, long long cost_budget_s,
+			 long long batch_cases_max)
+{
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_KEY_BUDGET];
+	store_bind_text(s, 1, key_id);
+	sqlite3_bind_int64(s, 2, cost_budget_s);
+	sqlite3_bind_int64(s, 3, batch_cases_max);
+	int result = store_exec(st, Q_KEY_BUDGET);
+	if (result == STORE_OK && sqlite3_changes(st->db) == 0)
+		result = STORE_ENOTFOUND;
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+/* ---- Retention ------------------------------------------------------------------------ */
+
+/* (page_count - freelist_count) * page_size into *bytes. Under lock. */
+static int store_live_locked(store *st, long long *bytes)
+{
+	int result = STORE_EDB;
+	if (sqlite3_step(st->q[Q_LIVE_BYTES]) == SQLITE_ROW) {
+		*bytes = sqlite3_column_int64(st->q[Q_LIVE_BYTES], 0);
+		result = STORE_OK;
+	}
+	store_done(st, Q_LIVE_BYTES);
+	return result;
+}
+
+int store_live_bytes(store *st, long long *bytes)
+{
+	pthread_mutex_lock(&st->lock);
+	int result = store_live_locked(st, bytes);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
+
+int store_upload_referenced(store *st, const char *id)
+{
+	pthread_mutex_lock(&st->lock);
+	store_bind_text(st->q[Q_UPLOAD_REF], 1, id);
+	int rc = sqlite3_step(st->q[Q_UPLOAD_REF]);
+	store_done(st, Q_UPLOAD_REF);
+	pthread_mutex_unlock(&st->lock);
+	return rc == SQLITE_ROW ? STORE_OK : rc == SQLITE_DONE ? STORE_ENOTFOUND : STORE_EDB;
+}
+
+/* Runs prune statement q (?1 = x when x >= 0); the rows it changed into *changes. */
+static int store_prune_step(store *st, int q, long long x, long long *changes)
+{
+	if (x >= 0)
+		sqlite3_bind_int64(st->q[q], 1, x);
+	int result = store_exec(st, q);
+	if (changes)
+		*changes = result == STORE_OK ? sqlite3_changes(st->db) : 0;
+	return result;
+}
+
+/* Calls o->each(what, id) for each id that query q lists; their count into *count. */
+static int store_prune_list(store *st, int q, const store_prune_opts *o, const char *what,
+			    long long *count)
+{
+	int rc;
+	*count = 0;
+	while ((rc = sqlite3_step(st->q[q])) == SQLITE_ROW) {
+		(*count)++;
+		if (o->each)
+			o->each(o->ctx, what, (const char *)sqlite3_column_text(st->q[q], 0));
+	}
+	store_done(st, q);
+	return rc == SQLITE_DONE ? STORE_OK : STORE_EDB;
+}
+
+/* Removes the jobs in prune_set (after unmarking every job of a batch that keeps one),
+ * their results and owners, and the batches that lose all their jobs; *njobs: how many.
+ * Under lock, in the prune's transaction. */
+static int store_prune_marked(store *st, const store_prune_opts *o, store_prune_report *r,
+			      long long *njobs)
+{
+	static const int del[] = {Q_PRUNE_DEL_BATCH_OWNERS, Q_PRUNE_DEL_RESULTS,
+				  Q_PRUNE_DEL_OWNERS,       Q_PRUNE_DEL_BATCH_JOBS,
+				  Q_PRUNE_DEL_BATCHES,      Q_PRUNE_DEL_JOBS,
+				  Q_PRUNE_CLEAR};
+	long long changed = 1, nb = 0;
+	int result = STORE_OK;
+	*njobs = 0;
+	while (result == STORE_OK && changed > 0)
+		result = store_prune_step(st, Q_PRUNE_KEEP, -1, &changed);
+	if (result == STORE_OK)
+		result = store_prune_list(st, Q_PRUNE_LIST_JOBS, o, "job", njobs);
+	if (result == STORE_OK)
+		result = store_prune_list(st, Q_PRUNE_LIST_BATCHES, o, "batch", &nb);
+	for (size_t i = 0; result == STORE_OK && i < sizeof del / sizeof del[0]; i++)
+		result = store_prune_step(st, del[i], -1, NULL);
+	r->jobs += *njobs;
+	r->batches += nb;
+	return result;
+}
+
+/* The uploads made before the window that no job names: their owner records go. */
+static int store_prune_uploads(store *st, const store_prune_opts *o, store_prune_report *r)
+{
+	int result = STORE_OK, rc;
+	char (*ids)[65] = NULL;
+	size_t n = 0, cap = 0;
+	sqlite3_bind_int64(st->q[Q_PRUNE_LIST_UPLOADS], 1, o->uploads_before_ms);
+	while ((rc = sqlite3_step(st->q[Q_PRUNE_LIST_UPLOADS])) == SQLITE_ROW) {
+		if (n == cap) {
+			void *p = realloc(ids, (cap = cap ? 2 * cap : 16) * sizeof *ids);
+			if (!p) {
+				result = STORE_ENOMEM;
+				break;
+			}
+			ids = p;
+		}
+		store_copy_col(st->q[Q_PRUNE_LIST_UPLOADS], 0, ids[n++], sizeof ids[0]);
+	}
+	store_done(st, Q_PRUNE_LIST_UPLOADS);
+	if (result == STORE_OK && rc != SQLITE_DONE)
+		result = STORE_EDB;
+	for (size_t i = 0; result == STORE_OK && i < n; i++) {
+		store_bind_text(st->q[Q_PRUNE_DEL_UPLOAD], 1, ids[i]);
+		result = store_exec(st, Q_PRUNE_DEL_UPLOAD);
+		if (o->each)
+			o->each(o->ctx, "upload", ids[i]);
+		r->uploads++;
+	}
+	free(ids);
+	return result;
+}
+
+/* Gives freed pages back to the file system: a database made before auto_vacuum was set is
+ * converted once (VACUUM), then PRAGMA incremental_vacuum, then the WAL is truncated. */
+static void store_prune_vacuum(store *st)
+{
+	sqlite3_stmt *s = NULL;
+	int mode = -1;
+	/* maintenance, not data: run once per prune, like the connection setup */
+	if (sqlite3_prepare_v2(st->db, "PRAGMA auto_vacuum", -1, &s, NULL) == SQLITE_OK &&
+	    sqlite3_step(s) == SQLITE_ROW)
+		mode = sqlite3_column_int(s, 0);
+	sqlite3_finalize(s);
+	if (mode == 0)
+		sqlite3_exec(st->db, "PRAGMA auto_vacuum=INCREMENTAL; VACUUM", NULL, NULL, NULL);
+	while (sqlite3_step(st->q[Q_INCR_VACUUM]) == SQLITE_ROW)
+		;
+	store_done(st, Q_INCR_VACUUM);
+	store_exec(st, Q_CHECKPOINT);
+}
+
+int store_prune(store *st, const store_prune_opts *o, store_prune_report *r)
+{
+	int result;
+	int in_tx = 0;
+	long long live = 0, n = 0, marked = 0;
+	pthread_mutex_lock(&st->lock);
+	if ((result = store_exec(st, Q_BEGIN)) != STORE_OK)
+		goto out;
+	in_tx = 1;
+	if ((result = store_live_locked(st, &r->bytes_before)) != STORE_OK)
+		goto out;
+	if (o->older_than_ms > 0) {
+		if ((result = store_prune_step(st, Q_PRUNE_AGE, o->older_than_ms, NULL)) != STORE_OK ||
+		    (result = store_prune_marked(st, o, r, &n)) != STORE_OK)
+			goto out;
+	}
+	/* over the byte cap: the oldest finished jobs, in groups that double (at most twice
+	 * the jobs needed go; a whole batch may have to go at once), until under it or
+	 * nothing more may go */
+	for (long long group = 1; o->max_bytes > 0;) {
+		if ((result = store_live_locked(st, &live)) != STORE_OK || live <= o->max_bytes)
+			break;
+		if ((result = store_prune_step(st, Q_PRUNE_OLDEST, group, &marked)) != STORE_OK ||
+		    (result = store_prune_marked(st, o, r, &n)) != STORE_OK)
+			break;
+		if (n == 0 && marked < group)
+			break; /* every finished job was offered: the rest is needed */
+		if (group < STORE_PRUNE_GROUP_MAX)
+			group *= 2;
+	}
+	if (result != STORE_OK)
+		goto out;
+	if (o->uploads_before_ms > 0 && (result = store_prune_uploads(st, o, r)) != STORE_OK)
+		goto out;
+	if ((result = store_live_locked(st, &r->bytes_after)) != STORE_OK)
+		goto out;
+	if (o->dry_run) {
+		result = store_exec(st, Q_ROLLBACK);
+		in_tx = 0;
+		goto out;
+	}
+	result = store_exec(st, Q_COMMIT);
+	in_tx = result != STORE_OK;
+	if (result == STORE_OK && (r->jobs || r->batches || r->uploads))
+		store_prune_vacuum(st);
+out:
+	if (in_tx)
+		store_exec(st, Q_ROLLBACK);
+	pthread_mutex_unlock(&st->lock);
+	return result;
+}
 
 int store_backup(store *st, const char *path, char *err, size_t errlen)
 {
@@ -1434,10 +1848,10 @@ int store_schema_version(void)
 const store_ops store_sqlite_ops = {
 	.name = "sqlite",
 	.close = store_close,
-	.job_submit = store_job_submit,
+	.job_submit = store_job_submit_owned,
 	.job_find_by_key = store_job_find_by_key,
 	.job_get = store_job_get,
-	.job_list = store_job_list,
+	.job_list = store_job_list_owned,
 	.job_claim = store_job_claim,
 	.job_claim_many = store_job_claim_many,
 	.job_renew = store_job_renew,
@@ -1446,14 +1860,21 @@ const store_ops store_sqlite_ops = {
 	.job_finish_many = store_job_finish_many,
 	.job_set_error_path = store_job_set_error_path,
 	.job_requeue = store_job_requeue,
-	.job_cancel = store_job_cancel,
+	.job_cancel = store_job_cancel_owned,
 	.requeue_expired = store_requeue_expired,
 	.requeue_orphans = store_requeue_orphans,
 	.result_get = store_result_get,
 	.counts = store_counts,
-	.batch_submit = store_batch_submit,
+	.batch_submit = store_batch_submit_owned,
 	.batch_get = store_batch_get,
-	.batch_cancel = store_batch_cancel,
+	.batch_cancel = store_batch_cancel_owned,
+	.owner_add = store_owner_add,
+	.owner_check = store_owner_check,
+	.key_usage = store_key_usage,
+	.key_set_budget = store_key_set_budget,
+	.prune = store_prune,
+	.live_bytes = store_live_bytes,
+	.upload_referenced = store_upload_referenced,
 	.key_create = store_key_create,
 	.key_revoke = store_key_revoke,
 	.key_lookup = store_key_lookup,

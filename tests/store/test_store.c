@@ -239,10 +239,10 @@ static void test_batches(store *st)
 	store_job_finish(st, j.id, "n", JOB_SUCCEEDED, "{\"r\":1}", "{\"h\":2}", NULL, NULL);
 	store_job_clear(&j);
 	store_batch_case cs[4] = {
-		{"modal.axial", "key-batch-done", "{}", NULL, "{\"x\":1}"},
-		{"modal.axial", "key-batch-b", "{\"b\":1}", "bee", "{\"x\":2}"},
-		{"modal.axial", "key-batch-b", "{\"b\":1}", "bee", "{\"x\":3}"},
-		{"modal.axial", "key-batch-c", "{\"c\":1}", NULL, NULL},
+		{"modal.axial", "key-batch-done", "{}", NULL, "{\"x\":1}", 0},
+		{"modal.axial", "key-batch-b", "{\"b\":1}", "bee", "{\"x\":2}", 0},
+		{"modal.axial", "key-batch-b", "{\"b\":1}", "bee", "{\"x\":3}", 0},
+		{"modal.axial", "key-batch-c", "{\"c\":1}", NULL, NULL, 0},
 	};
 	char id[40];
 	int n_new = -1, n_cached = -1;
@@ -266,9 +266,9 @@ static void test_batches(store *st)
 	rc = store_batch_submit(st, NULL, NULL, cs + 3, 1, 100, id2, &n_new, &n_cached);
 	CHECK(rc == STORE_OK && n_new == 0 && n_cached == 1, "%s: a later batch shares queued jobs", be);
 	store_batch_case big[3] = {
-		{"modal.axial", "key-full-1", "{}", NULL, NULL},
-		{"modal.axial", "key-full-2", "{}", NULL, NULL},
-		{"modal.axial", "key-full-3", "{}", NULL, NULL},
+		{"modal.axial", "key-full-1", "{}", NULL, NULL, 0},
+		{"modal.axial", "key-full-2", "{}", NULL, NULL, 0},
+		{"modal.axial", "key-full-3", "{}", NULL, NULL, 0},
 	};
 	rc = store_batch_submit(st, NULL, NULL, big, 3, 4, id2, &n_new, &n_cached);
 	CHECK(rc == STORE_EFULL && id2[0] == '\0', "%s: past batch_queue_max: EFULL, nothing in", be);
@@ -287,8 +287,8 @@ static void test_batches(store *st)
 	store_job_clear(&c2);
 	store_job_clear(&inter);
 	store_batch_case more[2] = {
-		{"modal.axial", "key-batch2-a", "{}", NULL, NULL},
-		{"modal.axial", "key-batch2-b", "{}", NULL, NULL},
+		{"modal.axial", "key-batch2-a", "{}", NULL, NULL, 0},
+		{"modal.axial", "key-batch2-b", "{}", NULL, NULL, 0},
 	};
 	rc = store_batch_submit(st, NULL, NULL, more, 2, 100, id2, &n_new, &n_cached);
 	int cancelled = -1;
@@ -323,11 +323,11 @@ static void test_groups(store *st)
 	CHECK(store_job_claim_many(st, "grp", 30, 4, out, &n) == STORE_ENOTFOUND && n == 0,
 	      "%s: claim_many with nothing queued: ENOTFOUND, n 0", be);
 	/* batch A (3 cases), batch B (2), then two interactive jobs */
-	store_batch_case a[3] = {{"modal.axial", "key-grp-a1", "{}", "a1", NULL},
-				 {"modal.axial", "key-grp-a2", "{}", "a2", NULL},
-				 {"modal.axial", "key-grp-a3", "{}", "a3", NULL}};
-	store_batch_case b[2] = {{"modal.axial", "key-grp-b1", "{}", "b1", NULL},
-				 {"modal.axial", "key-grp-b2", "{}", "b2", NULL}};
+	store_batch_case a[3] = {{"modal.axial", "key-grp-a1", "{}", "a1", NULL, 0},
+				 {"modal.axial", "key-grp-a2", "{}", "a2", NULL, 0},
+				 {"modal.axial", "key-grp-a3", "{}", "a3", NULL, 0}};
+	store_batch_case b[2] = {{"modal.axial", "key-grp-b1", "{}", "b1", NULL, 0},
+				 {"modal.axial", "key-grp-b2", "{}", "b2", NULL, 0}};
 	store_batch_submit(st, NULL, NULL, a, 3, 100, id, &n_new, &n_cached);
 	store_batch_submit(st, NULL, NULL, b, 2, 100, id, &n_new, &n_cached);
 	store_job_submit(st, "modal.axial", "key-grp-i1", "{}", "i1", 10, &j, &ex);
@@ -711,6 +711,271 @@ static void test_two_nodes(store *st)
 	store_close(st2);
 }
 
+/* ---- Tenancy: owners of jobs, batches, uploads; cancel by one owner; budgets ----------- */
+static void test_owners(store *st)
+{
+	store_job a, b;
+	store_job *jobs = NULL;
+	int ex = -1, n = 0, prev = -1, cancelled = -1;
+	double cost = -1;
+	long long cases = -1;
+	drain(st);
+	int rc = store_job_submit_owned(st, "kA", 10.0, "modal.axial", "key-own-1", "{\"o\":1}", NULL,
+					10, &a, &ex);
+	CHECK(rc == STORE_OK && ex == 0, "%s: an owned submit makes a job", be);
+	rc = store_job_submit_owned(st, "kB", 10.0, "modal.axial", "key-own-1", "{\"o\":1}", NULL, 10,
+				    &b, &ex);
+	CHECK(rc == STORE_OK && ex == 1 && strcmp(a.id, b.id) == 0,
+	      "%s: the same request by another key is a cache hit on the same job", be);
+	CHECK(store_owner_check(st, a.id, "kA") == STORE_OK &&
+		      store_owner_check(st, a.id, "kB") == STORE_OK &&
+		      store_owner_check(st, a.id, "kC") == STORE_ENOTFOUND,
+	      "%s: both submitters own the shared job, a third key does not", be);
+	rc = store_job_list_owned(st, "kA", NULL, -1, NULL, 100, &jobs, &n);
+	int seen = 0;
+	for (int i = 0; rc == STORE_OK && i < n; i++)
+		seen += strcmp(jobs[i].id, a.id) == 0;
+	store_job_list_free(jobs, n);
+	CHECK(rc == STORE_OK && seen == 1, "%s: the owner's list shows the job", be);
+	rc = store_job_list_owned(st, "kC", NULL, -1, NULL, 100, &jobs, &n);
+	store_job_list_free(jobs, n);
+	CHECK(rc == STORE_OK && n == 0, "%s: another key's list is empty (%d)", be, n);
+	rc = store_job_list_owned(st, NULL, NULL, -1, NULL, 100, &jobs, &n);
+	store_job_list_free(jobs, n);
+	CHECK(rc == STORE_OK && n > 1, "%s: no owner (admin, auth off) lists every job", be);
+	rc = store_key_usage(st, "kB", &cost, &cases);
+	CHECK(rc == STORE_OK && cost == 10.0 && cases == 0,
+	      "%s: the shared job's cost counts for each owner (%g s, %lld cases)", be, cost, cases);
+	rc = store_job_cancel_owned(st, a.id, "kC", &prev, &cancelled);
+	CHECK(rc == STORE_ENOTFOUND && cancelled == 0,
+	      "%s: a key that does not own the job cannot cancel it (as if it did not exist)", be);
+	rc = store_job_cancel_owned(st, a.id, "kA", &prev, &cancelled);
+	store_job_clear(&b);
+	store_job_get(st, a.id, &b);
+	CHECK(rc == STORE_OK && cancelled == 0 && b.state == JOB_QUEUED &&
+		      store_owner_check(st, a.id, "kA") == STORE_ENOTFOUND,
+	      "%s: cancel by one of two owners withdraws that owner; the job waits on", be);
+	store_job_clear(&b);
+	rc = store_job_cancel_owned(st, a.id, "kB", &prev, &cancelled);
+	store_job_get(st, a.id, &b);
+	CHECK(rc == STORE_OK && cancelled == 1 && prev == JOB_QUEUED && b.state == JOB_CANCELLED,
+	      "%s: cancel by the last owner cancels the job", be);
+	store_key_usage(st, "kB", &cost, &cases);
+	CHECK(cost == 0.0, "%s: a cancelled job costs its owners nothing (%g)", be, cost);
+	store_job_clear(&a);
+	store_job_clear(&b);
+
+	/* batches: the owner owns the batch and each case; a shared case runs on */
+	store_batch_case cs[2] = {
+		{"modal.axial", "key-own-b1", "{\"b\":1}", NULL, NULL, 5.0},
+		{"modal.axial", "key-own-b2", "{\"b\":2}", NULL, NULL, 5.0},
+	};
+	char bid[40];
+	int n_new = 0, n_cached = 0;
+	rc = store_batch_submit_owned(st, "kA", NULL, NULL, cs, 2, 100, bid, &n_new, &n_cached);
+	CHECK(rc == STORE_OK && n_new == 2, "%s: an owned batch", be);
+	rc = store_key_usage(st, "kA", &cost, &cases);
+	CHECK(rc == STORE_OK && cost == 10.0 && cases == 2,
+	      "%s: a batch's cases and costs count for its owner (%g s, %lld cases)", be, cost, cases);
+	CHECK(store_owner_check(st, bid, "kA") == STORE_OK &&
+		      store_owner_check(st, bid, "kB") == STORE_ENOTFOUND,
+	      "%s: the batch is its owner's only", be);
+	CHECK(store_batch_cancel_owned(st, bid, "kB", &cancelled) == STORE_ENOTFOUND,
+	      "%s: another key cannot cancel the batch", be);
+	rc = store_job_submit_owned(st, "kB", 5.0, "modal.axial", "key-own-b2", "{\"b\":2}", NULL, 10,
+				    &b, &ex);
+	CHECK(rc == STORE_OK && ex == 1, "%s: another key asks for one of the batch's cases", be);
+	rc = store_batch_cancel_owned(st, bid, "kA", &cancelled);
+	store_job_clear(&a);
+	store_job_get(st, b.id, &a);
+	CHECK(rc == STORE_OK && cancelled == 1 && a.state == JOB_QUEUED,
+	      "%s: the batch's cancel spares the case another key waits on (%d cancelled)", be,
+	      cancelled);
+	store_job_clear(&a);
+	store_job_clear(&b);
+
+	/* uploads and per-key budgets */
+	const char *up = "1111111111111111111111111111111111111111111111111111111111111111";
+	CHECK(store_owner_add(st, up, "kA") == STORE_OK && store_owner_add(st, up, "kA") == STORE_OK &&
+		      store_owner_check(st, up, "kA") == STORE_OK &&
+		      store_owner_check(st, up, "kB") == STORE_ENOTFOUND,
+	      "%s: an upload's owner (added twice: idempotent)", be);
+	store_key k;
+	store_key_create(st, "kbudget00001", "hash-of-budget-key", "submit", NULL, 0, 0);
+	rc = store_key_set_budget(st, "kbudget00001", 3600, 500);
+	store_key_lookup(st, "hash-of-budget-key", &k);
+	CHECK(rc == STORE_OK && k.cost_budget == 3600 && k.batch_cases_max == 500,
+	      "%s: a key's own budgets are stored", be);
+	CHECK(store_key_set_budget(st, "knosuch", 1, 1) == STORE_ENOTFOUND,
+	      "%s: budgets of no key", be);
+}
+
+/* ---- Retention: prune by age and by size, whole batches, never live work -------------- */
+static long long now_ms(void)
+{
+	struct timespec ts;
+	clock_gettime(CLOCK_REALTIME, &ts);
+	return (long long)ts.tv_sec * 1000 + ts.tv_nsec / 1000000;
+}
+
+/* Finishes every queued job (succeeded, with a result of body). */
+static void finish_all(store *st, const char *body)
+{
+	store_job j;
+	while (store_job_claim(st, "pruner-test", 30, &j) == STORE_OK) {
+		store_job_finish(st, j.id, "pruner-test", JOB_SUCCEEDED, body, NULL, NULL, NULL);
+		store_job_clear(&j);
+	}
+}
+
+typedef struct {
+	int jobs, batches, uploads;
+	int named; /* how often the id in `watch` was reported */
+	const char *watch;
+} prune_seen;
+
+static void on_pruned(void *ctx, const char *what, const char *id)
+{
+	prune_seen *p = ctx;
+	if (strcmp(what, "job") == 0)
+		p->jobs++;
+	else if (strcmp(what, "batch") == 0)
+		p->batches++;
+	else if (strcmp(what, "upload") == 0)
+		p->uploads++;
+	if (p->watch && id && strcmp(id, p->watch) == 0)
+		p->named++;
+}
+
+/* A result of n bytes of JSON (a string of x). */
+static char *big_body(size_t n)
+{
+	char *b = malloc(n + 16);
+	if (!b)
+		return NULL;
+	memcpy(b, "{\"x\":\"", 6);
+	memset(b + 6, 'x', n);
+	memcpy(b + 6 + n, "\"}", 3);
+	return b;
+}
+
+static void test_prune(store *st)
+{
+	store_job a, q, j;
+	int ex;
+	char b1[40], b2[40];
+	int n_new, n_cached;
+	char *body = big_body(100000);
+	drain(st);
+	finish_all(st, "{}");
+	/* everything older is removed first, so the counts below are this test's */
+	store_prune_opts o = {.older_than_ms = now_ms() + 1000};
+	store_prune_report r;
+	CHECK(store_prune(st, &o, &r) == STORE_OK, "%s: prune of the earlier tests' jobs", be);
+	store_job_submit(st, "modal.axial", "key-prune-a", "{\"p\":1}", NULL, 10, &a, &ex);
+	store_batch_case c1[2] = {{"modal.axial", "key-prune-b1", "{\"p\":2}", NULL, NULL, 1},
+				  {"modal.axial", "key-prune-b2", "{\"p\":3}", NULL, NULL, 1}};
+	store_batch_submit(st, NULL, NULL, c1, 2, 100, b1, &n_new, &n_cached);
+	finish_all(st, body);
+	long long t_mid = now_ms();
+	sleep_ms(5);
+	/* a live batch: one case done, one queued; and a queued job naming an upload */
+	store_batch_case c2[2] = {{"modal.axial", "key-prune-c1", "{\"p\":4}", NULL, NULL, 1},
+				  {"modal.axial", "key-prune-c2", "{\"p\":5}", NULL, NULL, 1}};
+	store_batch_submit(st, NULL, NULL, c2, 2, 100, b2, &n_new, &n_cached);
+	store_job_claim(st, "pruner-test", 30, &j);
+	store_job_finish(st, j.id, "pruner-test", JOB_SUCCEEDED, body, NULL, NULL, NULL);
+	const char *kept_up = "2222222222222222222222222222222222222222222222222222222222222222";
+	const char *gone_up = "3333333333333333333333333333333333333333333333333333333333333333";
+	char canon[160];
+	snprintf(canon, sizeof canon, "{\"params\":{\"upload\":\"%s\"}}", kept_up);
+	store_job_submit(st, "identify.surface", "key-prune-q", canon, NULL, 10, &q, &ex);
+	store_owner_add(st, kept_up, "kA");
+	store_owner_add(st, gone_up, "kA");
+
+	/* by age, before the window: nothing */
+	prune_seen seen = {0};
+	o = (store_prune_opts){.older_than_ms = t_mid - 60000, .each = on_pruned, .ctx = &seen};
+	CHECK(store_prune(st, &o, &r) == STORE_OK && r.jobs == 0 && seen.jobs == 0,
+	      "%s: nothing finished before the window: nothing goes", be);
+	/* a dry run reports and keeps */
+	o = (store_prune_opts){.older_than_ms = now_ms() + 1000, .uploads_before_ms = now_ms() + 1000,
+			       .dry_run = 1, .each = on_pruned, .ctx = &seen};
+	int rc = store_prune(st, &o, &r);
+	store_job k;
+	CHECK(rc == STORE_OK && r.jobs == 3 && r.batches == 1 && r.uploads >= 1 && seen.jobs == 3 &&
+		      store_job_get(st, a.id, &k) == STORE_OK,
+	      "%s: a dry run names 3 jobs, 1 batch, the unused uploads (%lld, %lld, %lld) and "
+	      "removes none", be, r.jobs, r.batches, r.uploads);
+	store_job_clear(&k);
+	memset(&seen, 0, sizeof seen);
+	seen.watch = kept_up;
+	o.dry_run = 0;
+	long long size_before = 0, size_after = 0;
+	store_size(st, &size_before);
+	rc = store_prune(st, &o, &r);
+	store_size(st, &size_after);
+	char *res = NULL;
+	store_batch bb;
+	store_batch_item *items = NULL;
+	int ni = 0;
+	CHECK(rc == STORE_OK && r.jobs == 3 && r.batches == 1 && seen.jobs == 3 &&
+		      store_job_get(st, a.id, &k) == STORE_ENOTFOUND &&
+		      store_result_get(st, a.id, &res) == STORE_ENOTFOUND &&
+		      store_batch_get(st, b1, &bb, &items, &ni) == STORE_ENOTFOUND,
+	      "%s: prune removes the old jobs, their results and their finished batch", be);
+	CHECK(store_batch_get(st, b2, &bb, &items, &ni) == STORE_OK && ni == 2,
+	      "%s: a live batch keeps all its jobs, the finished one too", be);
+	store_batch_free(&bb, items, ni);
+	CHECK(store_job_get(st, q.id, &k) == STORE_OK && k.state == JOB_QUEUED,
+	      "%s: a queued job is never pruned", be);
+	store_job_clear(&k);
+	CHECK(r.uploads >= 1 && seen.named == 0 && store_owner_check(st, gone_up, "kA") ==
+		      STORE_ENOTFOUND && store_owner_check(st, kept_up, "kA") == STORE_OK &&
+		      store_upload_referenced(st, kept_up) == STORE_OK &&
+		      store_upload_referenced(st, gone_up) == STORE_ENOTFOUND,
+	      "%s: an old upload no job names goes, one a job names stays", be);
+	CHECK(r.bytes_after < r.bytes_before - 250000,
+	      "%s: the live bytes fall by the three results (%lld -> %lld)", be, r.bytes_before,
+	      r.bytes_after);
+	if (!store_is_shared(st))
+		CHECK(size_after < size_before - 250000,
+		      "%s: the database file gives the pages back (%lld -> %lld bytes)", be,
+		      size_before, size_after);
+
+	/* by size: the oldest finished jobs until under the cap */
+	drain(st);
+	o = (store_prune_opts){.older_than_ms = now_ms() + 1000};
+	store_prune(st, &o, &r);
+	char ids[16][40];
+	for (int i = 0; i < 16; i++) {
+		char key[32];
+		snprintf(key, sizeof key, "key-prune-size-%d", i);
+		store_job_submit(st, "modal.axial", key, "{}", NULL, 10, &k, &ex);
+		snprintf(ids[i], sizeof ids[i], "%s", k.id);
+		store_job_clear(&k);
+		finish_all(st, body);
+		sleep_ms(3);
+	}
+	/* 6 results' worth over: groups of 1, 2, 4 oldest take 7 jobs, the newest 9 stay */
+	long long live = 0;
+	store_live_bytes(st, &live);
+	o = (store_prune_opts){.max_bytes = live - 550000};
+	rc = store_prune(st, &o, &r);
+	int first_gone = store_job_get(st, ids[0], &k) == STORE_ENOTFOUND;
+	store_job_clear(&k);
+	int last_kept = store_job_get(st, ids[15], &k) == STORE_OK;
+	store_job_clear(&k);
+	CHECK(rc == STORE_OK && r.bytes_after <= o.max_bytes && first_gone && last_kept &&
+		      r.jobs >= 6 && r.jobs <= 12,
+	      "%s: over retain_max_bytes the oldest finished jobs go until under (%lld jobs, %lld "
+	      "<= %lld)", be, r.jobs, r.bytes_after, o.max_bytes);
+	store_job_clear(&a);
+	store_job_clear(&q);
+	store_job_clear(&j);
+	free(body);
+}
+
 int main(int argc, char **argv)
 {
 	store *st = NULL;
@@ -733,6 +998,8 @@ int main(int argc, char **argv)
 	test_groups(st);
 	test_keys(st);
 	test_uploads(st);
+	test_owners(st);
+	test_prune(st);
 	test_two_nodes(st);
 	store_close(st);
 	return check_done();
