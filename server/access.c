@@ -109,6 +109,9 @@ int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret)
 	}
 	q->key_rate = k.rate_per_min ? k.rate_per_min : h->cfg->key_rate_per_min;
 	q->key_max_active = k.max_active ? k.max_active : h->cfg->key_max_active;
+	q->key_admin = srv_role_rank(k.role) >= 3;
+	q->key_cost_budget = k.cost_budget ? k.cost_budget : h->cfg->key_cost_budget;
+	q->key_batch_cases_max = k.batch_cases_max ? k.batch_cases_max : h->cfg->key_batch_cases_max;
 	/* a shared store counts the key's rate for every node */
 	int wait = 0;
 	int rrc = store_rate_take(h->st, k.id, q->key_rate, &wait);
@@ -129,6 +132,62 @@ int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret)
 		return -1;
 	}
 	return 0;
+}
+
+/* ---- Tenancy (issue 19): a key sees and uses only what it owns; admin sees all ---------- */
+
+void http_tenant(const req *q, srv_tenant *t)
+{
+	memset(t, 0, sizeof *t);
+	if (!q->key_id[0])
+		return; /* auth off: no owners, no budgets, everything visible */
+	t->key_id = q->key_id;
+	t->filter = q->key_admin ? NULL : q->key_id;
+	t->cost_budget = q->key_cost_budget;
+	t->cases_max = q->key_batch_cases_max;
+}
+
+int http_tenant_check(struct MHD_Connection *c, req *q, const char *obj_id, const char *what,
+		      enum MHD_Result *ret)
+{
+	api_error err;
+	srv_tenant t;
+	http_tenant(q, &t);
+	if (!t.filter)
+		return 0;
+	int rc = store_owner_check(q->h->st, obj_id, t.filter);
+	if (rc == STORE_OK)
+		return 0;
+	/* the very answer of a missing job or batch: another key's ids do not leak */
+	srv_store_error(&err, rc, what);
+	if (rc == STORE_ENOTFOUND && strcmp(what, "batch") == 0)
+		snprintf(err.message, sizeof err.message, "no batch %s", obj_id);
+	*ret = http_error(c, q, &err, NULL);
+	return -1;
+}
+
+enum MHD_Result http_tenant_error(struct MHD_Connection *c, req *q, const srv_tenant *t,
+				  const api_error *err)
+{
+	if (!t->over || strcmp(err->code, "budget_exceeded") != 0)
+		return http_error(c, q, err, NULL);
+	json_error_t je;
+	api_error e = *err;
+	char *s = api_error_json(&e);
+	json_t *o = s ? json_loads(s, 0, &je) : NULL;
+	json_t *eo = json_object_get(o, "error");
+	free(s);
+	if (!eo) {
+		json_decref(o);
+		return http_error(c, q, err, NULL);
+	}
+	json_object_set_new(eo, "budget", json_string(t->over));
+	json_object_set_new(eo, "limit", json_real(t->limit));
+	json_object_set_new(eo, "used", json_real(t->used));
+	json_object_set_new(eo, "asked", json_real(t->asked));
+	q->retry_after = HTTP_RETRY_AFTER_S;
+	atomic_fetch_add(&q->h->rate_limited, 1);
+	return http_jsonv(c, q, 429, o);
 }
 
 /* Then answers carry the CORS headers. */
@@ -193,8 +252,9 @@ enum MHD_Result http_key_revoke(struct MHD_Connection *c, req *q)
 }
 
 /* A whole number field of a key in [0, hi]: 0 with *out set (0 when absent), or -1 with
- * err naming the field (never truncated into an int). */
-static int http_key_limit(json_t *v, const char *name, json_int_t hi, int *out, api_error *err)
+ * err naming the field (never truncated). */
+static int http_key_limit_ll(json_t *v, const char *name, json_int_t hi, long long *out,
+			     api_error *err)
 {
 	*out = 0;
 	if (!v)
@@ -204,8 +264,17 @@ static int http_key_limit(json_t *v, const char *name, json_int_t hi, int *out, 
 			  "the server's default)", name, (long long)hi);
 		return -1;
 	}
-	*out = (int)json_integer_value(v);
+	*out = (long long)json_integer_value(v);
 	return 0;
+}
+
+/* http_key_limit_ll into an int (hi fits one). */
+static int http_key_limit(json_t *v, const char *name, json_int_t hi, int *out, api_error *err)
+{
+	long long x = 0;
+	int r = http_key_limit_ll(v, name, hi, &x, err);
+	*out = (int)x;
+	return r;
 }
 
 enum MHD_Result http_key_create(struct MHD_Connection *c, req *q)
@@ -213,24 +282,33 @@ enum MHD_Result http_key_create(struct MHD_Connection *c, req *q)
 	json_error_t je;
 	api_error err;
 	const char *role = NULL, *label = NULL;
-	json_t *jrate = NULL, *jactive = NULL;
+	json_t *jrate = NULL, *jactive = NULL, *jcost = NULL, *jcases = NULL;
 	int rate = 0, max_active = 0;
+	long long cost_budget = 0, cases_max = 0;
 	json_t *b = json_loadb(q->body ? q->body : "", q->len, JSON_REJECT_DUPLICATES, &je);
-	if (!b || json_unpack_ex(b, &je, JSON_STRICT, "{s:s, s?s, s?o, s?o}", "role", &role, "label",
-				 &label, "rate_per_min", &jrate, "max_active", &jactive) != 0 ||
+	if (!b || json_unpack_ex(b, &je, JSON_STRICT, "{s:s, s?s, s?o, s?o, s?o, s?o}", "role", &role,
+				 "label", &label, "rate_per_min", &jrate, "max_active", &jactive,
+				 "cost_budget", &jcost, "batch_cases_max", &jcases) != 0 ||
 	    !srv_role_rank(role) || (label && strlen(label) > SRV_MAX_LABEL_CHARS)) {
 		json_decref(b);
 		return http_fail(c, q, b ? "invalid_value" : "invalid_json", NULL,
 				 "a key is {\"role\": \"read\"|\"submit\"|\"admin\", \"label\"?, "
-				 "\"rate_per_min\"?, \"max_active\"?}");
+				 "\"rate_per_min\"?, \"max_active\"?, \"cost_budget\"?, "
+				 "\"batch_cases_max\"?}");
 	}
 	if (http_key_limit(jrate, "rate_per_min", SRV_MAX_KEY_RATE, &rate, &err) != 0 ||
-	    http_key_limit(jactive, "max_active", SRV_MAX_KEY_ACTIVE, &max_active, &err) != 0) {
+	    http_key_limit(jactive, "max_active", SRV_MAX_KEY_ACTIVE, &max_active, &err) != 0 ||
+	    http_key_limit_ll(jcost, "cost_budget", SRV_MAX_KEY_COST_BUDGET, &cost_budget, &err) != 0 ||
+	    http_key_limit_ll(jcases, "batch_cases_max", SRV_MAX_KEY_BATCH_CASES, &cases_max, &err) !=
+		    0) {
 		json_decref(b);
 		return http_error(c, q, &err, NULL);
 	}
 	char key[128], id[24];
 	int rc = srv_key_new(q->h->st, role, label, rate, max_active, key, id);
+	if (rc == 0 && (cost_budget || cases_max) &&
+	    store_key_set_budget(q->h->st, id, cost_budget, cases_max) != STORE_OK)
+		rc = -1;
 	json_t *o = rc == 0 ? json_pack("{s:s, s:s, s:s}", "id", id, "role", role, "key", key) : NULL;
 	if (o)
 		srv_log("key", "id=%s role=%s status=created by=%s", id, role,

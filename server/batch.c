@@ -719,8 +719,9 @@ out:
  * first, the cost cap) into
  * specs[] (*nspec of them filled, the caller frees them) and the store's cases[], which
  * borrow from specs and bc. 0, or -1 with *err naming the case. */
-static int batch_prepare(store *st, const srv_config *cfg, const batch_cases *bc, api_job_spec *specs,
-			 store_batch_case *cases, int *nspec, api_error *err)
+static int batch_prepare(store *st, const srv_config *cfg, const srv_tenant *t,
+			 const batch_cases *bc, api_job_spec *specs, store_batch_case *cases,
+			 int *nspec, api_error *err)
 {
 	int result = -1;
 	for (int i = 0; i < bc->n; i++) {
@@ -744,7 +745,9 @@ static int batch_prepare(store *st, const srv_config *cfg, const batch_cases *bc
 			srv_store_error(err, up, "cannot fetch the upload from the store");
 			goto out;
 		}
-		if (api_job_check_uploads(&specs[i], uploads, err) != 0) {
+		/* another key's upload is answered as a missing one */
+		if (api_job_check_uploads(&specs[i], uploads, err) != 0 ||
+		    srv_tenant_upload(st, t, specs[i].canonical, err) != 0) {
 			batch_case_error(err, bc, i);
 			goto out;
 		}
@@ -761,14 +764,16 @@ static int batch_prepare(store *st, const srv_config *cfg, const batch_cases *bc
 		cases[i].canonical = specs[i].canonical;
 		cases[i].label = specs[i].label;
 		cases[i].inputs = bc->inputs[i];
+		cases[i].cost_s = specs[i].cost;
 	}
 	result = 0;
 out:
 	return result;
 }
 
-int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t len, char id[40],
-		     int *n_cases, int *n_new, int *n_cached, api_error *err)
+int srv_batch_submit(store *st, const srv_config *cfg, srv_tenant *t, const char *body,
+		     size_t len, char id[40], int *n_cases, int *n_new, int *n_cached,
+		     api_error *err)
 {
 	int result = -1;
 	json_t *root = NULL;
@@ -789,11 +794,17 @@ int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t 
 		srv_error(err, "out_of_memory", NULL, "out of memory");
 		goto out;
 	}
-	if (batch_prepare(st, cfg, &bc, specs, cases, &nspec, err) != 0)
+	if (batch_prepare(st, cfg, t, &bc, specs, cases, &nspec, err) != 0)
+		goto out;
+	/* the key's budgets: every case counts (a cached one too: its owner waits on it) */
+	double cost = 0;
+	for (int i = 0; i < bc.n; i++)
+		cost += cases[i].cost_s;
+	if (t && srv_budget_check(st, t, cost, bc.n, err) != 0)
 		goto out;
 	char *columns = bc.columns ? json_dumps(bc.columns, JSON_COMPACT) : NULL;
-	int rc =
-	    store_batch_submit(st, label, columns, cases, bc.n, cfg->batch_queue_max, id, n_new, n_cached);
+	int rc = store_batch_submit_owned(st, t ? t->key_id : NULL, label, columns, cases, bc.n,
+					  cfg->batch_queue_max, id, n_new, n_cached);
 	free(columns);
 	if (rc != STORE_OK) {
 		srv_store_error(err, rc, "cannot queue the batch");

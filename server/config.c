@@ -35,6 +35,9 @@ void srv_config_defaults(srv_config *c)
 	c->auth = SRV_AUTH_AUTO;
 	c->key_rate_per_min = SRV_DEF_KEY_RATE;
 	c->key_max_active = SRV_DEF_KEY_MAX_ACTIVE;
+	c->key_cost_budget = SRV_DEF_KEY_COST_BUDGET;
+	c->key_batch_cases_max = SRV_DEF_KEY_BATCH_CASES;
+	c->retain_days = SRV_DEF_RETAIN_DAYS;
 	c->header_timeout_s = SRV_DEF_HEADER_TIMEOUT;
 	c->body_timeout_s = SRV_DEF_BODY_TIMEOUT;
 	c->body_min_rate = SRV_DEF_BODY_MIN_RATE;
@@ -253,6 +256,19 @@ static int cfg_set(srv_config *c, const char *key_in, const char *v, char *err, 
 	INT_OPT("wait_per_ip_limit", wait_per_ip_limit, 0, 100000)
 	INT_OPT("key_rate_per_min", key_rate_per_min, 0, 1000000)
 	INT_OPT("key_max_active", key_max_active, 0, 10000000)
+	INT_OPT("retain_days", retain_days, 0, SRV_MAX_RETAIN_DAYS)
+	SIZE_OPT("retain_max_bytes", retain_max_bytes, 1ull << 50)
+	if (strcmp(key, "key_cost_budget") == 0 || strcmp(key, "key_batch_cases_max") == 0) {
+		int cost = strcmp(key, "key_cost_budget") == 0;
+		long long hi = cost ? SRV_MAX_KEY_COST_BUDGET : SRV_MAX_KEY_BATCH_CASES;
+		if (cfg_int(v, 0, hi, &n) != 0) {
+			snprintf(err, errlen, "%s: expected an integer in [0, %lld] (0: no budget), got "
+				 "\"%s\"", key, hi, v);
+			return -1;
+		}
+		*(cost ? &c->key_cost_budget : &c->key_batch_cases_max) = n;
+		return 0;
+	}
 	if (strcmp(key, "batch_queue_max") == 0) {
 		if (cfg_int(v, 1, 100000000, &n) != 0) {
 			snprintf(err, errlen, "batch_queue_max: expected an integer in [1, 100000000], got \"%s\"", v);
@@ -279,6 +295,11 @@ static int cfg_set(srv_config *c, const char *key_in, const char *v, char *err, 
 #undef SIZE_OPT
 	snprintf(err, errlen, "unknown option \"%s\"", key_in);
 	return -1;
+}
+
+int srv_config_set(srv_config *c, const char *key, const char *v, char *err, size_t errlen)
+{
+	return cfg_set(c, key, v, err, errlen);
 }
 
 static char *cfg_trim(char *s)

@@ -89,6 +89,8 @@ typedef struct {
 	/* access */
 	char key_id[24]; /* "" when no key (auth off) */
 	int key_rate, key_max_active;
+	int key_admin;   /* the key's role is admin: it sees every key's jobs (tenancy) */
+	long long key_cost_budget, key_batch_cases_max; /* the key's budgets, 0: none */
 	int retry_after;  /* Retry-After seconds on the answer, 0: none */
 	char origin[SRV_MAX_ORIGIN]; /* an allowed CORS origin to echo, "" */
 	int http11;
@@ -170,6 +172,17 @@ enum MHD_Result http_batch_get(struct MHD_Connection *c, req *q);    /* GET batc
 enum MHD_Result http_batch_cancel(struct MHD_Connection *c, req *q); /* DELETE batches/{id} */
 
 /* ---- Access: API keys, roles, rates, CORS (access.c) ------------------------------------- */
+/* q's tenancy (srv_tenant): its key, its owner filter (NULL for admin and auth off) and
+ * budgets. */
+void http_tenant(const req *q, srv_tenant *t);
+/* 0 when q may see obj_id (a job or a batch: auth off, admin, or a key that owns it); else
+ * -1 with *ret the 404 of a missing `what` ("job", "batch"): no existence leak. */
+int http_tenant_check(struct MHD_Connection *c, req *q, const char *obj_id, const char *what,
+		      enum MHD_Result *ret);
+/* The answer to err: a 429 naming t's budget (error.budget, .limit, .used, .asked) when a
+ * budget refused, else err as it is. */
+enum MHD_Result http_tenant_error(struct MHD_Connection *c, req *q, const srv_tenant *t,
+				  const api_error *err);
 /* 0 when the request may go on; otherwise an answer was queued in *ret (401, 403, 429). */
 int http_authorize(struct MHD_Connection *c, req *q, enum MHD_Result *ret);
 /* Sets q->origin to the request's Origin when cors_origins allows it. */

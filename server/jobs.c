@@ -150,7 +150,11 @@ enum MHD_Result http_submit(struct MHD_Connection *c, req *q)
 		ret = http_error(c, q, &err, NULL);
 		goto out;
 	}
-	if (api_job_check_uploads(&spec, h->uploads_dir, &err) != 0) {
+	srv_tenant t;
+	http_tenant(q, &t);
+	/* another key's upload is answered as a missing one (tenancy) */
+	if (api_job_check_uploads(&spec, h->uploads_dir, &err) != 0 ||
+	    srv_tenant_upload(h->st, &t, spec.canonical, &err) != 0) {
 		ret = http_error(c, q, &err, NULL);
 		goto out;
 	}
@@ -162,8 +166,13 @@ enum MHD_Result http_submit(struct MHD_Connection *c, req *q)
 		ret = http_error(c, q, &err, NULL);
 		goto out;
 	}
-	int rc = store_job_submit(h->st, spec.kind, spec.cache_key, spec.canonical, spec.label,
-				  h->cfg->queue_max, &j, &existing);
+	if (srv_budget_check(h->st, &t, spec.cost, 0, &err) != 0) {
+		ret = http_tenant_error(c, q, &t, &err);
+		goto out;
+	}
+	int rc = store_job_submit_owned(h->st, t.key_id, spec.cost, spec.kind, spec.cache_key,
+					spec.canonical, spec.label, h->cfg->queue_max, &j,
+					&existing);
 	if (rc != STORE_OK) {
 		srv_store_error(&err, rc, "cannot queue the job");
 		if (rc == STORE_EFULL)
@@ -200,7 +209,8 @@ enum MHD_Result http_job_get(struct MHD_Connection *c, req *q)
 	if (http_query_num(c, "wait", 0, SRV_MAX_WAIT_S, &wait_s) < 0)
 		return http_fail(c, q, "bad_request", "wait",
 				 "wait must be a number of seconds from 0 to 60");
-	if (http_wait_refused(c, q, wait_s, &ret) != 0)
+	if (http_tenant_check(c, q, q->id, "job", &ret) != 0 ||
+	    http_wait_refused(c, q, wait_s, &ret) != 0)
 		return ret;
 	return http_answer_job(c, q, q->id, 200, 0, wait_s);
 }
@@ -232,7 +242,10 @@ enum MHD_Result http_list(struct MHD_Connection *c, req *q)
 	if (before && !http_valid_id(before, strlen(before)))
 		return http_fail(c, q, "bad_request", "before", "before must be a job id");
 	/* one more than asked: tells whether a next page exists */
-	int rc = store_job_list(q->h->st, kind, state, before, (int)limit + 1, &jobs, &n);
+	srv_tenant t;
+	http_tenant(q, &t);
+	int rc = store_job_list_owned(q->h->st, t.filter, kind, state, before, (int)limit + 1,
+				      &jobs, &n);
 	if (rc == STORE_ENOTFOUND)
 		return http_fail(c, q, "bad_request", "before", "before names no job");
 	if (rc != STORE_OK) {
@@ -259,6 +272,8 @@ enum MHD_Result http_result(struct MHD_Connection *c, req *q)
 
 	if (format && strcmp(format, "json") != 0 && strcmp(format, "csv") != 0)
 		return http_fail(c, q, "bad_request", "format", "format must be json or csv");
+	if (http_tenant_check(c, q, q->id, "job", &ret) != 0)
+		return ret;
 	int rc = store_job_get(q->h->st, q->id, &j);
 	if (rc != STORE_OK) {
 		srv_store_error(&err, rc, "job");
@@ -305,8 +320,11 @@ out:
 enum MHD_Result http_cancel(struct MHD_Connection *c, req *q)
 {
 	api_error err;
-	int prev = -1;
-	int rc = store_job_cancel(q->h->st, q->id, &prev);
+	int prev = -1, cancelled = 0;
+	srv_tenant t;
+	http_tenant(q, &t);
+	/* a key cancels its own share: the job stops when no other owner waits on it */
+	int rc = store_job_cancel_owned(q->h->st, q->id, t.filter, &prev, &cancelled);
 	if (rc == STORE_ECONFLICT) {
 		srv_error(&err, "conflict", NULL, "the job %s already %s and cannot be cancelled",
 			  q->id, store_state_name(prev));
@@ -315,6 +333,15 @@ enum MHD_Result http_cancel(struct MHD_Connection *c, req *q)
 	if (rc != STORE_OK) {
 		srv_store_error(&err, rc, "job");
 		return http_error(c, q, &err, NULL);
+	}
+	if (!cancelled) {
+		srv_log("job", "id=%s status=%s withdrawn_by=%s", q->id, store_state_name(prev),
+			q->key_id);
+		return http_jsonv(c, q, 200, json_pack("{s:s, s:s, s:b, s:s}", "id", q->id, "status",
+						       store_state_name(prev), "withdrawn", 1,
+						       "message", "this key no longer waits on the "
+						       "job; it runs on for the other keys that "
+						       "asked for it"));
 	}
 	if (prev == JOB_RUNNING)
 		srv_workers_cancel(q->h->ws, q->id);
@@ -333,9 +360,11 @@ enum MHD_Result http_batch_submit(struct MHD_Connection *c, req *q)
 		return http_fail(c, q, "shutting_down", NULL,
 				 "the server is shutting down and accepts no new batches");
 	double t0 = srv_mono();
-	if (srv_batch_submit(h->st, h->cfg, q->body ? q->body : "", q->len, id, &n, &n_new,
+	srv_tenant t;
+	http_tenant(q, &t);
+	if (srv_batch_submit(h->st, h->cfg, &t, q->body ? q->body : "", q->len, id, &n, &n_new,
 			     &n_cached, &err) != 0)
-		return http_error(c, q, &err, NULL);
+		return http_tenant_error(c, q, &t, &err);
 	srv_log("batch", "id=%s cases=%d new=%d cached=%d secs=%.3f", id, n, n_new, n_cached,
 		srv_mono() - t0);
 	if (n_new)
@@ -373,9 +402,12 @@ static int http_batch_format(struct MHD_Connection *c)
 
 enum MHD_Result http_batch_get(struct MHD_Connection *c, req *q)
 {
+	enum MHD_Result ret;
 	int csv = http_batch_format(c);
 	if (csv < 0)
 		return http_fail(c, q, "bad_request", "format", "format must be json or csv");
+	if (http_tenant_check(c, q, q->id, "batch", &ret) != 0)
+		return ret;
 	return http_batch_answer(c, q, csv);
 }
 
@@ -387,7 +419,10 @@ enum MHD_Result http_batch_cancel(struct MHD_Connection *c, req *q)
 	int cancelled = 0;
 	if (http_batch_format(c) < 0)
 		return http_fail(c, q, "bad_request", "format", "format must be json or csv");
-	int rc = store_batch_cancel(q->h->st, q->id, &cancelled);
+	srv_tenant t;
+	http_tenant(q, &t);
+	/* a key's cancel spares the cases another key also waits on */
+	int rc = store_batch_cancel_owned(q->h->st, q->id, t.filter, &cancelled);
 	if (rc != STORE_OK) {
 		srv_store_error(&err, rc, "batch");
 		if (rc == STORE_ENOTFOUND)

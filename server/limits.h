@@ -174,6 +174,28 @@
  * config file's own ceilings for key_rate_per_min and key_max_active. */
 #define SRV_MAX_KEY_RATE 1000000
 #define SRV_MAX_KEY_ACTIVE 10000000
+/* Default per-key budget of estimated run time queued + running, in s (config:
+ * key_cost_budget; a key may carry its own): 8 worker-hours, a working day of a two-core
+ * node, so one key cannot fill the queue with 10 000 jobs of 600 s (1 700 worker-hours)
+ * while a normal sweep of a few thousand cheap cases fits. 0 turns it off. */
+#define SRV_DEF_KEY_COST_BUDGET 28800
+/* Default per-key budget of batch cases queued + running (config: key_batch_cases_max):
+ * the server-wide batch_queue_max is 100 000; one key gets a fifth of it. */
+#define SRV_DEF_KEY_BATCH_CASES 20000
+/* Ceilings of both (config and POST /api/v1/keys; 422 past them): a year of a 100-core
+ * cluster, and the batch queue's own ceiling. */
+#define SRV_MAX_KEY_COST_BUDGET 3153600000LL
+#define SRV_MAX_KEY_BATCH_CASES 100000000LL
+
+/* ---- Retention (prune.c) ------------------------------------------------------------ */
+/* Default days a finished job (and an unused upload) is kept (config: retain_days; 0: for
+ * ever): long enough to come back to last month's runs, short enough that 64k jobs a
+ * month do not grow the store without end (330 MB were measured). */
+#define SRV_DEF_RETAIN_DAYS 90
+#define SRV_MAX_RETAIN_DAYS 36500
+/* Seconds between the server's prunes (and one at start): jobs age by days, so hourly is
+ * fine-grained, and a prune of a day's jobs takes well under a second. */
+#define SRV_PRUNE_INTERVAL_S 3600
 
 /* ---- Listing ------------------------------------------------------------------------- */
 /* Default and largest page of GET /api/v1/jobs. */

@@ -109,11 +109,14 @@ int main(int argc, char **argv)
 	srv_waiters *waiters = NULL;
 	srv_workers *ws = NULL;
 	srv_http *http = NULL;
+	srv_pruner *pruner = NULL;
 	sigset_t stop_sigs;
 	int sig = 0, port = 0, requeued = 0;
 
 	if (argc > 1 && strcmp(argv[1], "--job-worker") == 0)
 		return srv_worker_exec_main(argc, argv);
+	if (argc > 1 && strcmp(argv[1], "prune") == 0)
+		return srv_prune_main(argc, argv);
 	if (argc > 1 && (strcmp(argv[1], "keys") == 0 || strcmp(argv[1], "backup") == 0 ||
 			 strcmp(argv[1], "check") == 0))
 		return srv_admin_main(argc, argv);
@@ -186,6 +189,11 @@ int main(int argc, char **argv)
 		fprintf(stderr, "drilldyn: %s\n", err);
 		goto out;
 	}
+	/* retention: a prune now and hourly (retain_days, retain_max_bytes) */
+	if (srv_pruner_start(&pruner, st, &cfg) != 0) {
+		fprintf(stderr, "drilldyn: cannot start the pruner\n");
+		goto out;
+	}
 	int v6 = strchr(cfg.listen_host, ':') != NULL;
 	printf("listening on http://%s%s%s:%d\n", v6 ? "[" : "", cfg.listen_host, v6 ? "]" : "",
 	       port);
@@ -198,6 +206,8 @@ int main(int argc, char **argv)
 		;
 	srv_log("server", "status=stopping signal=%d running=%d", sig, srv_workers_running(ws));
 	srv_http_drain(http);
+	srv_pruner_stop(pruner);
+	pruner = NULL;
 	store_listen(st, NULL, NULL); /* before the workers it wakes are gone */
 	srv_workers_stop(ws, cfg.drain_s);
 	ws = NULL;
@@ -205,6 +215,7 @@ int main(int argc, char **argv)
 out:
 	if (st)
 		store_listen(st, NULL, NULL);
+	srv_pruner_stop(pruner);
 	srv_http_stop(http);
 	srv_workers_stop(ws, 0);
 	srv_waiters_free(waiters);

@@ -63,6 +63,11 @@ enum MHD_Result http_metrics(struct MHD_Connection *c, req *q)
 		fprintf(f, "# HELP drilldyn_store_bytes Bytes the job store takes on disk (SQLite: "
 			   "the database file and its WAL; PostgreSQL: the database).\n"
 			   "# TYPE drilldyn_store_bytes gauge\ndrilldyn_store_bytes %lld\n", bytes);
+	fprintf(f, "# HELP drilldyn_pruned_total Jobs, batches and uploads the retention policy "
+		   "removed (retain_days, retain_max_bytes).\n# TYPE drilldyn_pruned_total counter\n"
+		   "drilldyn_pruned_total{what=\"job\"} %llu\ndrilldyn_pruned_total{what=\"batch\"} "
+		   "%llu\ndrilldyn_pruned_total{what=\"upload\"} %llu\n",
+		srv_pruned_total(0), srv_pruned_total(1), srv_pruned_total(2));
 	fprintf(f, "# HELP drilldyn_workers_busy Worker processes running a job now.\n"
 		   "# TYPE drilldyn_workers_busy gauge\ndrilldyn_workers_busy %d\n"
 		   "# HELP drilldyn_workers Worker slots.\n# TYPE drilldyn_workers gauge\n"

@@ -33,6 +33,10 @@ typedef struct {
 	int auth;                /* SRV_AUTH_AUTO, _ON, _OFF */
 	int key_rate_per_min;    /* default per-key rate, 0: unlimited */
 	int key_max_active;      /* default per-key queued+running jobs, 0: unlimited */
+	long long key_cost_budget;     /* default per-key s of estimated cost queued, 0: none */
+	long long key_batch_cases_max; /* default per-key batch cases queued, 0: none */
+	int retain_days;               /* finished jobs and unused uploads kept, 0: for ever */
+	unsigned long long retain_max_bytes; /* live store bytes past which the oldest go, 0 */
 	char cors_origins[SRV_MAX_CORS][SRV_MAX_ORIGIN]; /* allowed Origin values; none: off */
 	int ncors;
 	/* connection hygiene (http guard.c) */
@@ -54,6 +58,9 @@ void srv_config_defaults(srv_config *c);
  * options (command line wins). Returns 0, 1 when --help was printed, or -1 with a
  * sentence in err. */
 int srv_config_from_args(srv_config *c, int argc, char **argv, char *err, size_t errlen);
+/* Sets one option of the configuration file (key as there, '-' for '_' allowed) to v. 0 or
+ * -1 with err. */
+int srv_config_set(srv_config *c, const char *key, const char *v, char *err, size_t errlen);
 /* Reads "key = value" lines (# comments, blank lines) over c. 0 or -1 with err. */
 int srv_config_load(srv_config *c, const char *path, char *err, size_t errlen);
 
@@ -132,7 +139,44 @@ void srv_http_stop(srv_http *h);
 /* Parses a POST /api/v1/batches body (len bytes), validates every case and submits the
  * batch in one transaction. Returns 0 with the new batch id and the counts, or -1 with
  * *err (the path points into the body: jobs[3].model..., or sweep_csv). */
-int srv_batch_submit(store *st, const srv_config *cfg, const char *body, size_t len,
+/* ---- Tenancy and budgets (tenancy.c) -------------------------------------------------- */
+/* Who asks, for the owner rules and the per-key budgets (issue 19). */
+typedef struct {
+	const char *key_id;    /* the request's key (it owns what it makes); NULL: auth off */
+	const char *filter;    /* NULL: sees everything (auth off, admin); else key_id */
+	long long cost_budget; /* s of estimated cost queued + running; 0: no budget */
+	long long cases_max;   /* batch cases queued + running; 0: no budget */
+	/* set when a budget refuses: its config name, its value, what is used and asked */
+	const char *over;
+	double limit, used, asked;
+} srv_tenant;
+/* 0 when t's queued + running usage in the store (every node's, on a shared store) plus
+ * cost_s and cases stays within its budgets (t->key_id NULL: no budget). Else -1 with err
+ * (429 budget_exceeded naming the budget) and t->over..asked set, or with err a store
+ * error (t->over NULL). */
+int srv_budget_check(store *st, srv_tenant *t, double cost_s, long long cases, api_error *err);
+/* 0 when t may use the upload that canonical names (params.upload), or it names none;
+ * -1 with err exactly as for an upload that does not exist (no existence leak). */
+int srv_tenant_upload(store *st, const srv_tenant *t, const char *canonical, api_error *err);
+/* Removes what the retention policy of cfg says has expired (store_prune, then the
+ * upload files under uploads_dir no job names, older than retain_days). each (may be NULL)
+ * hears every removal; *removed counts them. dry_run: report only. 0, or -1 with err. */
+int srv_prune(store *st, const srv_config *cfg, const char *uploads_dir, int dry_run,
+	      void (*each)(void *ctx, const char *what, const char *id), void *ctx,
+	      long long *removed, char *err, size_t errlen);
+
+/* The server's prune (prune.c): one at start, then every SRV_PRUNE_INTERVAL_S, on its own
+ * thread; stop waits for a running prune. cfg must outlive the pruner. */
+typedef struct srv_pruner srv_pruner;
+int srv_pruner_start(srv_pruner **out, store *st, const srv_config *cfg);
+void srv_pruner_stop(srv_pruner *pr); /* NULL is allowed */
+/* What this process's prunes removed: 0 jobs, 1 batches, 2 uploads (a metrics counter). */
+unsigned long long srv_pruned_total(int what);
+/* `drilldyn prune ...` (argv[1] is "prune"): exit status 0, 1 on failure, 2 usage. */
+int srv_prune_main(int argc, char **argv);
+
+/* t (NULL: no tenancy) owns the batch and pays its budgets. */
+int srv_batch_submit(store *st, const srv_config *cfg, srv_tenant *t, const char *body, size_t len,
 		     char id[40], int *n_cases, int *n_new, int *n_cached, api_error *err);
 /* The batch as JSON (csv = 0) or its summary table as CSV (csv = 1): *out new string,
  * caller frees. -1 with *err (404 when no such batch). */

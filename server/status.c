@@ -41,6 +41,7 @@ static const struct {
 	{"forbidden", 403, -1},
 	{"rate_limited", 429, -1},
 	{"quota_exceeded", 429, -1},
+	{"budget_exceeded", 429, -1},
 	{"auth_throttled", 429, -1},
 	{"insufficient_storage", 507, STORE_ENOSPACE},
 	{"unsupported_media_type", 415, -1},

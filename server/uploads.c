@@ -160,6 +160,12 @@ enum MHD_Result http_upload_finish(struct MHD_Connection *c, req *q)
 		srv_store_error(&err, prc, "the upload could not be stored");
 		return http_error(c, q, &err, NULL);
 	}
+	/* tenancy: the key that sent it owns the upload (content-addressed: each sender) */
+	if (q->key_id[0] && (prc = store_owner_add(q->h->st, id, q->key_id)) != STORE_OK) {
+		free(info);
+		srv_store_error(&err, prc, "the upload could not be recorded");
+		return http_error(c, q, &err, NULL);
+	}
 	json_error_t je;
 	o = json_loads(info, JSON_REJECT_DUPLICATES, &je);
 	free(info);
