@@ -188,10 +188,10 @@
 #define SRV_MAX_KEY_BATCH_CASES 100000000LL
 
 /* ---- Retention (prune.c) ------------------------------------------------------------ */
-/* Default days a finished job (and an unused upload) is kept (config: retain_days; 0: for
- * ever): long enough to come back to last month's runs, short enough that 64k jobs a
- * month do not grow the store without end (330 MB were measured). */
-#define SRV_DEF_RETAIN_DAYS 90
+/* Default days a finished job (and an unused upload) is kept (config: retain_days): 0, for
+ * ever, as before retention existed, so an upgrade never deletes an operator's history on
+ * its first start; deploy/drilldyn.conf.example sets 90 (64k jobs took 330 MB unpruned). */
+#define SRV_DEF_RETAIN_DAYS 0
 #define SRV_MAX_RETAIN_DAYS 36500
 /* Seconds between the server's prunes (and one at start): jobs age by days, so hourly is
  * fine-grained, and a prune of a day's jobs takes well under a second. */

@@ -280,7 +280,7 @@ ver = con.execute("PRAGMA user_version").fetchone()[0]
 con.execute("PRAGMA user_version = 99")
 con.commit()
 con.close()
-check("user_version is the current schema after the upgrade", ver == 4, ver)  # 4: jobs.error_path
+check("user_version is the current schema after the upgrade", ver == 5, ver)  # 5: owners, budgets, prune_set
 p = subprocess.run([BIN, "--listen", "127.0.0.1:0", "--data", old], capture_output=True, timeout=20)
 check("a database newer than the server is refused with a message (no downgrade)",
       p.returncode != 0 and b"newer than this server" in p.stderr, (p.returncode, p.stderr))
