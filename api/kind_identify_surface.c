@@ -196,7 +196,9 @@ double api_identify_surface_cost(const api_kind *k, const api_model *model, cons
 	(void)k;
 	(void)canon;
 	double rows = (double)API_LOG_MAX_ROWS / 4.0;
-	return 1e-2 + rows * (3e-6 + 1e-6 * api_bar_model_nodes(model));
+	/* bench/bench_cost.c (synthetic logs of 50k and 200k rows, scaled): 0.4 of the per-row
+	 * terms first written here */
+	return 1e-2 + 0.4 * rows * (3e-6 + 1e-6 * api_bar_model_nodes(model));
 }
 
 /* The wave travel time (s) from a sensor at `at` down to the bit: the last stretch of the

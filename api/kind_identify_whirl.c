@@ -486,7 +486,8 @@ double api_identify_whirl_cost(const api_kind *k, const api_model *model, const 
 		      (double)json_array_size(json_object_get(ch, "sensors"));
 	(void)k;
 	(void)model;
-	return 1e-6 * cols * (double)API_LOG_MAX_ROWS / 4.0;
+	/* bench/bench_cost.c (synthetic logs of 50k and 200k rows, scaled): 0.35 us per value */
+	return 0.35e-6 * cols * (double)API_LOG_MAX_ROWS / 4.0;
 }
 
 /* ---- the result ------------------------------------------------------------------------ */

@@ -383,8 +383,10 @@ double api_modal_lateral_cost(const api_kind *k, const api_model *model, const j
 	double points = (double)json_integer_value(json_object_get(canon, "shape_points"));
 	double dirs = json_number_value(json_object_get(canon, "rpm")) != 0 ? 2.0 : 1.0;
 	(void)k;
-	return LAT_COST_JOB + dirs * modes * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
-	       modes * (nodes + points) * LAT_COST_SHAPE_NODE;
+	/* bench/bench_cost.c: the shared per-mode terms ran 2.9 to 5.8x low for modal.lateral
+	 * (its root search refines each mode further than campbell's sweep does) */
+	return 4.0 * (LAT_COST_JOB + dirs * modes * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
+		      modes * (nodes + points) * LAT_COST_SHAPE_NODE);
 }
 
 /* ---- campbell.lateral -------------------------------------------------------------------- */
@@ -695,6 +697,8 @@ double api_buckling_cost(const api_kind *k, const api_model *model, const json_t
 	double loads = (double)json_integer_value(json_object_get(canon, "loads"));
 	double pts = (double)json_integer_value(json_object_get(canon, "shape_points"));
 	(void)k;
-	return LAT_COST_JOB + loads * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
-	       loads * (nodes + pts) * LAT_COST_SHAPE_NODE;
+	/* bench/bench_cost.c: the shared per-mode terms ran 3.5 to 7.1x low for buckling (each
+	 * load is a search over the axial load, many eigen-solves) */
+	return 5.0 * (LAT_COST_JOB + loads * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
+		      loads * (nodes + pts) * LAT_COST_SHAPE_NODE);
 }

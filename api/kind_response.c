@@ -102,7 +102,8 @@ double api_response_frequency_cost(const api_kind *k, const api_model *model, co
 	int n;
 	(void)k;
 	api_bar_grid_of(canon, "frequency", &lo, &hi, &n);
-	return 1e-3 + 6e-6 * n * api_bar_model_nodes(model);
+	/* bench/bench_cost.c: 0.7 us per frequency and node (6 us was 8.6x high) */
+	return 1e-3 + 0.7e-6 * n * api_bar_model_nodes(model);
 }
 
 int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon,
@@ -553,7 +554,8 @@ double api_response_time_cost(const api_kind *k, const api_model *model, const j
 	double n = 1.25 * (t_end + 60) / dtf;
 	if (n > (double)ENG_RSP_MAX_FFT)
 		n = (double)ENG_RSP_MAX_FFT;
-	return 1e-2 + 5 * n * (1e-6 * api_bar_model_nodes(model) + 2e-7);
+	/* bench/bench_cost.c: 0.5 per FFT sample (5 was 6.7 to 9x high), 2 ms fixed */
+	return 2e-3 + 0.5 * n * (1e-6 * api_bar_model_nodes(model) + 2e-7);
 }
 
 int api_response_time_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon, json_t **result,

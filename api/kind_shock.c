@@ -238,7 +238,8 @@ double api_shock_cost(const api_kind *k, const api_model *model, const json_t *c
 				json_number_value(json_object_get(d, "damping_min"))
 			    ? 400
 			    : 60;
-	return 1e-3 + 4.5e-6 * api_bar_model_nodes(model) * (subs * (n + bp + 40) + evals * (bp + 40));
+	/* bench/bench_cost.c: 0.18 us per node and evaluation (4.5 us was 22 to 30x high) */
+	return 1e-3 + 0.18e-6 * api_bar_model_nodes(model) * (subs * (n + bp + 40) + evals * (bp + 40));
 }
 
 static double at_of(const json_t *v)

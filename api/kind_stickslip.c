@@ -408,10 +408,17 @@ static double cells_per_travel(const eng_model *m, double tol, double *tau)
 /* Work model (seconds, one core): the simulation is O(cells x steps), cells ~ M and steps =
  * duration / (tau / M); measured on the 2-core build machine (Dec 2026, see the commit) at
  * 6e-8 s per cell and step under the load of 8 helpers building (5e-8 to 7e-8 over a 1200 m
- * string at tolerance 5e-4 and a 2500 m one at 1e-3 and 2e-3), with a factor 2 of margin, plus the stability analysis (a few
+ * string at tolerance 5e-4 and a 2500 m one at 1e-3 and 2e-3), first taken as 1.2e-7 s per
+ * cell step (a factor 2 of margin; replaced by the fit below), plus the stability analysis (a few
  * hundred characteristic-function continuations, O(sections) each). */
-#define SS_SECONDS_PER_CELL_STEP 1.2e-7
 #define SS_SECONDS_STABILITY_PER_SECTION 2e-3
+/* bench/bench_cost.c (issue 19, CPU time of the example string at tolerance 0.02 and 0.005,
+ * 10 and 30 s): cells x steps grew 15.5x from 0.02 to 0.005 but the run time only 8 to 10x
+ * (the adaptive steps outgrow the CFL count less than M^2), so the work is fitted as
+ * SS_COST_PER_WORK x (cells x steps)^SS_COST_EXPONENT: within 1.5x of every case measured,
+ * where the linear 1.2e-7 s per cell step was up to 2.1x high. */
+#define SS_COST_PER_WORK 1.0e-6
+#define SS_COST_EXPONENT 0.78
 double api_stickslip_cost(const api_kind *k, const api_model *model, const json_t *canon)
 {
 	double tau, tol = json_number_value(json_object_get(canon, "tolerance"));
@@ -419,7 +426,7 @@ double api_stickslip_cost(const api_kind *k, const api_model *model, const json_
 	double steps = json_number_value(json_object_get(canon, "duration")) * (M - model->m.nsections) / tau;
 	int law = bit_law_of(json_object_get(canon, "bit"));
 	(void)k;
-	return 1e-3 + SS_SECONDS_PER_CELL_STEP * M * steps +
+	return 1e-3 + SS_COST_PER_WORK * pow(M * steps, SS_COST_EXPONENT) +
 	       (law ? SS_SECONDS_STABILITY_PER_SECTION * (model->m.nsections + model->m.ncomponents + 1) : 0);
 }
 

@@ -250,12 +250,13 @@ out:
 
 double api_whirl_kin_cost(const api_kind *k, const api_model *model, const json_t *canon)
 {
-	/* closed forms: ~1e-7 s per sample and cutter, plus serialising 8 numbers each */
+	/* closed forms: ~1e-7 s per sample and cutter, plus serialising 8 numbers each
+	 * (bench/bench_cost.c: 2.8 us a sample; 2 us ran 1.0 to 2.0x low) */
 	double n = (double)json_array_size(json_object_get(canon, "cutters")) *
 		   (double)json_integer_value(json_object_get(canon, "points"));
 	(void)k;
 	(void)model;
-	return 1e-3 + n * 2e-6;
+	return 1e-3 + n * 2.8e-6;
 }
 
 static json_t *kin_path_json(const eng_whirl_path *q, int n)
@@ -647,7 +648,8 @@ out:
 /* Steps of one simulation (explicit RKF45 is held by its stability limit, about 2.5/h):
  * the contact frequency omega2, or the friction's stiffness near rolling, mu N /(M v_slip)
  * with N the closed form's contact force (or the unbalance force), whichever is larger.
- * Measured (Dec 2026, 2-core build machine): 0.5 us per step; the estimate takes 1 us. */
+ * Measured (Dec 2026, 2-core build machine): 0.5 us per step; the estimate takes 0.8 us
+ * (bench/bench_cost.c: 1 us made a 20 s run 0.45 of its estimate). */
 static double lp_sim_cost(const eng_whirl_lumped_params *p)
 {
 	eng_whirl_closed_form cf;
@@ -656,7 +658,7 @@ static double lp_sim_cost(const eng_whirl_lumped_params *p)
 		N = cf.contact_force;
 	double v = p->slip_velocity > 0 ? p->slip_velocity : 1e-3 * p->bit_radius * p->rotation_speed;
 	double lf = p->friction * N / (p->mass * v);
-	return p->duration * fmax(w2, lf) / 2.5 * 1e-6;
+	return p->duration * fmax(w2, lf) / 2.5 * 0.8e-6;
 }
 
 double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const json_t *canon)

@@ -256,7 +256,12 @@ double api_whirl_fem_cost(const api_kind *k, const api_model *model, const json_
 	double w = num(canon, "rotation_speed"), dur = num(canon, "duration");
 	double ndof = 6.0 * wf_nodes(model, hmax > 0 ? hmax : 0.5);
 	double steps = dur * 250.0 * fmax(50.0, fabs(w));
-	return 0.01 + steps * ndof * 1.5e-6;
+	/* bench/bench_cost.c: 3 us per step and dof at the default tolerance 1e-3 (1.5 us ran
+	 * 1.8 to 2x low), and a tighter tolerance takes more Newton iterations and smaller
+	 * steps: +20 % per decade below 1e-3 (1e-6 ran 1.5x the default, 1e-8 about 2.3x) */
+	double tol = num(canon, "tolerance");
+	double tight = tol > 0 ? fmax(0.7, 1.0 + 0.2 * log10(1e-3 / tol)) : 1.0;
+	return 0.01 + steps * ndof * 3.0e-6 * tight;
 }
 
 /* A JSON array of n doubles times scale. */

@@ -231,6 +231,10 @@ static void http_key_json(void *ctx, const store_key *k, const char *label, long
 	json_t *o = json_pack("{s:s, s:s, s:o, s:i, s:i, s:o}", "id", k->id, "role", k->role,
 			      "created_at", http_time(created), "rate_per_min", k->rate_per_min,
 			      "max_active", k->max_active, "revoked_at", http_time(k->revoked_ms));
+	if (o) {
+		json_object_set_new(o, "cost_budget", json_integer((json_int_t)k->cost_budget));
+		json_object_set_new(o, "batch_cases_max", json_integer((json_int_t)k->batch_cases_max));
+	}
 	if (o && label)
 		json_object_set_new(o, "label", json_string(label));
 	if (o)

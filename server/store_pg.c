@@ -330,8 +330,8 @@ static const char *const pg_sql[Q_N] = {
 			 " WHERE id = $1 AND revoked_at IS NULL",
 	[Q_KEY_LOOKUP] = "SELECT id, role, rate_per_min, max_active, revoked_at, cost_budget,"
 			 " batch_cases_max FROM api_keys WHERE hash = $1",
-	[Q_KEY_LIST] = "SELECT id, role, label, rate_per_min, max_active, created_at, revoked_at"
-		       " FROM api_keys ORDER BY created_at, id",
+	[Q_KEY_LIST] = "SELECT id, role, label, rate_per_min, max_active, created_at, revoked_at,"
+		       " cost_budget, batch_cases_max FROM api_keys ORDER BY created_at, id",
 	[Q_COUNT_ACTIVE_BY] = "SELECT count(*) FROM jobs WHERE submitted_by = $1 AND"
 			      " status IN ('queued','running')",
 	[Q_SET_SUBMITTER] = "UPDATE jobs SET submitted_by = $2 WHERE id = $1 AND submitted_by IS NULL",
@@ -1530,6 +1530,8 @@ static int pg_key_list(store *st,
 		k.rate_per_min = (int)pg_ll(r, i, 3);
 		k.max_active = (int)pg_ll(r, i, 4);
 		k.revoked_ms = pg_ll(r, i, 6);
+		k.cost_budget = pg_ll(r, i, 7);
+		k.batch_cases_max = pg_ll(r, i, 8);
 		each(ctx, &k, pg_val(r, i, 2), pg_ll(r, i, 5));
 	}
 	PQclear(r);

@@ -222,8 +222,8 @@ static const char *const store_sql[Q_N] = {
 	[Q_KEY_REVOKE] = "UPDATE api_keys SET revoked_at = ?2 WHERE id = ?1 AND revoked_at IS NULL",
 	[Q_KEY_LOOKUP] = "SELECT id, role, rate_per_min, max_active, revoked_at, cost_budget,"
 			 " batch_cases_max FROM api_keys WHERE hash = ?1",
-	[Q_KEY_LIST] = "SELECT id, role, label, rate_per_min, max_active, created_at, revoked_at"
-		       " FROM api_keys ORDER BY created_at, id",
+	[Q_KEY_LIST] = "SELECT id, role, label, rate_per_min, max_active, created_at, revoked_at,"
+		       " cost_budget, batch_cases_max FROM api_keys ORDER BY created_at, id",
 	[Q_COUNT_ACTIVE_BY] = "SELECT count(*) FROM jobs WHERE submitted_by = ?1 AND"
 			      " status IN ('queued','running')",
 	[Q_SET_SUBMITTER] = "UPDATE jobs SET submitted_by = ?2 WHERE id = ?1 AND submitted_by IS NULL",
@@ -1486,6 +1486,8 @@ int store_key_list(store *st, void (*each)(void *ctx, const store_key *k, const 
 		k.rate_per_min = sqlite3_column_int(s, 3);
 		k.max_active = sqlite3_column_int(s, 4);
 		k.revoked_ms = sqlite3_column_int64(s, 6);
+		k.cost_budget = sqlite3_column_int64(s, 7);
+		k.batch_cases_max = sqlite3_column_int64(s, 8);
 		each(ctx, &k, (const char *)sqlite3_column_text(s, 2), sqlite3_column_int64(s, 5));
 	}
 	store_done(st, Q_KEY_LIST);

@@ -191,6 +191,10 @@ check("then B's job on it is accepted (the same job as A's: 200)", st == 200 and
 # ---- budgets --------------------------------------------------------------------------------
 st, kc, _ = req("POST", "/api/v1/keys", kadm, {"role": "submit", "batch_cases_max": 3, "cost_budget": 0})
 check("admin creates a key with its own batch_cases_max", st == 201 and kc.get("key"), (st, kc))
+st, kl, _ = req("GET", "/api/v1/keys", kadm)
+mine = [k for k in (kl or {}).get("keys", []) if k["id"] == kc.get("id")]
+check("the key list shows its budgets", st == 200 and mine and mine[0]["batch_cases_max"] == 3 and
+      mine[0]["cost_budget"] == 0, (st, mine))
 st, b, hd = req("POST", "/api/v1/batches", kc["key"], {"jobs": [axial(13.0 + i * 0.1) for i in range(4)]})
 e = (b or {}).get("error", {})
 check("a batch past the key's batch_cases_max is 429 budget_exceeded naming it, with Retry-After",
