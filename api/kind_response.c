@@ -102,8 +102,8 @@ double api_response_frequency_cost(const api_kind *k, const api_model *model, co
 	int n;
 	(void)k;
 	api_bar_grid_of(canon, "frequency", &lo, &hi, &n);
-	/* bench/bench_cost.c: 0.7 us per frequency and node (6 us was 8.6x high) */
-	return 1e-3 + 0.7e-6 * n * api_bar_model_nodes(model);
+	/* bench/bench_cost.c: 0.4 us per frequency and node (6 us was 8.6 to 15x high) */
+	return 1e-3 + 0.4e-6 * n * api_bar_model_nodes(model);
 }
 
 int api_response_frequency_run(const api_kind *k, const api_run_ctx *ctx, const json_t *canon,
