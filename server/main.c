@@ -99,6 +99,50 @@ static void main_on_event(void *ctx, int event, const char *job_id)
 		srv_workers_wake(ev->ws);
 }
 
+/* Creates the data directory and its uploads folder, takes the directory's lock (one
+ * server per data directory: held as long as this process lives) and clears unfinished
+ * uploads. Returns the lock's descriptor, or -1 after saying why on stderr. */
+static int main_data_dir(const srv_config *cfg)
+{
+	char path[SRV_MAX_FSPATH + 64];
+	int fd = -1;
+	snprintf(path, sizeof path, "%s/uploads", cfg->data_dir);
+	if (main_mkdir(cfg->data_dir) != 0 || main_mkdir(path) != 0) {
+		fprintf(stderr, "drilldyn: cannot create %s: %s\n", path, strerror(errno));
+		goto out;
+	}
+	snprintf(path, sizeof path, "%s/lock", cfg->data_dir);
+	fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
+	if (fd < 0 || flock(fd, LOCK_EX | LOCK_NB) != 0) {
+		fprintf(stderr, "drilldyn: %s: %s\n", path,
+			fd >= 0 && errno == EWOULDBLOCK
+				? "another drilldyn server is using this data directory"
+				: strerror(errno));
+		if (fd >= 0)
+			close(fd);
+		fd = -1;
+		goto out;
+	}
+	snprintf(path, sizeof path, "%s/uploads", cfg->data_dir);
+	main_clean_uploads(path);
+out:
+	return fd;
+}
+
+/* This process's lease owner id, host:pid:random (unique among nodes and restarts). */
+static void main_owner(char *owner, size_t cap)
+{
+	char host[64];
+	unsigned char rnd[4] = {0};
+	if (gethostname(host, sizeof host) != 0)
+		snprintf(host, sizeof host, "%s", "localhost");
+	host[sizeof host - 1] = '\0';
+	if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd)
+		memset(rnd, 0, sizeof rnd);
+	snprintf(owner, cap, "%s:%d:%02x%02x%02x%02x", host, (int)getpid(), rnd[0], rnd[1],
+		 rnd[2], rnd[3]);
+}
+
 /* OpenBLAS, when it is the BLAS linked in (weak: absent otherwise). */
 extern void openblas_set_num_threads(int n) __attribute__((weak));
 
@@ -107,19 +151,20 @@ int main(int argc, char **argv)
 	int result = 1;
 	srv_config cfg;
 	char err[512];
-	char path[SRV_MAX_FSPATH + 64];
-	char owner[128], host[64];
-	unsigned char rnd[4] = {0};
+	char owner[128];
 	int lock_fd = -1;
 	store *st = NULL;
 	srv_waiters *waiters = NULL;
 	srv_workers *ws = NULL;
 	srv_http *http = NULL;
+	srv_pruner *pruner = NULL;
 	sigset_t stop_sigs;
 	int sig = 0, port = 0, requeued = 0;
 
 	if (argc > 1 && strcmp(argv[1], "--job-worker") == 0)
 		return srv_worker_exec_main(argc, argv);
+	if (argc > 1 && strcmp(argv[1], "prune") == 0)
+		return srv_prune_main(argc, argv);
 	if (argc > 1 && (strcmp(argv[1], "keys") == 0 || strcmp(argv[1], "backup") == 0 ||
 			 strcmp(argv[1], "check") == 0))
 		return srv_admin_main(argc, argv);
@@ -142,34 +187,13 @@ int main(int argc, char **argv)
 	pthread_sigmask(SIG_BLOCK, &stop_sigs, NULL);
 	signal(SIGPIPE, SIG_IGN);
 
-	snprintf(path, sizeof path, "%s/uploads", cfg.data_dir);
-	if (main_mkdir(cfg.data_dir) != 0 || main_mkdir(path) != 0) {
-		fprintf(stderr, "drilldyn: cannot create %s: %s\n", path, strerror(errno));
+	if ((lock_fd = main_data_dir(&cfg)) < 0)
 		goto out;
-	}
-	/* one server per data directory: the lock lives as long as this process */
-	snprintf(path, sizeof path, "%s/lock", cfg.data_dir);
-	lock_fd = open(path, O_RDWR | O_CREAT | O_CLOEXEC, 0600);
-	if (lock_fd < 0 || flock(lock_fd, LOCK_EX | LOCK_NB) != 0) {
-		fprintf(stderr, "drilldyn: %s: %s\n", path,
-			lock_fd >= 0 && errno == EWOULDBLOCK
-				? "another drilldyn server is using this data directory"
-				: strerror(errno));
-		goto out;
-	}
-	snprintf(path, sizeof path, "%s/uploads", cfg.data_dir);
-	main_clean_uploads(path);
 	if (store_open_url(cfg.store_url, cfg.data_dir, &st, err, sizeof err) != STORE_OK) {
 		fprintf(stderr, "drilldyn: %s\n", err);
 		goto out;
 	}
-	if (gethostname(host, sizeof host) != 0)
-		snprintf(host, sizeof host, "%s", "localhost");
-	host[sizeof host - 1] = '\0';
-	if (getrandom(rnd, sizeof rnd, 0) != (ssize_t)sizeof rnd)
-		memset(rnd, 0, sizeof rnd);
-	snprintf(owner, sizeof owner, "%s:%d:%02x%02x%02x%02x", host, (int)getpid(), rnd[0],
-		 rnd[1], rnd[2], rnd[3]);
+	main_owner(owner, sizeof owner);
 	/* we hold the lock, so running jobs belong to a server that is gone (a shared store
 	 * leaves other nodes' jobs alone: their leases say whether they are alive) */
 	if (store_requeue_orphans(st, owner, &requeued) != STORE_OK) {
@@ -192,6 +216,11 @@ int main(int argc, char **argv)
 		fprintf(stderr, "drilldyn: %s\n", err);
 		goto out;
 	}
+	/* retention: a prune now and hourly (retain_days, retain_max_bytes) */
+	if (srv_pruner_start(&pruner, st, &cfg) != 0) {
+		fprintf(stderr, "drilldyn: cannot start the pruner\n");
+		goto out;
+	}
 	/* logged before the listening line: whoever reads that line finds the log complete */
 	srv_log("server", "status=started version=%s port=%d workers=%d data=\"%s\" store=%s "
 		"owner=%s requeued=%d", api_version(), port, cfg.workers, cfg.data_dir,
@@ -205,6 +234,8 @@ int main(int argc, char **argv)
 		;
 	srv_log("server", "status=stopping signal=%d running=%d", sig, srv_workers_running(ws));
 	srv_http_drain(http);
+	srv_pruner_stop(pruner);
+	pruner = NULL;
 	store_listen(st, NULL, NULL); /* before the workers it wakes are gone */
 	srv_workers_stop(ws, cfg.drain_s);
 	ws = NULL;
@@ -212,6 +243,7 @@ int main(int argc, char **argv)
 out:
 	if (st)
 		store_listen(st, NULL, NULL);
+	srv_pruner_stop(pruner);
 	srv_http_stop(http);
 	srv_workers_stop(ws, 0);
 	srv_waiters_free(waiters);
