@@ -16,6 +16,7 @@
 #include <stdio.h>
 #include <string.h>
 
+#include "kind_critical.h"
 #include "kind_lateral.h"
 #include "kinds.h"
 #include "lateral.h"
@@ -67,9 +68,10 @@ const api_param api_modal_lateral_params[] = {
      "(gyroscopic terms)"},
     {"wob", API_P_QUANTITY, API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, NULL, NULL,
      API_P_AT(eng_lateral_params, wob), "weight on bit: axial compression at the bit"},
-    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, AXIAL_LOADS, NULL,
+    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, ENG_LOAD_DISTRIBUTED, AXIAL_LOADS, NULL,
      API_P_AT(eng_lateral_params, axial_load),
-     "uniform: the WOB all along; distributed: relieved upward by the buoyed weight of the string below"},
+     "distributed (default, as buckling): relieved upward by the buoyed weight of the string below; "
+     "uniform: the WOB all along"},
     {"max_frequency", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_DEFAULT | API_P_HI_INVALID, 1e-6,
      LAT_MAX_FREQUENCY_HZ, 0, NULL, NULL, API_P_AT(eng_lateral_params, max_frequency),
      "upper end of the band; null: the first `modes`"},
@@ -119,8 +121,12 @@ static const char *const SWEEPS[] = {"rpm", "wob", NULL};
 	 NULL, NULL, API_P_AT(eng_lateral_params, rpm), "fixed rpm of a WOB sweep"},                     \
 	{"wob", API_P_QUANTITY, API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0,   \
 	 NULL, NULL, API_P_AT(eng_lateral_params, wob), "fixed WOB of an rpm sweep"},                    \
-	{"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 0, AXIAL_LOADS, NULL,                          \
-	 API_P_AT(eng_lateral_params, axial_load), "uniform or distributed (see modal.lateral)"},        \
+	{"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, ENG_LOAD_DISTRIBUTED, AXIAL_LOADS, NULL,       \
+	 API_P_AT(eng_lateral_params, axial_load),                                                       \
+	 "distributed (default, as buckling) or uniform (see modal.lateral)"},                           \
+	API_CRIT_ORDERS_ROW,                                                                             \
+	{"margin", API_P_NUMBER, API_DIM_NONE, API_P_HI_INVALID, 0, 0.5, 0.1, NULL, NULL, API_P_NOWHERE, \
+	 "rpm sweep: half-width of a band to avoid around a critical speed, as a fraction of it"},       \
 	from_to_rows, API_PARAM_END
 
 #define CAMPBELL_FROM_TO(dim, flags, lo, hi)                                                            \
@@ -155,7 +161,7 @@ const api_param api_buckling_params[] = {
     {"shape_points", API_P_INT, API_DIM_NONE, 0, API_MIN_SHAPE_POINTS, API_MAX_SHAPE_POINTS,
      API_DEFAULT_SHAPE_POINTS, NULL, NULL, API_P_AT(eng_buckling_params, shape_points),
      "samples of each buckling shape along the BHA"},
-    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, 1, AXIAL_LOADS, NULL,
+    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, ENG_LOAD_DISTRIBUTED, AXIAL_LOADS, NULL,
      API_P_AT(eng_buckling_params, axial_load),
      "distributed: the compression is relieved upward by the buoyed weight of the string below "
      "(sec. 4.3.1)"},
@@ -215,14 +221,14 @@ static int oom_error(const api_kind *k, api_error *err)
 
 /* Engine status to a message a drilling engineer can act on; wob_path names the parameter
  * that set the compression (params.wob, or params.to of a WOB sweep). */
-static void lateral_engine_error(const api_kind *k, int st, const char *wob_path, api_error *err)
+static void lateral_engine_error(const api_kind *k, int st, const char *wob_path, int axial_load, api_error *err)
 {
 	if (st == ENG_EUNSUPPORTED)
 		api_error_set(err, 422, "invalid_value", wob_path,
 			      "%s: the BHA is buckled under this WOB (its static lateral stiffness "
 			      "is not positive): lower %s below the first critical load, which the "
-			      "buckling kind finds",
-			      k->name, wob_path);
+			      "buckling kind finds with the same axial_load (\"%s\")",
+			      k->name, wob_path, axial_load ? "distributed" : "uniform");
 	else
 		api_error_engine(err, st, k->name);
 }
@@ -323,7 +329,7 @@ int api_modal_lateral_run(const api_kind *k, const api_run_ctx *ctx, const json_
 	lateral_params_from(canon, model, &lp);
 	st = eng_modal_lateral(&model->m, &lp, ctl, &r, &wh);
 	if (st != ENG_OK) {
-		lateral_engine_error(k, st, "params.wob", err);
+		lateral_engine_error(k, st, "params.wob", lp.axial_load, err);
 		goto out;
 	}
 	if (!(modes = json_array()))
@@ -421,6 +427,14 @@ int api_campbell_lateral_normalise(const api_kind *k, const api_model *model, co
 	if (api_param_enum(params, &k->params[0], &p, &sweep, NULL, err) != 0 ||
 	    api_params_read(sweep == 0 ? k->params : campbell_wob_params, params, &p, canon, &lp, err) != 0)
 		goto out;
+	if (sweep == 0 && api_critical_orders_canon(*canon, err) != 0)
+		goto out;
+	if (sweep != 0 && !json_is_null(json_object_get(*canon, "orders"))) {
+		api_error_set(err, 422, "invalid_value", "params.orders",
+			      "params.orders: critical speeds come with an rpm sweep; for critical rpm "
+			      "against WOB use the critical_speeds kind");
+		goto out;
+	}
 	from = json_number_value(json_object_get(*canon, "from"));
 	to = json_number_value(json_object_get(*canon, "to"));
 	if (check_curvature(k, model, err) != 0)
@@ -465,7 +479,7 @@ int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const js
 	int st =
 	    eng_campbell_lateral(&model->m, &lp, rpm_sweep ? ENG_SWEEP_RPM : ENG_SWEEP_WOB, vals, n, ctl, &c);
 	if (st != ENG_OK) {
-		lateral_engine_error(k, st, rpm_sweep ? "params.wob" : "params.to", err);
+		lateral_engine_error(k, st, rpm_sweep ? "params.wob" : "params.to", lp.axial_load, err);
 		goto out;
 	}
 	if (!(curves = json_array()))
@@ -473,7 +487,7 @@ int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const js
 	for (int i = 0; i < c->ncurves; i++) {
 		const eng_campbell_curve *cv = &c->curves[i];
 		json_t *row = json_pack("{s:i,s:s,s:o,s:o}", "mode", cv->mode, "whirl",
-					rpm_sweep ? whirl_name(cv->whirl) : "planar",
+					whirl_name(cv->whirl),
 					rpm_sweep ? "rpm" : "wob_n", api_json_doubles(c->sweep, n, 1.0),
 					"frequency_hz", api_json_doubles(cv->frequency_hz, n, 1.0));
 		if (!row || json_array_append_new(curves, row) != 0)
@@ -483,6 +497,13 @@ int api_campbell_lateral_run(const api_kind *k, const api_run_ctx *ctx, const js
 	curves = NULL;
 	if (!res)
 		goto oom;
+	if (rpm_sweep) { /* the critical speeds at params.wob (kind_critical.c, shared) */
+		int orders[API_CRIT_MAX_ORDERS], no = api_critical_orders(canon, orders);
+		if (api_critical_wob_json(k->name, model, lp.wob, lp.axial_load, fmin(from, to), fmax(from, to), n,
+					  orders, no, json_number_value(json_object_get(canon, "margin")), ctl, res,
+					  NULL, err) != 0)
+			goto out;
+	}
 	json_t *units = json_pack("{s:s,s:s,s:s,s:s}", "rpm", "rev/min", "wob_n", "N", "frequency_hz",
 				  "Hz (null where the mode is outside the computed modes)", "tracking",
 				  "mode-shape correlation (MAC) with frequency continuity");
@@ -556,8 +577,13 @@ double api_campbell_lateral_cost(const api_kind *k, const api_model *model, cons
 	double spts = (double)json_integer_value(json_object_get(canon, "shape_points"));
 	(void)k;
 	double dirs = rpm ? 2.0 : 1.0;
-	return LAT_COST_JOB + pts * (dirs * modes * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
-				     modes * (nodes + spts) * LAT_COST_SHAPE_NODE);
+	/* an rpm sweep carries the critical speeds of its orders (kind_critical.c) */
+	double crit = rpm ? api_critical_cost_wob(model, dist, (int)pts,
+						  (int)json_array_size(json_object_get(canon, "orders")))
+			  : 0.0;
+	return LAT_COST_JOB + crit +
+	       pts * (dirs * modes * (LAT_COST_MODE + nodes * LAT_COST_MODE_NODE) +
+		      modes * (nodes + spts) * LAT_COST_SHAPE_NODE);
 }
 
 /* ---- buckling ---------------------------------------------------------------------------- */

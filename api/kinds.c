@@ -30,6 +30,7 @@
 #include <stdlib.h>
 #include <string.h>
 
+#include "kind_critical.h"
 #include "kind_lateral.h"
 #include "kinds.h"
 #include "params.h"
@@ -75,6 +76,10 @@ static const eng_field field_torsional = ENG_FIELD_TORSIONAL;
 #define S_IDENTIFY_WHIRL                                                                            \
 	"Bit rotation speed, whirl speed, whirl radius and regime from a downhole log of "          \
 	"accelerometers or contact sensors (ch. 7), from an uploaded log"
+
+#define S_CRITICAL                                                                                  \
+	"Critical rotation speeds of the BHA per WOB (sec. 4.2.7): every mode x excitation order "  \
+	"crossing, forward and backward whirl, bands to avoid and safe rpm windows"
 
 #define S_STICK_SLIP                                                                                \
 	"Torsional stick-slip in a surveyed well (issue 17): the torsional wave equation along its " \
@@ -123,6 +128,11 @@ static const api_headline h_stick_slip[] = {
     {"surface_torque_max_n_m", "surface_torque_max_n_m", API_HEADLINE_VALUE, NULL},
     {"critical_rpm", "stability.critical_rpm", API_HEADLINE_VALUE, NULL}, HL_END};
 
+static const api_headline h_critical[] = {
+    {"first_critical_rpm", "first_critical_rpm", API_HEADLINE_VALUE, NULL},
+    {"safe_windows", "safe_windows", API_HEADLINE_VALUE, NULL},
+    {"widest_safe_window_rpm", "widest_safe_window_rpm", API_HEADLINE_VALUE, NULL}, HL_END};
+
 #define NO_MODEL  API_KIND_NO_MODEL
 #define OPT_MODEL API_KIND_MODEL_OPTIONAL
 #define UPLOADS	  API_KIND_UPLOADS
@@ -135,6 +145,7 @@ static const api_kind kinds[] = {
 	{"modal.torsional",    S_MODAL_TORSIONAL,    api_modal_bar_params,       NULL,                          api_modal_torsional_example,    0,                  api_modal_bar_normalise,          api_modal_bar_run,          NULL,                            api_modal_csv,              api_modal_bar_cost,          h_modal,          &field_torsional},
 	{"modal.lateral",      S_MODAL_LATERAL,      api_modal_lateral_params,   NULL,                          api_modal_lateral_example,      0,                  api_modal_lateral_normalise,      api_modal_lateral_run,      NULL,                            api_modal_lateral_csv,      api_modal_lateral_cost,      h_modal,          NULL},
 	{"campbell.lateral",   S_CAMPBELL,           api_campbell_lateral_params, NULL,                         api_campbell_lateral_example,   0,                  api_campbell_lateral_normalise,   api_campbell_lateral_run,   NULL,                            api_campbell_lateral_csv,   api_campbell_lateral_cost,   h_campbell,       NULL},
+	{"critical_speeds",    S_CRITICAL,           api_critical_params,        NULL,                          api_critical_example,           0,                  api_critical_normalise,           api_critical_run,           NULL,                            api_critical_csv,           api_critical_cost,           h_critical,       NULL},
 	{"buckling",           S_BUCKLING,           api_buckling_params,        NULL,                          api_buckling_example,           0,                  api_buckling_normalise,           api_buckling_run,           NULL,                            api_buckling_csv,           api_buckling_cost,           h_buckling,       NULL},
 	{"response.frequency", S_RESPONSE_FREQUENCY, NULL,                       api_response_frequency_schema, api_response_frequency_example, 0,                  api_response_frequency_normalise, api_response_frequency_run, NULL,                            api_response_frequency_csv, api_response_frequency_cost, h_rsp_freq,       NULL},
 	{"response.time",      S_RESPONSE_TIME,      NULL,                       api_response_time_schema,      api_response_time_example,      0,                  api_response_time_normalise,      api_response_time_run,      NULL,                            api_response_time_csv,      api_response_time_cost,      h_rsp_time,       NULL},

@@ -418,9 +418,18 @@ static int read_array(const api_param *row, const json_t *obj, api_path *p, json
 	}
 	if (!(arr = json_array()))
 		goto oom;
+	/* a sub-table whose one row has the empty key reads scalar items (a list of orders) */
+	int scalar = row->sub[0].key && row->sub[0].key[0] == '\0';
 	for (size_t i = 0; i < n; i++) {
 		size_t o2 = api_path_index(p, i);
-		int r = api_params_read(row->sub, json_array_get(v, i), p, &item, NULL, err);
+		json_t *w = scalar ? json_pack("{s:O}", "", json_array_get(v, i)) : NULL;
+		int r = scalar ? (w ? read_row(&row->sub[0], w, p, &item, NULL, err) : -1)
+			       : api_params_read(row->sub, json_array_get(v, i), p, &item, NULL, err);
+		json_decref(w);
+		if (scalar && !w && r != 0) {
+			api_path_pop(p, o2);
+			goto oom;
+		}
 		api_path_pop(p, o2);
 		if (r != 0)
 			goto out;
@@ -592,7 +601,9 @@ static json_t *schema_row(const api_param *r)
 		bad |= json_object_set_new(s, "type", schema_types(r, "array", NULL));
 		bad |= json_object_set_new(s, "minItems", json_integer((json_int_t)r->lo));
 		bad |= json_object_set_new(s, "maxItems", json_integer((json_int_t)r->hi));
-		bad |= json_object_set_new(s, "items", schema_object(r->sub));
+		bad |= json_object_set_new(s, "items", r->sub[0].key && r->sub[0].key[0] == '\0'
+							   ? schema_row(&r->sub[0])
+							   : schema_object(r->sub));
 		break;
 	}
 	if (!bad && r->doc)

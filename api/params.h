@@ -45,7 +45,8 @@ typedef enum {
 	API_P_BOOL,	/* true or false: int (0, 1); canonical: the boolean */
 	API_P_STRING,	/* a string of at most hi bytes without NUL; canonical: the string */
 	API_P_OBJECT,	/* an object read by the row's sub-table */
-	API_P_ARRAY	/* an array of lo..hi objects, each read by the row's sub-table */
+	API_P_ARRAY	/* an array of lo..hi objects, each read by the row's sub-table; a
+			   sub-table of one row with the key "" reads scalar items by that row */
 } api_param_type;
 
 enum {

@@ -31,6 +31,8 @@ static size_t path_append(api_path *p, const char *text)
 size_t api_path_key(api_path *p, const char *key)
 {
 	size_t old = p->n;
+	if (!*key)
+		return old; /* the scalar item of an array row: its path is the index */
 	if (p->n)
 		path_append(p, ".");
 	path_append(p, key);

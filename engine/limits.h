@@ -53,6 +53,10 @@
 #define ENG_ORBIT_MAX_SAMPLES 100000
 /* Sweep points of a Campbell diagram: a plotted curve needs far fewer. */
 #define ENG_CAMPBELL_MAX_POINTS 10000
+/* Critical speeds of one call (critical.c): 40 modes x 2 directions x 20 orders is 1600;
+ * the cap bounds the result and the bisections (about 35 counts each). */
+#define ENG_CRITICAL_MAX_SPEEDS 4096
+#define ENG_CRITICAL_MAX_SAMPLES 10000 /* rpm samples of the count: as a Campbell sweep */
 
 /* ==== Forced response and shock subs (response.c, shock.c) =========================== */
 

@@ -21,6 +21,7 @@ static const struct {
     {"campbell.lateral", {"curves[].mode", "curves[].frequency_hz"}},
     {"response.frequency", {"frequency_hz", "magnitude", "phase_rad"}},
     {"response.time", {"time_s", "value"}},
+    {"critical_speeds", {"wobs[].wob_n", "wobs[].critical_speeds", "wobs[].avoid_bands", "wobs[].safe_windows", "wobs[].curves", "safe_at_all_wobs", "first_critical_rpm"}},
     {"buckling", {"critical_loads[].index", "critical_loads[].load_n", "critical_loads[].shape"}},
     {"shock_absorber", {"cases[].name", "cases[].frequency_hz", "cases[].bit_displacement", "cases[].bit_force"}},
     {"identify.surface", {"time_s", "bit_force", "bit_displacement"}},

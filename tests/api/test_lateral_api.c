@@ -214,7 +214,7 @@ static int csv_of(const char *kind, const json_t *r, char *header, size_t hlen)
 static void test_shaft_modal(void)
 {
 	shaft s = the_shaft();
-	char *body = shaft_request("modal.lateral", "{\"modes\":4,\"shape_points\":201,\"wob\":\"30 klbf\"}");
+	char *body = shaft_request("modal.lateral", "{\"modes\":4,\"shape_points\":201,\"wob\":\"30 klbf\",\"axial_load\":\"uniform\"}");
 	json_t *r = run_body(body, "modal.lateral pinned-pinned shaft under 30 klbf");
 	free(body);
 	if (!r)
@@ -315,7 +315,7 @@ static void test_shaft_campbell_rpm(void)
 	shaft s = the_shaft();
 	enum { NPT = 7, NMODE = 6 };
 	char *body = shaft_request("campbell.lateral", "{\"sweep\":\"rpm\",\"from\":0,\"to\":\"50 Hz\","
-						       "\"points\":7,\"modes\":6}");
+						       "\"points\":7,\"modes\":6,\"axial_load\":\"uniform\"}");
 	json_t *r = run_body(body, "campbell.lateral rpm sweep of the shaft");
 	free(body);
 	if (!r)
@@ -393,7 +393,7 @@ static void test_shaft_campbell_wob(void)
 	double k = M_PI / SH_L, PE = s.ei * k * k, P1 = PE / (1 + PE / s.ks);
 	char params[256];
 	snprintf(params, sizeof params,
-		 "{\"sweep\":\"wob\",\"from\":0,\"to\":%.17g,\"points\":5,\"modes\":3}", 0.9 * P1);
+		 "{\"sweep\":\"wob\",\"from\":0,\"to\":%.17g,\"points\":5,\"modes\":3,\"axial_load\":\"uniform\"}", 0.9 * P1);
 	char *body = shaft_request("campbell.lateral", params);
 	json_t *r = run_body(body, "campbell.lateral WOB sweep of the shaft to 0.9 P1");
 	free(body);
