@@ -516,6 +516,47 @@ static json_t *window_json(const eng_whirlid_window *w, int contact)
 	return o;
 }
 
+/* What the dashboard draws (docs/API-results.md 4): the bit-frame vector (accelerometers)
+ * or hole-frame centre (contact sensors) as an orbit, the averaged period's pseudo-trajectory,
+ * the two-sided spectrum of the complex trace x + i y (negative frequencies: backward) and
+ * the warnings. 0, or -1 on memory failure. */
+static int drawables_json(const eng_whirlid_result *r, int contact, json_t *res)
+{
+	json_t *bf = NULL, *orbit = NULL, *sp = NULL, *warnings = json_array();
+	int bad = !warnings;
+	if (!contact) {
+		bf = json_pack("{s:o,s:o,s:o,s:s}", "time_s", api_json_doubles(r->trace_t, r->ntrace, 1.0), "x_m_s2",
+			       api_json_doubles(r->trace_x, r->ntrace, 1.0), "y_m_s2",
+			       api_json_doubles(r->trace_y, r->ntrace, 1.0), "of",
+			       "bit-centre acceleration in the bit frame (offsets removed), m/s2");
+		bad |= !bf || json_object_set_new(res, "bit_frame", bf) != 0;
+		if (r->nperiod_bins > 0)
+			orbit = json_pack("{s:o,s:o,s:s}", "x_m", api_json_doubles(r->pseudo_x, (size_t)r->nperiod_bins, 1.0),
+					  "y_m", api_json_doubles(r->pseudo_y, (size_t)r->nperiod_bins, 1.0), "of",
+					  "pseudo-trajectory of the bit centre over the averaged period (eq. 7.19-7.20)");
+		else
+			bad |= warnings && json_array_append_new(
+					       warnings, json_pack("{s:s,s:s}", "code", "no_orbit", "message",
+								   "no period was averaged (no whirl, or synchronous "
+								   "whirl): the bit-frame vector is drawn instead")) != 0;
+		bad |= json_object_set_new(res, "orbit", orbit ? orbit : json_null()) != 0;
+	}
+	if (r->ntrace > 1 && (sp = api_orbit_spectrum_json(r->trace_t, r->trace_x, r->trace_y, (int)r->ntrace,
+							    r->trace_t[0]))) {
+		json_t *psd = json_incref(json_object_get(sp, "psd_m2_hz"));
+		bad |= json_object_del(sp, "psd_m2_hz") != 0 || json_object_set_new(sp, "psd", psd) != 0;
+		bad |= json_object_set_new(sp, "of",
+					   json_string(contact ? "hole centre x + i y (hole frame), m^2/Hz (Welch, "
+								 "Hann): forward > 0, backward < 0"
+							       : "bit-frame acceleration a_x + i a_y, (m/s2)^2/Hz "
+								 "(Welch, Hann): forward > 0, backward < 0 in the "
+								 "bit frame")) != 0;
+	}
+	bad |= json_object_set_new(res, "spectrum_two_sided", sp ? sp : json_null()) != 0;
+	bad |= json_object_set_new(res, "warnings", warnings) != 0;
+	return bad ? -1 : 0;
+}
+
 static json_t *result_json(const eng_whirlid_result *r, int contact, double bit_radius, size_t samples)
 {
 	const eng_whirlid_window *w = &r->whole;
@@ -570,6 +611,8 @@ static json_t *result_json(const eng_whirlid_result *r, int contact, double bit_
 		}
 	}
 	if (!avg || json_object_set_new(res, "time_average", avg))
+		goto fail;
+	if (drawables_json(r, contact, res) != 0)
 		goto fail;
 	json_t *extra = json_pack("{s:s,s:I,s:f}", "method", contact ? "contact_sensors" : "accelerometers",
 				  "samples", (json_int_t)samples, "sample_hz", r->sample_hz);

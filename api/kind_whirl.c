@@ -735,7 +735,63 @@ static json_t *lp_closed_form_json(const eng_whirl_closed_form *cf)
 			 cf->contact_force, "in_contact", cf->in_contact);
 }
 
-static json_t *lp_simulation_json(const eng_whirl_simulation *s)
+/* ---- What every whirl simulation result carries (docs/API-results.md 3) ----------------
+ * A penetration past WHIRL_MAX_PENETRATION of the clearance means the wall is too soft for
+ * the answer to be physical (a rock wall yields micrometres, not a tenth of the gap); an
+ * orbit is drawn smooth from WHIRL_MIN_SAMPLES_PER_CYCLE samples per whirl cycle (a circle
+ * of 64 chords is within 0.12 % of its radius); the raised grid stops at
+ * WHIRL_MAX_AUTO_SAMPLES (four arrays of 50001 numbers: about 4 MB of JSON). */
+#define WHIRL_MAX_PENETRATION	    0.10
+#define WHIRL_MIN_SAMPLES_PER_CYCLE 64
+#define WHIRL_MAX_AUTO_SAMPLES	    50001
+
+int api_whirl_points(int asked, double duration, double fast_hz)
+{
+	double need = ceil(WHIRL_MIN_SAMPLES_PER_CYCLE * duration * fast_hz) + 1.0;
+	if (!(need > asked))
+		return asked;
+	return need < WHIRL_MAX_AUTO_SAMPLES ? (int)need : WHIRL_MAX_AUTO_SAMPLES;
+}
+
+static int warn(json_t *warnings, const char *code, const char *msg)
+{
+	return json_array_append_new(warnings, json_pack("{s:s,s:s}", "code", code, "message", msg)) != 0;
+}
+
+int api_whirl_sim_checks(json_t *sim, json_t *warnings, const struct eng_whirl_simulation *s, double clearance,
+			 double hole_radius)
+{
+	int bad = 0;
+	double pen = 0, spc = NAN;
+	char msg[320];
+	for (int i = 0; i < s->nsamples; i++)
+		pen = fmax(pen, hypot(s->x[i], s->y[i]) - clearance);
+	double f = fabs(s->whirl_speed) / TWO_PI;
+	if (s->nsamples > 1 && f > 0 && s->regime != ENG_WHIRL_NONE)
+		spc = (s->nsamples - 1) / ((s->time[s->nsamples - 1] - s->time[0]) * f);
+	put(sim, "clearance_m", json_real(clearance), &bad);
+	put(sim, "hole_radius_m", real_or_null(hole_radius), &bad);
+	put(sim, "max_penetration_m", json_real(pen), &bad);
+	put(sim, "samples_per_whirl_cycle", real_or_null(spc), &bad);
+	if (!bad && clearance > 0 && pen > WHIRL_MAX_PENETRATION * clearance) {
+		snprintf(msg, sizeof msg,
+			 "the bit goes %.3g mm into the wall, %.0f %% of the %.3g mm clearance (more than %.0f %%): "
+			 "the contact stiffness is too soft for the answer to be physical; raise it",
+			 pen * 1e3, 100 * pen / clearance, clearance * 1e3, 100 * WHIRL_MAX_PENETRATION);
+		bad |= warn(warnings, "contact_too_soft", msg);
+	}
+	if (!bad && isfinite(spc) && spc < WHIRL_MIN_SAMPLES_PER_CYCLE) {
+		snprintf(msg, sizeof msg,
+			 "%.1f stored samples per whirl cycle (fewer than %d): the orbit is drawn as a polygon; "
+			 "raise params.output_points or shorten params.duration",
+			 spc, WHIRL_MIN_SAMPLES_PER_CYCLE);
+		bad |= warn(warnings, "coarse_orbit", msg);
+	}
+	return bad ? -1 : 0;
+}
+
+static json_t *lp_simulation_json(const eng_whirl_simulation *s, const eng_whirl_lumped_params *p,
+				  json_t *warnings)
 {
 	json_t *o = json_object();
 	int bad = !o;
@@ -758,6 +814,14 @@ static json_t *lp_simulation_json(const eng_whirl_simulation *s)
 	json_t *sp = api_orbit_spectrum_json(s->time, s->x, s->y, s->nsamples, s->window_start);
 	if (sp)
 		put(o, "spectrum", sp, &bad);
+	/* eq. 5.24: the wall's normal force K_c (r - Delta r) in contact, 0 out of it */
+	double *fc = api_malloc(sizeof(double) * (size_t)(s->nsamples ? s->nsamples : 1));
+	for (int i = 0; fc && i < s->nsamples; i++)
+		fc[i] = p->contact_stiffness * fmax(hypot(s->x[i], s->y[i]) - p->clearance, 0.0);
+	put(o, "contact_force_n", fc ? api_json_doubles(fc, (size_t)s->nsamples, 1.0) : NULL, &bad);
+	api_free(fc);
+	if (!bad && api_whirl_sim_checks(o, warnings, s, p->clearance, p->bit_radius + p->clearance) != 0)
+		bad = 1;
 	if (bad) {
 		json_decref(o);
 		return NULL;
@@ -812,7 +876,7 @@ int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t
 	eng_whirl_lumped_params p;
 	eng_whirl_lumped_result r;
 	eng_whirl_sweep_result sr;
-	json_t *res = NULL;
+	json_t *res = NULL, *warnings = NULL;
 	double f1 = NAN;
 	int rc = -1, bad = 0, st;
 	*result = NULL;
@@ -821,6 +885,14 @@ int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t
 	lp_params(canon, &p);
 	if (model && lp_from_model(k, model, ctl, &p, &f1, err) != 0)
 		goto out;
+	/* at least 64 stored samples per cycle of the fastest motion (the engine's grid: the
+	 * larger of the rotation and omega2, which bounds the backward whirl, eq. 5.40) */
+	eng_whirl_closed_form cf0;
+	if (eng_whirl_closed_form_solve(&p, &cf0) == ENG_OK)
+		p.output_points =
+		    api_whirl_points(p.output_points, p.duration, fmax(cf0.omega2, p.rotation_speed) / TWO_PI);
+	if (!(warnings = json_array()))
+		goto oom;
 	if ((st = eng_whirl_lumped_run(&p, ctl, &r)) != ENG_OK) {
 		api_error_engine(err, st, k->name);
 		goto out;
@@ -828,7 +900,9 @@ int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t
 	if (!(res = json_object()))
 		goto oom;
 	put(res, "closed_form", lp_closed_form_json(&r.closed_form), &bad);
-	put(res, "simulation", lp_simulation_json(&r.simulation), &bad);
+	put(res, "simulation", lp_simulation_json(&r.simulation, &p, warnings), &bad);
+	put(res, "warnings", warnings, &bad);
+	warnings = NULL;
 	put(res, "lumped_model",
 	    json_pack("{s:f,s:f,s:f,s:s,s:o}", "mass_kg", p.mass, "stiffness_n_m", p.stiffness,
 		      "damping_n_s_m", 2.0 * p.damping_ratio * sqrt(p.mass * p.stiffness), "source",
@@ -888,6 +962,7 @@ int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t
 oom:
 	oom_error(err, k);
 out:
+	json_decref(warnings);
 	json_decref(res);
 	eng_whirl_lumped_result_free(&r);
 	eng_whirl_sweep_result_free(&sr);

@@ -273,7 +273,7 @@ int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 	const eng_control *ctl = ctx->ctl;
 	eng_whirl_fem_params p;
 	eng_whirl_fem_result r;
-	json_t *res = NULL, *sim = NULL;
+	json_t *res = NULL, *sim = NULL, *warnings = NULL;
 	int rc = -1, bad = 0, st;
 	*result = NULL;
 	memset(&r, 0, sizeof r);
@@ -282,6 +282,14 @@ int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 		return -1;
 	}
 	wf_params(canon, model, &p);
+	/* at least 64 stored samples per period of the fastest motion the step follows (the
+	 * rotation, the side force, the first bending mode in contact: eng_whirl_fem_min_steps) */
+	double hstep = 0, nsteps = 0;
+	if (eng_whirl_fem_min_steps(&p, &hstep, &nsteps) == ENG_OK && hstep > 0)
+		p.output_points = api_whirl_points(p.output_points ? p.output_points : ENG_WHIRL_FEM_DEFAULT_POINTS,
+						   p.duration, 1.0 / (ENG_WHIRL_FEM_STEPS_PER_PERIOD * hstep));
+	if (!(warnings = json_array()))
+		goto oom;
 	if ((st = eng_whirl_fem_run(&p, ctl, &r)) != ENG_OK) {
 		api_error_engine(err, st, k->name);
 		goto out;
@@ -311,8 +319,12 @@ int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 	put(sim, "friction_force_n", api_json_doubles(r.friction_force, s->nsamples, 1.0), &bad);
 	put(sim, "contact_force_x_n", api_json_doubles(r.force_x, s->nsamples, 1.0), &bad);
 	put(sim, "contact_force_y_n", api_json_doubles(r.force_y, s->nsamples, 1.0), &bad);
+	if (!bad && api_whirl_sim_checks(sim, warnings, s, p.clearance, p.disk_radius + p.clearance) != 0)
+		bad = 1;
 	put(res, "simulation", sim, &bad);
 	sim = NULL;
+	put(res, "warnings", warnings, &bad);
+	warnings = NULL;
 	put(res, "fem",
 	    json_pack("{s:i,s:i,s:f,s:f,s:f}", "nodes", r.nnodes, "dofs", 6 * r.nnodes, "contact_at_m",
 		      r.contact_z, "first_bending_frequency_hz", r.bending_hz_free,
@@ -334,6 +346,7 @@ int api_whirl_fem_run(const api_kind *k, const api_run_ctx *ctx, const json_t *c
 oom:
 	api_error_set(err, 500, "engine_error", "", "%s: out of memory building the result", k->name);
 out:
+	json_decref(warnings);
 	json_decref(sim);
 	json_decref(res);
 	eng_whirl_fem_result_free(&r);

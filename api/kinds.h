@@ -34,6 +34,16 @@ int api_whirl_lumped_run(const api_kind *k, const api_run_ctx *ctx, const json_t
 int api_whirl_lumped_csv(const api_kind *k, const json_t *result, api_buf *b, api_error *err);
 double api_whirl_lumped_cost(const api_kind *k, const api_model *model, const json_t *canon);
 
+/* kind_whirl.c, for both whirl simulations (docs/API-results.md 3): the stored samples for
+ * at least 64 per cycle of a motion at fast_hz over duration s (asked when that is more,
+ * capped); and clearance_m, hole_radius_m (NAN: null), max_penetration_m and
+ * samples_per_whirl_cycle into sim, the contact_too_soft / coarse_orbit warnings into
+ * warnings (an array). 0, or -1 on memory failure. */
+int api_whirl_points(int asked, double duration, double fast_hz);
+struct eng_whirl_simulation;
+int api_whirl_sim_checks(json_t *sim, json_t *warnings, const struct eng_whirl_simulation *s, double clearance,
+			 double hole_radius);
+
 /* kind_response.c: response.frequency, response.time, shock_absorber, identify.surface. */
 extern const char api_response_frequency_schema[], api_response_frequency_example[];
 extern const char api_response_time_schema[], api_response_time_example[];

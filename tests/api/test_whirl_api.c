@@ -127,11 +127,12 @@ static void lumped_case(void)
 			  5e-3, "lumped case: simulation.whirl_radius_m vs the case file");
 		const json_t *s = json_object_get(r, "simulation");
 		size_t n = json_array_size(json_object_get(s, "time_s"));
-		CHECK(n == 4001 && json_array_size(json_object_get(s, "x_m")) == n &&
+		/* 4001 by default, raised to 64 per cycle of the fastest motion (docs/API-results.md 3) */
+		CHECK(n >= 4001 && json_array_size(json_object_get(s, "x_m")) == n &&
 			  json_array_size(json_object_get(s, "y_m")) == n &&
 			  fabs(json_number_value(json_array_get(json_object_get(s, "time_s"), n - 1)) - 20.0) < 1e-9 &&
 			  json_is_boolean(json_object_get(s, "contact")),
-		      "lumped case: binding time_s, x_m, y_m (4001 default samples to 20 s) and contact");
+		      "lumped case: binding time_s, x_m, y_m (at least the 4001 default samples to 20 s) and contact");
 		/* the stored orbit: over the last quarter the bit rolls on the wall beyond 5 mm */
 		double rmin = INFINITY;
 		for (size_t i = 3 * n / 4; i < n; i++)
@@ -290,10 +291,10 @@ static void fem_case(void)
 		  json_is_boolean(json_object_get(s, "contact")),
 	      "whirl.fem: simulation.whirl_speed_hz, whirl_radius_m, contact");
 	size_t n = json_array_size(json_object_get(s, "time_s"));
-	CHECK(n == 301 && json_array_size(json_object_get(s, "x_m")) == n &&
+	CHECK(n >= 301 && json_array_size(json_object_get(s, "x_m")) == n &&
 		  json_array_size(json_object_get(s, "y_m")) == n &&
 		  fabs(json_number_value(json_array_get(json_object_get(s, "time_s"), n - 1)) - 0.6) < 1e-9,
-	      "whirl.fem: time_s, x_m, y_m of 301 samples to 0.6 s");
+	      "whirl.fem: time_s, x_m, y_m of at least the 301 asked samples to 0.6 s");
 	/* the contact node is the bit (default "at"), 9 m from the top */
 	CHECK_REL(num_at(r, "fem", "contact_at_m"), 9.0, 1e-12, "whirl.fem: contact at the bit by default");
 	/* defaults filled in the canonical request */
