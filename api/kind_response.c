@@ -206,8 +206,8 @@ const char api_response_time_schema[] =
 						      "\"default\":0},\"start\":{\"type\":[\"number\","
 						      "\"string\"],"
 						      "\"default\":0},\"duration\":{\"type\":[\"number\","
-						      "\"string\"]},\"rpm\":{\"type\":[\"number\",\"string\"]"
-						      "},"
+						      "\"string\"]},\"rpm\":{\"type\":[\"number\",\"string\"],"
+						      "\"x-dimension\":\"frequency\",\"x-unit\":\"rev/min\"},"
 						      "\"harmonics\":{\"type\":\"array\",\"minItems\":1,"
 						      "\"items\":{\"type\":\"object\","
 						      "\"additionalProperties\":false,"
@@ -261,9 +261,13 @@ static int exc_harmonics(const json_t *v, api_dim adim, api_path *p, eng_excitat
 			 api_error *err)
 {
 	static const char *const k_h[] = {"order", "amplitude", "phase", NULL};
-	if (api_get_quantity(v, "rpm", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN, 0,
-			     RSP_MAX_FREQUENCY_HZ, 0, p, &e->frequency, NULL, err) != 0)
+	/* rpm as the lateral kinds read it: a bare number is rev/min, a string any frequency;
+	 * the canonical form and the echo keep rev/min (the engine gets Hz) */
+	double rpm = 0;
+	if (api_get_quantity(v, "rpm", API_DIM_FREQUENCY, API_P_REQUIRED | API_P_LO_OPEN | API_P_RPM, 0,
+			     RSP_MAX_FREQUENCY_HZ * 60.0, 0, p, &rpm, NULL, err) != 0)
 		return -1;
+	e->frequency = rpm / 60.0;
 	const json_t *h = json_object_get(v, "harmonics");
 	size_t o2 = api_path_key(p, "harmonics");
 	if (!json_is_array(h) || json_array_size(h) < 1 || json_array_size(h) > ENG_RSP_MAX_HARMONICS) {
@@ -274,7 +278,7 @@ static int exc_harmonics(const json_t *v, api_dim adim, api_path *p, eng_excitat
 	}
 	json_t *ha = json_array();
 	if (!ha || json_object_set_new(c, "harmonics", ha) != 0 ||
-	    json_object_set_new(c, "rpm", json_real(e->frequency)) != 0) {
+	    json_object_set_new(c, "rpm", json_real(rpm)) != 0) {
 		api_path_pop(p, o2);
 		return -2;
 	}
@@ -453,8 +457,8 @@ static int excitation_of(const json_t *c, eng_excitation *e, double **samples)
 	e->start = json_number_value(json_object_get(c, "start"));
 	e->duration = json_number_value(json_object_get(c, "duration"));
 	e->amplitude = json_number_value(json_object_get(c, "amplitude"));
-	e->frequency =
-	    json_number_value(json_object_get(c, e->kind == ENG_EXC_HARMONICS ? "rpm" : "frequency"));
+	e->frequency = e->kind == ENG_EXC_HARMONICS ? json_number_value(json_object_get(c, "rpm")) / 60.0
+						    : json_number_value(json_object_get(c, "frequency"));
 	e->phase = json_number_value(json_object_get(c, "phase"));
 	const json_t *h = json_object_get(c, "harmonics");
 	e->nharmonics = (int)json_array_size(h);

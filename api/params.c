@@ -51,7 +51,10 @@ static int absent(const api_param *row, const char *path, api_error *err)
 {
 	if (!(row->flags & API_P_REQUIRED))
 		return 0;
-	if (row->type == API_P_QUANTITY && row->dim != API_DIM_NONE)
+	if (row->type == API_P_QUANTITY && (row->flags & API_P_RPM))
+		api_error_set(err, 422, "missing_field", path,
+			      "%s is required (a rotation speed: a number of rev/min, or \"2 Hz\")", path);
+	else if (row->type == API_P_QUANTITY && row->dim != API_DIM_NONE)
 		api_error_set(err, 422, "missing_field", path, "%s is required (a %s)", path,
 			      api_dim_name(row->dim));
 	else
@@ -72,7 +75,7 @@ int api_param_value(const json_t *v, const api_param *row, const char *path, dou
 		x = json_number_value(v); /* rev/min as written (the canonical form keeps it) */
 	} else if ((row->flags & API_P_RPM)) {
 		double hz = 0;
-		if (api_quantity(v, API_DIM_FREQUENCY, 0, path, &hz, err) != 0)
+		if (api_quantity(v, API_DIM_FREQUENCY, API_Q_RPM, path, &hz, err) != 0)
 			return -1;
 		x = api_round_sig(hz * 60.0);
 	} else if (api_quantity(v, row->dim, (row->flags & API_P_RIGID) ? API_Q_RIGID : 0, path, &x, err) !=

@@ -333,7 +333,8 @@ int api_quantity(const json_t *v, api_dim dim, unsigned flags, const char *path,
 	} else {
 		api_error_set(err, 422, "invalid_value", path,
 			      "%s must be a %s: a number in %s or a string \"<number> <unit>\"%s", path,
-			      api_dim_name(dim), dim == API_DIM_NONE ? "SI" : api_dim_si(dim),
+			      (flags & API_Q_RPM) ? "rotation speed" : api_dim_name(dim),
+			      (flags & API_Q_RPM) ? "rev/min" : dim == API_DIM_NONE ? "SI" : api_dim_si(dim),
 			      (flags & API_Q_RIGID) ? " or \"rigid\"" : "");
 		return -1;
 	}

@@ -54,7 +54,8 @@ int api_unit_lookup(const char *unit, api_dim dim, double *factor, api_dim *foun
 int api_quantity_text(const char *text, api_dim dim, const char *path, double *si, api_error *err);
 
 enum {
-	API_Q_RIGID = 1u << 0 /* the string "rigid" is allowed and means +INFINITY */
+	API_Q_RIGID = 1u << 0, /* the string "rigid" is allowed and means +INFINITY */
+	API_Q_RPM = 1u << 1    /* a rotation speed whose bare number is rev/min (messages say so) */
 };
 
 /* A JSON quantity: a number in SI, or a string as above (flags: API_Q_RIGID). The result is
