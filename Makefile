@@ -136,7 +136,13 @@ test: deps
 	@$(MAKE) --no-print-directory all-tests
 	@SANITIZE="$(SANITIZE)" sh tests/run.sh $(BUILD)
 
-all-tests: check-layering all $(ENGINE_TESTS) $(API_TESTS) $(STORE_TESTS)
+# The independent OpenAPI 3.1 validator of tests/http/test_openapi.py: a devDependency pinned
+# in package-lock.json, installed by the same `npm ci` as uPlot when node_modules lacks it.
+OPENAPI_VALIDATOR := node_modules/@seriousme/openapi-schema-validator/package.json
+all-tests: check-layering all $(ENGINE_TESTS) $(API_TESTS) $(STORE_TESTS) $(OPENAPI_VALIDATOR)
+$(OPENAPI_VALIDATOR):
+	@command -v npm >/dev/null 2>&1 || { echo "make: npm is missing: run 'make deps' (Debian: apt-get install npm)"; exit 1; }
+	npm ci --no-audit --no-fund --ignore-scripts --prefer-offline --loglevel=error
 # the engine and api test programs alone (tests/http/test_clean_clone.py builds them in a copy)
 test-programs: $(ENGINE_TESTS) $(API_TESTS)
 

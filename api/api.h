@@ -95,6 +95,13 @@ json_t *api_units_table(void);
  * Returns a borrowed, static string built once. */
 const char *api_kinds_json(void);
 
+/* GET /api/v1/openapi.json: the OpenAPI 3.1 document, generated once from the kind table
+ * (params schemas) and each kind's declared result schema (api/openapi.c). Borrowed static
+ * string ("{}" if building it ran out of memory). */
+const char *api_openapi_json(void);
+/* The declared JSON Schema text of a kind's result, or NULL. Static string. */
+const char *api_kind_result_schema(const char *kind);
+
 /* Inspects an uploaded log (CSV or LAS 2.0, DESIGN 5.6) by streaming it, never whole in
  * memory. On success returns 0 and *info_json is a new string
  * {"format":"csv"|"las","columns":[{"name","unit"}...],"rows":N}; on failure -1 with *err

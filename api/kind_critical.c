@@ -35,9 +35,12 @@
  * overestimate the measured times by about 2x, a margin for a loaded machine. */
 #define CRIT_COST_JOB	    2e-3
 #define CRIT_COST_COUNT	    2e-3 /* per count */
-#define CRIT_COST_NODE	    4e-5 /* per chain node and count */
+#define CRIT_COST_NODE	    8e-5 /* per chain node and count */
 #define CRIT_COST_MODE	    2e-3 /* per Campbell mode and direction */
-#define CRIT_BISECTIONS	    30.0 /* counts per crossing: rtol 1e-9 over a sample step */
+#define CRIT_BISECTIONS	    20.0 /* counts per crossing: CRIT_RTOL over a sample step */
+/* relative tolerance of a critical rpm: 3e-4 rpm at 300 rpm, far below what a BHA model
+ * knows of itself (its frequencies are good to 1e-3 at best); each halving costs a count */
+#define CRIT_RTOL	    1e-6
 #define CRIT_CROSSINGS	    6.0	 /* crossings per order and direction assumed by the cost */
 /* ----------------------------------------------------------------------------------------- */
 
@@ -97,7 +100,7 @@ const char api_critical_example[] =
     "\"components\":[{\"type\":\"stabilizer\",\"at\":\"23.622 m\",\"stiffness\":\"1e6 N/m\"},"
     "{\"type\":\"stabilizer\",\"at\":\"45 m\",\"stiffness\":\"1e6 N/m\"}],"
     "\"top\":{\"lateral\":{\"boundary\":\"clamped\"}},\"bit\":{\"lateral\":\"pinned\"}},"
-    "\"params\":{\"from\":0,\"to\":\"250 rpm\",\"points\":11,\"wob\":[\"0 kN\",\"50 kN\"],"
+    "\"params\":{\"from\":0,\"to\":\"250 rpm\",\"points\":9,\"wob\":[\"0 kN\",\"50 kN\"],"
     "\"orders\":[1,3],\"margin\":0.1,\"modes\":4}}";
 
 /* ---- Shared readers ----------------------------------------------------------------- */
@@ -277,7 +280,8 @@ int api_critical_wob_json(const char *kind, const api_model *model, double wob, 
 				  .wob = wob,
 				  .axial_load = axial_load ? ENG_LOAD_DISTRIBUTED : ENG_LOAD_UNIFORM,
 				  .orders = orders,
-				  .norders = norders};
+				  .norders = norders,
+				  .rtol = CRIT_RTOL};
 	eng_critical_speed *cs = NULL;
 	band *bands = NULL;
 	json_t *crit = NULL, *avoid = NULL, *safe = NULL;

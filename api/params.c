@@ -580,6 +580,8 @@ static json_t *schema_row(const api_param *r)
 		json_t *e = json_array();
 		for (int i = 0; e && r->words[i]; i++)
 			bad |= json_array_append_new(e, json_string(r->words[i]));
+		if (e && (nulldef || (r->flags & API_P_NULL_ABSENT))) /* the canonical form may say null */
+			bad |= json_array_append_new(e, json_null());
 		bad |= json_object_set_new(s, "enum", e);
 		if (!req)
 			bad |= json_object_set_new(
@@ -599,6 +601,8 @@ static json_t *schema_row(const api_param *r)
 		json_decref(s);
 		s = schema_object(r->sub);
 		bad = !s;
+		if (s && nulldef) /* absent: null in the canonical form */
+			bad |= json_object_set_new(s, "type", json_pack("[s,s]", "object", "null"));
 		break;
 	case API_P_ARRAY:
 		bad |= json_object_set_new(s, "type", schema_types(r, "array", NULL));

@@ -30,6 +30,8 @@
 static enum MHD_Result http_kinds(struct MHD_Connection *c, req *q);
 static enum MHD_Result http_health(struct MHD_Connection *c, req *q);
 static enum MHD_Result http_units(struct MHD_Connection *c, req *q);
+static enum MHD_Result http_openapi(struct MHD_Connection *c, req *q);
+static enum MHD_Result http_job_request(struct MHD_Connection *c, req *q);
 static enum MHD_Result http_static(struct MHD_Connection *c, req *q);
 
 #define NONE HTTP_BODY_NONE, 0, NULL
@@ -41,6 +43,7 @@ const http_route http_routes[] = {
 	{"GET, HEAD", "/api/v1/jobs/{id}", HTTP_ROLE_READ, NONE, http_job_get},
 	{"DELETE", "/api/v1/jobs/{id}", HTTP_ROLE_SUBMIT, NONE, http_cancel},
 	{"GET, HEAD", "/api/v1/jobs/{id}/result", HTTP_ROLE_READ, NONE, http_result},
+	{"GET, HEAD", "/api/v1/jobs/{id}/request", HTTP_ROLE_READ, NONE, http_job_request},
 	{"POST", "/api/v1/uploads", HTTP_ROLE_SUBMIT, HTTP_BODY_UPLOAD, 0, NULL, http_upload_finish},
 	{"POST", "/api/v1/batches", HTTP_ROLE_SUBMIT, HTTP_BODY_JSON, SRV_MAX_BATCH_BODY, "the batch",
 	 http_batch_submit},
@@ -49,6 +52,7 @@ const http_route http_routes[] = {
 	{"GET, HEAD", "/api/v1/kinds", HTTP_ROLE_NONE, NONE, http_kinds},
 	{"GET, HEAD", "/api/v1/health", HTTP_ROLE_NONE, NONE, http_health},
 	{"GET, HEAD", "/api/v1/units", HTTP_ROLE_NONE, NONE, http_units},
+	{"GET, HEAD", "/api/v1/openapi.json", HTTP_ROLE_NONE, NONE, http_openapi},
 	{"GET, HEAD", "/metrics", HTTP_ROLE_READ, NONE, http_metrics},
 	{"GET, HEAD", "/api/v1/keys", HTTP_ROLE_ADMIN, NONE, http_keys_list},
 	{"POST", "/api/v1/keys", HTTP_ROLE_ADMIN, HTTP_BODY_JSON, SRV_MAX_JSON_BODY, "the request",
@@ -129,6 +133,34 @@ static enum MHD_Result http_kinds(struct MHD_Connection *c, req *q)
 	const char *k = api_kinds_json();
 	return http_send(c, q, 200, "application/json", (char *)k, strlen(k), MHD_RESPMEM_PERSISTENT,
 			 NULL);
+}
+
+/* The OpenAPI 3.1 document (api/openapi.c), built once from the kind table. */
+static enum MHD_Result http_openapi(struct MHD_Connection *c, req *q)
+{
+	const char *d = api_openapi_json();
+	return http_send(c, q, 200, "application/json", (char *)d, strlen(d), MHD_RESPMEM_PERSISTENT, NULL);
+}
+
+/* The canonical request a job ran (api_job_prepare's text, stored with the job): kind, model
+ * and params with SI numbers and every default filled and named. */
+static enum MHD_Result http_job_request(struct MHD_Connection *c, req *q)
+{
+	store_job j;
+	api_error err;
+	enum MHD_Result ret;
+	int rc = store_job_get(q->h->st, q->id, &j);
+	if (rc != STORE_OK) {
+		srv_store_error(&err, rc, "job");
+		return http_error(c, q, &err, NULL);
+	}
+	json_t *v = j.canonical ? json_loads(j.canonical, 0, NULL) : NULL;
+	if (v)
+		ret = http_jsonv(c, q, 200, v);
+	else
+		ret = http_fail(c, q, "out_of_memory", NULL, "the job's request could not be read");
+	store_job_clear(&j);
+	return ret;
 }
 
 /* The unit table of api/units.c: {"units": [{dimension, name, factor, offset?}],

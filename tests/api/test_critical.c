@@ -126,9 +126,8 @@ static double num(const json_t *o, const char *key)
 }
 
 /* Every crossing of the closed form below rpm_to against the result's, one to one: the same
- * count per order and direction (none missed, none extra) and each rpm within 1e-7 (the
- * engine bisects to 1e-9; the shaft is exact in both: the tolerance is rounding of the
- * quadratic and of the element's series). Forward and backward differ by about 1e-5 here,
+ * count per order and direction (none missed, none extra) and each rpm within 2e-6 (the api
+ * bisects to 1e-6, CRIT_RTOL; the shaft is exact in both, so that bisection is the error). Forward and backward differ by about 1e-5 here,
  * so a label swapped between them fails. */
 static void check_against_closed_form(const json_t *w, double P, const int *orders, int no, double rpm_to,
 				      const char *name)
@@ -165,9 +164,9 @@ static void check_against_closed_form(const json_t *w, double P, const int *orde
 				char nm[200];
 				snprintf(nm, sizeof nm, "%s: order %d mode %d %s critical rpm", name, orders[oi], n,
 					 sig > 0 ? "forward" : "backward");
-				CHECK_REL(hit ? num(hit, "rpm") : NAN, r, 1e-7, nm);
+				CHECK_REL(hit ? num(hit, "rpm") : NAN, r, 2e-6, nm);
 				if (hit)
-					CHECK_REL(num(hit, "frequency_hz"), orders[oi] * r / 60.0, 1e-7, nm);
+					CHECK_REL(num(hit, "frequency_hz"), orders[oi] * r / 60.0, 2e-6, nm);
 			}
 			CHECK(got_n == want_n, "%s: order %d %s: %d crossings below %g rpm (closed form %d)", name,
 			      orders[oi], sig > 0 ? "forward" : "backward", got_n, rpm_to, want_n);

@@ -26,12 +26,14 @@ ROUTES = {
                      "POST": ("submit", "json", JSON_CAP, "the job request")},
     "/api/v1/jobs/" + ID: {"GET": ("read", None, 0, None), "DELETE": ("submit", None, 0, None)},
     "/api/v1/jobs/" + ID + "/result": {"GET": ("read", None, 0, None)},
+    "/api/v1/jobs/" + ID + "/request": {"GET": ("read", None, 0, None)},
     "/api/v1/uploads": {"POST": ("submit", "upload", UPLOAD_CAP, None)},
     "/api/v1/batches": {"POST": ("submit", "json", BATCH_CAP, "the batch")},
     "/api/v1/batches/" + ID: {"GET": ("read", None, 0, None), "DELETE": ("submit", None, 0, None)},
     "/api/v1/kinds": {"GET": (None, None, 0, None)},
     "/api/v1/health": {"GET": (None, None, 0, None)},
     "/api/v1/units": {"GET": (None, None, 0, None)},
+    "/api/v1/openapi.json": {"GET": (None, None, 0, None)},
     "/metrics": {"GET": ("read", None, 0, None)},
     "/api/v1/keys": {"GET": ("admin", None, 0, None),
                      "POST": ("admin", "json", JSON_CAP, "the request")},
@@ -89,10 +91,15 @@ for path, methods in ROUTES.items():
         body = harmless_body(path, m, kind)
         ctype = {"Content-Type": "text/csv"} if kind == "upload" else {}
         for tm in ([m, "HEAD"] if m == "GET" else [m]):
-            st, hd, _ = srv.request(tm, path, body=body, headers=ctype)
-            if role:
+            # a keyless HEAD is asked of the first keyed GET row only (a row's role covers both
+            # methods): every request without a key counts toward the per-address cap of 20
+            # auth failures a minute (server/limits.h SRV_AUTH_FAIL_MAX), which the table's
+            # rows would otherwise exceed
+            keyless = not (tm == "HEAD" and role and path != "/api/v1/jobs")
+            st, hd, _ = srv.request(tm, path, body=body, headers=ctype if keyless else dict(ctype, **auth(role)))
+            if role and keyless:
                 check("%s %s without a key: 401" % (tm, path), st == 401, st)
-            else:
+            elif not role:
                 check("%s %s needs no key" % (tm, path), st not in (401, 403, 405), st)
             if BELOW.get(role):
                 h = dict(ctype, **auth(BELOW[role]))
