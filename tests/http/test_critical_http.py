@@ -83,10 +83,14 @@ def main():
                         "orders": [1, 3]})
     j, c = run(srv, camp, "campbell.lateral rpm sweep")
     if c and r:
-        mine = [(x["mode"], x["whirl"], x["order"], round(x["rpm"], 6)) for x in c["critical_speeds"]]
-        theirs = [(x["mode"], x["whirl"], x["order"], round(x["rpm"], 6)) for x in r["wobs"][1]["critical_speeds"]]
-        check("campbell.lateral at 50 kN: the same critical speeds as critical_speeds at 50 kN", mine == theirs,
-              (mine[:3], theirs[:3]))
+        # the same crossings; the rpm within the 1e-6 bisection tolerance of either (their rpm
+        # grids differ: 11 and 9 samples)
+        mine = [(x["mode"], x["whirl"], x["order"]) for x in c["critical_speeds"]]
+        theirs = [(x["mode"], x["whirl"], x["order"]) for x in r["wobs"][1]["critical_speeds"]]
+        close = all(abs(a["rpm"] - b["rpm"]) <= 3e-6 * b["rpm"]
+                    for a, b in zip(c["critical_speeds"], r["wobs"][1]["critical_speeds"]))
+        check("campbell.lateral at 50 kN: the same critical speeds as critical_speeds at 50 kN (rpm within 3e-6)",
+              mine == theirs and close, (mine[:3], theirs[:3]))
 
     # whirl.lumped: the thesis case (K_c 1e7 N/m, 5 mm clearance) goes 1 mm into the wall
     wl = {"kind": "whirl.lumped", "params": {
