@@ -171,7 +171,8 @@ static const api_param_ext x_dur_pulse = X_ONLY(X_PULSE, X_PULSE), x_dur = X_ONL
 static int harmonic_check(const api_param *row, api_pctx *c, api_path *p, api_error *err)
 {
 	double order = json_number_value(json_object_get(c->canon, "order"));
-	if (!(order * json_number_value(api_pctx_get(c, "rpm")) > RSP_MAX_FREQUENCY_HZ))
+	/* rpm is rev/min (an API_P_RPM row) */
+	if (!(order * json_number_value(api_pctx_get(c, "rpm")) / 60.0 > RSP_MAX_FREQUENCY_HZ))
 		return 0;
 	api_error_set(err, 422, "limit_exceeded", p->s, "%s: order x rpm must be at most %g Hz", p->s,
 		      RSP_MAX_FREQUENCY_HZ);
@@ -207,7 +208,9 @@ static const api_param excitation_rows[] = {
        "a force (axial) or a torque (torsional)"),
     XQ("frequency", API_DIM_FREQUENCY, API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, x_freq, "of the sine or triangle"),
     XQ("phase", API_DIM_ANGLE, 0, -1e3, 1e3, x_phase, "of the sine"),
-    XQ("rpm", API_DIM_FREQUENCY, API_P_LO_OPEN, 0, RSP_MAX_FREQUENCY_HZ, x_harm, "the rotation speed"),
+    XQ("rpm", API_DIM_FREQUENCY, API_P_LO_OPEN | API_P_RPM, 0, RSP_MAX_FREQUENCY_HZ * 60.0, x_harm,
+       "the rotation speed: a bare number is rev/min (as the lateral kinds read it), or a frequency "
+       "(\"2 Hz\"); canonical and echoed in rev/min"),
     {"harmonics", API_P_ARRAY, API_DIM_NONE, API_P_EXT | API_P_MISSING_INVALID | API_P_HI_INVALID, 1,
      ENG_RSP_MAX_HARMONICS, 0, API_P_MORE(x_harm), harmonic_rows, API_P_NOWHERE,
      "multiples of the rotation speed"},
@@ -258,8 +261,8 @@ static int excitation_of(const json_t *c, eng_excitation *e, double **samples)
 	e->start = json_number_value(json_object_get(c, "start"));
 	e->duration = json_number_value(json_object_get(c, "duration"));
 	e->amplitude = json_number_value(json_object_get(c, "amplitude"));
-	e->frequency =
-	    json_number_value(json_object_get(c, e->kind == ENG_EXC_HARMONICS ? "rpm" : "frequency"));
+	e->frequency = e->kind == ENG_EXC_HARMONICS ? json_number_value(json_object_get(c, "rpm")) / 60.0
+						    : json_number_value(json_object_get(c, "frequency"));
 	e->phase = json_number_value(json_object_get(c, "phase"));
 	const json_t *h = json_object_get(c, "harmonics");
 	e->nharmonics = (int)json_array_size(h);

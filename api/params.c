@@ -51,7 +51,10 @@ static int absent(const api_param *row, const char *path, api_error *err)
 {
 	if (!(row->flags & API_P_REQUIRED))
 		return 0;
-	if (row->type == API_P_QUANTITY && row->dim != API_DIM_NONE)
+	if (row->type == API_P_QUANTITY && (row->flags & API_P_RPM))
+		api_error_set(err, 422, "missing_field", path,
+			      "%s is required (a rotation speed: a number of rev/min, or \"2 Hz\")", path);
+	else if (row->type == API_P_QUANTITY && row->dim != API_DIM_NONE)
 		api_error_set(err, 422, "missing_field", path, "%s is required (a %s)", path,
 			      api_dim_name(row->dim));
 	else
@@ -72,7 +75,7 @@ int api_param_value(const json_t *v, const api_param *row, const char *path, dou
 		x = json_number_value(v); /* rev/min as written (the canonical form keeps it) */
 	} else if ((row->flags & API_P_RPM)) {
 		double hz = 0;
-		if (api_quantity(v, API_DIM_FREQUENCY, 0, path, &hz, err) != 0)
+		if (api_quantity(v, API_DIM_FREQUENCY, API_Q_RPM, path, &hz, err) != 0)
 			return -1;
 		x = api_round_sig(hz * 60.0);
 	} else if (api_quantity(v, row->dim, (row->flags & API_P_RIGID) ? API_Q_RIGID : 0, path, &x, err) !=
@@ -117,6 +120,24 @@ int api_check_quantity(const json_t *v, api_dim dim, unsigned flags, double lo, 
 	return api_param_value(v, &row, path, out, err);
 }
 
+/* v (present) as an integer of row's bounds into *out; the error names path. */
+static int param_int_value(const json_t *v, const api_param *row, const char *path, int *out,
+			   api_error *err)
+{
+	double x = json_number_value(v);
+	if (!json_is_number(v) || x != floor(x)) {
+		api_error_set(err, 422, "invalid_value", path, "%s must be an integer", path);
+		return -1;
+	}
+	if (x < row->lo || x > row->hi) {
+		api_error_set(err, 422, x > row->hi ? "limit_exceeded" : "invalid_value", path,
+			      "%s must be between %.0f and %.0f (got %.0f)", path, row->lo, row->hi, x);
+		return -1;
+	}
+	*out = (int)x;
+	return 0;
+}
+
 int api_param_int(const json_t *obj, const api_param *row, api_path *p, int *out, int *present,
 		  api_error *err)
 {
@@ -130,17 +151,8 @@ int api_param_int(const json_t *obj, const api_param *row, api_path *p, int *out
 			*out = (int)row->def;
 		goto out;
 	}
-	double x = json_number_value(v);
-	if (!json_is_number(v) || x != floor(x)) {
-		api_error_set(err, 422, "invalid_value", p->s, "%s must be an integer", p->s);
+	if (param_int_value(v, row, p->s, out, err) != 0)
 		goto out;
-	}
-	if (x < row->lo || x > row->hi) {
-		api_error_set(err, 422, x > row->hi ? "limit_exceeded" : "invalid_value", p->s,
-			      "%s must be between %.0f and %.0f (got %.0f)", p->s, row->lo, row->hi, x);
-		goto out;
-	}
-	*out = (int)x;
 	if (present)
 		*present = 1;
 	rc = 0;
@@ -401,7 +413,15 @@ static int read_array(const api_param *row, api_pctx *c, api_path *p, json_t **c
 	for (size_t i = 0; i < n; i++) {
 		size_t o2 = api_path_index(p, i);
 		int r;
-		if (row->type == API_P_LIST) {
+		if (row->type == API_P_LIST && ir.type == API_P_INT) {
+			int k = 0;
+			r = param_int_value(json_array_get(v, i), &ir, p->s, &k, err);
+			item = r == 0 ? json_integer(k) : NULL;
+			if (r == 0 && !item) {
+				api_path_pop(p, o2);
+				goto oom;
+			}
+		} else if (row->type == API_P_LIST) {
 			double x = 0;
 			r = api_param_value(json_array_get(v, i), &ir, p->s, &x, err);
 			item = r == 0 ? ((ir.flags & API_P_RPM) ? json_real(x) : api_json_quantity(x)) : NULL;
@@ -833,6 +853,8 @@ static json_t *schema_row(const api_param *r)
 		json_t *e = json_array();
 		for (int i = 0; e && w[i]; i++)
 			bad |= json_array_append_new(e, json_string(w[i]));
+		if (e && (nulldef || (r->flags & API_P_NULL_ABSENT))) /* the canonical form may say null */
+			bad |= json_array_append_new(e, json_null());
 		bad |= json_object_set_new(s, "enum", e);
 		if (!nodef)
 			bad |= json_object_set_new(s, "default",

@@ -48,7 +48,7 @@ typedef enum {
 	API_P_STRING,	/* a string of at most hi bytes without NUL; canonical: the string */
 	API_P_OBJECT,	/* an object read by the row's sub-table */
 	API_P_ARRAY,	/* an array of lo..hi objects, each read by the row's sub-table */
-	API_P_LIST,	/* an array of lo..hi scalars, each read by sub[0] (a QUANTITY or NUMBER row
+	API_P_LIST,	/* an array of lo..hi scalars, each read by sub[0] (a QUANTITY, NUMBER or INT row
 			   whose key names the items in messages); canonical: the array */
 	API_P_UNIT	/* a unit string of the row's dim (api_unit_lookup), at most hi bytes;
 			   canonical: the string as written (it is read again at run time) */
