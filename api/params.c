@@ -903,12 +903,20 @@ static json_t *schema_object(const api_param *rows)
 	json_t *s = json_object(), *props = json_object(), *req = json_array();
 	int bad = !s || !props || !req;
 	for (const api_param *r = rows; !bad && r->key; r++) {
-		json_t *rs;
-		if (json_object_get(props, r->key))
-			continue; /* a second variant of the key: the first describes it (x-when) */
+		json_t *rs, *first = json_object_get(props, r->key);
 		bad |= !(rs = schema_row(r)) || schema_when(rs, rows, r);
 		if (rs && (r->flags & API_P_NOT_WITH_MODEL))
 			bad |= json_object_set_new(rs, "x-required-without-model", json_boolean(r->flags & API_P_REQUIRED));
+		if (first && !bad) {
+			/* a second variant of the key (x-when says for which words): the value must
+			 * fit one of them, e.g. a pulse's duration > 0 or another type's >= 0 */
+			json_t *any = json_object_get(first, "anyOf");
+			if (any)
+				bad |= json_array_append_new(any, rs);
+			else
+				bad |= json_object_set_new(props, r->key, json_pack("{s:[O,o]}", "anyOf", first, rs)) != 0;
+			continue;
+		}
 		bad |= json_object_set_new(props, r->key, rs);
 		if ((r->flags & API_P_REQUIRED) && !(r->flags & API_P_NOT_WITH_MODEL)) /* with a model: absent */
 			bad |= json_array_append_new(req, json_string(r->key));

@@ -105,7 +105,9 @@ export function addSchemaFields(parent0, schema, obj, path) {
   for (const k of Object.keys(obj)) if (!keys.includes(k)) keys.push(k);
   const req = schema.required || [];
   for (const key of keys) {
-    const s = props[key] || {};
+    // a key with variants by another field's word (anyOf, each with x-when): the form shows
+    // the first; the server checks the one that applies
+    const s = (props[key] && props[key].anyOf ? props[key].anyOf[0] : props[key]) || {};
     let pq = null;
     const p = path + "." + key;
     const parent = req.includes(key) || isSet(obj[key]) ? parent0 : more;

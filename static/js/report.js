@@ -20,7 +20,8 @@ function shown(key, schema, v) {
 }
 function paramRows(obj, schema, prefix, rows) {
   for (const [k, v] of Object.entries(obj || {})) {
-    const s = (schema && schema.properties && schema.properties[k]) || {};
+    const s0 = (schema && schema.properties && schema.properties[k]) || {};
+    const s = s0.anyOf ? s0.anyOf[0] : s0; // variants of a key (x-when): the first describes it
     const name = prefix ? prefix + "." + k : k;
     if (v && typeof v === "object" && !Array.isArray(v)) paramRows(v, s, name, rows);
     else if (Array.isArray(v) && v.length && typeof v[0] === "object") v.forEach((x, i) => paramRows(x, (s.items || {}), name + "[" + i + "]", rows));

@@ -197,6 +197,45 @@ static int type_has(const json_t *s, const char *t)
 	return 0;
 }
 
+static int schema_faults(const json_t *s, const char *where);
+
+/* The faults of one property's schema prop at w (see schema_faults). */
+static int prop_faults(const json_t *prop, const char *w)
+{
+	int bad = 0;
+	const json_t *type = json_object_get(prop, "type"), *en = json_object_get(prop, "enum");
+	if (!type && !json_is_array(en)) {
+		printf("# %s: no type and no enum\n", w);
+		return 1;
+	}
+	const json_t *lo =
+	    json_object_get(prop, "minimum") ?: json_object_get(prop, "exclusiveMinimum");
+	const json_t *hi = json_object_get(prop, "maximum"), *def = json_object_get(prop, "default");
+	if (lo && hi && !(json_number_value(lo) <= json_number_value(hi))) {
+		printf("# %s: minimum past maximum\n", w);
+		bad++;
+	}
+	if (json_is_number(def) && ((lo && json_number_value(def) < json_number_value(lo)) ||
+				    (hi && json_number_value(def) > json_number_value(hi)))) {
+		printf("# %s: default outside the bounds\n", w);
+		bad++;
+	}
+	if (json_is_string(def) && json_is_array(en)) {
+		int found = 0;
+		for (size_t i = 0; i < json_array_size(en); i++)
+			found |= json_equal(json_array_get(en, i), def);
+		if (!found) {
+			printf("# %s: default not in the enum\n", w);
+			bad++;
+		}
+	}
+	if (type_has(prop, "object"))
+		bad += schema_faults(prop, w);
+	if (type_has(prop, "array") && type_has(json_object_get(prop, "items"), "object"))
+		bad += schema_faults(json_object_get(prop, "items"), w);
+	return bad;
+}
+
 /* Every property of an object schema has a type or an enum; required names properties;
  * bounds are ordered; a default lies within them. Recursive. Returns the faults. */
 static int schema_faults(const json_t *s, const char *where)
@@ -223,37 +262,12 @@ static int schema_faults(const json_t *s, const char *where)
 	{
 		char w[256];
 		snprintf(w, sizeof w, "%s.%s", where, key);
-		const json_t *type = json_object_get(prop, "type"), *en = json_object_get(prop, "enum");
-		if (!type && !json_is_array(en)) {
-			printf("# %s: no type and no enum\n", w);
-			bad++;
-			continue;
-		}
-		const json_t *lo =
-		    json_object_get(prop, "minimum") ?: json_object_get(prop, "exclusiveMinimum");
-		const json_t *hi = json_object_get(prop, "maximum"), *def = json_object_get(prop, "default");
-		if (lo && hi && !(json_number_value(lo) <= json_number_value(hi))) {
-			printf("# %s: minimum past maximum\n", w);
-			bad++;
-		}
-		if (json_is_number(def) && ((lo && json_number_value(def) < json_number_value(lo)) ||
-					    (hi && json_number_value(def) > json_number_value(hi)))) {
-			printf("# %s: default outside the bounds\n", w);
-			bad++;
-		}
-		if (json_is_string(def) && json_is_array(en)) {
-			int found = 0;
-			for (size_t i = 0; i < json_array_size(en); i++)
-				found |= json_equal(json_array_get(en, i), def);
-			if (!found) {
-				printf("# %s: default not in the enum\n", w);
-				bad++;
-			}
-		}
-		if (type_has(prop, "object"))
-			bad += schema_faults(prop, w);
-		if (type_has(prop, "array") && type_has(json_object_get(prop, "items"), "object"))
-			bad += schema_faults(json_object_get(prop, "items"), w);
+		const json_t *any = json_object_get(prop, "anyOf");
+		if (json_is_array(any)) /* variants of a key by another param's word: each checked */
+			for (size_t i = 0; i < json_array_size(any); i++)
+				bad += prop_faults(json_array_get(any, i), w);
+		else
+			bad += prop_faults(prop, w);
 	}
 	return bad;
 }
