@@ -50,6 +50,7 @@ export function paramQty(key, s, value) {
   }
   // the schema's dimension (x-dimension of /api/v1/kinds) where the name cannot tell
   const xd = s["x-dimension"];
+  if (xd === "none") return null; // a dimensionless number (damping_ratio): no unit field
   if (xd && PQ_OF_DIM[xd]) return PQ_OF_DIM[xd];
   for (const [re, q] of PARAM_NAMES) if (re.test(key)) return q;
   return null;

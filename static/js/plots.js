@@ -40,8 +40,13 @@ export function linePlot(area, title, x, series, opt) {
   const holder = el("div", { class: "uplot-holder" });
   fig.append(holder);
   if (typeof uPlot === "undefined") { holder.append(el("p", { class: "error", text: "charting library not loaded" })); return null; }
-  const clean = (a, log) => a.map((v) => (typeof v !== "number" || !isFinite(v) || (log && v <= 0) ? null : v));
-  const data = [clean(x, opt.logx), ...series.map((s) => clean(s.data, opt.logy))];
+  // a log axis shows at most LOG_DECADES below the largest value: a spectrum of exact data
+  // reaches 1e-39 (35 decades), past what a plot can show and what uPlot's log ticks take
+  const LOG_DECADES = 15;
+  const top = (arrs) => arrs.reduce((m, a) => a.reduce((mm, v) => (typeof v === "number" && isFinite(v) && v > mm ? v : mm), m), 0);
+  const floorX = opt.logx ? top([x]) * 10 ** -LOG_DECADES : 0, floorY = opt.logy ? top(series.map((s) => s.data)) * 10 ** -LOG_DECADES : 0;
+  const clean = (a, log, floor) => a.map((v) => (typeof v !== "number" || !isFinite(v) || (log && (v <= 0 || v < floor)) ? null : v));
+  const data = [clean(x, opt.logx, floorX), ...series.map((s) => clean(s.data, opt.logy, floorY))];
   // opt.depth: x is depth along the string, drawn downwards (x vertical, top at 0)
   const tick = (log) => (uu, splits) => splits.map((v) => (v === null ? "" : log && v > 0 && Math.abs(Math.log10(v)) >= 3 ? v.toExponential(0).replace("+", "") : fmt(v, 4)));
   const ax = { stroke: "#333", grid: { stroke: "#e4e7ea" } };
