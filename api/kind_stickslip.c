@@ -64,8 +64,10 @@ static const api_param controller_rows[] = {
 static const api_param top_drive_rows[] = {
     {"inertia", API_P_QUANTITY, API_DIM_INERTIA, ND, 0, API_MAX_MAGNITUDE, 0, NULL, NULL,
      API_P_AT(SP, top_drive.inertia), "top drive inertia (pi and soft_torque; not with stiff)"},
-    {"rpm", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_REQUIRED, 0, SS_MAX_RPM / 60.0, 0, NULL, NULL,
-     API_P_AT(SP, top_drive.speed), "speed setpoint (a frequency: \"120 rpm\")"},
+    {"rpm", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_REQUIRED | API_P_RPM, 0, SS_MAX_RPM, 0, NULL, NULL,
+     API_P_AT(SP, top_drive.speed),
+     "speed setpoint: a bare number is rev/min (as every rpm of the api), or a frequency (\"2 Hz\"); "
+     "canonical in rev/min"},
     {"controller", API_P_OBJECT, API_DIM_NONE, 0, 0, 0, 0, NULL, controller_rows, API_P_NOWHERE,
      "the speed controller"},
     {"ramp", API_P_QUANTITY, API_DIM_TIME, 0, 0, SS_MAX_DURATION_S, 0, NULL, NULL, API_P_AT(SP, top_drive.ramp),
@@ -295,7 +297,7 @@ static void engine_params(const api_kind *k, const api_model *model, const json_
 	memset(ep, 0, sizeof *ep);
 	api_params_copy(k->params, canon, ep);
 	ep->survey = model && model->survey.n > 0 ? &model->survey : NULL;
-	ep->top_drive.speed *= TWO_PI;
+	ep->top_drive.speed *= TWO_PI / 60.0; /* rev/min (an API_P_RPM row) */
 	ep->bit.decay_speed *= TWO_PI;
 	ep->bit.law = laws[bit_law_of(bit)];
 	ep->stick_band = 0; /* the exact set-valued stick law */

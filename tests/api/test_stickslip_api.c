@@ -171,8 +171,27 @@ static void test_canonical(void)
 	json_t *c = json_loads(s.canonical, 0, NULL);
 	const json_t *p = json_object_get(c, "params"), *bit = json_object_get(p, "bit");
 	const json_t *st = json_object_get(json_object_get(json_object_get(c, "model"), "well"), "survey");
-	CHECK_REL(json_number_value(json_object_get(json_object_get(p, "top_drive"), "rpm")), 1.0, 1e-12,
-		  "canonical rpm is SI (Hz)");
+	CHECK_REL(json_number_value(json_object_get(json_object_get(p, "top_drive"), "rpm")), 60.0, 1e-12,
+		  "canonical rpm is rev/min, as every rpm of the api (\"60 rpm\" -> 60)");
+	{
+		/* a bare rpm is rev/min as everywhere in the api: 60 and "1 Hz" are the request above */
+		char b2[4096], *at = strstr(b, "\"rpm\":\"60 rpm\"");
+		api_job_spec s3, s4;
+		int ok = 0;
+		if (at) {
+			snprintf(b2, sizeof b2, "%.*s\"rpm\":60%s", (int)(at - b), b, at + strlen("\"rpm\":\"60 rpm\""));
+			if (api_job_prepare(b2, strlen(b2), &s3, &e) == 0) {
+				snprintf(b2, sizeof b2, "%.*s\"rpm\":\"1 Hz\"%s", (int)(at - b), b,
+					 at + strlen("\"rpm\":\"60 rpm\""));
+				if (api_job_prepare(b2, strlen(b2), &s4, &e) == 0) {
+					ok = strcmp(s3.cache_key, s.cache_key) == 0 && strcmp(s4.cache_key, s.cache_key) == 0;
+					api_job_spec_free(&s4);
+				}
+				api_job_spec_free(&s3);
+			}
+		}
+		CHECK(ok, "top_drive.rpm: a bare 60 and \"1 Hz\" are the same request as \"60 rpm\"");
+	}
 	CHECK_REL(json_number_value(json_object_get(bit, "rop")), 20.0 / 3600.0, 1e-11, "canonical rop: 20 m/h in m/s");
 	CHECK(json_number_value(json_object_get(bit, "gamma")) == 1 && json_integer_value(json_object_get(bit, "blades")) == 1 &&
 		  json_is_false(json_object_get(bit, "coupled")) && json_number_value(json_object_get(bit, "mu")) == 0,
