@@ -223,7 +223,7 @@ static void build(void)
 	}
 	if (!bad) {
 		json_t *paths = json_pack(
-		    "{s:{s:o,s:o},s:{s:o,s:o},s:{s:o},s:{s:o},s:{s:o},s:{s:o},s:{s:o},s:{s:o},s:{s:o},s:{s:o}}",
+		    "{s:{s:o,s:o},s:{s:o,s:o},s:{s:o},s:{s:o},s:{s:o,s:o},s:{s:o},s:{s:o},s:{s:o},s:{s:o},s:{s:o}}",
 		    "/api/v1/jobs", "get", op("jobs, newest first", "200", NULL, 0), "post",
 		    op("submit a job", "201", ref("Job"), 0), "/api/v1/jobs/{id}", "get",
 		    op("the job", "200", ref("Job"), 1), "delete", op("cancel the job", "200", ref("Job"), 1),
@@ -232,7 +232,8 @@ static void build(void)
 		    "/api/v1/jobs/{id}/request", "get",
 		    op("the canonical request the job ran: SI numbers, every default filled", "200",
 		       json_pack("{s:O}", "oneOf", req_any), 1),
-		    "/api/v1/batches", "post", op("submit a batch", "201", NULL, 0), "/api/v1/batches/{id}", "get",
+		    "/api/v1/batches", "get", op("batches, newest first (?limit, ?before)", "200", NULL, 0), "post",
+		    op("submit a batch", "201", NULL, 0), "/api/v1/batches/{id}", "get",
 		    op("the batch (?format=csv: its summary)", "200", NULL, 1), "/api/v1/uploads", "post",
 		    op("upload a CSV or LAS 2.0 log", "201", NULL, 0), "/api/v1/kinds", "get",
 		    op("every kind: summary, params schema, example", "200", NULL, 0), "/api/v1/units", "get",

@@ -169,6 +169,7 @@ enum MHD_Result http_job_get(struct MHD_Connection *c, req *q);      /* GET jobs
 enum MHD_Result http_cancel(struct MHD_Connection *c, req *q);       /* DELETE jobs/{id} */
 enum MHD_Result http_result(struct MHD_Connection *c, req *q);       /* GET jobs/{id}/result */
 enum MHD_Result http_batch_submit(struct MHD_Connection *c, req *q); /* POST batches */
+enum MHD_Result http_batch_list(struct MHD_Connection *c, req *q);   /* GET batches */
 enum MHD_Result http_batch_get(struct MHD_Connection *c, req *q);    /* GET batches/{id} */
 enum MHD_Result http_batch_cancel(struct MHD_Connection *c, req *q); /* DELETE batches/{id} */
 

@@ -417,6 +417,49 @@ static int http_batch_format(struct MHD_Connection *c)
 	return format && strcmp(format, "csv") == 0;
 }
 
+/* GET /api/v1/batches: the caller's batches (all with auth off or for admin), newest first,
+ * ?limit (1..SRV_LIST_MAX, default 50) and ?before=<batch id> for the next page; each with
+ * its size, how many cases have ended and its link (the cases: GET /api/v1/batches/{id}). */
+enum MHD_Result http_batch_list(struct MHD_Connection *c, req *q)
+{
+	api_error err;
+	double limit = 50;
+	store_batch *v = NULL;
+	int n = 0;
+	const char *before = MHD_lookup_connection_value(c, MHD_GET_ARGUMENT_KIND, "before");
+	if (http_query_num(c, "limit", 1, SRV_LIST_MAX, &limit) < 0 || limit != floor(limit))
+		return http_fail(c, q, "bad_request", "limit", "limit must be a whole number from 1 to 500");
+	if (before && before[0] == '\0')
+		before = NULL;
+	if (before && !http_valid_id(before, strlen(before)))
+		return http_fail(c, q, "bad_request", "before", "before must be a batch id");
+	srv_tenant t;
+	http_tenant(q, &t);
+	/* one more than asked: tells whether a next page exists */
+	int rc = store_batch_list(q->h->st, t.filter, before, (int)limit + 1, &v, &n);
+	if (rc != STORE_OK) {
+		srv_store_error(&err, rc, "cannot list batches");
+		return http_error(c, q, &err, NULL);
+	}
+	json_t *arr = json_array();
+	int shown = n > (int)limit ? (int)limit : n;
+	for (int i = 0; arr && i < shown; i++) {
+		char self[96];
+		snprintf(self, sizeof self, "/api/v1/batches/%s", v[i].id);
+		json_t *b = json_pack("{s:s, s:o, s:i, s:i, s:f, s:{s:s}}", "id", v[i].id, "created_at",
+				      http_time(v[i].created_ms), "total", v[i].n_cases, "ended", v[i].n_ended,
+				      "progress", v[i].n_cases ? (double)v[i].n_ended / v[i].n_cases : 1.0,
+				      "links", "self", self);
+		if (b && v[i].label)
+			json_object_set_new(b, "label", json_string(v[i].label));
+		json_array_append_new(arr, b);
+	}
+	json_t *o = json_pack("{s:o, s:o}", "batches", arr ? arr : json_null(), "next",
+			      n > (int)limit ? json_string(v[shown - 1].id) : json_null());
+	store_batch_list_free(v, n);
+	return http_jsonv(c, q, 200, o);
+}
+
 enum MHD_Result http_batch_get(struct MHD_Connection *c, req *q)
 {
 	enum MHD_Result ret;

@@ -45,6 +45,7 @@ const http_route http_routes[] = {
 	{"GET, HEAD", "/api/v1/jobs/{id}/result", HTTP_ROLE_READ, NONE, http_result},
 	{"GET, HEAD", "/api/v1/jobs/{id}/request", HTTP_ROLE_READ, NONE, http_job_request},
 	{"POST", "/api/v1/uploads", HTTP_ROLE_SUBMIT, HTTP_BODY_UPLOAD, 0, NULL, http_upload_finish},
+	{"GET, HEAD", "/api/v1/batches", HTTP_ROLE_READ, NONE, http_batch_list},
 	{"POST", "/api/v1/batches", HTTP_ROLE_SUBMIT, HTTP_BODY_JSON, SRV_MAX_BATCH_BODY, "the batch",
 	 http_batch_submit},
 	{"GET, HEAD", "/api/v1/batches/{id}", HTTP_ROLE_READ, NONE, http_batch_get},

@@ -226,6 +226,19 @@ int store_batch_get(store *st, const char *id, store_batch *b, store_batch_item 
 	return st->ops->batch_get(st, id, b, items, n);
 }
 
+int store_batch_list(store *st, const char *owner, const char *before, int limit,
+		     store_batch **out, int *n)
+{
+	return st->ops->batch_list(st, store_key_or_null(owner), before, limit, out, n);
+}
+
+void store_batch_list_free(store_batch *v, int n)
+{
+	for (int i = 0; v && i < n; i++)
+		store_batch_free(&v[i], NULL, 0);
+	free(v);
+}
+
 int store_batch_cancel(store *st, const char *id, int *cancelled)
 {
 	return st->ops->batch_cancel(st, id, NULL, cancelled);

@@ -185,6 +185,7 @@ typedef struct {
 	long long created_ms;
 	int n_cases;
 	long long seq;
+	int n_ended; /* cases whose job has ended (store_batch_list only; 0 elsewhere) */
 } store_batch;
 
 typedef struct {
@@ -206,6 +207,12 @@ typedef struct {
 int store_batch_get(store *st, const char *id, store_batch *b, store_batch_item **items,
 		    int *n);
 void store_batch_free(store_batch *b, store_batch_item *items, int n);
+/* The batches newest first, at most limit of them, those before the batch `before` (its
+ * id; NULL: from the newest), owned by owner (NULL: all): *out a new array of *n, each
+ * with n_ended set (free with store_batch_list_free). An unknown `before` gives none. */
+int store_batch_list(store *st, const char *owner, const char *before, int limit,
+		     store_batch **out, int *n);
+void store_batch_list_free(store_batch *v, int n);
 /* Cancels the batch's queued jobs (running ones are left to finish: they may be shared
  * with other requests); *cancelled receives the count. STORE_ENOTFOUND. */
 int store_batch_cancel(store *st, const char *id, int *cancelled);

@@ -32,6 +32,7 @@
 #define store_batch_submit store_sqlite_batch_submit
 #define store_batch_get store_sqlite_batch_get
 #define store_batch_cancel store_sqlite_batch_cancel
+#define store_batch_list store_sqlite_batch_list
 #define store_key_create store_sqlite_key_create
 #define store_key_revoke store_sqlite_key_revoke
 #define store_key_lookup store_sqlite_key_lookup
@@ -97,6 +98,8 @@ typedef struct store_ops {
 	int (*batch_get)(store *st, const char *id, store_batch *b, store_batch_item **items,
 			 int *n);
 	int (*batch_cancel)(store *st, const char *id, const char *owner, int *cancelled);
+	int (*batch_list)(store *st, const char *owner, const char *before, int limit,
+			  store_batch **out, int *n);
 	int (*key_create)(store *st, const char *id, const char *hash, const char *role,
 			  const char *label, int rate_per_min, int max_active);
 	int (*key_revoke)(store *st, const char *id);

@@ -189,6 +189,7 @@ enum {
 	Q_BATCH_INSERT,
 	Q_BATCH_JOB_INSERT,
 	Q_BATCH_GET,
+	Q_BATCH_LIST,
 	Q_BATCH_ITEMS,
 	Q_BATCH_CANCEL,
 	Q_KEY_INSERT,
@@ -326,6 +327,12 @@ static const char *const pg_sql[Q_N] = {
 			       " VALUES ($1, $2, $3, $4, $5)",
 	[Q_BATCH_GET] = "SELECT seq, id, label, columns, created_at, n_cases FROM batches"
 			" WHERE id = $1",
+	[Q_BATCH_LIST] = "SELECT b.seq, b.id, b.label, b.columns, b.created_at, b.n_cases,"
+			 " (SELECT count(*) FROM batch_jobs bj JOIN jobs j ON j.id = bj.job_id"
+			 " WHERE bj.batch_seq = b.seq AND j.status IN ('succeeded','failed','cancelled'))"
+			 " FROM batches b WHERE ($1::text IS NULL OR b.seq < (SELECT seq FROM batches WHERE"
+			 " id = $1)) AND ($2::text IS NULL OR EXISTS (SELECT 1 FROM owners o WHERE"
+			 " o.obj_id = b.id AND o.key_id = $2)) ORDER BY b.seq DESC LIMIT $3",
 	[Q_BATCH_ITEMS] = "SELECT b.idx, b.job_id, b.cached, b.inputs, j.kind, j.status,"
 			  " j.progress, j.label, j.error_code, j.error_message, r.headline"
 			  " FROM batch_jobs b JOIN jobs j ON j.id = b.job_id"
@@ -1380,6 +1387,49 @@ static int pg_batch_get_locked(store *st, const char *id, store_batch *b)
 	return result;
 }
 
+static int pg_batch_list(store *st, const char *owner, const char *before, int limit,
+			 store_batch **out, int *n)
+{
+	PGresult *r = NULL;
+	pg_args a = {0};
+	int oom = 0, count = 0, result;
+	store_batch *v = NULL;
+	*out = NULL;
+	*n = 0;
+	pa_s(&a, before);
+	pa_s(&a, owner);
+	pa_ll(&a, limit);
+	pthread_mutex_lock(&st->lock);
+	if ((result = pg_exec(st, Q_BATCH_LIST, &a, &r)) != STORE_OK)
+		goto out;
+	if (!(v = calloc(PQntuples(r) > 0 ? (size_t)PQntuples(r) : 1, sizeof *v))) {
+		result = STORE_ENOMEM;
+		goto out;
+	}
+	for (int i = 0; i < PQntuples(r) && i < limit; i++, count++) {
+		store_batch *b = &v[i];
+		b->seq = pg_ll(r, i, 0);
+		pg_copy(r, i, 1, b->id, sizeof b->id);
+		b->label = pg_dup(r, i, 2, &oom);
+		b->columns = pg_dup(r, i, 3, &oom);
+		b->created_ms = pg_ll(r, i, 4);
+		b->n_cases = (int)pg_ll(r, i, 5);
+		b->n_ended = (int)pg_ll(r, i, 6);
+	}
+	if (oom)
+		result = STORE_ENOMEM;
+out:
+	PQclear(r);
+	pthread_mutex_unlock(&st->lock);
+	if (result == STORE_OK) {
+		*out = v;
+		*n = count;
+	} else {
+		store_batch_list_free(v, count);
+	}
+	return result;
+}
+
 static int pg_batch_get(store *st, const char *id, store_batch *b, store_batch_item **items,
 			int *n)
 {
@@ -2038,6 +2088,7 @@ static const store_ops store_pg_ops = {
 	.batch_submit = pg_batch_submit,
 	.batch_get = pg_batch_get,
 	.batch_cancel = pg_batch_cancel,
+	.batch_list = pg_batch_list,
 	.key_create = pg_key_create,
 	.key_revoke = pg_key_revoke,
 	.key_lookup = pg_key_lookup,

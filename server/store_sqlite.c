@@ -134,6 +134,7 @@ enum {
 	Q_BATCH_INSERT,
 	Q_BATCH_JOB_INSERT,
 	Q_BATCH_GET,
+	Q_BATCH_LIST,
 	Q_BATCH_ITEMS,
 	Q_BATCH_CANCEL,
 	Q_KEY_INSERT,
@@ -234,6 +235,12 @@ static const char *const store_sql[Q_N] = {
 			       " VALUES (?1, ?2, ?3, ?4, ?5)",
 	[Q_BATCH_GET] = "SELECT seq, id, label, columns, created_at, n_cases FROM batches"
 			" WHERE id = ?1",
+	[Q_BATCH_LIST] = "SELECT b.seq, b.id, b.label, b.columns, b.created_at, b.n_cases,"
+			 " (SELECT count(*) FROM batch_jobs bj JOIN jobs j ON j.id = bj.job_id"
+			 " WHERE bj.batch_seq = b.seq AND j.status IN ('succeeded','failed','cancelled'))"
+			 " FROM batches b WHERE (?1 IS NULL OR b.seq < (SELECT seq FROM batches WHERE id = ?1))"
+			 " AND (?2 IS NULL OR EXISTS (SELECT 1 FROM owners o WHERE o.obj_id = b.id"
+			 " AND o.key_id = ?2)) ORDER BY b.seq DESC LIMIT ?3",
 	[Q_BATCH_ITEMS] = "SELECT b.idx, b.job_id, b.cached, b.inputs, j.kind, j.status,"
 			  " j.progress, j.label, j.error_code, j.error_message, r.headline"
 			  " FROM batch_jobs b JOIN jobs j ON j.id = b.job_id"
@@ -1393,6 +1400,43 @@ out:
 	return result;
 }
 
+int store_batch_list(store *st, const char *owner, const char *before, int limit,
+		     store_batch **out, int *n)
+{
+	int result = STORE_OK, count = 0, rc = SQLITE_DONE;
+	store_batch *v = calloc(limit > 0 ? (size_t)limit : 1, sizeof *v);
+	*out = NULL;
+	*n = 0;
+	if (!v)
+		return STORE_ENOMEM;
+	pthread_mutex_lock(&st->lock);
+	sqlite3_stmt *s = st->q[Q_BATCH_LIST];
+	store_bind_text(s, 1, before);
+	store_bind_text(s, 2, owner);
+	sqlite3_bind_int(s, 3, limit);
+	while (count < limit && (rc = sqlite3_step(s)) == SQLITE_ROW) {
+		store_batch *b = &v[count++];
+		b->seq = sqlite3_column_int64(s, 0);
+		store_copy_col(s, 1, b->id, sizeof b->id);
+		b->label = store_strdup_col(s, 2);
+		b->columns = store_strdup_col(s, 3);
+		b->created_ms = sqlite3_column_int64(s, 4);
+		b->n_cases = sqlite3_column_int(s, 5);
+		b->n_ended = sqlite3_column_int(s, 6);
+	}
+	if (count < limit && rc != SQLITE_DONE)
+		result = STORE_EDB;
+	store_done(st, Q_BATCH_LIST);
+	pthread_mutex_unlock(&st->lock);
+	if (result == STORE_OK) {
+		*out = v;
+		*n = count;
+	} else {
+		store_batch_list_free(v, count);
+	}
+	return result;
+}
+
 int store_batch_cancel_owned(store *st, const char *id, const char *owner, int *cancelled)
 {
 	store_batch b;
@@ -1870,6 +1914,7 @@ const store_ops store_sqlite_ops = {
 	.batch_submit = store_batch_submit_owned,
 	.batch_get = store_batch_get,
 	.batch_cancel = store_batch_cancel_owned,
+	.batch_list = store_batch_list,
 	.owner_add = store_owner_add,
 	.owner_check = store_owner_check,
 	.key_usage = store_key_usage,

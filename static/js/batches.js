@@ -1,5 +1,5 @@
 // static/js/batches.js: batches in the dashboard (DESIGN 5.3, 5.6): a sweep over the request
-// of the Analysis view submitted as a batch, the batches of this browser listed with their
+// of the Analysis view submitted as a batch, the batches listed (the server's list, GET /api/v1/batches) with their
 // progress, one batch's cases and its summary table (GET /api/v1/batches/{id}?format=csv,
 // headline columns in the chosen units), the CSV download, and the stick-slip severity map
 // of an rpm x WOB sweep of torsional.stick_slip.
@@ -14,7 +14,8 @@ import { modelName } from "./model.js";
 
 const STORE = "drilldyn.batches";
 let pollTimer = 0, shownId = null;
-// The batches this browser submitted or opened (the API lists no batches): newest first.
+// The batches this browser submitted or opened, newest first: what it remembers of them
+// (kind, model), and the list itself on a server without GET /api/v1/batches.
 export function knownBatches() { try { return JSON.parse(localStorage.getItem(STORE) || "[]"); } catch (e) { return []; } }
 function remember(b, extra) {
   const list = knownBatches().filter((x) => x.id !== b.id);
@@ -41,9 +42,19 @@ export function parseCsv(text) {
   return { head, rows: rows.filter((r) => r.length > 1 || r[0] !== "").map((r) => Object.fromEntries(head.map((h, i) => [h, r[i] ?? ""]))) };
 }
 
+// The server's batch list (GET /api/v1/batches: this key's batches, newest first), with what
+// this browser remembers of each (kind, model); this browser's own list on an older server.
+async function batchList() {
+  const local = knownBatches();
+  const r = await api("/api/v1/batches?limit=100");
+  if (r.status !== 200 || !r.body || !Array.isArray(r.body.batches)) return local;
+  const byId = Object.fromEntries(local.map((x) => [x.id, x]));
+  return r.body.batches.map((b) => Object.assign({}, byId[b.id] || {}, { id: b.id, label: b.label || (byId[b.id] || {}).label || "", created_at: b.created_at, total: b.total }));
+}
+
 async function refreshList() {
   const tb = $("batch-list").tBodies[0];
-  const list = knownBatches();
+  const list = await batchList();
   tb.replaceChildren();
   if (!list.length) tb.append(el("tr", {}, el("td", { colspan: 6, class: "muted", text: "No batch yet: submit a sweep above, or open one by its id." })));
   for (const b of list) {

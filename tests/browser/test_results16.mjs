@@ -257,6 +257,13 @@ async function main() {
     check(csv.trim().split("\n").length === 10 && /^index,job_id/.test(csv), "batch summary CSV downloads", csv.slice(0, 80));
     const listed = await page.$$eval("#batch-list tbody tr[data-batch]", (r) => r.map((x) => x.textContent));
     check(listed.length === 1 && /succeeded/.test(listed[0]) && /stick-slip map/.test(listed[0]), "batch listed with its status and label", listed.join(" | "));
+    // the list is the server's (GET /api/v1/batches), not only what this browser remembers
+    await page.evaluate(() => localStorage.removeItem("drilldyn.batches"));
+    await page.click("#tab-history");
+    await page.click("#tab-batches");
+    await page.waitForFunction(() => document.querySelectorAll("#batch-list tbody tr[data-batch]").length > 0, null, { timeout: 10000 });
+    const relisted = await page.$$eval("#batch-list tbody tr[data-batch]", (r) => r.map((x) => x.textContent));
+    check(relisted.length === 1 && /stick-slip map/.test(relisted[0]), "batch listed from the server after the browser forgot it", relisted.join(" | "));
     await shot(page, "16-batches-stick-slip-map");
   } catch (e) { fail("batches", e); }
 

@@ -142,7 +142,7 @@ check("an unknown batch is 404", st == 404 and is_error(got, "not_found"), (st, 
 st, got, _ = srv.json("GET", "/api/v1/batches/%s?format=xml" % bid)
 check("?format=xml is 400", st == 400 and is_error(got, "bad_request", "format"), (st, got))
 st, got, hd = srv.json("PUT", "/api/v1/batches")
-check("PUT /api/v1/batches is 405 with Allow", st == 405 and hd.get("allow") == "POST", (st, hd))
+check("PUT /api/v1/batches is 405 with Allow", st == 405 and hd.get("allow") == "GET, HEAD, POST", (st, hd))
 
 # ---- 10 000 cases in one request; single jobs and a later batch are not starved -----------
 rows = "\n".join("%.4f m" % (5.1 + i * 1e-4) for i in range(10000))

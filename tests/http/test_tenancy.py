@@ -147,6 +147,27 @@ for who, key in (("A", ka), ("admin", kadm)):
     st, hd, body = raw("GET", "/api/v1/batches/%s?format=csv" % bid, key)
     check("%s reads its CSV summary" % who, st == 200 and hd.get("content-type", "").startswith("text/csv"),
           (st, body[:200]))
+# the batch list (GET /api/v1/batches): a key's own, admin's every one
+st, bb, _ = req("POST", "/api/v1/batches", kb, {"jobs": [axial(12.75)]})
+check("B submits a batch of its own (201)", st == 201 and bb and bb.get("id"), (st, bb))
+lists = {who: req("GET", "/api/v1/batches", key) for who, key in (("A", ka), ("B", kb), ("admin", kadm))}
+ids_of = {who: [x["id"] for x in (l[1] or {}).get("batches", [])] for who, l in lists.items()}
+check("A's batch list holds A's batch only (%s)" % ids_of["A"],
+      lists["A"][0] == 200 and bid in ids_of["A"] and bb["id"] not in ids_of["A"], lists["A"][:2])
+check("B's batch list holds B's batch only", lists["B"][0] == 200 and ids_of["B"] == [bb["id"]], lists["B"][:2])
+check("admin's batch list holds both, newest first",
+      lists["admin"][0] == 200 and ids_of["admin"][:2] == [bb["id"], bid], ids_of["admin"])
+first = (lists["A"][1] or {}).get("batches", [{}])[0]
+check("a listed batch carries its size, progress and link",
+      first.get("total") == 2 and 0 <= first.get("progress", -1) <= 1 and
+      first.get("links", {}).get("self") == "/api/v1/batches/" + bid, first)
+st, b, _ = req("GET", "/api/v1/batches?limit=1", kadm)
+st2, b2, _ = req("GET", "/api/v1/batches?limit=1&before=" + (b or {}).get("next", ""), kadm) if b and b.get("next") else (0, None, None)
+check("the batch list pages with limit and before",
+      st == 200 and len(b["batches"]) == 1 and b["next"] == bb["id"] and st2 == 200 and
+      b2["batches"][0]["id"] == bid, (b, b2))
+st, b, _ = req("GET", "/api/v1/batches?limit=0", ka)
+check("a bad limit is 400 naming it", st == 400 and is_error(b, None, "limit"), (st, b))
 st, ids = listed(ka)
 case_ids = [it["id"] for it in ba.get("jobs", [])]
 check("A owns its batch's case jobs (listed)", case_ids and all(c in ids for c in case_ids), (case_ids, ids))

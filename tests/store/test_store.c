@@ -789,6 +789,30 @@ static void test_owners(store *st)
 	      "%s: the batch is its owner's only", be);
 	CHECK(store_batch_cancel_owned(st, bid, "kB", &cancelled) == STORE_ENOTFOUND,
 	      "%s: another key cannot cancel the batch", be);
+	{
+		/* a second batch of kA's and one of kB's: the lists, newest first, by owner */
+		store_batch_case c2 = {"modal.axial", "key-own-l1", "{\"l\":1}", NULL, NULL, 1.0};
+		store_batch_case c3 = {"modal.axial", "key-own-l2", "{\"l\":2}", NULL, NULL, 1.0};
+		char bid2[40], bid3[40];
+		store_batch *v = NULL;
+		int nv = 0, ok;
+		store_batch_submit_owned(st, "kA", "second", NULL, &c2, 1, 100, bid2, &n_new, &n_cached);
+		store_batch_submit_owned(st, "kB", NULL, NULL, &c3, 1, 100, bid3, &n_new, &n_cached);
+		rc = store_batch_list(st, "kA", NULL, 10, &v, &nv);
+		ok = rc == STORE_OK && nv == 2 && strcmp(v[0].id, bid2) == 0 && strcmp(v[1].id, bid) == 0 &&
+		     v[0].n_cases == 1 && v[0].label && strcmp(v[0].label, "second") == 0 && v[1].n_cases == 2 &&
+		     v[1].n_ended == 0;
+		store_batch_list_free(v, nv);
+		CHECK(ok, "%s: batch_list gives an owner's batches, newest first, with size and label (n %d)", be, nv);
+		rc = store_batch_list(st, "kA", bid2, 10, &v, &nv);
+		ok = rc == STORE_OK && nv == 1 && strcmp(v[0].id, bid) == 0;
+		store_batch_list_free(v, nv);
+		CHECK(ok, "%s: batch_list before a batch gives the older ones (n %d)", be, nv);
+		rc = store_batch_list(st, NULL, NULL, 2, &v, &nv);
+		ok = rc == STORE_OK && nv == 2 && strcmp(v[0].id, bid3) == 0 && strcmp(v[1].id, bid2) == 0;
+		store_batch_list_free(v, nv);
+		CHECK(ok, "%s: batch_list of every owner, at most limit (n %d)", be, nv);
+	}
 	rc = store_job_submit_owned(st, "kB", 5.0, "modal.axial", "key-own-b2", "{\"b\":2}", NULL, 10,
 				    &b, &ex);
 	CHECK(rc == STORE_OK && ex == 1, "%s: another key asks for one of the batch's cases", be);
