@@ -68,10 +68,11 @@ const api_param api_modal_lateral_params[] = {
      "(gyroscopic terms)"},
     {"wob", API_P_QUANTITY, API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0, NULL, NULL,
      API_P_AT(eng_lateral_params, wob), "weight on bit: axial compression at the bit"},
-    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, ENG_LOAD_DISTRIBUTED, AXIAL_LOADS, NULL,
+    {"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, ENG_LOAD_UNIFORM, AXIAL_LOADS, NULL,
      API_P_AT(eng_lateral_params, axial_load),
-     "distributed (default, as buckling): relieved upward by the buoyed weight of the string below; "
-     "uniform: the WOB all along"},
+     "uniform (default, as the thesis' Tables 4.2-4.3): the WOB all along; distributed: relieved "
+     "upward by the buoyed weight of the string below (buckling's default); a buckled string is "
+     "refused naming the load and the buckling kind's load for it"},
     {"max_frequency", API_P_QUANTITY, API_DIM_FREQUENCY, API_P_NULL_DEFAULT | API_P_HI_INVALID, 1e-6,
      LAT_MAX_FREQUENCY_HZ, 0, NULL, NULL, API_P_AT(eng_lateral_params, max_frequency),
      "upper end of the band; null: the first `modes`"},
@@ -121,9 +122,9 @@ static const char *const SWEEPS[] = {"rpm", "wob", NULL};
 	 NULL, NULL, API_P_AT(eng_lateral_params, rpm), "fixed rpm of a WOB sweep"},                     \
 	{"wob", API_P_QUANTITY, API_DIM_FORCE, API_P_HI_INVALID, -LAT_MAX_FORCE_N, LAT_MAX_FORCE_N, 0,   \
 	 NULL, NULL, API_P_AT(eng_lateral_params, wob), "fixed WOB of an rpm sweep"},                    \
-	{"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, ENG_LOAD_DISTRIBUTED, AXIAL_LOADS, NULL,       \
+	{"axial_load", API_P_ENUM, API_DIM_NONE, 0, 0, 0, ENG_LOAD_UNIFORM, AXIAL_LOADS, NULL,           \
 	 API_P_AT(eng_lateral_params, axial_load),                                                       \
-	 "distributed (default, as buckling) or uniform (see modal.lateral)"},                           \
+	 "uniform (default, as modal.lateral and the thesis) or distributed (see modal.lateral)"},      \
 	API_CRIT_ORDERS_ROW,                                                                             \
 	{"margin", API_P_NUMBER, API_DIM_NONE, API_P_HI_INVALID, 0, 0.5, 0.1, NULL, NULL, API_P_NOWHERE, \
 	 "rpm sweep: half-width of a band to avoid around a critical speed, as a fraction of it"},       \
