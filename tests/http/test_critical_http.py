@@ -77,10 +77,11 @@ def main():
     check("orders [1, 0]: 422 at params.orders[1]", st == 422 and is_error(e, "invalid_value", "params.orders[1]"),
           (st, e))
 
-    # campbell.lateral carries the same critical speeds
+    # campbell.lateral carries the same critical speeds under the same axial load (its default is
+    # uniform, as the thesis' tables; critical_speeds' default is distributed, as buckling's)
     camp = dict(ex, kind="campbell.lateral",
                 params={"sweep": "rpm", "from": 0, "to": 250, "points": 11, "modes": 4, "wob": "50 kN",
-                        "orders": [1, 3]})
+                        "orders": [1, 3], "axial_load": "distributed"})
     j, c = run(srv, camp, "campbell.lateral rpm sweep")
     if c and r:
         # the same crossings; the rpm within the 1e-6 bisection tolerance of either (their rpm
